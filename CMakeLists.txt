@@ -1,0 +1,56 @@
+cmake_minimum_required(VERSION 3.25)
+
+# C is enabled because PCL's CMake config pulls in VTK, whose VTK::mpi target needs MPI::MPI_C
+# (see docs/BUILDING.md).
+project(graspmap VERSION 0.1.0 LANGUAGES C CXX
+        DESCRIPTION "Graspability maps and dynamic virtual fixtures for semi-autonomous grasping")
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(GRASPMAP_WITH_MPI "Build MPI support into graspmap generate" ON)
+option(GRASPMAP_BUILD_BENCHMARKS "Build the Google Benchmark programs in bench/" ON)
+option(GRASPMAP_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+include(CTest)  # provides BUILD_TESTING
+
+find_program(GRASPMAP_CCACHE ccache)
+if(GRASPMAP_CCACHE)
+  set(CMAKE_C_COMPILER_LAUNCHER ${GRASPMAP_CCACHE})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${GRASPMAP_CCACHE})
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(GraspmapDependencies)
+include(GraspmapWarnings)
+
+configure_file(include/graspmap/version.hpp.in ${PROJECT_BINARY_DIR}/include/graspmap/version.hpp @ONLY)
+add_subdirectory(lib)
+add_subdirectory(apps)
+
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()
+if(GRASPMAP_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+
+# ---- install and package config (find_package(graspmap)) -------------------------------------
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(DIRECTORY include/graspmap DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT graspmapTargets NAMESPACE graspmap:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/graspmap)
+configure_package_config_file(cmake/graspmapConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/graspmapConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/graspmap)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/graspmapConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/graspmapConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/graspmapConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/graspmap)

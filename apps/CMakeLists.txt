@@ -1,0 +1,5 @@
+add_executable(graspmap graspmap/main.cpp graspmap/cmd_object.cpp graspmap/cmd_hand.cpp)
+target_link_libraries(graspmap PRIVATE graspmap::core CLI11::CLI11 spdlog::spdlog)
+target_include_directories(graspmap PRIVATE ${PROJECT_BINARY_DIR}/include)
+graspmap_set_warnings(graspmap)
+install(TARGETS graspmap RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,120 @@
+// graspmap hand info | hand workspace
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "common.hpp"
+#include "graspmap/core/error.hpp"
+#include "graspmap/hand/workspace.hpp"
+#include "graspmap/io/files.hpp"
+#include "graspmap/io/hand_yaml.hpp"
+
+namespace graspmap::app {
+
+namespace {
+
+struct HandArgs {
+  std::string file;
+  std::string out_dir;
+  double resolution = 0.003;
+  bool json = false;
+};
+
+int runInfo(const HandArgs& a) {
+  const hand::HandModel h = io::loadHandYaml(a.file);
+  hand::WorkspaceOptions wopt;
+  wopt.resolution = a.resolution;
+  json::Array fingers;
+  if (!a.json) {
+    std::printf("hand            %s (%zu fingers, fingertip radius %.4f m, reach %.4f m)\n", h.name.c_str(),
+                h.fingers.size(), h.fingertip_radius, h.reach());
+    if (!h.source.empty()) std::printf("source          %s\n", h.source.c_str());
+  }
+  for (const auto& f : h.fingers) {
+    const hand::FingertipWorkspace ws = hand::computeWorkspace(f, wopt);
+    json::Array joints;
+    if (!a.json) {
+      std::printf("finger %-8s %d actuated of %zu joints, workspace %.4g cm^3 (%zu voxels of %.1f mm)\n", f.name.c_str(),
+                  f.dofs(), f.joints.size(), ws.volume() * 1e6, ws.occupiedVoxels(), a.resolution * 1e3);
+    }
+    for (const auto& j : f.joints) {
+      json::Object jo{{"name", j.name}, {"lower", j.lower}, {"upper", j.upper}, {"actuated", j.actuated()}};
+      if (!j.actuated()) {
+        jo.emplace_back("coupled_to", f.joints[j.coupled_to].name);
+        jo.emplace_back("ratio", j.ratio);
+        jo.emplace_back("offset", j.offset);
+      }
+      joints.emplace_back(jo);
+      if (!a.json) {
+        std::printf("    %-12s [%8.4f, %8.4f] rad%s\n", j.name.c_str(), j.lower, j.upper,
+                    j.actuated() ? "" : (" = " + std::to_string(j.ratio) + " * " + f.joints[j.coupled_to].name).c_str());
+      }
+    }
+    fingers.emplace_back(json::Object{{"name", f.name},
+                                      {"dofs", f.dofs()},
+                                      {"joints", joints},
+                                      {"workspace_volume", ws.volume()},
+                                      {"workspace_voxels", ws.occupiedVoxels()},
+                                      {"workspace_joint_samples", ws.jointSamples()}});
+  }
+  if (a.json) {
+    printJson(json::Object{{"name", h.name},
+                           {"file", a.file},
+                           {"fingertip_radius", h.fingertip_radius},
+                           {"reach", h.reach()},
+                           {"palm_boxes", h.palm.size()},
+                           {"workspace_resolution", a.resolution},
+                           {"fingers", fingers}});
+  }
+  return kExitOk;
+}
+
+int runWorkspace(const HandArgs& a) {
+  const hand::HandModel h = io::loadHandYaml(a.file);
+  hand::WorkspaceOptions wopt;
+  wopt.resolution = a.resolution;
+  std::error_code ec;
+  std::filesystem::create_directories(a.out_dir, ec);
+  if (ec || !std::filesystem::is_directory(a.out_dir)) {
+    throw InputError(a.out_dir + ": cannot create output directory" + (ec ? ": " + ec.message() : ""));
+  }
+  // Compute every finger first, then write: an error leaves no partial set behind.
+  std::vector<std::pair<std::string, std::string>> files;
+  json::Array summary;
+  for (const auto& f : h.fingers) {
+    const hand::FingertipWorkspace ws = hand::computeWorkspace(f, wopt);
+    const std::string path = (std::filesystem::path(a.out_dir) / (f.name + ".bt")).string();
+    files.emplace_back(path, ws.octreeBinary());
+    summary.emplace_back(json::Object{{"finger", f.name}, {"file", path}, {"voxels", ws.occupiedVoxels()}, {"volume", ws.volume()}});
+  }
+  for (const auto& [path, bytes] : files) io::writeFileAtomic(path, bytes);
+  if (a.json) {
+    printJson(json::Object{{"hand", h.name}, {"resolution", a.resolution}, {"fingers", summary}});
+  } else if (!globals().quiet) {
+    for (const auto& [path, bytes] : files) std::printf("wrote %s (%zu bytes)\n", path.c_str(), bytes.size());
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void addHandCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners) {
+  CLI::App* hc = app.add_subcommand("hand", "Inspect hand descriptions and their fingertip workspaces");
+  hc->require_subcommand(1);
+  static HandArgs info;
+  CLI::App* ic = hc->add_subcommand("info", "Fingers, joints, limits and workspace volume per finger");
+  ic->add_option("file", info.file, "Hand description (YAML)")->required();
+  ic->add_option("--resolution", info.resolution, "Workspace voxel edge (m)");
+  ic->add_flag("--json", info.json, "Machine-readable output");
+  runners.emplace_back(ic, [] { return runInfo(info); });
+
+  static HandArgs ws;
+  CLI::App* wc = hc->add_subcommand("workspace", "Write each finger's fingertip workspace as an OctoMap .bt file");
+  wc->add_option("file", ws.file, "Hand description (YAML)")->required();
+  wc->add_option("-o,--output", ws.out_dir, "Output directory")->required();
+  wc->add_option("--resolution", ws.resolution, "Workspace voxel edge (m)");
+  wc->add_flag("--json", ws.json, "Machine-readable output");
+  runners.emplace_back(wc, [] { return runWorkspace(ws); });
+}
+
+}  // namespace graspmap::app

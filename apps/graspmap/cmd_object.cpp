@@ -1,0 +1,151 @@
+// graspmap object info | object primitive
+#include <cstdio>
+#include <iostream>
+
+#include "common.hpp"
+#include "graspmap/core/error.hpp"
+#include "graspmap/io/object_io.hpp"
+
+namespace graspmap::app {
+
+namespace {
+
+struct InfoArgs {
+  std::string file;
+  double scale = 1.0;
+  std::string gravity = "0,0,-1";
+  double spacing = 0.003;
+  bool json = false;
+  bool no_self_intersection = false;
+};
+
+json::Value objectJson(const object::ObjectModel& m) {
+  json::Object o;
+  o.emplace_back("file", m.name);
+  o.emplace_back("kind", m.kind == object::ObjectKind::Mesh ? "mesh" : "point_cloud");
+  if (m.topology) {
+    o.emplace_back("vertices", m.topology->vertices);
+    o.emplace_back("faces", m.topology->faces);
+    o.emplace_back("components", m.topology->components);
+    o.emplace_back("boundary_edges", m.topology->boundary_edges);
+    o.emplace_back("non_manifold_edges", m.topology->non_manifold_edges);
+    o.emplace_back("inconsistent_edges", m.topology->inconsistent_edges);
+    o.emplace_back("self_intersecting", m.self_intersections > 0);
+    o.emplace_back("self_intersecting_face_pairs", m.self_intersections);
+  }
+  o.emplace_back("watertight", m.watertight);
+  o.emplace_back("volume", m.volume ? json::Value(*m.volume) : json::Value(nullptr));
+  o.emplace_back("surface_area", m.surface_area);
+  o.emplace_back("center_of_mass", toJson(m.center_of_mass));
+  o.emplace_back("center_of_mass_method", m.center_of_mass_method);
+  o.emplace_back("bbox_min", toJson(m.bbox.min()));
+  o.emplace_back("bbox_max", toJson(m.bbox.max()));
+  o.emplace_back("gravity", toJson(m.gravity));
+  o.emplace_back("samples", m.samples.size());
+  o.emplace_back("cylinder", json::Object{{"radius", m.cylinder.radius},
+                                          {"h_top", m.cylinder.h_top},
+                                          {"h_bottom", m.cylinder.h_bottom}});
+  o.emplace_back("torque_scale", m.torque_scale);
+  json::Array w;
+  for (const auto& s : m.warnings) w.emplace_back(s);
+  o.emplace_back("warnings", w);
+  return o;
+}
+
+int runInfo(const InfoArgs& a) {
+  object::ObjectOptions opt;
+  opt.scale = a.scale;
+  opt.gravity = parseVec3(a.gravity, "--gravity");
+  opt.sampling.spacing = a.spacing;
+  opt.check_self_intersection = !a.no_self_intersection;
+  const object::ObjectModel m = io::loadObject(a.file, opt);
+  for (const auto& w : m.warnings) warn(w);
+  if (a.json) {
+    printJson(objectJson(m));
+    return kExitOk;
+  }
+  const auto v3 = [](const Eigen::Vector3d& v) {
+    char b[96];
+    std::snprintf(b, sizeof b, "(%.6f, %.6f, %.6f)", v.x(), v.y(), v.z());
+    return std::string(b);
+  };
+  std::printf("object          %s (%s)\n", m.name.c_str(), m.kind == object::ObjectKind::Mesh ? "mesh" : "point cloud");
+  if (m.topology) {
+    std::printf("mesh            %zu vertices, %zu faces, %zu component(s)\n", m.topology->vertices, m.topology->faces,
+                m.topology->components);
+  }
+  std::printf("watertight      %s%s\n", m.watertight ? "yes" : "no", m.self_intersections ? (" (" + std::to_string(m.self_intersections) + " self-intersecting face pairs)").c_str() : "");
+  if (m.volume) std::printf("volume          %.9g m^3\n", *m.volume);
+  else std::printf("volume          n/a (not a closed solid)\n");
+  std::printf("surface area    %.6g m^2\n", m.surface_area);
+  std::printf("centre of mass  %s m (%s)\n", v3(m.center_of_mass).c_str(), m.center_of_mass_method.c_str());
+  std::printf("bounding box    %s .. %s m\n", v3(m.bbox.min()).c_str(), v3(m.bbox.max()).c_str());
+  std::printf("samples         %zu at %.4g m spacing\n", m.samples.size(), a.spacing);
+  std::printf("cylinder        r_c = %.6f m, h_t = %.6f m, h_b = %.6f m (gravity %s)\n", m.cylinder.radius,
+              m.cylinder.h_top, m.cylinder.h_bottom, v3(m.gravity).c_str());
+  std::printf("torque scale    L = %.6f m\n", m.torque_scale);
+  return kExitOk;
+}
+
+struct PrimitiveArgs {
+  std::string shape;
+  std::string out;
+  double radius = 0.04;
+  double height = 0.12;
+  std::string size = "0.06,0.06,0.06";
+  int segments = 64;
+  int subdivisions = 4;
+};
+
+int runPrimitive(const PrimitiveArgs& a) {
+  object::TriangleMesh mesh;
+  if (a.shape == "box") {
+    const Eigen::Vector3d s = parseVec3(a.size, "--size");
+    if (!(s.minCoeff() > 0.0)) throw InputError("--size = '" + a.size + "': every extent must be > 0");
+    mesh = object::makeBox(s);
+  } else if (a.shape == "cylinder") {
+    if (!(a.radius > 0.0)) throw InputError("--radius = " + std::to_string(a.radius) + ": must be > 0");
+    if (!(a.height > 0.0)) throw InputError("--height = " + std::to_string(a.height) + ": must be > 0");
+    if (a.segments < 3 || a.segments > 4096) throw InputError("--segments = " + std::to_string(a.segments) + ": must be in [3, 4096]");
+    mesh = object::makeCylinder(a.radius, a.height, a.segments);
+  } else if (a.shape == "sphere") {
+    if (!(a.radius > 0.0)) throw InputError("--radius = " + std::to_string(a.radius) + ": must be > 0");
+    if (a.subdivisions < 0 || a.subdivisions > 7) throw InputError("--subdivisions = " + std::to_string(a.subdivisions) + ": must be in [0, 7]");
+    mesh = object::makeSphere(a.radius, a.subdivisions);
+  } else {
+    throw InputError("shape '" + a.shape + "': must be box, cylinder or sphere");
+  }
+  io::writeMesh(mesh, a.out);
+  if (!globals().quiet) std::printf("wrote %s (%zu vertices, %zu faces)\n", a.out.c_str(), mesh.vertices.size(), mesh.faces.size());
+  return kExitOk;
+}
+
+}  // namespace
+
+void addObjectCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners) {
+  CLI::App* obj = app.add_subcommand("object", "Inspect objects and make primitive meshes");
+  obj->require_subcommand(1);
+
+  static InfoArgs info;
+  CLI::App* ic = obj->add_subcommand("info", "Object model: volume, centre of mass, bounding box, samples, cylinder");
+  ic->add_option("file", info.file, "Mesh (obj, stl, ply, off) or point cloud (pcd, ply)")->required();
+  ic->add_option("--scale", info.scale, "Scale applied to the file's coordinates (0.001 for millimetres)");
+  ic->add_option("--gravity", info.gravity, "Gravity direction x,y,z in the object frame");
+  ic->add_option("--spacing", info.spacing, "Surface sample spacing in metres");
+  ic->add_flag("--no-self-intersection", info.no_self_intersection, "Skip the self-intersection check");
+  ic->add_flag("--json", info.json, "Machine-readable output");
+  runners.emplace_back(ic, [] { return runInfo(info); });
+
+  static PrimitiveArgs prim;
+  CLI::App* pc = obj->add_subcommand("primitive", "Write a closed primitive mesh (centred at the origin, z up)");
+  pc->add_option("shape", prim.shape, "box, cylinder or sphere")->required();
+  pc->add_option("-o,--output", prim.out, "Output mesh (obj, ply or stl)")->required();
+  pc->add_option("--radius", prim.radius, "Cylinder or sphere radius (m)");
+  pc->add_option("--height", prim.height, "Cylinder height (m)");
+  pc->add_option("--size", prim.size, "Box size x,y,z (m)");
+  pc->add_option("--segments", prim.segments, "Cylinder segments around the axis");
+  pc->add_option("--subdivisions", prim.subdivisions, "Icosphere subdivisions");
+  runners.emplace_back(pc, [] { return runPrimitive(prim); });
+}
+
+}  // namespace graspmap::app

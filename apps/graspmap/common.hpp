@@ -1,0 +1,38 @@
+#pragma once
+// Shared helpers of the graspmap subcommands: option parsing of vectors, output and exit codes.
+
+#include <CLI/CLI.hpp>
+#include <Eigen/Core>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "graspmap/core/json.hpp"
+
+namespace graspmap::app {
+
+/// Exit codes: 0 success, 1 "different" (diff), 2 error (bad input, failed work).
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitError = 2;
+
+struct GlobalOptions {
+  bool quiet = false;
+};
+GlobalOptions& globals();
+
+/// "x,y,z" -> vector; throws InputError naming the option.
+Eigen::Vector3d parseVec3(const std::string& text, const std::string& option);
+
+json::Value toJson(const Eigen::Vector3d& v);
+
+/// Warnings go to stderr as "warning: ..." unless --quiet.
+void warn(const std::string& message);
+
+void printJson(const json::Value& v);
+
+/// Registers one subcommand; `run` returns the exit code.
+using Runner = std::function<int()>;
+void addObjectCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);
+void addHandCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);
+
+}  // namespace graspmap::app

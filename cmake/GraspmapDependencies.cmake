@@ -1,0 +1,31 @@
+# All dependencies are Debian 12 packages; scripts/setup.sh installs them.
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+# MPI (C) must be found before PCL: PCL -> VTK -> VTK::mpi links MPI::MPI_C.
+find_package(MPI COMPONENTS C CXX)
+find_package(PCL 1.12 REQUIRED COMPONENTS common io kdtree search features)
+find_package(CGAL REQUIRED)
+find_package(assimp REQUIRED)
+find_package(NLopt REQUIRED)
+find_package(octomap REQUIRED)
+find_package(Qhull REQUIRED)
+find_package(TBB REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(spdlog REQUIRED)
+
+# OctoMap has no imported target: wrap it so that targets can link it like the others.
+if(NOT TARGET graspmap_octomap)
+  add_library(graspmap_octomap INTERFACE)
+  target_include_directories(graspmap_octomap SYSTEM INTERFACE ${OCTOMAP_INCLUDE_DIRS})
+  target_link_libraries(graspmap_octomap INTERFACE ${OCTOMAP_LIBRARIES})
+  install(TARGETS graspmap_octomap EXPORT graspmapTargets)
+endif()
+
+# PCL exports variables, not one target: wrap the components we use.
+if(NOT TARGET graspmap_pcl)
+  add_library(graspmap_pcl INTERFACE)
+  target_include_directories(graspmap_pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
+  target_link_libraries(graspmap_pcl INTERFACE ${PCL_LIBRARIES})
+  target_compile_definitions(graspmap_pcl INTERFACE ${PCL_DEFINITIONS})
+endif()

@@ -1,0 +1,47 @@
+#pragma once
+/// Forward kinematics and position inverse kinematics of one finger.
+
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "graspmap/hand/hand_model.hpp"
+
+namespace graspmap::hand {
+
+/// All joint values of the chain from the actuated ones (couplings applied).
+[[nodiscard]] Eigen::VectorXd expandJoints(const Finger& finger, const Eigen::VectorXd& q_actuated);
+
+struct FingerPose {
+  std::vector<Eigen::Isometry3d> frames;  ///< hand frame <- frame after joint k (rotation applied)
+  Eigen::Vector3d tip;                    ///< fingertip centre in the hand frame (m)
+};
+
+/// FK in the hand frame. q has finger.dofs() entries (rad), not checked against the limits.
+[[nodiscard]] FingerPose forwardKinematics(const Finger& finger, const Eigen::VectorXd& q_actuated);
+/// Fingertip centre only (the hot path).
+[[nodiscard]] Eigen::Vector3d fingertipPosition(const Finger& finger, const Eigen::VectorXd& q_actuated);
+/// 3 x dofs Jacobian of the fingertip centre w.r.t. the actuated joints (hand frame).
+[[nodiscard]] Eigen::Matrix3Xd fingertipJacobian(const Finger& finger, const Eigen::VectorXd& q_actuated);
+
+enum class IkStatus { Converged, Unreachable, InvalidInput };
+[[nodiscard]] const char* toString(IkStatus s);
+
+struct IkOptions {
+  double tolerance = 1e-7;  ///< m; residual at or below it is Converged
+  int max_evaluations = 400;  ///< per start
+  int starts = 9;             ///< deterministic starts: joint-box centre, then the 2^dofs inner corners
+};
+
+struct IkResult {
+  Eigen::VectorXd q;         ///< actuated joint values (rad), within the limits
+  double residual = 0.0;     ///< |FK(q) - target| (m)
+  IkStatus status = IkStatus::Unreachable;
+  int evaluations = 0;
+};
+
+/// Position IK: minimises |FK(q) - target|^2 over the joint box with NLopt (SLSQP, analytic
+/// gradient) from deterministic starts; returns the best. Target in the hand frame.
+[[nodiscard]] IkResult solvePositionIk(const Finger& finger, const Eigen::Vector3d& target, const IkOptions& options = {});
+
+}  // namespace graspmap::hand

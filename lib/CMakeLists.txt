@@ -1,0 +1,44 @@
+# graspmap::base   - errors, JSON, random numbers (Eigen only)
+# graspmap::object - object model: mesh, sampling, mass properties, inscribed cylinder,
+#                    distance queries (CGAL, private) and cloud normals (PCL, private)
+# graspmap::hand   - hand model, kinematics, IK (NLopt, private), workspaces (OctoMap, private)
+# graspmap::io     - files, assimp/PCL loaders, YAML parsers
+# graspmap::core   - all of the above
+function(graspmap_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
+  add_library(graspmap_${name} STATIC ${ARG_SOURCES})
+  add_library(graspmap::${name} ALIAS graspmap_${name})
+  set_target_properties(graspmap_${name} PROPERTIES EXPORT_NAME ${name})
+  target_include_directories(graspmap_${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+                                                     $<INSTALL_INTERFACE:include>)
+  target_compile_features(graspmap_${name} PUBLIC cxx_std_20)
+  target_link_libraries(graspmap_${name} PUBLIC ${ARG_PUBLIC} PRIVATE ${ARG_PRIVATE})
+  graspmap_set_warnings(graspmap_${name})
+  install(TARGETS graspmap_${name} EXPORT graspmapTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+endfunction()
+
+include(GNUInstallDirs)
+
+graspmap_library(base SOURCES core/json.cpp PUBLIC Eigen3::Eigen)
+
+graspmap_library(object
+  SOURCES object/mesh.cpp object/mass_properties.cpp object/sampling.cpp object/cylinder.cpp
+          object/object_model.cpp object/signed_distance.cpp object/point_cloud.cpp
+  PUBLIC graspmap::base
+  PRIVATE CGAL::CGAL graspmap_pcl)
+
+graspmap_library(hand
+  SOURCES hand/hand_model.cpp hand/kinematics.cpp hand/workspace.cpp
+  PUBLIC graspmap::base
+  PRIVATE NLopt::nlopt graspmap_octomap)
+
+graspmap_library(io
+  SOURCES io/files.cpp io/object_io.cpp io/mesh_assimp.cpp io/cloud_pcl.cpp io/hand_yaml.cpp
+  PUBLIC graspmap::object graspmap::hand
+  PRIVATE assimp::assimp graspmap_pcl yaml-cpp)
+
+add_library(graspmap_core INTERFACE)
+add_library(graspmap::core ALIAS graspmap_core)
+set_target_properties(graspmap_core PROPERTIES EXPORT_NAME core)
+target_link_libraries(graspmap_core INTERFACE graspmap::base graspmap::object graspmap::hand graspmap::io)
+install(TARGETS graspmap_core graspmap_pcl EXPORT graspmapTargets)

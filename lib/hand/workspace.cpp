@@ -1,0 +1,170 @@
+// OctoMap is included here only.
+#include "graspmap/hand/workspace.hpp"
+
+#include <octomap/OcTree.h>
+
+#include <cmath>
+#include <sstream>
+
+#include "graspmap/core/error.hpp"
+#include "graspmap/hand/kinematics.hpp"
+
+namespace graspmap::hand {
+
+void WorkspaceOptions::validate() const {
+  if (!(resolution >= 1e-4 && resolution <= 0.1)) {
+    throw InputError("workspace.resolution = " + std::to_string(resolution) + ": must be in [0.0001, 0.1] m");
+  }
+  if (!(step_fraction > 0.0 && step_fraction <= 1.0)) {
+    throw InputError("workspace.step_fraction = " + std::to_string(step_fraction) + ": must be in (0, 1]");
+  }
+}
+
+bool FingertipWorkspace::voxel(std::int64_t i, std::int64_t j, std::int64_t k) const {
+  i -= lo_[0];
+  j -= lo_[1];
+  k -= lo_[2];
+  if (i < 0 || j < 0 || k < 0 || i >= dims_[0] || j >= dims_[1] || k >= dims_[2]) return false;
+  return grid_[static_cast<std::size_t>((k * dims_[1] + j) * dims_[0] + i)] != 0;
+}
+
+bool FingertipWorkspace::contains(const Eigen::Vector3d& p) const {
+  if (res_ <= 0.0 || !p.allFinite()) return false;
+  return voxel(static_cast<std::int64_t>(std::floor(p.x() / res_)), static_cast<std::int64_t>(std::floor(p.y() / res_)),
+               static_cast<std::int64_t>(std::floor(p.z() / res_)));
+}
+
+bool FingertipWorkspace::containsWithin(const Eigen::Vector3d& p, double margin) const {
+  if (res_ <= 0.0 || !p.allFinite()) return false;
+  const auto r = static_cast<std::int64_t>(std::ceil(margin / res_));
+  const std::int64_t ci = static_cast<std::int64_t>(std::floor(p.x() / res_)),
+                     cj = static_cast<std::int64_t>(std::floor(p.y() / res_)),
+                     ck = static_cast<std::int64_t>(std::floor(p.z() / res_));
+  for (std::int64_t k = ck - r; k <= ck + r; ++k)
+    for (std::int64_t j = cj - r; j <= cj + r; ++j)
+      for (std::int64_t i = ci - r; i <= ci + r; ++i) {
+        if (!voxel(i, j, k)) continue;
+        // Distance from p to the voxel box.
+        const Eigen::Vector3d bmin(i * res_, j * res_, k * res_);
+        const Eigen::Vector3d d = (bmin - p).cwiseMax(p - (bmin.array() + res_).matrix()).cwiseMax(0.0);
+        if (d.norm() <= margin) return true;
+      }
+  return false;
+}
+
+double FingertipWorkspace::volume() const { return static_cast<double>(occupied_) * res_ * res_ * res_; }
+
+std::vector<Eigen::Vector3d> FingertipWorkspace::occupiedCentres() const {
+  std::vector<Eigen::Vector3d> out;
+  out.reserve(occupied_);
+  for (std::int64_t k = 0; k < dims_[2]; ++k)
+    for (std::int64_t j = 0; j < dims_[1]; ++j)
+      for (std::int64_t i = 0; i < dims_[0]; ++i)
+        if (grid_[static_cast<std::size_t>((k * dims_[1] + j) * dims_[0] + i)]) {
+          out.emplace_back((lo_[0] + i + 0.5) * res_, (lo_[1] + j + 0.5) * res_, (lo_[2] + k + 0.5) * res_);
+        }
+  return out;
+}
+
+Eigen::Vector3d FingertipWorkspace::boundsMin() const { return lo_.cast<double>() * res_; }
+Eigen::Vector3d FingertipWorkspace::boundsMax() const { return (lo_ + dims_).cast<double>() * res_; }
+
+std::string FingertipWorkspace::octreeBinary() const {
+  octomap::OcTree tree(res_);
+  for (const auto& c : occupiedCentres()) {
+    tree.updateNode(octomap::point3d(static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z())), true,
+                    true);
+  }
+  tree.updateInnerOccupancy();
+  tree.prune();
+  std::ostringstream out;
+  tree.writeBinary(out);
+  return out.str();
+}
+
+FingertipWorkspace computeWorkspace(const Finger& finger, const WorkspaceOptions& opt) {
+  opt.validate();
+  const int n = finger.dofs();
+  if (n == 0) throw InputError("finger '" + finger.name + "' has no actuated joint");
+  const Eigen::VectorXd lo = finger.lowerLimits(), hi = finger.upperLimits();
+  // Lever arm of each actuated joint: a bound on the distance from its axis to the fingertip.
+  std::vector<int> counts(n);
+  const double max_step = opt.step_fraction * opt.resolution;
+  std::size_t total = 1;
+  for (int a = 0; a < n; ++a) {
+    double lever = finger.tip.norm();
+    for (std::size_t j = finger.actuated[a] + 1; j < finger.joints.size(); ++j) lever += finger.joints[j].origin.translation().norm();
+    // Coupled joints further down move with this one: their rotation adds at most ratio * lever.
+    double gain = 1.0;
+    for (std::size_t j = finger.actuated[a] + 1; j < finger.joints.size(); ++j)
+      if (finger.joints[j].coupled_to == finger.actuated[a]) gain += std::abs(finger.joints[j].ratio);
+    const double range = hi[a] - lo[a];
+    counts[a] = std::max(1, static_cast<int>(std::ceil(range * lever * gain / max_step))) + 1;
+    if (range == 0.0) counts[a] = 1;
+    total *= static_cast<std::size_t>(counts[a]);
+  }
+  if (total > 50'000'000) throw InputError("workspace of finger '" + finger.name + "': joint grid of " + std::to_string(total) + " samples is too fine; raise workspace.resolution");
+
+  std::vector<Eigen::Vector3d> tips;
+  tips.reserve(total);
+  std::vector<int> idx(n, 0);
+  Eigen::VectorXd q(n);
+  Eigen::Vector3d bmin = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), bmax = -bmin;
+  for (std::size_t s = 0; s < total; ++s) {
+    for (int a = 0; a < n; ++a) q[a] = counts[a] == 1 ? lo[a] : lo[a] + (hi[a] - lo[a]) * idx[a] / (counts[a] - 1);
+    const Eigen::Vector3d t = fingertipPosition(finger, q);
+    tips.push_back(t);
+    bmin = bmin.cwiseMin(t);
+    bmax = bmax.cwiseMax(t);
+    for (int a = 0; a < n; ++a) {
+      if (++idx[a] < counts[a]) break;
+      idx[a] = 0;
+    }
+  }
+  FingertipWorkspace ws;
+  ws.res_ = opt.resolution;
+  ws.samples_ = total;
+  for (int k = 0; k < 3; ++k) {
+    ws.lo_[k] = static_cast<std::int64_t>(std::floor(bmin[k] / ws.res_));
+    ws.dims_[k] = static_cast<std::int64_t>(std::floor(bmax[k] / ws.res_)) - ws.lo_[k] + 1;
+  }
+  ws.grid_.assign(static_cast<std::size_t>(ws.dims_.prod()), 0);
+  for (const auto& t : tips) {
+    const std::int64_t i = static_cast<std::int64_t>(std::floor(t.x() / ws.res_)) - ws.lo_[0];
+    const std::int64_t j = static_cast<std::int64_t>(std::floor(t.y() / ws.res_)) - ws.lo_[1];
+    const std::int64_t k = static_cast<std::int64_t>(std::floor(t.z() / ws.res_)) - ws.lo_[2];
+    auto& cell = ws.grid_[static_cast<std::size_t>((k * ws.dims_[1] + j) * ws.dims_[0] + i)];
+    if (!cell) {
+      cell = 1;
+      ++ws.occupied_;
+    }
+  }
+  return ws;
+}
+
+namespace {
+std::unique_ptr<octomap::OcTree> readTree(const std::string& bytes) {
+  std::istringstream in(bytes);
+  auto tree = std::make_unique<octomap::OcTree>(0.1);
+  if (!tree->readBinary(in)) throw InputError("not a readable OctoMap binary (.bt) stream");
+  return tree;
+}
+}  // namespace
+
+std::size_t countOctreeLeaves(const std::string& bt_bytes) {
+  auto tree = readTree(bt_bytes);
+  tree->expand();
+  std::size_t n = 0;
+  for (auto it = tree->begin_leafs(); it != tree->end_leafs(); ++it)
+    if (tree->isNodeOccupied(*it)) ++n;
+  return n;
+}
+
+bool octreeOccupied(const std::string& bt_bytes, const Eigen::Vector3d& p) {
+  auto tree = readTree(bt_bytes);
+  const octomap::OcTreeNode* node =
+      tree->search(octomap::point3d(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())));
+  return node != nullptr && tree->isNodeOccupied(node);
+}
+
+}  // namespace graspmap::hand

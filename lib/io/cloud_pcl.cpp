@@ -1,0 +1,71 @@
+// PCL I/O is included here only.
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/console/print.h>
+#include <pcl/conversions.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/io/ply_io.h>
+#include <pcl/point_types.h>
+
+#include "graspmap/core/error.hpp"
+#include "graspmap/io/files.hpp"
+#include "graspmap/io/object_io.hpp"
+
+namespace graspmap::io {
+
+object::PointCloud readCloud(const std::string& path, const LoadLimits& limits) {
+  const std::string ext = extension(path);
+  if (ext != "pcd" && ext != "ply") {
+    throw InputError(path + ": unsupported point cloud format '" + ext + "' (supported: pcd, ply)");
+  }
+  const std::string bytes = readFile(path, limits.max_file_bytes);  // existence, size cap
+  if (bytes.empty()) throw InputError(path + ": empty file");
+  if (ext == "ply" && bytes.compare(0, 3, "ply") != 0) throw InputError(path + ": not a PLY file (missing 'ply' magic)");
+  if (ext == "pcd") {
+    // A PCD file starts with comments or a VERSION/FIELDS line.
+    const auto first = bytes.find_first_not_of(" \t\r\n");
+    if (first == std::string::npos || (bytes[first] != '#' && bytes.compare(first, 7, "VERSION") != 0 &&
+                                       bytes.compare(first, 6, "FIELDS") != 0)) {
+      throw InputError(path + ": not a PCD file (no PCD header)");
+    }
+  }
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);  // errors come back to us, not to stderr
+  pcl::PCLPointCloud2 blob;
+  int rc = -1;
+  try {
+    if (ext == "pcd") {
+      pcl::PCDReader reader;
+      rc = reader.read(path, blob);
+    } else {
+      pcl::PLYReader reader;
+      rc = reader.read(path, blob);
+    }
+  } catch (const std::exception& e) {
+    throw InputError(path + ": cannot parse " + ext + " point cloud: " + e.what());
+  }
+  if (rc < 0) throw InputError(path + ": cannot parse " + ext + " point cloud (malformed header or data)");
+  const std::size_t n = static_cast<std::size_t>(blob.width) * blob.height;
+  if (n > limits.max_vertices) throw InputError(path + ": point cloud has " + std::to_string(n) + " points (limit exceeded)");
+  bool has_xyz = false, has_normals = false;
+  for (const auto& f : blob.fields) {
+    if (f.name == "x") has_xyz = true;
+    if (f.name == "normal_x") has_normals = true;
+  }
+  if (!has_xyz) throw InputError(path + ": point cloud has no x/y/z fields");
+  object::PointCloud cloud;
+  if (has_normals) {
+    pcl::PointCloud<pcl::PointNormal> pc;
+    pcl::fromPCLPointCloud2(blob, pc);
+    for (const auto& p : pc) {
+      cloud.points.emplace_back(p.x, p.y, p.z);
+      cloud.normals.emplace_back(p.normal_x, p.normal_y, p.normal_z);
+    }
+  } else {
+    pcl::PointCloud<pcl::PointXYZ> pc;
+    pcl::fromPCLPointCloud2(blob, pc);
+    for (const auto& p : pc) cloud.points.emplace_back(p.x, p.y, p.z);
+  }
+  object::validateCloud(cloud, path);
+  return cloud;
+}
+
+}  // namespace graspmap::io
