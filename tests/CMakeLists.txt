@@ -1,1 +1,20 @@
+include(GoogleTest)
+find_package(GTest REQUIRED)
 
+function(graspmap_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE graspmap::core GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  target_compile_definitions(${name} PRIVATE GRASPMAP_BIN="$<TARGET_FILE:graspmap>"
+                                             GRASPMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  graspmap_set_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+graspmap_test(core_test core/json_test.cpp core/random_test.cpp)
+graspmap_test(object_test object/mesh_test.cpp object/sampling_test.cpp object/cylinder_test.cpp
+                          object/object_model_test.cpp object/point_cloud_test.cpp)
+graspmap_test(hand_test hand/kinematics_test.cpp hand/workspace_test.cpp)
+graspmap_test(io_test io/object_io_test.cpp io/hand_yaml_test.cpp)
+graspmap_test(cli_test cli/cli_test.cpp)
+add_dependencies(cli_test graspmap)

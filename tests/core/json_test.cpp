@@ -1,0 +1,30 @@
+#include "graspmap/core/json.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+using graspmap::json::Array;
+using graspmap::json::Object;
+using graspmap::json::Value;
+
+TEST(Json, ScalarsAndEscapes) {
+  EXPECT_EQ(Value(nullptr).dump(), "null");
+  EXPECT_EQ(Value(true).dump(), "true");
+  EXPECT_EQ(Value(42).dump(), "42");
+  EXPECT_EQ(Value(0.1).dump(), "0.1");  // shortest round-trip form
+  EXPECT_EQ(Value(std::numeric_limits<double>::quiet_NaN()).dump(), "null");
+  EXPECT_EQ(Value(std::string("a\"b\\c\n")).dump(), "\"a\\\"b\\\\c\\n\"");
+}
+
+TEST(Json, DoublesRoundTrip) {
+  for (double d : {1.0 / 3.0, 1e-300, 6.02214076e23, -0.000138120949, M_PI}) {
+    EXPECT_EQ(std::strtod(Value(d).dump().c_str(), nullptr), d);
+  }
+}
+
+TEST(Json, ObjectsKeepInsertionOrder) {
+  const Value v = Object{{"z", 1}, {"a", Array{1, 2}}, {"m", Object{}}};
+  EXPECT_EQ(v.dump(-1), "{\"z\":1,\"a\":[1, 2],\"m\":{}}");
+}

@@ -1,0 +1,66 @@
+#include "graspmap/hand/workspace.hpp"
+
+#include <gtest/gtest.h>
+
+#include "graspmap/core/error.hpp"
+#include "graspmap/core/random.hpp"
+#include "graspmap/hand/kinematics.hpp"
+#include "hand_fixtures.hpp"
+#include "test_helpers.hpp"
+
+using namespace graspmap::hand;
+
+TEST(Workspace, ContainsForwardKinematicsSamplesAndExcludesFarPoints) {
+  const HandModel h = graspmap::test::dlrHand();
+  WorkspaceOptions opt;
+  opt.resolution = 0.004;
+  graspmap::SplitMix64 rng(5);
+  for (const Finger& f : h.fingers) {
+    const FingertipWorkspace ws = computeWorkspace(f, opt);
+    ASSERT_GT(ws.occupiedVoxels(), 100u);
+    int exact = 0;
+    const int n = 500;
+    for (int t = 0; t < n; ++t) {
+      Eigen::VectorXd q(f.dofs());
+      for (int k = 0; k < f.dofs(); ++k) q[k] = f.lowerLimits()[k] + rng.uniform() * (f.upperLimits()[k] - f.lowerLimits()[k]);
+      const Eigen::Vector3d p = fingertipPosition(f, q);
+      // Neighbouring joint samples are at most step_fraction * resolution apart at the tip.
+      EXPECT_TRUE(ws.containsWithin(p, opt.step_fraction * opt.resolution)) << f.name;
+      exact += ws.contains(p) ? 1 : 0;
+    }
+    EXPECT_GE(exact, n * 95 / 100) << f.name;
+    EXPECT_FALSE(ws.contains(Eigen::Vector3d(0.5, 0.5, 0.5)));
+    EXPECT_FALSE(ws.contains(Eigen::Vector3d(0.0, 0.0, 0.0)));  // the palm origin
+    EXPECT_FALSE(ws.containsWithin(Eigen::Vector3d(0.0, 0.0, -0.2), 0.01));
+    // Volume: a shell segment, far smaller than the ball of the finger's reach.
+    EXPECT_LT(ws.volume(), 4.0 / 3.0 * M_PI * std::pow(0.105, 3));
+  }
+}
+
+TEST(Workspace, PlanarFingerIsAnAnnulusSector) {
+  // Planar 2-link finger: tips at distance |L1 - L2| .. L1 + L2 of the origin, in the plane z = 0.
+  const Finger f = graspmap::test::planarFinger(0.05, 0.03);
+  const FingertipWorkspace ws = computeWorkspace(f, {0.002, 0.5});
+  for (const auto& c : ws.occupiedCentres()) {
+    EXPECT_LE(c.norm(), 0.08 + 0.002);
+    EXPECT_GE(c.norm(), 0.05 - 0.03 - 0.002);
+    EXPECT_NEAR(c.z(), 0.0, 0.002);
+  }
+}
+
+TEST(Workspace, OctreeMatchesFlatGrid) {
+  const HandModel h = graspmap::test::dlrHand();
+  const FingertipWorkspace ws = computeWorkspace(h.fingers[0], {0.005, 0.5});
+  const std::string bt = ws.octreeBinary();
+  EXPECT_EQ(countOctreeLeaves(bt), ws.occupiedVoxels());
+  const auto centres = ws.occupiedCentres();
+  for (std::size_t i = 0; i < centres.size(); i += 37) EXPECT_TRUE(octreeOccupied(bt, centres[i]));
+  EXPECT_FALSE(octreeOccupied(bt, Eigen::Vector3d(0.5, 0.5, 0.5)));
+  EXPECT_THROW_MSG((void)countOctreeLeaves("garbage"), graspmap::InputError, "OctoMap");
+}
+
+TEST(Workspace, RejectsBadResolution) {
+  const Finger f = graspmap::test::planarFinger(0.05, 0.03);
+  EXPECT_THROW_MSG((void)computeWorkspace(f, {0.0, 0.5}), graspmap::InputError, "workspace.resolution");
+  EXPECT_THROW_MSG((void)computeWorkspace(f, {0.003, 0.0}), graspmap::InputError, "workspace.step_fraction");
+}

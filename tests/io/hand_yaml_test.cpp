@@ -1,0 +1,85 @@
+#include "graspmap/io/hand_yaml.hpp"
+
+#include <gtest/gtest.h>
+
+#include "graspmap/core/error.hpp"
+#include "test_helpers.hpp"
+
+using graspmap::InputError;
+using graspmap::io::parseHandYaml;
+
+namespace {
+const char* kMinimal = R"(name: test
+fingertip_radius: 0.01
+fingers:
+  - name: f
+    base: {xyz: [0, 0, 0.1]}
+    joints:
+      - {name: a, axis: [0, 0, 1], limits: [-0.5, 0.5]}
+      - {name: b, origin: {xyz: [0.05, 0, 0]}, limits: [0, 1]}
+      - {name: c, origin: {xyz: [0.03, 0, 0]}, coupling: {joint: b, ratio: 0.5}}
+    tip: [0.02, 0, 0]
+)";
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const auto p = s.find(from);
+  EXPECT_NE(p, std::string::npos) << from;
+  return s.replace(p, from.size(), to);
+}
+}  // namespace
+
+TEST(HandYaml, ParsesMinimalHand) {
+  const auto h = parseHandYaml(kMinimal, "mini.yaml");
+  ASSERT_EQ(h.fingers.size(), 1u);
+  const auto& f = h.fingers[0];
+  EXPECT_EQ(f.dofs(), 2);
+  EXPECT_EQ(f.joints[2].coupled_to, 1);
+  EXPECT_DOUBLE_EQ(f.joints[2].upper, 0.5);
+  EXPECT_DOUBLE_EQ(f.base.translation().z(), 0.1);
+}
+
+TEST(HandYaml, ShippedDlrHandLoads) {
+  const auto h = graspmap::io::loadHandYaml(graspmap::test::sourceDir() + "/config/hands/dlr_hit_ii.yaml");
+  EXPECT_EQ(h.fingers.size(), 5u);
+  for (const auto& f : h.fingers) {
+    EXPECT_EQ(f.dofs(), 3);
+    EXPECT_EQ(f.joints.size(), 4u);
+    EXPECT_NEAR(f.joints[0].upper, 15.0 * M_PI / 180.0, 1e-9);
+    EXPECT_NEAR(f.joints[1].upper, 85.0 * M_PI / 180.0, 1e-9);
+    EXPECT_NEAR(f.joints[2].upper, 65.0 * M_PI / 180.0, 1e-9);
+  }
+}
+
+TEST(HandYaml, RpyIsUrdfConvention) {
+  // Rz(yaw) Ry(pitch) Rx(roll): roll pi/2 maps y to z.
+  const Eigen::Matrix3d R = graspmap::io::rpyToMatrix(M_PI / 2, 0, 0);
+  EXPECT_TRUE(graspmap::test::near(R * Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ(), 1e-15));
+  const Eigen::Matrix3d P = graspmap::io::rpyToMatrix(0, -M_PI / 2, 0);
+  EXPECT_TRUE(graspmap::test::near(P * Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitZ(), 1e-15));
+}
+
+TEST(HandYaml, BadInputNamesFileFieldAndLine) {
+  EXPECT_THROW_MSG(parseHandYaml("name: [unclosed", "bad.yaml"), InputError, "bad.yaml:1: malformed YAML");
+  EXPECT_THROW_MSG(parseHandYaml("- 1\n- 2\n", "list.yaml"), InputError, "must be a YAML mapping");
+  EXPECT_THROW_MSG(parseHandYaml(replace(kMinimal, "fingertip_radius: 0.01", "fingertip_radius: 0.01\ncolour: red"), "k.yaml"),
+                   InputError, "k.yaml:3: hand.colour: unknown key");
+  EXPECT_THROW_MSG(parseHandYaml(replace(kMinimal, "limits: [-0.5, 0.5]", "limits: [0.5, -0.5]"), "l.yaml"), InputError,
+                   "hand.fingers[0].joints[0].limits: lower");
+  EXPECT_THROW_MSG(parseHandYaml(replace(kMinimal, "limits: [0, 1]", "limits: [0, 90]"), "deg.yaml"), InputError,
+                   "radians expected");
+  EXPECT_THROW_MSG(parseHandYaml(replace(kMinimal, "fingertip_radius: 0.01", "fingertip_radius: -1"), "r.yaml"),
+                   InputError, "hand.fingertip_radius");
+  EXPECT_THROW_MSG(parseHandYaml(replace(kMinimal, "tip: [0.02, 0, 0]", "tip: [0.02, 0]"), "t.yaml"), InputError,
+                   "hand.fingers[0].tip: must be a list of 3 numbers");
+  EXPECT_THROW_MSG(parseHandYaml(replace(kMinimal, "tip: [0.02, 0, 0]", "tip: [0.02, .nan, 0]"), "n.yaml"), InputError,
+                   "must be finite");
+  EXPECT_THROW_MSG(parseHandYaml(replace(kMinimal, "joint: b", "joint: zz"), "c.yaml"), InputError,
+                   "'zz' is not an earlier joint");
+  EXPECT_THROW_MSG(parseHandYaml(replace(kMinimal, "    tip: [0.02, 0, 0]\n", ""), "m.yaml"), InputError,
+                   "hand.fingers[0].tip: missing");
+  EXPECT_THROW_MSG(parseHandYaml(replace(kMinimal, "axis: [0, 0, 1]", "axis: [0, 0, 0]"), "a.yaml"), InputError,
+                   "must not be zero");
+  EXPECT_THROW_MSG(parseHandYaml(replace(kMinimal, "name: b,", "name: a,"), "d.yaml"), InputError, "duplicate joint name");
+  EXPECT_THROW_MSG(parseHandYaml(replace(kMinimal, "limits: [0, 1]", "limits: [0, x]"), "x.yaml"), InputError,
+                   "'x' is not a number");
+}

@@ -1,0 +1,88 @@
+#pragma once
+// Shared test helpers: Eigen comparisons with tolerance, "throws with this message", temporary
+// directories and running the graspmap binary.
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+/// Expects `stmt` to throw `type` whose what() contains `substring`.
+#define EXPECT_THROW_MSG(stmt, type, substring)                                                     \
+  do {                                                                                              \
+    bool thrown_ = false;                                                                           \
+    try {                                                                                           \
+      stmt;                                                                                         \
+    } catch (const type& e_) {                                                                      \
+      thrown_ = true;                                                                               \
+      EXPECT_NE(std::string(e_.what()).find(substring), std::string::npos)                          \
+          << "message: " << e_.what() << "\n  expected to contain: " << (substring);               \
+    } catch (const std::exception& e_) {                                                            \
+      ADD_FAILURE() << "threw another exception: " << e_.what();                                    \
+      thrown_ = true;                                                                               \
+    }                                                                                               \
+    if (!thrown_) ADD_FAILURE() << "expected " #type " from: " #stmt;                               \
+  } while (0)
+
+namespace graspmap::test {
+
+inline ::testing::AssertionResult near(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double tol) {
+  if ((a - b).norm() <= tol) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "(" << a.transpose() << ") vs (" << b.transpose() << "), |diff| = "
+                                       << (a - b).norm() << " > " << tol;
+}
+
+/// A fresh directory under the test temp dir, removed at destruction.
+class TempDir {
+ public:
+  TempDir() {
+    static int counter = 0;
+    path_ = std::filesystem::temp_directory_path() /
+            ("graspmap-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  [[nodiscard]] std::string file(const std::string& name) const { return (path_ / name).string(); }
+  [[nodiscard]] std::string write(const std::string& name, const std::string& bytes) const {
+    std::ofstream(file(name), std::ios::binary) << bytes;
+    return file(name);
+  }
+  [[nodiscard]] const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+struct RunResult {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+/// Runs the graspmap tool with `args` (shell-quoted by the caller), capturing stdout and stderr.
+inline RunResult runTool(const std::string& args) {
+  TempDir tmp;
+  const std::string out = tmp.file("stdout"), err = tmp.file("stderr");
+  const std::string cmd = std::string(GRASPMAP_BIN) + " " + args + " >" + out + " 2>" + err;
+  const int status = std::system(cmd.c_str());
+  RunResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  auto slurp = [](const std::string& p) {
+    std::ifstream in(p);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  r.out = slurp(out);
+  r.err = slurp(err);
+  return r;
+}
+
+inline std::string sourceDir() { return GRASPMAP_SOURCE_DIR; }
+
+}  // namespace graspmap::test
