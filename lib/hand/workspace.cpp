@@ -3,7 +3,11 @@
 
 #include <octomap/OcTree.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 #include "graspmap/core/error.hpp"
@@ -78,7 +82,22 @@ std::string FingertipWorkspace::octreeBinary() const {
   tree.updateInnerOccupancy();
   tree.prune();
   std::ostringstream out;
-  tree.writeBinary(out);
+  {
+    // liboctomap prints progress (" done.") on stderr while writing; a library must not
+    // (batch logs), so stderr is pointed at /dev/null for the call. Not thread-safe with other
+    // writers to fd 2; only the CLI's single-threaded writer calls this.
+    std::fflush(stderr);
+    const int saved = ::dup(2);
+    const int devnull = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
+    if (saved >= 0 && devnull >= 0) ::dup2(devnull, 2);
+    tree.writeBinary(out);
+    std::fflush(stderr);
+    if (saved >= 0) {
+      ::dup2(saved, 2);
+      ::close(saved);
+    }
+    if (devnull >= 0) ::close(devnull);
+  }
   return out.str();
 }
 

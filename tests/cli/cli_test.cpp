@@ -83,6 +83,7 @@ TEST(Cli, HandInfoAndWorkspace) {
   TempDir dir;
   const auto ws = runTool("hand workspace " + hand + " --resolution 0.005 -o " + dir.file("ws"));
   ASSERT_EQ(ws.exit_code, 0) << ws.err;
+  EXPECT_EQ(ws.err, "");  // no library chatter on stderr
   for (const char* f : {"thumb", "index", "middle", "ring", "little"}) {
     const std::string path = dir.file("ws") + "/" + f + ".bt";
     ASSERT_TRUE(std::filesystem::exists(path)) << path;
