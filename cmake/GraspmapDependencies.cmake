@@ -8,7 +8,7 @@ find_package(CGAL REQUIRED)
 find_package(assimp REQUIRED)
 find_package(NLopt REQUIRED)
 find_package(octomap REQUIRED)
-find_package(Qhull REQUIRED)
+find_package(Qhull CONFIG REQUIRED)  # CONFIG: PCL puts its own FindQhull module on the path
 find_package(TBB REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)

@@ -18,3 +18,7 @@ graspmap_test(hand_test hand/kinematics_test.cpp hand/workspace_test.cpp)
 graspmap_test(io_test io/object_io_test.cpp io/hand_yaml_test.cpp)
 graspmap_test(cli_test cli/cli_test.cpp)
 add_dependencies(cli_test graspmap)
+
+add_test(NAME PackageConfig.FindPackageFromInstallTree
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cmake/package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(PackageConfig.FindPackageFromInstallTree PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)

@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.25)
+project(consumer C CXX)
+find_package(graspmap REQUIRED)
+add_executable(c main.cpp)
+target_link_libraries(c PRIVATE graspmap::core)
