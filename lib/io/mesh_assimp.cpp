@@ -1,4 +1,5 @@
 // assimp is included here only.
+#include <assimp/BaseImporter.h>
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
@@ -6,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <vector>
 
 #include "graspmap/core/error.hpp"
 #include "graspmap/io/object_io.hpp"
@@ -61,6 +63,20 @@ object::TriangleMesh parseMesh(const std::string& bytes, const std::string& form
   }
 
   Assimp::Importer importer;
+  // Only the importer of the requested format stays registered: assimp's fallback of trying
+  // every other importer on a file that its own importer rejects is exactly the attack surface
+  // that Debian's assimp 5.2 has not been fuzzed for.
+  Assimp::BaseImporter* keep = importer.GetImporter(format.c_str());
+  if (keep == nullptr) throw InputError(source + ": this assimp build has no " + format + " importer");
+  std::vector<Assimp::BaseImporter*> others;
+  for (std::size_t i = 0; i < importer.GetImporterCount(); ++i) {
+    Assimp::BaseImporter* imp = importer.GetImporter(i);
+    if (imp != nullptr && imp != keep) others.push_back(imp);
+  }
+  for (Assimp::BaseImporter* imp : others) {
+    importer.UnregisterLoader(imp);
+    delete imp;  // unregistered importers are no longer owned by the Importer
+  }
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
   const unsigned flags = aiProcess_Triangulate | aiProcess_SortByPType | aiProcess_PreTransformVertices;
   const aiScene* scene = importer.ReadFileFromMemory(bytes.data(), bytes.size(), flags, format.c_str());
