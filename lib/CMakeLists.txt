@@ -2,6 +2,7 @@
 # graspmap::object - object model: mesh, sampling, mass properties, inscribed cylinder,
 #                    distance queries (CGAL, private) and cloud normals (PCL, private)
 # graspmap::hand   - hand model, kinematics, IK (NLopt, private), workspaces (OctoMap, private)
+# graspmap::grasp  - contacts, wrenches, force closure, epsilon (qhull, private), ICR
 # graspmap::io     - files, assimp/PCL loaders, YAML parsers
 # graspmap::core   - all of the above
 function(graspmap_library name)
@@ -32,13 +33,18 @@ graspmap_library(hand
   PUBLIC graspmap::base
   PRIVATE NLopt::nlopt graspmap_octomap)
 
+graspmap_library(grasp
+  SOURCES grasp/wrench.cpp grasp/quality.cpp grasp/qhull_epsilon.cpp
+  PUBLIC graspmap::base
+  PRIVATE Qhull::qhull_r)
+
 graspmap_library(io
-  SOURCES io/files.cpp io/object_io.cpp io/mesh_assimp.cpp io/cloud_pcl.cpp io/hand_yaml.cpp
-  PUBLIC graspmap::object graspmap::hand
+  SOURCES io/files.cpp io/object_io.cpp io/mesh_assimp.cpp io/cloud_pcl.cpp io/hand_yaml.cpp io/contacts_csv.cpp
+  PUBLIC graspmap::object graspmap::hand graspmap::grasp
   PRIVATE assimp::assimp graspmap_pcl yaml-cpp)
 
 add_library(graspmap_core INTERFACE)
 add_library(graspmap::core ALIAS graspmap_core)
 set_target_properties(graspmap_core PROPERTIES EXPORT_NAME core)
-target_link_libraries(graspmap_core INTERFACE graspmap::base graspmap::object graspmap::hand graspmap::io)
+target_link_libraries(graspmap_core INTERFACE graspmap::base graspmap::object graspmap::hand graspmap::grasp graspmap::io)
 install(TARGETS graspmap_core graspmap_pcl EXPORT graspmapTargets)

@@ -61,6 +61,7 @@ int main(int argc, char** argv) {
   std::vector<std::pair<CLI::App*, Runner>> runners;
   addObjectCommands(app, runners);
   addHandCommands(app, runners);
+  addGraspCommands(app, runners);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

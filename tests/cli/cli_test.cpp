@@ -68,9 +68,7 @@ TEST(Cli, PrimitiveRoundTrip) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(has(r.out, "\"watertight\": true"));
   // assimp reads single precision: h_top = 0.06 to 1e-7.
-  const auto pos = r.out.find("\"h_top\": ");
-  ASSERT_NE(pos, std::string::npos);
-  EXPECT_NEAR(std::stod(r.out.substr(pos + 9)), 0.06, 1e-7);
+  EXPECT_NEAR(graspmap::test::jsonNumber(r.out, "h_top"), 0.06, 1e-7);
 }
 
 TEST(Cli, HandInfoAndWorkspace) {
@@ -105,4 +103,39 @@ TEST(Cli, HandErrors) {
   EXPECT_FALSE(std::filesystem::exists(dir.file("o") + "/thumb.bt"));
   const auto usage = runTool("object info");
   EXPECT_NE(usage.exit_code, 0);
+}
+
+TEST(Cli, GraspQualityClosedFormAndErrors) {
+  TempDir dir;
+  const std::string six = dir.write("six.csv", "x,y,z,nx,ny,nz\n1,0,0,1,0,0\n-1,0,0,-1,0,0\n0,1,0,0,1,0\n0,-1,0,0,-1,0\n0,0,1,0,0,1\n0,0,-1,0,0,-1\n");
+  for (const char* method : {"fast", "hull"}) {
+    const auto r = runTool("grasp quality --contacts " + six + " --center 0,0,0 --torque-scale 1 --edges 4 --mu 0.5 --json --method " + method);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    for (const char* key : {"\"force_closure\": true", "\"epsilon_l1\": 0.28867513459481", "\"wrenches\": 24", "\"mu\": 0.5",
+                            "\"edges\": 4", "\"torque_scale\": 1"}) {
+      EXPECT_TRUE(has(r.out, key)) << key << "\n" << r.out;
+    }
+  }
+  // With the object: centre and torque scale come from the model.
+  const auto obj = runTool("grasp quality --contacts " + six + " --object " + sourceDir() + "/meshes/sphere_40mm.obj --json");
+  EXPECT_EQ(obj.exit_code, 0) << obj.err;
+  EXPECT_NEAR(graspmap::test::jsonNumber(obj.out, "torque_scale"), 0.04, 1e-6);  // icosphere radius
+  struct Case {
+    std::string args, message;
+  };
+  const Case cases[] = {
+      {"grasp quality --contacts " + six + " --center 0,0,0 --torque-scale 1 --mu 0", "mu = 0"},
+      {"grasp quality --contacts " + six + " --center 0,0,0 --torque-scale 1 --mu -1", "mu = -1"},
+      {"grasp quality --contacts " + six + " --center 0,0,0 --torque-scale 1 --edges 2", "edges = 2"},
+      {"grasp quality --contacts " + six + " --center 0,0,0", "give --object OBJ, or --center"},
+      {"grasp quality --contacts " + six + " --center 0,0,0 --torque-scale 1 --method qp", "must be 'fast' or 'hull'"},
+      {"grasp quality --contacts " + dir.write("bad.csv", "h\n1,2,3\n") + " --center 0,0,0 --torque-scale 1", "bad.csv:2: expected 6 values"},
+      {"grasp quality --contacts " + dir.write("nan.csv", "h\n1,2,3,nan,0,1\n") + " --center 0,0,0 --torque-scale 1", "non-finite"},
+      {"grasp quality --contacts " + dir.write("zero.csv", "h\n1,2,3,0,0,0\n") + " --center 0,0,0 --torque-scale 1", "zero normal"},
+  };
+  for (const auto& c : cases) {
+    const auto r = runTool(c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.args;
+    EXPECT_TRUE(has(r.err, c.message)) << c.args << "\n" << r.err;
+  }
 }

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -84,5 +85,12 @@ inline RunResult runTool(const std::string& args) {
 }
 
 inline std::string sourceDir() { return GRASPMAP_SOURCE_DIR; }
+
+/// The number after the first `"key": ` in a JSON text (NaN when absent).
+inline double jsonNumber(const std::string& json, const std::string& key) {
+  const auto pos = json.find("\"" + key + "\": ");
+  if (pos == std::string::npos) return std::nan("");
+  return std::stod(json.substr(pos + key.size() + 4));
+}
 
 }  // namespace graspmap::test

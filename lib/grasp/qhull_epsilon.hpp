@@ -1,0 +1,16 @@
+#pragma once
+// Private: the qhull reference path (libqhull_r, one qhT per call, so thread-safe).
+#include "graspmap/grasp/wrench.hpp"
+
+namespace graspmap::grasp::detail {
+
+struct HullEpsilon {
+  bool ok = false;              ///< qhull built the hull
+  double min_distance = 0.0;    ///< min over facets of -offset (signed distance of the origin)
+  int facets = 0;
+};
+
+/// Convex hull of the columns with options "Qt"; qhull's messages go to a private stream.
+[[nodiscard]] HullEpsilon qhullEpsilon(const WrenchSet& W);
+
+}  // namespace graspmap::grasp::detail

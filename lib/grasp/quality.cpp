@@ -1,0 +1,481 @@
+#include "graspmap/grasp/quality.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <Eigen/QR>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <queue>
+#include <unordered_map>
+#include <vector>
+
+#include "graspmap/core/error.hpp"
+#include "qhull_epsilon.hpp"
+
+namespace graspmap::grasp {
+
+namespace {
+/// Balls smaller than this (relative to the largest wrench norm) count as "origin on the
+/// boundary": not force closure. Documented in docs/grasp-analysis.md.
+constexpr double kEpsilonFloor = 1e-10;
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+
+double scaleOf(const WrenchSet& W) {
+  double s = 0.0;
+  for (Eigen::Index i = 0; i < W.cols(); ++i) s = std::max(s, W.col(i).norm());
+  return s;
+}
+}  // namespace
+
+const char* toString(QualityMethod m) { return m == QualityMethod::Fast ? "fast" : "hull"; }
+
+QualityMethod parseQualityMethod(const std::string& s) {
+  if (s == "fast") return QualityMethod::Fast;
+  if (s == "hull") return QualityMethod::Hull;
+  throw InputError("method = '" + s + "': must be 'fast' or 'hull'");
+}
+
+const char* toString(FcStatus s) {
+  switch (s) {
+    case FcStatus::ForceClosure: return "force_closure";
+    case FcStatus::NotForceClosure: return "not_force_closure";
+    case FcStatus::RankDeficient: return "rank_deficient";
+  }
+  return "unknown";
+}
+
+bool hasFullRank(const WrenchSet& W) {
+  if (W.cols() < 7) return false;  // the origin cannot be interior to fewer than 7 points in 6D
+  const Eigen::Matrix<double, 6, 6> G = W * W.transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(G, Eigen::EigenvaluesOnly);
+  const auto ev = es.eigenvalues();  // ascending; squares of the singular values
+  // Singular values are the square roots: a ratio of 1e-14 here is 1e-7 between the smallest
+  // and largest singular value, well above the round-off of the Gram matrix (~1e-16).
+  return ev(5) > 0.0 && ev(0) > 1e-14 * ev(5);
+}
+
+// ---- Force-closure pre-test: non-negative least squares ------------------------------------------
+
+FcStatus forceClosure(const WrenchSet& W) {
+  if (!hasFullRank(W)) return FcStatus::RankDeficient;
+  const Eigen::Index n = W.cols();
+  const Vec6 b = -W.rowwise().sum();
+  const double tol = 1e-12 * std::max(1.0, b.norm());
+  // Lawson-Hanson active-set NNLS for min |W x - b|, x >= 0.
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+  std::vector<char> passive(static_cast<std::size_t>(n), 0);
+  for (int outer = 0; outer < 3 * n; ++outer) {
+    const Eigen::VectorXd w = W.transpose() * (b - W * x);
+    Eigen::Index t = -1;
+    double best = tol;
+    for (Eigen::Index j = 0; j < n; ++j)
+      if (!passive[j] && w[j] > best) {
+        best = w[j];
+        t = j;
+      }
+    if (t < 0) break;
+    passive[t] = 1;
+    for (int inner = 0; inner < 3 * n; ++inner) {
+      std::vector<Eigen::Index> P;
+      for (Eigen::Index j = 0; j < n; ++j)
+        if (passive[j]) P.push_back(j);
+      Eigen::Matrix<double, 6, Eigen::Dynamic> A(6, static_cast<Eigen::Index>(P.size()));
+      for (std::size_t k = 0; k < P.size(); ++k) A.col(static_cast<Eigen::Index>(k)) = W.col(P[k]);
+      const Eigen::VectorXd sP = A.colPivHouseholderQr().solve(b);
+      bool feasible = true;
+      for (Eigen::Index k = 0; k < sP.size(); ++k) feasible &= sP[k] > 0.0;
+      if (feasible) {
+        x.setZero();
+        for (std::size_t k = 0; k < P.size(); ++k) x[P[k]] = sP[static_cast<Eigen::Index>(k)];
+        break;
+      }
+      double alpha = 1.0;
+      for (std::size_t k = 0; k < P.size(); ++k) {
+        const double s = sP[static_cast<Eigen::Index>(k)];
+        if (s <= 0.0) alpha = std::min(alpha, x[P[k]] / (x[P[k]] - s));
+      }
+      for (std::size_t k = 0; k < P.size(); ++k) {
+        x[P[k]] += alpha * (sP[static_cast<Eigen::Index>(k)] - x[P[k]]);
+        if (x[P[k]] <= 1e-15) {
+          x[P[k]] = 0.0;
+          passive[P[k]] = 0;
+        }
+      }
+    }
+  }
+  const double residual = (W * x - b).norm();
+  return residual <= 1e-9 * std::max(1.0, b.norm()) ? FcStatus::ForceClosure : FcStatus::NotForceClosure;
+}
+
+// ---- Reference: full hull with qhull -------------------------------------------------------------
+
+QualityResult epsilonHull(const WrenchSet& W) {
+  QualityResult r;
+  r.method = QualityMethod::Hull;
+  if (!hasFullRank(W)) {
+    r.status = FcStatus::RankDeficient;
+    return r;
+  }
+  const detail::HullEpsilon h = detail::qhullEpsilon(W);
+  r.facets = h.facets;
+  if (!h.ok) {  // qhull refused (precision): treat as degenerate, never crash
+    r.status = FcStatus::RankDeficient;
+    return r;
+  }
+  if (h.min_distance > kEpsilonFloor * scaleOf(W)) {
+    r.status = FcStatus::ForceClosure;
+    r.epsilon = h.min_distance;
+  } else {
+    r.status = FcStatus::NotForceClosure;
+  }
+  return r;
+}
+
+// ---- Reference: brute-force facet enumeration ----------------------------------------------------
+
+namespace {
+/// Unit normal of the hyperplane through 6 points and a conditioning measure (|n| before
+/// normalisation over the product of the edge lengths, 0 for affinely dependent points).
+double hyperplane(const std::array<const Vec6*, 6>& p, Vec6& n) {
+  Eigen::Matrix<double, 6, 5> D;
+  double lengths = 1.0;
+  for (int j = 0; j < 5; ++j) {
+    D.col(j) = *p[j + 1] - *p[0];
+    lengths *= std::max(D.col(j).norm(), 1e-300);
+  }
+  for (int k = 0; k < 6; ++k) {
+    Eigen::Matrix<double, 5, 5> M;
+    for (int r = 0, rr = 0; r < 6; ++r) {
+      if (r == k) continue;
+      M.row(rr++) = D.row(r);
+    }
+    n[k] = ((k % 2) ? -1.0 : 1.0) * M.determinant();
+  }
+  const double len = n.norm();
+  if (!(len > 0.0)) return 0.0;
+  n /= len;
+  return len / lengths;
+}
+}  // namespace
+
+QualityResult epsilonBruteForce(const WrenchSet& W) {
+  if (W.cols() > 24) throw InputError("brute-force epsilon: at most 24 wrenches (got " + std::to_string(W.cols()) + ")");
+  QualityResult r;
+  r.method = QualityMethod::Hull;
+  if (!hasFullRank(W)) {
+    r.status = FcStatus::RankDeficient;
+    return r;
+  }
+  const int n = static_cast<int>(W.cols());
+  std::vector<Vec6> pts(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) pts[i] = W.col(i);
+  const double scale = scaleOf(W), tol = 1e-11 * scale;
+  double best = std::numeric_limits<double>::infinity();
+  std::array<int, 6> idx{0, 1, 2, 3, 4, 5};
+  int facets = 0;
+  while (true) {
+    std::array<const Vec6*, 6> p{};
+    for (int k = 0; k < 6; ++k) p[k] = &pts[idx[k]];
+    Vec6 nrm;
+    if (hyperplane(p, nrm) > 1e-12) {
+      const double b = nrm.dot(*p[0]);
+      double hi = -1e300, lo = 1e300;
+      for (const auto& q : pts) {
+        hi = std::max(hi, nrm.dot(q) - b);
+        lo = std::min(lo, nrm.dot(q) - b);
+      }
+      if (hi <= tol) {
+        best = std::min(best, b);
+        ++facets;
+      } else if (lo >= -tol) {
+        best = std::min(best, -b);
+        ++facets;
+      }
+    }
+    int k = 5;
+    while (k >= 0 && idx[k] == n - 6 + k) --k;
+    if (k < 0) break;
+    ++idx[k];
+    for (int j = k + 1; j < 6; ++j) idx[j] = idx[j - 1] + 1;
+  }
+  r.facets = facets;
+  if (best > kEpsilonFloor * scale && std::isfinite(best)) {
+    r.status = FcStatus::ForceClosure;
+    r.epsilon = best;
+  } else {
+    r.status = FcStatus::NotForceClosure;
+  }
+  return r;
+}
+
+// ---- Fast: expanding polytope --------------------------------------------------------------------
+
+namespace {
+
+struct Facet {
+  std::array<int, 6> v{};
+  std::array<int, 6> nb{};  // nb[j]: facet across the ridge that omits v[j]
+  Vec6 n;
+  double b = 0.0;
+  bool alive = true;
+};
+
+class Epa {
+ public:
+  explicit Epa(const WrenchSet& W) : W_(W), scale_(scaleOf(W)) {}
+
+  /// Returns false on a degenerate configuration (the caller falls back to the hull).
+  bool run(QualityResult& r) {
+    if (!initialSimplex()) return false;
+    const double tol_stop = 1e-12 * scale_;
+    using Item = std::pair<double, int>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
+    for (int f = 0; f < static_cast<int>(facets_.size()); ++f) heap.push({facets_[f].b, f});
+    const int max_iterations = static_cast<int>(W_.cols()) + 1;
+    while (!heap.empty()) {
+      const auto [b, f] = heap.top();
+      heap.pop();
+      if (!facets_[f].alive) continue;
+      // Support of conv(W) in the facet's normal direction.
+      const Eigen::VectorXd proj = W_.transpose() * facets_[f].n;
+      Eigen::Index s = 0;
+      const double h = proj.maxCoeff(&s);
+      if (h - b <= tol_stop) {
+        r.epsilon = b;
+        r.facets = alive_;
+        return true;
+      }
+      if (++r.iterations > max_iterations || in_[static_cast<std::size_t>(s)]) return false;
+      const std::size_t before = facets_.size();
+      if (!insert(static_cast<int>(s), f)) return false;
+      for (std::size_t k = before; k < facets_.size(); ++k) heap.push({facets_[k].b, static_cast<int>(k)});
+    }
+    return false;
+  }
+
+ private:
+  Vec6 point(int i) const { return W_.col(i); }
+
+  bool initialSimplex() {
+    // Greedy: farthest point from the origin, then repeatedly the point farthest from the affine
+    // hull of those chosen.
+    const Eigen::Index n = W_.cols();
+    in_.assign(static_cast<std::size_t>(n), 0);
+    Eigen::Index first = 0;
+    double far = -1.0;
+    for (Eigen::Index i = 0; i < n; ++i)
+      if (W_.col(i).squaredNorm() > far) {
+        far = W_.col(i).squaredNorm();
+        first = i;
+      }
+    std::vector<int> chosen{static_cast<int>(first)};
+    Eigen::Matrix<double, 6, Eigen::Dynamic> Q(6, 0);
+    const Vec6 p0 = point(static_cast<int>(first));
+    for (int dim = 0; dim < 6; ++dim) {
+      Eigen::Index best = -1;
+      double best_d = 1e-9 * scale_;
+      Vec6 best_res;
+      for (Eigen::Index i = 0; i < n; ++i) {
+        Vec6 d = W_.col(i) - p0;
+        if (Q.cols() > 0) d -= Q * (Q.transpose() * d);
+        const double len = d.norm();
+        if (len > best_d) {
+          best_d = len;
+          best = i;
+          best_res = d;
+        }
+      }
+      if (best < 0) return false;
+      chosen.push_back(static_cast<int>(best));
+      Q.conservativeResize(6, Q.cols() + 1);
+      Q.col(Q.cols() - 1) = best_res / best_d;
+    }
+    interior_.setZero();
+    for (int c : chosen) {
+      interior_ += point(c);
+      in_[static_cast<std::size_t>(c)] = 1;
+    }
+    interior_ /= 7.0;
+    std::unordered_map<std::uint64_t, std::pair<int, int>> ridges;  // ridge -> (facet, slot)
+    for (int omit = 0; omit < 7; ++omit) {
+      std::array<int, 6> v{};
+      for (int k = 0, j = 0; k < 7; ++k)
+        if (k != omit) v[j++] = chosen[k];
+      if (!addFacet(v)) return false;
+    }
+    for (int f = 0; f < 7; ++f) link(f, ridges);
+    return true;
+  }
+
+  static std::uint64_t ridgeKey(const std::array<int, 6>& v, int omit) {
+    std::array<int, 5> r{};
+    for (int k = 0, j = 0; k < 6; ++k)
+      if (k != omit) r[j++] = v[k];
+    std::sort(r.begin(), r.end());
+    std::uint64_t key = 0;
+    for (int x : r) key = (key << 12) | static_cast<std::uint64_t>(x);
+    return key;
+  }
+
+  /// Connects facet f's ridges with earlier facets that share them.
+  void link(int f, std::unordered_map<std::uint64_t, std::pair<int, int>>& ridges) {
+    for (int j = 0; j < 6; ++j) {
+      const std::uint64_t key = ridgeKey(facets_[f].v, j);
+      auto it = ridges.find(key);
+      if (it == ridges.end()) {
+        ridges.emplace(key, std::pair{f, j});
+      } else {
+        facets_[f].nb[j] = it->second.first;
+        facets_[it->second.first].nb[it->second.second] = f;
+        ridges.erase(it);
+      }
+    }
+  }
+
+  bool addFacet(const std::array<int, 6>& v) {
+    Facet F;
+    F.v = v;
+    F.nb.fill(-1);
+    std::array<Vec6, 6> pts;
+    std::array<const Vec6*, 6> p{};
+    for (int k = 0; k < 6; ++k) {
+      pts[k] = point(v[k]);
+      p[k] = &pts[k];
+    }
+    if (hyperplane(p, F.n) < 1e-10) return false;  // nearly degenerate simplex: let qhull decide
+    if (F.n.dot(interior_ - pts[0]) > 0.0) F.n = -F.n;
+    F.b = F.n.dot(pts[0]);
+    facets_.push_back(F);
+    ++alive_;
+    return true;
+  }
+
+  bool insert(int s, int start) {
+    const Vec6 ps = point(s);
+    const double tol_vis = 1e-12 * scale_;
+    std::vector<int> visible{start};
+    std::vector<char> mark(facets_.size(), 0);  // 1 visible, 2 not visible
+    mark[static_cast<std::size_t>(start)] = 1;
+    for (std::size_t q = 0; q < visible.size(); ++q) {
+      for (int g : facets_[static_cast<std::size_t>(visible[q])].nb) {
+        if (g < 0) return false;
+        if (mark[static_cast<std::size_t>(g)]) continue;
+        const bool vis = facets_[g].n.dot(ps) - facets_[g].b > tol_vis;
+        mark[static_cast<std::size_t>(g)] = vis ? 1 : 2;
+        if (vis) visible.push_back(g);
+      }
+    }
+    std::unordered_map<std::uint64_t, std::pair<int, int>> ridges;
+    for (int f : visible) {
+      for (int j = 0; j < 6; ++j) {
+        const int g = facets_[f].nb[j];
+        if (mark[static_cast<std::size_t>(g)] == 1) continue;
+        std::array<int, 6> v = facets_[f].v;
+        v[j] = s;  // the horizon ridge plus the new point
+        if (!addFacet(v)) return false;
+        const int nf = static_cast<int>(facets_.size()) - 1;
+        facets_[nf].nb[j] = g;
+        for (int& back : facets_[g].nb)
+          if (back == f) back = nf;
+        // Register the new facet's other ridges (all contain s) for pairing among new facets.
+        for (int k = 0; k < 6; ++k) {
+          if (k == j) continue;
+          const std::uint64_t key = ridgeKey(facets_[nf].v, k);
+          auto it = ridges.find(key);
+          if (it == ridges.end()) {
+            ridges.emplace(key, std::pair{nf, k});
+          } else {
+            facets_[nf].nb[k] = it->second.first;
+            facets_[it->second.first].nb[it->second.second] = nf;
+            ridges.erase(it);
+          }
+        }
+      }
+    }
+    if (!ridges.empty()) return false;  // the new cone did not close: inconsistent visibility
+    for (int f : visible) {
+      facets_[f].alive = false;
+      --alive_;
+    }
+    in_[static_cast<std::size_t>(s)] = 1;
+    return true;
+  }
+
+  const WrenchSet& W_;
+  double scale_;
+  Vec6 interior_;
+  std::vector<Facet> facets_;
+  std::vector<char> in_;
+  int alive_ = 0;
+};
+
+}  // namespace
+
+QualityResult epsilonFast(const WrenchSet& W) {
+  QualityResult r;
+  r.method = QualityMethod::Fast;
+  if (!hasFullRank(W)) {
+    r.status = FcStatus::RankDeficient;
+    return r;
+  }
+  if (W.cols() >= 4096) {  // ridge keys pack 12-bit indices
+    QualityResult h = epsilonHull(W);
+    h.method = QualityMethod::Fast;
+    h.fell_back = true;
+    return h;
+  }
+  Epa epa(W);
+  if (!epa.run(r)) {
+    QualityResult h = epsilonHull(W);
+    h.method = QualityMethod::Fast;
+    h.fell_back = true;
+    h.iterations = r.iterations;
+    return h;
+  }
+  if (r.epsilon > kEpsilonFloor * scaleOf(W)) {
+    r.status = FcStatus::ForceClosure;
+  } else {
+    r.status = FcStatus::NotForceClosure;
+    r.epsilon = 0.0;
+  }
+  return r;
+}
+
+QualityResult epsilon(const WrenchSet& W, QualityMethod method) {
+  return method == QualityMethod::Hull ? epsilonHull(W) : epsilonFast(W);
+}
+
+QualityResult epsilonLinf(const WrenchSet& W, int edges, QualityMethod method) {
+  if (edges < 1 || W.cols() % edges != 0) throw InputError("epsilon_Linf: wrench count is not a multiple of the edges");
+  const auto contacts = static_cast<int>(W.cols() / edges);
+  // Each contact contributes conv({0} U its primitive wrenches): a normal force in [0, 1] per
+  // contact (Ferrari & Canny's L-infinity metric). Vertices of the Minkowski sum are among the
+  // sums of one choice (an edge or zero) per contact.
+  const int choices = edges + 1;
+  const double count = std::pow(static_cast<double>(choices), contacts);
+  if (count > 200000.0) {
+    throw InputError("epsilon_Linf: " + std::to_string(choices) + "^" + std::to_string(contacts) +
+                     " Minkowski-sum points exceed the limit of 200000 (use fewer edges or contacts)");
+  }
+  const auto total = static_cast<Eigen::Index>(count);
+  WrenchSet S(6, total);
+  std::vector<int> idx(static_cast<std::size_t>(contacts), 0);
+  for (Eigen::Index i = 0; i < total; ++i) {
+    Vec6 sum = Vec6::Zero();
+    for (int c = 0; c < contacts; ++c) {
+      const int k = idx[static_cast<std::size_t>(c)];
+      if (k < edges) sum += W.col(c * edges + k);
+    }
+    S.col(i) = sum;
+    for (int c = 0; c < contacts; ++c) {
+      if (++idx[static_cast<std::size_t>(c)] < choices) break;
+      idx[static_cast<std::size_t>(c)] = 0;
+    }
+  }
+  return epsilon(S, method);
+}
+
+}  // namespace graspmap::grasp

@@ -1,0 +1,58 @@
+#include "graspmap/grasp/wrench.hpp"
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <string>
+
+#include "graspmap/core/error.hpp"
+
+namespace graspmap::grasp {
+
+void ContactModel::validate() const {
+  if (!(mu > 0.0) || !std::isfinite(mu)) throw InputError("mu = " + std::to_string(mu) + ": must be a finite number > 0");
+  if (edges < 3 || edges > 64) throw InputError("edges = " + std::to_string(edges) + ": must be in [3, 64]");
+}
+
+void tangentBasis(const Eigen::Vector3d& n, Eigen::Vector3d& t1, Eigen::Vector3d& t2) {
+  int k = 0;
+  for (int i = 1; i < 3; ++i)
+    if (std::abs(n[i]) < std::abs(n[k])) k = i;
+  t1 = n.cross(Eigen::Vector3d::Unit(k)).normalized();
+  t2 = n.cross(t1);
+}
+
+void contactWrenches(const Contact& c, const ContactModel& model, const Eigen::Vector3d& center, double inv_L,
+                     WrenchSet& out, Eigen::Index first) {
+  const Eigen::Vector3d n = -c.normal;
+  Eigen::Vector3d t1, t2;
+  tangentBasis(n, t1, t2);
+  const Eigen::Vector3d r = c.position - center;
+  for (int k = 0; k < model.edges; ++k) {
+    const double a = 2.0 * M_PI * k / model.edges;
+    const Eigen::Vector3d f = n + model.mu * (std::cos(a) * t1 + std::sin(a) * t2);
+    out.col(first + k).head<3>() = f;
+    out.col(first + k).tail<3>() = r.cross(f) * inv_L;
+  }
+}
+
+WrenchSet primitiveWrenches(const std::vector<Contact>& contacts, const ContactModel& model,
+                            const Eigen::Vector3d& center, double torque_scale) {
+  model.validate();
+  if (!(torque_scale > 0.0) || !std::isfinite(torque_scale)) {
+    throw InputError("torque_scale = " + std::to_string(torque_scale) + ": must be a finite number > 0");
+  }
+  if (!center.allFinite()) throw InputError("center: must be finite");
+  WrenchSet W(6, static_cast<Eigen::Index>(contacts.size()) * model.edges);
+  for (std::size_t i = 0; i < contacts.size(); ++i) {
+    Contact c = contacts[i];
+    if (!c.position.allFinite()) throw InputError("contact " + std::to_string(i) + ": position is not finite");
+    if (!c.normal.allFinite() || c.normal.norm() < 1e-12) {
+      throw InputError("contact " + std::to_string(i) + ": normal must be finite and non-zero");
+    }
+    c.normal.normalize();
+    contactWrenches(c, model, center, 1.0 / torque_scale, W, static_cast<Eigen::Index>(i) * model.edges);
+  }
+  return W;
+}
+
+}  // namespace graspmap::grasp

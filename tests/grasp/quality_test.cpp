@@ -1,0 +1,225 @@
+#include "graspmap/grasp/quality.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "graspmap/core/error.hpp"
+#include "grasp_fixtures.hpp"
+#include "test_helpers.hpp"
+
+using namespace graspmap::grasp;
+using graspmap::SplitMix64;
+
+namespace {
+const QualityMethod kMethods[] = {QualityMethod::Fast, QualityMethod::Hull};
+
+std::vector<Contact> sixAxisContacts() {
+  std::vector<Contact> cs;
+  for (int i = 0; i < 3; ++i)
+    for (int s : {1, -1}) cs.push_back({s * Eigen::Vector3d::Unit(i), s * Eigen::Vector3d::Unit(i)});
+  return cs;
+}
+}  // namespace
+
+TEST(Wrench, TangentBasisFollowsDesign) {
+  // n = -x: |n_y| = |n_z| = 0, lowest index -> a = y; t1 = n x y = -z; t2 = n x t1 = -y.
+  Eigen::Vector3d t1, t2;
+  tangentBasis(-Eigen::Vector3d::UnitX(), t1, t2);
+  EXPECT_TRUE(graspmap::test::near(t1, -Eigen::Vector3d::UnitZ(), 1e-15));
+  EXPECT_TRUE(graspmap::test::near(t2, -Eigen::Vector3d::UnitY(), 1e-15));
+}
+
+TEST(Wrench, PrimitiveWrenchesFollowDesign) {
+  // Contact at (0.1, 0, 0) with outward normal +x, c = 0, L = 0.2, mu = 0.5, m = 4:
+  // f_0 = -x + 0.5 t1 = (-1, 0, -0.5), torque = (0.1,0,0) x f_0 / 0.2 = (0, 0.25, 0).
+  const WrenchSet W = primitiveWrenches({{Eigen::Vector3d(0.1, 0, 0), Eigen::Vector3d::UnitX()}}, {0.5, 4},
+                                        Eigen::Vector3d::Zero(), 0.2);
+  ASSERT_EQ(W.cols(), 4);
+  Eigen::Matrix<double, 6, 1> expected;
+  expected << -1, 0, -0.5, 0, 0.25, 0;
+  EXPECT_LT((W.col(0) - expected).norm(), 1e-15);
+  for (int k = 0; k < 4; ++k) EXPECT_DOUBLE_EQ(W(0, k), -1.0);  // normal component 1 (L1 metric)
+}
+
+TEST(Wrench, RejectsBadInput) {
+  const std::vector<Contact> one{{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()}};
+  EXPECT_THROW_MSG(primitiveWrenches(one, {0.0, 8}, Eigen::Vector3d::Zero(), 1.0), graspmap::InputError, "mu = 0");
+  EXPECT_THROW_MSG(primitiveWrenches(one, {0.5, 2}, Eigen::Vector3d::Zero(), 1.0), graspmap::InputError, "edges = 2");
+  EXPECT_THROW_MSG(primitiveWrenches(one, {0.5, 8}, Eigen::Vector3d::Zero(), 0.0), graspmap::InputError, "torque_scale");
+  const std::vector<Contact> zero{{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()}};
+  EXPECT_THROW_MSG(primitiveWrenches(zero, {0.5, 8}, Eigen::Vector3d::Zero(), 1.0), graspmap::InputError,
+                   "contact 0: normal must be finite and non-zero");
+}
+
+TEST(Quality, CrossPolytopeIsOneOverSqrtSix) {
+  // conv{+-e_i} in R^6: facets sum(s_i x_i) = 1 at distance 1/sqrt(6).
+  WrenchSet X = WrenchSet::Zero(6, 12);
+  for (int i = 0; i < 6; ++i) {
+    X(i, 2 * i) = 1;
+    X(i, 2 * i + 1) = -1;
+  }
+  for (QualityMethod m : kMethods) {
+    const QualityResult r = epsilon(X, m);
+    EXPECT_TRUE(r.forceClosure());
+    EXPECT_NEAR(r.epsilon, 1.0 / std::sqrt(6.0), 1e-12) << toString(m);
+  }
+  EXPECT_NEAR(epsilonBruteForce(X).epsilon, 1.0 / std::sqrt(6.0), 1e-12);
+  EXPECT_EQ(forceClosure(X), FcStatus::ForceClosure);
+}
+
+TEST(Quality, SphereWithSixAxisContacts) {
+  // Unit sphere, contacts at +-e_i, L = R = 1, m = 4. On a sphere the torque of f = n + mu t is
+  // mu (n_out x t): every primitive wrench has one force coordinate -s (normal), one mu (friction)
+  // and one torque coordinate of magnitude mu. In the pure-torque direction d = (0, b),
+  // b = (+-1, +-1, +-1)/sqrt(3), the support is mu/sqrt(3), so epsilon <= mu/sqrt(3); every force
+  // direction meets the normal components (support >= 1/sqrt(3) > mu/sqrt(3) for mu < 1) and
+  // brute-force facet enumeration confirms that the pure-torque facets are the nearest:
+  // epsilon = mu / sqrt(3).
+  for (double mu : {0.2, 0.5, 0.9}) {
+    const WrenchSet W = primitiveWrenches(sixAxisContacts(), {mu, 4}, Eigen::Vector3d::Zero(), 1.0);
+    for (QualityMethod m : kMethods) {
+      const QualityResult r = epsilon(W, m);
+      EXPECT_TRUE(r.forceClosure());
+      EXPECT_NEAR(r.epsilon, mu / std::sqrt(3.0), 1e-12) << "mu " << mu << " " << toString(m);
+    }
+    EXPECT_NEAR(epsilonBruteForce(W).epsilon, mu / std::sqrt(3.0), 1e-12);
+  }
+}
+
+TEST(Quality, TwoContactsAreNeverForceClosure) {
+  SplitMix64 rng(9);
+  for (int t = 0; t < 200; ++t) {
+    const WrenchSet W = primitiveWrenches(graspmap::test::randomEllipsoidContacts(rng, 2), {1.0, 8}, Eigen::Vector3d::Zero(), 0.05);
+    EXPECT_EQ(forceClosure(W), FcStatus::RankDeficient);
+    for (QualityMethod m : kMethods) {
+      const QualityResult r = epsilon(W, m);
+      EXPECT_FALSE(r.forceClosure());
+      EXPECT_EQ(r.epsilon, 0.0);
+    }
+  }
+}
+
+TEST(Quality, AntipodalPairOutsideFrictionConeIsNotForceClosure) {
+  // Box half-widths a = 0.05 (x), b = 0.03 (y). Pinch p1 = (-a, -d, 0) (normal -x) and
+  // p2 = (a, d, 0) (normal +x): the line p1p2 is tan(theta) = d/a = 0.6 off the normals. A third
+  // contact (0, b, 0) on the +y face. Torque about z of any equilibrium:
+  // d (F1 + F2) = a (t1 - t2) + b s3 <= a mu (F1 + F2) + b mu F3 and F3 = t1 + t2 <= mu (F1 + F2),
+  // so force closure needs d <= a mu + b mu^2: with mu = 0.3, 0.0177 < d = 0.03: not FC.
+  const double a = 0.05, b = 0.03, d = 0.03;
+  const std::vector<Contact> cs{{Eigen::Vector3d(-a, -d, 0), -Eigen::Vector3d::UnitX()},
+                                {Eigen::Vector3d(a, d, 0), Eigen::Vector3d::UnitX()},
+                                {Eigen::Vector3d(0, b, 0), Eigen::Vector3d::UnitY()}};
+  const WrenchSet W = primitiveWrenches(cs, {0.3, 8}, Eigen::Vector3d::Zero(), 0.06);
+  EXPECT_NE(forceClosure(W), FcStatus::ForceClosure);
+  for (QualityMethod m : kMethods) EXPECT_FALSE(epsilon(W, m).forceClosure()) << toString(m);
+  // Inside the cone (mu = 0.8 > tan(theta)) the same contacts hold the box.
+  const WrenchSet W2 = primitiveWrenches(cs, {0.8, 8}, Eigen::Vector3d::Zero(), 0.06);
+  EXPECT_EQ(forceClosure(W2), FcStatus::ForceClosure);
+  EXPECT_TRUE(epsilon(W2, QualityMethod::Hull).forceClosure());
+}
+
+TEST(Quality, DegenerateSetsAreResultsNotCrashes) {
+  EXPECT_EQ(epsilonFast(WrenchSet::Zero(6, 10)).status, FcStatus::RankDeficient);
+  EXPECT_EQ(epsilonHull(WrenchSet::Zero(6, 10)).status, FcStatus::RankDeficient);
+  EXPECT_EQ(epsilonFast(WrenchSet(6, 0)).status, FcStatus::RankDeficient);
+  // Coplanar contacts with parallel normals: all forces along z -> rank 3 + torques: deficient.
+  std::vector<Contact> flat;
+  for (int i = 0; i < 4; ++i) flat.push_back({Eigen::Vector3d(0.01 * i, 0.02 * (i % 2), 0), Eigen::Vector3d::UnitZ()});
+  const WrenchSet W = primitiveWrenches(flat, {0.5, 8}, Eigen::Vector3d::Zero(), 0.05);
+  EXPECT_FALSE(epsilonFast(W).forceClosure());
+  EXPECT_FALSE(epsilonHull(W).forceClosure());
+}
+
+TEST(Quality, FastEqualsHullOnThousandsOfRandomGrasps) {
+  SplitMix64 rng(2026);
+  int fc = 0, fallbacks = 0;
+  for (int contacts : {3, 4}) {
+    const int n = contacts == 3 ? 1200 : 600;
+    for (int t = 0; t < n; ++t) {
+      const WrenchSet W = primitiveWrenches(graspmap::test::randomEllipsoidContacts(rng, contacts), {0.5, 8},
+                                            Eigen::Vector3d::Zero(), 0.05);
+      const QualityResult h = epsilonHull(W);
+      const QualityResult f = epsilonFast(W);
+      ASSERT_EQ(f.forceClosure(), h.forceClosure()) << contacts << " contacts, grasp " << t;
+      ASSERT_NEAR(f.epsilon, h.epsilon, 1e-9) << contacts << " contacts, grasp " << t;
+      // The pre-test agrees with the hull's verdict.
+      ASSERT_EQ(forceClosure(W) == FcStatus::ForceClosure, h.forceClosure()) << contacts << " contacts, grasp " << t;
+      fc += h.forceClosure() ? 1 : 0;
+      fallbacks += f.fell_back ? 1 : 0;
+    }
+  }
+  EXPECT_GT(fc, 300);         // the sample exercises both verdicts
+  EXPECT_LT(fallbacks, 18);   // the hull fallback stays rare (< 1 %)
+}
+
+TEST(Quality, BruteForceEqualsHullOnSmallSets) {
+  SplitMix64 rng(77);
+  int fc = 0;
+  for (int t = 0; t < 150; ++t) {
+    const WrenchSet W = primitiveWrenches(graspmap::test::randomEllipsoidContacts(rng, 3), {0.7, 4}, Eigen::Vector3d::Zero(), 0.05);
+    const QualityResult b = epsilonBruteForce(W);
+    const QualityResult h = epsilonHull(W);
+    ASSERT_EQ(b.forceClosure(), h.forceClosure()) << t;
+    ASSERT_NEAR(b.epsilon, h.epsilon, 1e-9) << t;
+    fc += b.forceClosure() ? 1 : 0;
+  }
+  EXPECT_GT(fc, 10);
+}
+
+TEST(Quality, InvariantUnderRigidMotionOfObjectAndContacts) {
+  SplitMix64 rng(5);
+  const auto rotations = graspmap::test::axisRotations();
+  ASSERT_EQ(rotations.size(), 24u);
+  int tested = 0;
+  for (int t = 0; t < 60 && tested < 20; ++t) {
+    const auto cs = graspmap::test::randomEllipsoidContacts(rng, 4);
+    const Eigen::Vector3d c(0.003, -0.002, 0.001);
+    const QualityResult ref = epsilonFast(primitiveWrenches(cs, {0.5, 8}, c, 0.05));
+    if (!ref.forceClosure()) continue;
+    ++tested;
+    const Eigen::Matrix3d& R = rotations[static_cast<std::size_t>(t) % rotations.size()];
+    const Eigen::Vector3d shift(rng.normal(), rng.normal(), rng.normal());
+    std::vector<Contact> moved;
+    for (const auto& k : cs) moved.push_back({R * k.position + shift, R * k.normal});
+    const QualityResult r = epsilonFast(primitiveWrenches(moved, {0.5, 8}, R * c + shift, 0.05));
+    EXPECT_NEAR(r.epsilon, ref.epsilon, 1e-12);
+  }
+  EXPECT_EQ(tested, 20);
+}
+
+TEST(Quality, NonDecreasingInFriction) {
+  SplitMix64 rng(6);
+  for (int t = 0; t < 100; ++t) {
+    const auto cs = graspmap::test::randomEllipsoidContacts(rng, 3);
+    double prev = 0.0;
+    for (double mu : {0.2, 0.4, 0.6, 0.8, 1.2}) {
+      const double e = epsilonFast(primitiveWrenches(cs, {mu, 8}, Eigen::Vector3d::Zero(), 0.05)).epsilon;
+      EXPECT_GE(e, prev - 1e-12) << "grasp " << t << " mu " << mu;
+      prev = e;
+    }
+  }
+}
+
+TEST(Quality, LinfBoundsL1) {
+  // conv(U_i W_i) is inside the Minkowski sum of conv({0} U W_i) (choose zero for all contacts but
+  // one), which is inside k conv(U_i W_i) for k contacts: eps_L1 <= eps_Linf <= k eps_L1.
+  // Fast and hull agree on the Minkowski sum too.
+  SplitMix64 rng(8);
+  int checked = 0;
+  for (int t = 0; t < 16; ++t) {
+    const auto cs = graspmap::test::randomEllipsoidContacts(rng, 3);
+    const WrenchSet W = primitiveWrenches(cs, {0.5, 6}, Eigen::Vector3d::Zero(), 0.05);
+    const QualityResult l1 = epsilonFast(W);
+    const QualityResult lf = epsilonLinf(W, 6, QualityMethod::Fast);
+    const QualityResult lh = epsilonLinf(W, 6, QualityMethod::Hull);
+    EXPECT_EQ(lf.forceClosure(), l1.forceClosure());
+    EXPECT_NEAR(lf.epsilon, lh.epsilon, 1e-9);
+    if (l1.forceClosure()) {
+      EXPECT_GE(lf.epsilon, l1.epsilon - 1e-12);
+      EXPECT_LE(lf.epsilon, 3 * l1.epsilon + 1e-12);
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 1);
+}
