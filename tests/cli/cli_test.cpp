@@ -119,7 +119,9 @@ TEST(Cli, GraspQualityClosedFormAndErrors) {
   // With the object: centre and torque scale come from the model.
   const auto obj = runTool("grasp quality --contacts " + six + " --object " + sourceDir() + "/meshes/sphere_40mm.obj --json");
   EXPECT_EQ(obj.exit_code, 0) << obj.err;
-  EXPECT_NEAR(graspmap::test::jsonNumber(obj.out, "torque_scale"), 0.04, 1e-6);  // icosphere radius
+  // L = farthest surface sample: on the icosphere faces, just inside the 0.04 m vertex radius.
+  EXPECT_NEAR(graspmap::test::jsonNumber(obj.out, "torque_scale"), 0.04, 1e-4);
+  EXPECT_LE(graspmap::test::jsonNumber(obj.out, "torque_scale"), 0.04 + 1e-7);
   struct Case {
     std::string args, message;
   };
