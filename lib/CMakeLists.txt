@@ -24,7 +24,7 @@ graspmap_library(base SOURCES core/json.cpp PUBLIC Eigen3::Eigen)
 
 graspmap_library(object
   SOURCES object/mesh.cpp object/mass_properties.cpp object/sampling.cpp object/cylinder.cpp
-          object/object_model.cpp object/signed_distance.cpp object/point_cloud.cpp
+          object/object_model.cpp object/signed_distance.cpp object/point_cloud.cpp object/neighbours.cpp
   PUBLIC graspmap::base
   PRIVATE CGAL::CGAL graspmap_pcl)
 
@@ -34,12 +34,12 @@ graspmap_library(hand
   PRIVATE NLopt::nlopt graspmap_octomap)
 
 graspmap_library(grasp
-  SOURCES grasp/wrench.cpp grasp/quality.cpp grasp/qhull_epsilon.cpp
-  PUBLIC graspmap::base
+  SOURCES grasp/wrench.cpp grasp/quality.cpp grasp/qhull_epsilon.cpp grasp/icr.cpp grasp/prototype.cpp
+  PUBLIC graspmap::object graspmap::hand
   PRIVATE Qhull::qhull_r)
 
 graspmap_library(io
-  SOURCES io/files.cpp io/object_io.cpp io/mesh_assimp.cpp io/cloud_pcl.cpp io/hand_yaml.cpp io/contacts_csv.cpp
+  SOURCES io/files.cpp io/object_io.cpp io/mesh_assimp.cpp io/cloud_pcl.cpp io/hand_yaml.cpp io/contacts_csv.cpp io/regions_io.cpp
   PUBLIC graspmap::object graspmap::hand graspmap::grasp
   PRIVATE assimp::assimp graspmap_pcl yaml-cpp)
 

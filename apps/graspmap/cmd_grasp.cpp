@@ -6,7 +6,16 @@
 #include "graspmap/core/error.hpp"
 #include "graspmap/grasp/quality.hpp"
 #include "graspmap/io/contacts_csv.hpp"
+#include "graspmap/grasp/icr.hpp"
+#include "graspmap/grasp/prototype.hpp"
+#include "graspmap/hand/workspace.hpp"
+#include "graspmap/io/hand_yaml.hpp"
 #include "graspmap/io/object_io.hpp"
+#include "graspmap/io/regions_io.hpp"
+#include "graspmap/object/neighbours.hpp"
+
+#include <Eigen/Geometry>
+#include <sstream>
 
 namespace graspmap::app {
 
@@ -86,6 +95,132 @@ int runQuality(const QualityArgs& a) {
   return kExitOk;
 }
 
+struct IcrArgs {
+  std::string object;
+  std::string contacts;
+  double scale = 1.0;
+  double spacing = 0.003;
+  double quality_fraction = 0.5;
+  double mu = 0.5;
+  int edges = 8;
+  std::string hand;
+  std::string pose;
+  std::string fingers = "thumb,index,middle";
+  double resolution = 0.003;
+  bool json = false;
+  std::string regions_csv;
+  std::string ply;
+};
+
+Eigen::Isometry3d parsePose(const std::string& text) {
+  std::stringstream ss(text);
+  std::string part;
+  std::vector<double> v;
+  while (std::getline(ss, part, ',')) {
+    try {
+      v.push_back(std::stod(part));
+    } catch (const std::exception&) {
+      throw InputError("--pose = '" + text + "': '" + part + "' is not a number");
+    }
+  }
+  if (v.size() != 7) throw InputError("--pose = '" + text + "': expected x,y,z,qw,qx,qy,qz");
+  for (double d : v)
+    if (!std::isfinite(d)) throw InputError("--pose = '" + text + "': values must be finite");
+  Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
+  if (q.norm() < 1e-9) throw InputError("--pose = '" + text + "': the quaternion is zero");
+  q.normalize();
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = q.toRotationMatrix();
+  T.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+  return T;
+}
+
+std::vector<std::string> splitNames(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string part;
+  while (std::getline(ss, part, ',')) out.push_back(part);
+  return out;
+}
+
+int runIcr(const IcrArgs& a) {
+  const grasp::IcrOptions iopt{a.quality_fraction, {a.mu, a.edges}};
+  iopt.validate();
+  if (a.hand.empty() != a.pose.empty()) throw InputError("--hand and --pose go together (reachable ICR)");
+  object::ObjectOptions oopt;
+  oopt.scale = a.scale;
+  oopt.sampling.spacing = a.spacing;
+  const auto contacts = io::readContactsCsv(a.contacts);
+  std::vector<std::vector<char>> allowed;
+  std::vector<std::string> names;
+  hand::HandModel hm;
+  if (!a.hand.empty()) {
+    hm = io::loadHandYaml(a.hand);
+    names = splitNames(a.fingers);
+    if (names.size() != contacts.size()) {
+      throw InputError("--fingers names " + std::to_string(names.size()) + " fingers but " + a.contacts + " has " +
+                       std::to_string(contacts.size()) + " contacts");
+    }
+    for (const auto& n : names)
+      if (hm.fingerIndex(n) < 0) throw InputError("--fingers: the hand has no finger '" + n + "'");
+  } else {
+    for (std::size_t i = 0; i < contacts.size(); ++i) names.push_back("finger" + std::to_string(i));
+  }
+  const object::ObjectModel m = io::loadObject(a.object, oopt);
+  for (const auto& w : m.warnings) warn(w);
+  const object::NeighbourGraph graph =
+      object::buildNeighbourGraph(m.samples.points, object::defaultNeighbourRadius(m.samples.points));
+  const grasp::IcrProblem problem{&m.samples, &graph, m.center_of_mass, m.torque_scale};
+  std::vector<std::uint32_t> prototype;
+  json::Array snaps;
+  for (const auto& c : contacts) {
+    const std::uint32_t s = object::nearestPoint(m.samples.points, c.position);
+    const double d = (m.samples.points[s] - c.position).norm();
+    if (d > 2.0 * a.spacing) {
+      warn("contact (" + std::to_string(c.position.x()) + ", " + std::to_string(c.position.y()) + ", " +
+           std::to_string(c.position.z()) + ") is " + std::to_string(d) + " m from the nearest surface sample");
+    }
+    prototype.push_back(s);
+    snaps.emplace_back(d);
+  }
+  if (!a.hand.empty()) {
+    const Eigen::Isometry3d T = parsePose(a.pose);
+    hand::WorkspaceOptions wopt;
+    wopt.resolution = a.resolution;
+    for (const auto& n : names) {
+      const hand::FingertipWorkspace ws = hand::computeWorkspace(hm.fingers[hm.fingerIndex(n)], wopt);
+      allowed.push_back(grasp::reachableSamples(m.samples, ws, T, hm.fingertip_radius));
+    }
+  }
+  const grasp::IcrResult r = grasp::computeIcr(problem, prototype, iopt, allowed.empty() ? nullptr : &allowed);
+  if (!r.ok) throw InputError("no contact regions: " + r.failure);
+  if (!a.regions_csv.empty()) io::writeRegionsCsv(m.samples, r.regions, names, a.regions_csv);
+  if (!a.ply.empty()) io::writeRegionsPly(m.samples, r.regions, a.ply);
+  json::Array regions;
+  for (std::size_t i = 0; i < r.regions.size(); ++i) {
+    regions.emplace_back(json::Object{{"finger", names[i]}, {"samples", r.regions[i].size()}, {"area", r.areas[i]}});
+  }
+  if (a.json) {
+    printJson(json::Object{{"object", a.object},
+                           {"epsilon_prototype", r.epsilon_prototype},
+                           {"rho", r.rho},
+                           {"quality_fraction", a.quality_fraction},
+                           {"mu", a.mu},
+                           {"edges", a.edges},
+                           {"reachable", !a.hand.empty()},
+                           {"samples", m.samples.size()},
+                           {"snap_distances", snaps},
+                           {"regions", regions}});
+  } else {
+    std::printf("prototype       epsilon = %.9g, rho = %.9g (q = %g)%s\n", r.epsilon_prototype, r.rho, a.quality_fraction,
+                a.hand.empty() ? "" : ", reachable from the given hand pose");
+    for (std::size_t i = 0; i < r.regions.size(); ++i) {
+      std::printf("region %-8s %zu samples, %.4g cm^2\n", names[i].c_str(), r.regions[i].size(), r.areas[i] * 1e4);
+    }
+  }
+  return kExitOk;
+}
+
 }  // namespace
 
 void addGraspCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners) {
@@ -104,6 +239,24 @@ void addGraspCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& 
   qc->add_option("--metric", q.metric, "l1 (default) or linf (also report epsilon_Linf)");
   qc->add_flag("--json", q.json, "Machine-readable output");
   runners.emplace_back(qc, [] { return runQuality(q); });
+
+  static IcrArgs ic;
+  CLI::App* icr = gc->add_subcommand("icr", "Independent contact regions from a prototype grasp (reachable with --hand/--pose)");
+  icr->add_option("--object", ic.object, "Object mesh or cloud")->required();
+  icr->add_option("--contacts", ic.contacts, "Prototype contacts CSV (snapped to the nearest surface samples)")->required();
+  icr->add_option("--scale", ic.scale, "Scale of the object file's coordinates");
+  icr->add_option("--spacing", ic.spacing, "Surface sample spacing (m)");
+  icr->add_option("--quality-fraction", ic.quality_fraction, "q: guaranteed fraction of the prototype's epsilon");
+  icr->add_option("--mu", ic.mu, "Coulomb friction coefficient");
+  icr->add_option("--edges", ic.edges, "Friction cone edges");
+  icr->add_option("--hand", ic.hand, "Hand description (YAML) for reachable regions");
+  icr->add_option("--pose", ic.pose, "Hand pose x,y,z,qw,qx,qy,qz (hand frame in the object frame)");
+  icr->add_option("--fingers", ic.fingers, "Fingers of the contacts, in CSV order");
+  icr->add_option("--resolution", ic.resolution, "Fingertip workspace resolution (m)");
+  icr->add_option("--regions-csv", ic.regions_csv, "Write finger,x,y,z,nx,ny,nz for every region sample");
+  icr->add_option("--ply", ic.ply, "Write the samples coloured by region (PLY)");
+  icr->add_flag("--json", ic.json, "Machine-readable output");
+  runners.emplace_back(icr, [] { return runIcr(ic); });
 }
 
 }  // namespace graspmap::app

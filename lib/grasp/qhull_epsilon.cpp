@@ -19,8 +19,10 @@ std::FILE* sink() {
 }
 }  // namespace
 
-HullEpsilon qhullEpsilon(const WrenchSet& W) {
-  HullEpsilon out;
+namespace {
+/// Runs qhull on the columns of W and calls visit(qh) on success; frees everything after.
+template <typename Visit>
+bool withHull(const WrenchSet& W, Visit&& visit) {
   std::vector<coordT> pts(static_cast<std::size_t>(W.size()));
   for (Eigen::Index i = 0; i < W.cols(); ++i)
     for (int k = 0; k < 6; ++k) pts[static_cast<std::size_t>(i * 6 + k)] = W(k, i);
@@ -30,8 +32,17 @@ HullEpsilon qhullEpsilon(const WrenchSet& W) {
   qh_zero(qh, err);
   char options[] = "qhull Qt";
   const int exitcode = qh_new_qhull(qh, 6, static_cast<int>(W.cols()), pts.data(), False, options, err, err);
-  if (exitcode == 0) {
-    out.ok = true;
+  if (exitcode == 0) visit(qh);
+  qh_freeqhull(qh, !qh_ALL);
+  int curlong = 0, totlong = 0;
+  qh_memfreeshort(qh, &curlong, &totlong);
+  return exitcode == 0;
+}
+}  // namespace
+
+HullEpsilon qhullEpsilon(const WrenchSet& W) {
+  HullEpsilon out;
+  out.ok = withHull(W, [&](qhT* qh) {
     double best = std::numeric_limits<double>::infinity();
     facetT* facet;
     FORALLfacets {
@@ -39,10 +50,24 @@ HullEpsilon qhullEpsilon(const WrenchSet& W) {
       ++out.facets;
     }
     out.min_distance = best;
-  }
-  qh_freeqhull(qh, !qh_ALL);
-  int curlong = 0, totlong = 0;
-  qh_memfreeshort(qh, &curlong, &totlong);
+  });
+  return out;
+}
+
+std::vector<HullFacet> qhullFacets(const WrenchSet& W) {
+  std::vector<HullFacet> out;
+  withHull(W, [&](qhT* qh) {
+    facetT* facet;
+    FORALLfacets {
+      HullFacet f;
+      for (int k = 0; k < 6; ++k) f.normal[k] = facet->normal[k];
+      f.distance = -facet->offset;
+      vertexT* vertex;
+      vertexT** vertexp;
+      FOREACHvertex_(facet->vertices) { f.vertices.push_back(qh_pointid(qh, vertex->point)); }
+      out.push_back(std::move(f));
+    }
+  });
   return out;
 }
 

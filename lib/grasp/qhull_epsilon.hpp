@@ -1,5 +1,7 @@
 #pragma once
 // Private: the qhull reference path (libqhull_r, one qhT per call, so thread-safe).
+#include <vector>
+
 #include "graspmap/grasp/wrench.hpp"
 
 namespace graspmap::grasp::detail {
@@ -12,5 +14,14 @@ struct HullEpsilon {
 
 /// Convex hull of the columns with options "Qt"; qhull's messages go to a private stream.
 [[nodiscard]] HullEpsilon qhullEpsilon(const WrenchSet& W);
+
+struct HullFacet {
+  Eigen::Matrix<double, 6, 1> normal;  ///< outward unit normal
+  double distance = 0.0;               ///< signed distance of the plane from the origin (-offset)
+  std::vector<int> vertices;           ///< column indices of W
+};
+
+/// The full hull (facets with their vertices); empty when qhull fails.
+[[nodiscard]] std::vector<HullFacet> qhullFacets(const WrenchSet& W);
 
 }  // namespace graspmap::grasp::detail

@@ -141,3 +141,45 @@ TEST(Cli, GraspQualityClosedFormAndErrors) {
     EXPECT_TRUE(has(r.err, c.message)) << c.args << "\n" << r.err;
   }
 }
+
+TEST(Cli, GraspIcrOutputsAndErrors) {
+  TempDir dir;
+  const std::string tri = dir.write("tri.csv", "x,y,z,nx,ny,nz\n0.04,0,0,1,0,0\n-0.02,0.0346,0,-0.5,0.866,0\n-0.02,-0.0346,0,-0.5,-0.866,0\n");
+  const std::string cyl = sourceDir() + "/meshes/cylinder_study.obj";
+  const auto r = runTool("grasp icr --object " + cyl + " --contacts " + tri + " --quality-fraction 0.3 --json --regions-csv " +
+                         dir.file("r.csv") + " --ply " + dir.file("r.ply"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* key : {"\"epsilon_prototype\"", "\"rho\"", "\"regions\"", "\"finger\": \"finger0\"", "\"samples\"", "\"area\""}) {
+    EXPECT_TRUE(has(r.out, key)) << key;
+  }
+  EXPECT_NEAR(graspmap::test::jsonNumber(r.out, "rho"), 0.3 * graspmap::test::jsonNumber(r.out, "epsilon_prototype"), 1e-12);
+  // CSV rows = the regions' sample counts.
+  const std::string csv = graspmap::io::readFile(dir.file("r.csv"));
+  EXPECT_EQ(csv.rfind("finger,x,y,z,nx,ny,nz\n", 0), 0u);
+  std::size_t total = 0, pos = 0;
+  while ((pos = r.out.find("\"samples\": ", pos)) != std::string::npos) {
+    pos += 11;
+    total += std::stoul(r.out.substr(pos));
+  }
+  const auto object_samples = static_cast<std::size_t>(graspmap::test::jsonNumber(r.out, "samples"));
+  EXPECT_EQ(static_cast<std::size_t>(std::count(csv.begin(), csv.end(), '\n')) - 1, total - object_samples);
+  const std::string ply = graspmap::io::readFile(dir.file("r.ply"));
+  EXPECT_EQ(ply.rfind("ply\nformat binary_little_endian 1.0\n", 0), 0u);
+  EXPECT_TRUE(has(ply, "property int scalar_region"));
+
+  const auto unreachable = runTool("grasp icr --object " + cyl + " --contacts " + tri + " --hand " + sourceDir() +
+                                   "/config/hands/dlr_hit_ii.yaml --pose 0,0,0.3,1,0,0,0");
+  EXPECT_EQ(unreachable.exit_code, 2);
+  EXPECT_TRUE(has(unreachable.err, "not reachable")) << unreachable.err;
+  const auto badq = runTool("grasp icr --object " + cyl + " --contacts " + tri + " --quality-fraction 0");
+  EXPECT_EQ(badq.exit_code, 2);
+  EXPECT_TRUE(has(badq.err, "quality_fraction = 0"));
+  const auto badpose = runTool("grasp icr --object " + cyl + " --contacts " + tri + " --hand " + sourceDir() +
+                               "/config/hands/dlr_hit_ii.yaml --pose 0,0,0,0,0,0,0");
+  EXPECT_EQ(badpose.exit_code, 2);
+  EXPECT_TRUE(has(badpose.err, "quaternion is zero"));
+  const auto nohand = runTool("grasp icr --object " + cyl + " --contacts " + tri + " --pose 0,0,0,1,0,0,0");
+  EXPECT_EQ(nohand.exit_code, 2);
+  EXPECT_TRUE(has(nohand.err, "--hand and --pose go together"));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("none.ply")));
+}

@@ -1,0 +1,44 @@
+#pragma once
+/// Prototype force-closure grasp search for one hand pose, and which samples each finger can
+/// reach from that pose (docs/grasp-analysis.md).
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <vector>
+
+#include "graspmap/grasp/icr.hpp"
+#include "graspmap/grasp/quality.hpp"
+#include "graspmap/hand/workspace.hpp"
+
+namespace graspmap::grasp {
+
+/// Samples whose fingertip-centre position p + r n (r = fingertip radius, n outward) lies in the
+/// finger's workspace when the hand frame is at `hand_pose` (hand frame -> object frame).
+[[nodiscard]] std::vector<char> reachableSamples(const object::SurfaceSamples& samples,
+                                                 const hand::FingertipWorkspace& workspace,
+                                                 const Eigen::Isometry3d& hand_pose, double fingertip_radius);
+
+struct PrototypeOptions {
+  ContactModel contact;
+  int initial_tries = 48;        ///< random one-per-finger draws screened by the FC pre-test
+  int improve_rounds = 2;        ///< coordinate-ascent sweeps over the fingers
+  int candidates_per_round = 16; ///< replacements tried per finger and sweep
+  std::uint64_t seed = 1;        ///< the search is a pure function of its inputs and this seed
+};
+
+struct PrototypeResult {
+  bool found = false;
+  std::vector<std::uint32_t> contacts;  ///< one sample per finger
+  double epsilon = 0.0;
+  int fc_tests = 0;    ///< NNLS pre-tests run
+  int evaluations = 0; ///< epsilon evaluations
+};
+
+/// Deterministic search: `initial_tries` random draws of one candidate per finger, each screened
+/// by the force-closure pre-test and rated by the fast epsilon; the best is improved by
+/// coordinate ascent (per finger, `candidates_per_round` random replacements, keep the best).
+[[nodiscard]] PrototypeResult findPrototype(const IcrProblem& problem,
+                                            const std::vector<std::vector<std::uint32_t>>& candidates,
+                                            const PrototypeOptions& options);
+
+}  // namespace graspmap::grasp

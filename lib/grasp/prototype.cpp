@@ -1,0 +1,71 @@
+#include "graspmap/grasp/prototype.hpp"
+
+#include "graspmap/core/error.hpp"
+#include "graspmap/core/random.hpp"
+
+namespace graspmap::grasp {
+
+std::vector<char> reachableSamples(const object::SurfaceSamples& samples, const hand::FingertipWorkspace& ws,
+                                   const Eigen::Isometry3d& hand_pose, double fingertip_radius) {
+  const Eigen::Isometry3d to_hand = hand_pose.inverse();
+  std::vector<char> out(samples.size(), 0);
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const Eigen::Vector3d tip = samples.points[i] + fingertip_radius * samples.normals[i];
+    out[i] = ws.contains(to_hand * tip) ? 1 : 0;
+  }
+  return out;
+}
+
+PrototypeResult findPrototype(const IcrProblem& P, const std::vector<std::vector<std::uint32_t>>& candidates,
+                              const PrototypeOptions& opt) {
+  opt.contact.validate();
+  if (opt.initial_tries < 1 || opt.improve_rounds < 0 || opt.candidates_per_round < 0) {
+    throw InputError("prototype search: initial_tries >= 1, improve_rounds >= 0, candidates_per_round >= 0 required");
+  }
+  PrototypeResult best;
+  for (const auto& c : candidates)
+    if (c.empty()) return best;  // a finger that reaches nothing: no grasp
+  SplitMix64 rng(opt.seed);
+  auto pick = [&](const std::vector<std::uint32_t>& c) {
+    return c[static_cast<std::size_t>(rng.next() % c.size())];
+  };
+  auto rate = [&](const std::vector<std::uint32_t>& contacts) {
+    const WrenchSet W = sampleWrenches(P, contacts, opt.contact);
+    ++best.fc_tests;
+    if (forceClosure(W) != FcStatus::ForceClosure) return 0.0;
+    ++best.evaluations;
+    const QualityResult q = epsilonFast(W);
+    return q.forceClosure() ? q.epsilon : 0.0;
+  };
+  std::vector<std::uint32_t> current(candidates.size());
+  for (int t = 0; t < opt.initial_tries; ++t) {
+    for (std::size_t f = 0; f < candidates.size(); ++f) current[f] = pick(candidates[f]);
+    const double e = rate(current);
+    if (e > best.epsilon) {
+      best.epsilon = e;
+      best.contacts = current;
+      best.found = true;
+    }
+  }
+  if (!best.found) return best;
+  for (int round = 0; round < opt.improve_rounds; ++round) {
+    bool improved = false;
+    for (std::size_t f = 0; f < candidates.size(); ++f) {
+      current = best.contacts;
+      for (int k = 0; k < opt.candidates_per_round; ++k) {
+        current[f] = pick(candidates[f]);
+        if (current[f] == best.contacts[f]) continue;
+        const double e = rate(current);
+        if (e > best.epsilon) {
+          best.epsilon = e;
+          best.contacts = current;
+          improved = true;
+        }
+      }
+    }
+    if (!improved) break;
+  }
+  return best;
+}
+
+}  // namespace graspmap::grasp

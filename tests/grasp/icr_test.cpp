@@ -1,0 +1,144 @@
+#include "graspmap/grasp/icr.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "graspmap/core/error.hpp"
+#include "graspmap/core/random.hpp"
+#include "graspmap/grasp/prototype.hpp"
+#include "graspmap/object/object_model.hpp"
+#include "test_helpers.hpp"
+
+using namespace graspmap;
+using namespace graspmap::grasp;
+
+namespace {
+
+struct Scene {
+  object::ObjectModel model;
+  object::NeighbourGraph graph;
+  IcrProblem problem;
+  std::vector<std::uint32_t> prototype;
+};
+
+/// A box-like object (non-uniform faces) with a prototype found by the deterministic search.
+const Scene& scene() {
+  static const Scene s = [] {
+    Scene sc;
+    object::ObjectOptions opt;
+    opt.sampling.spacing = 0.004;
+    sc.model = object::buildObjectModel(object::makeCylinder(0.035, 0.1, 48), "cyl", opt);
+    sc.graph = object::buildNeighbourGraph(sc.model.samples.points, object::defaultNeighbourRadius(sc.model.samples.points));
+    sc.problem = {&sc.model.samples, &sc.graph, sc.model.center_of_mass, sc.model.torque_scale};
+    std::vector<std::uint32_t> all(sc.model.samples.size());
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<std::uint32_t>(i);
+    PrototypeOptions po;
+    po.seed = 42;
+    const PrototypeResult pr = findPrototype(sc.problem, {all, all, all}, po);
+    EXPECT_TRUE(pr.found);
+    sc.prototype = pr.contacts;
+    return sc;
+  }();
+  return s;
+}
+
+bool subset(const std::vector<std::uint32_t>& a, const std::vector<std::uint32_t>& b) {
+  return std::includes(b.begin(), b.end(), a.begin(), a.end());
+}
+
+}  // namespace
+
+TEST(Icr, RegionsContainPrototypeAndAreNonTrivial) {
+  const Scene& s = scene();
+  const IcrResult r = computeIcr(s.problem, s.prototype, {0.5, {0.5, 8}});
+  ASSERT_TRUE(r.ok) << r.failure;
+  EXPECT_NEAR(r.rho, 0.5 * r.epsilon_prototype, 1e-15);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_TRUE(std::binary_search(r.regions[i].begin(), r.regions[i].end(), s.prototype[i]));
+    EXPECT_GT(r.regions[i].size(), 1u) << "finger " << i;
+    double area = 0.0;
+    for (auto k : r.regions[i]) area += s.model.samples.areas[k];
+    EXPECT_DOUBLE_EQ(r.areas[i], area);
+  }
+}
+
+TEST(Icr, EveryGraspFromTheRegionsHasAtLeastRho) {
+  // The ICR guarantee, checked with the qhull reference on many draws.
+  const Scene& s = scene();
+  const IcrOptions opt{0.5, {0.5, 8}};
+  const IcrResult r = computeIcr(s.problem, s.prototype, opt);
+  ASSERT_TRUE(r.ok);
+  SplitMix64 rng(1);
+  for (int t = 0; t < 400; ++t) {
+    std::vector<std::uint32_t> g(3);
+    for (std::size_t i = 0; i < 3; ++i) g[i] = r.regions[i][rng.next() % r.regions[i].size()];
+    const QualityResult q = epsilonHull(sampleWrenches(s.problem, g, opt.contact));
+    ASSERT_TRUE(q.forceClosure()) << "draw " << t;
+    ASSERT_GE(q.epsilon, r.rho - 1e-12) << "draw " << t;
+  }
+}
+
+TEST(Icr, RegionsDoNotShrinkWhenQualityFractionDecreases) {
+  const Scene& s = scene();
+  std::vector<std::vector<std::uint32_t>> prev;
+  for (double q : {0.9, 0.7, 0.5, 0.3}) {
+    const IcrResult r = computeIcr(s.problem, s.prototype, {q, {0.5, 8}});
+    ASSERT_TRUE(r.ok);
+    if (!prev.empty())
+      for (std::size_t i = 0; i < 3; ++i) EXPECT_TRUE(subset(prev[i], r.regions[i])) << "q " << q << " finger " << i;
+    prev = r.regions;
+  }
+}
+
+TEST(Icr, ReachableRegionsAreSubsetsOfUnrestrictedOnes) {
+  const Scene& s = scene();
+  const IcrResult full = computeIcr(s.problem, s.prototype, {0.5, {0.5, 8}});
+  // Each finger may use only the samples within 15 mm of its prototype contact.
+  std::vector<std::vector<char>> allowed(3, std::vector<char>(s.model.samples.size(), 0));
+  for (std::size_t i = 0; i < 3; ++i)
+    for (std::size_t k = 0; k < s.model.samples.size(); ++k)
+      allowed[i][k] = (s.model.samples.points[k] - s.model.samples.points[s.prototype[i]]).norm() < 0.015;
+  const IcrResult reach = computeIcr(s.problem, s.prototype, {0.5, {0.5, 8}}, &allowed);
+  ASSERT_TRUE(reach.ok);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_TRUE(subset(reach.regions[i], full.regions[i]));
+    for (auto k : reach.regions[i]) EXPECT_TRUE(allowed[i][k]);
+  }
+  // A prototype contact a finger cannot reach gives no regions.
+  allowed[1][s.prototype[1]] = 0;
+  const IcrResult none = computeIcr(s.problem, s.prototype, {0.5, {0.5, 8}}, &allowed);
+  EXPECT_FALSE(none.ok);
+  EXPECT_NE(none.failure.find("not reachable"), std::string::npos);
+}
+
+TEST(Icr, NotForceClosurePrototypeAndBadOptions) {
+  const Scene& s = scene();
+  const std::vector<std::uint32_t> same{s.prototype[0], s.prototype[0], s.prototype[0]};
+  const IcrResult r = computeIcr(s.problem, same, {0.5, {0.5, 8}});
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.failure.find("not force closure"), std::string::npos);
+  EXPECT_THROW_MSG((void)computeIcr(s.problem, s.prototype, {0.0, {0.5, 8}}), InputError, "quality_fraction = 0");
+  EXPECT_THROW_MSG((void)computeIcr(s.problem, s.prototype, {1.5, {0.5, 8}}), InputError, "quality_fraction = 1.5");
+}
+
+TEST(Prototype, DeterministicAndForceClosure) {
+  const Scene& s = scene();
+  std::vector<std::uint32_t> all(s.model.samples.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<std::uint32_t>(i);
+  PrototypeOptions po;
+  po.seed = 42;
+  const PrototypeResult a = findPrototype(s.problem, {all, all, all}, po);
+  const PrototypeResult b = findPrototype(s.problem, {all, all, all}, po);
+  ASSERT_TRUE(a.found);
+  EXPECT_EQ(a.contacts, b.contacts);
+  EXPECT_EQ(a.epsilon, b.epsilon);
+  const QualityResult q = epsilonHull(sampleWrenches(s.problem, a.contacts, po.contact));
+  EXPECT_NEAR(q.epsilon, a.epsilon, 1e-9);
+  // Improvement never loses quality against the initial draws alone.
+  PrototypeOptions no_improve = po;
+  no_improve.improve_rounds = 0;
+  EXPECT_GE(a.epsilon, findPrototype(s.problem, {all, all, all}, no_improve).epsilon);
+  // A finger without candidates: no grasp.
+  EXPECT_FALSE(findPrototype(s.problem, {all, {}, all}, po).found);
+}
