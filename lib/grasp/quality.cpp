@@ -215,6 +215,53 @@ QualityResult epsilonBruteForce(const WrenchSet& W) {
 
 namespace {
 
+/// Unit normal of the hyperplane through 6 points by Gaussian elimination with complete pivoting
+/// on the 5 x 6 matrix of edge vectors (the brute-force oracle uses cofactors instead, so the two
+/// paths share no arithmetic). Returns |last pivot| / |first pivot| (0 when dependent).
+double hyperplaneFast(const std::array<const Vec6*, 6>& p, Vec6& n) {
+  double M[5][6];
+  for (int r = 0; r < 5; ++r)
+    for (int c = 0; c < 6; ++c) M[r][c] = (*p[r + 1])[c] - (*p[0])[c];
+  int col_of[6] = {0, 1, 2, 3, 4, 5};  // column permutation
+  double first = 0.0, last = 0.0;
+  for (int k = 0; k < 5; ++k) {
+    int pr = k, pc = k;
+    double best = -1.0;
+    for (int r = k; r < 5; ++r)
+      for (int c = k; c < 6; ++c)
+        if (std::abs(M[r][c]) > best) {
+          best = std::abs(M[r][c]);
+          pr = r;
+          pc = c;
+        }
+    if (!(best > 0.0)) return 0.0;
+    if (k == 0) first = best;
+    last = best;
+    if (pr != k)
+      for (int c = 0; c < 6; ++c) std::swap(M[k][c], M[pr][c]);
+    if (pc != k) {
+      for (int r = 0; r < 5; ++r) std::swap(M[r][k], M[r][pc]);
+      std::swap(col_of[k], col_of[pc]);
+    }
+    for (int r = k + 1; r < 5; ++r) {
+      const double f = M[r][k] / M[k][k];
+      if (f == 0.0) continue;
+      for (int c = k; c < 6; ++c) M[r][c] -= f * M[k][c];
+    }
+  }
+  // Null vector: free variable (permuted column 5) = 1, back-substitute.
+  double x[6];
+  x[5] = 1.0;
+  for (int k = 4; k >= 0; --k) {
+    double sum = M[k][5];
+    for (int c = k + 1; c < 5; ++c) sum += M[k][c] * x[c];
+    x[k] = -sum / M[k][k];
+  }
+  for (int k = 0; k < 6; ++k) n[col_of[k]] = x[k];
+  n.normalize();
+  return last / first;
+}
+
 struct Facet {
   std::array<int, 6> v{};
   std::array<int, 6> nb{};  // nb[j]: facet across the ridge that omits v[j]
@@ -240,9 +287,9 @@ class Epa {
       heap.pop();
       if (!facets_[f].alive) continue;
       // Support of conv(W) in the facet's normal direction.
-      const Eigen::VectorXd proj = W_.transpose() * facets_[f].n;
+      proj_.noalias() = W_.transpose() * facets_[f].n;
       Eigen::Index s = 0;
-      const double h = proj.maxCoeff(&s);
+      const double h = proj_.maxCoeff(&s);
       if (h - b <= tol_stop) {
         r.epsilon = b;
         r.facets = alive_;
@@ -345,7 +392,7 @@ class Epa {
       pts[k] = point(v[k]);
       p[k] = &pts[k];
     }
-    if (hyperplane(p, F.n) < 1e-10) return false;  // nearly degenerate simplex: let qhull decide
+    if (hyperplaneFast(p, F.n) < 1e-10) return false;  // nearly degenerate simplex: let qhull decide
     if (F.n.dot(interior_ - pts[0]) > 0.0) F.n = -F.n;
     F.b = F.n.dot(pts[0]);
     facets_.push_back(F);
@@ -405,6 +452,7 @@ class Epa {
   }
 
   const WrenchSet& W_;
+  Eigen::VectorXd proj_;
   double scale_;
   Vec6 interior_;
   std::vector<Facet> facets_;

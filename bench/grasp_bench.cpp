@@ -1,0 +1,75 @@
+// Grasp-analysis benchmarks: epsilon per grasp (fast vs qhull), the FC pre-test, one ICR on the mug.
+// Run: build/bench/graspmap_bench --benchmark_filter=Grasp  (figures in docs/PERFORMANCE.md)
+#include <benchmark/benchmark.h>
+
+#include "graspmap/core/random.hpp"
+#include "graspmap/grasp/icr.hpp"
+#include "graspmap/grasp/prototype.hpp"
+#include "graspmap/grasp/quality.hpp"
+#include "graspmap/io/object_io.hpp"
+#include "graspmap/object/neighbours.hpp"
+
+namespace {
+using namespace graspmap;
+
+/// 64 force-closure grasps with `contacts` contacts on an ellipsoid (0.05, 0.03, 0.04) m.
+std::vector<grasp::WrenchSet> fcGrasps(int contacts) {
+  SplitMix64 rng(static_cast<std::uint64_t>(contacts));
+  std::vector<grasp::WrenchSet> out;
+  const Eigen::Vector3d ax(0.05, 0.03, 0.04);
+  while (out.size() < 64) {
+    std::vector<grasp::Contact> cs;
+    for (int c = 0; c < contacts; ++c) {
+      Eigen::Vector3d d(rng.normal(), rng.normal(), rng.normal());
+      d.normalize();
+      cs.push_back({d.cwiseProduct(ax), d.cwiseQuotient(ax).normalized()});
+    }
+    grasp::WrenchSet W = grasp::primitiveWrenches(cs, {0.5, 8}, Eigen::Vector3d::Zero(), 0.05);
+    if (grasp::forceClosure(W) == grasp::FcStatus::ForceClosure) out.push_back(std::move(W));
+  }
+  return out;
+}
+
+void BM_GraspEpsilonFast(benchmark::State& state) {
+  const auto grasps = fcGrasps(static_cast<int>(state.range(0)));
+  std::size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(grasp::epsilonFast(grasps[i++ % grasps.size()]));
+}
+BENCHMARK(BM_GraspEpsilonFast)->Arg(3)->Arg(4)->Unit(benchmark::kMicrosecond);
+
+void BM_GraspEpsilonHull(benchmark::State& state) {
+  const auto grasps = fcGrasps(static_cast<int>(state.range(0)));
+  std::size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(grasp::epsilonHull(grasps[i++ % grasps.size()]));
+}
+BENCHMARK(BM_GraspEpsilonHull)->Arg(3)->Arg(4)->Unit(benchmark::kMicrosecond);
+
+void BM_GraspForceClosurePretest(benchmark::State& state) {
+  const auto grasps = fcGrasps(static_cast<int>(state.range(0)));
+  std::size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(grasp::forceClosure(grasps[i++ % grasps.size()]));
+}
+BENCHMARK(BM_GraspForceClosurePretest)->Arg(3)->Arg(4)->Unit(benchmark::kMicrosecond);
+
+void BM_GraspIcrMug3mm(benchmark::State& state) {
+  const object::ObjectModel m = io::loadObject(std::string(GRASPMAP_SOURCE_DIR) + "/meshes/025_mug.ply", {});
+  const object::NeighbourGraph g = object::buildNeighbourGraph(m.samples.points, object::defaultNeighbourRadius(m.samples.points));
+  const grasp::IcrProblem P{&m.samples, &g, m.center_of_mass, m.torque_scale};
+  std::vector<std::uint32_t> all(m.samples.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<std::uint32_t>(i);
+  const grasp::PrototypeResult proto = grasp::findPrototype(P, {all, all, all}, {});
+  if (!proto.found) {
+    state.SkipWithError("no prototype grasp found on the mug");
+    return;
+  }
+  std::size_t total = 0;
+  for (auto _ : state) {
+    const grasp::IcrResult r = grasp::computeIcr(P, proto.contacts, {0.5, {0.5, 8}});
+    for (const auto& reg : r.regions) total += reg.size();
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["samples"] = static_cast<double>(m.samples.size());
+  state.counters["region_samples"] = static_cast<double>(total) / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_GraspIcrMug3mm)->Unit(benchmark::kMillisecond);
+}  // namespace
