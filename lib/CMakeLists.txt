@@ -3,6 +3,7 @@
 #                    distance queries (CGAL, private) and cloud normals (PCL, private)
 # graspmap::hand   - hand model, kinematics, IK (NLopt, private), workspaces (OctoMap, private)
 # graspmap::grasp  - contacts, wrenches, force closure, epsilon (qhull, private), ICR
+# graspmap::map    - voxel grid, orientation sets, nearest-valid-voxel table, map file
 # graspmap::io     - files, assimp/PCL loaders, YAML parsers
 # graspmap::core   - all of the above
 function(graspmap_library name)
@@ -38,6 +39,15 @@ graspmap_library(grasp
   PUBLIC graspmap::object graspmap::hand
   PRIVATE Qhull::qhull_r)
 
+# libxxhash has no CMake config on Debian 12.
+find_library(GRASPMAP_XXHASH_LIBRARY NAMES xxhash REQUIRED)
+find_path(GRASPMAP_XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
+graspmap_library(map
+  SOURCES map/nearest.cpp map/orientations.cpp map/map_file.cpp
+  PUBLIC graspmap::base
+  PRIVATE ${GRASPMAP_XXHASH_LIBRARY})
+target_include_directories(graspmap_map SYSTEM PRIVATE ${GRASPMAP_XXHASH_INCLUDE_DIR})
+
 graspmap_library(io
   SOURCES io/files.cpp io/object_io.cpp io/mesh_assimp.cpp io/cloud_pcl.cpp io/hand_yaml.cpp io/contacts_csv.cpp io/regions_io.cpp
   PUBLIC graspmap::object graspmap::hand graspmap::grasp
@@ -46,5 +56,5 @@ graspmap_library(io
 add_library(graspmap_core INTERFACE)
 add_library(graspmap::core ALIAS graspmap_core)
 set_target_properties(graspmap_core PROPERTIES EXPORT_NAME core)
-target_link_libraries(graspmap_core INTERFACE graspmap::base graspmap::object graspmap::hand graspmap::grasp graspmap::io)
+target_link_libraries(graspmap_core INTERFACE graspmap::base graspmap::object graspmap::hand graspmap::grasp graspmap::map graspmap::io)
 install(TARGETS graspmap_core graspmap_pcl EXPORT graspmapTargets)

@@ -16,6 +16,8 @@ graspmap_test(object_test object/mesh_test.cpp object/sampling_test.cpp object/c
                           object/object_model_test.cpp object/point_cloud_test.cpp)
 graspmap_test(hand_test hand/kinematics_test.cpp hand/workspace_test.cpp)
 graspmap_test(grasp_test grasp/quality_test.cpp grasp/icr_test.cpp)
+graspmap_test(map_test map/nearest_test.cpp map/orientations_test.cpp map/map_file_test.cpp)
+target_link_libraries(map_test PRIVATE ${GRASPMAP_XXHASH_LIBRARY})
 graspmap_test(io_test io/object_io_test.cpp io/hand_yaml_test.cpp io/contacts_csv_test.cpp)
 graspmap_test(cli_test cli/cli_test.cpp)
 add_dependencies(cli_test graspmap)

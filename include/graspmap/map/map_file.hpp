@@ -1,0 +1,81 @@
+#pragma once
+/// The graspability map and its file format (docs/map-format.md): versioned little-endian binary,
+/// a header, a section table with an xxh3-64 checksum per section, 64-byte aligned fixed-layout
+/// sections (mmap-friendly), written atomically. Links Eigen and libxxhash only, so that a
+/// robot controller can embed the reader.
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "graspmap/map/grid.hpp"
+
+namespace graspmap::map {
+
+inline constexpr std::uint32_t kFormatVersion = 1;
+
+/// One stored hand pose (paper Sec. II): the hand frame in the object frame, its grasp quality,
+/// reachable ICR sizes per finger and the finger joint configuration q_goal.
+struct PoseRecord {
+  Eigen::Quaternionf orientation = Eigen::Quaternionf::Identity();  ///< w >= 0
+  Eigen::Vector3f position = Eigen::Vector3f::Zero();                ///< m, object frame
+  float epsilon = 0.0f;
+  std::vector<std::uint32_t> ricr_samples;  ///< per finger
+  std::vector<float> ricr_area;             ///< per finger, m^2
+  std::vector<float> q_goal;                ///< all actuated joints of the participating fingers, rad
+  bool operator==(const PoseRecord& o) const;
+};
+
+struct ObjectRecord {
+  Eigen::Vector3d center_of_mass = Eigen::Vector3d::Zero();
+  Eigen::Vector3d gravity{0, 0, -1};
+  double cylinder_radius = 0.0, cylinder_h_top = 0.0, cylinder_h_bottom = 0.0;
+  Eigen::Vector3d bbox_min = Eigen::Vector3d::Zero(), bbox_max = Eigen::Vector3d::Zero();
+  double torque_scale = 0.0;
+  /// Surface samples (points and outward normals) for surface distances at runtime.
+  std::vector<Eigen::Vector3f> sample_points, sample_normals;
+  bool operator==(const ObjectRecord& o) const;
+};
+
+struct GraspMap {
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();  ///< corner of voxel (0, 0, 0), m
+  double sigma = 0.02;                               ///< voxel edge, m
+  GridDims dims;
+  std::vector<std::string> fingers;
+  std::vector<std::uint32_t> finger_dofs;  ///< per finger; q_goal holds their sum
+  /// Per voxel: first pose index and pose count (poses of a voxel are contiguous).
+  std::vector<std::uint32_t> voxel_first, voxel_count;
+  std::vector<PoseRecord> poses;
+  std::vector<std::int32_t> nearest;      ///< per voxel: nearest valid voxel (itself when valid), -1
+  std::vector<float> nearest_distance;    ///< per voxel, m
+  double zone_inscribed = 0.0;            ///< radius of the sphere inscribed in the map's bounding box
+  double zone_circumscribed = 0.0;        ///< radius of the circumscribed sphere
+  ObjectRecord object;
+  /// Provenance: ordered key/value pairs (hashes, tool version, every generation parameter).
+  std::vector<std::pair<std::string, std::string>> provenance;
+
+  [[nodiscard]] Eigen::Vector3d voxelCenter(std::size_t idx) const;
+  [[nodiscard]] std::size_t validVoxels() const;
+  [[nodiscard]] std::uint32_t totalDofs() const;
+  /// Internal consistency (sizes, ranges, contiguity); throws InputError naming `source`.
+  void validate(const std::string& source) const;
+  bool operator==(const GraspMap& o) const;
+};
+
+/// Bytes of the file (deterministic: the same map gives the same bytes).
+[[nodiscard]] std::string serializeMap(const GraspMap& map);
+/// Atomic write (temp file, fsync, rename).
+void writeMap(const GraspMap& map, const std::string& path);
+
+/// Parses and checks bytes (magic, version, sizes, every checksum, consistency). Throws InputError
+/// that says which check failed: "truncated", "checksum mismatch in section POSES", "not a graspmap
+/// file (bad magic)", "format version 7 is newer than this tool's 1".
+[[nodiscard]] GraspMap parseMap(const std::string& bytes, const std::string& source);
+
+/// Maps the file read-only (mmap), verifies it in place (sizes and every checksum, no read copy),
+/// then decodes it into a GraspMap. Throws InputError as parseMap does, naming the path.
+[[nodiscard]] GraspMap loadMap(const std::string& path);
+
+}  // namespace graspmap::map

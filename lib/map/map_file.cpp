@@ -1,0 +1,501 @@
+#include "graspmap/map/map_file.hpp"
+
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <xxhash.h>
+
+#include <algorithm>
+#include <bit>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <map>
+
+#include "graspmap/core/error.hpp"
+
+namespace graspmap::map {
+
+static_assert(std::endian::native == std::endian::little, "the map format is little-endian; add byte swapping");
+
+namespace {
+
+constexpr char kMagic[8] = {'G', 'R', 'A', 'S', 'P', 'M', 'A', 'P'};
+constexpr std::size_t kHeaderSize = 64;
+constexpr std::size_t kEntrySize = 32;
+constexpr std::size_t kAlign = 64;
+
+enum SectionId : std::uint32_t { kGrid = 1, kObject = 2, kVoxels = 3, kPoses = 4, kNearest = 5, kProvenance = 6, kFingers = 7 };
+
+const char* sectionName(std::uint32_t id) {
+  switch (id) {
+    case kGrid: return "GRID";
+    case kObject: return "OBJECT";
+    case kVoxels: return "VOXELS";
+    case kPoses: return "POSES";
+    case kNearest: return "NEAREST";
+    case kProvenance: return "PROVENANCE";
+    case kFingers: return "FINGERS";
+  }
+  return "UNKNOWN";
+}
+
+class Writer {
+ public:
+  template <typename T>
+  void put(const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    const auto* p = reinterpret_cast<const char*>(&v);
+    buf.append(p, sizeof(T));
+  }
+  void putVec(const Eigen::Vector3d& v) {
+    for (int k = 0; k < 3; ++k) put<double>(v[k]);
+  }
+  void putVecf(const Eigen::Vector3f& v) {
+    for (int k = 0; k < 3; ++k) put<float>(v[k]);
+  }
+  std::string buf;
+};
+
+class Reader {
+ public:
+  Reader(const char* data, std::size_t size, std::string where) : p_(data), end_(data + size), where_(std::move(where)) {}
+  template <typename T>
+  T get() {
+    if (static_cast<std::size_t>(end_ - p_) < sizeof(T)) throw InputError(where_ + ": truncated section");
+    T v;
+    std::memcpy(&v, p_, sizeof(T));
+    p_ += sizeof(T);
+    return v;
+  }
+  Eigen::Vector3d getVec() {
+    Eigen::Vector3d v;
+    for (int k = 0; k < 3; ++k) v[k] = get<double>();
+    return v;
+  }
+  Eigen::Vector3f getVecf() {
+    Eigen::Vector3f v;
+    for (int k = 0; k < 3; ++k) v[k] = get<float>();
+    return v;
+  }
+  [[nodiscard]] std::size_t left() const { return static_cast<std::size_t>(end_ - p_); }
+  std::string text(std::size_t n) {
+    if (left() < n) throw InputError(where_ + ": truncated section");
+    std::string s(p_, n);
+    p_ += n;
+    return s;
+  }
+
+ private:
+  const char* p_;
+  const char* end_;
+  std::string where_;
+};
+
+std::size_t poseRecordSize(std::size_t fingers, std::size_t dofs) { return 4 * (4 + 3 + 1) + fingers * 8 + dofs * 4; }
+
+}  // namespace
+
+bool PoseRecord::operator==(const PoseRecord& o) const {
+  return orientation.coeffs() == o.orientation.coeffs() && position == o.position && epsilon == o.epsilon &&
+         ricr_samples == o.ricr_samples && ricr_area == o.ricr_area && q_goal == o.q_goal;
+}
+
+bool ObjectRecord::operator==(const ObjectRecord& o) const {
+  return center_of_mass == o.center_of_mass && gravity == o.gravity && cylinder_radius == o.cylinder_radius &&
+         cylinder_h_top == o.cylinder_h_top && cylinder_h_bottom == o.cylinder_h_bottom && bbox_min == o.bbox_min &&
+         bbox_max == o.bbox_max && torque_scale == o.torque_scale && sample_points == o.sample_points &&
+         sample_normals == o.sample_normals;
+}
+
+bool GraspMap::operator==(const GraspMap& o) const {
+  return origin == o.origin && sigma == o.sigma && dims.nx == o.dims.nx && dims.ny == o.dims.ny && dims.nz == o.dims.nz &&
+         fingers == o.fingers && finger_dofs == o.finger_dofs && voxel_first == o.voxel_first &&
+         voxel_count == o.voxel_count && poses == o.poses && nearest == o.nearest &&
+         nearest_distance == o.nearest_distance && zone_inscribed == o.zone_inscribed &&
+         zone_circumscribed == o.zone_circumscribed && object == o.object && provenance == o.provenance;
+}
+
+Eigen::Vector3d GraspMap::voxelCenter(std::size_t idx) const {
+  const auto a = dims.ijk(idx);
+  return origin + sigma * (Eigen::Vector3d(a[0], a[1], a[2]) + Eigen::Vector3d::Constant(0.5));
+}
+
+std::size_t GraspMap::validVoxels() const {
+  std::size_t n = 0;
+  for (auto c : voxel_count) n += c > 0 ? 1 : 0;
+  return n;
+}
+
+std::uint32_t GraspMap::totalDofs() const {
+  std::uint32_t n = 0;
+  for (auto d : finger_dofs) n += d;
+  return n;
+}
+
+void GraspMap::validate(const std::string& src) const {
+  const auto fail = [&](const std::string& what) { throw InputError(src + ": inconsistent map: " + what); };
+  if (!(sigma > 0.0) || !std::isfinite(sigma)) fail("sigma must be > 0");
+  if (dims.nx <= 0 || dims.ny <= 0 || dims.nz <= 0) fail("grid dimensions must be positive");
+  if (!origin.allFinite()) fail("origin is not finite");
+  const std::size_t n = dims.size();
+  if (voxel_first.size() != n || voxel_count.size() != n || nearest.size() != n || nearest_distance.size() != n) {
+    fail("per-voxel arrays do not match the grid (" + std::to_string(n) + " voxels)");
+  }
+  if (fingers.size() != finger_dofs.size()) fail("finger names and dofs differ in length");
+  const std::uint32_t dofs = totalDofs();
+  std::uint64_t next = 0;
+  for (std::size_t v = 0; v < n; ++v) {
+    if (voxel_count[v] == 0) continue;
+    if (voxel_first[v] != next) fail("poses of voxel " + std::to_string(v) + " are not contiguous in voxel order");
+    next += voxel_count[v];
+  }
+  if (next != poses.size()) fail("voxel pose counts sum to " + std::to_string(next) + ", not " + std::to_string(poses.size()));
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    const auto& p = poses[i];
+    if (p.ricr_samples.size() != fingers.size() || p.ricr_area.size() != fingers.size() || p.q_goal.size() != dofs) {
+      fail("pose " + std::to_string(i) + " has the wrong number of per-finger values");
+    }
+  }
+  for (std::size_t v = 0; v < n; ++v) {
+    if (nearest[v] < -1 || nearest[v] >= static_cast<std::int64_t>(n)) fail("nearest index of voxel " + std::to_string(v) + " out of range");
+    if (nearest[v] >= 0 && voxel_count[static_cast<std::size_t>(nearest[v])] == 0) {
+      fail("nearest voxel of voxel " + std::to_string(v) + " has no pose");
+    }
+  }
+}
+
+std::string serializeMap(const GraspMap& m) {
+  m.validate("map");
+  std::vector<std::pair<std::uint32_t, std::string>> sections;
+  {
+    Writer w;
+    w.putVec(m.origin);
+    w.put<double>(m.sigma);
+    w.put<std::int32_t>(m.dims.nx);
+    w.put<std::int32_t>(m.dims.ny);
+    w.put<std::int32_t>(m.dims.nz);
+    w.put<std::uint32_t>(static_cast<std::uint32_t>(m.fingers.size()));
+    w.put<std::uint32_t>(m.totalDofs());
+    w.put<std::uint32_t>(static_cast<std::uint32_t>(poseRecordSize(m.fingers.size(), m.totalDofs())));
+    w.put<std::uint64_t>(m.dims.size());
+    w.put<std::uint64_t>(m.validVoxels());
+    w.put<std::uint64_t>(m.poses.size());
+    w.put<double>(m.zone_inscribed);
+    w.put<double>(m.zone_circumscribed);
+    sections.emplace_back(kGrid, std::move(w.buf));
+  }
+  {
+    Writer w;
+    for (std::size_t f = 0; f < m.fingers.size(); ++f) {
+      w.put<std::uint32_t>(m.finger_dofs[f]);
+      w.put<std::uint32_t>(static_cast<std::uint32_t>(m.fingers[f].size()));
+      w.buf += m.fingers[f];
+    }
+    sections.emplace_back(kFingers, std::move(w.buf));
+  }
+  {
+    Writer w;
+    const auto& o = m.object;
+    w.putVec(o.center_of_mass);
+    w.putVec(o.gravity);
+    w.put<double>(o.cylinder_radius);
+    w.put<double>(o.cylinder_h_top);
+    w.put<double>(o.cylinder_h_bottom);
+    w.putVec(o.bbox_min);
+    w.putVec(o.bbox_max);
+    w.put<double>(o.torque_scale);
+    if (o.sample_points.size() != o.sample_normals.size()) throw InputError("map: object sample points and normals differ in length");
+    w.put<std::uint64_t>(o.sample_points.size());
+    for (std::size_t i = 0; i < o.sample_points.size(); ++i) {
+      w.putVecf(o.sample_points[i]);
+      w.putVecf(o.sample_normals[i]);
+    }
+    sections.emplace_back(kObject, std::move(w.buf));
+  }
+  {
+    Writer w;
+    w.buf.reserve(m.dims.size() * 8);
+    for (std::size_t v = 0; v < m.dims.size(); ++v) {
+      w.put<std::uint32_t>(m.voxel_first[v]);
+      w.put<std::uint32_t>(m.voxel_count[v]);
+    }
+    sections.emplace_back(kVoxels, std::move(w.buf));
+  }
+  {
+    Writer w;
+    w.buf.reserve(m.poses.size() * poseRecordSize(m.fingers.size(), m.totalDofs()));
+    for (const auto& p : m.poses) {
+      w.put<float>(p.orientation.w());
+      w.put<float>(p.orientation.x());
+      w.put<float>(p.orientation.y());
+      w.put<float>(p.orientation.z());
+      w.putVecf(p.position);
+      w.put<float>(p.epsilon);
+      for (auto s : p.ricr_samples) w.put<std::uint32_t>(s);
+      for (auto a : p.ricr_area) w.put<float>(a);
+      for (auto q : p.q_goal) w.put<float>(q);
+    }
+    sections.emplace_back(kPoses, std::move(w.buf));
+  }
+  {
+    Writer w;
+    for (std::size_t v = 0; v < m.dims.size(); ++v) {
+      w.put<std::int32_t>(m.nearest[v]);
+      w.put<float>(m.nearest_distance[v]);
+    }
+    sections.emplace_back(kNearest, std::move(w.buf));
+  }
+  {
+    std::string text;
+    for (const auto& [k, v] : m.provenance) {
+      if (k.find_first_of("=\n") != std::string::npos || v.find('\n') != std::string::npos) {
+        throw InputError("map: provenance key '" + k + "' or its value contains '=' or a newline");
+      }
+      text += k + "=" + v + "\n";
+    }
+    sections.emplace_back(kProvenance, std::move(text));
+  }
+  // Layout: header, table, then sections at 64-byte boundaries.
+  const std::size_t table = kHeaderSize;
+  std::size_t offset = table + sections.size() * kEntrySize;
+  std::vector<std::size_t> offsets;
+  for (const auto& [id, bytes] : sections) {
+    offset = (offset + kAlign - 1) / kAlign * kAlign;
+    offsets.push_back(offset);
+    offset += bytes.size();
+  }
+  const std::size_t total = (offset + kAlign - 1) / kAlign * kAlign;
+  std::string out(total, '\0');
+  Writer tw;
+  for (std::size_t s = 0; s < sections.size(); ++s) {
+    tw.put<std::uint32_t>(sections[s].first);
+    tw.put<std::uint32_t>(0);
+    tw.put<std::uint64_t>(offsets[s]);
+    tw.put<std::uint64_t>(sections[s].second.size());
+    tw.put<std::uint64_t>(XXH3_64bits(sections[s].second.data(), sections[s].second.size()));
+    std::memcpy(out.data() + offsets[s], sections[s].second.data(), sections[s].second.size());
+  }
+  std::memcpy(out.data() + table, tw.buf.data(), tw.buf.size());
+  Writer hw;
+  hw.buf.append(kMagic, 8);
+  hw.put<std::uint32_t>(kFormatVersion);
+  hw.put<std::uint32_t>(kHeaderSize);
+  hw.put<std::uint64_t>(total);
+  hw.put<std::uint32_t>(static_cast<std::uint32_t>(sections.size()));
+  hw.put<std::uint32_t>(0);
+  hw.put<std::uint64_t>(table);
+  hw.put<std::uint64_t>(XXH3_64bits(tw.buf.data(), tw.buf.size()));
+  hw.put<std::uint64_t>(XXH3_64bits(hw.buf.data(), hw.buf.size()));  // bytes [0, 48)
+  std::memcpy(out.data(), hw.buf.data(), hw.buf.size());
+  return out;
+}
+
+namespace {
+
+GraspMap decode(const char* data, std::size_t size, const std::string& src) {
+  if (size < kHeaderSize) {
+    throw InputError(src + ": truncated: " + std::to_string(size) + " bytes, smaller than the 64-byte header");
+  }
+  if (std::memcmp(data, kMagic, 8) != 0) throw InputError(src + ": not a graspmap file (bad magic)");
+  Reader h(data + 8, kHeaderSize - 8, src + ": header");
+  const auto version = h.get<std::uint32_t>();
+  const auto header_size = h.get<std::uint32_t>();
+  const auto file_size = h.get<std::uint64_t>();
+  const auto count = h.get<std::uint32_t>();
+  (void)h.get<std::uint32_t>();
+  const auto table = h.get<std::uint64_t>();
+  const auto table_hash = h.get<std::uint64_t>();
+  const auto header_hash = h.get<std::uint64_t>();
+  if (XXH3_64bits(data, 48) != header_hash) throw InputError(src + ": corrupted: header checksum mismatch");
+  if (h.get<std::uint64_t>() != 0) throw InputError(src + ": corrupted: reserved header bytes are not zero");
+  if (version > kFormatVersion) {
+    throw InputError(src + ": format version " + std::to_string(version) + " is newer than this tool's " +
+                     std::to_string(kFormatVersion) + ": upgrade graspmap");
+  }
+  if (version < 1 || header_size != kHeaderSize) throw InputError(src + ": unsupported format version " + std::to_string(version));
+  if (file_size != size) {
+    throw InputError(src + (size < file_size ? ": truncated: " : ": corrupted: ") + std::to_string(size) +
+                     " bytes, the header says " + std::to_string(file_size));
+  }
+  if (count > 64 || table + count * kEntrySize > size) throw InputError(src + ": corrupted: section table out of range");
+  if (XXH3_64bits(data + table, count * kEntrySize) != table_hash) throw InputError(src + ": corrupted: section table checksum mismatch");
+  std::map<std::uint32_t, std::pair<const char*, std::size_t>> sec;
+  Reader t(data + table, count * kEntrySize, src + ": section table");
+  for (std::uint32_t s = 0; s < count; ++s) {
+    const auto id = t.get<std::uint32_t>();
+    (void)t.get<std::uint32_t>();
+    const auto off = t.get<std::uint64_t>();
+    const auto len = t.get<std::uint64_t>();
+    const auto hash = t.get<std::uint64_t>();
+    if (off > size || len > size - off) throw InputError(src + ": corrupted: section " + sectionName(id) + " out of range");
+    if (XXH3_64bits(data + off, len) != hash) {
+      throw InputError(src + ": corrupted: checksum mismatch in section " + std::string(sectionName(id)));
+    }
+    sec[id] = {data + off, len};
+  }
+  // Every byte outside the header, table and sections is zero padding: with this check a single
+  // flipped byte anywhere in the file is detected.
+  {
+    std::vector<std::pair<std::size_t, std::size_t>> used{{0, kHeaderSize}, {table, table + count * kEntrySize}};
+    for (const auto& [id, span] : sec) {
+      const auto off = static_cast<std::size_t>(span.first - data);
+      used.emplace_back(off, off + span.second);
+    }
+    std::sort(used.begin(), used.end());
+    std::size_t pos = 0;
+    for (const auto& [a, b] : used) {
+      for (std::size_t i = pos; i < a; ++i)
+        if (data[i] != 0) throw InputError(src + ": corrupted: non-zero padding at byte " + std::to_string(i));
+      pos = std::max(pos, b);
+    }
+    for (std::size_t i = pos; i < size; ++i)
+      if (data[i] != 0) throw InputError(src + ": corrupted: non-zero padding at byte " + std::to_string(i));
+  }
+  for (std::uint32_t id : {kGrid, kFingers, kObject, kVoxels, kPoses, kNearest, kProvenance}) {
+    if (!sec.count(id)) throw InputError(src + ": corrupted: section " + std::string(sectionName(id)) + " is missing");
+  }
+  GraspMap m;
+  auto reader = [&](std::uint32_t id) {
+    return Reader(sec[id].first, sec[id].second, src + ": section " + sectionName(id));
+  };
+  Reader g = reader(kGrid);
+  m.origin = g.getVec();
+  m.sigma = g.get<double>();
+  m.dims.nx = g.get<std::int32_t>();
+  m.dims.ny = g.get<std::int32_t>();
+  m.dims.nz = g.get<std::int32_t>();
+  const auto fingers = g.get<std::uint32_t>();
+  const auto dofs = g.get<std::uint32_t>();
+  const auto record = g.get<std::uint32_t>();
+  const auto voxels = g.get<std::uint64_t>();
+  (void)g.get<std::uint64_t>();  // valid voxels: derived, checked below
+  const auto poses = g.get<std::uint64_t>();
+  m.zone_inscribed = g.get<double>();
+  m.zone_circumscribed = g.get<double>();
+  if (m.dims.nx <= 0 || m.dims.ny <= 0 || m.dims.nz <= 0 || voxels != m.dims.size()) throw InputError(src + ": corrupted: bad grid");
+  if (fingers > 16 || dofs > 256 || record != poseRecordSize(fingers, dofs)) throw InputError(src + ": corrupted: bad pose layout");
+  Reader f = reader(kFingers);
+  for (std::uint32_t i = 0; i < fingers; ++i) {
+    m.finger_dofs.push_back(f.get<std::uint32_t>());
+    m.fingers.push_back(f.text(f.get<std::uint32_t>()));
+  }
+  Reader o = reader(kObject);
+  m.object.center_of_mass = o.getVec();
+  m.object.gravity = o.getVec();
+  m.object.cylinder_radius = o.get<double>();
+  m.object.cylinder_h_top = o.get<double>();
+  m.object.cylinder_h_bottom = o.get<double>();
+  m.object.bbox_min = o.getVec();
+  m.object.bbox_max = o.getVec();
+  m.object.torque_scale = o.get<double>();
+  const auto ns = o.get<std::uint64_t>();
+  if (ns > o.left() / 24) throw InputError(src + ": corrupted: object sample count exceeds its section");
+  for (std::uint64_t i = 0; i < ns; ++i) {
+    m.object.sample_points.push_back(o.getVecf());
+    m.object.sample_normals.push_back(o.getVecf());
+  }
+  if (sec[kVoxels].second != voxels * 8 || sec[kNearest].second != voxels * 8 || sec[kPoses].second != poses * record) {
+    throw InputError(src + ": corrupted: section sizes do not match the grid and pose counts");
+  }
+  Reader v = reader(kVoxels);
+  m.voxel_first.resize(voxels);
+  m.voxel_count.resize(voxels);
+  for (std::size_t i = 0; i < voxels; ++i) {
+    m.voxel_first[i] = v.get<std::uint32_t>();
+    m.voxel_count[i] = v.get<std::uint32_t>();
+  }
+  Reader p = reader(kPoses);
+  m.poses.resize(poses);
+  for (auto& r : m.poses) {
+    const float w = p.get<float>(), x = p.get<float>(), y = p.get<float>(), z = p.get<float>();
+    r.orientation = Eigen::Quaternionf(w, x, y, z);
+    r.position = p.getVecf();
+    r.epsilon = p.get<float>();
+    r.ricr_samples.resize(fingers);
+    r.ricr_area.resize(fingers);
+    r.q_goal.resize(dofs);
+    for (auto& s : r.ricr_samples) s = p.get<std::uint32_t>();
+    for (auto& a : r.ricr_area) a = p.get<float>();
+    for (auto& q : r.q_goal) q = p.get<float>();
+  }
+  Reader nr = reader(kNearest);
+  m.nearest.resize(voxels);
+  m.nearest_distance.resize(voxels);
+  for (std::size_t i = 0; i < voxels; ++i) {
+    m.nearest[i] = nr.get<std::int32_t>();
+    m.nearest_distance[i] = nr.get<float>();
+  }
+  const auto& [pv, plen] = sec[kProvenance];
+  std::string text(pv, plen);
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    const auto nl = text.find('\n', pos);
+    if (nl == std::string::npos) throw InputError(src + ": corrupted: provenance is not newline-terminated");
+    const std::string line = text.substr(pos, nl - pos);
+    const auto eq = line.find('=');
+    if (eq == std::string::npos) throw InputError(src + ": corrupted: provenance line without '='");
+    m.provenance.emplace_back(line.substr(0, eq), line.substr(eq + 1));
+    pos = nl + 1;
+  }
+  m.validate(src);
+  return m;
+}
+
+}  // namespace
+
+GraspMap parseMap(const std::string& bytes, const std::string& source) { return decode(bytes.data(), bytes.size(), source); }
+
+GraspMap loadMap(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw InputError(path + ": " + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    throw InputError(path + ": not a regular file");
+  }
+  const auto size = static_cast<std::size_t>(st.st_size);
+  if (size == 0) {
+    ::close(fd);
+    throw InputError(path + ": truncated: empty file");
+  }
+  void* data = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
+  ::close(fd);
+  if (data == MAP_FAILED) throw InputError(path + ": cannot map: " + std::strerror(errno));
+  try {
+    GraspMap m = decode(static_cast<const char*>(data), size, path);
+    ::munmap(data, size);
+    return m;
+  } catch (...) {
+    ::munmap(data, size);
+    throw;
+  }
+}
+
+void writeMap(const GraspMap& map, const std::string& path) {
+  const std::string bytes = serializeMap(map);
+  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw InputError(path + ": cannot create: " + std::strerror(errno));
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const std::string why = std::strerror(errno);
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      throw InputError(path + ": write failed: " + why);
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd) != 0 || ::close(fd) != 0 || ::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string why = std::strerror(errno);
+    ::unlink(tmp.c_str());
+    throw InputError(path + ": cannot complete the write: " + why);
+  }
+}
+
+}  // namespace graspmap::map
