@@ -48,13 +48,18 @@ graspmap_library(map
   PRIVATE ${GRASPMAP_XXHASH_LIBRARY})
 target_include_directories(graspmap_map SYSTEM PRIVATE ${GRASPMAP_XXHASH_INCLUDE_DIR})
 
+graspmap_library(generate
+  SOURCES generate/generate.cpp
+  PUBLIC graspmap::map graspmap::grasp graspmap::object graspmap::hand
+  PRIVATE TBB::tbb)
+
 graspmap_library(io
-  SOURCES io/files.cpp io/object_io.cpp io/mesh_assimp.cpp io/cloud_pcl.cpp io/hand_yaml.cpp io/contacts_csv.cpp io/regions_io.cpp
-  PUBLIC graspmap::object graspmap::hand graspmap::grasp
+  SOURCES io/files.cpp io/object_io.cpp io/mesh_assimp.cpp io/cloud_pcl.cpp io/hand_yaml.cpp io/contacts_csv.cpp io/regions_io.cpp io/generate_config.cpp
+  PUBLIC graspmap::object graspmap::hand graspmap::grasp graspmap::generate
   PRIVATE assimp::assimp graspmap_pcl yaml-cpp)
 
 add_library(graspmap_core INTERFACE)
 add_library(graspmap::core ALIAS graspmap_core)
 set_target_properties(graspmap_core PROPERTIES EXPORT_NAME core)
-target_link_libraries(graspmap_core INTERFACE graspmap::base graspmap::object graspmap::hand graspmap::grasp graspmap::map graspmap::io)
+target_link_libraries(graspmap_core INTERFACE graspmap::base graspmap::object graspmap::hand graspmap::grasp graspmap::map graspmap::generate graspmap::io)
 install(TARGETS graspmap_core graspmap_pcl EXPORT graspmapTargets)

@@ -34,6 +34,7 @@ void printJson(const json::Value& v);
 using Runner = std::function<int()>;
 void addObjectCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);
 void addHandCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);
+void addMapCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);
 void addGraspCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);
 
 }  // namespace graspmap::app

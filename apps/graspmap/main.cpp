@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <cmath>
+#include <functional>
 #include <cstdio>
 #include <iostream>
 #include <sstream>
@@ -62,6 +63,15 @@ int main(int argc, char** argv) {
   addObjectCommands(app, runners);
   addHandCommands(app, runners);
   addGraspCommands(app, runners);
+  addMapCommands(app, runners);
+  // Global flags (--quiet) are accepted after the subcommand too.
+  std::function<void(CLI::App*)> fall = [&](CLI::App* a) {
+    for (CLI::App* sub : a->get_subcommands([](CLI::App*) { return true; })) {
+      sub->fallthrough();
+      fall(sub);
+    }
+  };
+  fall(&app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -19,7 +19,7 @@ std::vector<char> reachableSamples(const object::SurfaceSamples& samples, const 
 PrototypeResult findPrototype(const IcrProblem& P, const std::vector<std::vector<std::uint32_t>>& candidates,
                               const PrototypeOptions& opt) {
   opt.contact.validate();
-  if (opt.initial_tries < 1 || opt.improve_rounds < 0 || opt.candidates_per_round < 0) {
+  if (opt.initial_tries < 1 || opt.improve_rounds < 0 || opt.candidates_per_round < 0 || opt.opposition_draws < 1) {
     throw InputError("prototype search: initial_tries >= 1, improve_rounds >= 0, candidates_per_round >= 0 required");
   }
   PrototypeResult best;
@@ -39,7 +39,17 @@ PrototypeResult findPrototype(const IcrProblem& P, const std::vector<std::vector
   };
   std::vector<std::uint32_t> current(candidates.size());
   for (int t = 0; t < opt.initial_tries; ++t) {
-    for (std::size_t f = 0; f < candidates.size(); ++f) current[f] = pick(candidates[f]);
+    // Finger 0 (the thumb in a precision grasp) opposes the others: each other finger takes the
+    // best-opposed (most negative n_0 . n) of `opposition_draws` random candidates.
+    current[0] = pick(candidates[0]);
+    const Eigen::Vector3d& n0 = P.samples->normals[current[0]];
+    for (std::size_t f = 1; f < candidates.size(); ++f) {
+      current[f] = pick(candidates[f]);
+      for (int d = 1; d < opt.opposition_draws; ++d) {
+        const std::uint32_t c = pick(candidates[f]);
+        if (P.samples->normals[c].dot(n0) < P.samples->normals[current[f]].dot(n0)) current[f] = c;
+      }
+    }
     const double e = rate(current);
     if (e > best.epsilon) {
       best.epsilon = e;

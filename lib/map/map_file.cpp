@@ -10,6 +10,7 @@
 #include <bit>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -445,6 +446,12 @@ GraspMap decode(const char* data, std::size_t size, const std::string& src) {
 }
 
 }  // namespace
+
+std::string xxh3Hex(const std::string& bytes) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(XXH3_64bits(bytes.data(), bytes.size())));
+  return buf;
+}
 
 GraspMap parseMap(const std::string& bytes, const std::string& source) { return decode(bytes.data(), bytes.size(), source); }
 

@@ -23,6 +23,7 @@ struct PrototypeOptions {
   int initial_tries = 48;        ///< random one-per-finger draws screened by the FC pre-test
   int improve_rounds = 2;        ///< coordinate-ascent sweeps over the fingers
   int candidates_per_round = 16; ///< replacements tried per finger and sweep
+  int opposition_draws = 4;      ///< draws per other finger, the one most opposed to finger 0 kept
   std::uint64_t seed = 1;        ///< the search is a pure function of its inputs and this seed
 };
 
@@ -34,7 +35,8 @@ struct PrototypeResult {
   int evaluations = 0; ///< epsilon evaluations
 };
 
-/// Deterministic search: `initial_tries` random draws of one candidate per finger, each screened
+/// Deterministic search: `initial_tries` draws of one candidate per finger (finger 0 at random,
+/// each other finger the best-opposed to it of `opposition_draws` random candidates), each screened
 /// by the force-closure pre-test and rated by the fast epsilon; the best is improved by
 /// coordinate ascent (per finger, `candidates_per_round` random replacements, keep the best).
 [[nodiscard]] PrototypeResult findPrototype(const IcrProblem& problem,

@@ -74,6 +74,9 @@ void writeMap(const GraspMap& map, const std::string& path);
 /// file (bad magic)", "format version 7 is newer than this tool's 1".
 [[nodiscard]] GraspMap parseMap(const std::string& bytes, const std::string& source);
 
+/// xxh3-64 of bytes as 16 lower-case hex digits (provenance hashes).
+[[nodiscard]] std::string xxh3Hex(const std::string& bytes);
+
 /// Maps the file read-only (mmap), verifies it in place (sizes and every checksum, no read copy),
 /// then decodes it into a GraspMap. Throws InputError as parseMap does, naming the path.
 [[nodiscard]] GraspMap loadMap(const std::string& path);

@@ -1,0 +1,219 @@
+// graspmap generate | info
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <sstream>
+
+#include "common.hpp"
+#include "graspmap/core/error.hpp"
+#include "graspmap/generate/generate.hpp"
+#include "graspmap/io/files.hpp"
+#include "graspmap/io/generate_config.hpp"
+#include "graspmap/io/hand_yaml.hpp"
+#include "graspmap/io/object_io.hpp"
+#include "graspmap/map/map_file.hpp"
+#include "graspmap/version.hpp"
+
+namespace graspmap::app {
+
+namespace {
+
+struct GenerateArgs {
+  std::string object, hand, config, out;
+  double scale = 1.0;
+  std::optional<double> sigma, mu;
+  std::optional<int> orientations, threads;
+  std::string fingers;
+  bool json = false;
+};
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string part;
+  while (std::getline(ss, part, ',')) out.push_back(part);
+  return out;
+}
+
+int runGenerate(const GenerateArgs& a) {
+  io::GenerateConfig cfg;
+  std::string config_bytes;
+  if (!a.config.empty()) {
+    config_bytes = io::readFile(a.config, 1 << 20);
+    io::parseGenerateConfig(config_bytes, a.config, cfg);
+  }
+  auto& o = cfg.options;
+  if (a.sigma) o.sigma = *a.sigma;
+  if (a.mu) o.mu = *a.mu;
+  if (a.orientations) o.orientations = *a.orientations;
+  if (a.threads) o.threads = *a.threads;
+  if (!a.fingers.empty()) o.fingers = split(a.fingers);
+  o.validate();
+  // Check the output location before the long run.
+  const std::filesystem::path out(a.out);
+  if (out.has_parent_path() && !std::filesystem::is_directory(out.parent_path())) {
+    throw InputError(a.out + ": the output directory does not exist");
+  }
+  const std::string object_bytes = io::readFile(a.object);
+  const std::string hand_bytes = io::readFile(a.hand, 16 << 20);
+  object::ObjectOptions oo;
+  oo.scale = a.scale;
+  oo.sampling.spacing = cfg.sample_spacing;
+  const object::ObjectModel obj = io::loadObject(a.object, oo);
+  for (const auto& w : obj.warnings) warn(w);
+  const hand::HandModel hand = io::parseHandYaml(hand_bytes, a.hand);
+  const bool tty = !globals().quiet && !a.json && ::isatty(2);
+  const auto t0 = std::chrono::steady_clock::now();
+  generate::Progress progress;
+  if (tty) {
+    progress = [t0, last = std::chrono::steady_clock::time_point{}](std::size_t done, std::size_t total) mutable {
+      const auto now = std::chrono::steady_clock::now();
+      if (done != total && now - last < std::chrono::milliseconds(200)) return;
+      last = now;
+      const double s = std::chrono::duration<double>(now - t0).count();
+      const double rate = s > 0 ? done / s : 0.0;
+      const double eta = rate > 0 ? (total - done) / rate : 0.0;
+      std::fprintf(stderr, "\rvoxels %zu/%zu (%.0f%%)  %.1f voxels/s  ETA %.0f s   ", done, total,
+                   total ? 100.0 * done / total : 100.0, rate, eta);
+      if (done == total) std::fprintf(stderr, "\n");
+    };
+  }
+  std::ostringstream scale;
+  scale << a.scale;
+  generate::GenerateStats st;
+  const map::GraspMap m = generate::generateMap(obj, hand, o, st, progress,
+                                                {{"object.file", a.object},
+                                                 {"object.xxh3", map::xxh3Hex(object_bytes)},
+                                                 {"object.scale", scale.str()},
+                                                 {"object.sample_spacing", std::to_string(cfg.sample_spacing)},
+                                                 {"hand.file", a.hand},
+                                                 {"hand.xxh3", map::xxh3Hex(hand_bytes)},
+                                                 {"config.file", a.config},
+                                                 {"config.xxh3", map::xxh3Hex(config_bytes)},
+                                                 {"tool.version", GRASPMAP_VERSION_STRING},
+                                                 {"format.version", std::to_string(map::kFormatVersion)}});
+  map::writeMap(m, a.out);
+  const double per_s = st.seconds > 0 ? st.poses_evaluated / st.seconds : 0.0;
+  if (a.json) {
+    printJson(json::Object{{"map", a.out},
+                           {"voxels", st.voxels},
+                           {"voxels_near", st.voxels_near},
+                           {"valid_voxels", st.valid_voxels},
+                           {"poses_evaluated", st.poses_evaluated},
+                           {"poses_valid", st.poses_valid},
+                           {"poses_palm_collision", st.poses_palm_collision},
+                           {"poses_unreachable", st.poses_unreachable},
+                           {"poses_no_force_closure", st.poses_no_fc},
+                           {"poses_link_collision", st.poses_link_collision},
+                           {"poses_ik_failed", st.poses_ik_failed},
+                           {"seconds", st.seconds},
+                           {"poses_evaluated_per_second", per_s}});
+  } else if (!globals().quiet) {
+    std::printf("wrote %s: %zu valid voxels of %zu, %zu poses from %zu evaluated in %.1f s (%.0f poses/s)\n", a.out.c_str(),
+                st.valid_voxels, st.voxels, st.poses_valid, st.poses_evaluated, st.seconds, per_s);
+  }
+  return kExitOk;
+}
+
+struct InfoArgs {
+  std::string file;
+  bool json = false;
+};
+
+json::Value stats(const std::vector<double>& v, int bins) {
+  if (v.empty()) return json::Object{{"count", 0}};
+  double lo = v[0], hi = v[0], sum = 0.0;
+  for (double x : v) {
+    lo = std::min(lo, x);
+    hi = std::max(hi, x);
+    sum += x;
+  }
+  json::Array hist;
+  std::vector<long long> h(static_cast<std::size_t>(bins), 0);
+  for (double x : v) {
+    int b = hi > lo ? static_cast<int>((x - lo) / (hi - lo) * bins) : 0;
+    h[static_cast<std::size_t>(std::clamp(b, 0, bins - 1))]++;
+  }
+  for (auto c : h) hist.emplace_back(c);
+  return json::Object{{"count", v.size()}, {"min", lo}, {"mean", sum / v.size()}, {"max", hi}, {"histogram", hist}};
+}
+
+int runInfo(const InfoArgs& a) {
+  const map::GraspMap m = map::loadMap(a.file);
+  std::vector<double> eps, ricr;
+  for (const auto& p : m.poses) {
+    eps.push_back(p.epsilon);
+    double s = 0;
+    for (auto r : p.ricr_samples) s += r;
+    ricr.push_back(s);
+  }
+  json::Object prov;
+  for (const auto& [k, v] : m.provenance) prov.emplace_back(k, v);
+  json::Array fingers;
+  for (const auto& f : m.fingers) fingers.emplace_back(f);
+  const json::Value out = json::Object{{"file", a.file},
+                                       {"format_version", map::kFormatVersion},
+                                       {"sigma", m.sigma},
+                                       {"origin", toJson(m.origin)},
+                                       {"grid", json::Array{m.dims.nx, m.dims.ny, m.dims.nz}},
+                                       {"voxels", m.dims.size()},
+                                       {"valid_voxels", m.validVoxels()},
+                                       {"poses", m.poses.size()},
+                                       {"fingers", fingers},
+                                       {"epsilon", stats(eps, 10)},
+                                       {"s_ricr_samples", stats(ricr, 10)},
+                                       {"zone_inscribed_radius", m.zone_inscribed},
+                                       {"zone_circumscribed_radius", m.zone_circumscribed},
+                                       {"provenance", prov}};
+  if (a.json) {
+    printJson(out);
+  } else {
+    std::printf("map             %s (format %u)\n", a.file.c_str(), map::kFormatVersion);
+    std::printf("grid            %d x %d x %d voxels of %.4g m at (%.4f, %.4f, %.4f)\n", m.dims.nx, m.dims.ny, m.dims.nz,
+                m.sigma, m.origin.x(), m.origin.y(), m.origin.z());
+    std::printf("valid voxels    %zu of %zu, %zu poses\n", m.validVoxels(), m.dims.size(), m.poses.size());
+    if (!eps.empty()) {
+      double lo = 1e9, hi = 0, mean = 0;
+      for (double e : eps) {
+        lo = std::min(lo, e);
+        hi = std::max(hi, e);
+        mean += e / eps.size();
+      }
+      std::printf("epsilon         min %.4g, mean %.4g, max %.4g\n", lo, mean, hi);
+    }
+    std::printf("zones           inscribed %.4f m, circumscribed %.4f m\n", m.zone_inscribed, m.zone_circumscribed);
+    for (const auto& [k, v] : m.provenance) std::printf("  %s = %s\n", k.c_str(), v.c_str());
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void addMapCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners) {
+  static GenerateArgs g;
+  CLI::App* gc = app.add_subcommand("generate", "Generate the graspability map of an object for a hand");
+  gc->add_option("--object", g.object, "Object mesh or point cloud")->required();
+  gc->add_option("--hand", g.hand, "Hand description (YAML)")->required();
+  gc->add_option("--config", g.config, "Generation defaults (YAML, e.g. config/generate.yaml)");
+  gc->add_option("--scale", g.scale, "Scale of the object file's coordinates");
+  gc->add_option("--sigma", g.sigma, "Voxel edge (m)");
+  gc->add_option("--orientations", g.orientations, "Hand orientations per voxel");
+  gc->add_option("--mu", g.mu, "Coulomb friction coefficient");
+  gc->add_option("--fingers", g.fingers, "Participating fingers, e.g. thumb,index,middle");
+  gc->add_option("--threads", g.threads, "Worker threads (0: all cores)");
+  gc->add_option("-o,--output", g.out, "Output map file (.gmap)")->required();
+  gc->add_flag("--json", g.json, "Machine-readable summary");
+  runners.emplace_back(gc, [] { return runGenerate(g); });
+
+  static InfoArgs i;
+  CLI::App* ic = app.add_subcommand("info", "Statistics and provenance of a map file");
+  ic->add_option("file", i.file, "Map file (.gmap)")->required();
+  ic->add_flag("--json", i.json, "Machine-readable output");
+  runners.emplace_back(ic, [] { return runInfo(i); });
+}
+
+}  // namespace graspmap::app

@@ -1,0 +1,26 @@
+# Defaults of `graspmap generate` (every key optional; command-line options override them).
+# Units: metres, radians.
+
+# Voxel edge sigma of the map grid (paper: 2 cm).
+sigma: 0.02
+# Hand orientations per voxel, a super-Fibonacci set on SO(3). Neighbouring orientations differ
+# by at most: 517 -> 30 deg, 964 -> 25 deg, 1643 -> 20 deg (docs/map-generation.md).
+orientations: 64
+# Coulomb friction coefficient and friction cone edges of the contact model.
+mu: 0.5
+edges: 8
+# q of the reachable independent contact regions: any grasp in the regions keeps q * epsilon.
+quality_fraction: 0.5
+# Fingers that take part in the precision grasp (names in the hand file).
+fingers: [thumb, index, middle]
+# Surface sample spacing of the object (m).
+sample_spacing: 0.004
+# Fingertip workspace voxels (m) and the collision distance field's resolution (m).
+workspace_resolution: 0.004
+sdf_resolution: 0.004
+# Prototype grasp search per pose: random draws, improvement sweeps, replacements per sweep.
+prototype_tries: 16
+prototype_rounds: 1
+prototype_candidates: 8
+# Seed of every random choice (the map is a pure function of inputs, configuration and seed).
+seed: 1

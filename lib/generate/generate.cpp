@@ -1,0 +1,429 @@
+#include "graspmap/generate/generate.hpp"
+
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <unordered_map>
+
+#include "graspmap/core/error.hpp"
+#include "graspmap/grasp/icr.hpp"
+#include "graspmap/grasp/prototype.hpp"
+#include "graspmap/hand/kinematics.hpp"
+#include "graspmap/hand/workspace.hpp"
+#include "graspmap/map/nearest.hpp"
+#include "graspmap/map/orientations.hpp"
+#include "graspmap/object/neighbours.hpp"
+
+namespace graspmap::generate {
+
+void GenerateOptions::validate() const {
+  auto num = [](double v) { return std::to_string(v); };
+  if (!(sigma >= 0.002 && sigma <= 0.5)) throw InputError("generate.sigma = " + num(sigma) + ": must be in [0.002, 0.5] m");
+  if (orientations < 1 || orientations > 100000) {
+    throw InputError("generate.orientations = " + std::to_string(orientations) + ": must be in [1, 100000]");
+  }
+  if (!(mu > 0.0) || !std::isfinite(mu)) throw InputError("generate.mu = " + num(mu) + ": must be > 0");
+  if (edges < 3 || edges > 64) throw InputError("generate.edges = " + std::to_string(edges) + ": must be in [3, 64]");
+  if (!(quality_fraction > 0.0 && quality_fraction <= 1.0)) {
+    throw InputError("generate.quality_fraction = " + num(quality_fraction) + ": must be in (0, 1]");
+  }
+  if (fingers.size() < 2) throw InputError("generate.fingers: at least two fingers are needed for a precision grasp");
+  if (!(workspace_resolution >= 0.001 && workspace_resolution <= 0.05)) {
+    throw InputError("generate.workspace_resolution = " + num(workspace_resolution) + ": must be in [0.001, 0.05] m");
+  }
+  if (!(sdf_resolution >= 0.001 && sdf_resolution <= 0.05)) {
+    throw InputError("generate.sdf_resolution = " + num(sdf_resolution) + ": must be in [0.001, 0.05] m");
+  }
+  if (prototype_tries < 1 || prototype_rounds < 0 || prototype_candidates < 0) {
+    throw InputError("generate.prototype_*: tries >= 1, rounds >= 0, candidates >= 0 required");
+  }
+  if (threads < 0 || threads > 1024) throw InputError("generate.threads = " + std::to_string(threads) + ": must be in [0, 1024]");
+}
+
+namespace {
+
+std::uint64_t mix(std::uint64_t a, std::uint64_t b) {
+  std::uint64_t z = a ^ (b + 0x9E3779B97F4A7C15ull + (a << 6) + (a >> 2));
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+/// Signed distance field on a regular grid (trilinear); +infinity far outside the grid.
+class DistanceField {
+ public:
+  DistanceField(const object::ObjectModel& m, double res, double margin) : res_(res) {
+    lo_ = m.bbox.min() - Eigen::Vector3d::Constant(margin);
+    const Eigen::Vector3d size = m.bbox.sizes() + Eigen::Vector3d::Constant(2 * margin);
+    for (int k = 0; k < 3; ++k) n_[k] = static_cast<int>(std::ceil(size[k] / res)) + 1;
+    v_.resize(static_cast<std::size_t>(n_[0]) * n_[1] * n_[2]);
+    const bool exact = m.watertight && m.distance;
+    tbb::parallel_for(0, n_[2], [&](int k) {
+      for (int j = 0; j < n_[1]; ++j)
+        for (int i = 0; i < n_[0]; ++i) {
+          const Eigen::Vector3d q = lo_ + res * Eigen::Vector3d(i, j, k);
+          double d;
+          if (exact) {
+            d = m.distance->signedDistance(q);
+          } else {  // clouds and open meshes: nearest sample, sign from its outward normal
+            double best = std::numeric_limits<double>::infinity();
+            std::size_t bi = 0;
+            for (std::size_t s = 0; s < m.samples.size(); ++s) {
+              const double dd = (m.samples.points[s] - q).squaredNorm();
+              if (dd < best) {
+                best = dd;
+                bi = s;
+              }
+            }
+            d = std::sqrt(best);
+            if ((q - m.samples.points[bi]).dot(m.samples.normals[bi]) < 0.0) d = -d;
+          }
+          v_[index(i, j, k)] = static_cast<float>(d);
+        }
+    });
+  }
+
+  [[nodiscard]] double operator()(const Eigen::Vector3d& p) const {
+    const Eigen::Vector3d g = (p - lo_) / res_;
+    const int i = static_cast<int>(std::floor(g.x())), j = static_cast<int>(std::floor(g.y())),
+              k = static_cast<int>(std::floor(g.z()));
+    if (i < 0 || j < 0 || k < 0 || i >= n_[0] - 1 || j >= n_[1] - 1 || k >= n_[2] - 1) {
+      return std::numeric_limits<double>::infinity();
+    }
+    const double fx = g.x() - i, fy = g.y() - j, fz = g.z() - k;
+    double acc = 0.0;
+    for (int c = 0; c < 8; ++c) {
+      const int di = c & 1, dj = (c >> 1) & 1, dk = (c >> 2) & 1;
+      const double w = (di ? fx : 1 - fx) * (dj ? fy : 1 - fy) * (dk ? fz : 1 - fz);
+      acc += w * v_[index(i + di, j + dj, k + dk)];
+    }
+    return acc;
+  }
+
+ private:
+  [[nodiscard]] std::size_t index(int i, int j, int k) const {
+    return static_cast<std::size_t>(i) + static_cast<std::size_t>(n_[0]) * (static_cast<std::size_t>(j) + static_cast<std::size_t>(n_[1]) * k);
+  }
+  double res_;
+  Eigen::Vector3d lo_;
+  int n_[3];
+  std::vector<float> v_;
+};
+
+/// Surface samples bucketed on a coarse grid for box queries.
+class SampleGrid {
+ public:
+  SampleGrid(const object::SurfaceSamples& s, double cell) : cell_(cell) {
+    for (std::size_t i = 0; i < s.size(); ++i) cells_[key(coord(s.points[i]))].push_back(static_cast<std::uint32_t>(i));
+  }
+  template <typename F>
+  void query(const Eigen::AlignedBox3d& box, F&& f) const {
+    const auto a = coord(box.min()), b = coord(box.max());
+    for (std::int64_t k = a[2]; k <= b[2]; ++k)
+      for (std::int64_t j = a[1]; j <= b[1]; ++j)
+        for (std::int64_t i = a[0]; i <= b[0]; ++i) {
+          auto it = cells_.find(key({i, j, k}));
+          if (it == cells_.end()) continue;
+          for (auto s : it->second) f(s);
+        }
+  }
+
+ private:
+  [[nodiscard]] std::array<std::int64_t, 3> coord(const Eigen::Vector3d& p) const {
+    return {static_cast<std::int64_t>(std::floor(p.x() / cell_)), static_cast<std::int64_t>(std::floor(p.y() / cell_)),
+            static_cast<std::int64_t>(std::floor(p.z() / cell_))};
+  }
+  static std::uint64_t key(const std::array<std::int64_t, 3>& c) {
+    const auto m = [](std::int64_t v) { return static_cast<std::uint64_t>(v + (1ll << 20)) & 0x1FFFFFull; };
+    return (m(c[0]) << 42) | (m(c[1]) << 21) | m(c[2]);
+  }
+  double cell_;
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells_;
+};
+
+Eigen::AlignedBox3d transformedBox(const Eigen::Isometry3d& T, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  Eigen::AlignedBox3d out;
+  for (int c = 0; c < 8; ++c) {
+    out.extend(T * Eigen::Vector3d((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(), (c & 4) ? hi.z() : lo.z()));
+  }
+  return out;
+}
+
+}  // namespace
+
+map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel& hand, const GenerateOptions& opt,
+                          GenerateStats& stats, const Progress& progress,
+                          const std::vector<std::pair<std::string, std::string>>& provenance) {
+  opt.validate();
+  const auto t0 = std::chrono::steady_clock::now();
+  std::unique_ptr<tbb::global_control> limit;
+  if (opt.threads > 0) {
+    limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(opt.threads));
+  }
+  // Fingers and their workspaces.
+  std::vector<int> finger_idx;
+  for (const auto& name : opt.fingers) {
+    const int f = hand.fingerIndex(name);
+    if (f < 0) throw InputError("generate.fingers: the hand '" + hand.name + "' has no finger '" + name + "'");
+    if (std::find(finger_idx.begin(), finger_idx.end(), f) != finger_idx.end()) {
+      throw InputError("generate.fingers: finger '" + name + "' is listed twice");
+    }
+    finger_idx.push_back(f);
+  }
+  const std::size_t F = finger_idx.size();
+  std::vector<hand::FingertipWorkspace> ws(F);
+  double reach = 0.0;
+  for (std::size_t f = 0; f < F; ++f) {
+    ws[f] = hand::computeWorkspace(hand.fingers[static_cast<std::size_t>(finger_idx[f])], {opt.workspace_resolution, 0.5});
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d lo = ws[f].boundsMin(), hi = ws[f].boundsMax();
+      reach = std::max(reach, Eigen::Vector3d((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(), (c & 4) ? hi.z() : lo.z()).norm());
+    }
+  }
+  reach += hand.fingertip_radius;
+
+  // Grid over the object's bounding box grown by the hand's reach.
+  map::GraspMap m;
+  m.sigma = opt.sigma;
+  const Eigen::Vector3d lo = obj.bbox.min() - Eigen::Vector3d::Constant(reach);
+  const Eigen::Vector3d size = obj.bbox.sizes() + Eigen::Vector3d::Constant(2 * reach);
+  m.dims = {static_cast<std::int32_t>(std::ceil(size.x() / opt.sigma)), static_cast<std::int32_t>(std::ceil(size.y() / opt.sigma)),
+            static_cast<std::int32_t>(std::ceil(size.z() / opt.sigma))};
+  m.origin = lo;
+  if (m.dims.size() > 50'000'000) throw InputError("generate.sigma = " + std::to_string(opt.sigma) + ": grid of " + std::to_string(m.dims.size()) + " voxels is too large");
+  const std::size_t N = m.dims.size();
+  stats = {};
+  stats.voxels = N;
+
+  std::vector<std::size_t> near;
+  for (std::size_t v = 0; v < N; ++v) {
+    const Eigen::Vector3d c = m.voxelCenter(v);
+    if (obj.bbox.exteriorDistance(c) <= reach) near.push_back(v);
+  }
+  stats.voxels_near = near.size();
+  const auto orientations = map::superFibonacci(opt.orientations);
+
+  double palm_margin = 0.0;
+  for (const auto& b : hand.palm) palm_margin = std::max(palm_margin, b.half_extents.norm());
+  const DistanceField sdf(obj, opt.sdf_resolution, std::max(0.03, palm_margin) + opt.sdf_resolution);
+  const SampleGrid grid(obj.samples, 0.01);
+  const object::NeighbourGraph graph = object::buildNeighbourGraph(obj.samples.points, object::defaultNeighbourRadius(obj.samples.points));
+  const grasp::IcrProblem problem{&obj.samples, &graph, obj.center_of_mass, obj.torque_scale};
+  const grasp::ContactModel contact{opt.mu, opt.edges};
+
+  // Palm test points: each box sampled on a lattice no coarser than 1 cm (hand frame).
+  std::vector<Eigen::Vector3d> palm_points;
+  for (const auto& b : hand.palm) {
+    int n[3];
+    for (int k = 0; k < 3; ++k) n[k] = std::max(2, static_cast<int>(std::ceil(2 * b.half_extents[k] / 0.01)) + 1);
+    for (int i = 0; i < n[0]; ++i)
+      for (int j = 0; j < n[1]; ++j)
+        for (int k = 0; k < n[2]; ++k) {
+          const Eigen::Vector3d u(-1 + 2.0 * i / (n[0] - 1), -1 + 2.0 * j / (n[1] - 1), -1 + 2.0 * k / (n[2] - 1));
+          palm_points.push_back(b.pose * u.cwiseProduct(b.half_extents));
+        }
+  }
+
+  std::vector<std::vector<map::PoseRecord>> per_voxel(near.size());
+  std::atomic<std::size_t> c_palm{0}, c_unreach{0}, c_nofc{0}, c_link{0}, c_ik{0}, done{0};
+  std::mutex progress_mutex;
+  const double tip_r = hand.fingertip_radius;
+
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, near.size(), 1), [&](const tbb::blocked_range<std::size_t>& range) {
+    std::vector<std::vector<std::uint32_t>> cand(F);
+    std::vector<std::vector<char>> allowed(F, std::vector<char>(obj.samples.size(), 0));
+    for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
+      const std::size_t v = near[vi];
+      const Eigen::Vector3d centre = m.voxelCenter(v);
+      for (std::size_t oi = 0; oi < orientations.size(); ++oi) {
+        Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+        T.linear() = orientations[oi].toRotationMatrix();
+        T.translation() = centre;
+        // 1. Palm inside the object.
+        bool collide = false;
+        for (const auto& p : palm_points)
+          if (sdf(T * p) < 0.0) {
+            collide = true;
+            break;
+          }
+        if (collide) {
+          ++c_palm;
+          continue;
+        }
+        // 2. Reachable samples per finger (workspace box first, then the voxel lookup).
+        const Eigen::Isometry3d Tinv = T.inverse();
+        bool all = true;
+        for (std::size_t f = 0; f < F && all; ++f) {
+          cand[f].clear();
+          const Eigen::AlignedBox3d box = transformedBox(T, ws[f].boundsMin(), ws[f].boundsMax());
+          if (!box.intersects(obj.bbox)) {
+            all = false;
+            break;
+          }
+          grid.query(box, [&](std::uint32_t s) {
+            const Eigen::Vector3d tip = obj.samples.points[s] + tip_r * obj.samples.normals[s];
+            if (ws[f].contains(Tinv * tip)) cand[f].push_back(s);
+          });
+          std::sort(cand[f].begin(), cand[f].end());
+          all = !cand[f].empty();
+        }
+        if (!all) {
+          ++c_unreach;
+          continue;
+        }
+        // 3. Prototype force-closure grasp.
+        grasp::PrototypeOptions po;
+        po.contact = contact;
+        po.initial_tries = opt.prototype_tries;
+        po.improve_rounds = opt.prototype_rounds;
+        po.candidates_per_round = opt.prototype_candidates;
+        po.seed = mix(mix(opt.seed, v), oi);
+        const grasp::PrototypeResult proto = grasp::findPrototype(problem, cand, po);
+        if (!proto.found) {
+          ++c_nofc;
+          continue;
+        }
+        // 4. q_goal by IK, then the links against the object.
+        map::PoseRecord rec;
+        bool ok = true;
+        for (std::size_t f = 0; f < F && ok; ++f) {
+          const auto& finger = hand.fingers[static_cast<std::size_t>(finger_idx[f])];
+          const std::uint32_t s = proto.contacts[f];
+          const Eigen::Vector3d target = Tinv * (obj.samples.points[s] + tip_r * obj.samples.normals[s]);
+          const hand::IkResult ik = hand::solvePositionIk(finger, target, {1e-4, 200, 9});
+          if (ik.status != hand::IkStatus::Converged) {
+            ++c_ik;
+            ok = false;
+            break;
+          }
+          const hand::FingerPose fp = hand::forwardKinematics(finger, ik.q);
+          for (const auto& cap : finger.links) {
+            const Eigen::Isometry3d Tf = cap.frame < 0 ? finger.base : fp.frames[static_cast<std::size_t>(cap.frame)];
+            for (int k = 0; k <= 4 && ok; ++k) {
+              const Eigen::Vector3d pt = T * (Tf * (cap.a + (cap.b - cap.a) * (k / 4.0)));
+              if (sdf(pt) < cap.radius) ok = false;
+            }
+          }
+          if (!ok) {
+            ++c_link;
+            break;
+          }
+          for (int k = 0; k < ik.q.size(); ++k) rec.q_goal.push_back(static_cast<float>(ik.q[k]));
+        }
+        if (!ok) continue;
+        // 5. Reachable ICR around the prototype.
+        for (std::size_t f = 0; f < F; ++f) {
+          std::fill(allowed[f].begin(), allowed[f].end(), 0);
+          for (auto s : cand[f]) allowed[f][s] = 1;
+        }
+        const grasp::IcrResult icr = grasp::computeIcr(problem, proto.contacts, {opt.quality_fraction, contact}, &allowed);
+        if (!icr.ok) {
+          ++c_nofc;
+          continue;
+        }
+        Eigen::Quaternionf q = orientations[oi].cast<float>();
+        if (q.w() < 0) q.coeffs() = -q.coeffs();
+        rec.orientation = q;
+        rec.position = centre.cast<float>();
+        rec.epsilon = static_cast<float>(proto.epsilon);
+        for (std::size_t f = 0; f < F; ++f) {
+          rec.ricr_samples.push_back(static_cast<std::uint32_t>(icr.regions[f].size()));
+          rec.ricr_area.push_back(static_cast<float>(icr.areas[f]));
+        }
+        per_voxel[vi].push_back(std::move(rec));
+      }
+      const std::size_t d = ++done;
+      if (progress && progress_mutex.try_lock()) {
+        progress(d, near.size());
+        progress_mutex.unlock();
+      }
+    }
+  });
+
+  // Assemble in voxel order (deterministic whatever the scheduling).
+  m.voxel_first.assign(N, 0);
+  m.voxel_count.assign(N, 0);
+  std::vector<char> valid(N, 0);
+  for (std::size_t vi = 0; vi < near.size(); ++vi) {
+    if (per_voxel[vi].empty()) continue;
+    const std::size_t v = near[vi];
+    valid[v] = 1;
+    m.voxel_first[v] = static_cast<std::uint32_t>(m.poses.size());
+    m.voxel_count[v] = static_cast<std::uint32_t>(per_voxel[vi].size());
+    for (auto& r : per_voxel[vi]) m.poses.push_back(std::move(r));
+  }
+  const map::NearestTable table = map::nearestValidEdt(m.dims, valid);
+  m.nearest.resize(N);
+  m.nearest_distance.resize(N);
+  for (std::size_t v = 0; v < N; ++v) {
+    m.nearest[v] = static_cast<std::int32_t>(table.nearest[v]);
+    m.nearest_distance[v] = table.distance2[v] < 0 ? -1.0f : static_cast<float>(opt.sigma * std::sqrt(static_cast<double>(table.distance2[v])));
+  }
+  // Zone radii from the bounding box of the valid voxels' cubes.
+  Eigen::AlignedBox3d mb;
+  for (std::size_t v = 0; v < N; ++v)
+    if (valid[v]) {
+      mb.extend(m.voxelCenter(v) - Eigen::Vector3d::Constant(opt.sigma / 2));
+      mb.extend(m.voxelCenter(v) + Eigen::Vector3d::Constant(opt.sigma / 2));
+    }
+  if (!mb.isEmpty()) {
+    m.zone_inscribed = 0.5 * mb.sizes().minCoeff();
+    m.zone_circumscribed = 0.5 * mb.sizes().norm();
+  }
+  for (std::size_t f = 0; f < F; ++f) {
+    m.fingers.push_back(opt.fingers[f]);
+    m.finger_dofs.push_back(static_cast<std::uint32_t>(hand.fingers[static_cast<std::size_t>(finger_idx[f])].dofs()));
+  }
+  m.object.center_of_mass = obj.center_of_mass;
+  m.object.gravity = obj.gravity;
+  m.object.cylinder_radius = obj.cylinder.radius;
+  m.object.cylinder_h_top = obj.cylinder.h_top;
+  m.object.cylinder_h_bottom = obj.cylinder.h_bottom;
+  m.object.bbox_min = obj.bbox.min();
+  m.object.bbox_max = obj.bbox.max();
+  m.object.torque_scale = obj.torque_scale;
+  for (std::size_t s = 0; s < obj.samples.size(); ++s) {
+    m.object.sample_points.push_back(obj.samples.points[s].cast<float>());
+    m.object.sample_normals.push_back(obj.samples.normals[s].cast<float>());
+  }
+  auto num = [](double x) {
+    char b[40];
+    std::snprintf(b, sizeof b, "%.17g", x);
+    return std::string(b);
+  };
+  std::string fingers;
+  for (const auto& f : opt.fingers) fingers += (fingers.empty() ? "" : ",") + f;
+  m.provenance = {{"generate.sigma", num(opt.sigma)},
+                  {"generate.orientations", std::to_string(opt.orientations)},
+                  {"generate.orientation_set", "super-fibonacci"},
+                  {"generate.mu", num(opt.mu)},
+                  {"generate.edges", std::to_string(opt.edges)},
+                  {"generate.quality_fraction", num(opt.quality_fraction)},
+                  {"generate.fingers", fingers},
+                  {"generate.workspace_resolution", num(opt.workspace_resolution)},
+                  {"generate.sdf_resolution", num(opt.sdf_resolution)},
+                  {"generate.prototype_tries", std::to_string(opt.prototype_tries)},
+                  {"generate.prototype_rounds", std::to_string(opt.prototype_rounds)},
+                  {"generate.prototype_candidates", std::to_string(opt.prototype_candidates)},
+                  {"generate.seed", std::to_string(opt.seed)},
+                  {"hand.name", hand.name}};
+  for (const auto& kv : provenance) m.provenance.push_back(kv);
+
+  stats.valid_voxels = m.validVoxels();
+  stats.poses_evaluated = near.size() * orientations.size();
+  stats.poses_palm_collision = c_palm;
+  stats.poses_unreachable = c_unreach;
+  stats.poses_no_fc = c_nofc;
+  stats.poses_link_collision = c_link;
+  stats.poses_ik_failed = c_ik;
+  stats.poses_valid = m.poses.size();
+  stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return m;
+}
+
+}  // namespace graspmap::generate

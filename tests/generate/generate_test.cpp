@@ -1,0 +1,106 @@
+#include "graspmap/generate/generate.hpp"
+
+#include <gtest/gtest.h>
+
+#include "graspmap/core/error.hpp"
+#include "graspmap/hand/kinematics.hpp"
+#include "graspmap/map/nearest.hpp"
+#include "graspmap/object/object_model.hpp"
+#include "hand_fixtures.hpp"
+#include "test_helpers.hpp"
+
+using namespace graspmap;
+
+namespace {
+
+generate::GenerateOptions coarse(int threads) {
+  generate::GenerateOptions o;
+  o.sigma = 0.03;
+  o.orientations = 32;
+  o.threads = threads;
+  return o;
+}
+
+const object::ObjectModel& cylinder() {
+  static const object::ObjectModel m = [] {
+    object::ObjectOptions opt;
+    opt.sampling.spacing = 0.004;
+    return object::buildObjectModel(object::makeCylinder(0.03, 0.1, 48), "cylinder", opt);
+  }();
+  return m;
+}
+
+const map::GraspMap& coarseMap() {
+  static const map::GraspMap m = [] {
+    generate::GenerateStats st;
+    return generate::generateMap(cylinder(), test::dlrHand(), coarse(2), st);
+  }();
+  return m;
+}
+
+}  // namespace
+
+TEST(Generate, ProducesValidPosesThatTouchTheSurface) {
+  const map::GraspMap& m = coarseMap();
+  const hand::HandModel h = test::dlrHand();
+  ASSERT_GT(m.poses.size(), 0u);
+  EXPECT_EQ(m.fingers, (std::vector<std::string>{"thumb", "index", "middle"}));
+  for (const auto& p : m.poses) {
+    EXPECT_GT(p.epsilon, 0.0f);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = p.orientation.cast<double>().toRotationMatrix();
+    T.translation() = p.position.cast<double>();
+    std::size_t q0 = 0;
+    for (std::size_t f = 0; f < m.fingers.size(); ++f) {
+      const auto& finger = h.fingers[static_cast<std::size_t>(h.fingerIndex(m.fingers[f]))];
+      Eigen::VectorXd q(finger.dofs());
+      for (int k = 0; k < finger.dofs(); ++k) q[k] = p.q_goal[q0 + static_cast<std::size_t>(k)];
+      q0 += static_cast<std::size_t>(finger.dofs());
+      for (int k = 0; k < finger.dofs(); ++k) {
+        EXPECT_GE(q[k], finger.lowerLimits()[k] - 1e-6);
+        EXPECT_LE(q[k], finger.upperLimits()[k] + 1e-6);
+      }
+      // Independent check with the exact (CGAL) distance: the fingertip sphere touches the surface.
+      const Eigen::Vector3d tip = T * hand::fingertipPosition(finger, q);
+      EXPECT_NEAR(cylinder().signedDistance(tip), h.fingertip_radius, 1e-3) << m.fingers[f];
+      EXPECT_GE(p.ricr_samples[f], 1u);
+    }
+    // The palm centre is outside the object.
+    EXPECT_FALSE(cylinder().inside(T * h.palm[0].pose.translation()));
+  }
+}
+
+TEST(Generate, SameBytesForOneAndTwoThreads) {
+  generate::GenerateStats s1, s2;
+  const map::GraspMap a = generate::generateMap(cylinder(), test::dlrHand(), coarse(1), s1);
+  const map::GraspMap b = generate::generateMap(cylinder(), test::dlrHand(), coarse(2), s2);
+  EXPECT_EQ(map::serializeMap(a), map::serializeMap(b));
+  EXPECT_EQ(s1.poses_valid, s2.poses_valid);
+  EXPECT_EQ(s1.poses_evaluated, s2.poses_evaluated);
+}
+
+TEST(Generate, NearestTableAndCountsConsistent) {
+  const map::GraspMap& m = coarseMap();
+  std::vector<char> valid(m.dims.size());
+  for (std::size_t v = 0; v < valid.size(); ++v) valid[v] = m.voxel_count[v] > 0;
+  const map::NearestTable brute = map::nearestValidBrute(m.dims, valid);
+  for (std::size_t v = 0; v < valid.size(); ++v) {
+    EXPECT_NEAR(m.nearest_distance[v], m.sigma * std::sqrt(static_cast<double>(brute.distance2[v])), 1e-6);
+    if (valid[v]) EXPECT_EQ(m.nearest[v], static_cast<std::int32_t>(v));
+  }
+  EXPECT_GT(m.zone_circumscribed, m.zone_inscribed);
+  EXPECT_GT(m.zone_inscribed, 0.0);
+}
+
+TEST(Generate, RejectsBadOptions) {
+  generate::GenerateStats st;
+  auto o = coarse(1);
+  o.fingers = {"thumb", "pinky"};
+  EXPECT_THROW_MSG((void)generate::generateMap(cylinder(), test::dlrHand(), o, st), InputError, "has no finger 'pinky'");
+  o = coarse(1);
+  o.sigma = 0.0;
+  EXPECT_THROW_MSG((void)generate::generateMap(cylinder(), test::dlrHand(), o, st), InputError, "generate.sigma = 0");
+  o = coarse(1);
+  o.fingers = {"thumb"};
+  EXPECT_THROW_MSG((void)generate::generateMap(cylinder(), test::dlrHand(), o, st), InputError, "at least two fingers");
+}
