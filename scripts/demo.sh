@@ -1,9 +1,8 @@
 #!/usr/bin/env bash
 # One command from a fresh Debian 12 machine to the main job on the bundled default object:
 # installs what is missing, configures, builds, then runs the pipeline on the YCB mug.
-# Map generation is not built yet (issue: map generation); until it is, the demo runs what
-# exists - the object model and the hand model with its fingertip workspaces - and never
-# writes a fake map.
+# The demo shows the object and hand models, writes the fingertip workspaces, generates the mug's
+# graspability map with config/generate.yaml and prints its statistics.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${GRASPMAP_BUILD_DIR:-$root/build}"
@@ -19,3 +18,9 @@ echo "== hand model (config/hands/dlr_hit_ii.yaml)"
 echo
 echo "== fingertip workspaces as OctoMap files (view with octovis)"
 "$gm" hand workspace "$root/config/hands/dlr_hit_ii.yaml" -o "$out/workspaces"
+echo
+echo "== graspability map of the mug (config/generate.yaml)"
+"$gm" generate --object "$root/meshes/025_mug.ply" --hand "$root/config/hands/dlr_hit_ii.yaml" \
+  --config "$root/config/generate.yaml" -o "$out/025_mug.gmap"
+echo
+"$gm" info "$out/025_mug.gmap"

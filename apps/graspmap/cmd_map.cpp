@@ -86,13 +86,13 @@ int runGenerate(const GenerateArgs& a) {
   scale << a.scale;
   generate::GenerateStats st;
   const map::GraspMap m = generate::generateMap(obj, hand, o, st, progress,
-                                                {{"object.file", a.object},
+                                                {{"object.file", std::filesystem::path(a.object).filename().string()},
                                                  {"object.xxh3", map::xxh3Hex(object_bytes)},
                                                  {"object.scale", scale.str()},
                                                  {"object.sample_spacing", std::to_string(cfg.sample_spacing)},
-                                                 {"hand.file", a.hand},
+                                                 {"hand.file", std::filesystem::path(a.hand).filename().string()},
                                                  {"hand.xxh3", map::xxh3Hex(hand_bytes)},
-                                                 {"config.file", a.config},
+                                                 {"config.file", std::filesystem::path(a.config).filename().string()},
                                                  {"config.xxh3", map::xxh3Hex(config_bytes)},
                                                  {"tool.version", GRASPMAP_VERSION_STRING},
                                                  {"format.version", std::to_string(map::kFormatVersion)}});

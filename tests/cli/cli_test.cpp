@@ -183,3 +183,73 @@ TEST(Cli, GraspIcrOutputsAndErrors) {
   EXPECT_TRUE(has(nohand.err, "--hand and --pose go together"));
   EXPECT_FALSE(std::filesystem::exists(dir.file("none.ply")));
 }
+
+TEST(Cli, GenerateAndInfo) {
+  TempDir dir;
+  const std::string cyl = dir.file("c.obj");
+  ASSERT_EQ(runTool("object primitive cylinder --radius 0.03 --height 0.1 --segments 48 -q -o " + cyl).exit_code, 0);
+  const std::string hand = sourceDir() + "/config/hands/dlr_hit_ii.yaml";
+  const std::string cfg = sourceDir() + "/config/generate.yaml";
+  const auto g = runTool("generate --object " + cyl + " --hand " + hand + " --config " + cfg +
+                         " --sigma 0.03 --orientations 16 --threads 2 -o " + dir.file("c.gmap") + " --json");
+  ASSERT_EQ(g.exit_code, 0) << g.err;
+  for (const char* key : {"\"voxels\"", "\"valid_voxels\"", "\"poses_evaluated\"", "\"poses_valid\"", "\"seconds\"",
+                          "\"poses_evaluated_per_second\""}) {
+    EXPECT_TRUE(has(g.out, key)) << key;
+  }
+  const auto info = runTool("info " + dir.file("c.gmap") + " --json");
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  for (const char* key : {"\"sigma\": 0.03", "\"grid\"", "\"voxels\"", "\"valid_voxels\"", "\"poses\"", "\"epsilon\"",
+                          "\"zone_inscribed_radius\"", "\"provenance\"", "\"object.xxh3\"", "\"tool.version\""}) {
+    EXPECT_TRUE(has(info.out, key)) << key;
+  }
+  // info's counts agree with generate's summary.
+  EXPECT_EQ(graspmap::test::jsonNumber(info.out, "valid_voxels"), graspmap::test::jsonNumber(g.out, "valid_voxels"));
+  EXPECT_EQ(graspmap::test::jsonNumber(info.out, "poses"), graspmap::test::jsonNumber(g.out, "poses_valid"));
+  EXPECT_EQ(graspmap::test::jsonNumber(info.out, "voxels"), graspmap::test::jsonNumber(g.out, "voxels"));
+  // Same arguments, one thread: byte-identical map.
+  const auto g1 = runTool("generate --object " + cyl + " --hand " + hand + " --config " + cfg +
+                          " --sigma 0.03 --orientations 16 --threads 1 -q -o " + dir.file("c1.gmap"));
+  ASSERT_EQ(g1.exit_code, 0) << g1.err;
+  EXPECT_EQ(graspmap::io::readFile(dir.file("c.gmap")), graspmap::io::readFile(dir.file("c1.gmap")));
+  // A damaged map is refused by info.
+  std::string bytes = graspmap::io::readFile(dir.file("c.gmap"));
+  bytes[bytes.size() / 3] = static_cast<char>(bytes[bytes.size() / 3] ^ 4);
+  const auto bad = runTool("info " + dir.write("bad.gmap", bytes));
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_TRUE(has(bad.err, "corrupted")) << bad.err;
+  const auto trunc = runTool("info " + dir.write("t.gmap", bytes.substr(0, 100)));
+  EXPECT_EQ(trunc.exit_code, 2);
+  EXPECT_TRUE(has(trunc.err, "truncated")) << trunc.err;
+}
+
+TEST(Cli, GenerateErrorsWriteNothing) {
+  TempDir dir;
+  const std::string hand = sourceDir() + "/config/hands/dlr_hit_ii.yaml";
+  const std::string obj = sourceDir() + "/meshes/box_60mm.obj";
+  struct Case {
+    std::string args, message;
+  };
+  const Case cases[] = {
+      {"--sigma 0", "generate.sigma = 0"},
+      {"--orientations 0", "generate.orientations = 0"},
+      {"--mu -1", "generate.mu"},
+      {"--fingers thumb,pinky", "has no finger 'pinky'"},
+      {"--fingers thumb", "at least two fingers"},
+      {"--config " + dir.write("bad.yaml", "sigma: [1\n"), "malformed YAML"},
+      {"--config " + dir.write("key.yaml", "sigma: 0.02\ncolour: red\n"), "key.yaml:2: generate.colour: unknown key"},
+      {"--config " + dir.write("val.yaml", "orientations: many\n"), "'many' is not a valid value"},
+  };
+  for (const auto& c : cases) {
+    const auto r = runTool("generate --object " + obj + " --hand " + hand + " " + c.args + " -o " + dir.file("m.gmap"));
+    EXPECT_EQ(r.exit_code, 2) << c.args;
+    EXPECT_TRUE(has(r.err, c.message)) << c.args << "\n" << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir.file("m.gmap"))) << c.args;
+  }
+  const auto nodir = runTool("generate --object " + obj + " --hand " + hand + " -o " + dir.file("no/such/m.gmap"));
+  EXPECT_EQ(nodir.exit_code, 2);
+  EXPECT_TRUE(has(nodir.err, "output directory does not exist"));
+  const auto missing = runTool("generate --object " + dir.file("none.ply") + " --hand " + hand + " -o " + dir.file("m.gmap"));
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_TRUE(has(missing.err, "none.ply: No such file"));
+}
