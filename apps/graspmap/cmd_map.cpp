@@ -14,6 +14,7 @@
 #include "graspmap/io/files.hpp"
 #include "graspmap/io/generate_config.hpp"
 #include "graspmap/io/hand_yaml.hpp"
+#include "graspmap/io/map_export.hpp"
 #include "graspmap/io/object_io.hpp"
 #include "graspmap/map/map_file.hpp"
 #include "graspmap/version.hpp"
@@ -191,6 +192,48 @@ int runInfo(const InfoArgs& a) {
   return kExitOk;
 }
 
+struct ExportArgs {
+  std::string file, ply, color = "ricr", poses_csv, voxels_csv;
+};
+
+int runExport(const ExportArgs& a) {
+  if (a.color != "ricr" && a.color != "epsilon") throw InputError("--color = '" + a.color + "': must be ricr or epsilon");
+  if (a.ply.empty() && a.poses_csv.empty() && a.voxels_csv.empty()) {
+    throw InputError("nothing to export: give --ply, --poses-csv and/or --voxels-csv");
+  }
+  const map::GraspMap m = map::loadMap(a.file);
+  if (!a.ply.empty()) io::writeMapPly(m, a.color == "ricr" ? io::ExportColor::Ricr : io::ExportColor::Epsilon, a.ply);
+  if (!a.poses_csv.empty()) io::writePosesCsv(m, a.poses_csv);
+  if (!a.voxels_csv.empty()) io::writeVoxelsCsv(m, a.voxels_csv);
+  if (!globals().quiet) {
+    std::printf("exported %s: %zu valid voxels, %zu poses, %zu voxels\n", a.file.c_str(), m.validVoxels(), m.poses.size(),
+                m.dims.size());
+  }
+  return kExitOk;
+}
+
+struct DiffArgs {
+  std::string a, b;
+  double tol_eps = 1e-9;
+  double tol_value = 0.0;
+  bool ignore_provenance = false;
+  bool json = false;
+};
+
+int runDiff(const DiffArgs& d) {
+  if (!(d.tol_eps >= 0.0) || !(d.tol_value >= 0.0)) throw InputError("tolerances must be >= 0");
+  const map::GraspMap a = map::loadMap(d.a), b = map::loadMap(d.b);
+  const io::DiffResult r = io::diffMaps(a, b, {d.tol_eps, d.tol_value, d.ignore_provenance});
+  if (d.json) {
+    printJson(json::Object{{"equal", r.equal}, {"differences", r.differences}, {"details", r.details}});
+  } else if (r.equal) {
+    std::printf("equal: %s and %s\n", d.a.c_str(), d.b.c_str());
+  } else {
+    std::printf("different: %zu difference(s); first ones:\n%s\n", r.differences, json::Value(r.details).dump(2).c_str());
+  }
+  return r.equal ? kExitOk : 1;
+}
+
 }  // namespace
 
 void addMapCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners) {
@@ -214,6 +257,25 @@ void addMapCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& ru
   ic->add_option("file", i.file, "Map file (.gmap)")->required();
   ic->add_flag("--json", i.json, "Machine-readable output");
   runners.emplace_back(ic, [] { return runInfo(i); });
+
+  static ExportArgs e;
+  CLI::App* ec = app.add_subcommand("export", "Export a map: valid voxels as PLY (paper Fig. 1), poses and voxels as CSV");
+  ec->add_option("file", e.file, "Map file (.gmap)")->required();
+  ec->add_option("--ply", e.ply, "Valid voxel centres coloured by region size or quality");
+  ec->add_option("--color", e.color, "ricr (default) or epsilon");
+  ec->add_option("--poses-csv", e.poses_csv, "One line per pose");
+  ec->add_option("--voxels-csv", e.voxels_csv, "One line per voxel with its nearest valid voxel");
+  runners.emplace_back(ec, [] { return runExport(e); });
+
+  static DiffArgs d;
+  CLI::App* dc = app.add_subcommand("diff", "Compare two maps: exit 0 equal, 1 different, 2 error");
+  dc->add_option("a", d.a, "First map")->required();
+  dc->add_option("b", d.b, "Second map")->required();
+  dc->add_option("--tolerance-epsilon", d.tol_eps, "Allowed |epsilon_a - epsilon_b|");
+  dc->add_option("--tolerance-value", d.tol_value, "Allowed difference of positions, q_goal and areas");
+  dc->add_flag("--ignore-provenance", d.ignore_provenance, "Do not compare provenance (tool.version never is)");
+  dc->add_flag("--json", d.json, "Machine-readable output");
+  runners.emplace_back(dc, [] { return runDiff(d); });
 }
 
 }  // namespace graspmap::app

@@ -253,3 +253,47 @@ TEST(Cli, GenerateErrorsWriteNothing) {
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_TRUE(has(missing.err, "none.ply: No such file"));
 }
+
+TEST(Cli, GoldenMapsRegenerateIdentically) {
+  TempDir dir;
+  for (const std::string name : {"cylinder_study", "box_60mm"}) {
+    const std::string golden = sourceDir() + "/maps/" + name + "_coarse.gmap";
+    const std::string fresh = dir.file(name + ".gmap");
+    const auto g = runTool("generate --object " + sourceDir() + "/meshes/" + name + ".obj --hand " + sourceDir() +
+                           "/config/hands/dlr_hit_ii.yaml --config " + sourceDir() +
+                           "/config/generate.yaml --sigma 0.03 --orientations 24 -q -o " + fresh);
+    ASSERT_EQ(g.exit_code, 0) << g.err;
+    const auto d = runTool("diff " + golden + " " + fresh + " --json");
+    EXPECT_EQ(d.exit_code, 0) << d.out;
+    EXPECT_TRUE(has(d.out, "\"equal\": true"));
+    EXPECT_EQ(graspmap::io::readFile(golden), graspmap::io::readFile(fresh)) << name;
+  }
+}
+
+TEST(Cli, ExportRowsMatchInfoCounts) {
+  TempDir dir;
+  const std::string golden = sourceDir() + "/maps/cylinder_study_coarse.gmap";
+  const auto e = runTool("export " + golden + " --ply " + dir.file("m.ply") + " --color epsilon --poses-csv " +
+                         dir.file("p.csv") + " --voxels-csv " + dir.file("v.csv"));
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  const auto info = runTool("info " + golden + " --json");
+  ASSERT_EQ(info.exit_code, 0);
+  auto lines = [](const std::string& s) { return static_cast<double>(std::count(s.begin(), s.end(), '\n')); };
+  EXPECT_EQ(lines(graspmap::io::readFile(dir.file("p.csv"))) - 1, graspmap::test::jsonNumber(info.out, "poses"));
+  EXPECT_EQ(lines(graspmap::io::readFile(dir.file("v.csv"))) - 1, graspmap::test::jsonNumber(info.out, "voxels"));
+  const std::string ply = graspmap::io::readFile(dir.file("m.ply"));
+  EXPECT_TRUE(has(ply, "element vertex " + std::to_string(static_cast<long long>(graspmap::test::jsonNumber(info.out, "valid_voxels"))) + "\n"));
+  EXPECT_TRUE(has(ply, "property float quality"));
+  // Different maps: exit 1 with what differs; errors: exit 2.
+  const auto d = runTool("diff " + golden + " " + sourceDir() + "/maps/box_60mm_coarse.gmap --json");
+  EXPECT_EQ(d.exit_code, 1);
+  EXPECT_TRUE(has(d.out, "\"equal\": false"));
+  const auto missing = runTool("diff " + golden + " " + dir.file("none.gmap"));
+  EXPECT_EQ(missing.exit_code, 2);
+  const auto nothing = runTool("export " + golden);
+  EXPECT_EQ(nothing.exit_code, 2);
+  EXPECT_TRUE(has(nothing.err, "nothing to export"));
+  const auto color = runTool("export " + golden + " --ply " + dir.file("x.ply") + " --color blue");
+  EXPECT_EQ(color.exit_code, 2);
+  EXPECT_FALSE(std::filesystem::exists(dir.file("x.ply")));
+}

@@ -1,0 +1,37 @@
+#pragma once
+/// Exports of a map for people and other tools (paper Fig. 1), and map comparison.
+
+#include <string>
+#include <vector>
+
+#include "graspmap/core/json.hpp"
+#include "graspmap/map/map_file.hpp"
+
+namespace graspmap::io {
+
+enum class ExportColor { Ricr, Epsilon };
+
+/// Valid voxel centres coloured by the best pose's total region size (ricr) or quality (epsilon):
+/// binary PLY with red/green/blue, `quality` (MeshLab) and `scalar_ricr`, `scalar_epsilon`
+/// (CloudCompare). Atomic write.
+void writeMapPly(const map::GraspMap& m, ExportColor color, const std::string& path);
+/// `i,j,k,x,y,z,qw,qx,qy,qz,epsilon,ricr_<finger>...,area_<finger>...,q_<finger>_<n>...`, one line per pose.
+void writePosesCsv(const map::GraspMap& m, const std::string& path);
+/// `i,j,k,valid,ni,nj,nk,distance`, one line per voxel (nearest valid voxel and its distance, m).
+void writeVoxelsCsv(const map::GraspMap& m, const std::string& path);
+
+struct DiffOptions {
+  double tolerance_epsilon = 1e-9;  ///< |epsilon_a - epsilon_b| allowed
+  double tolerance_value = 0.0;     ///< other float values (positions, q_goal, areas)
+  bool ignore_provenance = false;   ///< otherwise only tool.version may differ
+};
+
+struct DiffResult {
+  bool equal = true;
+  std::size_t differences = 0;
+  json::Array details;  ///< the first 20 differences: what, where, a, b
+};
+
+[[nodiscard]] DiffResult diffMaps(const map::GraspMap& a, const map::GraspMap& b, const DiffOptions& options);
+
+}  // namespace graspmap::io
