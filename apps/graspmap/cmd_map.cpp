@@ -29,8 +29,27 @@ struct GenerateArgs {
   std::optional<double> sigma, mu;
   std::optional<int> orientations, threads;
   std::string fingers;
+  std::string shard;
+  std::optional<double> checkpoint_seconds;
   bool json = false;
 };
+
+generate::RunControl parseShard(const std::string& text) {
+  generate::RunControl rc;
+  if (text.empty()) return rc;
+  const auto slash = text.find('/');
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument(text);
+    std::size_t u1 = 0, u2 = 0;
+    rc.shard_index = std::stoi(text.substr(0, slash), &u1);
+    rc.shard_count = std::stoi(text.substr(slash + 1), &u2);
+    if (u1 != slash || u2 != text.size() - slash - 1) throw std::invalid_argument(text);
+  } catch (const std::exception&) {
+    throw InputError("--shard = '" + text + "': expected I/N with integers 0 <= I < N");
+  }
+  rc.validate();
+  return rc;
+}
 
 std::vector<std::string> split(const std::string& s) {
   std::vector<std::string> out;
@@ -54,6 +73,10 @@ int runGenerate(const GenerateArgs& a) {
   if (a.threads) o.threads = *a.threads;
   if (!a.fingers.empty()) o.fingers = split(a.fingers);
   o.validate();
+  generate::RunControl rc = parseShard(a.shard);
+  rc.checkpoint_path = a.out + ".ckpt";
+  if (a.checkpoint_seconds) rc.checkpoint_seconds = *a.checkpoint_seconds;
+  rc.validate();
   // Check the output location before the long run.
   const std::filesystem::path out(a.out);
   if (out.has_parent_path() && !std::filesystem::is_directory(out.parent_path())) {
@@ -96,11 +119,13 @@ int runGenerate(const GenerateArgs& a) {
                                                  {"config.file", std::filesystem::path(a.config).filename().string()},
                                                  {"config.xxh3", map::xxh3Hex(config_bytes)},
                                                  {"tool.version", GRASPMAP_VERSION_STRING},
-                                                 {"format.version", std::to_string(map::kFormatVersion)}});
+                                                 {"format.version", std::to_string(map::kFormatVersion)}},
+                                                rc);
   map::writeMap(m, a.out);
   const double per_s = st.seconds > 0 ? st.poses_evaluated / st.seconds : 0.0;
   if (a.json) {
     printJson(json::Object{{"map", a.out},
+                           {"shard", a.shard.empty() ? json::Value(nullptr) : json::Value(a.shard)},
                            {"voxels", st.voxels},
                            {"voxels_near", st.voxels_near},
                            {"valid_voxels", st.valid_voxels},
@@ -234,6 +259,20 @@ int runDiff(const DiffArgs& d) {
   return r.equal ? kExitOk : 1;
 }
 
+struct MergeArgs {
+  std::vector<std::string> shards;
+  std::string out;
+};
+
+int runMerge(const MergeArgs& a) {
+  std::vector<map::GraspMap> shards;
+  for (const auto& f : a.shards) shards.push_back(map::loadMap(f));
+  const map::GraspMap m = generate::mergeShards(shards, a.shards);
+  map::writeMap(m, a.out);
+  if (!globals().quiet) std::printf("merged %zu shards into %s: %zu valid voxels, %zu poses\n", shards.size(), a.out.c_str(), m.validVoxels(), m.poses.size());
+  return kExitOk;
+}
+
 }  // namespace
 
 void addMapCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners) {
@@ -248,6 +287,9 @@ void addMapCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& ru
   gc->add_option("--mu", g.mu, "Coulomb friction coefficient");
   gc->add_option("--fingers", g.fingers, "Participating fingers, e.g. thumb,index,middle");
   gc->add_option("--threads", g.threads, "Worker threads (0: all cores)");
+  gc->add_option("--shard", g.shard, "Evaluate only slice I of N (voxels v with v % N == I) into a shard file; see merge");
+  gc->add_option("--checkpoint-interval", g.checkpoint_seconds,
+                 "Seconds between checkpoints (OUTPUT.ckpt; a rerun resumes from it), default 30");
   gc->add_option("-o,--output", g.out, "Output map file (.gmap)")->required();
   gc->add_flag("--json", g.json, "Machine-readable summary");
   runners.emplace_back(gc, [] { return runGenerate(g); });
@@ -257,6 +299,12 @@ void addMapCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& ru
   ic->add_option("file", i.file, "Map file (.gmap)")->required();
   ic->add_flag("--json", i.json, "Machine-readable output");
   runners.emplace_back(ic, [] { return runInfo(i); });
+
+  static MergeArgs mg;
+  CLI::App* mc = app.add_subcommand("merge", "Merge the shards of one generate run into its map (byte-identical to a single run)");
+  mc->add_option("shards", mg.shards, "Shard files (any order)")->required();
+  mc->add_option("-o,--output", mg.out, "Output map file")->required();
+  runners.emplace_back(mc, [] { return runMerge(mg); });
 
   static ExportArgs e;
   CLI::App* ec = app.add_subcommand("export", "Export a map: valid voxels as PLY (paper Fig. 1), poses and voxels as CSV");

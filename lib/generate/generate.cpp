@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <mutex>
 #include <unordered_map>
 
@@ -43,6 +44,14 @@ void GenerateOptions::validate() const {
     throw InputError("generate.prototype_*: tries >= 1, rounds >= 0, candidates >= 0 required");
   }
   if (threads < 0 || threads > 1024) throw InputError("generate.threads = " + std::to_string(threads) + ": must be in [0, 1024]");
+}
+
+void RunControl::validate() const {
+  if (shard_count < 1 || shard_count > 100000 || shard_index < 0 || shard_index >= shard_count) {
+    throw InputError("shard " + std::to_string(shard_index) + "/" + std::to_string(shard_count) +
+                     ": need 0 <= I < N, N >= 1");
+  }
+  if (!(checkpoint_seconds >= 0.0)) throw InputError("checkpoint interval must be >= 0 s");
 }
 
 namespace {
@@ -158,8 +167,9 @@ Eigen::AlignedBox3d transformedBox(const Eigen::Isometry3d& T, const Eigen::Vect
 
 map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel& hand, const GenerateOptions& opt,
                           GenerateStats& stats, const Progress& progress,
-                          const std::vector<std::pair<std::string, std::string>>& provenance) {
+                          const std::vector<std::pair<std::string, std::string>>& provenance, const RunControl& control) {
   opt.validate();
+  control.validate();
   const auto t0 = std::chrono::steady_clock::now();
   std::unique_ptr<tbb::global_control> limit;
   if (opt.threads > 0) {
@@ -203,7 +213,9 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
   std::vector<std::size_t> near;
   for (std::size_t v = 0; v < N; ++v) {
     const Eigen::Vector3d c = m.voxelCenter(v);
-    if (obj.bbox.exteriorDistance(c) <= reach) near.push_back(v);
+    if (obj.bbox.exteriorDistance(c) <= reach && static_cast<int>(v % static_cast<std::size_t>(control.shard_count)) == control.shard_index) {
+      near.push_back(v);
+    }
   }
   stats.voxels_near = near.size();
   const auto orientations = map::superFibonacci(opt.orientations);
@@ -234,7 +246,7 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
   std::mutex progress_mutex;
   const double tip_r = hand.fingertip_radius;
 
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, near.size(), 1), [&](const tbb::blocked_range<std::size_t>& range) {
+  auto evaluate = [&](const tbb::blocked_range<std::size_t>& range) {
     std::vector<std::vector<std::uint32_t>> cand(F);
     std::vector<std::vector<char>> allowed(F, std::vector<char>(obj.samples.size(), 0));
     for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
@@ -343,68 +355,23 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
         progress_mutex.unlock();
       }
     }
-  });
+  };
 
-  // Assemble in voxel order (deterministic whatever the scheduling).
-  m.voxel_first.assign(N, 0);
-  m.voxel_count.assign(N, 0);
-  std::vector<char> valid(N, 0);
-  for (std::size_t vi = 0; vi < near.size(); ++vi) {
-    if (per_voxel[vi].empty()) continue;
-    const std::size_t v = near[vi];
-    valid[v] = 1;
-    m.voxel_first[v] = static_cast<std::uint32_t>(m.poses.size());
-    m.voxel_count[v] = static_cast<std::uint32_t>(per_voxel[vi].size());
-    for (auto& r : per_voxel[vi]) m.poses.push_back(std::move(r));
-  }
-  const map::NearestTable table = map::nearestValidEdt(m.dims, valid);
-  m.nearest.resize(N);
-  m.nearest_distance.resize(N);
-  for (std::size_t v = 0; v < N; ++v) {
-    m.nearest[v] = static_cast<std::int32_t>(table.nearest[v]);
-    m.nearest_distance[v] = table.distance2[v] < 0 ? -1.0f : static_cast<float>(opt.sigma * std::sqrt(static_cast<double>(table.distance2[v])));
-  }
-  // Zone radii from the bounding box of the valid voxels' cubes.
-  Eigen::AlignedBox3d mb;
-  for (std::size_t v = 0; v < N; ++v)
-    if (valid[v]) {
-      mb.extend(m.voxelCenter(v) - Eigen::Vector3d::Constant(opt.sigma / 2));
-      mb.extend(m.voxelCenter(v) + Eigen::Vector3d::Constant(opt.sigma / 2));
-    }
-  if (!mb.isEmpty()) {
-    m.zone_inscribed = 0.5 * mb.sizes().minCoeff();
-    m.zone_circumscribed = 0.5 * mb.sizes().norm();
-  }
-  for (std::size_t f = 0; f < F; ++f) {
-    m.fingers.push_back(opt.fingers[f]);
-    m.finger_dofs.push_back(static_cast<std::uint32_t>(hand.fingers[static_cast<std::size_t>(finger_idx[f])].dofs()));
-  }
-  m.object.center_of_mass = obj.center_of_mass;
-  m.object.gravity = obj.gravity;
-  m.object.cylinder_radius = obj.cylinder.radius;
-  m.object.cylinder_h_top = obj.cylinder.h_top;
-  m.object.cylinder_h_bottom = obj.cylinder.h_bottom;
-  m.object.bbox_min = obj.bbox.min();
-  m.object.bbox_max = obj.bbox.max();
-  m.object.torque_scale = obj.torque_scale;
-  for (std::size_t s = 0; s < obj.samples.size(); ++s) {
-    m.object.sample_points.push_back(obj.samples.points[s].cast<float>());
-    m.object.sample_normals.push_back(obj.samples.normals[s].cast<float>());
-  }
+  // The provenance of the finished map, and of the checkpoints and shards on the way to it.
   auto num = [](double x) {
     char b[40];
     std::snprintf(b, sizeof b, "%.17g", x);
     return std::string(b);
   };
-  std::string fingers;
-  for (const auto& f : opt.fingers) fingers += (fingers.empty() ? "" : ",") + f;
-  m.provenance = {{"generate.sigma", num(opt.sigma)},
+  std::string finger_list;
+  for (const auto& f : opt.fingers) finger_list += (finger_list.empty() ? "" : ",") + f;
+  std::vector<std::pair<std::string, std::string>> prov = {{"generate.sigma", num(opt.sigma)},
                   {"generate.orientations", std::to_string(opt.orientations)},
                   {"generate.orientation_set", "super-fibonacci"},
                   {"generate.mu", num(opt.mu)},
                   {"generate.edges", std::to_string(opt.edges)},
                   {"generate.quality_fraction", num(opt.quality_fraction)},
-                  {"generate.fingers", fingers},
+                  {"generate.fingers", finger_list},
                   {"generate.workspace_resolution", num(opt.workspace_resolution)},
                   {"generate.sdf_resolution", num(opt.sdf_resolution)},
                   {"generate.prototype_tries", std::to_string(opt.prototype_tries)},
@@ -412,10 +379,86 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
                   {"generate.prototype_candidates", std::to_string(opt.prototype_candidates)},
                   {"generate.seed", std::to_string(opt.seed)},
                   {"hand.name", hand.name}};
-  for (const auto& kv : provenance) m.provenance.push_back(kv);
+  for (const auto& kv : provenance) prov.push_back(kv);
+  if (control.shard_count > 1) prov.emplace_back("shard", std::to_string(control.shard_index) + "/" + std::to_string(control.shard_count));
 
+  auto assemble = [&](std::size_t upto) {
+    map::GraspMap out;
+    out.sigma = m.sigma;
+    out.dims = m.dims;
+    out.origin = m.origin;
+    out.voxel_first.assign(N, 0);
+    out.voxel_count.assign(N, 0);
+    for (std::size_t vi = 0; vi < upto; ++vi) {
+      if (per_voxel[vi].empty()) continue;
+      const std::size_t v = near[vi];
+      out.voxel_first[v] = static_cast<std::uint32_t>(out.poses.size());
+      out.voxel_count[v] = static_cast<std::uint32_t>(per_voxel[vi].size());
+      for (const auto& r : per_voxel[vi]) out.poses.push_back(r);
+    }
+    for (std::size_t f = 0; f < F; ++f) {
+      out.fingers.push_back(opt.fingers[f]);
+      out.finger_dofs.push_back(static_cast<std::uint32_t>(hand.fingers[static_cast<std::size_t>(finger_idx[f])].dofs()));
+    }
+    out.object.center_of_mass = obj.center_of_mass;
+    out.object.gravity = obj.gravity;
+    out.object.cylinder_radius = obj.cylinder.radius;
+    out.object.cylinder_h_top = obj.cylinder.h_top;
+    out.object.cylinder_h_bottom = obj.cylinder.h_bottom;
+    out.object.bbox_min = obj.bbox.min();
+    out.object.bbox_max = obj.bbox.max();
+    out.object.torque_scale = obj.torque_scale;
+    for (std::size_t smp = 0; smp < obj.samples.size(); ++smp) {
+      out.object.sample_points.push_back(obj.samples.points[smp].cast<float>());
+      out.object.sample_normals.push_back(obj.samples.normals[smp].cast<float>());
+    }
+    out.provenance = prov;
+    finalizeMap(out);
+    return out;
+  };
+
+  // Resume from a checkpoint of the same run: its first K near voxels are done.
+  std::size_t start = 0;
+  if (!control.checkpoint_path.empty() && std::filesystem::exists(control.checkpoint_path)) {
+    try {
+      const map::GraspMap ck = map::loadMap(control.checkpoint_path);
+      std::vector<std::pair<std::string, std::string>> ck_prov;
+      std::size_t done_near = 0;
+      for (const auto& kv : ck.provenance) {
+        if (kv.first == "checkpoint.done_near") done_near = std::stoull(kv.second);
+        else ck_prov.push_back(kv);
+      }
+      if (ck_prov == prov && ck.dims.size() == N && done_near <= near.size()) {
+        for (std::size_t vi = 0; vi < done_near; ++vi) {
+          const std::size_t v = near[vi];
+          for (std::uint32_t k = 0; k < ck.voxel_count[v]; ++k) per_voxel[vi].push_back(ck.poses[ck.voxel_first[v] + k]);
+        }
+        start = done_near;
+        done = start;
+      }
+    } catch (const InputError&) {
+      // an unreadable or foreign checkpoint is ignored and overwritten
+    }
+  }
+  const std::size_t chunk = 256;
+  auto last_ck = std::chrono::steady_clock::now();
+  for (std::size_t b = start; b < near.size(); b += chunk) {
+    const std::size_t e = std::min(near.size(), b + chunk);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(b, e, 1), evaluate);
+    if (!control.checkpoint_path.empty() && e < near.size() &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - last_ck).count() >= control.checkpoint_seconds) {
+      map::GraspMap ck = assemble(e);
+      ck.provenance.emplace_back("checkpoint.done_near", std::to_string(e));
+      map::writeMap(ck, control.checkpoint_path);
+      last_ck = std::chrono::steady_clock::now();
+    }
+  }
+
+  // Assemble in voxel order (deterministic whatever the scheduling).
+  m = assemble(near.size());
+  if (!control.checkpoint_path.empty()) std::filesystem::remove(control.checkpoint_path);
   stats.valid_voxels = m.validVoxels();
-  stats.poses_evaluated = near.size() * orientations.size();
+  stats.poses_evaluated = (near.size() - start) * orientations.size();
   stats.poses_palm_collision = c_palm;
   stats.poses_unreachable = c_unreach;
   stats.poses_no_fc = c_nofc;
@@ -423,6 +466,76 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
   stats.poses_ik_failed = c_ik;
   stats.poses_valid = m.poses.size();
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return m;
+}
+
+void finalizeMap(map::GraspMap& m) {
+  const std::size_t N = m.dims.size();
+  std::vector<char> valid(N, 0);
+  for (std::size_t v = 0; v < N; ++v) valid[v] = m.voxel_count[v] > 0 ? 1 : 0;
+  const map::NearestTable table = map::nearestValidEdt(m.dims, valid);
+  m.nearest.resize(N);
+  m.nearest_distance.resize(N);
+  for (std::size_t v = 0; v < N; ++v) {
+    m.nearest[v] = static_cast<std::int32_t>(table.nearest[v]);
+    m.nearest_distance[v] =
+        table.distance2[v] < 0 ? -1.0f : static_cast<float>(m.sigma * std::sqrt(static_cast<double>(table.distance2[v])));
+  }
+  // Zone radii from the bounding box of the valid voxels' cubes.
+  Eigen::AlignedBox3d mb;
+  for (std::size_t v = 0; v < N; ++v)
+    if (valid[v]) {
+      mb.extend(m.voxelCenter(v) - Eigen::Vector3d::Constant(m.sigma / 2));
+      mb.extend(m.voxelCenter(v) + Eigen::Vector3d::Constant(m.sigma / 2));
+    }
+  m.zone_inscribed = mb.isEmpty() ? 0.0 : 0.5 * mb.sizes().minCoeff();
+  m.zone_circumscribed = mb.isEmpty() ? 0.0 : 0.5 * mb.sizes().norm();
+}
+
+map::GraspMap mergeShards(const std::vector<map::GraspMap>& shards, const std::vector<std::string>& names) {
+  if (shards.empty()) throw InputError("merge: no shards given");
+  auto split = [&](std::size_t s, int& index, int& count) {
+    std::vector<std::pair<std::string, std::string>> rest;
+    index = -1;
+    count = -1;
+    for (const auto& kv : shards[s].provenance) {
+      if (kv.first == "shard") {
+        const auto slash = kv.second.find('/');
+        index = std::stoi(kv.second.substr(0, slash));
+        count = std::stoi(kv.second.substr(slash + 1));
+      } else {
+        rest.push_back(kv);
+      }
+    }
+    if (index < 0) throw InputError(names[s] + ": not a shard (no shard=I/N in its provenance)");
+    return rest;
+  };
+  int i0 = 0, n0 = 0;
+  const auto prov0 = split(0, i0, n0);
+  std::vector<const map::GraspMap*> by_index(static_cast<std::size_t>(n0), nullptr);
+  for (std::size_t s = 0; s < shards.size(); ++s) {
+    int i = 0, n = 0;
+    const auto prov = split(s, i, n);
+    if (n != n0 || prov != prov0 || shards[s].dims.size() != shards[0].dims.size()) {
+      throw InputError(names[s] + ": shard of a different run than " + names[0]);
+    }
+    if (by_index[static_cast<std::size_t>(i)] != nullptr) throw InputError(names[s] + ": shard " + std::to_string(i) + "/" + std::to_string(n) + " given twice");
+    by_index[static_cast<std::size_t>(i)] = &shards[s];
+  }
+  for (int i = 0; i < n0; ++i)
+    if (by_index[static_cast<std::size_t>(i)] == nullptr) throw InputError("merge: shard " + std::to_string(i) + "/" + std::to_string(n0) + " is missing");
+  map::GraspMap m = shards[0];
+  m.provenance = prov0;
+  m.poses.clear();
+  const std::size_t N = m.dims.size();
+  for (std::size_t v = 0; v < N; ++v) {
+    const map::GraspMap& src = *by_index[v % static_cast<std::size_t>(n0)];
+    m.voxel_first[v] = static_cast<std::uint32_t>(m.poses.size());
+    m.voxel_count[v] = src.voxel_count[v];
+    for (std::uint32_t k = 0; k < src.voxel_count[v]; ++k) m.poses.push_back(src.poses[src.voxel_first[v] + k]);
+    if (m.voxel_count[v] == 0) m.voxel_first[v] = 0;
+  }
+  finalizeMap(m);
   return m;
 }
 

@@ -297,3 +297,47 @@ TEST(Cli, ExportRowsMatchInfoCounts) {
   EXPECT_EQ(color.exit_code, 2);
   EXPECT_FALSE(std::filesystem::exists(dir.file("x.ply")));
 }
+
+TEST(Cli, KilledGenerateResumesToTheSameMap) {
+  TempDir dir;
+  const std::string cyl = dir.file("c.obj");
+  ASSERT_EQ(runTool("object primitive cylinder --radius 0.03 --height 0.1 --segments 48 -q -o " + cyl).exit_code, 0);
+  const std::string args = "generate --object " + cyl + " --hand " + sourceDir() +
+                           "/config/hands/dlr_hit_ii.yaml --sigma 0.02 --orientations 24 --checkpoint-interval 0 -q";
+  const auto full = runTool(args + " -o " + dir.file("full.gmap") + " --json");
+  ASSERT_EQ(full.exit_code, 0) << full.err;
+  // Start a run, kill it (SIGKILL) as soon as its first checkpoint exists, then rerun it.
+  const std::string out = dir.file("run.gmap");
+  const std::string script = std::string(GRASPMAP_BIN) + " " + args + " -o " + out + " & pid=$!; while [ ! -f " + out +
+                             ".ckpt ] && kill -0 $pid 2>/dev/null; do sleep 0.01; done; kill -9 $pid 2>/dev/null; wait $pid";
+  std::system(("sh -c '" + script + "' >/dev/null 2>&1").c_str());
+  ASSERT_TRUE(std::filesystem::exists(out + ".ckpt")) << "the run finished before a checkpoint was seen";
+  EXPECT_FALSE(std::filesystem::exists(out));  // nothing half-written
+  const auto resumed = runTool(args + " -o " + out + " --json");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  // The rerun evaluated only what the checkpoint did not hold.
+  EXPECT_LT(graspmap::test::jsonNumber(resumed.out, "poses_evaluated"), graspmap::test::jsonNumber(full.out, "poses_evaluated"));
+  EXPECT_EQ(graspmap::io::readFile(out), graspmap::io::readFile(dir.file("full.gmap")));
+  EXPECT_FALSE(std::filesystem::exists(out + ".ckpt"));  // removed on completion
+}
+
+TEST(Cli, ShardsAndMerge) {
+  TempDir dir;
+  const std::string base = "generate --object " + sourceDir() + "/meshes/box_60mm.obj --hand " + sourceDir() +
+                           "/config/hands/dlr_hit_ii.yaml --config " + sourceDir() + "/config/generate.yaml --sigma 0.03 --orientations 24 -q";
+  for (int i = 0; i < 2; ++i) {
+    const auto r = runTool(base + " --shard " + std::to_string(i) + "/2 -o " + dir.file("s" + std::to_string(i) + ".gmap"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  const auto m = runTool("merge " + dir.file("s1.gmap") + " " + dir.file("s0.gmap") + " -o " + dir.file("m.gmap"));
+  ASSERT_EQ(m.exit_code, 0) << m.err;
+  EXPECT_EQ(graspmap::io::readFile(dir.file("m.gmap")), graspmap::io::readFile(sourceDir() + "/maps/box_60mm_coarse.gmap"));
+  const auto missing = runTool("merge " + dir.file("s0.gmap") + " -o " + dir.file("x.gmap"));
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_TRUE(has(missing.err, "shard 1/2 is missing"));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("x.gmap")));
+  for (const char* bad : {"2/2", "a/b", "1", "-1/2"}) {
+    const auto r = runTool(base + " --shard " + std::string(bad) + " -o " + dir.file("y.gmap"));
+    EXPECT_EQ(r.exit_code, 2) << bad;
+  }
+}

@@ -104,3 +104,24 @@ TEST(Generate, RejectsBadOptions) {
   o.fingers = {"thumb"};
   EXPECT_THROW_MSG((void)generate::generateMap(cylinder(), test::dlrHand(), o, st), InputError, "at least two fingers");
 }
+
+TEST(Generate, ShardsMergeToTheSingleRunBytes) {
+  generate::GenerateStats st;
+  const std::string single = map::serializeMap(coarseMap());
+  for (int n : {2, 3}) {
+    std::vector<map::GraspMap> shards;
+    std::vector<std::string> names;
+    for (int i = n - 1; i >= 0; --i) {  // any order
+      generate::RunControl rc;
+      rc.shard_index = i;
+      rc.shard_count = n;
+      shards.push_back(generate::generateMap(cylinder(), test::dlrHand(), coarse(2), st, {}, {}, rc));
+      names.push_back("shard" + std::to_string(i));
+    }
+    EXPECT_EQ(map::serializeMap(generate::mergeShards(shards, names)), single) << n << " shards";
+    // Missing, repeated and foreign shards are refused.
+    EXPECT_THROW_MSG((void)generate::mergeShards({shards[0]}, {"a"}), InputError, "is missing");
+    EXPECT_THROW_MSG((void)generate::mergeShards({shards[0], shards[0]}, {"a", "b"}), InputError, "given twice");
+    EXPECT_THROW_MSG((void)generate::mergeShards({coarseMap()}, {"full"}), InputError, "not a shard");
+  }
+}

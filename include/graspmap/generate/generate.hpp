@@ -48,11 +48,32 @@ struct GenerateStats {
 /// Called from one thread at a time with (voxels done, voxels total).
 using Progress = std::function<void(std::size_t, std::size_t)>;
 
+/// How a run is split and made restartable; none of it changes the resulting map.
+struct RunControl {
+  int shard_index = 0;  ///< this run evaluates the voxels v with v % shard_count == shard_index
+  int shard_count = 1;
+  /// When set, progress is saved there (a partial map) at most every `checkpoint_seconds` and a
+  /// rerun with the same inputs resumes from it; removed when the run completes.
+  std::string checkpoint_path;
+  double checkpoint_seconds = 30.0;
+  void validate() const;
+};
+
 /// Deterministic: the map is a pure function of (object, hand, options) whatever the thread
-/// count. `provenance` entries are appended to the map's provenance after the parameters.
+/// count, shard split or interruption. `provenance` entries are appended after the parameters.
+/// With shard_count > 1 the result is a shard: a partial map with provenance `shard=I/N`.
 [[nodiscard]] map::GraspMap generateMap(const object::ObjectModel& object, const hand::HandModel& hand,
                                         const GenerateOptions& options, GenerateStats& stats,
                                         const Progress& progress = {},
-                                        const std::vector<std::pair<std::string, std::string>>& provenance = {});
+                                        const std::vector<std::pair<std::string, std::string>>& provenance = {},
+                                        const RunControl& control = {});
+
+/// Recomputes what derives from the voxels' pose lists: the nearest-valid-voxel table (exact EDT)
+/// and the zone radii.
+void finalizeMap(map::GraspMap& map);
+
+/// Merges the N shards of one run (any order) into the map a single run gives, byte for byte.
+/// Throws InputError when shards are missing, repeated or from different runs.
+[[nodiscard]] map::GraspMap mergeShards(const std::vector<map::GraspMap>& shards, const std::vector<std::string>& names);
 
 }  // namespace graspmap::generate
