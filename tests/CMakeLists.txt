@@ -26,3 +26,9 @@ add_dependencies(cli_test graspmap)
 add_test(NAME PackageConfig.FindPackageFromInstallTree
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cmake/package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(PackageConfig.FindPackageFromInstallTree PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+
+if(GRASPMAP_WITH_MPI AND MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
+  add_test(NAME Mpi.TwoRanksGiveTheSingleRunMap
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/mpi_test.sh $<TARGET_FILE:graspmap> ${PROJECT_SOURCE_DIR} ${MPIEXEC_EXECUTABLE})
+  set_tests_properties(Mpi.TwoRanksGiveTheSingleRunMap PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+endif()

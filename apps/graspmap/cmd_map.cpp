@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "common.hpp"
+#include "mpi_support.hpp"
 #include "graspmap/core/error.hpp"
 #include "graspmap/generate/generate.hpp"
 #include "graspmap/io/files.hpp"
@@ -59,7 +60,9 @@ std::vector<std::string> split(const std::string& s) {
   return out;
 }
 
-int runGenerate(const GenerateArgs& a) {
+/// One generate job; returns its JSON summary. `skip_complete`: when the output already holds a
+/// complete map of the same inputs, nothing is generated and the summary says "skipped".
+json::Object generateJob(const GenerateArgs& a, bool show_progress, bool skip_complete) {
   io::GenerateConfig cfg;
   std::string config_bytes;
   if (!a.config.empty()) {
@@ -74,7 +77,13 @@ int runGenerate(const GenerateArgs& a) {
   if (!a.fingers.empty()) o.fingers = split(a.fingers);
   o.validate();
   generate::RunControl rc = parseShard(a.shard);
-  rc.checkpoint_path = a.out + ".ckpt";
+  const Mpi& mpi = Mpi::instance();
+  if (mpi.size() > 1) {
+    if (!a.shard.empty()) throw InputError("--shard and mpirun do not combine: MPI ranks already split the work");
+    rc.shard_index = mpi.rank();
+    rc.shard_count = mpi.size();
+  }
+  rc.checkpoint_path = mpi.size() > 1 ? a.out + ".ckpt-rank" + std::to_string(mpi.rank()) : a.out + ".ckpt";
   if (a.checkpoint_seconds) rc.checkpoint_seconds = *a.checkpoint_seconds;
   rc.validate();
   // Check the output location before the long run.
@@ -84,16 +93,39 @@ int runGenerate(const GenerateArgs& a) {
   }
   const std::string object_bytes = io::readFile(a.object);
   const std::string hand_bytes = io::readFile(a.hand, 16 << 20);
+  const hand::HandModel hand = io::parseHandYaml(hand_bytes, a.hand);
+  std::ostringstream scale;
+  scale << a.scale;
+  const std::vector<std::pair<std::string, std::string>> extra{
+      {"object.file", std::filesystem::path(a.object).filename().string()},
+      {"object.xxh3", map::xxh3Hex(object_bytes)},
+      {"object.scale", scale.str()},
+      {"object.sample_spacing", std::to_string(cfg.sample_spacing)},
+      {"hand.file", std::filesystem::path(a.hand).filename().string()},
+      {"hand.xxh3", map::xxh3Hex(hand_bytes)},
+      {"config.file", std::filesystem::path(a.config).filename().string()},
+      {"config.xxh3", map::xxh3Hex(config_bytes)},
+      {"tool.version", GRASPMAP_VERSION_STRING},
+      {"format.version", std::to_string(map::kFormatVersion)}};
+  if (skip_complete && std::filesystem::exists(a.out)) {
+    try {
+      const map::GraspMap old = map::loadMap(a.out);
+      if (old.provenance == generate::generationProvenance(o, hand, extra, rc)) {
+        return json::Object{{"map", a.out}, {"status", "skipped"}, {"reason", "complete map of the same inputs exists"}};
+      }
+    } catch (const InputError&) {
+      // damaged or foreign: regenerate
+    }
+  }
   object::ObjectOptions oo;
   oo.scale = a.scale;
   oo.sampling.spacing = cfg.sample_spacing;
   const object::ObjectModel obj = io::loadObject(a.object, oo);
-  for (const auto& w : obj.warnings) warn(w);
-  const hand::HandModel hand = io::parseHandYaml(hand_bytes, a.hand);
-  const bool tty = !globals().quiet && !a.json && ::isatty(2);
+  if (mpi.rank() == 0)
+    for (const auto& w : obj.warnings) warn(w);
   const auto t0 = std::chrono::steady_clock::now();
   generate::Progress progress;
-  if (tty) {
+  if (show_progress && mpi.rank() == 0) {
     progress = [t0, last = std::chrono::steady_clock::time_point{}](std::size_t done, std::size_t total) mutable {
       const auto now = std::chrono::steady_clock::now();
       if (done != total && now - last < std::chrono::milliseconds(200)) return;
@@ -106,43 +138,131 @@ int runGenerate(const GenerateArgs& a) {
       if (done == total) std::fprintf(stderr, "\n");
     };
   }
-  std::ostringstream scale;
-  scale << a.scale;
   generate::GenerateStats st;
-  const map::GraspMap m = generate::generateMap(obj, hand, o, st, progress,
-                                                {{"object.file", std::filesystem::path(a.object).filename().string()},
-                                                 {"object.xxh3", map::xxh3Hex(object_bytes)},
-                                                 {"object.scale", scale.str()},
-                                                 {"object.sample_spacing", std::to_string(cfg.sample_spacing)},
-                                                 {"hand.file", std::filesystem::path(a.hand).filename().string()},
-                                                 {"hand.xxh3", map::xxh3Hex(hand_bytes)},
-                                                 {"config.file", std::filesystem::path(a.config).filename().string()},
-                                                 {"config.xxh3", map::xxh3Hex(config_bytes)},
-                                                 {"tool.version", GRASPMAP_VERSION_STRING},
-                                                 {"format.version", std::to_string(map::kFormatVersion)}},
-                                                rc);
+  map::GraspMap m = generate::generateMap(obj, hand, o, st, progress, extra, rc);
+  if (mpi.size() > 1) {
+    // Every rank computed its shard; rank 0 gathers them, merges and writes the one map.
+    const std::vector<std::string> parts = mpi.gather(map::serializeMap(m));
+    std::size_t evaluated = mpi.sum(st.poses_evaluated);
+    if (mpi.rank() != 0) return json::Object{{"map", a.out}, {"status", "rank"}};
+    std::vector<map::GraspMap> shards;
+    std::vector<std::string> names;
+    for (std::size_t r = 0; r < parts.size(); ++r) {
+      names.push_back("rank " + std::to_string(r));
+      shards.push_back(map::parseMap(parts[r], names.back()));
+    }
+    m = generate::mergeShards(shards, names);
+    st.poses_evaluated = evaluated;
+    st.valid_voxels = m.validVoxels();
+    st.poses_valid = m.poses.size();
+    st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
   map::writeMap(m, a.out);
   const double per_s = st.seconds > 0 ? st.poses_evaluated / st.seconds : 0.0;
+  return json::Object{{"map", a.out},
+                      {"status", "done"},
+                      {"shard", a.shard.empty() ? json::Value(nullptr) : json::Value(a.shard)},
+                      {"mpi_ranks", mpi.size()},
+                      {"voxels", st.voxels},
+                      {"voxels_near", st.voxels_near},
+                      {"valid_voxels", st.valid_voxels},
+                      {"poses_evaluated", st.poses_evaluated},
+                      {"poses_valid", st.poses_valid},
+                      {"poses_palm_collision", st.poses_palm_collision},
+                      {"poses_unreachable", st.poses_unreachable},
+                      {"poses_no_force_closure", st.poses_no_fc},
+                      {"poses_link_collision", st.poses_link_collision},
+                      {"poses_ik_failed", st.poses_ik_failed},
+                      {"seconds", st.seconds},
+                      {"poses_evaluated_per_second", per_s}};
+}
+
+int runGenerate(const GenerateArgs& a) {
+  const bool tty = !globals().quiet && !a.json && ::isatty(2);
+  const json::Object summary = generateJob(a, tty, false);
+  if (Mpi::instance().rank() != 0) return kExitOk;
   if (a.json) {
-    printJson(json::Object{{"map", a.out},
-                           {"shard", a.shard.empty() ? json::Value(nullptr) : json::Value(a.shard)},
-                           {"voxels", st.voxels},
-                           {"voxels_near", st.voxels_near},
-                           {"valid_voxels", st.valid_voxels},
-                           {"poses_evaluated", st.poses_evaluated},
-                           {"poses_valid", st.poses_valid},
-                           {"poses_palm_collision", st.poses_palm_collision},
-                           {"poses_unreachable", st.poses_unreachable},
-                           {"poses_no_force_closure", st.poses_no_fc},
-                           {"poses_link_collision", st.poses_link_collision},
-                           {"poses_ik_failed", st.poses_ik_failed},
-                           {"seconds", st.seconds},
-                           {"poses_evaluated_per_second", per_s}});
+    printJson(summary);
   } else if (!globals().quiet) {
-    std::printf("wrote %s: %zu valid voxels of %zu, %zu poses from %zu evaluated in %.1f s (%.0f poses/s)\n", a.out.c_str(),
-                st.valid_voxels, st.voxels, st.poses_valid, st.poses_evaluated, st.seconds, per_s);
+    const json::Value v = summary;
+    std::printf("wrote %s\n%s\n", a.out.c_str(), v.dump(-1).c_str());
   }
   return kExitOk;
+}
+
+struct BatchArgs {
+  std::string manifest, out_dir, hand, config, shard;
+  bool json = false;
+};
+
+/// Manifest: one object per line, then optional per-object options (--scale, --sigma,
+/// --orientations, --mu, --fingers); '#' starts a comment; relative paths are relative to the
+/// manifest's directory.
+int runBatch(const BatchArgs& b) {
+  const generate::RunControl sel = parseShard(b.shard);
+  const std::string text = io::readFile(b.manifest, 16 << 20);
+  std::filesystem::create_directories(b.out_dir);
+  if (!std::filesystem::is_directory(b.out_dir)) throw InputError(b.out_dir + ": cannot create the output directory");
+  const std::filesystem::path base = std::filesystem::path(b.manifest).parent_path();
+  std::istringstream in(text);
+  std::string line;
+  int lineno = 0, entry = -1;
+  json::Array done, skipped, failed;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (const auto h = line.find('#'); h != std::string::npos) line.erase(h);
+    std::istringstream ls(line);
+    std::vector<std::string> words;
+    for (std::string w; ls >> w;) words.push_back(w);
+    if (words.empty()) continue;
+    ++entry;
+    if (entry % sel.shard_count != sel.shard_index) continue;
+    const std::string where = b.manifest + ":" + std::to_string(lineno);
+    GenerateArgs g;
+    std::filesystem::path obj(words[0]);
+    if (obj.is_relative()) obj = base / obj;
+    g.object = obj.string();
+    g.hand = b.hand;
+    g.config = b.config;
+    g.out = (std::filesystem::path(b.out_dir) / (obj.stem().string() + ".gmap")).string();
+    try {
+      for (std::size_t k = 1; k < words.size(); ++k) {
+        const std::string& opt = words[k];
+        if (k + 1 >= words.size()) throw InputError(where + ": option " + opt + " needs a value");
+        const std::string& val = words[++k];
+        auto number = [&]() {
+          try {
+            return std::stod(val);
+          } catch (const std::exception&) {
+            throw InputError(where + ": " + opt + " = '" + val + "' is not a number");
+          }
+        };
+        if (opt == "--scale") g.scale = number();
+        else if (opt == "--sigma") g.sigma = number();
+        else if (opt == "--mu") g.mu = number();
+        else if (opt == "--orientations") g.orientations = static_cast<int>(number());
+        else if (opt == "--fingers") g.fingers = val;
+        else throw InputError(where + ": unknown per-object option '" + opt + "' (--scale, --sigma, --orientations, --mu, --fingers)");
+      }
+      json::Object r = generateJob(g, false, true);
+      const bool was_skipped = std::get<1>(r[1]).dump(-1) == "\"skipped\"";
+      r.emplace_back("object", g.object);
+      (was_skipped ? skipped : done).emplace_back(r);
+      if (!globals().quiet && !b.json) std::fprintf(stderr, "%s %s\n", was_skipped ? "skipped" : "done   ", g.object.c_str());
+    } catch (const std::exception& e) {
+      failed.emplace_back(json::Object{{"object", g.object}, {"line", lineno}, {"error", e.what()}});
+      if (!globals().quiet && !b.json) std::fprintf(stderr, "failed  %s: %s\n", g.object.c_str(), e.what());
+    }
+  }
+  const json::Value summary = json::Object{{"manifest", b.manifest},
+                                           {"shard", b.shard.empty() ? json::Value(nullptr) : json::Value(b.shard)},
+                                           {"done", done},
+                                           {"skipped", skipped},
+                                           {"failed", failed}};
+  const std::string name = b.shard.empty() ? "batch-summary.json" : "batch-summary-" + std::to_string(sel.shard_index) + "-of-" + std::to_string(sel.shard_count) + ".json";
+  io::writeFileAtomic((std::filesystem::path(b.out_dir) / name).string(), summary.dump(2) + "\n");
+  if (b.json) printJson(summary);
+  return failed.empty() ? kExitOk : kExitError;
 }
 
 struct InfoArgs {
@@ -299,6 +419,16 @@ void addMapCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& ru
   ic->add_option("file", i.file, "Map file (.gmap)")->required();
   ic->add_flag("--json", i.json, "Machine-readable output");
   runners.emplace_back(ic, [] { return runInfo(i); });
+
+  static BatchArgs ba;
+  CLI::App* bc = app.add_subcommand("batch", "Generate one map per object of a manifest; skips complete maps, continues past failures");
+  bc->add_option("--manifest", ba.manifest, "One object file per line, optional per-object options")->required();
+  bc->add_option("--hand", ba.hand, "Hand description (YAML)")->required();
+  bc->add_option("--config", ba.config, "Generation defaults (YAML)");
+  bc->add_option("--shard", ba.shard, "Only manifest entries e with e % N == I (Slurm arrays, indexed jobs, GNU parallel)");
+  bc->add_option("-o,--output", ba.out_dir, "Output directory")->required();
+  bc->add_flag("--json", ba.json, "Print the summary as JSON");
+  runners.emplace_back(bc, [] { return runBatch(ba); });
 
   static MergeArgs mg;
   CLI::App* mc = app.add_subcommand("merge", "Merge the shards of one generate run into its map (byte-identical to a single run)");

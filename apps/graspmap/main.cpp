@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "common.hpp"
+#include "mpi_support.hpp"
 #include "graspmap/core/error.hpp"
 #include "graspmap/version.hpp"
 
@@ -53,6 +54,10 @@ void printJson(const json::Value& v) { std::cout << v.dump(2) << '\n'; }
 
 int main(int argc, char** argv) {
   using namespace graspmap::app;
+  Mpi::instance().init(&argc, &argv);
+  struct Finalize {
+    ~Finalize() { Mpi::instance().finalize(); }
+  } finalize_mpi;
   spdlog::set_pattern("%v");
   CLI::App app{"graspmap " GRASPMAP_VERSION_STRING
                ": graspability maps and dynamic virtual fixtures for semi-autonomous grasping"};

@@ -358,29 +358,7 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
   };
 
   // The provenance of the finished map, and of the checkpoints and shards on the way to it.
-  auto num = [](double x) {
-    char b[40];
-    std::snprintf(b, sizeof b, "%.17g", x);
-    return std::string(b);
-  };
-  std::string finger_list;
-  for (const auto& f : opt.fingers) finger_list += (finger_list.empty() ? "" : ",") + f;
-  std::vector<std::pair<std::string, std::string>> prov = {{"generate.sigma", num(opt.sigma)},
-                  {"generate.orientations", std::to_string(opt.orientations)},
-                  {"generate.orientation_set", "super-fibonacci"},
-                  {"generate.mu", num(opt.mu)},
-                  {"generate.edges", std::to_string(opt.edges)},
-                  {"generate.quality_fraction", num(opt.quality_fraction)},
-                  {"generate.fingers", finger_list},
-                  {"generate.workspace_resolution", num(opt.workspace_resolution)},
-                  {"generate.sdf_resolution", num(opt.sdf_resolution)},
-                  {"generate.prototype_tries", std::to_string(opt.prototype_tries)},
-                  {"generate.prototype_rounds", std::to_string(opt.prototype_rounds)},
-                  {"generate.prototype_candidates", std::to_string(opt.prototype_candidates)},
-                  {"generate.seed", std::to_string(opt.seed)},
-                  {"hand.name", hand.name}};
-  for (const auto& kv : provenance) prov.push_back(kv);
-  if (control.shard_count > 1) prov.emplace_back("shard", std::to_string(control.shard_index) + "/" + std::to_string(control.shard_count));
+  const auto prov = generationProvenance(opt, hand, provenance, control);
 
   auto assemble = [&](std::size_t upto) {
     map::GraspMap out;
@@ -467,6 +445,35 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
   stats.poses_valid = m.poses.size();
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return m;
+}
+
+std::vector<std::pair<std::string, std::string>> generationProvenance(
+    const GenerateOptions& opt, const hand::HandModel& hand, const std::vector<std::pair<std::string, std::string>>& extra,
+    const RunControl& control) {
+  auto num = [](double x) {
+    char b[40];
+    std::snprintf(b, sizeof b, "%.17g", x);
+    return std::string(b);
+  };
+  std::string finger_list;
+  for (const auto& f : opt.fingers) finger_list += (finger_list.empty() ? "" : ",") + f;
+  std::vector<std::pair<std::string, std::string>> prov = {{"generate.sigma", num(opt.sigma)},
+                  {"generate.orientations", std::to_string(opt.orientations)},
+                  {"generate.orientation_set", "super-fibonacci"},
+                  {"generate.mu", num(opt.mu)},
+                  {"generate.edges", std::to_string(opt.edges)},
+                  {"generate.quality_fraction", num(opt.quality_fraction)},
+                  {"generate.fingers", finger_list},
+                  {"generate.workspace_resolution", num(opt.workspace_resolution)},
+                  {"generate.sdf_resolution", num(opt.sdf_resolution)},
+                  {"generate.prototype_tries", std::to_string(opt.prototype_tries)},
+                  {"generate.prototype_rounds", std::to_string(opt.prototype_rounds)},
+                  {"generate.prototype_candidates", std::to_string(opt.prototype_candidates)},
+                  {"generate.seed", std::to_string(opt.seed)},
+                  {"hand.name", hand.name}};
+  for (const auto& kv : extra) prov.push_back(kv);
+  if (control.shard_count > 1) prov.emplace_back("shard", std::to_string(control.shard_index) + "/" + std::to_string(control.shard_count));
+  return prov;
 }
 
 void finalizeMap(map::GraspMap& m) {

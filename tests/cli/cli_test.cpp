@@ -211,7 +211,7 @@ TEST(Cli, GenerateAndInfo) {
   const auto g1 = runTool("generate --object " + cyl + " --hand " + hand + " --config " + cfg +
                           " --sigma 0.03 --orientations 16 --threads 1 -q -o " + dir.file("c1.gmap"));
   ASSERT_EQ(g1.exit_code, 0) << g1.err;
-  EXPECT_EQ(graspmap::io::readFile(dir.file("c.gmap")), graspmap::io::readFile(dir.file("c1.gmap")));
+  EXPECT_TRUE(graspmap::io::readFile(dir.file("c.gmap")) == graspmap::io::readFile(dir.file("c1.gmap")));
   // A damaged map is refused by info.
   std::string bytes = graspmap::io::readFile(dir.file("c.gmap"));
   bytes[bytes.size() / 3] = static_cast<char>(bytes[bytes.size() / 3] ^ 4);
@@ -266,7 +266,7 @@ TEST(Cli, GoldenMapsRegenerateIdentically) {
     const auto d = runTool("diff " + golden + " " + fresh + " --json");
     EXPECT_EQ(d.exit_code, 0) << d.out;
     EXPECT_TRUE(has(d.out, "\"equal\": true"));
-    EXPECT_EQ(graspmap::io::readFile(golden), graspmap::io::readFile(fresh)) << name;
+    EXPECT_TRUE(graspmap::io::readFile(golden) == graspmap::io::readFile(fresh)) << name;
   }
 }
 
@@ -317,7 +317,7 @@ TEST(Cli, KilledGenerateResumesToTheSameMap) {
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
   // The rerun evaluated only what the checkpoint did not hold.
   EXPECT_LT(graspmap::test::jsonNumber(resumed.out, "poses_evaluated"), graspmap::test::jsonNumber(full.out, "poses_evaluated"));
-  EXPECT_EQ(graspmap::io::readFile(out), graspmap::io::readFile(dir.file("full.gmap")));
+  EXPECT_TRUE(graspmap::io::readFile(out) == graspmap::io::readFile(dir.file("full.gmap")));
   EXPECT_FALSE(std::filesystem::exists(out + ".ckpt"));  // removed on completion
 }
 
@@ -331,7 +331,7 @@ TEST(Cli, ShardsAndMerge) {
   }
   const auto m = runTool("merge " + dir.file("s1.gmap") + " " + dir.file("s0.gmap") + " -o " + dir.file("m.gmap"));
   ASSERT_EQ(m.exit_code, 0) << m.err;
-  EXPECT_EQ(graspmap::io::readFile(dir.file("m.gmap")), graspmap::io::readFile(sourceDir() + "/maps/box_60mm_coarse.gmap"));
+  EXPECT_TRUE(graspmap::io::readFile(dir.file("m.gmap")) == graspmap::io::readFile(sourceDir() + "/maps/box_60mm_coarse.gmap"));
   const auto missing = runTool("merge " + dir.file("s0.gmap") + " -o " + dir.file("x.gmap"));
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_TRUE(has(missing.err, "shard 1/2 is missing"));
@@ -340,4 +340,36 @@ TEST(Cli, ShardsAndMerge) {
     const auto r = runTool(base + " --shard " + std::string(bad) + " -o " + dir.file("y.gmap"));
     EXPECT_EQ(r.exit_code, 2) << bad;
   }
+}
+
+TEST(Cli, BatchDoesSkipsAndSurvivesFailures) {
+  TempDir dir;
+  // Two good objects (one with a per-object option), one missing file, one bad option.
+  std::filesystem::copy_file(sourceDir() + "/meshes/box_60mm.obj", dir.file("box_60mm.obj"));
+  std::filesystem::copy_file(sourceDir() + "/meshes/cylinder_study.obj", dir.file("cyl.obj"));
+  const std::string manifest = dir.write("objects.txt",
+                                         "# objects\nbox_60mm.obj --sigma 0.03 --orientations 24\nmissing.obj\n"
+                                         "cyl.obj --sigma 0.03 --orientations 16   # comment\ncyl.obj --colour red\n");
+  const std::string common = "batch --manifest " + manifest + " --hand " + sourceDir() + "/config/hands/dlr_hit_ii.yaml --config " +
+                             sourceDir() + "/config/generate.yaml -o " + dir.file("maps") + " --json";
+  const auto first = runTool(common);
+  EXPECT_EQ(first.exit_code, 2);  // some objects failed
+  EXPECT_TRUE(has(first.out, "missing.obj: No such file")) << first.out;
+  EXPECT_TRUE(has(first.out, "unknown per-object option '--colour'"));
+  EXPECT_TRUE(std::filesystem::exists(dir.file("maps/box_60mm.gmap")));
+  EXPECT_TRUE(std::filesystem::exists(dir.file("maps/cyl.gmap")));
+  EXPECT_TRUE(std::filesystem::exists(dir.file("maps/batch-summary.json")));
+  // The box map equals the golden one made by a single generate.
+  EXPECT_TRUE(graspmap::io::readFile(dir.file("maps/box_60mm.gmap")) == graspmap::io::readFile(sourceDir() + "/maps/box_60mm_coarse.gmap"));
+  // Second run: complete maps are skipped.
+  const auto second = runTool(common);
+  const auto skipped_pos = second.out.find("\"skipped\": [");
+  ASSERT_NE(skipped_pos, std::string::npos);
+  EXPECT_TRUE(has(second.out.substr(skipped_pos), "box_60mm.gmap"));
+  EXPECT_TRUE(has(second.out, "\"done\": []")) << second.out;
+  // Sharded over manifest entries: shard 1/2 takes entries 1 and 3.
+  const auto shard = runTool(common + " --shard 1/2");
+  EXPECT_TRUE(has(shard.out, "missing.obj"));
+  EXPECT_FALSE(has(shard.out, "box_60mm.obj"));
+  EXPECT_TRUE(std::filesystem::exists(dir.file("maps/batch-summary-1-of-2.json")));
 }

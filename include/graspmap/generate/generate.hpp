@@ -68,6 +68,12 @@ struct RunControl {
                                         const std::vector<std::pair<std::string, std::string>>& provenance = {},
                                         const RunControl& control = {});
 
+/// The provenance generateMap writes for these inputs: every parameter, then `extra`, then
+/// `shard=I/N` for a shard. Lets a caller tell whether an existing map came from the same inputs.
+[[nodiscard]] std::vector<std::pair<std::string, std::string>> generationProvenance(
+    const GenerateOptions& options, const hand::HandModel& hand,
+    const std::vector<std::pair<std::string, std::string>>& extra, const RunControl& control = {});
+
 /// Recomputes what derives from the voxels' pose lists: the nearest-valid-voxel table (exact EDT)
 /// and the zone radii.
 void finalizeMap(map::GraspMap& map);
