@@ -32,6 +32,7 @@ struct GenerateArgs {
   std::string fingers;
   std::string shard;
   std::optional<double> checkpoint_seconds;
+  std::string nearest = "edt";
   bool json = false;
 };
 
@@ -85,6 +86,8 @@ json::Object generateJob(const GenerateArgs& a, bool show_progress, bool skip_co
   }
   rc.checkpoint_path = mpi.size() > 1 ? a.out + ".ckpt-rank" + std::to_string(mpi.rank()) : a.out + ".ckpt";
   if (a.checkpoint_seconds) rc.checkpoint_seconds = *a.checkpoint_seconds;
+  if (a.nearest != "edt" && a.nearest != "brute") throw InputError("--nearest = '" + a.nearest + "': must be edt or brute");
+  rc.nearest_brute = a.nearest == "brute";
   rc.validate();
   // Check the output location before the long run.
   const std::filesystem::path out(a.out);
@@ -410,6 +413,7 @@ void addMapCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& ru
   gc->add_option("--shard", g.shard, "Evaluate only slice I of N (voxels v with v % N == I) into a shard file; see merge");
   gc->add_option("--checkpoint-interval", g.checkpoint_seconds,
                  "Seconds between checkpoints (OUTPUT.ckpt; a rerun resumes from it), default 30");
+  gc->add_option("--nearest", g.nearest, "Nearest-valid-voxel table: edt (exact, linear time; default) or brute");
   gc->add_option("-o,--output", g.out, "Output map file (.gmap)")->required();
   gc->add_flag("--json", g.json, "Machine-readable summary");
   runners.emplace_back(gc, [] { return runGenerate(g); });

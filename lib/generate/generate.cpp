@@ -391,7 +391,7 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
       out.object.sample_normals.push_back(obj.samples.normals[smp].cast<float>());
     }
     out.provenance = prov;
-    finalizeMap(out);
+    finalizeMap(out, control.nearest_brute);
     return out;
   };
 
@@ -472,15 +472,16 @@ std::vector<std::pair<std::string, std::string>> generationProvenance(
                   {"generate.seed", std::to_string(opt.seed)},
                   {"hand.name", hand.name}};
   for (const auto& kv : extra) prov.push_back(kv);
+  if (control.nearest_brute) prov.emplace_back("nearest", "brute");
   if (control.shard_count > 1) prov.emplace_back("shard", std::to_string(control.shard_index) + "/" + std::to_string(control.shard_count));
   return prov;
 }
 
-void finalizeMap(map::GraspMap& m) {
+void finalizeMap(map::GraspMap& m, bool nearest_brute) {
   const std::size_t N = m.dims.size();
   std::vector<char> valid(N, 0);
   for (std::size_t v = 0; v < N; ++v) valid[v] = m.voxel_count[v] > 0 ? 1 : 0;
-  const map::NearestTable table = map::nearestValidEdt(m.dims, valid);
+  const map::NearestTable table = nearest_brute ? map::nearestValidBrute(m.dims, valid) : map::nearestValidEdt(m.dims, valid);
   m.nearest.resize(N);
   m.nearest_distance.resize(N);
   for (std::size_t v = 0; v < N; ++v) {
@@ -542,7 +543,9 @@ map::GraspMap mergeShards(const std::vector<map::GraspMap>& shards, const std::v
     for (std::uint32_t k = 0; k < src.voxel_count[v]; ++k) m.poses.push_back(src.poses[src.voxel_first[v] + k]);
     if (m.voxel_count[v] == 0) m.voxel_first[v] = 0;
   }
-  finalizeMap(m);
+  bool brute = false;
+  for (const auto& kv : prov0) brute |= kv.first == "nearest" && kv.second == "brute";
+  finalizeMap(m, brute);
   return m;
 }
 

@@ -2,6 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <sstream>
+
+#include "graspmap/io/object_io.hpp"
 
 #include "graspmap/hand/workspace.hpp"
 #include "graspmap/io/files.hpp"
@@ -372,4 +375,49 @@ TEST(Cli, BatchDoesSkipsAndSurvivesFailures) {
   EXPECT_TRUE(has(shard.out, "missing.obj"));
   EXPECT_FALSE(has(shard.out, "box_60mm.obj"));
   EXPECT_TRUE(std::filesystem::exists(dir.file("maps/batch-summary-1-of-2.json")));
+}
+
+TEST(Cli, NearestBruteMatchesEdtDistances) {
+  TempDir dir;
+  const std::string base = "generate --object " + sourceDir() + "/meshes/box_60mm.obj --hand " + sourceDir() +
+                           "/config/hands/dlr_hit_ii.yaml --config " + sourceDir() + "/config/generate.yaml --sigma 0.03 --orientations 24 -q";
+  ASSERT_EQ(runTool(base + " --nearest brute -o " + dir.file("b.gmap")).exit_code, 0);
+  ASSERT_EQ(runTool("export " + dir.file("b.gmap") + " -q --voxels-csv " + dir.file("b.csv")).exit_code, 0);
+  ASSERT_EQ(runTool("export " + sourceDir() + "/maps/box_60mm_coarse.gmap -q --voxels-csv " + dir.file("e.csv")).exit_code, 0);
+  // Same distance column (the last) on every line.
+  std::istringstream b(graspmap::io::readFile(dir.file("b.csv"))), e(graspmap::io::readFile(dir.file("e.csv")));
+  std::string lb, le;
+  std::size_t lines = 0;
+  while (std::getline(b, lb) && std::getline(e, le)) {
+    EXPECT_EQ(lb.substr(lb.rfind(',')), le.substr(le.rfind(','))) << lines;
+    ++lines;
+  }
+  EXPECT_GT(lines, 1000u);
+  const auto bad = runTool(base + " --nearest fast -o " + dir.file("x.gmap"));
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_TRUE(has(bad.err, "must be edt or brute"));
+}
+
+TEST(Cli, GenerateFromAPointCloud) {
+  // The study cylinder as a PCD cloud without normals: estimated normals, sample-based distance
+  // field for the collision checks; the run completes and writes a valid map.
+  TempDir dir;
+  graspmap::object::ObjectOptions opt;
+  opt.sampling.spacing = 0.004;
+  const auto m = graspmap::io::loadObject(sourceDir() + "/meshes/cylinder_study.obj", opt);
+  std::string pcd = "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH " +
+                    std::to_string(m.samples.size()) + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " +
+                    std::to_string(m.samples.size()) + "\nDATA ascii\n";
+  for (const auto& p : m.samples.points) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "%.7g %.7g %.7g\n", p.x(), p.y(), p.z());
+    pcd += buf;
+  }
+  const std::string cloud = dir.write("cyl.pcd", pcd);
+  const auto g = runTool("generate --object " + cloud + " --hand " + sourceDir() + "/config/hands/dlr_hit_ii.yaml --config " +
+                         sourceDir() + "/config/generate.yaml --sigma 0.03 --orientations 24 -q --json -o " + dir.file("c.gmap"));
+  ASSERT_EQ(g.exit_code, 0) << g.err;
+  EXPECT_GT(graspmap::test::jsonNumber(g.out, "poses_evaluated"), 0.0);
+  const auto info = runTool("info " + dir.file("c.gmap") + " --json");
+  EXPECT_EQ(info.exit_code, 0) << info.err;
 }

@@ -56,6 +56,9 @@ struct RunControl {
   /// rerun with the same inputs resumes from it; removed when the run completes.
   std::string checkpoint_path;
   double checkpoint_seconds = 30.0;
+  /// Nearest-valid-voxel table by brute force instead of the exact EDT (for comparison; the
+  /// distances are the same, ties may pick another voxel, so the bytes can differ).
+  bool nearest_brute = false;
   void validate() const;
 };
 
@@ -76,7 +79,7 @@ struct RunControl {
 
 /// Recomputes what derives from the voxels' pose lists: the nearest-valid-voxel table (exact EDT)
 /// and the zone radii.
-void finalizeMap(map::GraspMap& map);
+void finalizeMap(map::GraspMap& map, bool nearest_brute = false);
 
 /// Merges the N shards of one run (any order) into the map a single run gives, byte for byte.
 /// Throws InputError when shards are missing, repeated or from different runs.
