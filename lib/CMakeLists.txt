@@ -48,6 +48,11 @@ graspmap_library(map
   PRIVATE ${GRASPMAP_XXHASH_LIBRARY})
 target_include_directories(graspmap_map SYSTEM PRIVATE ${GRASPMAP_XXHASH_INCLUDE_DIR})
 
+# The embeddable runtime: Eigen and the map reader only (checked below).
+graspmap_library(fixture
+  SOURCES fixture/fixture.cpp
+  PUBLIC graspmap::map)
+
 graspmap_library(generate
   SOURCES generate/generate.cpp
   PUBLIC graspmap::map graspmap::grasp graspmap::object graspmap::hand
@@ -61,5 +66,16 @@ graspmap_library(io
 add_library(graspmap_core INTERFACE)
 add_library(graspmap::core ALIAS graspmap_core)
 set_target_properties(graspmap_core PROPERTIES EXPORT_NAME core)
-target_link_libraries(graspmap_core INTERFACE graspmap::base graspmap::object graspmap::hand graspmap::grasp graspmap::map graspmap::generate graspmap::io)
+target_link_libraries(graspmap_core INTERFACE graspmap::base graspmap::object graspmap::hand graspmap::grasp graspmap::map graspmap::generate graspmap::fixture graspmap::io)
 install(TARGETS graspmap_core graspmap_pcl EXPORT graspmapTargets)
+
+# The fixture and the map reader must stay light enough for a robot controller: no PCL, CGAL,
+# assimp, OctoMap, NLopt, qhull or TBB anywhere in their link closure.
+foreach(light graspmap_fixture graspmap_map graspmap_base)
+  get_target_property(_libs ${light} LINK_LIBRARIES)
+  foreach(_l IN LISTS _libs)
+    if(_l MATCHES "pcl|PCL|CGAL|assimp|octomap|nlopt|NLopt|qhull|Qhull|TBB|tbb|grasp$|object$|hand$|generate$|io$")
+      message(FATAL_ERROR "${light} must stay light (Eigen + map reader), but links ${_l}")
+    endif()
+  endforeach()
+endforeach()
