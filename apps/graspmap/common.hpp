@@ -35,6 +35,7 @@ using Runner = std::function<int()>;
 void addObjectCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);
 void addHandCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);
 void addMapCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);
+void addRuntimeCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);
 void addGraspCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);
 
 }  // namespace graspmap::app

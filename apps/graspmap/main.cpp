@@ -69,6 +69,7 @@ int main(int argc, char** argv) {
   addHandCommands(app, runners);
   addGraspCommands(app, runners);
   addMapCommands(app, runners);
+  addRuntimeCommands(app, runners);
   // Global flags (--quiet) are accepted after the subcommand too.
   std::function<void(CLI::App*)> fall = [&](CLI::App* a) {
     for (CLI::App* sub : a->get_subcommands([](CLI::App*) { return true; })) {

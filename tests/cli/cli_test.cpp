@@ -421,3 +421,57 @@ TEST(Cli, GenerateFromAPointCloud) {
   const auto info = runTool("info " + dir.file("c.gmap") + " --json");
   EXPECT_EQ(info.exit_code, 0) << info.err;
 }
+
+TEST(Cli, ReplayWritesTrajectoryMetricsAndPlot) {
+  TempDir dir;
+  const std::string m = sourceDir() + "/maps/cylinder_study.gmap";
+  const auto r = runTool("replay --map " + m + " --script " + sourceDir() + "/config/replay/side_approach.yaml -o " + dir.file("out") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* key : {"\"success\"", "\"time_to_complete\"", "\"path_length\"", "\"triggered_at\": 4", "\"epsilon\""}) {
+    EXPECT_TRUE(has(r.out, key)) << key;
+  }
+  const std::string csv = graspmap::io::readFile(dir.file("out/trajectory.csv"));
+  EXPECT_EQ(csv.rfind("t,x,y,z,qw,qx,qy,qz,zone,alpha,vux,vuy,vuz,vrx,vry,vrz,target,lambda\n", 0), 0u);
+  EXPECT_GT(std::count(csv.begin(), csv.end(), '\n'), 1000);
+  for (const char* zone : {",outer,", ",interpolation,", ",grasp,"}) EXPECT_TRUE(has(csv, zone)) << zone;
+  EXPECT_TRUE(has(graspmap::io::readFile(dir.file("out/trajectory.svg")), "<svg"));
+  EXPECT_TRUE(has(graspmap::io::readFile(dir.file("out/metrics.json")), "\"time_to_complete\""));
+  // Bad scripts and maps: exit 2 with the reason.
+  struct Case {
+    std::string script, message;
+  };
+  const Case cases[] = {
+      {"start: {position: [0.3, 0, 0]}\ncommands: [{t: 0, v: [0, 0, 0]}]\ncolour: red\n", "script.colour: unknown key"},
+      {"start: {position: [0.3, 0, 0]}\n", "give either commands (with trigger) or operator"},
+      {"start: {position: [0.3, 0, 0]}\ncondition: auto\ncommands: [{t: 0, v: [0, 0, 0]}]\n", "must be manual, trigger-when-near"},
+      {"start: {position: [0.3, 0, 0]}\ncommands: [{t: 1, v: [0, 0, 0]}, {t: 0.5, v: [0, 0, 0]}]\n", "increasing"},
+      {"start: {position: [0.3, 0, 0]}\ncommands: [{t: 0, v: [50, 0, 0]}]\n", "are the units m/s"},
+      {"commands: [{t: 0, v: [0, 0, 0]}]\n", "script.start: missing"},
+      {"start: {position: [0.3, 0]}\ncommands: [{t: 0, v: [0, 0, 0]}]\n", "list of 3 numbers"},
+      {"start: [1\n", "malformed YAML"},
+  };
+  int i = 0;
+  for (const auto& c : cases) {
+    const std::string path = dir.write("bad" + std::to_string(i++) + ".yaml", c.script);
+    const auto b = runTool("replay --map " + m + " --script " + path + " -o " + dir.file("o"));
+    EXPECT_EQ(b.exit_code, 2) << c.script;
+    EXPECT_TRUE(has(b.err, c.message)) << c.script << "\n" << b.err;
+  }
+  const auto badmap = runTool("replay --map " + dir.write("x.gmap", "GRASPMAP but not really") + " --script " + sourceDir() +
+                              "/config/replay/side_approach.yaml -o " + dir.file("o2"));
+  EXPECT_EQ(badmap.exit_code, 2);
+}
+
+TEST(Cli, StudyIsDeterministicForASeed) {
+  TempDir dir;
+  const std::string m = sourceDir() + "/maps/cylinder_study.gmap";
+  const auto a = runTool("study --map " + m + " --participants 3 --repetitions 1 --seed 5 -o " + dir.file("a") + " --json");
+  const auto b = runTool("study --map " + m + " --participants 3 --repetitions 1 --seed 5 -o " + dir.file("b") + " --json");
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  EXPECT_EQ(a.out, b.out);
+  EXPECT_TRUE(has(a.out, "Time to Complete"));
+  EXPECT_TRUE(graspmap::io::readFile(dir.file("a/study.csv")) == graspmap::io::readFile(dir.file("b/study.csv")));
+  const auto c = runTool("study --map " + m + " --participants 3 --repetitions 1 --seed 6 --json");
+  EXPECT_NE(a.out.substr(a.out.find("\"rows\"")), c.out.substr(c.out.find("\"rows\"")));
+  EXPECT_EQ(runTool("study --map " + m + " --participants 0").exit_code, 2);
+}
