@@ -113,7 +113,7 @@ int runStudy(const StudyArgs& a) {
   for (int pi = 0; pi < a.participants; ++pi) {
     // Each simulated participant: own speed, reaction delay and noise around the calibrated model.
     sim::OperatorModel base;
-    base.v_max = 0.026 * std::exp(0.15 * prng.normal());
+    base.v_max = 0.0272 * std::exp(0.15 * prng.normal());  // calibrated: manual, undistorted -> 8.8 s (docs/runtime.md)
     base.delay = std::max(0.1, 0.3 + 0.05 * prng.normal());
     base.noise = std::max(0.0, 0.3 + 0.05 * prng.normal());
     for (int mi = 0; mi < 2; ++mi)
