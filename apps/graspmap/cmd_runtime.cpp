@@ -37,6 +37,12 @@ json::Value metricsJson(const sim::Metrics& m) {
                       {"triggered_at", m.triggered_at < 0 ? json::Value(nullptr) : json::Value(m.triggered_at)},
                       {"epsilon", m.epsilon},
                       {"target_pose", m.target_pose},
+                      {"grasp_closed_at", m.grasp_closed_at < 0 ? json::Value(nullptr) : json::Value(m.grasp_closed_at)},
+                      {"q_goal", [&] {
+                         json::Array a;
+                         for (float q : m.q_goal) a.emplace_back(static_cast<double>(q));
+                         return a;
+                       }()},
                       {"failure", m.failure.empty() ? json::Value(nullptr) : json::Value(m.failure)}};
 }
 

@@ -109,6 +109,7 @@ Metrics simulate(const map::GraspMap& map, const SimConfig& cfg, const Eigen::Ve
       finger_progress += cfg.finger_speed * cfg.dt;
       if (finger_progress >= 1.0 && q.angularDistance(target.orientation) < 1e-3) {
         out.success = true;
+        out.grasp_closed_at = t + cfg.dt;
         break;
       }
     }
@@ -120,6 +121,7 @@ Metrics simulate(const map::GraspMap& map, const SimConfig& cfg, const Eigen::Ve
   if (assisted && target.valid) {
     out.epsilon = map.poses[target.pose].epsilon;
     out.target_pose = target.pose;
+    out.q_goal = map.poses[target.pose].q_goal;
   }
   return out;
 }

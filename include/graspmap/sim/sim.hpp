@@ -53,6 +53,8 @@ struct Metrics {
   double triggered_at = -1.0;     ///< s, -1 when never
   double epsilon = 0.0;           ///< target pose's quality (assisted)
   std::int64_t target_pose = -1;
+  double grasp_closed_at = -1.0;  ///< s: the fingers reached q_goal (assisted), -1 when never
+  std::vector<float> q_goal;      ///< the target pose's finger configuration
   std::string failure;
 };
 
