@@ -124,35 +124,51 @@ class DistanceField {
   std::vector<float> v_;
 };
 
-/// Surface samples bucketed on a coarse grid for box queries.
+/// Surface samples bucketed on a dense grid of `cell`-sized cells over their bounding box, for
+/// box queries (the query box is clipped to the samples' box first).
 class SampleGrid {
  public:
   SampleGrid(const object::SurfaceSamples& s, double cell) : cell_(cell) {
-    for (std::size_t i = 0; i < s.size(); ++i) cells_[key(coord(s.points[i]))].push_back(static_cast<std::uint32_t>(i));
+    for (const auto& p : s.points) box_.extend(p);
+    for (int k = 0; k < 3; ++k) n_[k] = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::floor(box_.sizes()[k] / cell)) + 1);
+    start_.assign(static_cast<std::size_t>(n_[0] * n_[1] * n_[2]) + 1, 0);
+    std::vector<std::size_t> cell_of(s.size());
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      cell_of[i] = index(coord(s.points[i]));
+      ++start_[cell_of[i] + 1];
+    }
+    for (std::size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
+    ids_.resize(s.size());
+    std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
+    for (std::size_t i = 0; i < s.size(); ++i) ids_[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
   }
   template <typename F>
-  void query(const Eigen::AlignedBox3d& box, F&& f) const {
-    const auto a = coord(box.min()), b = coord(box.max());
+  void query(const Eigen::AlignedBox3d& q, F&& f) const {
+    const Eigen::AlignedBox3d c = q.intersection(box_);
+    if (c.isEmpty()) return;
+    const auto a = coord(c.min()), b = coord(c.max());
     for (std::int64_t k = a[2]; k <= b[2]; ++k)
       for (std::int64_t j = a[1]; j <= b[1]; ++j)
         for (std::int64_t i = a[0]; i <= b[0]; ++i) {
-          auto it = cells_.find(key({i, j, k}));
-          if (it == cells_.end()) continue;
-          for (auto s : it->second) f(s);
+          const std::size_t cc = index({i, j, k});
+          for (std::uint32_t x = start_[cc]; x < start_[cc + 1]; ++x) f(ids_[x]);
         }
   }
 
  private:
   [[nodiscard]] std::array<std::int64_t, 3> coord(const Eigen::Vector3d& p) const {
-    return {static_cast<std::int64_t>(std::floor(p.x() / cell_)), static_cast<std::int64_t>(std::floor(p.y() / cell_)),
-            static_cast<std::int64_t>(std::floor(p.z() / cell_))};
+    std::array<std::int64_t, 3> c{};
+    for (int k = 0; k < 3; ++k) c[k] = std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor((p[k] - box_.min()[k]) / cell_)), 0, n_[k] - 1);
+    return c;
   }
-  static std::uint64_t key(const std::array<std::int64_t, 3>& c) {
-    const auto m = [](std::int64_t v) { return static_cast<std::uint64_t>(v + (1ll << 20)) & 0x1FFFFFull; };
-    return (m(c[0]) << 42) | (m(c[1]) << 21) | m(c[2]);
+  [[nodiscard]] std::size_t index(const std::array<std::int64_t, 3>& c) const {
+    return static_cast<std::size_t>(c[0] + n_[0] * (c[1] + n_[1] * c[2]));
   }
   double cell_;
-  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells_;
+  Eigen::AlignedBox3d box_;
+  std::int64_t n_[3];
+  std::vector<std::uint32_t> start_;
+  std::vector<std::uint32_t> ids_;
 };
 
 Eigen::AlignedBox3d transformedBox(const Eigen::Isometry3d& T, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
@@ -228,9 +244,17 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
   const grasp::IcrProblem problem{&obj.samples, &graph, obj.center_of_mass, obj.torque_scale};
   const grasp::ContactModel contact{opt.mu, opt.edges};
 
-  // Palm test points: each box sampled on a lattice no coarser than 1 cm (hand frame).
-  std::vector<Eigen::Vector3d> palm_points;
+  // Palm test points: each box sampled on a lattice no coarser than 1 cm (hand frame), with its
+  // bounding sphere for a first, cheap test.
+  struct PalmBox {
+    Eigen::Vector3d centre;
+    double radius;
+    std::vector<Eigen::Vector3d> points;
+  };
+  std::vector<PalmBox> palm_boxes;
   for (const auto& b : hand.palm) {
+    palm_boxes.push_back({b.pose.translation(), b.half_extents.norm(), {}});
+    auto& palm_points = palm_boxes.back().points;
     int n[3];
     for (int k = 0; k < 3; ++k) n[k] = std::max(2, static_cast<int>(std::ceil(2 * b.half_extents[k] / 0.01)) + 1);
     for (int i = 0; i < n[0]; ++i)
@@ -241,6 +265,9 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
         }
   }
 
+  Eigen::AlignedBox3d reach_box = obj.bbox;
+  reach_box.min().array() -= hand.fingertip_radius;
+  reach_box.max().array() += hand.fingertip_radius;
   std::vector<std::vector<map::PoseRecord>> per_voxel(near.size());
   std::atomic<std::size_t> c_palm{0}, c_unreach{0}, c_nofc{0}, c_link{0}, c_ik{0}, done{0};
   std::mutex progress_mutex;
@@ -248,6 +275,7 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
 
   auto evaluate = [&](const tbb::blocked_range<std::size_t>& range) {
     std::vector<std::vector<std::uint32_t>> cand(F);
+    std::vector<Eigen::AlignedBox3d> boxes(F);
     std::vector<std::vector<char>> allowed(F, std::vector<char>(obj.samples.size(), 0));
     for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
       const std::size_t v = near[vi];
@@ -256,28 +284,40 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
         Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
         T.linear() = orientations[oi].toRotationMatrix();
         T.translation() = centre;
-        // 1. Palm inside the object.
+        // 1. Every finger's workspace box must reach the object's box (grown by the fingertip radius).
+        bool all = true;
+        for (std::size_t f = 0; f < F && all; ++f) {
+          boxes[f] = transformedBox(T, ws[f].boundsMin(), ws[f].boundsMax());
+          all = boxes[f].intersects(reach_box);
+        }
+        if (!all) {
+          ++c_unreach;
+          continue;
+        }
+        // 2. Palm inside the object: bounding sphere first, then the lattice.
         bool collide = false;
-        for (const auto& p : palm_points)
-          if (sdf(T * p) < 0.0) {
-            collide = true;
-            break;
-          }
+        for (const auto& pb : palm_boxes) {
+          if (sdf(T * pb.centre) > pb.radius) continue;
+          for (const auto& p : pb.points)
+            if (sdf(T * p) < 0.0) {
+              collide = true;
+              break;
+            }
+          if (collide) break;
+        }
         if (collide) {
           ++c_palm;
           continue;
         }
-        // 2. Reachable samples per finger (workspace box first, then the voxel lookup).
+        // Reachable samples per finger: samples within the workspace box (grown by the fingertip
+        // radius, since the box bounds fingertip centres) whose fingertip centre lies in Phi.
         const Eigen::Isometry3d Tinv = T.inverse();
-        bool all = true;
         for (std::size_t f = 0; f < F && all; ++f) {
           cand[f].clear();
-          const Eigen::AlignedBox3d box = transformedBox(T, ws[f].boundsMin(), ws[f].boundsMax());
-          if (!box.intersects(obj.bbox)) {
-            all = false;
-            break;
-          }
-          grid.query(box, [&](std::uint32_t s) {
+          Eigen::AlignedBox3d q = boxes[f];
+          q.min().array() -= tip_r;
+          q.max().array() += tip_r;
+          grid.query(q, [&](std::uint32_t s) {
             const Eigen::Vector3d tip = obj.samples.points[s] + tip_r * obj.samples.normals[s];
             if (ws[f].contains(Tinv * tip)) cand[f].push_back(s);
           });
