@@ -34,7 +34,7 @@ PrototypeResult findPrototype(const IcrProblem& P, const std::vector<std::vector
     ++best.fc_tests;
     if (forceClosure(W) != FcStatus::ForceClosure) return 0.0;
     ++best.evaluations;
-    const QualityResult q = epsilonFast(W);
+    const QualityResult q = epsilonFastFullRank(W);  // forceClosure() checked the rank
     return q.forceClosure() ? q.epsilon : 0.0;
   };
   std::vector<std::uint32_t> current(candidates.size());

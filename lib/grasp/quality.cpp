@@ -463,12 +463,18 @@ class Epa {
 }  // namespace
 
 QualityResult epsilonFast(const WrenchSet& W) {
-  QualityResult r;
-  r.method = QualityMethod::Fast;
   if (!hasFullRank(W)) {
+    QualityResult r;
+    r.method = QualityMethod::Fast;
     r.status = FcStatus::RankDeficient;
     return r;
   }
+  return epsilonFastFullRank(W);
+}
+
+QualityResult epsilonFastFullRank(const WrenchSet& W) {
+  QualityResult r;
+  r.method = QualityMethod::Fast;
   if (W.cols() >= 4096) {  // ridge keys pack 12-bit indices
     QualityResult h = epsilonHull(W);
     h.method = QualityMethod::Fast;

@@ -32,12 +32,6 @@ bool FingertipWorkspace::voxel(std::int64_t i, std::int64_t j, std::int64_t k) c
   return grid_[static_cast<std::size_t>((k * dims_[1] + j) * dims_[0] + i)] != 0;
 }
 
-bool FingertipWorkspace::contains(const Eigen::Vector3d& p) const {
-  if (res_ <= 0.0 || !p.allFinite()) return false;
-  return voxel(static_cast<std::int64_t>(std::floor(p.x() / res_)), static_cast<std::int64_t>(std::floor(p.y() / res_)),
-               static_cast<std::int64_t>(std::floor(p.z() / res_)));
-}
-
 bool FingertipWorkspace::containsWithin(const Eigen::Vector3d& p, double margin) const {
   if (res_ <= 0.0 || !p.allFinite()) return false;
   const auto r = static_cast<std::int64_t>(std::ceil(margin / res_));

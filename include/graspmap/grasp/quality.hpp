@@ -50,6 +50,8 @@ struct QualityResult {
 /// origin (normal d, distance delta) is final when the support max_i d.w_i exceeds delta by at
 /// most 1e-12 (then delta <= epsilon <= h(d)); else the support point is inserted.
 [[nodiscard]] QualityResult epsilonFast(const WrenchSet& W);
+/// The same when the caller already knows that W has full rank (e.g. after forceClosure()).
+[[nodiscard]] QualityResult epsilonFastFullRank(const WrenchSet& W);
 /// Reference by enumeration of all 6-subsets (small sets only: throws beyond 24 points).
 [[nodiscard]] QualityResult epsilonBruteForce(const WrenchSet& W);
 

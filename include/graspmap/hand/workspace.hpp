@@ -3,6 +3,7 @@
 /// the joint limits, sampled from joint space, as an OctoMap OcTree and a flat occupancy grid.
 
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -23,8 +24,21 @@ struct WorkspaceOptions {
 class FingertipWorkspace {
  public:
   FingertipWorkspace() = default;
-  /// Voxel containing p (hand frame) is reachable.
-  [[nodiscard]] bool contains(const Eigen::Vector3d& p) const;
+  /// Voxel containing p (hand frame) is reachable. Inline: the hot path of map generation.
+  [[nodiscard]] bool contains(const Eigen::Vector3d& p) const {
+    if (res_ <= 0.0) return false;
+    const double inv = 1.0 / res_;
+    const double x = std::floor(p.x() * inv) - static_cast<double>(lo_[0]);
+    const double y = std::floor(p.y() * inv) - static_cast<double>(lo_[1]);
+    const double z = std::floor(p.z() * inv) - static_cast<double>(lo_[2]);
+    // NaN compares false: not contained.
+    if (!(x >= 0.0 && y >= 0.0 && z >= 0.0 && x < static_cast<double>(dims_[0]) && y < static_cast<double>(dims_[1]) &&
+          z < static_cast<double>(dims_[2]))) {
+      return false;
+    }
+    const auto i = static_cast<std::size_t>(x), j = static_cast<std::size_t>(y), k = static_cast<std::size_t>(z);
+    return grid_[(k * static_cast<std::size_t>(dims_[1]) + j) * static_cast<std::size_t>(dims_[0]) + i] != 0;
+  }
   /// Some reachable voxel lies within `margin` of p.
   [[nodiscard]] bool containsWithin(const Eigen::Vector3d& p, double margin) const;
   [[nodiscard]] std::size_t occupiedVoxels() const { return occupied_; }
