@@ -21,7 +21,7 @@ endfunction()
 
 include(GNUInstallDirs)
 
-graspmap_library(base SOURCES core/json.cpp PUBLIC Eigen3::Eigen)
+graspmap_library(base SOURCES core/json.cpp core/files.cpp PUBLIC Eigen3::Eigen)
 
 graspmap_library(object
   SOURCES object/mesh.cpp object/mass_properties.cpp object/sampling.cpp object/cylinder.cpp
@@ -63,7 +63,7 @@ graspmap_library(generate
   PRIVATE TBB::tbb)
 
 graspmap_library(io
-  SOURCES io/files.cpp io/object_io.cpp io/mesh_assimp.cpp io/cloud_pcl.cpp io/hand_yaml.cpp io/contacts_csv.cpp io/regions_io.cpp io/generate_config.cpp io/map_export.cpp io/replay_io.cpp
+  SOURCES io/object_io.cpp io/mesh_assimp.cpp io/cloud_pcl.cpp io/hand_yaml.cpp io/contacts_csv.cpp io/regions_io.cpp io/generate_config.cpp io/map_export.cpp io/replay_io.cpp
   PUBLIC graspmap::object graspmap::hand graspmap::grasp graspmap::generate graspmap::sim
   PRIVATE assimp::assimp graspmap_pcl yaml-cpp)
 

@@ -6,7 +6,7 @@
 #include "common.hpp"
 #include "graspmap/core/error.hpp"
 #include "graspmap/hand/workspace.hpp"
-#include "graspmap/io/files.hpp"
+#include "graspmap/core/files.hpp"
 #include "graspmap/io/hand_yaml.hpp"
 
 namespace graspmap::app {
@@ -87,7 +87,7 @@ int runWorkspace(const HandArgs& a) {
     files.emplace_back(path, ws.octreeBinary());
     summary.emplace_back(json::Object{{"finger", f.name}, {"file", path}, {"voxels", ws.occupiedVoxels()}, {"volume", ws.volume()}});
   }
-  for (const auto& [path, bytes] : files) io::writeFileAtomic(path, bytes);
+  for (const auto& [path, bytes] : files) writeFileAtomic(path, bytes);
   if (a.json) {
     printJson(json::Object{{"hand", h.name}, {"resolution", a.resolution}, {"fingers", summary}});
   } else if (!globals().quiet) {

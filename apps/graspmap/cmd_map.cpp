@@ -12,7 +12,7 @@
 #include "mpi_support.hpp"
 #include "graspmap/core/error.hpp"
 #include "graspmap/generate/generate.hpp"
-#include "graspmap/io/files.hpp"
+#include "graspmap/core/files.hpp"
 #include "graspmap/io/generate_config.hpp"
 #include "graspmap/io/hand_yaml.hpp"
 #include "graspmap/io/map_export.hpp"
@@ -67,7 +67,7 @@ json::Object generateJob(const GenerateArgs& a, bool show_progress, bool skip_co
   io::GenerateConfig cfg;
   std::string config_bytes;
   if (!a.config.empty()) {
-    config_bytes = io::readFile(a.config, 1 << 20);
+    config_bytes = readFile(a.config, 1 << 20);
     io::parseGenerateConfig(config_bytes, a.config, cfg);
   }
   auto& o = cfg.options;
@@ -94,8 +94,8 @@ json::Object generateJob(const GenerateArgs& a, bool show_progress, bool skip_co
   if (out.has_parent_path() && !std::filesystem::is_directory(out.parent_path())) {
     throw InputError(a.out + ": the output directory does not exist");
   }
-  const std::string object_bytes = io::readFile(a.object);
-  const std::string hand_bytes = io::readFile(a.hand, 16 << 20);
+  const std::string object_bytes = readFile(a.object);
+  const std::string hand_bytes = readFile(a.hand, 16 << 20);
   const hand::HandModel hand = io::parseHandYaml(hand_bytes, a.hand);
   std::ostringstream scale;
   scale << a.scale;
@@ -203,7 +203,7 @@ struct BatchArgs {
 /// manifest's directory.
 int runBatch(const BatchArgs& b) {
   const generate::RunControl sel = parseShard(b.shard);
-  const std::string text = io::readFile(b.manifest, 16 << 20);
+  const std::string text = readFile(b.manifest, 16 << 20);
   std::filesystem::create_directories(b.out_dir);
   if (!std::filesystem::is_directory(b.out_dir)) throw InputError(b.out_dir + ": cannot create the output directory");
   const std::filesystem::path base = std::filesystem::path(b.manifest).parent_path();
@@ -263,7 +263,7 @@ int runBatch(const BatchArgs& b) {
                                            {"skipped", skipped},
                                            {"failed", failed}};
   const std::string name = b.shard.empty() ? "batch-summary.json" : "batch-summary-" + std::to_string(sel.shard_index) + "-of-" + std::to_string(sel.shard_count) + ".json";
-  io::writeFileAtomic((std::filesystem::path(b.out_dir) / name).string(), summary.dump(2) + "\n");
+  writeFileAtomic((std::filesystem::path(b.out_dir) / name).string(), summary.dump(2) + "\n");
   if (b.json) printJson(summary);
   return failed.empty() ? kExitOk : kExitError;
 }

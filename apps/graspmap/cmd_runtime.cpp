@@ -7,7 +7,7 @@
 #include "common.hpp"
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/random.hpp"
-#include "graspmap/io/files.hpp"
+#include "graspmap/core/files.hpp"
 #include "graspmap/io/replay_io.hpp"
 #include "graspmap/map/map_file.hpp"
 #include "graspmap/sim/script.hpp"
@@ -48,7 +48,7 @@ json::Value metricsJson(const sim::Metrics& m) {
 
 int runReplay(const ReplayArgs& a) {
   const map::GraspMap m = map::loadMap(a.map);
-  const sim::ReplayScript s = io::parseReplayScript(io::readFile(a.script, 1 << 20), a.script);
+  const sim::ReplayScript s = io::parseReplayScript(readFile(a.script, 1 << 20), a.script);
   sim::SimConfig cfg;
   cfg.condition = s.condition;
   cfg.mapping = s.mapping;
@@ -66,7 +66,7 @@ int runReplay(const ReplayArgs& a) {
   if (has_target) target = m.poses[static_cast<std::size_t>(r.target_pose)].position.cast<double>();
   io::writeTrajectorySvg(trace, m.object.center_of_mass, cfg.fixture, has_target ? &target : nullptr, (dir / "trajectory.svg").string());
   const json::Value mj = metricsJson(r);
-  io::writeFileAtomic((dir / "metrics.json").string(), mj.dump(2) + "\n");
+  writeFileAtomic((dir / "metrics.json").string(), mj.dump(2) + "\n");
   if (a.json) {
     printJson(mj);
   } else if (!globals().quiet) {
@@ -178,8 +178,8 @@ int runStudy(const StudyArgs& a) {
                                            {"seed", static_cast<long long>(a.seed)}, {"rows", rows}};
   if (!a.out.empty()) {
     std::filesystem::create_directories(a.out);
-    io::writeFileAtomic((std::filesystem::path(a.out) / "study.csv").string(), csv);
-    io::writeFileAtomic((std::filesystem::path(a.out) / "study.json").string(), summary.dump(2) + "\n");
+    writeFileAtomic((std::filesystem::path(a.out) / "study.csv").string(), csv);
+    writeFileAtomic((std::filesystem::path(a.out) / "study.json").string(), summary.dump(2) + "\n");
   }
   if (a.json) printJson(summary);
   return kExitOk;

@@ -7,7 +7,7 @@
 #include <pcl/point_types.h>
 
 #include "graspmap/core/error.hpp"
-#include "graspmap/io/files.hpp"
+#include "graspmap/core/files.hpp"
 #include "graspmap/io/object_io.hpp"
 
 namespace graspmap::io {

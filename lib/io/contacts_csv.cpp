@@ -4,7 +4,7 @@
 #include <sstream>
 
 #include "graspmap/core/error.hpp"
-#include "graspmap/io/files.hpp"
+#include "graspmap/core/files.hpp"
 
 namespace graspmap::io {
 

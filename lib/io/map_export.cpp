@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <map>
 
-#include "graspmap/io/files.hpp"
+#include "graspmap/core/files.hpp"
 
 namespace graspmap::io {
 

@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <cstring>
 
-#include "graspmap/io/files.hpp"
+#include "graspmap/core/files.hpp"
 
 namespace graspmap::io {
 

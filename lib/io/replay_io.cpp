@@ -8,7 +8,7 @@
 #include <set>
 
 #include "graspmap/core/error.hpp"
-#include "graspmap/io/files.hpp"
+#include "graspmap/core/files.hpp"
 
 namespace graspmap::io {
 

@@ -16,6 +16,7 @@
 #include <map>
 
 #include "graspmap/core/error.hpp"
+#include "graspmap/core/files.hpp"
 
 namespace graspmap::map {
 
@@ -481,28 +482,6 @@ GraspMap loadMap(const std::string& path) {
   }
 }
 
-void writeMap(const GraspMap& map, const std::string& path) {
-  const std::string bytes = serializeMap(map);
-  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw InputError(path + ": cannot create: " + std::strerror(errno));
-  std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) {
-      const std::string why = std::strerror(errno);
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      throw InputError(path + ": write failed: " + why);
-    }
-    done += static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0 || ::close(fd) != 0 || ::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string why = std::strerror(errno);
-    ::unlink(tmp.c_str());
-    throw InputError(path + ": cannot complete the write: " + why);
-  }
-}
+void writeMap(const GraspMap& map, const std::string& path) { writeFileAtomic(path, serializeMap(map)); }
 
 }  // namespace graspmap::map

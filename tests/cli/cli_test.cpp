@@ -7,7 +7,7 @@
 #include "graspmap/io/object_io.hpp"
 
 #include "graspmap/hand/workspace.hpp"
-#include "graspmap/io/files.hpp"
+#include "graspmap/core/files.hpp"
 #include "test_helpers.hpp"
 
 using graspmap::test::runTool;
@@ -88,7 +88,7 @@ TEST(Cli, HandInfoAndWorkspace) {
   for (const char* f : {"thumb", "index", "middle", "ring", "little"}) {
     const std::string path = dir.file("ws") + "/" + f + ".bt";
     ASSERT_TRUE(std::filesystem::exists(path)) << path;
-    EXPECT_GT(graspmap::hand::countOctreeLeaves(graspmap::io::readFile(path)), 100u);
+    EXPECT_GT(graspmap::hand::countOctreeLeaves(graspmap::readFile(path)), 100u);
   }
 }
 
@@ -157,7 +157,7 @@ TEST(Cli, GraspIcrOutputsAndErrors) {
   }
   EXPECT_NEAR(graspmap::test::jsonNumber(r.out, "rho"), 0.3 * graspmap::test::jsonNumber(r.out, "epsilon_prototype"), 1e-12);
   // CSV rows = the regions' sample counts.
-  const std::string csv = graspmap::io::readFile(dir.file("r.csv"));
+  const std::string csv = graspmap::readFile(dir.file("r.csv"));
   EXPECT_EQ(csv.rfind("finger,x,y,z,nx,ny,nz\n", 0), 0u);
   std::size_t total = 0, pos = 0;
   while ((pos = r.out.find("\"samples\": ", pos)) != std::string::npos) {
@@ -166,7 +166,7 @@ TEST(Cli, GraspIcrOutputsAndErrors) {
   }
   const auto object_samples = static_cast<std::size_t>(graspmap::test::jsonNumber(r.out, "samples"));
   EXPECT_EQ(static_cast<std::size_t>(std::count(csv.begin(), csv.end(), '\n')) - 1, total - object_samples);
-  const std::string ply = graspmap::io::readFile(dir.file("r.ply"));
+  const std::string ply = graspmap::readFile(dir.file("r.ply"));
   EXPECT_EQ(ply.rfind("ply\nformat binary_little_endian 1.0\n", 0), 0u);
   EXPECT_TRUE(has(ply, "property int scalar_region"));
 
@@ -214,9 +214,9 @@ TEST(Cli, GenerateAndInfo) {
   const auto g1 = runTool("generate --object " + cyl + " --hand " + hand + " --config " + cfg +
                           " --sigma 0.03 --orientations 16 --threads 1 -q -o " + dir.file("c1.gmap"));
   ASSERT_EQ(g1.exit_code, 0) << g1.err;
-  EXPECT_TRUE(graspmap::io::readFile(dir.file("c.gmap")) == graspmap::io::readFile(dir.file("c1.gmap")));
+  EXPECT_TRUE(graspmap::readFile(dir.file("c.gmap")) == graspmap::readFile(dir.file("c1.gmap")));
   // A damaged map is refused by info.
-  std::string bytes = graspmap::io::readFile(dir.file("c.gmap"));
+  std::string bytes = graspmap::readFile(dir.file("c.gmap"));
   bytes[bytes.size() / 3] = static_cast<char>(bytes[bytes.size() / 3] ^ 4);
   const auto bad = runTool("info " + dir.write("bad.gmap", bytes));
   EXPECT_EQ(bad.exit_code, 2);
@@ -269,7 +269,7 @@ TEST(Cli, GoldenMapsRegenerateIdentically) {
     const auto d = runTool("diff " + golden + " " + fresh + " --json");
     EXPECT_EQ(d.exit_code, 0) << d.out;
     EXPECT_TRUE(has(d.out, "\"equal\": true"));
-    EXPECT_TRUE(graspmap::io::readFile(golden) == graspmap::io::readFile(fresh)) << name;
+    EXPECT_TRUE(graspmap::readFile(golden) == graspmap::readFile(fresh)) << name;
   }
 }
 
@@ -282,9 +282,9 @@ TEST(Cli, ExportRowsMatchInfoCounts) {
   const auto info = runTool("info " + golden + " --json");
   ASSERT_EQ(info.exit_code, 0);
   auto lines = [](const std::string& s) { return static_cast<double>(std::count(s.begin(), s.end(), '\n')); };
-  EXPECT_EQ(lines(graspmap::io::readFile(dir.file("p.csv"))) - 1, graspmap::test::jsonNumber(info.out, "poses"));
-  EXPECT_EQ(lines(graspmap::io::readFile(dir.file("v.csv"))) - 1, graspmap::test::jsonNumber(info.out, "voxels"));
-  const std::string ply = graspmap::io::readFile(dir.file("m.ply"));
+  EXPECT_EQ(lines(graspmap::readFile(dir.file("p.csv"))) - 1, graspmap::test::jsonNumber(info.out, "poses"));
+  EXPECT_EQ(lines(graspmap::readFile(dir.file("v.csv"))) - 1, graspmap::test::jsonNumber(info.out, "voxels"));
+  const std::string ply = graspmap::readFile(dir.file("m.ply"));
   EXPECT_TRUE(has(ply, "element vertex " + std::to_string(static_cast<long long>(graspmap::test::jsonNumber(info.out, "valid_voxels"))) + "\n"));
   EXPECT_TRUE(has(ply, "property float quality"));
   // Different maps: exit 1 with what differs; errors: exit 2.
@@ -320,7 +320,7 @@ TEST(Cli, KilledGenerateResumesToTheSameMap) {
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
   // The rerun evaluated only what the checkpoint did not hold.
   EXPECT_LT(graspmap::test::jsonNumber(resumed.out, "poses_evaluated"), graspmap::test::jsonNumber(full.out, "poses_evaluated"));
-  EXPECT_TRUE(graspmap::io::readFile(out) == graspmap::io::readFile(dir.file("full.gmap")));
+  EXPECT_TRUE(graspmap::readFile(out) == graspmap::readFile(dir.file("full.gmap")));
   EXPECT_FALSE(std::filesystem::exists(out + ".ckpt"));  // removed on completion
 }
 
@@ -334,7 +334,7 @@ TEST(Cli, ShardsAndMerge) {
   }
   const auto m = runTool("merge " + dir.file("s1.gmap") + " " + dir.file("s0.gmap") + " -o " + dir.file("m.gmap"));
   ASSERT_EQ(m.exit_code, 0) << m.err;
-  EXPECT_TRUE(graspmap::io::readFile(dir.file("m.gmap")) == graspmap::io::readFile(sourceDir() + "/maps/box_60mm_coarse.gmap"));
+  EXPECT_TRUE(graspmap::readFile(dir.file("m.gmap")) == graspmap::readFile(sourceDir() + "/maps/box_60mm_coarse.gmap"));
   const auto missing = runTool("merge " + dir.file("s0.gmap") + " -o " + dir.file("x.gmap"));
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_TRUE(has(missing.err, "shard 1/2 is missing"));
@@ -363,7 +363,7 @@ TEST(Cli, BatchDoesSkipsAndSurvivesFailures) {
   EXPECT_TRUE(std::filesystem::exists(dir.file("maps/cyl.gmap")));
   EXPECT_TRUE(std::filesystem::exists(dir.file("maps/batch-summary.json")));
   // The box map equals the golden one made by a single generate.
-  EXPECT_TRUE(graspmap::io::readFile(dir.file("maps/box_60mm.gmap")) == graspmap::io::readFile(sourceDir() + "/maps/box_60mm_coarse.gmap"));
+  EXPECT_TRUE(graspmap::readFile(dir.file("maps/box_60mm.gmap")) == graspmap::readFile(sourceDir() + "/maps/box_60mm_coarse.gmap"));
   // Second run: complete maps are skipped.
   const auto second = runTool(common);
   const auto skipped_pos = second.out.find("\"skipped\": [");
@@ -385,7 +385,7 @@ TEST(Cli, NearestBruteMatchesEdtDistances) {
   ASSERT_EQ(runTool("export " + dir.file("b.gmap") + " -q --voxels-csv " + dir.file("b.csv")).exit_code, 0);
   ASSERT_EQ(runTool("export " + sourceDir() + "/maps/box_60mm_coarse.gmap -q --voxels-csv " + dir.file("e.csv")).exit_code, 0);
   // Same distance column (the last) on every line.
-  std::istringstream b(graspmap::io::readFile(dir.file("b.csv"))), e(graspmap::io::readFile(dir.file("e.csv")));
+  std::istringstream b(graspmap::readFile(dir.file("b.csv"))), e(graspmap::readFile(dir.file("e.csv")));
   std::string lb, le;
   std::size_t lines = 0;
   while (std::getline(b, lb) && std::getline(e, le)) {
@@ -430,12 +430,12 @@ TEST(Cli, ReplayWritesTrajectoryMetricsAndPlot) {
   for (const char* key : {"\"success\"", "\"time_to_complete\"", "\"path_length\"", "\"triggered_at\": 4", "\"epsilon\""}) {
     EXPECT_TRUE(has(r.out, key)) << key;
   }
-  const std::string csv = graspmap::io::readFile(dir.file("out/trajectory.csv"));
+  const std::string csv = graspmap::readFile(dir.file("out/trajectory.csv"));
   EXPECT_EQ(csv.rfind("t,x,y,z,qw,qx,qy,qz,zone,alpha,vux,vuy,vuz,vrx,vry,vrz,target,lambda\n", 0), 0u);
   EXPECT_GT(std::count(csv.begin(), csv.end(), '\n'), 1000);
   for (const char* zone : {",outer,", ",interpolation,", ",grasp,"}) EXPECT_TRUE(has(csv, zone)) << zone;
-  EXPECT_TRUE(has(graspmap::io::readFile(dir.file("out/trajectory.svg")), "<svg"));
-  EXPECT_TRUE(has(graspmap::io::readFile(dir.file("out/metrics.json")), "\"time_to_complete\""));
+  EXPECT_TRUE(has(graspmap::readFile(dir.file("out/trajectory.svg")), "<svg"));
+  EXPECT_TRUE(has(graspmap::readFile(dir.file("out/metrics.json")), "\"time_to_complete\""));
   // Bad scripts and maps: exit 2 with the reason.
   struct Case {
     std::string script, message;
@@ -470,7 +470,7 @@ TEST(Cli, StudyIsDeterministicForASeed) {
   ASSERT_EQ(a.exit_code, 0) << a.err;
   EXPECT_EQ(a.out, b.out);
   EXPECT_TRUE(has(a.out, "Time to Complete"));
-  EXPECT_TRUE(graspmap::io::readFile(dir.file("a/study.csv")) == graspmap::io::readFile(dir.file("b/study.csv")));
+  EXPECT_TRUE(graspmap::readFile(dir.file("a/study.csv")) == graspmap::readFile(dir.file("b/study.csv")));
   const auto c = runTool("study --map " + m + " --participants 3 --repetitions 1 --seed 6 --json");
   EXPECT_NE(a.out.substr(a.out.find("\"rows\"")), c.out.substr(c.out.find("\"rows\"")));
   EXPECT_EQ(runTool("study --map " + m + " --participants 0").exit_code, 2);

@@ -4,7 +4,7 @@
 
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/random.hpp"
-#include "graspmap/io/files.hpp"
+#include "graspmap/core/files.hpp"
 #include "graspmap/object/mass_properties.hpp"
 #include "test_helpers.hpp"
 
@@ -106,7 +106,7 @@ TEST(ObjectIo, BadFilesGiveClearErrors) {
   // Truncated binary STL.
   TempDir d2;
   io::writeMesh(object::makeBox({1, 1, 1}), d2.file("box.stl"));
-  std::string stl = io::readFile(d2.file("box.stl"));
+  std::string stl = readFile(d2.file("box.stl"));
   stl.resize(stl.size() - 20);
   EXPECT_THROW_MSG(io::loadObject(dir.write("trunc.stl", stl), {}), InputError, "corrupt or truncated");
   // Caps on size.
@@ -117,9 +117,9 @@ TEST(ObjectIo, BadFilesGiveClearErrors) {
 
 TEST(Files, AtomicWriteLeavesNothingOnFailure) {
   TempDir dir;
-  EXPECT_THROW_MSG(io::writeFileAtomic(dir.file("no/such/dir/out.bin"), "x"), InputError, "cannot create");
-  io::writeFileAtomic(dir.file("out.bin"), "hello");
-  EXPECT_EQ(io::readFile(dir.file("out.bin")), "hello");
+  EXPECT_THROW_MSG(writeFileAtomic(dir.file("no/such/dir/out.bin"), "x"), InputError, "cannot create");
+  writeFileAtomic(dir.file("out.bin"), "hello");
+  EXPECT_EQ(readFile(dir.file("out.bin")), "hello");
   std::size_t n = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir.path())) n += e.is_regular_file() ? 1 : 0;
   EXPECT_EQ(n, 1u);  // no temporary left behind

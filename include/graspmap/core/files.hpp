@@ -5,7 +5,7 @@
 #include <cstddef>
 #include <string>
 
-namespace graspmap::io {
+namespace graspmap {
 
 /// Reads the whole file. Throws InputError "<path>: <reason>" when it is missing, not a regular
 /// file, unreadable, or larger than max_bytes.
@@ -18,4 +18,4 @@ void writeFileAtomic(const std::string& path, const std::string& bytes);
 /// Lower-case extension without the dot ("" when none).
 [[nodiscard]] std::string extension(const std::string& path);
 
-}  // namespace graspmap::io
+}  // namespace graspmap

@@ -1,4 +1,4 @@
-#include "graspmap/io/files.hpp"
+#include "graspmap/core/files.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -12,7 +12,7 @@
 
 #include "graspmap/core/error.hpp"
 
-namespace graspmap::io {
+namespace graspmap {
 
 std::string extension(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
@@ -73,4 +73,4 @@ void writeFileAtomic(const std::string& path, const std::string& bytes) {
   }
 }
 
-}  // namespace graspmap::io
+}  // namespace graspmap
