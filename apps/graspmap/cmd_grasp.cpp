@@ -135,13 +135,6 @@ Eigen::Isometry3d parsePose(const std::string& text) {
   return T;
 }
 
-std::vector<std::string> splitNames(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string part;
-  while (std::getline(ss, part, ',')) out.push_back(part);
-  return out;
-}
 
 int runIcr(const IcrArgs& a) {
   const grasp::IcrOptions iopt{a.quality_fraction, {a.mu, a.edges}};
@@ -156,7 +149,7 @@ int runIcr(const IcrArgs& a) {
   hand::HandModel hm;
   if (!a.hand.empty()) {
     hm = io::loadHandYaml(a.hand);
-    names = splitNames(a.fingers);
+    names = splitList(a.fingers);
     if (names.size() != contacts.size()) {
       throw InputError("--fingers names " + std::to_string(names.size()) + " fingers but " + a.contacts + " has " +
                        std::to_string(contacts.size()) + " contacts");

@@ -53,13 +53,6 @@ generate::RunControl parseShard(const std::string& text) {
   return rc;
 }
 
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string part;
-  while (std::getline(ss, part, ',')) out.push_back(part);
-  return out;
-}
 
 /// One generate job; returns its JSON summary. `skip_complete`: when the output already holds a
 /// complete map of the same inputs, nothing is generated and the summary says "skipped".
@@ -75,7 +68,7 @@ json::Object generateJob(const GenerateArgs& a, bool show_progress, bool skip_co
   if (a.mu) o.mu = *a.mu;
   if (a.orientations) o.orientations = *a.orientations;
   if (a.threads) o.threads = *a.threads;
-  if (!a.fingers.empty()) o.fingers = split(a.fingers);
+  if (!a.fingers.empty()) o.fingers = splitList(a.fingers);
   o.validate();
   generate::RunControl rc = parseShard(a.shard);
   const Mpi& mpi = Mpi::instance();

@@ -25,6 +25,9 @@ Eigen::Vector3d parseVec3(const std::string& text, const std::string& option);
 
 json::Value toJson(const Eigen::Vector3d& v);
 
+/// "a,b,c" -> {"a", "b", "c"}.
+std::vector<std::string> splitList(const std::string& text);
+
 /// Warnings go to stderr as "warning: ..." unless --quiet.
 void warn(const std::string& message);
 

@@ -40,6 +40,14 @@ Eigen::Vector3d parseVec3(const std::string& text, const std::string& option) {
   return {v[0], v[1], v[2]};
 }
 
+std::vector<std::string> splitList(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream ss(text);
+  std::string part;
+  while (std::getline(ss, part, ',')) out.push_back(part);
+  return out;
+}
+
 json::Value toJson(const Eigen::Vector3d& v) { return json::Array{v.x(), v.y(), v.z()}; }
 
 void warn(const std::string& message) {
