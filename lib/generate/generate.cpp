@@ -276,6 +276,8 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
   auto evaluate = [&](const tbb::blocked_range<std::size_t>& range) {
     std::vector<std::vector<std::uint32_t>> cand(F);
     std::vector<Eigen::AlignedBox3d> boxes(F);
+    std::vector<std::size_t> order(F);
+    std::vector<double> overlap(F);
     std::vector<std::vector<char>> allowed(F, std::vector<char>(obj.samples.size(), 0));
     for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
       const std::size_t v = near[vi];
@@ -312,8 +314,18 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
         // Reachable samples per finger: samples within the workspace box (grown by the fingertip
         // radius, since the box bounds fingertip centres) whose fingertip centre lies in Phi.
         const Eigen::Isometry3d Tinv = T.inverse();
-        for (std::size_t f = 0; f < F && all; ++f) {
+        // Most selective finger first (smallest overlap of its workspace box with the object's),
+        // so that a finger without candidates ends the test early.
+        for (std::size_t f = 0; f < F; ++f) {
+          order[f] = f;
+          overlap[f] = boxes[f].intersection(reach_box).volume();
           cand[f].clear();
+        }
+        std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
+          return overlap[x] < overlap[y] || (overlap[x] == overlap[y] && x < y);
+        });
+        for (std::size_t oi_f = 0; oi_f < F && all; ++oi_f) {
+          const std::size_t f = order[oi_f];
           Eigen::AlignedBox3d q = boxes[f];
           q.min().array() -= tip_r;
           q.max().array() += tip_r;
