@@ -241,7 +241,8 @@ int runBatch(const BatchArgs& b) {
         else throw InputError(where + ": unknown per-object option '" + opt + "' (--scale, --sigma, --orientations, --mu, --fingers)");
       }
       json::Object r = generateJob(g, false, true);
-      const bool was_skipped = std::get<1>(r[1]).dump(-1) == "\"skipped\"";
+      bool was_skipped = false;
+      for (const auto& [key, value] : r) was_skipped |= key == "status" && value.dump(-1) == "\"skipped\"";
       r.emplace_back("object", g.object);
       (was_skipped ? skipped : done).emplace_back(r);
       if (!globals().quiet && !b.json) std::fprintf(stderr, "%s %s\n", was_skipped ? "skipped" : "done   ", g.object.c_str());

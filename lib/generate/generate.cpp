@@ -272,6 +272,9 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
   std::atomic<std::size_t> c_palm{0}, c_unreach{0}, c_nofc{0}, c_link{0}, c_ik{0}, done{0};
   std::mutex progress_mutex;
   const double tip_r = hand.fingertip_radius;
+  // Fingertip-centre position for a contact at each sample (p + r n), computed once, not per pose.
+  std::vector<Eigen::Vector3d> tips(obj.samples.size());
+  for (std::size_t i = 0; i < tips.size(); ++i) tips[i] = obj.samples.points[i] + tip_r * obj.samples.normals[i];
 
   auto evaluate = [&](const tbb::blocked_range<std::size_t>& range) {
     std::vector<std::vector<std::uint32_t>> cand(F);
@@ -330,8 +333,7 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
           q.min().array() -= tip_r;
           q.max().array() += tip_r;
           grid.query(q, [&](std::uint32_t s) {
-            const Eigen::Vector3d tip = obj.samples.points[s] + tip_r * obj.samples.normals[s];
-            if (ws[f].contains(Tinv * tip)) cand[f].push_back(s);
+            if (ws[f].contains(Tinv * tips[s])) cand[f].push_back(s);
           });
           std::sort(cand[f].begin(), cand[f].end());
           all = !cand[f].empty();
@@ -358,7 +360,7 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
         for (std::size_t f = 0; f < F && ok; ++f) {
           const auto& finger = hand.fingers[static_cast<std::size_t>(finger_idx[f])];
           const std::uint32_t s = proto.contacts[f];
-          const Eigen::Vector3d target = Tinv * (obj.samples.points[s] + tip_r * obj.samples.normals[s]);
+          const Eigen::Vector3d target = Tinv * tips[s];
           const hand::IkResult ik = hand::solvePositionIk(finger, target, {1e-4, 200, 9});
           if (ik.status != hand::IkStatus::Converged) {
             ++c_ik;

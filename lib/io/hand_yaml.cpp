@@ -7,6 +7,7 @@
 
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/files.hpp"
+#include "yaml_fields.hpp"
 
 namespace graspmap::io {
 
@@ -18,48 +19,7 @@ Eigen::Matrix3d rpyToMatrix(double roll, double pitch, double yaw) {
 
 namespace {
 
-struct Ctx {
-  std::string source;
-  [[noreturn]] void fail(const YAML::Node& n, const std::string& path, const std::string& what) const {
-    std::string where = source;
-    if (n && n.Mark().line >= 0) where += ":" + std::to_string(n.Mark().line + 1);
-    throw InputError(where + ": " + path + ": " + what);
-  }
-  void keys(const YAML::Node& n, const std::string& path, const std::set<std::string>& allowed) const {
-    if (!n.IsMap()) fail(n, path, "must be a mapping");
-    for (const auto& kv : n) {
-      const auto k = kv.first.as<std::string>();
-      if (!allowed.count(k)) {
-        std::string list;
-        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        fail(kv.first, path + "." + k, "unknown key (allowed: " + list + ")");
-      }
-    }
-  }
-  double number(const YAML::Node& n, const std::string& path) const {
-    if (!n || !n.IsScalar()) fail(n, path, "must be a number");
-    double v = 0.0;
-    try {
-      v = n.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(n, path, "'" + n.Scalar() + "' is not a number");
-    }
-    if (!std::isfinite(v)) fail(n, path, "must be finite");
-    return v;
-  }
-  std::string text(const YAML::Node& n, const std::string& path) const {
-    if (!n || !n.IsScalar()) fail(n, path, "must be a string");
-    return n.as<std::string>();
-  }
-  Eigen::Vector3d vec3(const YAML::Node& n, const std::string& path) const {
-    if (!n || !n.IsSequence() || n.size() != 3) fail(n, path, "must be a list of 3 numbers");
-    return {number(n[0], path + "[0]"), number(n[1], path + "[1]"), number(n[2], path + "[2]")};
-  }
-  const YAML::Node required(const YAML::Node& parent, const std::string& key, const std::string& path) const {
-    const YAML::Node n = parent[key];
-    if (!n) fail(parent, path + "." + key, "missing (required)");
-    return n;
-  }
+struct Ctx : detail::YamlFields {
   Eigen::Isometry3d pose(const YAML::Node& n, const std::string& path) const {
     keys(n, path, {"xyz", "rpy"});
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -152,7 +112,8 @@ hand::Finger parseFinger(const Ctx& c, const YAML::Node& n, const std::string& p
 }  // namespace
 
 hand::HandModel parseHandYaml(const std::string& text, const std::string& source) {
-  Ctx c{source};
+  Ctx c;
+  c.source = source;
   YAML::Node root;
   try {
     root = YAML::Load(text);

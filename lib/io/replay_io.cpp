@@ -9,41 +9,14 @@
 
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/files.hpp"
+#include "yaml_fields.hpp"
 
 namespace graspmap::io {
 
-namespace {
-struct Y {
-  std::string src;
-  [[noreturn]] void fail(const YAML::Node& n, const std::string& field, const std::string& what) const {
-    throw InputError(src + ":" + std::to_string(n.Mark().line + 1) + ": " + field + ": " + what);
-  }
-  double num(const YAML::Node& n, const std::string& f) const {
-    if (!n || !n.IsScalar()) fail(n, f, "must be a number");
-    try {
-      const double v = n.as<double>();
-      if (!std::isfinite(v)) fail(n, f, "must be finite");
-      return v;
-    } catch (const YAML::Exception&) {
-      fail(n, f, "'" + n.Scalar() + "' is not a number");
-    }
-  }
-  Eigen::VectorXd vec(const YAML::Node& n, const std::string& f, int size) const {
-    if (!n || !n.IsSequence() || static_cast<int>(n.size()) != size) fail(n, f, "must be a list of " + std::to_string(size) + " numbers");
-    Eigen::VectorXd v(size);
-    for (int i = 0; i < size; ++i) v[i] = num(n[static_cast<std::size_t>(i)], f);
-    return v;
-  }
-  void keys(const YAML::Node& n, const std::string& f, const std::set<std::string>& allowed) const {
-    if (!n.IsMap()) fail(n, f, "must be a mapping");
-    for (const auto& kv : n)
-      if (!allowed.count(kv.first.as<std::string>())) fail(kv.first, f + "." + kv.first.as<std::string>(), "unknown key");
-  }
-};
-}  // namespace
 
 sim::ReplayScript parseReplayScript(const std::string& text, const std::string& source) {
-  Y y{source};
+  detail::YamlFields y;
+  y.source = source;
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -56,9 +29,9 @@ sim::ReplayScript parseReplayScript(const std::string& text, const std::string& 
   const YAML::Node start = root["start"];
   if (!start) throw InputError(source + ": script.start: missing (required)");
   y.keys(start, "script.start", {"position", "orientation"});
-  s.start_position = y.vec(start["position"], "script.start.position", 3);
+  s.start_position = y.vector(start["position"], "script.start.position", 3);
   if (start["orientation"]) {
-    const Eigen::VectorXd q = y.vec(start["orientation"], "script.start.orientation", 4);
+    const Eigen::VectorXd q = y.vector(start["orientation"], "script.start.orientation", 4);
     if (q.norm() < 1e-9) y.fail(start["orientation"], "script.start.orientation", "quaternion (w, x, y, z) is zero");
     s.start_orientation = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized();
   }
@@ -78,12 +51,12 @@ sim::ReplayScript parseReplayScript(const std::string& text, const std::string& 
   if (root["zones"]) {
     const YAML::Node z = root["zones"];
     y.keys(z, "script.zones", {"d1", "d2", "d3"});
-    if (z["d1"]) s.d1 = y.num(z["d1"], "script.zones.d1");
-    if (z["d2"]) s.d2 = y.num(z["d2"], "script.zones.d2");
-    if (z["d3"]) s.d3 = y.num(z["d3"], "script.zones.d3");
+    if (z["d1"]) s.d1 = y.number(z["d1"], "script.zones.d1");
+    if (z["d2"]) s.d2 = y.number(z["d2"], "script.zones.d2");
+    if (z["d3"]) s.d3 = y.number(z["d3"], "script.zones.d3");
   }
   if (root["time_limit"]) {
-    s.time_limit = y.num(root["time_limit"], "script.time_limit");
+    s.time_limit = y.number(root["time_limit"], "script.time_limit");
     if (!(s.time_limit > 0 && s.time_limit <= 600)) y.fail(root["time_limit"], "script.time_limit", "must be in (0, 600] s");
   }
   const bool has_cmds = static_cast<bool>(root["commands"]), has_op = static_cast<bool>(root["operator"]);
@@ -96,25 +69,25 @@ sim::ReplayScript parseReplayScript(const std::string& text, const std::string& 
       const std::string f = "script.commands[" + std::to_string(i) + "]";
       y.keys(c[i], f, {"t", "v"});
       sim::TimedCommand tc;
-      tc.t = y.num(c[i]["t"], f + ".t");
-      tc.v = y.vec(c[i]["v"], f + ".v", 3);
+      tc.t = y.number(c[i]["t"], f + ".t");
+      tc.v = y.vector(c[i]["v"], f + ".v", 3);
       if (tc.t < 0 || tc.t <= prev) y.fail(c[i], f + ".t", "times must be >= 0 and increasing");
       if (tc.v.norm() > 2.0) y.fail(c[i], f + ".v", "speed above 2 m/s: are the units m/s?");
       prev = tc.t;
       s.commands.push_back(tc);
     }
     if (root["trigger"]) {
-      s.trigger = y.num(root["trigger"], "script.trigger");
+      s.trigger = y.number(root["trigger"], "script.trigger");
       if (*s.trigger < 0) y.fail(root["trigger"], "script.trigger", "must be >= 0 s");
     }
   } else {
     const YAML::Node o = root["operator"];
     y.keys(o, "script.operator", {"v_max", "slow_radius", "delay", "noise", "seed"});
     sim::OperatorModel m;
-    if (o["v_max"]) m.v_max = y.num(o["v_max"], "script.operator.v_max");
-    if (o["slow_radius"]) m.slow_radius = y.num(o["slow_radius"], "script.operator.slow_radius");
-    if (o["delay"]) m.delay = y.num(o["delay"], "script.operator.delay");
-    if (o["noise"]) m.noise = y.num(o["noise"], "script.operator.noise");
+    if (o["v_max"]) m.v_max = y.number(o["v_max"], "script.operator.v_max");
+    if (o["slow_radius"]) m.slow_radius = y.number(o["slow_radius"], "script.operator.slow_radius");
+    if (o["delay"]) m.delay = y.number(o["delay"], "script.operator.delay");
+    if (o["noise"]) m.noise = y.number(o["noise"], "script.operator.noise");
     if (o["seed"]) m.seed = o["seed"].as<std::uint64_t>();
     if (!(m.v_max > 0 && m.v_max <= 2 && m.slow_radius > 0 && m.delay >= 0 && m.noise >= 0)) {
       y.fail(o, "script.operator", "need 0 < v_max <= 2, slow_radius > 0, delay >= 0, noise >= 0");
