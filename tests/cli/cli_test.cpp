@@ -239,6 +239,7 @@ TEST(Cli, GenerateErrorsWriteNothing) {
       {"--mu -1", "generate.mu"},
       {"--fingers thumb,pinky", "has no finger 'pinky'"},
       {"--fingers thumb", "at least two fingers"},
+      {"--checkpoint-interval -1", "checkpoint interval must be >= 0"},
       {"--config " + dir.write("bad.yaml", "sigma: [1\n"), "malformed YAML"},
       {"--config " + dir.write("key.yaml", "sigma: 0.02\ncolour: red\n"), "key.yaml:2: generate.colour: unknown key"},
       {"--config " + dir.write("val.yaml", "orientations: many\n"), "'many' is not a valid value"},
@@ -473,5 +474,13 @@ TEST(Cli, StudyIsDeterministicForASeed) {
   EXPECT_TRUE(graspmap::readFile(dir.file("a/study.csv")) == graspmap::readFile(dir.file("b/study.csv")));
   const auto c = runTool("study --map " + m + " --participants 3 --repetitions 1 --seed 6 --json");
   EXPECT_NE(a.out.substr(a.out.find("\"rows\"")), c.out.substr(c.out.find("\"rows\"")));
-  EXPECT_EQ(runTool("study --map " + m + " --participants 0").exit_code, 2);
+  const auto p0 = runTool("study --map " + m + " --participants 0");
+  EXPECT_EQ(p0.exit_code, 2);
+  EXPECT_TRUE(has(p0.err, "--participants = 0"));
+  const auto r0 = runTool("study --map " + m + " --repetitions 0");
+  EXPECT_EQ(r0.exit_code, 2);
+  EXPECT_TRUE(has(r0.err, "--repetitions = 0"));
+  const auto nomap = runTool("study --map " + dir.file("none.gmap"));
+  EXPECT_EQ(nomap.exit_code, 2);
+  EXPECT_TRUE(has(nomap.err, "none.gmap: No such file"));
 }
