@@ -5,7 +5,7 @@
 sigma: 0.02
 # Hand orientations per voxel, a super-Fibonacci set on SO(3). Neighbouring orientations differ
 # by at most: 517 -> 30 deg, 964 -> 25 deg, 1643 -> 20 deg (docs/map-generation.md).
-orientations: 64
+orientations: 1643
 # Coulomb friction coefficient and friction cone edges of the contact model.
 mu: 0.5
 edges: 8
@@ -15,8 +15,9 @@ quality_fraction: 0.5
 fingers: [thumb, index, middle]
 # Surface sample spacing of the object (m).
 sample_spacing: 0.004
-# Fingertip workspace voxels (m) and the collision distance field's resolution (m).
-workspace_resolution: 0.004
+# Fingertip workspace voxels (m) and the collision distance field's resolution (m). Finer
+# workspace voxels mean fewer candidate contacts that IK then cannot reach exactly.
+workspace_resolution: 0.002
 sdf_resolution: 0.004
 # Prototype grasp search per pose: random draws, improvement sweeps, replacements per sweep.
 prototype_tries: 16

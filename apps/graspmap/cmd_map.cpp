@@ -161,6 +161,7 @@ json::Object generateJob(const GenerateArgs& a, bool show_progress, bool skip_co
                       {"mpi_ranks", mpi.size()},
                       {"voxels", st.voxels},
                       {"voxels_near", st.voxels_near},
+                      {"voxels_out_of_reach", st.voxels_out_of_reach},
                       {"valid_voxels", st.valid_voxels},
                       {"poses_evaluated", st.poses_evaluated},
                       {"poses_valid", st.poses_valid},

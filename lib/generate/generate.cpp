@@ -124,53 +124,6 @@ class DistanceField {
   std::vector<float> v_;
 };
 
-/// Surface samples bucketed on a dense grid of `cell`-sized cells over their bounding box, for
-/// box queries (the query box is clipped to the samples' box first).
-class SampleGrid {
- public:
-  SampleGrid(const object::SurfaceSamples& s, double cell) : cell_(cell) {
-    for (const auto& p : s.points) box_.extend(p);
-    for (int k = 0; k < 3; ++k) n_[k] = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::floor(box_.sizes()[k] / cell)) + 1);
-    start_.assign(static_cast<std::size_t>(n_[0] * n_[1] * n_[2]) + 1, 0);
-    std::vector<std::size_t> cell_of(s.size());
-    for (std::size_t i = 0; i < s.size(); ++i) {
-      cell_of[i] = index(coord(s.points[i]));
-      ++start_[cell_of[i] + 1];
-    }
-    for (std::size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
-    ids_.resize(s.size());
-    std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
-    for (std::size_t i = 0; i < s.size(); ++i) ids_[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
-  }
-  template <typename F>
-  void query(const Eigen::AlignedBox3d& q, F&& f) const {
-    const Eigen::AlignedBox3d c = q.intersection(box_);
-    if (c.isEmpty()) return;
-    const auto a = coord(c.min()), b = coord(c.max());
-    for (std::int64_t k = a[2]; k <= b[2]; ++k)
-      for (std::int64_t j = a[1]; j <= b[1]; ++j)
-        for (std::int64_t i = a[0]; i <= b[0]; ++i) {
-          const std::size_t cc = index({i, j, k});
-          for (std::uint32_t x = start_[cc]; x < start_[cc + 1]; ++x) f(ids_[x]);
-        }
-  }
-
- private:
-  [[nodiscard]] std::array<std::int64_t, 3> coord(const Eigen::Vector3d& p) const {
-    std::array<std::int64_t, 3> c{};
-    for (int k = 0; k < 3; ++k) c[k] = std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor((p[k] - box_.min()[k]) / cell_)), 0, n_[k] - 1);
-    return c;
-  }
-  [[nodiscard]] std::size_t index(const std::array<std::int64_t, 3>& c) const {
-    return static_cast<std::size_t>(c[0] + n_[0] * (c[1] + n_[1] * c[2]));
-  }
-  double cell_;
-  Eigen::AlignedBox3d box_;
-  std::int64_t n_[3];
-  std::vector<std::uint32_t> start_;
-  std::vector<std::uint32_t> ids_;
-};
-
 Eigen::AlignedBox3d transformedBox(const Eigen::Isometry3d& T, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
   Eigen::AlignedBox3d out;
   for (int c = 0; c < 8; ++c) {
@@ -204,8 +157,10 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
   const std::size_t F = finger_idx.size();
   std::vector<hand::FingertipWorkspace> ws(F);
   double reach = 0.0;
-  for (std::size_t f = 0; f < F; ++f) {
+  tbb::parallel_for(std::size_t{0}, F, [&](std::size_t f) {
     ws[f] = hand::computeWorkspace(hand.fingers[static_cast<std::size_t>(finger_idx[f])], {opt.workspace_resolution, 0.5});
+  });
+  for (std::size_t f = 0; f < F; ++f) {
     for (int c = 0; c < 8; ++c) {
       const Eigen::Vector3d lo = ws[f].boundsMin(), hi = ws[f].boundsMax();
       reach = std::max(reach, Eigen::Vector3d((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(), (c & 4) ? hi.z() : lo.z()).norm());
@@ -239,7 +194,6 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
   double palm_margin = 0.0;
   for (const auto& b : hand.palm) palm_margin = std::max(palm_margin, b.half_extents.norm());
   const DistanceField sdf(obj, opt.sdf_resolution, std::max(0.03, palm_margin) + opt.sdf_resolution);
-  const SampleGrid grid(obj.samples, 0.01);
   const object::NeighbourGraph graph = object::buildNeighbourGraph(obj.samples.points, object::defaultNeighbourRadius(obj.samples.points));
   const grasp::IcrProblem problem{&obj.samples, &graph, obj.center_of_mass, obj.torque_scale};
   const grasp::ContactModel contact{opt.mu, opt.edges};
@@ -265,34 +219,170 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
         }
   }
 
+  // Per orientation: the rotation and each finger's rotated workspace box (relative to the palm
+  // origin), so that a pose's boxes are a translation away.
+  const std::size_t O = orientations.size();
+  std::vector<Eigen::Matrix3d> rot(O);
+  std::vector<Eigen::AlignedBox3d> rel_boxes(O * F);
+  for (std::size_t oi = 0; oi < O; ++oi) {
+    rot[oi] = orientations[oi].toRotationMatrix();
+    Eigen::Isometry3d R = Eigen::Isometry3d::Identity();
+    R.linear() = rot[oi];
+    for (std::size_t f = 0; f < F; ++f) rel_boxes[oi * F + f] = transformedBox(R, ws[f].boundsMin(), ws[f].boundsMax());
+  }
+  // Per finger: the range of distances from the palm origin to any point of its workspace voxels.
+  // A fingertip centre outside that shell around a voxel centre is out of reach for every
+  // orientation (exact: the shell bounds whole voxel cubes, not their centres).
+  std::vector<double> shell_lo(F), shell_hi(F);
+  for (std::size_t f = 0; f < F; ++f) {
+    const double hd = 0.5 * std::sqrt(3.0) * ws[f].resolution();
+    shell_lo[f] = std::numeric_limits<double>::infinity();
+    shell_hi[f] = 0.0;
+    for (const auto& c : ws[f].occupiedCentres()) {
+      shell_lo[f] = std::min(shell_lo[f], std::max(0.0, c.norm() - hd));
+      shell_hi[f] = std::max(shell_hi[f], c.norm() + hd);
+    }
+  }
+  // Fingertip centres (p + r n per sample) bucketed into cells of edge h = sigma / 2 aligned with
+  // the map grid, so that every voxel centre is a cell corner and the cells around a voxel look
+  // the same from every voxel. Per orientation and finger, the cells (relative to the voxel
+  // centre) that the rotated workspace touches are listed once; a pose then tests only the
+  // fingertip centres in those cells (exact pruning: every reachable one lies in a listed cell).
+  const double tip_r = hand.fingertip_radius;
+  std::vector<Eigen::Vector3d> tips(obj.samples.size());
+  for (std::size_t i = 0; i < tips.size(); ++i) tips[i] = obj.samples.points[i] + tip_r * obj.samples.normals[i];
+  const double h = 0.5 * opt.sigma;
+  auto cellOf = [&](const Eigen::Vector3d& p) {
+    return Eigen::Vector3i(static_cast<int>(std::floor((p.x() - lo.x()) / h)), static_cast<int>(std::floor((p.y() - lo.y()) / h)),
+                           static_cast<int>(std::floor((p.z() - lo.z()) / h)));
+  };
+  Eigen::Vector3i cell_lo = Eigen::Vector3i::Constant(std::numeric_limits<int>::max()), cell_hi = -cell_lo;
+  for (const auto& t : tips) {
+    cell_lo = cell_lo.cwiseMin(cellOf(t));
+    cell_hi = cell_hi.cwiseMax(cellOf(t));
+  }
+  const Eigen::Vector3i cell_n = (cell_hi - cell_lo).array() + 1;
+  auto cellIndex = [&](const Eigen::Vector3i& a) {
+    return static_cast<std::size_t>(a.x() - cell_lo.x()) +
+           static_cast<std::size_t>(cell_n.x()) * (static_cast<std::size_t>(a.y() - cell_lo.y()) + static_cast<std::size_t>(cell_n.y()) * static_cast<std::size_t>(a.z() - cell_lo.z()));
+  };
+  std::vector<std::uint32_t> cell_first(static_cast<std::size_t>(cell_n.prod()) + 1, 0), cell_ids(tips.size());
+  {
+    std::vector<std::size_t> of(tips.size());
+    for (std::size_t i = 0; i < tips.size(); ++i) ++cell_first[(of[i] = cellIndex(cellOf(tips[i]))) + 1];
+    for (std::size_t c = 1; c < cell_first.size(); ++c) cell_first[c] += cell_first[c - 1];
+    std::vector<std::uint32_t> fill(cell_first.begin(), cell_first.end() - 1);
+    for (std::size_t i = 0; i < tips.size(); ++i) cell_ids[fill[of[i]]++] = static_cast<std::uint32_t>(i);  // ascending per cell
+  }
+  std::vector<std::size_t> tip_cells;  // non-empty cells, for the per-voxel shell test
+  for (std::size_t c = 0; c + 1 < cell_first.size(); ++c)
+    if (cell_first[c + 1] > cell_first[c]) tip_cells.push_back(c);
+  auto cellCentre = [&](std::size_t c) {
+    const auto ci = static_cast<int>(c % static_cast<std::size_t>(cell_n.x()));
+    const auto cj = static_cast<int>((c / static_cast<std::size_t>(cell_n.x())) % static_cast<std::size_t>(cell_n.y()));
+    const auto ck = static_cast<int>(c / (static_cast<std::size_t>(cell_n.x()) * static_cast<std::size_t>(cell_n.y())));
+    return Eigen::Vector3d(lo + h * Eigen::Vector3d(cell_lo.x() + ci + 0.5, cell_lo.y() + cj + 0.5, cell_lo.z() + ck + 0.5));
+  };
+  const double cell_radius = 0.5 * std::sqrt(3.0) * h;
+  // Workspace voxels merged into cubes of about 5 mm (a whole number of voxels, so each voxel lies
+  // in one cube); a rotated cube is covered by its axis-aligned box.
+  struct Offset {
+    std::int8_t x, y, z;
+  };
+  std::vector<std::vector<Offset>> rel_cells(O * F);
+  {
+    std::vector<std::vector<Eigen::Vector3d>> cubes(F);
+    std::vector<double> cube_half(F);
+    for (std::size_t f = 0; f < F; ++f) {
+      const double rw = ws[f].resolution();
+      const double cw = rw * std::max(1.0, std::round(0.005 / rw));
+      cube_half[f] = 0.5 * cw;
+      std::vector<Eigen::Vector3i> keys;
+      for (const auto& c : ws[f].occupiedCentres()) {
+        keys.emplace_back(static_cast<int>(std::floor(c.x() / cw)), static_cast<int>(std::floor(c.y() / cw)), static_cast<int>(std::floor(c.z() / cw)));
+      }
+      std::sort(keys.begin(), keys.end(), [](const Eigen::Vector3i& a, const Eigen::Vector3i& b) {
+        return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+      });
+      keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+      for (const auto& k : keys) cubes[f].push_back(cw * (k.cast<double>().array() + 0.5).matrix());
+    }
+    const int max_offset = 127;
+    tbb::parallel_for(std::size_t{0}, O, [&](std::size_t oi) {
+      const Eigen::Matrix3d& R = rot[oi];
+      const Eigen::Matrix3d A = R.cwiseAbs();
+      std::vector<std::int32_t> packed;
+      for (std::size_t f = 0; f < F; ++f) {
+        const Eigen::Vector3d e = A * Eigen::Vector3d::Constant(cube_half[f]) + Eigen::Vector3d::Constant(1e-9);
+        packed.clear();
+        for (const auto& w : cubes[f]) {
+          const Eigen::Vector3d c = R * w;
+          const Eigen::Vector3d a = ((c - e) / h).array().floor(), b = ((c + e) / h).array().floor();
+          for (int z = static_cast<int>(a.z()); z <= static_cast<int>(b.z()); ++z)
+            for (int y = static_cast<int>(a.y()); y <= static_cast<int>(b.y()); ++y)
+              for (int x = static_cast<int>(a.x()); x <= static_cast<int>(b.x()); ++x) {
+                if (std::abs(x) > max_offset || std::abs(y) > max_offset || std::abs(z) > max_offset) {
+                  throw InputError("generate: the hand's reach spans more than 127 cells of sigma/2; raise generate.sigma");
+                }
+                packed.push_back(((z + 128) << 16) | ((y + 128) << 8) | (x + 128));
+              }
+        }
+        std::sort(packed.begin(), packed.end());
+        packed.erase(std::unique(packed.begin(), packed.end()), packed.end());
+        auto& out = rel_cells[oi * F + f];
+        for (const std::int32_t p : packed) {
+          out.push_back({static_cast<std::int8_t>((p & 0xff) - 128), static_cast<std::int8_t>(((p >> 8) & 0xff) - 128),
+                         static_cast<std::int8_t>(((p >> 16) & 0xff) - 128)});
+        }
+      }
+    });
+  }
+
   Eigen::AlignedBox3d reach_box = obj.bbox;
   reach_box.min().array() -= hand.fingertip_radius;
   reach_box.max().array() += hand.fingertip_radius;
   std::vector<std::vector<map::PoseRecord>> per_voxel(near.size());
-  std::atomic<std::size_t> c_palm{0}, c_unreach{0}, c_nofc{0}, c_link{0}, c_ik{0}, done{0};
+  std::atomic<std::size_t> c_unreach_voxel{0}, c_palm{0}, c_unreach{0}, c_nofc{0}, c_link{0}, c_ik{0}, done{0};
   std::mutex progress_mutex;
-  const double tip_r = hand.fingertip_radius;
-  // Fingertip-centre position for a contact at each sample (p + r n), computed once, not per pose.
-  std::vector<Eigen::Vector3d> tips(obj.samples.size());
-  for (std::size_t i = 0; i < tips.size(); ++i) tips[i] = obj.samples.points[i] + tip_r * obj.samples.normals[i];
 
   auto evaluate = [&](const tbb::blocked_range<std::size_t>& range) {
     std::vector<std::vector<std::uint32_t>> cand(F);
-    std::vector<Eigen::AlignedBox3d> boxes(F);
     std::vector<std::size_t> order(F);
+    std::vector<Eigen::AlignedBox3d> boxes(F);
     std::vector<double> overlap(F);
     std::vector<std::vector<char>> allowed(F, std::vector<char>(obj.samples.size(), 0));
     for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
       const std::size_t v = near[vi];
       const Eigen::Vector3d centre = m.voxelCenter(v);
-      for (std::size_t oi = 0; oi < orientations.size(); ++oi) {
+      // The voxel centre is the corner (2i+1, 2j+1, 2k+1) of the fingertip cells.
+      const auto ijk = m.dims.ijk(v);
+      const Eigen::Vector3i corner(2 * static_cast<int>(ijk[0]) + 1, 2 * static_cast<int>(ijk[1]) + 1, 2 * static_cast<int>(ijk[2]) + 1);
+      // A finger with no fingertip cell near its distance shell reaches nothing from this voxel,
+      // whatever the orientation: the whole voxel is unreachable.
+      bool voxel_ok = true;
+      for (std::size_t f = 0; f < F && voxel_ok; ++f) {
+        const double rlo = std::max(0.0, shell_lo[f] - cell_radius), rhi = shell_hi[f] + cell_radius;
+        bool any = false;
+        for (std::size_t k = 0; k < tip_cells.size() && !any; ++k) {
+          const double r2 = (cellCentre(tip_cells[k]) - centre).squaredNorm();
+          any = r2 >= rlo * rlo && r2 <= rhi * rhi;
+        }
+        voxel_ok = any;
+      }
+      if (!voxel_ok) {
+        c_unreach += O;  // every orientation of the voxel
+        ++c_unreach_voxel;
+      }
+      for (std::size_t oi = 0; oi < O && voxel_ok; ++oi) {
+        const Eigen::Matrix3d& R = rot[oi];
         Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-        T.linear() = orientations[oi].toRotationMatrix();
+        T.linear() = R;
         T.translation() = centre;
         // 1. Every finger's workspace box must reach the object's box (grown by the fingertip radius).
         bool all = true;
         for (std::size_t f = 0; f < F && all; ++f) {
-          boxes[f] = transformedBox(T, ws[f].boundsMin(), ws[f].boundsMax());
+          const Eigen::AlignedBox3d& rb = rel_boxes[oi * F + f];
+          boxes[f] = Eigen::AlignedBox3d(rb.min() + centre, rb.max() + centre);
           all = boxes[f].intersects(reach_box);
         }
         if (!all) {
@@ -314,11 +404,10 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
           ++c_palm;
           continue;
         }
-        // Reachable samples per finger: samples within the workspace box (grown by the fingertip
-        // radius, since the box bounds fingertip centres) whose fingertip centre lies in Phi.
-        const Eigen::Isometry3d Tinv = T.inverse();
-        // Most selective finger first (smallest overlap of its workspace box with the object's),
-        // so that a finger without candidates ends the test early.
+        // Reachable samples per finger: the fingertip centres in the cells the rotated workspace
+        // touches whose position lies in Phi. Most selective finger first (smallest overlap of
+        // its workspace box with the object's), so that a finger without candidates ends the
+        // test early.
         for (std::size_t f = 0; f < F; ++f) {
           order[f] = f;
           overlap[f] = boxes[f].intersection(reach_box).volume();
@@ -327,14 +416,24 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
         std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
           return overlap[x] < overlap[y] || (overlap[x] == overlap[y] && x < y);
         });
+        const Eigen::Matrix3d Rt = R.transpose();
         for (std::size_t oi_f = 0; oi_f < F && all; ++oi_f) {
           const std::size_t f = order[oi_f];
-          Eigen::AlignedBox3d q = boxes[f];
-          q.min().array() -= tip_r;
-          q.max().array() += tip_r;
-          grid.query(q, [&](std::uint32_t s) {
-            if (ws[f].contains(Tinv * tips[s])) cand[f].push_back(s);
-          });
+          if (control.brute_candidates) {  // the oracle of the cell lists: every sample
+            for (std::uint32_t smp = 0; smp < tips.size(); ++smp)
+              if (ws[f].contains(Rt * (tips[smp] - centre))) cand[f].push_back(smp);
+            all = !cand[f].empty();
+            continue;
+          }
+          for (const Offset& d : rel_cells[oi * F + f]) {
+            const Eigen::Vector3i a(corner.x() + d.x, corner.y() + d.y, corner.z() + d.z);
+            if ((a.array() < cell_lo.array()).any() || (a.array() > cell_hi.array()).any()) continue;
+            const std::size_t c = cellIndex(a);
+            for (std::uint32_t x = cell_first[c]; x < cell_first[c + 1]; ++x) {
+              const std::uint32_t smp = cell_ids[x];
+              if (ws[f].contains(Rt * (tips[smp] - centre))) cand[f].push_back(smp);
+            }
+          }
           std::sort(cand[f].begin(), cand[f].end());
           all = !cand[f].empty();
         }
@@ -360,8 +459,13 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
         for (std::size_t f = 0; f < F && ok; ++f) {
           const auto& finger = hand.fingers[static_cast<std::size_t>(finger_idx[f])];
           const std::uint32_t s = proto.contacts[f];
-          const Eigen::Vector3d target = Tinv * tips[s];
-          const hand::IkResult ik = hand::solvePositionIk(finger, target, {1e-4, 200, 9});
+          const Eigen::Vector3d target = R.transpose() * (tips[s] - centre);
+          // Start from the joint sample that marked the target's workspace voxel (then the joint
+          // box centre and one corner).
+          Eigen::VectorXd seed;
+          hand::IkOptions iko{1e-4, 200, 3};
+          if (ws[f].seed(target, seed)) iko.initial = &seed;
+          const hand::IkResult ik = hand::solvePositionIk(finger, target, iko);
           if (ik.status != hand::IkStatus::Converged) {
             ++c_ik;
             ok = false;
@@ -493,6 +597,7 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
   stats.poses_evaluated = (near.size() - start) * orientations.size();
   stats.poses_palm_collision = c_palm;
   stats.poses_unreachable = c_unreach;
+  stats.voxels_out_of_reach = c_unreach_voxel;
   stats.poses_no_fc = c_nofc;
   stats.poses_link_collision = c_link;
   stats.poses_ik_failed = c_ik;

@@ -50,12 +50,12 @@ IcrResult computeIcr(const IcrProblem& P, const std::vector<std::uint32_t>& prot
     }
   }
   const WrenchSet W0 = sampleWrenches(P, prototype, opt.contact);
-  const QualityResult q0 = epsilonHull(W0);
+  std::vector<detail::HullFacet> facets;
+  const QualityResult q0 = detail::epsilonHullFacets(W0, facets);  // one qhull run for both
   if (!q0.forceClosure()) {
     r.failure = std::string("prototype grasp is not force closure (") + toString(q0.status) + ")";
     return r;
   }
-  const std::vector<detail::HullFacet> facets = detail::qhullFacets(W0);
   r.epsilon_prototype = q0.epsilon;
   r.rho = opt.quality_fraction * q0.epsilon;
 

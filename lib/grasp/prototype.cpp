@@ -1,5 +1,9 @@
 #include "graspmap/grasp/prototype.hpp"
 
+#include <algorithm>
+#include <array>
+#include <limits>
+
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/random.hpp"
 
@@ -29,13 +33,48 @@ PrototypeResult findPrototype(const IcrProblem& P, const std::vector<std::vector
   auto pick = [&](const std::vector<std::uint32_t>& c) {
     return c[static_cast<std::size_t>(rng.next() % c.size())];
   };
+  // Rating of a draw: 0 unless it is force closure with epsilon above the best so far. Draws
+  // that cannot beat the best are cut as early as possible, without changing the result. Any unit
+  // direction d bounds epsilon <= h(d) = max_i d.w_i: first the directions that bounded or
+  // separated earlier draws, then a few fixed ones (epsilonUpperBound: <= 0 is a certain "not
+  // force closure"), then a few Frank-Wolfe steps that may prove the origin outside, then the
+  // exact pre-test, then the expansion, which stops as soon as its own bound falls to the best.
+  constexpr int kMemory = 8;
+  std::array<Eigen::Matrix<double, 6, 1>, kMemory> dirs;
+  int n_dirs = 0, next_dir = 0;
+  auto remember = [&](const Eigen::Matrix<double, 6, 1>& d) {
+    if (!(d.squaredNorm() > 0.0)) return;
+    dirs[static_cast<std::size_t>(next_dir)] = d;
+    next_dir = (next_dir + 1) % kMemory;
+    n_dirs = std::min(n_dirs + 1, kMemory);
+  };
+  auto boundedByMemory = [&](const WrenchSet& W) {
+    for (int k = 0; k < n_dirs; ++k) {
+      const auto& d = dirs[static_cast<std::size_t>(k)];
+      double h = -std::numeric_limits<double>::infinity();
+      for (Eigen::Index i = 0; i < W.cols(); ++i) h = std::max(h, d.dot(W.col(i)));
+      if (h <= best.epsilon) return true;
+    }
+    return false;
+  };
+  Eigen::Matrix<double, 6, 1> sep;
   auto rate = [&](const std::vector<std::uint32_t>& contacts) {
     const WrenchSet W = sampleWrenches(P, contacts, opt.contact);
+    if (boundedByMemory(W) || epsilonUpperBound(W) <= best.epsilon) {
+      ++best.bounded;
+      return 0.0;
+    }
+    if (separatedFromOrigin(W, 32, &sep)) {
+      ++best.separated;
+      remember(sep);
+      return 0.0;
+    }
     ++best.fc_tests;
     if (forceClosure(W) != FcStatus::ForceClosure) return 0.0;
     ++best.evaluations;
-    const QualityResult q = epsilonFastFullRank(W);  // forceClosure() checked the rank
-    return q.forceClosure() ? q.epsilon : 0.0;
+    const QualityResult q = epsilonFastAbove(W, best.epsilon);  // forceClosure() checked the rank
+    remember(q.direction);
+    return !q.below_threshold && q.forceClosure() ? q.epsilon : 0.0;
   };
   std::vector<std::uint32_t> current(candidates.size());
   for (int t = 0; t < opt.initial_tries; ++t) {

@@ -2,6 +2,7 @@
 // Private: the qhull reference path (libqhull_r, one qhT per call, so thread-safe).
 #include <vector>
 
+#include "graspmap/grasp/quality.hpp"
 #include "graspmap/grasp/wrench.hpp"
 
 namespace graspmap::grasp::detail {
@@ -23,5 +24,8 @@ struct HullFacet {
 
 /// The full hull (facets with their vertices); empty when qhull fails.
 [[nodiscard]] std::vector<HullFacet> qhullFacets(const WrenchSet& W);
+
+/// epsilonHull() and the hull's facets from one qhull run (for the ICR, which needs both).
+[[nodiscard]] QualityResult epsilonHullFacets(const WrenchSet& W, std::vector<HullFacet>& facets);
 
 }  // namespace graspmap::grasp::detail

@@ -9,7 +9,6 @@
 #include <cmath>
 #include <limits>
 #include <queue>
-#include <unordered_map>
 #include <vector>
 
 #include "graspmap/core/error.hpp"
@@ -64,50 +63,119 @@ FcStatus forceClosure(const WrenchSet& W) {
   const Eigen::Index n = W.cols();
   const Vec6 b = -W.rowwise().sum();
   const double tol = 1e-12 * std::max(1.0, b.norm());
-  // Lawson-Hanson active-set NNLS for min |W x - b|, x >= 0.
+  // Lawson-Hanson active-set NNLS for min |W x - b|, x >= 0. The passive columns stay linearly
+  // independent, so there are at most 6 of them: the least-squares solves use fixed-size storage
+  // (a larger passive set, possible only through round-off, takes the dynamic path).
   Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
   std::vector<char> passive(static_cast<std::size_t>(n), 0);
+  std::vector<Eigen::Index> P;
+  P.reserve(static_cast<std::size_t>(n));
+  using Small = Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::ColMajor, 6, 6>;
+  Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, 6, 1> sP_small;
+  Eigen::VectorXd sP;
   for (int outer = 0; outer < 3 * n; ++outer) {
-    const Eigen::VectorXd w = W.transpose() * (b - W * x);
+    const Vec6 r = b - W * x;
     Eigen::Index t = -1;
     double best = tol;
     for (Eigen::Index j = 0; j < n; ++j)
-      if (!passive[j] && w[j] > best) {
-        best = w[j];
-        t = j;
+      if (!passive[j]) {
+        const double wj = W.col(j).dot(r);
+        if (wj > best) {
+          best = wj;
+          t = j;
+        }
       }
     if (t < 0) break;
     passive[t] = 1;
     for (int inner = 0; inner < 3 * n; ++inner) {
-      std::vector<Eigen::Index> P;
+      P.clear();
       for (Eigen::Index j = 0; j < n; ++j)
         if (passive[j]) P.push_back(j);
-      Eigen::Matrix<double, 6, Eigen::Dynamic> A(6, static_cast<Eigen::Index>(P.size()));
-      for (std::size_t k = 0; k < P.size(); ++k) A.col(static_cast<Eigen::Index>(k)) = W.col(P[k]);
-      const Eigen::VectorXd sP = A.colPivHouseholderQr().solve(b);
+      const auto k = static_cast<Eigen::Index>(P.size());
+      if (k <= 6) {
+        Small A(6, k);
+        for (Eigen::Index c = 0; c < k; ++c) A.col(c) = W.col(P[static_cast<std::size_t>(c)]);
+        sP_small = Eigen::ColPivHouseholderQR<Small>(A).solve(b);
+        sP = sP_small;
+      } else {
+        Eigen::Matrix<double, 6, Eigen::Dynamic> A(6, k);
+        for (Eigen::Index c = 0; c < k; ++c) A.col(c) = W.col(P[static_cast<std::size_t>(c)]);
+        sP = A.colPivHouseholderQr().solve(b);
+      }
       bool feasible = true;
-      for (Eigen::Index k = 0; k < sP.size(); ++k) feasible &= sP[k] > 0.0;
+      for (Eigen::Index c = 0; c < k; ++c) feasible &= sP[c] > 0.0;
       if (feasible) {
         x.setZero();
-        for (std::size_t k = 0; k < P.size(); ++k) x[P[k]] = sP[static_cast<Eigen::Index>(k)];
+        for (Eigen::Index c = 0; c < k; ++c) x[P[static_cast<std::size_t>(c)]] = sP[c];
         break;
       }
       double alpha = 1.0;
-      for (std::size_t k = 0; k < P.size(); ++k) {
-        const double s = sP[static_cast<Eigen::Index>(k)];
-        if (s <= 0.0) alpha = std::min(alpha, x[P[k]] / (x[P[k]] - s));
+      for (Eigen::Index c = 0; c < k; ++c) {
+        const double s = sP[c];
+        const Eigen::Index j = P[static_cast<std::size_t>(c)];
+        if (s <= 0.0) alpha = std::min(alpha, x[j] / (x[j] - s));
       }
-      for (std::size_t k = 0; k < P.size(); ++k) {
-        x[P[k]] += alpha * (sP[static_cast<Eigen::Index>(k)] - x[P[k]]);
-        if (x[P[k]] <= 1e-15) {
-          x[P[k]] = 0.0;
-          passive[P[k]] = 0;
+      for (Eigen::Index c = 0; c < k; ++c) {
+        const Eigen::Index j = P[static_cast<std::size_t>(c)];
+        x[j] += alpha * (sP[c] - x[j]);
+        if (x[j] <= 1e-15) {
+          x[j] = 0.0;
+          passive[j] = 0;
         }
       }
     }
   }
   const double residual = (W * x - b).norm();
   return residual <= 1e-9 * std::max(1.0, b.norm()) ? FcStatus::ForceClosure : FcStatus::NotForceClosure;
+}
+
+bool separatedFromOrigin(const WrenchSet& W, int iterations, Vec6* separating) {
+  const Eigen::Index n = W.cols();
+  if (n == 0) return true;
+  Vec6 z = W.rowwise().sum() / static_cast<double>(n);  // the centroid, inside conv(W)
+  for (int it = 0; it <= iterations; ++it) {
+    Eigen::Index s = 0;
+    double m = std::numeric_limits<double>::infinity();
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double d = z.dot(W.col(i));
+      if (d < m) {
+        m = d;
+        s = i;
+      }
+    }
+    if (m > 0.0) {  // every w_i on the far side of the plane z.x = 0
+      if (separating != nullptr) *separating = -z.normalized();
+      return true;
+    }
+    const Vec6 step = W.col(s) - z;
+    const double zz = z.squaredNorm(), len2 = step.squaredNorm();
+    if (!(len2 > 0.0) || zz - m <= 1e-15 * zz) return false;  // z is (nearly) the nearest point
+    z += std::clamp((zz - m) / len2, 0.0, 1.0) * step;      // exact line search towards w_s
+  }
+  return false;
+}
+
+double epsilonUpperBound(const WrenchSet& W) {
+  const Eigen::Index n = W.cols();
+  if (n == 0) return 0.0;
+  double ub = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 6; ++k) ub = std::min({ub, W.row(k).maxCoeff(), -W.row(k).minCoeff()});
+  const Vec6 c = W.rowwise().sum();
+  auto support = [&](const Vec6& d) {
+    const double len = d.norm();
+    if (!(len > 0.0)) return std::numeric_limits<double>::infinity();
+    double h = -std::numeric_limits<double>::infinity();
+    for (Eigen::Index i = 0; i < n; ++i) h = std::max(h, W.col(i).dot(d));
+    return h / len;
+  };
+  Vec6 d = -c;
+  ub = std::min(ub, support(d));
+  d.tail<3>().setZero();
+  ub = std::min(ub, support(d));
+  d = -c;
+  d.head<3>().setZero();
+  ub = std::min(ub, support(d));
+  return ub;
 }
 
 // ---- Reference: full hull with qhull -------------------------------------------------------------
@@ -133,6 +201,33 @@ QualityResult epsilonHull(const WrenchSet& W) {
   }
   return r;
 }
+
+namespace detail {
+QualityResult epsilonHullFacets(const WrenchSet& W, std::vector<HullFacet>& facets) {
+  QualityResult r;
+  r.method = QualityMethod::Hull;
+  facets.clear();
+  if (!hasFullRank(W)) {
+    r.status = FcStatus::RankDeficient;
+    return r;
+  }
+  facets = qhullFacets(W);
+  r.facets = static_cast<int>(facets.size());
+  if (facets.empty()) {  // qhull refused (precision): degenerate, as in epsilonHull()
+    r.status = FcStatus::RankDeficient;
+    return r;
+  }
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& f : facets) best = std::min(best, f.distance);
+  if (best > kEpsilonFloor * scaleOf(W)) {
+    r.status = FcStatus::ForceClosure;
+    r.epsilon = best;
+  } else {
+    r.status = FcStatus::NotForceClosure;
+  }
+  return r;
+}
+}  // namespace detail
 
 // ---- Reference: brute-force facet enumeration ----------------------------------------------------
 
@@ -272,7 +367,7 @@ struct Facet {
 
 class Epa {
  public:
-  explicit Epa(const WrenchSet& W) : W_(W), scale_(scaleOf(W)) {}
+  Epa(const WrenchSet& W, double threshold) : W_(W), scale_(scaleOf(W)), threshold_(threshold) {}
 
   /// Returns false on a degenerate configuration (the caller falls back to the hull).
   bool run(QualityResult& r) {
@@ -282,6 +377,8 @@ class Epa {
     std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
     for (int f = 0; f < static_cast<int>(facets_.size()); ++f) heap.push({facets_[f].b, f});
     const int max_iterations = static_cast<int>(W_.cols()) + 1;
+    double upper = std::numeric_limits<double>::infinity();
+    Vec6 upper_dir = Vec6::Zero();
     while (!heap.empty()) {
       const auto [b, f] = heap.top();
       heap.pop();
@@ -293,6 +390,18 @@ class Epa {
       if (h - b <= tol_stop) {
         r.epsilon = b;
         r.facets = alive_;
+        r.direction = facets_[f].n;
+        return true;
+      }
+      if (h < upper) {  // epsilon <= h(d) for every unit d
+        upper = h;
+        upper_dir = facets_[f].n;
+      }
+      if (upper <= threshold_) {
+        r.epsilon = upper;
+        r.facets = alive_;
+        r.below_threshold = true;
+        r.direction = upper_dir;
         return true;
       }
       if (++r.iterations > max_iterations || in_[static_cast<std::size_t>(s)]) return false;
@@ -346,14 +455,39 @@ class Epa {
       in_[static_cast<std::size_t>(c)] = 1;
     }
     interior_ /= 7.0;
-    std::unordered_map<std::uint64_t, std::pair<int, int>> ridges;  // ridge -> (facet, slot)
     for (int omit = 0; omit < 7; ++omit) {
       std::array<int, 6> v{};
       for (int k = 0, j = 0; k < 7; ++k)
         if (k != omit) v[j++] = chosen[k];
       if (!addFacet(v)) return false;
     }
-    for (int f = 0; f < 7; ++f) link(f, ridges);
+    ridges_.clear();
+    for (int f = 0; f < 7; ++f)
+      for (int j = 0; j < 6; ++j) ridges_.push_back({ridgeKey(facets_[f].v, j), f, j});
+    return pairRidges();
+  }
+
+  struct RidgeRef {
+    std::uint64_t key;
+    int facet;
+    int slot;
+  };
+
+  /// Connects the facets of ridges_ that share a ridge; every ridge must occur exactly twice
+  /// (else the polytope did not close: false).
+  bool pairRidges() {
+    std::sort(ridges_.begin(), ridges_.end(), [](const RidgeRef& a, const RidgeRef& b) {
+      return a.key < b.key || (a.key == b.key && a.facet < b.facet);
+    });
+    const std::size_t m = ridges_.size();
+    if (m % 2 != 0) return false;
+    for (std::size_t i = 0; i < m; i += 2) {
+      const RidgeRef& a = ridges_[i];
+      const RidgeRef& b = ridges_[i + 1];
+      if (a.key != b.key || (i + 2 < m && ridges_[i + 2].key == a.key)) return false;
+      facets_[static_cast<std::size_t>(a.facet)].nb[static_cast<std::size_t>(a.slot)] = b.facet;
+      facets_[static_cast<std::size_t>(b.facet)].nb[static_cast<std::size_t>(b.slot)] = a.facet;
+    }
     return true;
   }
 
@@ -365,21 +499,6 @@ class Epa {
     std::uint64_t key = 0;
     for (int x : r) key = (key << 12) | static_cast<std::uint64_t>(x);
     return key;
-  }
-
-  /// Connects facet f's ridges with earlier facets that share them.
-  void link(int f, std::unordered_map<std::uint64_t, std::pair<int, int>>& ridges) {
-    for (int j = 0; j < 6; ++j) {
-      const std::uint64_t key = ridgeKey(facets_[f].v, j);
-      auto it = ridges.find(key);
-      if (it == ridges.end()) {
-        ridges.emplace(key, std::pair{f, j});
-      } else {
-        facets_[f].nb[j] = it->second.first;
-        facets_[it->second.first].nb[it->second.second] = f;
-        ridges.erase(it);
-      }
-    }
   }
 
   bool addFacet(const std::array<int, 6>& v) {
@@ -403,23 +522,23 @@ class Epa {
   bool insert(int s, int start) {
     const Vec6 ps = point(s);
     const double tol_vis = 1e-12 * scale_;
-    std::vector<int> visible{start};
-    std::vector<char> mark(facets_.size(), 0);  // 1 visible, 2 not visible
-    mark[static_cast<std::size_t>(start)] = 1;
-    for (std::size_t q = 0; q < visible.size(); ++q) {
-      for (int g : facets_[static_cast<std::size_t>(visible[q])].nb) {
+    visible_.assign(1, start);
+    mark_.assign(facets_.size(), 0);  // 1 visible, 2 not visible
+    mark_[static_cast<std::size_t>(start)] = 1;
+    for (std::size_t q = 0; q < visible_.size(); ++q) {
+      for (int g : facets_[static_cast<std::size_t>(visible_[q])].nb) {
         if (g < 0) return false;
-        if (mark[static_cast<std::size_t>(g)]) continue;
+        if (mark_[static_cast<std::size_t>(g)]) continue;
         const bool vis = facets_[g].n.dot(ps) - facets_[g].b > tol_vis;
-        mark[static_cast<std::size_t>(g)] = vis ? 1 : 2;
-        if (vis) visible.push_back(g);
+        mark_[static_cast<std::size_t>(g)] = vis ? 1 : 2;
+        if (vis) visible_.push_back(g);
       }
     }
-    std::unordered_map<std::uint64_t, std::pair<int, int>> ridges;
-    for (int f : visible) {
+    ridges_.clear();
+    for (int f : visible_) {
       for (int j = 0; j < 6; ++j) {
         const int g = facets_[f].nb[j];
-        if (mark[static_cast<std::size_t>(g)] == 1) continue;
+        if (mark_[static_cast<std::size_t>(g)] == 1) continue;
         std::array<int, 6> v = facets_[f].v;
         v[j] = s;  // the horizon ridge plus the new point
         if (!addFacet(v)) return false;
@@ -427,23 +546,13 @@ class Epa {
         facets_[nf].nb[j] = g;
         for (int& back : facets_[g].nb)
           if (back == f) back = nf;
-        // Register the new facet's other ridges (all contain s) for pairing among new facets.
-        for (int k = 0; k < 6; ++k) {
-          if (k == j) continue;
-          const std::uint64_t key = ridgeKey(facets_[nf].v, k);
-          auto it = ridges.find(key);
-          if (it == ridges.end()) {
-            ridges.emplace(key, std::pair{nf, k});
-          } else {
-            facets_[nf].nb[k] = it->second.first;
-            facets_[it->second.first].nb[it->second.second] = nf;
-            ridges.erase(it);
-          }
-        }
+        // The new facet's other ridges (all contain s) pair up among the new facets.
+        for (int k = 0; k < 6; ++k)
+          if (k != j) ridges_.push_back({ridgeKey(facets_[nf].v, k), nf, k});
       }
     }
-    if (!ridges.empty()) return false;  // the new cone did not close: inconsistent visibility
-    for (int f : visible) {
+    if (!pairRidges()) return false;  // the new cone did not close: inconsistent visibility
+    for (int f : visible_) {
       facets_[f].alive = false;
       --alive_;
     }
@@ -454,6 +563,10 @@ class Epa {
   const WrenchSet& W_;
   Eigen::VectorXd proj_;
   double scale_;
+  double threshold_;
+  std::vector<int> visible_;
+  std::vector<char> mark_;
+  std::vector<RidgeRef> ridges_;
   Vec6 interior_;
   std::vector<Facet> facets_;
   std::vector<char> in_;
@@ -473,6 +586,10 @@ QualityResult epsilonFast(const WrenchSet& W) {
 }
 
 QualityResult epsilonFastFullRank(const WrenchSet& W) {
+  return epsilonFastAbove(W, -std::numeric_limits<double>::infinity());
+}
+
+QualityResult epsilonFastAbove(const WrenchSet& W, double threshold) {
   QualityResult r;
   r.method = QualityMethod::Fast;
   if (W.cols() >= 4096) {  // ridge keys pack 12-bit indices
@@ -481,7 +598,7 @@ QualityResult epsilonFastFullRank(const WrenchSet& W) {
     h.fell_back = true;
     return h;
   }
-  Epa epa(W);
+  Epa epa(W, threshold);
   if (!epa.run(r)) {
     QualityResult h = epsilonHull(W);
     h.method = QualityMethod::Fast;
@@ -489,6 +606,7 @@ QualityResult epsilonFastFullRank(const WrenchSet& W) {
     h.iterations = r.iterations;
     return h;
   }
+  if (r.below_threshold) return r;
   if (r.epsilon > kEpsilonFloor * scaleOf(W)) {
     r.status = FcStatus::ForceClosure;
   } else {

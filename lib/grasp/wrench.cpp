@@ -3,6 +3,8 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "graspmap/core/error.hpp"
 
@@ -27,9 +29,21 @@ void contactWrenches(const Contact& c, const ContactModel& model, const Eigen::V
   Eigen::Vector3d t1, t2;
   tangentBasis(n, t1, t2);
   const Eigen::Vector3d r = c.position - center;
+  // cos/sin of the edge angles 2 pi k / m, computed once per thread and edge count (the same
+  // values as computing them here each time).
+  thread_local int table_edges = 0;
+  thread_local std::vector<std::pair<double, double>> table;
+  if (table_edges != model.edges) {
+    table.resize(static_cast<std::size_t>(model.edges));
+    for (int k = 0; k < model.edges; ++k) {
+      const double a = 2.0 * M_PI * k / model.edges;
+      table[static_cast<std::size_t>(k)] = {std::cos(a), std::sin(a)};
+    }
+    table_edges = model.edges;
+  }
   for (int k = 0; k < model.edges; ++k) {
-    const double a = 2.0 * M_PI * k / model.edges;
-    const Eigen::Vector3d f = n + model.mu * (std::cos(a) * t1 + std::sin(a) * t2);
+    const auto [ca, sa] = table[static_cast<std::size_t>(k)];
+    const Eigen::Vector3d f = n + model.mu * (ca * t1 + sa * t2);
     out.col(first + k).head<3>() = f;
     out.col(first + k).tail<3>() = r.cross(f) * inv_L;
   }

@@ -96,11 +96,16 @@ IkResult solvePositionIk(const Finger& finger, const Eigen::Vector3d& target, co
   }
   IkProblem problem{&finger, target, 0};
   const int corners = 1 << n;
-  const int starts = std::max(1, std::min(opt.starts, 1 + corners));
+  const bool has_initial = opt.initial != nullptr && opt.initial->size() == n && opt.initial->allFinite();
+  const int extra = has_initial ? 1 : 0;
+  const int starts = std::max(1, std::min(opt.starts, 1 + corners + extra));
   for (int s = 0; s < starts; ++s) {
     Eigen::VectorXd q0 = 0.5 * (lo + hi);
-    if (s > 0) {
-      for (int k = 0; k < n; ++k) q0[k] = lo[k] + (((s - 1) >> k) & 1 ? 0.75 : 0.25) * (hi[k] - lo[k]);
+    const int g = s - extra;  // index into the built-in starts
+    if (g < 0) {
+      q0 = opt.initial->cwiseMax(lo).cwiseMin(hi);
+    } else if (g > 0) {
+      for (int k = 0; k < n; ++k) q0[k] = lo[k] + (((g - 1) >> k) & 1 ? 0.75 : 0.25) * (hi[k] - lo[k]);
     }
     nlopt::opt solver(nlopt::LD_SLSQP, static_cast<unsigned>(n));
     solver.set_lower_bounds(std::vector<double>(lo.data(), lo.data() + n));

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <sstream>
 
@@ -30,6 +31,17 @@ bool FingertipWorkspace::voxel(std::int64_t i, std::int64_t j, std::int64_t k) c
   k -= lo_[2];
   if (i < 0 || j < 0 || k < 0 || i >= dims_[0] || j >= dims_[1] || k >= dims_[2]) return false;
   return grid_[static_cast<std::size_t>((k * dims_[1] + j) * dims_[0] + i)] != 0;
+}
+
+bool FingertipWorkspace::seed(const Eigen::Vector3d& p, Eigen::VectorXd& q) const {
+  if (!contains(p)) return false;
+  const double inv = 1.0 / res_;  // the same cell arithmetic as contains()
+  const auto i = static_cast<std::size_t>(std::floor(p.x() * inv) - static_cast<double>(lo_[0]));
+  const auto j = static_cast<std::size_t>(std::floor(p.y() * inv) - static_cast<double>(lo_[1]));
+  const auto k = static_cast<std::size_t>(std::floor(p.z() * inv) - static_cast<double>(lo_[2]));
+  const std::uint32_t c = seed_of_[(k * static_cast<std::size_t>(dims_[1]) + j) * static_cast<std::size_t>(dims_[0]) + i];
+  q = Eigen::Map<const Eigen::VectorXd>(seeds_.data() + static_cast<std::size_t>(c) * static_cast<std::size_t>(dofs_), dofs_);
+  return true;
 }
 
 bool FingertipWorkspace::containsWithin(const Eigen::Vector3d& p, double margin) const {
@@ -142,14 +154,39 @@ FingertipWorkspace computeWorkspace(const Finger& finger, const WorkspaceOptions
     ws.dims_[k] = static_cast<std::int64_t>(std::floor(bmax[k] / ws.res_)) - ws.lo_[k] + 1;
   }
   ws.grid_.assign(static_cast<std::size_t>(ws.dims_.prod()), 0);
-  for (const auto& t : tips) {
+  ws.dofs_ = n;
+  constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+  ws.seed_of_.assign(ws.grid_.size(), kNone);
+  std::vector<std::size_t> seed_sample;  // per occupied cell: the joint sample nearest its centre
+  std::vector<double> seed_dist;
+  for (std::size_t s = 0; s < tips.size(); ++s) {
+    const Eigen::Vector3d& t = tips[s];
     const std::int64_t i = static_cast<std::int64_t>(std::floor(t.x() / ws.res_)) - ws.lo_[0];
     const std::int64_t j = static_cast<std::int64_t>(std::floor(t.y() / ws.res_)) - ws.lo_[1];
     const std::int64_t k = static_cast<std::int64_t>(std::floor(t.z() / ws.res_)) - ws.lo_[2];
-    auto& cell = ws.grid_[static_cast<std::size_t>((k * ws.dims_[1] + j) * ws.dims_[0] + i)];
-    if (!cell) {
-      cell = 1;
+    const auto c = static_cast<std::size_t>((k * ws.dims_[1] + j) * ws.dims_[0] + i);
+    const Eigen::Vector3d centre((ws.lo_[0] + i + 0.5) * ws.res_, (ws.lo_[1] + j + 0.5) * ws.res_, (ws.lo_[2] + k + 0.5) * ws.res_);
+    const double d = (t - centre).squaredNorm();
+    if (!ws.grid_[c]) {
+      ws.grid_[c] = 1;
       ++ws.occupied_;
+      ws.seed_of_[c] = static_cast<std::uint32_t>(seed_sample.size());
+      seed_sample.push_back(s);
+      seed_dist.push_back(d);
+    } else if (d < seed_dist[ws.seed_of_[c]]) {
+      seed_sample[ws.seed_of_[c]] = s;
+      seed_dist[ws.seed_of_[c]] = d;
+    }
+  }
+  // Joint values of the seeds, recovered from the sample index (the grid order of the loop above).
+  ws.seeds_.resize(seed_sample.size() * static_cast<std::size_t>(n));
+  for (std::size_t c = 0; c < seed_sample.size(); ++c) {
+    std::size_t rest = seed_sample[c];
+    for (int a = 0; a < n; ++a) {
+      const auto ia = static_cast<int>(rest % static_cast<std::size_t>(counts[a]));
+      rest /= static_cast<std::size_t>(counts[a]);
+      ws.seeds_[c * static_cast<std::size_t>(n) + static_cast<std::size_t>(a)] =
+          counts[a] == 1 ? lo[a] : lo[a] + (hi[a] - lo[a]) * ia / (counts[a] - 1);
     }
   }
   return ws;

@@ -125,3 +125,18 @@ TEST(Generate, ShardsMergeToTheSingleRunBytes) {
     EXPECT_THROW_MSG((void)generate::mergeShards({coarseMap()}, {"full"}), InputError, "not a shard");
   }
 }
+
+// The per-orientation cell lists only prune: testing every surface sample at every pose (the
+// brute-force candidate search) gives the same map, byte for byte.
+TEST(Generate, CellPruningEqualsTestingEverySample) {
+  generate::GenerateStats st;
+  generate::RunControl brute;
+  brute.brute_candidates = true;
+  generate::GenerateOptions o = coarse(2);
+  o.orientations = 24;
+  const map::GraspMap fast = generate::generateMap(cylinder(), test::dlrHand(), o, st);
+  const std::size_t valid = fast.poses.size();
+  const map::GraspMap slow = generate::generateMap(cylinder(), test::dlrHand(), o, st, {}, {}, brute);
+  ASSERT_GT(valid, 0u);
+  EXPECT_TRUE(map::serializeMap(fast) == map::serializeMap(slow));
+}

@@ -142,3 +142,87 @@ TEST(Prototype, DeterministicAndForceClosure) {
   // A finger without candidates: no grasp.
   EXPECT_FALSE(findPrototype(s.problem, {all, {}, all}, po).found);
 }
+
+namespace {
+/// The prototype search without any pruning: every draw is rated by the exact pre-test and the
+/// full expansion (the same draws as findPrototype(), from the same seed).
+PrototypeResult unprunedPrototype(const IcrProblem& P, const std::vector<std::vector<std::uint32_t>>& cand,
+                                  const PrototypeOptions& opt) {
+  PrototypeResult best;
+  SplitMix64 rng(opt.seed);
+  auto pick = [&](const std::vector<std::uint32_t>& c) { return c[static_cast<std::size_t>(rng.next() % c.size())]; };
+  auto rate = [&](const std::vector<std::uint32_t>& c) {
+    const WrenchSet W = sampleWrenches(P, c, opt.contact);
+    if (forceClosure(W) != FcStatus::ForceClosure) return 0.0;
+    const QualityResult q = epsilonFastFullRank(W);
+    return q.forceClosure() ? q.epsilon : 0.0;
+  };
+  std::vector<std::uint32_t> cur(cand.size());
+  for (int t = 0; t < opt.initial_tries; ++t) {
+    cur[0] = pick(cand[0]);
+    const Eigen::Vector3d& n0 = P.samples->normals[cur[0]];
+    for (std::size_t f = 1; f < cand.size(); ++f) {
+      cur[f] = pick(cand[f]);
+      for (int d = 1; d < opt.opposition_draws; ++d) {
+        const std::uint32_t c = pick(cand[f]);
+        if (P.samples->normals[c].dot(n0) < P.samples->normals[cur[f]].dot(n0)) cur[f] = c;
+      }
+    }
+    const double e = rate(cur);
+    if (e > best.epsilon) {
+      best.epsilon = e;
+      best.contacts = cur;
+      best.found = true;
+    }
+  }
+  if (!best.found) return best;
+  for (int round = 0; round < opt.improve_rounds; ++round) {
+    bool improved = false;
+    for (std::size_t f = 0; f < cand.size(); ++f) {
+      cur = best.contacts;
+      for (int k = 0; k < opt.candidates_per_round; ++k) {
+        cur[f] = pick(cand[f]);
+        if (cur[f] == best.contacts[f]) continue;
+        const double e = rate(cur);
+        if (e > best.epsilon) {
+          best.epsilon = e;
+          best.contacts = cur;
+          improved = true;
+        }
+      }
+    }
+    if (!improved) break;
+  }
+  return best;
+}
+}  // namespace
+
+// The bounds that cut draws early (remembered directions, fixed-direction bound, Frank-Wolfe
+// separation, the expansion's threshold) never change the search's result.
+TEST(Prototype, PruningGivesTheUnprunedResult) {
+  const Scene& s = scene();
+  SplitMix64 rng(9);
+  int found = 0, pruned = 0;
+  for (int t = 0; t < 40; ++t) {
+    // Random candidate subsets per finger, as reachability would give.
+    std::vector<std::vector<std::uint32_t>> cand(3);
+    for (auto& c : cand) {
+      for (std::uint32_t i = 0; i < s.model.samples.size(); ++i)
+        if (rng.uniform() < 0.3) c.push_back(i);
+    }
+    PrototypeOptions po;
+    po.seed = 100 + static_cast<std::uint64_t>(t);
+    po.initial_tries = 16;
+    po.improve_rounds = 1;
+    po.candidates_per_round = 8;
+    const PrototypeResult fast = findPrototype(s.problem, cand, po);
+    const PrototypeResult ref = unprunedPrototype(s.problem, cand, po);
+    ASSERT_EQ(fast.found, ref.found) << t;
+    EXPECT_EQ(fast.contacts, ref.contacts) << t;
+    EXPECT_EQ(fast.epsilon, ref.epsilon) << t;
+    found += fast.found ? 1 : 0;
+    pruned += fast.bounded + fast.separated;
+  }
+  EXPECT_GT(found, 10);
+  EXPECT_GT(pruned, 100);  // the pruning is exercised
+}

@@ -223,3 +223,47 @@ TEST(Quality, LinfBoundsL1) {
   }
   EXPECT_GT(checked, 1);
 }
+
+// The cheap bounds used to prune searches, against the qhull reference on random grasps:
+// epsilonUpperBound() >= epsilon, <= 0 only for non-force-closure sets; separatedFromOrigin()
+// never claims a force-closure set; epsilonFastAbove() equals the full expansion unless it stops
+// early, and then the true epsilon is at most the threshold (and at most the reported bound).
+TEST(Quality, PruningBoundsAreSoundOnRandomGrasps) {
+  SplitMix64 rng(4242);
+  int separated = 0, bounded_out = 0, stopped_early = 0, fc = 0;
+  for (int t = 0; t < 800; ++t) {
+    const WrenchSet W = primitiveWrenches(graspmap::test::randomEllipsoidContacts(rng, 3), {0.5, 8}, Eigen::Vector3d::Zero(), 0.05);
+    const QualityResult h = epsilonHull(W);
+    const double ub = epsilonUpperBound(W);
+    if (h.forceClosure()) {
+      ++fc;
+      ASSERT_GE(ub, h.epsilon - 1e-12) << t;
+      ASSERT_FALSE(separatedFromOrigin(W, 64)) << t;
+      for (double frac : {0.5, 0.99, 1.01, 2.0}) {
+        const double threshold = frac * h.epsilon;
+        const QualityResult a = epsilonFastAbove(W, threshold);
+        if (a.below_threshold) {
+          ++stopped_early;
+          ASSERT_LE(h.epsilon, threshold + 1e-12) << t;
+          ASSERT_LE(h.epsilon, a.epsilon + 1e-12) << t;
+          ASSERT_NEAR(a.direction.norm(), 1.0, 1e-12);
+        } else {
+          ASSERT_NEAR(a.epsilon, h.epsilon, 1e-9) << t;
+        }
+      }
+    } else {
+      Eigen::Matrix<double, 6, 1> d;
+      if (separatedFromOrigin(W, 32, &d)) {
+        ++separated;
+        double hmax = -1e300;
+        for (Eigen::Index i = 0; i < W.cols(); ++i) hmax = std::max(hmax, d.dot(W.col(i)));
+        ASSERT_LT(hmax, 0.0) << t;  // a separating direction indeed
+      }
+      bounded_out += ub <= 0.0 ? 1 : 0;
+    }
+  }
+  EXPECT_GT(fc, 100);
+  EXPECT_GT(separated, 100);     // the cheap test decides most of the non-force-closure draws
+  EXPECT_GT(bounded_out, 10);
+  EXPECT_GT(stopped_early, 100);  // thresholds above epsilon stop the expansion early
+}

@@ -64,3 +64,47 @@ TEST(Workspace, RejectsBadResolution) {
   EXPECT_THROW_MSG((void)computeWorkspace(f, {0.0, 0.5}), graspmap::InputError, "workspace.resolution");
   EXPECT_THROW_MSG((void)computeWorkspace(f, {0.003, 0.0}), graspmap::InputError, "workspace.step_fraction");
 }
+
+// The IK seed of a voxel is a joint sample within the limits whose fingertip lies in that very
+// voxel, and the nearest to its centre among the joint grid's samples there (checked against
+// the grid step: within step_fraction * resolution of any reachable point of the voxel).
+TEST(Workspace, SeedsLieInTheirVoxelAndStartIkThere) {
+  const HandModel h = graspmap::test::dlrHand();
+  const WorkspaceOptions opt{0.004, 0.5};
+  graspmap::SplitMix64 rng(8);
+  for (const Finger& f : h.fingers) {
+    const FingertipWorkspace ws = computeWorkspace(f, opt);
+    int seeded_ik_faster = 0;
+    for (int t = 0; t < 200; ++t) {
+      Eigen::VectorXd q(f.dofs());
+      for (int k = 0; k < f.dofs(); ++k) q[k] = f.lowerLimits()[k] + rng.uniform() * (f.upperLimits()[k] - f.lowerLimits()[k]);
+      const Eigen::Vector3d p = fingertipPosition(f, q);
+      Eigen::VectorXd seed;
+      if (!ws.seed(p, seed)) {
+        EXPECT_FALSE(ws.contains(p));
+        continue;
+      }
+      ASSERT_EQ(seed.size(), f.dofs());
+      for (int k = 0; k < f.dofs(); ++k) {
+        EXPECT_GE(seed[k], f.lowerLimits()[k]);
+        EXPECT_LE(seed[k], f.upperLimits()[k]);
+      }
+      const Eigen::Vector3d s = fingertipPosition(f, seed);
+      const Eigen::Vector3d vox_p = (p / opt.resolution).array().floor(), vox_s = (s / opt.resolution).array().floor();
+      EXPECT_TRUE(vox_p == vox_s) << f.name << " trial " << t;
+      // IK from the seed reaches p, and in fewer evaluations than from the default starts.
+      IkOptions seeded;
+      seeded.initial = &seed;
+      seeded.starts = 1;
+      seeded.tolerance = 1e-6;
+      const IkResult a = solvePositionIk(f, p, seeded);
+      const IkResult b = solvePositionIk(f, p);
+      EXPECT_EQ(a.status, IkStatus::Converged) << f.name << " trial " << t << " residual " << a.residual;
+      seeded_ik_faster += a.evaluations <= b.evaluations ? 1 : 0;
+    }
+    EXPECT_GT(seeded_ik_faster, 150) << f.name;
+    Eigen::VectorXd untouched = Eigen::VectorXd::Constant(f.dofs(), 7.0);
+    EXPECT_FALSE(ws.seed(Eigen::Vector3d(0.5, 0.5, 0.5), untouched));
+    EXPECT_EQ(untouched[0], 7.0);
+  }
+}

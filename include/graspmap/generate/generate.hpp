@@ -15,12 +15,12 @@ namespace graspmap::generate {
 
 struct GenerateOptions {
   double sigma = 0.02;             ///< voxel edge (m)
-  int orientations = 64;           ///< hand orientations per voxel (super-Fibonacci set)
+  int orientations = 1643;         ///< hand orientations per voxel (super-Fibonacci set; 1643: <= 20 deg apart)
   double mu = 0.5;
   int edges = 8;
   double quality_fraction = 0.5;   ///< q of the reachable ICR
   std::vector<std::string> fingers{"thumb", "index", "middle"};
-  double workspace_resolution = 0.004;  ///< m
+  double workspace_resolution = 0.002;  ///< m
   double sdf_resolution = 0.004;        ///< collision distance field (m)
   int prototype_tries = 16;
   int prototype_rounds = 1;
@@ -34,10 +34,11 @@ struct GenerateOptions {
 struct GenerateStats {
   std::size_t voxels = 0;
   std::size_t voxels_near = 0;        ///< voxels within the hand's reach of the object
+  std::size_t voxels_out_of_reach = 0; ///< near voxels where some finger reaches no sample at any orientation
   std::size_t valid_voxels = 0;
   std::size_t poses_evaluated = 0;    ///< hand poses examined (voxels near the object x orientations)
   std::size_t poses_palm_collision = 0;
-  std::size_t poses_unreachable = 0;  ///< some finger reaches no surface sample
+  std::size_t poses_unreachable = 0;  ///< some finger reaches no surface sample (includes the out-of-reach voxels' poses)
   std::size_t poses_no_fc = 0;        ///< prototype search found no force-closure grasp
   std::size_t poses_link_collision = 0;
   std::size_t poses_ik_failed = 0;
@@ -59,6 +60,9 @@ struct RunControl {
   /// Nearest-valid-voxel table by brute force instead of the exact EDT (for comparison; the
   /// distances are the same, ties may pick another voxel, so the bytes can differ).
   bool nearest_brute = false;
+  /// Test every surface sample for reachability at every pose instead of only those in the cells
+  /// the rotated workspace touches (the oracle of that pruning: the maps are byte-identical).
+  bool brute_candidates = false;
   void validate() const;
 };
 

@@ -31,6 +31,8 @@ struct PrototypeResult {
   bool found = false;
   std::vector<std::uint32_t> contacts;  ///< one sample per finger
   double epsilon = 0.0;
+  int bounded = 0;     ///< draws cut by an upper bound of epsilon (no pre-test run)
+  int separated = 0;   ///< draws proved not force closure by separatedFromOrigin()
   int fc_tests = 0;    ///< NNLS pre-tests run
   int evaluations = 0; ///< epsilon evaluations
 };

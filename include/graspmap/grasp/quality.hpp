@@ -33,6 +33,13 @@ struct QualityResult {
   int iterations = 0;     ///< fast method: support points added
   int facets = 0;         ///< facets of the final polytope (hull: of the full hull)
   bool fell_back = false; ///< fast method met a degenerate configuration and used the hull
+  /// epsilonFastAbove() only: stopped early because epsilon <= the threshold is certain;
+  /// `epsilon` then holds the upper bound found (<= threshold), `status` is not decided.
+  bool below_threshold = false;
+  /// Fast method: a unit direction d with h(d) = max_i d.w_i equal to the reported epsilon (the
+  /// normal of the nearest facet when converged, the bounding direction when below_threshold);
+  /// zero otherwise. Any unit d bounds epsilon <= h(d), so searches reuse it to prune.
+  Eigen::Matrix<double, 6, 1> direction = Eigen::Matrix<double, 6, 1>::Zero();
   [[nodiscard]] bool forceClosure() const { return status == FcStatus::ForceClosure; }
 };
 
@@ -52,6 +59,27 @@ struct QualityResult {
 [[nodiscard]] QualityResult epsilonFast(const WrenchSet& W);
 /// The same when the caller already knows that W has full rank (e.g. after forceClosure()).
 [[nodiscard]] QualityResult epsilonFastFullRank(const WrenchSet& W);
+/// The same, stopping as soon as an upper bound min_d h(d) <= `threshold` is found (h the support
+/// function of conv(W) along unit directions d the expansion visits): for searches that only
+/// need to know whether epsilon exceeds the best so far. When it does not stop early the result
+/// equals epsilonFastFullRank(W).
+[[nodiscard]] QualityResult epsilonFastAbove(const WrenchSet& W, double threshold);
+
+/// Cheap upper bound of epsilon_L1 (no rank test, no hull): the smallest support value
+/// max_i d.w_i over fixed unit directions d (the 12 signed coordinate axes, minus the centroid of
+/// W, minus the centroids of its force and of its torque parts). When it is <= 0 the origin is
+/// not interior: W is certainly not force closure. Otherwise epsilon <= the bound (if W is
+/// force closure at all).
+[[nodiscard]] double epsilonUpperBound(const WrenchSet& W);
+
+/// Certain "not force closure" in a few cheap steps: runs up to `iterations` Frank-Wolfe steps
+/// towards the point of conv(W) nearest the origin and returns true as soon as an iterate z has
+/// z.w_i > 0 for every i (then -z separates the origin from conv(W)). false means "not decided"
+/// (use forceClosure()). When true and `separating` is given, it receives the unit direction
+/// -z / |z| (max_i d.w_i < 0).
+[[nodiscard]] bool separatedFromOrigin(const WrenchSet& W, int iterations = 32,
+                                       Eigen::Matrix<double, 6, 1>* separating = nullptr);
+
 /// Reference by enumeration of all 6-subsets (small sets only: throws beyond 24 points).
 [[nodiscard]] QualityResult epsilonBruteForce(const WrenchSet& W);
 

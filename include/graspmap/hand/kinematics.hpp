@@ -31,6 +31,8 @@ struct IkOptions {
   double tolerance = 1e-7;  ///< m; residual at or below it is Converged
   int max_evaluations = 400;  ///< per start
   int starts = 9;             ///< deterministic starts: joint-box centre, then the 2^dofs inner corners
+  /// Optional first start (e.g. FingertipWorkspace::seed()); counts as one of `starts`.
+  const Eigen::VectorXd* initial = nullptr;
 };
 
 struct IkResult {

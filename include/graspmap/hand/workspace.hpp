@@ -39,6 +39,9 @@ class FingertipWorkspace {
     const auto i = static_cast<std::size_t>(x), j = static_cast<std::size_t>(y), k = static_cast<std::size_t>(z);
     return grid_[(k * static_cast<std::size_t>(dims_[1]) + j) * static_cast<std::size_t>(dims_[0]) + i] != 0;
   }
+  /// Joint values of the joint-grid sample whose fingertip lies nearest the centre of p's voxel
+  /// (a start for inverse kinematics); false (q untouched) when p's voxel is not reachable.
+  bool seed(const Eigen::Vector3d& p, Eigen::VectorXd& q) const;
   /// Some reachable voxel lies within `margin` of p.
   [[nodiscard]] bool containsWithin(const Eigen::Vector3d& p, double margin) const;
   [[nodiscard]] std::size_t occupiedVoxels() const { return occupied_; }
@@ -61,6 +64,9 @@ class FingertipWorkspace {
   Eigen::Matrix<std::int64_t, 3, 1> lo_ = Eigen::Matrix<std::int64_t, 3, 1>::Zero();  ///< voxel index of grid corner
   Eigen::Matrix<std::int64_t, 3, 1> dims_ = Eigen::Matrix<std::int64_t, 3, 1>::Zero();
   std::vector<std::uint8_t> grid_;
+  std::vector<std::uint32_t> seed_of_;  ///< per grid cell: index into seeds_ (occupied cells only)
+  std::vector<double> seeds_;           ///< dofs values per occupied cell
+  int dofs_ = 0;
   std::size_t occupied_ = 0;
   std::size_t samples_ = 0;
 };
