@@ -72,29 +72,75 @@ class DistanceField {
     for (int k = 0; k < 3; ++k) n_[k] = static_cast<int>(std::ceil(size[k] / res)) + 1;
     v_.resize(static_cast<std::size_t>(n_[0]) * n_[1] * n_[2]);
     const bool exact = m.watertight && m.distance;
+    if (exact) {
+      buildFromMesh(*m.distance);
+      return;
+    }
     tbb::parallel_for(0, n_[2], [&](int k) {
       for (int j = 0; j < n_[1]; ++j)
         for (int i = 0; i < n_[0]; ++i) {
-          const Eigen::Vector3d q = lo_ + res * Eigen::Vector3d(i, j, k);
-          double d;
-          if (exact) {
-            d = m.distance->signedDistance(q);
-          } else {  // clouds and open meshes: nearest sample, sign from its outward normal
-            double best = std::numeric_limits<double>::infinity();
-            std::size_t bi = 0;
-            for (std::size_t s = 0; s < m.samples.size(); ++s) {
-              const double dd = (m.samples.points[s] - q).squaredNorm();
-              if (dd < best) {
-                best = dd;
-                bi = s;
-              }
+          const Eigen::Vector3d q = lo_ + res_ * Eigen::Vector3d(i, j, k);
+          // Clouds and open meshes: nearest sample, sign from its outward normal.
+          double best = std::numeric_limits<double>::infinity();
+          std::size_t bi = 0;
+          for (std::size_t s = 0; s < m.samples.size(); ++s) {
+            const double dd = (m.samples.points[s] - q).squaredNorm();
+            if (dd < best) {
+              best = dd;
+              bi = s;
             }
-            d = std::sqrt(best);
-            if ((q - m.samples.points[bi]).dot(m.samples.normals[bi]) < 0.0) d = -d;
           }
+          double d = std::sqrt(best);
+          if ((q - m.samples.points[bi]).dot(m.samples.normals[bi]) < 0.0) d = -d;
           v_[index(i, j, k)] = static_cast<float>(d);
         }
     });
+  }
+
+  /// Watertight mesh: exact unsigned distance at every node; the exact inside test only where
+  /// needed. A node's sign is copied to a grid neighbour when either node's distance exceeds the
+  /// edge length (the segment between them cannot cross the surface); signs flood from nodes
+  /// decided exactly, one exact test per component the flood cannot cross into, plus one at
+  /// every node next to the surface. The values equal signedDistance() at every node.
+  void buildFromMesh(const object::MeshDistance& dist) {
+    const std::size_t total = v_.size();
+    std::vector<double> d(total);
+    tbb::parallel_for(0, n_[2], [&](int k) {
+      for (int j = 0; j < n_[1]; ++j)
+        for (int i = 0; i < n_[0]; ++i) d[index(i, j, k)] = dist.distance(lo_ + res_ * Eigen::Vector3d(i, j, k));
+    });
+    // Nodes next to the surface: every decision there is exact (in parallel).
+    std::vector<std::int8_t> sign(total, 0);  // +1 outside, -1 inside, 0 undecided
+    tbb::parallel_for(std::size_t{0}, total, [&](std::size_t c) {
+      if (d[c] <= res_) sign[c] = dist.inside(lo_ + res_ * coords(c).cast<double>()) ? -1 : 1;
+    });
+    std::vector<std::size_t> stack;
+    for (std::size_t start = 0; start < total; ++start) {
+      if (sign[start] != 0) continue;
+      sign[start] = dist.inside(lo_ + res_ * coords(start).cast<double>()) ? -1 : 1;
+      stack.assign(1, start);
+      while (!stack.empty()) {
+        const std::size_t c = stack.back();
+        stack.pop_back();
+        const Eigen::Vector3i a = coords(c);
+        for (int axis = 0; axis < 3; ++axis)
+          for (int step : {-1, 1}) {
+            Eigen::Vector3i b = a;
+            b[axis] += step;
+            if (b[axis] < 0 || b[axis] >= n_[axis]) continue;
+            const std::size_t nb = index(b.x(), b.y(), b.z());
+            if (sign[nb] != 0 || !(d[c] > res_ || d[nb] > res_)) continue;
+            sign[nb] = sign[c];
+            stack.push_back(nb);
+          }
+      }
+    }
+    for (std::size_t c = 0; c < total; ++c) v_[c] = static_cast<float>(sign[c] < 0 ? -d[c] : d[c]);
+  }
+
+  [[nodiscard]] Eigen::Vector3i coords(std::size_t c) const {
+    const auto nx = static_cast<std::size_t>(n_[0]), ny = static_cast<std::size_t>(n_[1]);
+    return {static_cast<int>(c % nx), static_cast<int>((c / nx) % ny), static_cast<int>(c / (nx * ny))};
   }
 
   [[nodiscard]] double operator()(const Eigen::Vector3d& p) const {

@@ -310,8 +310,8 @@ QualityResult epsilonBruteForce(const WrenchSet& W) {
 
 namespace {
 
-/// Unit normal of the hyperplane through 6 points by Gaussian elimination with complete pivoting
-/// on the 5 x 6 matrix of edge vectors (the brute-force oracle uses cofactors instead, so the two
+/// Unit normal of the hyperplane through 6 points by Gaussian elimination (partial pivoting,
+/// complete pivoting for a column that is nearly empty) on the 5 x 6 matrix of edge vectors (the brute-force oracle uses cofactors instead, so the two
 /// paths share no arithmetic). Returns |last pivot| / |first pivot| (0 when dependent).
 double hyperplaneFast(const std::array<const Vec6*, 6>& p, Vec6& n) {
   double M[5][6];
@@ -319,16 +319,27 @@ double hyperplaneFast(const std::array<const Vec6*, 6>& p, Vec6& n) {
     for (int c = 0; c < 6; ++c) M[r][c] = (*p[r + 1])[c] - (*p[0])[c];
   int col_of[6] = {0, 1, 2, 3, 4, 5};  // column permutation
   double first = 0.0, last = 0.0;
+  double scale = 0.0;
+  for (int r = 0; r < 5; ++r)
+    for (int c = 0; c < 6; ++c) scale = std::max(scale, std::abs(M[r][c]));
   for (int k = 0; k < 5; ++k) {
+    // Partial pivoting in column k; complete pivoting only when that column is (nearly) empty.
     int pr = k, pc = k;
     double best = -1.0;
     for (int r = k; r < 5; ++r)
-      for (int c = k; c < 6; ++c)
-        if (std::abs(M[r][c]) > best) {
-          best = std::abs(M[r][c]);
-          pr = r;
-          pc = c;
-        }
+      if (std::abs(M[r][k]) > best) {
+        best = std::abs(M[r][k]);
+        pr = r;
+      }
+    if (!(best > 1e-3 * scale)) {
+      for (int r = k; r < 5; ++r)
+        for (int c = k; c < 6; ++c)
+          if (std::abs(M[r][c]) > best) {
+            best = std::abs(M[r][c]);
+            pr = r;
+            pc = c;
+          }
+    }
     if (!(best > 0.0)) return 0.0;
     if (k == 0) first = best;
     last = best;
@@ -472,30 +483,63 @@ class Epa {
     int facet;
     int slot;
   };
+  struct RidgeSlot {
+    std::uint32_t stamp = 0;
+    std::uint32_t ref = 0;
+    bool paired = false;
+  };
 
   /// Connects the facets of ridges_ that share a ridge; every ridge must occur exactly twice
   /// (else the polytope did not close: false).
   bool pairRidges() {
-    std::sort(ridges_.begin(), ridges_.end(), [](const RidgeRef& a, const RidgeRef& b) {
-      return a.key < b.key || (a.key == b.key && a.facet < b.facet);
-    });
     const std::size_t m = ridges_.size();
     if (m % 2 != 0) return false;
-    for (std::size_t i = 0; i < m; i += 2) {
-      const RidgeRef& a = ridges_[i];
-      const RidgeRef& b = ridges_[i + 1];
-      if (a.key != b.key || (i + 2 < m && ridges_[i + 2].key == a.key)) return false;
-      facets_[static_cast<std::size_t>(a.facet)].nb[static_cast<std::size_t>(a.slot)] = b.facet;
-      facets_[static_cast<std::size_t>(b.facet)].nb[static_cast<std::size_t>(b.slot)] = a.facet;
+    // Open addressing in a per-thread table (cleared by a generation stamp): each ridge key must
+    // occur exactly twice.
+    thread_local std::vector<RidgeSlot> table;
+    thread_local std::uint32_t stamp = 0;
+    std::size_t cap = 64;
+    while (cap < 2 * m) cap <<= 1;
+    if (table.size() < cap || ++stamp == 0) {
+      table.assign(std::max(cap, table.size()), RidgeSlot{});
+      stamp = 1;
     }
-    return true;
+    const std::size_t mask = cap - 1;
+    std::size_t pairs = 0;
+    for (std::size_t i = 0; i < m; ++i) {
+      const std::uint64_t key = ridges_[i].key;
+      std::size_t h = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 40) & mask;
+      while (true) {
+        RidgeSlot& e = table[h];
+        if (e.stamp != stamp) {
+          e = {stamp, static_cast<std::uint32_t>(i), false};
+          break;
+        }
+        const RidgeRef& a = ridges_[e.ref];
+        if (a.key == key) {
+          if (e.paired) return false;  // a third facet on one ridge
+          const RidgeRef& b = ridges_[i];
+          facets_[static_cast<std::size_t>(a.facet)].nb[static_cast<std::size_t>(a.slot)] = b.facet;
+          facets_[static_cast<std::size_t>(b.facet)].nb[static_cast<std::size_t>(b.slot)] = a.facet;
+          e.paired = true;
+          ++pairs;
+          break;
+        }
+        h = (h + 1) & mask;
+      }
+    }
+    return 2 * pairs == m;
   }
 
   static std::uint64_t ridgeKey(const std::array<int, 6>& v, int omit) {
     std::array<int, 5> r{};
     for (int k = 0, j = 0; k < 6; ++k)
       if (k != omit) r[j++] = v[k];
-    std::sort(r.begin(), r.end());
+    // Sorting network for 5 elements (9 compare-exchanges).
+    auto cx = [&r](int a, int b) {
+      if (r[static_cast<std::size_t>(b)] < r[static_cast<std::size_t>(a)]) std::swap(r[static_cast<std::size_t>(a)], r[static_cast<std::size_t>(b)]);
+    };
+    cx(0, 1); cx(3, 4); cx(2, 4); cx(2, 3); cx(0, 3); cx(0, 2); cx(1, 4); cx(1, 3); cx(1, 2);
     std::uint64_t key = 0;
     for (int x : r) key = (key << 12) | static_cast<std::uint64_t>(x);
     return key;
