@@ -353,32 +353,39 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
       keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
       for (const auto& k : keys) cubes[f].push_back(cw * (k.cast<double>().array() + 0.5).matrix());
     }
-    const int max_offset = 127;
+    // Offsets stay within the hand's reach: a dense window of (2 rc + 1)^3 cells marks them.
+    double cube_reach = 0.0;
+    for (std::size_t f = 0; f < F; ++f) cube_reach = std::max(cube_reach, std::sqrt(3.0) * cube_half[f]);
+    const int rc = static_cast<int>(std::ceil((reach + cube_reach) / h)) + 2;
+    if (rc > 127) throw InputError("generate: the hand's reach spans more than 127 cells of sigma/2; raise generate.sigma");
+    const int wn = 2 * rc + 1;
     tbb::parallel_for(std::size_t{0}, O, [&](std::size_t oi) {
       const Eigen::Matrix3d& R = rot[oi];
       const Eigen::Matrix3d A = R.cwiseAbs();
-      std::vector<std::int32_t> packed;
+      std::vector<char> seen(static_cast<std::size_t>(wn) * wn * wn, 0);
+      std::vector<std::int32_t> marked;
       for (std::size_t f = 0; f < F; ++f) {
         const Eigen::Vector3d e = A * Eigen::Vector3d::Constant(cube_half[f]) + Eigen::Vector3d::Constant(1e-9);
-        packed.clear();
+        marked.clear();
         for (const auto& w : cubes[f]) {
           const Eigen::Vector3d c = R * w;
           const Eigen::Vector3d a = ((c - e) / h).array().floor(), b = ((c + e) / h).array().floor();
           for (int z = static_cast<int>(a.z()); z <= static_cast<int>(b.z()); ++z)
             for (int y = static_cast<int>(a.y()); y <= static_cast<int>(b.y()); ++y)
               for (int x = static_cast<int>(a.x()); x <= static_cast<int>(b.x()); ++x) {
-                if (std::abs(x) > max_offset || std::abs(y) > max_offset || std::abs(z) > max_offset) {
-                  throw InputError("generate: the hand's reach spans more than 127 cells of sigma/2; raise generate.sigma");
+                const std::int32_t idx = ((z + rc) * wn + (y + rc)) * wn + (x + rc);  // (z, y, x) order
+                if (!seen[static_cast<std::size_t>(idx)]) {
+                  seen[static_cast<std::size_t>(idx)] = 1;
+                  marked.push_back(idx);
                 }
-                packed.push_back(((z + 128) << 16) | ((y + 128) << 8) | (x + 128));
               }
         }
-        std::sort(packed.begin(), packed.end());
-        packed.erase(std::unique(packed.begin(), packed.end()), packed.end());
+        std::sort(marked.begin(), marked.end());
         auto& out = rel_cells[oi * F + f];
-        for (const std::int32_t p : packed) {
-          out.push_back({static_cast<std::int8_t>((p & 0xff) - 128), static_cast<std::int8_t>(((p >> 8) & 0xff) - 128),
-                         static_cast<std::int8_t>(((p >> 16) & 0xff) - 128)});
+        for (const std::int32_t idx : marked) {
+          seen[static_cast<std::size_t>(idx)] = 0;
+          out.push_back({static_cast<std::int8_t>(idx % wn - rc), static_cast<std::int8_t>((idx / wn) % wn - rc),
+                         static_cast<std::int8_t>(idx / (wn * wn) - rc)});
         }
       }
     });
