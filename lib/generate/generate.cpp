@@ -336,6 +336,7 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
     std::int8_t x, y, z;
   };
   std::vector<std::vector<Offset>> rel_cells(O * F);
+  bool cell_lists = false;
   {
     std::vector<std::vector<Eigen::Vector3d>> cubes(F);
     std::vector<double> cube_half(F);
@@ -357,9 +358,12 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
     double cube_reach = 0.0;
     for (std::size_t f = 0; f < F; ++f) cube_reach = std::max(cube_reach, std::sqrt(3.0) * cube_half[f]);
     const int rc = static_cast<int>(std::ceil((reach + cube_reach) / h)) + 2;
-    if (rc > 127) throw InputError("generate: the hand's reach spans more than 127 cells of sigma/2; raise generate.sigma");
+    // Offsets are stored in 8 bits: for a sigma so fine that the reach spans more than 127 cells
+    // (sigma below ~3 mm for this hand) the lists would also be very long, and every pose tests
+    // every sample instead (the same result).
+    cell_lists = rc <= 127;
     const int wn = 2 * rc + 1;
-    tbb::parallel_for(std::size_t{0}, O, [&](std::size_t oi) {
+    if (cell_lists) tbb::parallel_for(std::size_t{0}, O, [&](std::size_t oi) {
       const Eigen::Matrix3d& R = rot[oi];
       const Eigen::Matrix3d A = R.cwiseAbs();
       std::vector<char> seen(static_cast<std::size_t>(wn) * wn * wn, 0);
@@ -472,7 +476,7 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
         const Eigen::Matrix3d Rt = R.transpose();
         for (std::size_t oi_f = 0; oi_f < F && all; ++oi_f) {
           const std::size_t f = order[oi_f];
-          if (control.brute_candidates) {  // the oracle of the cell lists: every sample
+          if (control.brute_candidates || !cell_lists) {  // the oracle of the cell lists: every sample
             for (std::uint32_t smp = 0; smp < tips.size(); ++smp)
               if (ws[f].contains(Rt * (tips[smp] - centre))) cand[f].push_back(smp);
             all = !cand[f].empty();
