@@ -320,9 +320,14 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
     std::vector<std::uint32_t> fill(cell_first.begin(), cell_first.end() - 1);
     for (std::size_t i = 0; i < tips.size(); ++i) cell_ids[fill[of[i]]++] = static_cast<std::uint32_t>(i);  // ascending per cell
   }
-  std::vector<std::size_t> tip_cells;  // non-empty cells, for the per-voxel shell test
+  std::vector<std::size_t> tip_cells;  // non-empty cells, for the per-voxel tests
+  std::vector<Eigen::Vector3i> tip_cell_coords;
   for (std::size_t c = 0; c + 1 < cell_first.size(); ++c)
-    if (cell_first[c + 1] > cell_first[c]) tip_cells.push_back(c);
+    if (cell_first[c + 1] > cell_first[c]) {
+      tip_cells.push_back(c);
+      const auto nx = static_cast<std::size_t>(cell_n.x()), ny = static_cast<std::size_t>(cell_n.y());
+      tip_cell_coords.push_back(cell_lo + Eigen::Vector3i(static_cast<int>(c % nx), static_cast<int>((c / nx) % ny), static_cast<int>(c / (nx * ny))));
+    }
   auto cellCentre = [&](std::size_t c) {
     const auto ci = static_cast<int>(c % static_cast<std::size_t>(cell_n.x()));
     const auto cj = static_cast<int>((c / static_cast<std::size_t>(cell_n.x())) % static_cast<std::size_t>(cell_n.y()));
@@ -332,11 +337,18 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
   const double cell_radius = 0.5 * std::sqrt(3.0) * h;
   // Workspace voxels merged into cubes of about 5 mm (a whole number of voxels, so each voxel lies
   // in one cube); a rotated cube is covered by its axis-aligned box.
-  struct Offset {
-    std::int8_t x, y, z;
+  // Per orientation and finger: the touched cells as 64-bit masks over x within rows (z, y) of a
+  // window of (2 rc + 1)^3 cells around the voxel centre; a pose ANDs them with the voxel's own
+  // masks of cells that hold fingertip centres.
+  struct RowBits {
+    std::uint32_t word;  ///< ((dz + rc) * wn + (dy + rc)) * nw + x word
+    std::int16_t x0;     ///< dx of bit 0
+    std::int8_t dy, dz;
+    std::uint64_t mask;
   };
-  std::vector<std::vector<Offset>> rel_cells(O * F);
+  std::vector<std::vector<RowBits>> rel_rows(O * F);
   bool cell_lists = false;
+  int rc = 0, wn = 0, nw = 0;
   {
     std::vector<std::vector<Eigen::Vector3d>> cubes(F);
     std::vector<double> cube_half(F);
@@ -357,12 +369,13 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
     // Offsets stay within the hand's reach: a dense window of (2 rc + 1)^3 cells marks them.
     double cube_reach = 0.0;
     for (std::size_t f = 0; f < F; ++f) cube_reach = std::max(cube_reach, std::sqrt(3.0) * cube_half[f]);
-    const int rc = static_cast<int>(std::ceil((reach + cube_reach) / h)) + 2;
+    rc = static_cast<int>(std::ceil((reach + cube_reach) / h)) + 2;
     // Offsets are stored in 8 bits: for a sigma so fine that the reach spans more than 127 cells
     // (sigma below ~3 mm for this hand) the lists would also be very long, and every pose tests
     // every sample instead (the same result).
     cell_lists = rc <= 127;
-    const int wn = 2 * rc + 1;
+    wn = 2 * rc + 1;
+    nw = (wn + 63) / 64;
     if (cell_lists) tbb::parallel_for(std::size_t{0}, O, [&](std::size_t oi) {
       const Eigen::Matrix3d& R = rot[oi];
       const Eigen::Matrix3d A = R.cwiseAbs();
@@ -385,11 +398,16 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
               }
         }
         std::sort(marked.begin(), marked.end());
-        auto& out = rel_cells[oi * F + f];
+        auto& out = rel_rows[oi * F + f];
         for (const std::int32_t idx : marked) {
           seen[static_cast<std::size_t>(idx)] = 0;
-          out.push_back({static_cast<std::int8_t>(idx % wn - rc), static_cast<std::int8_t>((idx / wn) % wn - rc),
-                         static_cast<std::int8_t>(idx / (wn * wn) - rc)});
+          const int row = idx / wn, bx = idx % wn;
+          const auto word = static_cast<std::uint32_t>(row * nw + bx / 64);
+          if (out.empty() || out.back().word != word) {
+            out.push_back({word, static_cast<std::int16_t>((bx / 64) * 64 - rc), static_cast<std::int8_t>(row % wn - rc),
+                           static_cast<std::int8_t>(row / wn - rc), 0});
+          }
+          out.back().mask |= std::uint64_t{1} << (bx % 64);
         }
       }
     });
@@ -408,12 +426,27 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
     std::vector<Eigen::AlignedBox3d> boxes(F);
     std::vector<double> overlap(F);
     std::vector<std::vector<char>> allowed(F, std::vector<char>(obj.samples.size(), 0));
+    std::vector<std::uint64_t> occ(cell_lists ? static_cast<std::size_t>(wn) * static_cast<std::size_t>(wn) * static_cast<std::size_t>(nw) : 0, 0);
+    std::vector<std::size_t> occ_set;
     for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
       const std::size_t v = near[vi];
       const Eigen::Vector3d centre = m.voxelCenter(v);
       // The voxel centre is the corner (2i+1, 2j+1, 2k+1) of the fingertip cells.
       const auto ijk = m.dims.ijk(v);
       const Eigen::Vector3i corner(2 * static_cast<int>(ijk[0]) + 1, 2 * static_cast<int>(ijk[1]) + 1, 2 * static_cast<int>(ijk[2]) + 1);
+      // This voxel's window: which cells around it hold fingertip centres.
+      if (cell_lists) {
+        for (const std::size_t w : occ_set) occ[w] = 0;
+        occ_set.clear();
+        for (const Eigen::Vector3i& a : tip_cell_coords) {
+          const Eigen::Vector3i d = a - corner;
+          if (d.cwiseAbs().maxCoeff() > rc) continue;
+          const int bx = d.x() + rc;
+          const auto w = static_cast<std::size_t>(((d.z() + rc) * wn + (d.y() + rc)) * nw + bx / 64);
+          if (occ[w] == 0) occ_set.push_back(w);
+          occ[w] |= std::uint64_t{1} << (bx % 64);
+        }
+      }
       // A finger with no fingertip cell near its distance shell reaches nothing from this voxel,
       // whatever the orientation: the whole voxel is unreachable.
       bool voxel_ok = true;
@@ -482,13 +515,16 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
             all = !cand[f].empty();
             continue;
           }
-          for (const Offset& d : rel_cells[oi * F + f]) {
-            const Eigen::Vector3i a(corner.x() + d.x, corner.y() + d.y, corner.z() + d.z);
-            if ((a.array() < cell_lo.array()).any() || (a.array() > cell_hi.array()).any()) continue;
-            const std::size_t c = cellIndex(a);
-            for (std::uint32_t x = cell_first[c]; x < cell_first[c + 1]; ++x) {
-              const std::uint32_t smp = cell_ids[x];
-              if (ws[f].contains(Rt * (tips[smp] - centre))) cand[f].push_back(smp);
+          for (const RowBits& rb : rel_rows[oi * F + f]) {
+            std::uint64_t hit = rb.mask & occ[rb.word];
+            while (hit != 0) {
+              const int b = __builtin_ctzll(hit);
+              hit &= hit - 1;
+              const std::size_t c = cellIndex(Eigen::Vector3i(corner.x() + rb.x0 + b, corner.y() + rb.dy, corner.z() + rb.dz));
+              for (std::uint32_t x = cell_first[c]; x < cell_first[c + 1]; ++x) {
+                const std::uint32_t smp = cell_ids[x];
+                if (ws[f].contains(Rt * (tips[smp] - centre))) cand[f].push_back(smp);
+              }
             }
           }
           std::sort(cand[f].begin(), cand[f].end());
