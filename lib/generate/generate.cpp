@@ -320,20 +320,17 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
     std::vector<std::uint32_t> fill(cell_first.begin(), cell_first.end() - 1);
     for (std::size_t i = 0; i < tips.size(); ++i) cell_ids[fill[of[i]]++] = static_cast<std::uint32_t>(i);  // ascending per cell
   }
-  std::vector<std::size_t> tip_cells;  // non-empty cells, for the per-voxel tests
+  // The non-empty cells: integer coordinates (for the voxels' occupancy masks) and centres (for
+  // the voxels' distance-shell test).
   std::vector<Eigen::Vector3i> tip_cell_coords;
+  std::vector<Eigen::Vector3d> tip_cell_centres;
   for (std::size_t c = 0; c + 1 < cell_first.size(); ++c)
     if (cell_first[c + 1] > cell_first[c]) {
-      tip_cells.push_back(c);
       const auto nx = static_cast<std::size_t>(cell_n.x()), ny = static_cast<std::size_t>(cell_n.y());
-      tip_cell_coords.push_back(cell_lo + Eigen::Vector3i(static_cast<int>(c % nx), static_cast<int>((c / nx) % ny), static_cast<int>(c / (nx * ny))));
+      const Eigen::Vector3i a = cell_lo + Eigen::Vector3i(static_cast<int>(c % nx), static_cast<int>((c / nx) % ny), static_cast<int>(c / (nx * ny)));
+      tip_cell_coords.push_back(a);
+      tip_cell_centres.push_back(lo + h * (a.cast<double>().array() + 0.5).matrix());
     }
-  auto cellCentre = [&](std::size_t c) {
-    const auto ci = static_cast<int>(c % static_cast<std::size_t>(cell_n.x()));
-    const auto cj = static_cast<int>((c / static_cast<std::size_t>(cell_n.x())) % static_cast<std::size_t>(cell_n.y()));
-    const auto ck = static_cast<int>(c / (static_cast<std::size_t>(cell_n.x()) * static_cast<std::size_t>(cell_n.y())));
-    return Eigen::Vector3d(lo + h * Eigen::Vector3d(cell_lo.x() + ci + 0.5, cell_lo.y() + cj + 0.5, cell_lo.z() + ck + 0.5));
-  };
   const double cell_radius = 0.5 * std::sqrt(3.0) * h;
   // Workspace voxels merged into cubes of about 5 mm (a whole number of voxels, so each voxel lies
   // in one cube); a rotated cube is covered by its axis-aligned box.
@@ -453,8 +450,8 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
       for (std::size_t f = 0; f < F && voxel_ok; ++f) {
         const double rlo = std::max(0.0, shell_lo[f] - cell_radius), rhi = shell_hi[f] + cell_radius;
         bool any = false;
-        for (std::size_t k = 0; k < tip_cells.size() && !any; ++k) {
-          const double r2 = (cellCentre(tip_cells[k]) - centre).squaredNorm();
+        for (std::size_t k = 0; k < tip_cell_centres.size() && !any; ++k) {
+          const double r2 = (tip_cell_centres[k] - centre).squaredNorm();
           any = r2 >= rlo * rlo && r2 <= rhi * rhi;
         }
         voxel_ok = any;
