@@ -71,8 +71,7 @@ FcStatus forceClosure(const WrenchSet& W) {
   std::vector<Eigen::Index> P;
   P.reserve(static_cast<std::size_t>(n));
   using Small = Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::ColMajor, 6, 6>;
-  Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, 6, 1> sP_small;
-  Eigen::VectorXd sP;
+  Eigen::VectorXd sP(n);  // the first k entries hold the passive set's solution
   for (int outer = 0; outer < 3 * n; ++outer) {
     const Vec6 r = b - W * x;
     Eigen::Index t = -1;
@@ -95,12 +94,11 @@ FcStatus forceClosure(const WrenchSet& W) {
       if (k <= 6) {
         Small A(6, k);
         for (Eigen::Index c = 0; c < k; ++c) A.col(c) = W.col(P[static_cast<std::size_t>(c)]);
-        sP_small = Eigen::ColPivHouseholderQR<Small>(A).solve(b);
-        sP = sP_small;
+        sP.head(k) = Eigen::ColPivHouseholderQR<Small>(A).solve(b);
       } else {
         Eigen::Matrix<double, 6, Eigen::Dynamic> A(6, k);
         for (Eigen::Index c = 0; c < k; ++c) A.col(c) = W.col(P[static_cast<std::size_t>(c)]);
-        sP = A.colPivHouseholderQr().solve(b);
+        sP.head(k) = A.colPivHouseholderQr().solve(b);
       }
       bool feasible = true;
       for (Eigen::Index c = 0; c < k; ++c) feasible &= sP[c] > 0.0;
