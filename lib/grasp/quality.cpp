@@ -311,10 +311,10 @@ namespace {
 /// Unit normal of the hyperplane through 6 points by Gaussian elimination (partial pivoting,
 /// complete pivoting for a column that is nearly empty) on the 5 x 6 matrix of edge vectors (the brute-force oracle uses cofactors instead, so the two
 /// paths share no arithmetic). Returns |last pivot| / |first pivot| (0 when dependent).
-double hyperplaneFast(const std::array<const Vec6*, 6>& p, Vec6& n) {
+double hyperplaneFast(const std::array<const double*, 6>& p, Vec6& n) {
   double M[5][6];
   for (int r = 0; r < 5; ++r)
-    for (int c = 0; c < 6; ++c) M[r][c] = (*p[r + 1])[c] - (*p[0])[c];
+    for (int c = 0; c < 6; ++c) M[r][c] = p[r + 1][c] - p[0][c];
   int col_of[6] = {0, 1, 2, 3, 4, 5};  // column permutation
   double first = 0.0, last = 0.0;
   double scale = 0.0;
@@ -547,15 +547,12 @@ class Epa {
     Facet F;
     F.v = v;
     F.nb.fill(-1);
-    std::array<Vec6, 6> pts;
-    std::array<const Vec6*, 6> p{};
-    for (int k = 0; k < 6; ++k) {
-      pts[k] = point(v[k]);
-      p[k] = &pts[k];
-    }
+    std::array<const double*, 6> p{};  // the columns of W, contiguous (column-major)
+    for (int k = 0; k < 6; ++k) p[k] = W_.data() + 6 * static_cast<std::ptrdiff_t>(v[k]);
     if (hyperplaneFast(p, F.n) < 1e-10) return false;  // nearly degenerate simplex: let qhull decide
-    if (F.n.dot(interior_ - pts[0]) > 0.0) F.n = -F.n;
-    F.b = F.n.dot(pts[0]);
+    const Eigen::Map<const Vec6> p0(p[0]);
+    if (F.n.dot(interior_ - p0) > 0.0) F.n = -F.n;
+    F.b = F.n.dot(p0);
     facets_.push_back(F);
     ++alive_;
     return true;
