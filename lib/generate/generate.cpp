@@ -460,11 +460,10 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
         c_unreach += O;  // every orientation of the voxel
         ++c_unreach_voxel;
       }
+      // The frequent rejections are counted per voxel (one atomic add each, not one per pose).
+      std::size_t n_unreach = 0, n_palm = 0;
       for (std::size_t oi = 0; oi < O && voxel_ok; ++oi) {
         const Eigen::Matrix3d& R = rot[oi];
-        Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-        T.linear() = R;
-        T.translation() = centre;
         // 1. Every finger's workspace box must reach the object's box (grown by the fingertip radius).
         bool all = true;
         for (std::size_t f = 0; f < F && all; ++f) {
@@ -473,9 +472,12 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
           all = boxes[f].intersects(reach_box);
         }
         if (!all) {
-          ++c_unreach;
+          ++n_unreach;
           continue;
         }
+        Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+        T.linear() = R;
+        T.translation() = centre;
         // 2. Palm inside the object: bounding sphere first, then the lattice.
         bool collide = false;
         for (const auto& pb : palm_boxes) {
@@ -488,7 +490,7 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
           if (collide) break;
         }
         if (collide) {
-          ++c_palm;
+          ++n_palm;
           continue;
         }
         // Reachable samples per finger: the fingertip centres in the cells the rotated workspace
@@ -528,7 +530,7 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
           all = !cand[f].empty();
         }
         if (!all) {
-          ++c_unreach;
+          ++n_unreach;
           continue;
         }
         // 3. Prototype force-closure grasp.
@@ -597,6 +599,8 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
         }
         per_voxel[vi].push_back(std::move(rec));
       }
+      c_unreach += n_unreach;
+      c_palm += n_palm;
       const std::size_t d = ++done;
       if (progress && progress_mutex.try_lock()) {
         progress(d, near.size());
