@@ -1,4 +1,4 @@
-add_executable(graspmap graspmap/main.cpp graspmap/cmd_object.cpp graspmap/cmd_hand.cpp graspmap/cmd_grasp.cpp graspmap/cmd_map.cpp graspmap/mpi_support.cpp graspmap/cmd_runtime.cpp)
+add_executable(graspmap graspmap/main.cpp graspmap/cmd_object.cpp graspmap/cmd_hand.cpp graspmap/cmd_grasp.cpp graspmap/cmd_map.cpp graspmap/mpi_support.cpp graspmap/cmd_runtime.cpp graspmap/cmd_pose.cpp)
 target_link_libraries(graspmap PRIVATE graspmap::core CLI11::CLI11 spdlog::spdlog)
 target_include_directories(graspmap PRIVATE ${PROJECT_BINARY_DIR}/include)
 graspmap_set_warnings(graspmap)

@@ -28,11 +28,11 @@ void BM_RuntimeReplaySteps(benchmark::State& state) {
       const Eigen::Vector3d v_user(k < 3000 ? -0.05 : -0.02, 0.0, 0.0);
       if (k % 10 == 0) {
         const auto t0 = Clock::now();
-        target = selector.select(p, v_user, q0);
+        target = selector.select(p, q0, v_user, q0);
         sel_us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count());
       }
       const auto t1 = Clock::now();
-      const fixture::MapperOutput o = mapper.step(p, v_user, m.object.center_of_mass, target, q0);
+      const fixture::MapperOutput o = mapper.step(p, q0, v_user, m.object.center_of_mass, target, q0);
       map_us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t1).count());
       p += 0.001 * o.v_res;
       benchmark::DoNotOptimize(o);

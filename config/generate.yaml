@@ -15,7 +15,8 @@ quality_fraction: 0.5
 fingers: [thumb, index, middle]
 # Surface sample spacing of the object (m).
 sample_spacing: 0.004
-# Fingertip workspace voxels (m) and the collision distance field's resolution (m). Finer
+# Fingertip workspace voxels (m) and the collision pre-filter grid's resolution (m; collision
+# decisions are exact whatever it is, a finer grid only decides more of them cheaply). Finer
 # workspace voxels mean fewer candidate contacts that IK then cannot reach exactly.
 workspace_resolution: 0.002
 sdf_resolution: 0.004
@@ -23,5 +24,9 @@ sdf_resolution: 0.004
 prototype_tries: 16
 prototype_rounds: 1
 prototype_candidates: 8
+# Prototype searches per pose: a contact its finger cannot take (IK fails, or the finger then
+# meets the object or another finger) is removed from that finger's candidates and the search
+# runs again, up to this many times.
+prototype_attempts: 6
 # Seed of every random choice (the map is a pure function of inputs, configuration and seed).
 seed: 1

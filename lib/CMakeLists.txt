@@ -3,6 +3,7 @@
 #                    distance queries (CGAL, private) and cloud normals (PCL, private)
 # graspmap::hand   - hand model, kinematics, IK (NLopt, private), workspaces (OctoMap, private)
 # graspmap::grasp  - contacts, wrenches, force closure, epsilon (qhull, private), ICR
+# graspmap::collision - whole-hand collision with the object (FCL, private)
 # graspmap::map    - voxel grid, orientation sets, nearest-valid-voxel table, map file
 # graspmap::io     - files, assimp/PCL loaders, YAML parsers
 # graspmap::core   - all of the above
@@ -57,9 +58,15 @@ graspmap_library(sim
   SOURCES sim/sim.cpp
   PUBLIC graspmap::fixture)
 
+# Exact hand-object collision (FCL, private) with a signed-distance pre-filter.
+graspmap_library(collision
+  SOURCES collision/hand_collision.cpp
+  PUBLIC graspmap::object graspmap::hand
+  PRIVATE fcl TBB::tbb)
+
 graspmap_library(generate
-  SOURCES generate/generate.cpp
-  PUBLIC graspmap::map graspmap::grasp graspmap::object graspmap::hand
+  SOURCES generate/generate.cpp generate/pose_evaluator.cpp
+  PUBLIC graspmap::map graspmap::grasp graspmap::object graspmap::hand graspmap::collision
   PRIVATE TBB::tbb)
 
 graspmap_library(io
@@ -70,7 +77,7 @@ graspmap_library(io
 add_library(graspmap_core INTERFACE)
 add_library(graspmap::core ALIAS graspmap_core)
 set_target_properties(graspmap_core PROPERTIES EXPORT_NAME core)
-target_link_libraries(graspmap_core INTERFACE graspmap::base graspmap::object graspmap::hand graspmap::grasp graspmap::map graspmap::generate graspmap::fixture graspmap::sim graspmap::io)
+target_link_libraries(graspmap_core INTERFACE graspmap::base graspmap::object graspmap::hand graspmap::grasp graspmap::collision graspmap::map graspmap::generate graspmap::fixture graspmap::sim graspmap::io)
 install(TARGETS graspmap_core graspmap_pcl EXPORT graspmapTargets)
 
 # The fixture and the map reader must stay light enough for a robot controller: no PCL, CGAL,
@@ -78,7 +85,7 @@ install(TARGETS graspmap_core graspmap_pcl EXPORT graspmapTargets)
 foreach(light graspmap_fixture graspmap_sim graspmap_map graspmap_base)
   get_target_property(_libs ${light} LINK_LIBRARIES)
   foreach(_l IN LISTS _libs)
-    if(_l MATCHES "pcl|PCL|CGAL|assimp|octomap|nlopt|NLopt|qhull|Qhull|TBB|tbb|grasp$|object$|hand$|generate$|io$")
+    if(_l MATCHES "pcl|PCL|CGAL|assimp|octomap|nlopt|NLopt|qhull|Qhull|TBB|tbb|fcl|grasp$|object$|hand$|collision$|generate$|io$")
       message(FATAL_ERROR "${light} must stay light (Eigen + map reader), but links ${_l}")
     endif()
   endforeach()

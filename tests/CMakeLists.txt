@@ -18,6 +18,7 @@ graspmap_test(hand_test hand/kinematics_test.cpp hand/workspace_test.cpp)
 graspmap_test(grasp_test grasp/quality_test.cpp grasp/icr_test.cpp)
 graspmap_test(map_test map/nearest_test.cpp map/orientations_test.cpp map/map_file_test.cpp)
 target_link_libraries(map_test PRIVATE ${GRASPMAP_XXHASH_LIBRARY})
+graspmap_test(collision_test collision/hand_collision_test.cpp)
 graspmap_test(generate_test generate/generate_test.cpp)
 # Links graspmap::fixture only: proves the runtime target builds without the heavy libraries.
 add_executable(fixture_test fixture/fixture_test.cpp)
@@ -40,3 +41,6 @@ if(GRASPMAP_WITH_MPI AND MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/mpi_test.sh $<TARGET_FILE:graspmap> ${PROJECT_SOURCE_DIR} ${MPIEXEC_EXECUTABLE})
   set_tests_properties(Mpi.TwoRanksGiveTheSingleRunMap PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
+
+# Independent re-check of every stored map pose (dense points + CGAL inside test; no lib/collision, no FCL).
+graspmap_test(validity_test validity/independent_check_test.cpp)

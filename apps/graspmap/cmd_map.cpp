@@ -168,8 +168,11 @@ json::Object generateJob(const GenerateArgs& a, bool show_progress, bool skip_co
                       {"poses_palm_collision", st.poses_palm_collision},
                       {"poses_unreachable", st.poses_unreachable},
                       {"poses_no_force_closure", st.poses_no_fc},
-                      {"poses_link_collision", st.poses_link_collision},
                       {"poses_ik_failed", st.poses_ik_failed},
+                      {"poses_link_collision", st.poses_link_collision},
+                      {"poses_fingertip_collision", st.poses_fingertip_collision},
+                      {"poses_fingers_collide", st.poses_fingers_collide},
+                      {"poses_icr_failed", st.poses_icr_failed},
                       {"seconds", st.seconds},
                       {"poses_evaluated_per_second", per_s}};
 }

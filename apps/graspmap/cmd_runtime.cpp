@@ -43,6 +43,8 @@ json::Value metricsJson(const sim::Metrics& m) {
                          for (float q : m.q_goal) a.emplace_back(static_cast<double>(q));
                          return a;
                        }()},
+                      {"collisions", static_cast<long long>(m.collisions)},
+                      {"first_contact_time", m.first_contact_time < 0 ? json::Value(nullptr) : json::Value(m.first_contact_time)},
                       {"failure", m.failure.empty() ? json::Value(nullptr) : json::Value(m.failure)}};
 }
 
@@ -63,15 +65,15 @@ int runReplay(const ReplayArgs& a) {
   io::writeTrajectoryCsv(trace, (dir / "trajectory.csv").string());
   Eigen::Vector3d target;
   const bool has_target = r.target_pose >= 0;
-  if (has_target) target = m.poses[static_cast<std::size_t>(r.target_pose)].position.cast<double>();
+  if (has_target) target = m.poseTcp(static_cast<std::size_t>(r.target_pose));  // the SVG shows TCPs
   io::writeTrajectorySvg(trace, m.object.center_of_mass, cfg.fixture, has_target ? &target : nullptr, (dir / "trajectory.svg").string());
   const json::Value mj = metricsJson(r);
   writeFileAtomic((dir / "metrics.json").string(), mj.dump(2) + "\n");
   if (a.json) {
     printJson(mj);
   } else if (!globals().quiet) {
-    std::printf("%s in %.3f s, path %.3f m%s; wrote %s/{trajectory.csv,trajectory.svg,metrics.json}\n",
-                r.success ? "success" : "failure", r.time_to_complete, r.path_length,
+    std::printf("%s in %.3f s, path %.3f m, %lld blocked steps%s; wrote %s/{trajectory.csv,trajectory.svg,metrics.json}\n",
+                r.success ? "success" : "failure", r.time_to_complete, r.path_length, static_cast<long long>(r.collisions),
                 r.failure.empty() ? "" : (" (" + r.failure + ")").c_str(), a.out.c_str());
   }
   return kExitOk;
@@ -87,6 +89,9 @@ struct StudyArgs {
 
 struct Cell {
   std::vector<double> ttc, path, success;  // per participant means
+  std::vector<double> collisions, contact;  // blocked steps per trial; % of trials stopped at contact
+  double first_contact_sum = 0.0;           // over all trials with contact (s)
+  int first_contact_n = 0;
 };
 
 double mean(const std::vector<double>& v) {
@@ -107,7 +112,8 @@ int runStudy(const StudyArgs& a) {
   if (a.repetitions < 1 || a.repetitions > 100) throw InputError("--repetitions = " + std::to_string(a.repetitions) + ": must be in [1, 100]");
   const map::GraspMap m = map::loadMap(a.map);
   const Eigen::Vector3d c = m.object.center_of_mass;
-  // Placements at 0.3 m: easy straight ahead of the hand (z_hand = -x), medium in the same
+  const sim::HandObjectCollision collision(m, sim::SimConfig{}.collision_tolerance);  // shared by all trials
+  // Placements of the TCP at 0.3 m: easy straight ahead of the hand (z_hand = -x), medium in the same
   // horizontal plane 60 deg to the side, difficult 60 deg to the side and 0.12 m higher.
   const Eigen::Quaterniond q0(Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitY()));  // z_hand -> -x
   const Eigen::Vector3d dirs[3] = {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(std::cos(M_PI / 3), std::sin(M_PI / 3), 0),
@@ -124,7 +130,7 @@ int runStudy(const StudyArgs& a) {
     base.noise = std::max(0.0, 0.3 + 0.05 * prng.normal());
     for (int mi = 0; mi < 2; ++mi)
       for (int ci = 0; ci < 3; ++ci) {
-        double ttc = 0, path = 0, succ = 0;
+        double ttc = 0, path = 0, succ = 0, blocked = 0, contact = 0;
         int n = 0;
         for (int placement = 0; placement < 3; ++placement)
           for (int rep = 0; rep < a.repetitions; ++rep) {
@@ -134,7 +140,13 @@ int runStudy(const StudyArgs& a) {
             cfg.condition = conds[ci];
             cfg.mapping = maps[mi];
             cfg.fixture = zonesFor(m, 0.10, 0.03, 0.12);  // the study's zones
-            const sim::Metrics r = sim::simulate(m, cfg, c + 0.3 * dirs[placement], q0, sim::makeOperator(om, c));
+            const sim::Metrics r = sim::simulate(m, cfg, c + 0.3 * dirs[placement], q0, sim::makeOperator(om, c), nullptr, &collision);
+            blocked += static_cast<double>(r.collisions);
+            if (r.first_contact_time >= 0) {
+              contact += 1;
+              cells[mi][ci].first_contact_sum += r.first_contact_time;
+              ++cells[mi][ci].first_contact_n;
+            }
             ttc += r.time_to_complete;
             path += r.path_length;
             succ += r.success ? 1 : 0;
@@ -143,6 +155,8 @@ int runStudy(const StudyArgs& a) {
         cells[mi][ci].ttc.push_back(ttc / n);
         cells[mi][ci].path.push_back(path / n);
         cells[mi][ci].success.push_back(100.0 * succ / n);
+        cells[mi][ci].collisions.push_back(blocked / n);
+        cells[mi][ci].contact.push_back(100.0 * contact / n);
       }
   }
   const char* names[3] = {"Manual", "Trigger-when-near", "Trigger-when-far"};
@@ -169,6 +183,39 @@ int runStudy(const StudyArgs& a) {
         csv += line;
         rows.emplace_back(json::Object{{"measure", measures[r]}, {"mapping", sim::toString(maps[mi])}, {"condition", names[ci]},
                                        {"mean", mean(v)}, {"sd", sd(v)}, {"paper_mean", paper[r][mi * 3 + ci]}});
+      }
+      if (mi == 0) std::printf(" |");
+    }
+    std::printf("\n");
+  }
+  // Contact with the object (not in the paper's table): blocked steps per trial, trials stopped at
+  // contact, mean time of the first contact over the trials that had one.
+  const char* contact_measures[3] = {"Blocked steps per trial", "Trials with contact [%]", "First contact time [s]"};
+  for (int r = 0; r < 3; ++r) {
+    std::printf("%-28s |", contact_measures[r]);
+    for (int mi = 0; mi < 2; ++mi) {
+      for (int ci = 0; ci < 3; ++ci) {
+        const Cell& cell = cells[mi][ci];
+        std::string t;
+        double mv = 0, sv = 0;
+        if (r < 2) {
+          const auto& v = r == 0 ? cell.collisions : cell.contact;
+          mv = mean(v);
+          sv = sd(v);
+          t = cellText(v, "%.1f (%.1f)");
+        } else {
+          mv = cell.first_contact_n ? cell.first_contact_sum / cell.first_contact_n : -1.0;
+          char b[32];
+          std::snprintf(b, sizeof b, cell.first_contact_n ? "%.2f" : "-", mv);
+          t = b;
+        }
+        std::printf(" %-*s", ci == 0 ? 13 : ci == 1 ? 18 : 17, t.c_str());
+        char line[256];
+        std::snprintf(line, sizeof line, "%s,%s,%s,%.6g,%.6g,\n", contact_measures[r], sim::toString(maps[mi]), names[ci], mv, sv);
+        csv += line;
+        rows.emplace_back(json::Object{{"measure", contact_measures[r]}, {"mapping", sim::toString(maps[mi])}, {"condition", names[ci]},
+                                       {"mean", r == 2 && !cell.first_contact_n ? json::Value(nullptr) : json::Value(mv)},
+                                       {"sd", sv}, {"paper_mean", nullptr}});
       }
       if (mi == 0) std::printf(" |");
     }

@@ -40,5 +40,6 @@ void addHandCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& r
 void addMapCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);
 void addRuntimeCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);
 void addGraspCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);
+void addPoseCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);
 
 }  // namespace graspmap::app

@@ -78,6 +78,7 @@ int main(int argc, char** argv) {
   addGraspCommands(app, runners);
   addMapCommands(app, runners);
   addRuntimeCommands(app, runners);
+  addPoseCommands(app, runners);
   // Global flags (--quiet) are accepted after the subcommand too.
   std::function<void(CLI::App*)> fall = [&](CLI::App* a) {
     for (CLI::App* sub : a->get_subcommands([](CLI::App*) { return true; })) {

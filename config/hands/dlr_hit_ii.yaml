@@ -13,12 +13,17 @@
 #   the distal phalanx (25 mm) continues along the distal frame's y axis to the fingertip.
 # Angles in radians, lengths in metres. rpy: URDF convention R = Rz(yaw) Ry(pitch) Rx(roll).
 #
-# Approximations (documented in docs/hand-format.md): the fingertip is a sphere of 10 mm
-# radius whose centre is the end of the distal phalanx; the palm is one box; the phalanges
-# are capsules of 9 mm radius.
+# Collision model (approximations of ours, documented in docs/hand-format.md): the fingertip is a
+# sphere of 10 mm radius whose centre is the end of the distal phalanx; the palm is one box; every
+# phalanx is a capsule (knuckle at the finger base, proximal and middle 9 mm, distal 8.5 mm ending
+# inside the fingertip sphere); the thumb's knuckle capsule reaches back to the palm's side.
+# TCP: the centroid of the five finger base origins (the palm centre between the finger bases),
+# rounded to the millimetre. Fingers that take no part in a grasp rest at `rest` (ring and little:
+# curled, flexion joints at their upper limits).
 name: dlr_hit_ii
 source: "DLR-HIT Hand II; finger base poses from hithand_ros hithand_description/urdf/hithand.xacro (DESIGN.md section 6)"
 fingertip_radius: 0.010
+tcp: [0.011, 0.006, 0.102]
 palm:
   - center: [0.012, 0.0, 0.047]
     size: [0.040, 0.100, 0.090]
@@ -35,8 +40,10 @@ fingers:
         coupling: {joint: middle, ratio: 1.0, offset: 0.0}
     tip: [0, 0.025, 0]
     links:
+      - {frame: base, from: [-0.0329, 0.0151, 0.0192], to: [0.008, 0, 0], radius: 0.009}
       - {frame: proximal, from: [0.008, 0, 0], to: [0.055, 0, 0], radius: 0.009}
       - {frame: middle, from: [0, 0, 0], to: [0.025, 0, 0], radius: 0.009}
+      - {frame: distal, from: [0, 0, 0], to: [0, 0.014, 0], radius: 0.0085}
   - name: index
     base: {xyz: [-0.002529881, 0.03680013, 0.107783545], rpy: [3.054326, -1.570796, 0]}
     joints:
@@ -49,8 +56,10 @@ fingers:
         coupling: {joint: middle, ratio: 1.0, offset: 0.0}
     tip: [0, 0.025, 0]
     links:
+      - {frame: base, from: [-0.02, 0, 0], to: [0.008, 0, 0], radius: 0.009}
       - {frame: proximal, from: [0.008, 0, 0], to: [0.055, 0, 0], radius: 0.009}
       - {frame: middle, from: [0, 0, 0], to: [0.025, 0, 0], radius: 0.009}
+      - {frame: distal, from: [0, 0, 0], to: [0, 0.014, 0], radius: 0.0085}
   - name: middle
     base: {xyz: [-0.0037, 0.01, 0.117783545], rpy: [-3.141593, -1.570796, 0]}
     joints:
@@ -63,8 +72,10 @@ fingers:
         coupling: {joint: middle, ratio: 1.0, offset: 0.0}
     tip: [0, 0.025, 0]
     links:
+      - {frame: base, from: [-0.02, 0, 0], to: [0.008, 0, 0], radius: 0.009}
       - {frame: proximal, from: [0.008, 0, 0], to: [0.055, 0, 0], radius: 0.009}
       - {frame: middle, from: [0, 0, 0], to: [0.025, 0, 0], radius: 0.009}
+      - {frame: distal, from: [0, 0, 0], to: [0, 0.014, 0], radius: 0.0085}
   - name: ring
     base: {xyz: [0, -0.01680013, 0.11258354], rpy: [-3.054326, -1.570796, 0]}
     joints:
@@ -76,9 +87,12 @@ fingers:
         axis: [0, 0, 1]
         coupling: {joint: middle, ratio: 1.0, offset: 0.0}
     tip: [0, 0.025, 0]
+    rest: [0, 1.4835298642, 1.1344640138]
     links:
+      - {frame: base, from: [-0.02, 0, 0], to: [0.008, 0, 0], radius: 0.009}
       - {frame: proximal, from: [0.008, 0, 0], to: [0.055, 0, 0], radius: 0.009}
       - {frame: middle, from: [0, 0, 0], to: [0.025, 0, 0], radius: 0.009}
+      - {frame: distal, from: [0, 0, 0], to: [0, 0.014, 0], radius: 0.0085}
   - name: little
     base: {xyz: [0.000971571, -0.0433963, 0.093583545], rpy: [-2.96706, -1.570796, 0]}
     joints:
@@ -90,6 +104,9 @@ fingers:
         axis: [0, 0, 1]
         coupling: {joint: middle, ratio: 1.0, offset: 0.0}
     tip: [0, 0.025, 0]
+    rest: [0, 1.4835298642, 1.1344640138]
     links:
+      - {frame: base, from: [-0.02, 0, 0], to: [0.008, 0, 0], radius: 0.009}
       - {frame: proximal, from: [0.008, 0, 0], to: [0.055, 0, 0], radius: 0.009}
       - {frame: middle, from: [0, 0, 0], to: [0.025, 0, 0], radius: 0.009}
+      - {frame: distal, from: [0, 0, 0], to: [0, 0.014, 0], radius: 0.0085}

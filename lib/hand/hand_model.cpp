@@ -44,6 +44,10 @@ std::string num(double v) {
 }
 }  // namespace
 
+Eigen::VectorXd Finger::restConfiguration() const {
+  return rest.size() == dofs() ? rest : Eigen::VectorXd::Zero(dofs());
+}
+
 void HandModel::validate(const std::string& src) const {
   if (fingers.empty()) throw InputError(src + ": fingers: at least one finger is required");
   if (!(fingertip_radius >= 0.0) || !std::isfinite(fingertip_radius)) {

@@ -33,7 +33,7 @@ struct Ctx : detail::YamlFields {
 };
 
 hand::Finger parseFinger(const Ctx& c, const YAML::Node& n, const std::string& path) {
-  c.keys(n, path, {"name", "base", "joints", "tip", "links"});
+  c.keys(n, path, {"name", "base", "joints", "tip", "rest", "links"});
   hand::Finger f;
   f.name = c.text(c.required(n, "name", path), path + ".name");
   f.base = c.pose(c.required(n, "base", path), path + ".base");
@@ -85,6 +85,21 @@ hand::Finger parseFinger(const Ctx& c, const YAML::Node& n, const std::string& p
     }
     f.joints.push_back(jt);
   }
+  if (n["rest"]) {
+    const YAML::Node rn = n["rest"];
+    if (!rn.IsSequence() || rn.size() != f.actuated.size()) {
+      c.fail(rn, path + ".rest", "must list one value per actuated joint (" + std::to_string(f.actuated.size()) + ")");
+    }
+    f.rest.resize(static_cast<Eigen::Index>(rn.size()));
+    for (std::size_t k = 0; k < rn.size(); ++k) {
+      const hand::Joint& jt = f.joints[static_cast<std::size_t>(f.actuated[k])];
+      const double q = c.number(rn[k], path + ".rest[" + std::to_string(k) + "]");
+      if (q < jt.lower - 1e-12 || q > jt.upper + 1e-12) {
+        c.fail(rn[k], path + ".rest[" + std::to_string(k) + "]", "outside the limits of joint '" + jt.name + "'");
+      }
+      f.rest[static_cast<Eigen::Index>(k)] = q;
+    }
+  }
   if (n["links"]) {
     const YAML::Node links = n["links"];
     if (!links.IsSequence()) c.fail(links, path + ".links", "must be a list");
@@ -123,7 +138,7 @@ hand::HandModel parseHandYaml(const std::string& text, const std::string& source
   if (!root || !root.IsMap()) throw InputError(source + ": a hand description must be a YAML mapping");
   hand::HandModel h;
   try {
-    c.keys(root, "hand", {"name", "source", "fingertip_radius", "palm", "fingers"});
+    c.keys(root, "hand", {"name", "source", "fingertip_radius", "tcp", "palm", "fingers"});
     h.name = c.text(c.required(root, "name", "hand"), "hand.name");
     if (root["source"]) h.source = c.text(root["source"], "hand.source");
     h.fingertip_radius = c.number(c.required(root, "fingertip_radius", "hand"), "hand.fingertip_radius");
@@ -152,6 +167,15 @@ hand::HandModel parseHandYaml(const std::string& text, const std::string& source
     if (!fingers.IsSequence() || fingers.size() == 0) c.fail(fingers, "hand.fingers", "must be a non-empty list");
     for (std::size_t f = 0; f < fingers.size(); ++f) {
       h.fingers.push_back(parseFinger(c, fingers[f], "hand.fingers[" + std::to_string(f) + "]"));
+    }
+    if (root["tcp"]) {
+      h.tcp = c.vec3(root["tcp"], "hand.tcp");
+      if (h.tcp.norm() > 1.0) c.fail(root["tcp"], "hand.tcp", "more than 1 m from the hand origin (metres expected)");
+    } else {
+      // Default: the centroid of the finger base origins (docs/hand-format.md).
+      h.tcp.setZero();
+      for (const auto& fg : h.fingers) h.tcp += fg.base.translation();
+      h.tcp /= static_cast<double>(h.fingers.size());
     }
   } catch (const YAML::Exception& e) {
     throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);

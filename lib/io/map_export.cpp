@@ -73,7 +73,8 @@ void writePosesCsv(const map::GraspMap& m, const std::string& path) {
   for (const auto& f : m.fingers) out += ",area_" + f;
   for (std::size_t f = 0; f < m.fingers.size(); ++f)
     for (std::uint32_t k = 0; k < m.finger_dofs[f]; ++k) out += ",q_" + m.fingers[f] + "_" + std::to_string(k);
-  out += "\n";
+  for (const auto& f : m.fingers) out += ",contact_" + f + ",cx_" + f + ",cy_" + f + ",cz_" + f + ",cnx_" + f + ",cny_" + f + ",cnz_" + f;
+  out += ",pose,tcp_x,tcp_y,tcp_z\n";
   for (std::size_t v = 0; v < m.dims.size(); ++v) {
     const auto ijk = m.dims.ijk(v);
     for (std::uint32_t p = m.voxel_first[v]; p < m.voxel_first[v] + m.voxel_count[v]; ++p) {
@@ -85,6 +86,14 @@ void writePosesCsv(const map::GraspMap& m, const std::string& path) {
       for (auto s : r.ricr_samples) out += "," + std::to_string(s);
       for (auto a : r.ricr_area) out += fmt(",%.9g", a);
       for (auto q : r.q_goal) out += fmt(",%.9g", q);
+      for (auto c : r.contacts) {
+        out += "," + std::to_string(c);
+        const Eigen::Vector3f& cp = m.object.sample_points[c];
+        const Eigen::Vector3f& cn = m.object.sample_normals[c];
+        for (float x : {cp.x(), cp.y(), cp.z(), cn.x(), cn.y(), cn.z()}) out += fmt(",%.9g", x);
+      }
+      const Eigen::Vector3d tcp = m.poseTcp(p);
+      out += "," + std::to_string(p) + fmt(",%.9g", tcp.x()) + fmt(",%.9g", tcp.y()) + fmt(",%.9g", tcp.z());
       out += "\n";
     }
   }

@@ -99,13 +99,13 @@ sim::ReplayScript parseReplayScript(const std::string& text, const std::string& 
 }
 
 void writeTrajectoryCsv(const std::vector<sim::StepRecord>& trace, const std::string& path) {
-  std::string out = "t,x,y,z,qw,qx,qy,qz,zone,alpha,vux,vuy,vuz,vrx,vry,vrz,target,lambda\n";
+  std::string out = "t,x,y,z,qw,qx,qy,qz,zone,alpha,vux,vuy,vuz,vrx,vry,vrz,target,lambda,wx,wy,wz,blocked\n";
   char buf[512];
   for (const auto& r : trace) {
-    std::snprintf(buf, sizeof buf, "%.3f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%s,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%lld,%.9g\n", r.t,
+    std::snprintf(buf, sizeof buf, "%.3f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%s,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%lld,%.9g,%.9g,%.9g,%.9g,%d\n", r.t,
                   r.p.x(), r.p.y(), r.p.z(), r.q.w(), r.q.x(), r.q.y(), r.q.z(), fixture::toString(r.zone), r.alpha,
                   r.v_user.x(), r.v_user.y(), r.v_user.z(), r.v_res.x(), r.v_res.y(), r.v_res.z(),
-                  static_cast<long long>(r.target), r.lambda);
+                  static_cast<long long>(r.target), r.lambda, r.wrist.x(), r.wrist.y(), r.wrist.z(), r.blocked ? 1 : 0);
     out += buf;
   }
   writeFileAtomic(path, out);
@@ -123,7 +123,7 @@ void writeTrajectorySvg(const std::vector<sim::StepRecord>& trace, const Eigen::
   const double cx = 200, cy = 210, scale = 170 / R;
   auto X = [&](double x) { return cx + (x - c.x()) * scale; };
   auto Yv = [&](double y) { return cy - (y - c.y()) * scale; };
-  s += "<text x='20' y='20' font-weight='bold'>top view (x right, y up), object frame</text>\n";
+  s += "<text x='20' y='20' font-weight='bold'>top view of the TCP path (x right, y up), object frame</text>\n";
   const std::pair<double, const char*> rings[] = {{z.d1, "#e8f5e9"}, {z.d1 + z.d2, "#fff8e1"}, {z.dOut(), "#e3f2fd"}};
   for (int i = 2; i >= 0; --i) {
     std::snprintf(b, sizeof b, "<circle cx='%.1f' cy='%.1f' r='%.1f' fill='%s' stroke='#999'/>\n", cx, cy, rings[i].first * scale, rings[i].second);
@@ -169,7 +169,7 @@ void writeTrajectorySvg(const std::vector<sim::StepRecord>& trace, const Eigen::
     s += "'/>\n";
   };
   panel(50, 190, "alpha (blend factor, Eq. 9)", [](const sim::StepRecord& r) { return r.alpha; }, 1.0, "#1565c0");
-  panel(240, 380, "distance |p - p_cm| (m)", [&](const sim::StepRecord& r) { return (r.p - c).norm(); }, dmax, "#6a1b9a");
+  panel(240, 380, "TCP distance |p - p_cm| (m)", [&](const sim::StepRecord& r) { return (r.p - c).norm(); }, dmax, "#6a1b9a");
   // Zone boundaries on the distance panel.
   for (double d : {z.d1, z.d1 + z.d2, z.dOut()}) {
     const double yy = 380 - 140 * d / dmax;

@@ -29,7 +29,7 @@ constexpr std::size_t kHeaderSize = 64;
 constexpr std::size_t kEntrySize = 32;
 constexpr std::size_t kAlign = 64;
 
-enum SectionId : std::uint32_t { kGrid = 1, kObject = 2, kVoxels = 3, kPoses = 4, kNearest = 5, kProvenance = 6, kFingers = 7 };
+enum SectionId : std::uint32_t { kGrid = 1, kObject = 2, kVoxels = 3, kPoses = 4, kNearest = 5, kProvenance = 6, kFingers = 7, kHand = 8 };
 
 const char* sectionName(std::uint32_t id) {
   switch (id) {
@@ -40,6 +40,7 @@ const char* sectionName(std::uint32_t id) {
     case kNearest: return "NEAREST";
     case kProvenance: return "PROVENANCE";
     case kFingers: return "FINGERS";
+    case kHand: return "HAND";
   }
   return "UNKNOWN";
 }
@@ -96,13 +97,18 @@ class Reader {
   std::string where_;
 };
 
-std::size_t poseRecordSize(std::size_t fingers, std::size_t dofs) { return 4 * (4 + 3 + 1) + fingers * 8 + dofs * 4; }
+std::size_t poseRecordSize(std::size_t fingers, std::size_t dofs) { return 4 * (4 + 3 + 1) + fingers * 12 + dofs * 4; }
 
 }  // namespace
 
 bool PoseRecord::operator==(const PoseRecord& o) const {
   return orientation.coeffs() == o.orientation.coeffs() && position == o.position && epsilon == o.epsilon &&
-         ricr_samples == o.ricr_samples && ricr_area == o.ricr_area && q_goal == o.q_goal;
+         ricr_samples == o.ricr_samples && ricr_area == o.ricr_area && q_goal == o.q_goal &&
+         contacts == o.contacts;
+}
+
+bool HandRecord::operator==(const HandRecord& o) const {
+  return name == o.name && tcp == o.tcp && proxy_spheres == o.proxy_spheres;
 }
 
 bool ObjectRecord::operator==(const ObjectRecord& o) const {
@@ -117,7 +123,7 @@ bool GraspMap::operator==(const GraspMap& o) const {
          fingers == o.fingers && finger_dofs == o.finger_dofs && voxel_first == o.voxel_first &&
          voxel_count == o.voxel_count && poses == o.poses && nearest == o.nearest &&
          nearest_distance == o.nearest_distance && zone_inscribed == o.zone_inscribed &&
-         zone_circumscribed == o.zone_circumscribed && object == o.object && provenance == o.provenance;
+         zone_circumscribed == o.zone_circumscribed && object == o.object && hand == o.hand && provenance == o.provenance;
 }
 
 Eigen::Vector3d GraspMap::voxelCenter(std::size_t idx) const {
@@ -131,6 +137,11 @@ std::size_t GraspMap::validVoxels() const {
   return n;
 }
 
+Eigen::Vector3d GraspMap::poseTcp(std::size_t i) const {
+  const auto& p = poses[i];
+  return p.position.cast<double>() + p.orientation.cast<double>().toRotationMatrix() * hand.tcp;
+}
+
 std::uint32_t GraspMap::totalDofs() const {
   std::uint32_t n = 0;
   for (auto d : finger_dofs) n += d;
@@ -142,6 +153,9 @@ void GraspMap::validate(const std::string& src) const {
   if (!(sigma > 0.0) || !std::isfinite(sigma)) fail("sigma must be > 0");
   if (dims.nx <= 0 || dims.ny <= 0 || dims.nz <= 0) fail("grid dimensions must be positive");
   if (!origin.allFinite()) fail("origin is not finite");
+  if (!hand.tcp.allFinite()) fail("hand TCP is not finite");
+  for (const auto& sp : hand.proxy_spheres)
+    if (!sp.allFinite() || !(sp.w() >= 0.0f)) fail("hand proxy sphere is not finite or has a negative radius");
   const std::size_t n = dims.size();
   if (voxel_first.size() != n || voxel_count.size() != n || nearest.size() != n || nearest_distance.size() != n) {
     fail("per-voxel arrays do not match the grid (" + std::to_string(n) + " voxels)");
@@ -157,9 +171,15 @@ void GraspMap::validate(const std::string& src) const {
   if (next != poses.size()) fail("voxel pose counts sum to " + std::to_string(next) + ", not " + std::to_string(poses.size()));
   for (std::size_t i = 0; i < poses.size(); ++i) {
     const auto& p = poses[i];
-    if (p.ricr_samples.size() != fingers.size() || p.ricr_area.size() != fingers.size() || p.q_goal.size() != dofs) {
+    if (p.ricr_samples.size() != fingers.size() || p.ricr_area.size() != fingers.size() || p.q_goal.size() != dofs ||
+        p.contacts.size() != fingers.size()) {
       fail("pose " + std::to_string(i) + " has the wrong number of per-finger values");
     }
+    for (const auto c : p.contacts)
+      if (c >= object.sample_points.size()) {
+        fail("pose " + std::to_string(i) + " names contact sample " + std::to_string(c) + " of " +
+             std::to_string(object.sample_points.size()));
+      }
   }
   for (std::size_t v = 0; v < n; ++v) {
     if (nearest[v] < -1 || nearest[v] >= static_cast<std::int64_t>(n)) fail("nearest index of voxel " + std::to_string(v) + " out of range");
@@ -239,8 +259,19 @@ std::string serializeMap(const GraspMap& m) {
       for (auto s : p.ricr_samples) w.put<std::uint32_t>(s);
       for (auto a : p.ricr_area) w.put<float>(a);
       for (auto q : p.q_goal) w.put<float>(q);
+      for (auto c : p.contacts) w.put<std::uint32_t>(c);
     }
     sections.emplace_back(kPoses, std::move(w.buf));
+  }
+  {
+    Writer w;
+    w.putVec(m.hand.tcp);
+    w.put<std::uint32_t>(static_cast<std::uint32_t>(m.hand.proxy_spheres.size()));
+    w.put<std::uint32_t>(static_cast<std::uint32_t>(m.hand.name.size()));
+    w.buf += m.hand.name;
+    for (const auto& sp : m.hand.proxy_spheres)
+      for (int k = 0; k < 4; ++k) w.put<float>(sp[k]);
+    sections.emplace_back(kHand, std::move(w.buf));
   }
   {
     Writer w;
@@ -317,12 +348,17 @@ GraspMap decode(const char* data, std::size_t size, const std::string& src) {
     throw InputError(src + ": format version " + std::to_string(version) + " is newer than this tool's " +
                      std::to_string(kFormatVersion) + ": upgrade graspmap");
   }
+  if (version == 1) {
+    throw InputError(src + ": format version 1 is older than this tool's " + std::to_string(kFormatVersion) +
+                     " (its grasps were not checked against the whole hand and carry no contacts): regenerate the map "
+                     "with graspmap generate");
+  }
   if (version < 1 || header_size != kHeaderSize) throw InputError(src + ": unsupported format version " + std::to_string(version));
   if (file_size != size) {
     throw InputError(src + (size < file_size ? ": truncated: " : ": corrupted: ") + std::to_string(size) +
                      " bytes, the header says " + std::to_string(file_size));
   }
-  if (count > 64 || table + count * kEntrySize > size) throw InputError(src + ": corrupted: section table out of range");
+  if (count > 64 || table > size || count * kEntrySize > size - table) throw InputError(src + ": corrupted: section table out of range");
   if (XXH3_64bits(data + table, count * kEntrySize) != table_hash) throw InputError(src + ": corrupted: section table checksum mismatch");
   std::map<std::uint32_t, std::pair<const char*, std::size_t>> sec;
   Reader t(data + table, count * kEntrySize, src + ": section table");
@@ -356,7 +392,7 @@ GraspMap decode(const char* data, std::size_t size, const std::string& src) {
     for (std::size_t i = pos; i < size; ++i)
       if (data[i] != 0) throw InputError(src + ": corrupted: non-zero padding at byte " + std::to_string(i));
   }
-  for (std::uint32_t id : {kGrid, kFingers, kObject, kVoxels, kPoses, kNearest, kProvenance}) {
+  for (std::uint32_t id : {kGrid, kFingers, kObject, kVoxels, kPoses, kNearest, kProvenance, kHand}) {
     if (!sec.count(id)) throw InputError(src + ": corrupted: section " + std::string(sectionName(id)) + " is missing");
   }
   GraspMap m;
@@ -422,6 +458,19 @@ GraspMap decode(const char* data, std::size_t size, const std::string& src) {
     for (auto& s : r.ricr_samples) s = p.get<std::uint32_t>();
     for (auto& a : r.ricr_area) a = p.get<float>();
     for (auto& q : r.q_goal) q = p.get<float>();
+    r.contacts.resize(fingers);
+    for (auto& c : r.contacts) c = p.get<std::uint32_t>();
+  }
+  Reader hr = reader(kHand);
+  m.hand.tcp = hr.getVec();
+  const auto nsph = hr.get<std::uint32_t>();
+  const auto name_len = hr.get<std::uint32_t>();
+  m.hand.name = hr.text(name_len);
+  if (nsph != hr.left() / 16 || hr.left() % 16 != 0) throw InputError(src + ": corrupted: HAND sphere count does not match its section");
+  for (std::uint32_t i = 0; i < nsph; ++i) {
+    Eigen::Vector4f sp;
+    for (int k = 0; k < 4; ++k) sp[k] = hr.get<float>();
+    m.hand.proxy_spheres.push_back(sp);
   }
   Reader nr = reader(kNearest);
   m.nearest.resize(voxels);

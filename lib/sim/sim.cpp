@@ -1,10 +1,12 @@
 #include "graspmap/sim/sim.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <deque>
 #include <limits>
 #include <memory>
 
+#include "graspmap/core/error.hpp"
 #include "graspmap/core/random.hpp"
 
 namespace graspmap::sim {
@@ -43,17 +45,135 @@ double surfaceDistance(const map::GraspMap& m, const Eigen::Vector3d& p) {
   return std::isfinite(best) ? std::sqrt(best) : (p - m.object.center_of_mass).norm();
 }
 
+Eigen::Vector3d wristFromTcp(const map::GraspMap& m, const Eigen::Vector3d& tcp, const Eigen::Quaterniond& q) {
+  return tcp - q.normalized() * m.hand.tcp;
+}
+
+// ---- Hand-object contact ------------------------------------------------------------------------
+
+HandObjectCollision::HandObjectCollision(const map::GraspMap& m, double tolerance) : map_(m), tol_(tolerance) {
+  if (!(tolerance >= 0.0) || !std::isfinite(tolerance)) throw InputError("collision tolerance must be a finite value >= 0 m");
+  for (const auto& sp : m.hand.proxy_spheres) spheres_.push_back(sp.cast<double>());
+  const auto& pts = m.object.sample_points;
+  if (pts.empty()) return;
+  for (const auto& p : pts) box_.extend(p.cast<double>());
+  const Eigen::Vector3d ext = box_.sizes();
+  // About 32 cells along the longest side (at least 5 mm, at most 5 cm), at most 2^21 cells.
+  h_ = std::clamp(ext.maxCoeff() / 32.0, 0.005, 0.05);
+  origin_ = box_.min();
+  nx_ = static_cast<int>(ext.x() / h_) + 1;
+  ny_ = static_cast<int>(ext.y() / h_) + 1;
+  nz_ = static_cast<int>(ext.z() / h_) + 1;
+  const std::size_t cells = static_cast<std::size_t>(nx_) * ny_ * nz_;
+  cell_first_.assign(cells + 1, 0);
+  std::vector<std::uint32_t> cell_of(pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const Eigen::Vector3d g = (pts[i].cast<double>() - origin_) / h_;
+    const int a = std::clamp(static_cast<int>(g.x()), 0, nx_ - 1), b = std::clamp(static_cast<int>(g.y()), 0, ny_ - 1),
+              c = std::clamp(static_cast<int>(g.z()), 0, nz_ - 1);
+    cell_of[i] = static_cast<std::uint32_t>((static_cast<std::size_t>(c) * ny_ + b) * nx_ + a);
+    ++cell_first_[cell_of[i] + 1];
+  }
+  for (std::size_t c = 0; c < cells; ++c) cell_first_[c + 1] += cell_first_[c];
+  cell_samples_.resize(pts.size());
+  std::vector<std::uint32_t> fill(cell_first_.begin(), cell_first_.end() - 1);
+  for (std::size_t i = 0; i < pts.size(); ++i) cell_samples_[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
+}
+
+double HandObjectCollision::nearestSample(const Eigen::Vector3d& p, double max_distance, std::size_t* index) const {
+  double best2 = std::numeric_limits<double>::infinity();
+  std::size_t best_i = 0;
+  if (cell_samples_.empty()) return best2;
+  const Eigen::Vector3f pf = p.cast<float>();
+  const Eigen::Vector3d g = (p - origin_) / h_;
+  const int ci = static_cast<int>(std::floor(g.x())), cj = static_cast<int>(std::floor(g.y())), ck = static_cast<int>(std::floor(g.z()));
+  const int kmax = std::max({std::abs(ci), std::abs(nx_ - 1 - ci), std::abs(cj), std::abs(ny_ - 1 - cj), std::abs(ck),
+                             std::abs(nz_ - 1 - ck)});
+  const auto& pts = map_.object.sample_points;
+  auto visit = [&](int i, int j, int l) {
+    if (i < 0 || j < 0 || l < 0 || i >= nx_ || j >= ny_ || l >= nz_) return;
+    const std::size_t c = (static_cast<std::size_t>(l) * ny_ + j) * nx_ + i;
+    for (std::uint32_t s = cell_first_[c]; s < cell_first_[c + 1]; ++s) {
+      const double d2 = static_cast<double>((pts[cell_samples_[s]] - pf).squaredNorm());
+      if (d2 < best2 || (d2 == best2 && cell_samples_[s] < best_i)) {
+        best2 = d2;
+        best_i = cell_samples_[s];
+      }
+    }
+  };
+  for (int k = 0; k <= kmax; ++k) {
+    for (int dx = -k; dx <= k; ++dx)
+      for (int dy = -k; dy <= k; ++dy) {
+        if (std::abs(dx) == k || std::abs(dy) == k) {
+          for (int dz = -k; dz <= k; ++dz) visit(ci + dx, cj + dy, ck + dz);
+        } else {
+          visit(ci + dx, cj + dy, ck - k);
+          if (k > 0) visit(ci + dx, cj + dy, ck + k);
+        }
+      }
+    // Every sample not visited yet is at least k h away from p.
+    const double reach = k * h_;
+    if (best2 <= reach * reach || reach >= max_distance) break;
+  }
+  if (!std::isfinite(best2)) return best2;
+  if (index) *index = best_i;
+  return std::sqrt(best2);
+}
+
+bool HandObjectCollision::sphereCollides(const Eigen::Vector3d& c, double r) const {
+  if (cell_samples_.empty()) return false;
+  const bool in_box = box_.contains(c);
+  if (!in_box && box_.exteriorDistance(c) >= r - tol_) return false;  // outside the object and no sample within reach
+  std::size_t i = 0;
+  // Outside the samples' box the centre is outside the object: only "a sample inside the sphere" counts.
+  const double d = nearestSample(c, in_box ? std::numeric_limits<double>::infinity() : r, &i);
+  if (!std::isfinite(d)) return false;
+  if (d < r - tol_) return true;
+  if (!in_box) return false;
+  const Eigen::Vector3d s = map_.object.sample_points[i].cast<double>(), n = map_.object.sample_normals[i].cast<double>();
+  return n.dot(c - s) < 0.0;  // the centre is on the inner side of the nearest sample's tangent plane
+}
+
+bool HandObjectCollision::collides(const Eigen::Vector3d& wrist, const Eigen::Quaterniond& q, const std::vector<std::uint8_t>* ignore) const {
+  if (spheres_.empty() || cell_samples_.empty()) return false;
+  const Eigen::Matrix3d R = q.normalized().toRotationMatrix();
+  for (std::size_t k = 0; k < spheres_.size(); ++k) {
+    if (ignore && k < ignore->size() && (*ignore)[k]) continue;
+    if (sphereCollides(wrist + R * spheres_[k].head<3>(), spheres_[k].w())) return true;
+  }
+  return false;
+}
+
+std::vector<std::uint8_t> HandObjectCollision::collidingSpheres(const Eigen::Vector3d& wrist, const Eigen::Quaterniond& q) const {
+  std::vector<std::uint8_t> out(spheres_.size(), 0);
+  const Eigen::Matrix3d R = q.normalized().toRotationMatrix();
+  for (std::size_t k = 0; k < spheres_.size(); ++k) out[k] = sphereCollides(wrist + R * spheres_[k].head<3>(), spheres_[k].w()) ? 1 : 0;
+  return out;
+}
+
+// ---- Simulation -----------------------------------------------------------------------------------
+
 Metrics simulate(const map::GraspMap& map, const SimConfig& cfg, const Eigen::Vector3d& p0, const Eigen::Quaterniond& q0,
-                 const Operator& op, std::vector<StepRecord>* trace) {
+                 const Operator& op, std::vector<StepRecord>* trace, const HandObjectCollision* collision) {
   Metrics out;
-  cfg.fixture.validate();
-  fixture::TargetSelector selector(map, cfg.fixture);
-  fixture::VelocityMapper mapper(cfg.fixture);
+  fixture::FixtureConfig fcfg = cfg.fixture;
+  fcfg.period = cfg.dt;  // the mapper runs every simulation step
+  fcfg.validate();
+  std::unique_ptr<HandObjectCollision> own;
+  if (cfg.check_collisions && !collision) {
+    own = std::make_unique<HandObjectCollision>(map, cfg.collision_tolerance);
+    collision = own.get();
+  }
+  if (!cfg.check_collisions) collision = nullptr;
+  fixture::TargetSelector selector(map, fcfg);
+  fixture::VelocityMapper mapper(fcfg);
   const bool assisted = cfg.condition != Condition::Manual;
-  Eigen::Vector3d p = p0;
+  const double max_turn = fcfg.max_angular_rate * cfg.dt;
+  Eigen::Vector3d p = p0;  // the TCP
   Eigen::Quaterniond q = q0.normalized();
   const Eigen::Vector3d p_cm = map.object.center_of_mass;
   fixture::Target target;
+  std::vector<std::uint8_t> exempt;  // proxy spheres in contact at the target pose (autonomous motion)
   const int steps = static_cast<int>(std::llround(cfg.time_limit / cfg.dt));
   const int sel_every = std::max(1, static_cast<int>(std::llround(cfg.selector_period / cfg.dt)));
   bool triggered = false;
@@ -62,7 +182,7 @@ Metrics simulate(const map::GraspMap& map, const SimConfig& cfg, const Eigen::Ve
   double surf = surfaceDistance(map, p);
   for (int k = 0; k <= steps; ++k) {
     const double t = k * cfg.dt;
-    if (k % sel_every == 0) surf = surfaceDistance(map, p);  // the "object turns green" check, 100 Hz
+    if (k % sel_every == 0) surf = surfaceDistance(map, p);  // the "object turns green" check, 100 Hz, from the TCP
     const bool allowed = surf <= trigger_dist && (!assisted || target.valid);
     const auto [v_cmd, press] = op(OperatorInput{t, p, allowed});
     const Eigen::Vector3d v_user = cfg.mapping == Mapping::Distorted ? distort(v_cmd, p_cm - p) : v_cmd;
@@ -75,39 +195,52 @@ Metrics simulate(const map::GraspMap& map, const SimConfig& cfg, const Eigen::Ve
         out.time_to_complete = t;
         break;
       }
+      // The open hand's spheres that touch the object at the target pose are the ones the grasp
+      // closes around (the map checked the closed hand at q_goal): exempt during the grasp motion.
+      if (collision) exempt = collision->collidingSpheres(target.position, target.orientation);
     }
     if (!triggered) {
       if (assisted) {
-        if (k % sel_every == 0) target = selector.select(p, v_user, q0);
-        mo = mapper.step(p, v_user, p_cm, target, q0);
+        if (k % sel_every == 0) target = selector.select(p, q, v_user, q0);
+        mo = mapper.step(p, q, v_user, p_cm, target, q0);
       } else {
         mo.v_res = v_user;
         mo.orientation = q;
-        mo.zone = fixture::zoneOf((p - p_cm).norm(), cfg.fixture);
+        mo.zone = fixture::zoneOf((p - p_cm).norm(), fcfg);
       }
     } else {
-      // Autonomous motion to the target pose, then the fingers close to q_goal.
-      const Eigen::Vector3d e = target.position - p;
+      // Autonomous motion of the TCP to the target's TCP, orientation at the bounded rate; then the
+      // fingers close to q_goal.
+      const Eigen::Vector3d e = target.tcp - p;
       const double step = cfg.auto_speed * cfg.dt;
       mo.v_res = e.norm() > step ? Eigen::Vector3d(e.normalized() * cfg.auto_speed) : Eigen::Vector3d(e / cfg.dt);
-      mo.orientation = q.slerp(std::min(1.0, cfg.dt * 5.0), target.orientation);
+      mo.orientation = fixture::turnToward(q, target.orientation, max_turn);
       mo.zone = fixture::Zone::Grasp;
       mo.alpha = 1.0;
     }
-    if (trace) {
-      trace->push_back({t, p, q, mo.zone, mo.alpha, v_user, mo.v_res, target.valid ? static_cast<std::int64_t>(target.pose) : -1,
-                        target.valid ? target.lambda : 0.0});
-    }
     const Eigen::Vector3d p_next = p + cfg.dt * mo.v_res;
-    if (!triggered || out.time_to_complete == 0.0) out.path_length += (p_next - p).norm();
-    p = p_next;
-    q = mo.orientation;
-    if (triggered && out.time_to_complete == 0.0 && (p - target.position).cwiseAbs().maxCoeff() <= map.sigma / 2) {
-      out.time_to_complete = t + cfg.dt;  // the target voxel is reached
+    const Eigen::Quaterniond q_next = mo.orientation;
+    const bool moves = (p_next - p).squaredNorm() > 0.0 || q_next.angularDistance(q) > 0.0;
+    const bool blocked = collision && moves &&
+                         collision->collides(wristFromTcp(map, p_next, q_next), q_next, triggered ? &exempt : nullptr);
+    if (trace) {
+      trace->push_back({t, p, q, wristFromTcp(map, p, q), blocked, mo.zone, mo.alpha, v_user, mo.v_res,
+                        target.valid ? static_cast<std::int64_t>(target.pose) : -1, target.valid ? target.lambda : 0.0});
+    }
+    if (blocked) {  // stop at contact: the step is not taken
+      ++out.collisions;
+      if (out.first_contact_time < 0.0) out.first_contact_time = t;
+    } else {
+      if (!triggered || out.time_to_complete == 0.0) out.path_length += (p_next - p).norm();
+      p = p_next;
+      q = q_next;
+    }
+    if (triggered && out.time_to_complete == 0.0 && (p - target.tcp).cwiseAbs().maxCoeff() <= map.sigma / 2) {
+      out.time_to_complete = t + cfg.dt;  // the TCP reached the target's voxel
     }
     if (triggered && out.time_to_complete > 0.0) {
       finger_progress += cfg.finger_speed * cfg.dt;
-      if (finger_progress >= 1.0 && q.angularDistance(target.orientation) < 1e-3) {
+      if (finger_progress >= 1.0 && q.angularDistance(target.orientation) < 1e-3 && (p - target.tcp).norm() < 1e-6) {
         out.success = true;
         out.grasp_closed_at = t + cfg.dt;
         break;
@@ -116,6 +249,7 @@ Metrics simulate(const map::GraspMap& map, const SimConfig& cfg, const Eigen::Ve
   }
   if (!out.success) {
     out.failure = triggered ? "grasp not completed within the time limit" : "not triggered within the time limit";
+    if (out.collisions > 0) out.failure += " (the hand was stopped at contact with the object)";
     out.time_to_complete = cfg.time_limit;
   }
   if (assisted && target.valid) {

@@ -428,11 +428,11 @@ TEST(Cli, ReplayWritesTrajectoryMetricsAndPlot) {
   const std::string m = sourceDir() + "/maps/cylinder_study.gmap";
   const auto r = runTool("replay --map " + m + " --script " + sourceDir() + "/config/replay/side_approach.yaml -o " + dir.file("out") + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* key : {"\"success\"", "\"time_to_complete\"", "\"path_length\"", "\"triggered_at\": 4", "\"epsilon\""}) {
+  for (const char* key : {"\"success\"", "\"time_to_complete\"", "\"path_length\"", "\"triggered_at\": 4", "\"epsilon\"", "\"collisions\"", "\"first_contact_time\""}) {
     EXPECT_TRUE(has(r.out, key)) << key;
   }
   const std::string csv = graspmap::readFile(dir.file("out/trajectory.csv"));
-  EXPECT_EQ(csv.rfind("t,x,y,z,qw,qx,qy,qz,zone,alpha,vux,vuy,vuz,vrx,vry,vrz,target,lambda\n", 0), 0u);
+  EXPECT_EQ(csv.rfind("t,x,y,z,qw,qx,qy,qz,zone,alpha,vux,vuy,vuz,vrx,vry,vrz,target,lambda,wx,wy,wz,blocked\n", 0), 0u);
   EXPECT_GT(std::count(csv.begin(), csv.end(), '\n'), 1000);
   for (const char* zone : {",outer,", ",interpolation,", ",grasp,"}) EXPECT_TRUE(has(csv, zone)) << zone;
   EXPECT_TRUE(has(graspmap::readFile(dir.file("out/trajectory.svg")), "<svg"));

@@ -1,4 +1,5 @@
 #include "graspmap/generate/generate.hpp"
+#include "graspmap/generate/pose_evaluator.hpp"
 
 #include <gtest/gtest.h>
 
@@ -16,7 +17,7 @@ namespace {
 generate::GenerateOptions coarse(int threads) {
   generate::GenerateOptions o;
   o.sigma = 0.03;
-  o.orientations = 32;
+  o.orientations = 100;
   o.threads = threads;
   return o;
 }
@@ -64,6 +65,11 @@ TEST(Generate, ProducesValidPosesThatTouchTheSurface) {
       const Eigen::Vector3d tip = T * hand::fingertipPosition(finger, q);
       EXPECT_NEAR(cylinder().signedDistance(tip), h.fingertip_radius, 1e-3) << m.fingers[f];
       EXPECT_GE(p.ricr_samples[f], 1u);
+      // The stored contact: the fingertip centre is the sample pushed out by the radius.
+      ASSERT_LT(p.contacts[f], m.object.sample_points.size());
+      const Eigen::Vector3d expect = m.object.sample_points[p.contacts[f]].cast<double>() +
+                                     h.fingertip_radius * m.object.sample_normals[p.contacts[f]].cast<double>();
+      EXPECT_LT((tip - expect).norm(), 2e-4) << m.fingers[f];
     }
     // The palm centre is outside the object.
     EXPECT_FALSE(cylinder().inside(T * h.palm[0].pose.translation()));
@@ -133,10 +139,54 @@ TEST(Generate, CellPruningEqualsTestingEverySample) {
   generate::RunControl brute;
   brute.brute_candidates = true;
   generate::GenerateOptions o = coarse(2);
-  o.orientations = 24;
+  o.orientations = 60;
   const map::GraspMap fast = generate::generateMap(cylinder(), test::dlrHand(), o, st);
   const std::size_t valid = fast.poses.size();
   const map::GraspMap slow = generate::generateMap(cylinder(), test::dlrHand(), o, st, {}, {}, brute);
   ASSERT_GT(valid, 0u);
   EXPECT_TRUE(map::serializeMap(fast) == map::serializeMap(slow));
+}
+
+// `graspmap pose` and the generator share one per-pose function: re-evaluating every (voxel,
+// orientation) of the coarse map's grid one at a time gives exactly the stored records, and no
+// record where the map has none.
+TEST(Generate, PoseEvaluatorAgreesWithTheGeneratorOnEveryPose) {
+  const map::GraspMap& m = coarseMap();
+  const generate::PoseEvaluator ev(cylinder(), test::dlrHand(), coarse(1));
+  auto scratch = ev.makeScratch();
+  std::size_t valid = 0;
+  for (const std::size_t v : ev.nearVoxels()) {
+    if (!ev.prepareVoxel(*scratch, v)) {
+      EXPECT_EQ(m.voxel_count[v], 0u);
+      continue;
+    }
+    std::uint32_t k = 0;
+    for (std::size_t oi = 0; oi < ev.orientationCount(); ++oi) {
+      map::PoseRecord rec;
+      generate::PoseTrace trace;
+      const generate::PoseStatus st = ev.evaluate(*scratch, oi, &rec, &trace);
+      if (st != generate::PoseStatus::Valid) continue;
+      ASSERT_LT(k, m.voxel_count[v]) << "voxel " << v << " orientation " << oi << ": valid here, not in the map";
+      EXPECT_TRUE(rec == m.poses[m.voxel_first[v] + k]) << "voxel " << v << " orientation " << oi;
+      EXPECT_EQ(trace.contacts, rec.contacts);
+      EXPECT_TRUE(trace.palm_clear);
+      EXPECT_EQ(trace.collision.verdict, collision::Verdict::Clear);
+      ++k;
+      ++valid;
+    }
+    EXPECT_EQ(k, m.voxel_count[v]) << "voxel " << v;
+  }
+  EXPECT_EQ(valid, m.poses.size());
+  EXPECT_GT(valid, 0u);
+}
+
+// Zone radii come from the box of the stored poses' TCPs (the end-effector point).
+TEST(Generate, ZoneRadiiFromTheTcpBox) {
+  const map::GraspMap& m = coarseMap();
+  EXPECT_EQ(m.hand.tcp, test::dlrHand().tcp);
+  Eigen::AlignedBox3d box;
+  for (std::size_t i = 0; i < m.poses.size(); ++i) box.extend(m.poseTcp(i));
+  EXPECT_NEAR(m.zone_inscribed, 0.5 * box.sizes().minCoeff(), 1e-12);
+  EXPECT_NEAR(m.zone_circumscribed, 0.5 * box.sizes().norm(), 1e-12);
+  EXPECT_FALSE(m.hand.proxy_spheres.empty());
 }

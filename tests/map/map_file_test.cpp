@@ -51,6 +51,7 @@ GraspMap makeMap(std::uint64_t seed) {
         p.ricr_area.push_back(static_cast<float>(rng.uniform() * 1e-3));
       }
       for (int q = 0; q < 9; ++q) p.q_goal.push_back(static_cast<float>(rng.uniform()));
+      for (int f = 0; f < 3; ++f) p.contacts.push_back(static_cast<std::uint32_t>(rng.next() % 2));
       m.poses.push_back(p);
     }
   }
@@ -70,6 +71,9 @@ GraspMap makeMap(std::uint64_t seed) {
   m.object.torque_scale = 0.07;
   m.object.sample_points = {{0.04f, 0, 0}, {0, 0.04f, 0}};
   m.object.sample_normals = {{1, 0, 0}, {0, 1, 0}};
+  m.hand.name = "test_hand";
+  m.hand.tcp = {0.011, 0.006, 0.102};
+  m.hand.proxy_spheres = {{0.0f, 0.0f, 0.05f, 0.02f}, {0.0f, 0.0f, 0.12f, 0.009f}};
   m.provenance = {{"tool_version", "0.1.0"}, {"object_xxh3", "0123456789abcdef"}, {"sigma", "0.02"}};
   return m;
 }
@@ -142,7 +146,43 @@ TEST(MapFile, WrongMagicAndNewerVersion) {
   std::memcpy(newer.data() + 8, &v, 4);
   const std::uint64_t h = XXH3_64bits_helper(newer.data(), 48);
   std::memcpy(newer.data() + 48, &h, 8);
-  EXPECT_THROW_MSG((void)parseMap(newer, "v.gmap"), InputError, "format version 7 is newer than this tool's 1");
+  EXPECT_THROW_MSG((void)parseMap(newer, "v.gmap"), InputError, "format version 7 is newer than this tool's 2");
+  // A version-1 file (before the whole-hand check and the stored contacts) asks for regeneration.
+  std::string older = bytes;
+  const std::uint32_t v1 = 1;
+  std::memcpy(older.data() + 8, &v1, 4);
+  const std::uint64_t h1 = XXH3_64bits_helper(older.data(), 48);
+  std::memcpy(older.data() + 48, &h1, 8);
+  EXPECT_THROW_MSG((void)parseMap(older, "o.gmap"), InputError, "format version 1 is older than this tool's 2");
+  EXPECT_THROW_MSG((void)parseMap(older, "o.gmap"), InputError, "regenerate the map");
+}
+
+TEST(MapFile, ContactsAndTcpRoundTrip) {
+  const GraspMap m = makeMap(8);
+  const GraspMap back = parseMap(serializeMap(m), "mem");
+  ASSERT_EQ(back.poses.size(), m.poses.size());
+  for (std::size_t i = 0; i < m.poses.size(); ++i) EXPECT_EQ(back.poses[i].contacts, m.poses[i].contacts);
+  EXPECT_EQ(back.hand.tcp, m.hand.tcp);
+  EXPECT_EQ(back.hand.name, "test_hand");
+  EXPECT_EQ(back.hand.proxy_spheres, m.hand.proxy_spheres);
+  // poseTcp = position + R tcp, by hand for the first pose.
+  const auto& p = m.poses[0];
+  const Eigen::Vector3d expect = p.position.cast<double>() + p.orientation.cast<double>().toRotationMatrix() * m.hand.tcp;
+  EXPECT_TRUE(back.poseTcp(0).isApprox(expect, 1e-12));
+  // A contact outside the samples is refused.
+  GraspMap bad = makeMap(8);
+  bad.poses[0].contacts[1] = 2;
+  EXPECT_THROW_MSG((void)serializeMap(bad), InputError, "names contact sample 2 of 2");
+}
+
+// A section table offset near 2^64 (header checksum recomputed) must not wrap the bound check.
+TEST(MapFile, HugeSectionTableOffsetIsRefused) {
+  std::string bytes = serializeMap(makeMap(9));
+  const std::uint64_t off = ~std::uint64_t{0} - 16;
+  std::memcpy(bytes.data() + 32, &off, 8);
+  const std::uint64_t h = XXH3_64bits_helper(bytes.data(), 48);
+  std::memcpy(bytes.data() + 48, &h, 8);
+  EXPECT_THROW_MSG((void)parseMap(bytes, "h.gmap"), InputError, "section table out of range");
 }
 
 TEST(MapFile, MissingFileAndInconsistentMaps) {

@@ -57,3 +57,206 @@ TEST(Sim, ManualStraightLineHasClosedFormTimeAndPath) {
   EXPECT_FALSE(f.success);
   EXPECT_EQ(f.time_to_complete, 20.0);
 }
+
+namespace {
+
+// The test cylinder of radius 0.04 m: side samples every degree at five heights.
+void addCylinderSamples(map::GraspMap& m) {
+  m.object.cylinder_radius = 0.04;
+  m.object.cylinder_h_top = m.object.cylinder_h_bottom = 0.02;
+  m.object.bbox_min = {-0.04, -0.04, -0.02};
+  m.object.bbox_max = {0.04, 0.04, 0.02};
+  for (int i = 0; i < 360; ++i) {
+    const float a = static_cast<float>(i * M_PI / 180.0);
+    for (float z : {-0.02f, -0.01f, 0.0f, 0.01f, 0.02f}) {
+      m.object.sample_points.emplace_back(0.04f * std::cos(a), 0.04f * std::sin(a), z);
+      m.object.sample_normals.emplace_back(std::cos(a), std::sin(a), 0.0f);
+    }
+  }
+}
+
+// z_hand -> -x: rotation of -90 deg about y (hand z -> object -x, hand x -> object z).
+const Eigen::Quaterniond kTowardsMinusX(Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitY()));
+
+// One valid voxel (centre (0.15, 0.01, 0.01)) with one pose, z_hand -> -x; TCP 0.1 m along z_hand,
+// so the target TCP is (0.05, 0.01, 0.01), 1 cm off the surface. Proxy spheres: the palm (at the
+// TCP, r 8 mm) and one open finger reaching 0.05 m beyond the TCP (r 8 mm) that lies inside the
+// object at the target pose (the grasp closes around it).
+map::GraspMap targetMap() {
+  map::GraspMap m;
+  m.sigma = 0.02;
+  m.origin = {-0.2, -0.2, -0.2};
+  m.dims = {20, 20, 20};
+  const std::size_t n = m.dims.size();
+  m.fingers = {"a", "b"};
+  m.finger_dofs = {1, 1};
+  m.voxel_first.assign(n, 0);
+  m.voxel_count.assign(n, 0);
+  addCylinderSamples(m);
+  m.hand.tcp = {0, 0, 0.1};
+  m.hand.proxy_spheres = {{0, 0, 0.1f, 0.008f}, {0, 0.02f, 0.15f, 0.008f}};
+  const std::size_t v = m.dims.index(17, 10, 10);
+  m.voxel_count[v] = 1;
+  map::PoseRecord p;
+  p.orientation = kTowardsMinusX.cast<float>();
+  p.position = m.voxelCenter(v).cast<float>();
+  p.epsilon = 0.1f;
+  p.ricr_samples = {5, 5};
+  p.ricr_area = {1e-4f, 1e-4f};
+  p.q_goal = {0.1f, 0.2f};
+  p.contacts = {0, 180 * 5};
+  m.poses = {p};
+  m.nearest.assign(n, static_cast<std::int32_t>(v));
+  m.nearest_distance.assign(n, 0.0f);
+  m.zone_inscribed = 0.1;
+  m.zone_circumscribed = 0.13;
+  m.validate("test map");
+  return m;
+}
+
+}  // namespace
+
+TEST(Sim, SphereAgainstSamples) {
+  map::GraspMap m;
+  addCylinderSamples(m);
+  const sim::HandObjectCollision c(m, 0.001);
+  EXPECT_TRUE(c.sphereCollides({0.0, 0.0, 0.0}, 0.005));     // centre deep inside: inner side of the tangent plane
+  EXPECT_TRUE(c.sphereCollides({0.03, 0.0, 0.0}, 0.005));    // inside, near the wall
+  EXPECT_FALSE(c.sphereCollides({0.06, 0.0, 0.0}, 0.005));   // outside
+  EXPECT_TRUE(c.sphereCollides({0.043, 0.0, 0.0}, 0.005));   // sample 3 mm from the centre: 2 mm deep
+  EXPECT_FALSE(c.sphereCollides({0.043, 0.0, 0.0}, 0.0035)); // 0.5 mm deep: within the 1 mm tolerance
+  EXPECT_FALSE(c.sphereCollides({0.2, 0.2, 0.2}, 0.01));
+  std::size_t i = 0;
+  EXPECT_NEAR(c.nearestSample({0.1, 0.0, 0.0}, 1.0, &i), 0.06, 1e-7);
+  EXPECT_EQ(i, 2u);  // angle 0, z = 0
+}
+
+TEST(Sim, TcpDrivesDistancesAndPathLength) {
+  // As ManualStraightLine..., with a hand whose TCP is 0.1 m along z_hand and z_hand -> -x: the TCP
+  // starts at 0.3 m (the wrist at 0.4 m); the trigger is allowed when the TCP is 0.05 m from the surface.
+  map::GraspMap m;
+  m.dims = {1, 1, 1};
+  m.voxel_first = {0};
+  m.voxel_count = {0};
+  m.nearest = {-1};
+  m.nearest_distance = {-1};
+  addCylinderSamples(m);
+  m.hand.tcp = {0.011, 0.006, 0.102};
+  sim::ReplayScript s;
+  s.commands = {{0.0, Eigen::Vector3d(-0.05, 0, 0)}};
+  s.trigger = 3.0;
+  sim::SimConfig cfg;
+  cfg.condition = sim::Condition::Manual;
+  std::vector<sim::StepRecord> trace;
+  const sim::Metrics r = sim::simulate(m, cfg, {0.3, 0, 0}, kTowardsMinusX, sim::scriptedOperator(s), &trace);
+  ASSERT_TRUE(r.success) << r.failure;
+  EXPECT_NEAR(r.time_to_complete, 4.2, 0.011);
+  EXPECT_NEAR(r.path_length, 0.21, 0.0006);
+  ASSERT_FALSE(trace.empty());
+  // Wrist = TCP - R tcp = (0.3, 0, 0) - (-0.102, 0.006, 0.011).
+  EXPECT_TRUE(graspmap::test::near(trace.front().wrist, {0.402, -0.006, -0.011}, 1e-12));
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_EQ(r.first_contact_time, -1.0);
+}
+
+TEST(Sim, StraightThroughTheObjectStopsAtContact) {
+  // Manual, 0.05 m/s along -x from TCP (0.3, 0, 0), never triggered. A fingertip sphere 0.08 m beyond
+  // the TCP (r 10 mm): the sample (0.04, 0, 0) gets 1 mm deep (the tolerance) when the sphere centre
+  // reaches x = 0.049, i.e. the TCP x = 0.129: after 0.171 m, at t = 3.42 s.
+  map::GraspMap m;
+  m.dims = {1, 1, 1};
+  m.voxel_first = {0};
+  m.voxel_count = {0};
+  m.nearest = {-1};
+  m.nearest_distance = {-1};
+  addCylinderSamples(m);
+  m.hand.tcp = {0, 0, 0.1};
+  m.hand.proxy_spheres = {{0, 0, 0.1f, 0.01f}, {0, 0, 0.18f, 0.01f}};
+  sim::ReplayScript s;
+  s.commands = {{0.0, Eigen::Vector3d(-0.05, 0, 0)}};
+  sim::SimConfig cfg;
+  cfg.condition = sim::Condition::Manual;
+  cfg.time_limit = 6.0;
+  std::vector<sim::StepRecord> trace;
+  const sim::Metrics r = sim::simulate(m, cfg, {0.3, 0, 0}, kTowardsMinusX, sim::scriptedOperator(s), &trace);
+  EXPECT_FALSE(r.success);
+  EXPECT_NEAR(r.first_contact_time, 3.42, 0.0015);
+  // Every step from the first contact to the end (6 s) is blocked.
+  EXPECT_NEAR(static_cast<double>(r.collisions), (6.0 - 3.42) / 0.001 + 1, 2.0);
+  double min_x = 1.0;
+  for (const auto& st : trace) min_x = std::min(min_x, st.p.x());
+  EXPECT_NEAR(min_x, 0.129, 0.0001);  // the hand stays at the last collision-free position
+  EXPECT_TRUE(trace.back().blocked);
+  EXPECT_NEAR(r.path_length, 0.171, 0.0001);
+  // Without the contact check the TCP passes through the object.
+  cfg.check_collisions = false;
+  trace.clear();
+  const sim::Metrics f = sim::simulate(m, cfg, {0.3, 0, 0}, kTowardsMinusX, sim::scriptedOperator(s), &trace);
+  min_x = 1.0;
+  for (const auto& st : trace) min_x = std::min(min_x, st.p.x());
+  EXPECT_LT(min_x, 0.01);  // the TCP is inside the cylinder of radius 0.04 m
+  EXPECT_EQ(f.collisions, 0);
+}
+
+TEST(Sim, GraspMotionReachesATargetWhoseOpenFingersTouchTheObject) {
+  const map::GraspMap m = targetMap();
+  const sim::HandObjectCollision c(m);
+  // At the target pose the open finger is inside the object, the palm is not.
+  const auto at_target = c.collidingSpheres(m.poses[0].position.cast<double>(), kTowardsMinusX);
+  EXPECT_EQ(at_target, (std::vector<std::uint8_t>{0, 1}));
+  sim::ReplayScript s;
+  s.commands = {{0.0, Eigen::Vector3d(-0.05, 0, 0)}};
+  s.trigger = 3.0;  // TCP at x = 0.15: 0.11 m from the surface (trigger-when-far: 0.13 m)
+  sim::SimConfig cfg;
+  cfg.condition = sim::Condition::TriggerWhenFar;
+  cfg.fixture = fixture::FixtureConfig{0.10, 0.03, 0.12};
+  std::vector<sim::StepRecord> trace;
+  const sim::Metrics r = sim::simulate(m, cfg, {0.3, 0.01, 0.01}, kTowardsMinusX, sim::scriptedOperator(s), &trace);
+  ASSERT_TRUE(r.success) << r.failure;
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_EQ(r.first_contact_time, -1.0);
+  EXPECT_NEAR(r.triggered_at, 3.0, 0.011);
+  // The TCP ends on the target's TCP (0.05, 0.01, 0.01), the wrist on the pose.
+  EXPECT_TRUE(graspmap::test::near(trace.back().p, m.poseTcp(0), 1e-6));
+  EXPECT_TRUE(graspmap::test::near(trace.back().wrist, m.poses[0].position.cast<double>(), 1e-6));
+  // TTC: trigger at 3.0 s with the TCP at x = 0.15, then 0.1 m/s to within sigma/2 of x = 0.05: 0.09 m.
+  EXPECT_NEAR(r.time_to_complete, 3.0 + 0.09 / 0.1, 0.012);
+  EXPECT_NEAR(r.path_length, 0.24, 0.001);
+
+  // Never triggered: the fixture pulls the TCP towards the target; the open finger (0.05 m beyond
+  // the TCP, 0.02 m to the side) meets the object first and the hand stops there.
+  s.trigger = 100.0;
+  cfg.time_limit = 8.0;
+  trace.clear();
+  const sim::Metrics b = sim::simulate(m, cfg, {0.3, 0.01, 0.01}, kTowardsMinusX, sim::scriptedOperator(s), &trace);
+  EXPECT_FALSE(b.success);
+  EXPECT_GT(b.collisions, 1000);
+  // Contact when the finger centre (x_tcp - 0.05, 0.03, 0.01) is 7 mm from the nearest side sample
+  // (0.0262, 0.0302, 0.01): x_tcp ~ 0.083, reached after ~0.217 m at 0.05 m/s.
+  EXPECT_GT(b.first_contact_time, 4.2);
+  EXPECT_LT(b.first_contact_time, 4.5);
+  for (const auto& st : trace) {
+    ASSERT_GT(st.p.head<2>().norm(), 0.04);  // the TCP never enters the object
+    ASSERT_FALSE(c.collides(st.wrist, st.q)) << "t = " << st.t;
+  }
+}
+
+TEST(Sim, OrientationTurnsAtTheBoundedRateEverywhere) {
+  // The hand starts 90 deg off the target orientation; the fixture and then the grasp motion turn it.
+  const map::GraspMap m = targetMap();
+  sim::ReplayScript s;
+  s.commands = {{0.0, Eigen::Vector3d(-0.05, 0, 0)}};
+  s.trigger = 3.0;
+  sim::SimConfig cfg;
+  cfg.condition = sim::Condition::TriggerWhenFar;
+  cfg.fixture = fixture::FixtureConfig{0.10, 0.03, 0.12};
+  cfg.check_collisions = false;
+  std::vector<sim::StepRecord> trace;
+  const sim::Metrics r = sim::simulate(m, cfg, {0.3, 0.01, 0.01}, Eigen::Quaterniond::Identity(), sim::scriptedOperator(s), &trace);
+  ASSERT_TRUE(r.success) << r.failure;
+  double worst = 0.0;
+  for (std::size_t k = 1; k < trace.size(); ++k) worst = std::max(worst, trace[k].q.angularDistance(trace[k - 1].q));
+  EXPECT_LE(worst, cfg.fixture.max_angular_rate * cfg.dt + 1e-12);
+  EXPECT_GT(worst, 0.0);
+  EXPECT_LT(trace.back().q.angularDistance(kTowardsMinusX), 1e-3);
+}

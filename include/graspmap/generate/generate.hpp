@@ -21,10 +21,13 @@ struct GenerateOptions {
   double quality_fraction = 0.5;   ///< q of the reachable ICR
   std::vector<std::string> fingers{"thumb", "index", "middle"};
   double workspace_resolution = 0.002;  ///< m
-  double sdf_resolution = 0.004;        ///< collision distance field (m)
+  double sdf_resolution = 0.004;        ///< collision pre-filter grid (m); the decisions are exact
   int prototype_tries = 16;
   int prototype_rounds = 1;
   int prototype_candidates = 8;
+  /// Prototype searches per pose: after a contact its finger cannot take (IK, collision) is
+  /// removed from the finger's candidates, the search runs again.
+  int prototype_attempts = 6;
   int threads = 0;                 ///< 0: all cores
   std::uint64_t seed = 1;
   /// Throws InputError naming the option and the rule.
@@ -40,7 +43,10 @@ struct GenerateStats {
   std::size_t poses_palm_collision = 0;
   std::size_t poses_unreachable = 0;  ///< some finger reaches no surface sample (includes the out-of-reach voxels' poses)
   std::size_t poses_no_fc = 0;        ///< prototype search found no force-closure grasp
-  std::size_t poses_link_collision = 0;
+  std::size_t poses_link_collision = 0;      ///< a phalanx meets the object at q_goal
+  std::size_t poses_fingertip_collision = 0; ///< a fingertip sphere penetrates beyond the contact tolerance
+  std::size_t poses_fingers_collide = 0;     ///< two fingers meet at q_goal
+  std::size_t poses_icr_failed = 0;          ///< the reachable ICR could not be built
   std::size_t poses_ik_failed = 0;
   std::size_t poses_valid = 0;
   double seconds = 0.0;
@@ -82,7 +88,7 @@ struct RunControl {
     const std::vector<std::pair<std::string, std::string>>& extra, const RunControl& control = {});
 
 /// Recomputes what derives from the voxels' pose lists: the nearest-valid-voxel table (exact EDT)
-/// and the zone radii.
+/// and the zone radii (from the bounding box of the poses' TCPs; needs map.hand.tcp).
 void finalizeMap(map::GraspMap& map, bool nearest_brute = false);
 
 /// Merges the N shards of one run (any order) into the map a single run gives, byte for byte.

@@ -43,11 +43,15 @@ struct Finger {
   Eigen::Vector3d tip = Eigen::Vector3d::Zero();  ///< fingertip sphere centre in the last joint frame
   std::vector<Capsule> links;
   std::vector<int> actuated;  ///< indices of actuated joints, in chain order
+  /// Actuated joint values while the finger takes no part in a grasp (empty: all zero, open).
+  Eigen::VectorXd rest;
 
   [[nodiscard]] int dofs() const { return static_cast<int>(actuated.size()); }
   /// Lower/upper limits of the actuated joints.
   [[nodiscard]] Eigen::VectorXd lowerLimits() const;
   [[nodiscard]] Eigen::VectorXd upperLimits() const;
+  /// `rest`, or zeros when it is empty (rad).
+  [[nodiscard]] Eigen::VectorXd restConfiguration() const;
 };
 
 struct HandModel {
@@ -56,6 +60,9 @@ struct HandModel {
   double fingertip_radius = 0.0;  ///< m
   std::vector<Box> palm;
   std::vector<Finger> fingers;
+  /// Tool centre point in the hand frame (m): the point the paper calls "the end effector", from
+  /// which zones, trigger distances and path lengths are measured (DESIGN.md section 4).
+  Eigen::Vector3d tcp = Eigen::Vector3d::Zero();
 
   /// Index of the finger called `name`, or -1.
   [[nodiscard]] int fingerIndex(const std::string& finger_name) const;

@@ -11,12 +11,14 @@ namespace graspmap::io {
 /// Strict keys; errors name the file, the line and the field.
 [[nodiscard]] sim::ReplayScript parseReplayScript(const std::string& text, const std::string& source);
 
-/// Header `t,x,y,z,qw,qx,qy,qz,zone,alpha,vux,vuy,vuz,vrx,vry,vrz,target,lambda`, one row per step.
+/// Header `t,x,y,z,qw,qx,qy,qz,zone,alpha,vux,vuy,vuz,vrx,vry,vrz,target,lambda,wx,wy,wz,blocked`, one
+/// row per step: x,y,z the TCP, q the hand orientation, wx,wy,wz the hand base (wrist) position,
+/// blocked 1 when the step's motion was not taken (contact with the object).
 void writeTrajectoryCsv(const std::vector<sim::StepRecord>& trace, const std::string& path);
 
-/// Top view of the path with the zones around p_cm and the target, alpha and the distance to
+/// Top view of the TCP path with the zones around p_cm and the target, alpha and the distance to
 /// p_cm over time.
 void writeTrajectorySvg(const std::vector<sim::StepRecord>& trace, const Eigen::Vector3d& p_cm,
-                        const fixture::FixtureConfig& zones, const Eigen::Vector3d* target, const std::string& path);
+                        const fixture::FixtureConfig& zones, const Eigen::Vector3d* target_tcp, const std::string& path);
 
 }  // namespace graspmap::io

@@ -14,7 +14,7 @@
 
 namespace graspmap::map {
 
-inline constexpr std::uint32_t kFormatVersion = 1;
+inline constexpr std::uint32_t kFormatVersion = 2;
 
 /// One stored hand pose (paper Sec. II): the hand frame in the object frame, its grasp quality,
 /// reachable ICR sizes per finger and the finger joint configuration q_goal.
@@ -25,6 +25,9 @@ struct PoseRecord {
   std::vector<std::uint32_t> ricr_samples;  ///< per finger
   std::vector<float> ricr_area;             ///< per finger, m^2
   std::vector<float> q_goal;                ///< all actuated joints of the participating fingers, rad
+  /// Per finger: index of the prototype's contact in ObjectRecord::sample_points (the fingertip
+  /// sphere touches the surface there at q_goal).
+  std::vector<std::uint32_t> contacts;
   bool operator==(const PoseRecord& o) const;
 };
 
@@ -37,6 +40,16 @@ struct ObjectRecord {
   /// Surface samples (points and outward normals) for surface distances at runtime.
   std::vector<Eigen::Vector3f> sample_points, sample_normals;
   bool operator==(const ObjectRecord& o) const;
+};
+
+/// What the runtime needs of the hand (it links no hand model): the tool centre point from which
+/// the paper measures "the end effector", and a collision proxy of the open hand.
+struct HandRecord {
+  std::string name;
+  Eigen::Vector3d tcp = Eigen::Vector3d::Zero();  ///< TCP in the hand frame, m
+  /// Spheres (x, y, z, radius; hand frame, m) covering the palm and the fingers at q = 0 (open).
+  std::vector<Eigen::Vector4f> proxy_spheres;
+  bool operator==(const HandRecord& o) const;
 };
 
 struct GraspMap {
@@ -53,12 +66,15 @@ struct GraspMap {
   double zone_inscribed = 0.0;            ///< radius of the sphere inscribed in the map's bounding box
   double zone_circumscribed = 0.0;        ///< radius of the circumscribed sphere
   ObjectRecord object;
+  HandRecord hand;
   /// Provenance: ordered key/value pairs (hashes, tool version, every generation parameter).
   std::vector<std::pair<std::string, std::string>> provenance;
 
   [[nodiscard]] Eigen::Vector3d voxelCenter(std::size_t idx) const;
   [[nodiscard]] std::size_t validVoxels() const;
   [[nodiscard]] std::uint32_t totalDofs() const;
+  /// The TCP (end-effector point) of pose `i` in the object frame: position + R tcp.
+  [[nodiscard]] Eigen::Vector3d poseTcp(std::size_t i) const;
   /// Internal consistency (sizes, ranges, contiguity); throws InputError naming `source`.
   void validate(const std::string& source) const;
   bool operator==(const GraspMap& o) const;
@@ -71,7 +87,8 @@ void writeMap(const GraspMap& map, const std::string& path);
 
 /// Parses and checks bytes (magic, version, sizes, every checksum, consistency). Throws InputError
 /// that says which check failed: "truncated", "checksum mismatch in section POSES", "not a graspmap
-/// file (bad magic)", "format version 7 is newer than this tool's 1".
+/// file (bad magic)", "format version 7 is newer than this tool's 2"; version-1 files are refused with
+/// "regenerate".
 [[nodiscard]] GraspMap parseMap(const std::string& bytes, const std::string& source);
 
 /// xxh3-64 of bytes as 16 lower-case hex digits (provenance hashes).

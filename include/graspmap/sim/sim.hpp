@@ -1,6 +1,11 @@
 #pragma once
 /// Kinematic hand simulation at 1 kHz driven by a user command (scripted or a simulated operator)
 /// through the virtual fixture (paper Sec. IV). Object frame of the map; SI units.
+///
+/// State: the hand's TCP (end-effector point, map.hand.tcp placed with the hand pose) and the hand
+/// orientation. The TCP is what the user commands, the fixture measures (p_msr), the operator sees,
+/// the trigger distance and the path length use; the hand base (wrist) position, in which map poses
+/// and the proxy spheres are written, is derived: p_wrist = p_tcp - R tcp.
 
 #include <Eigen/Geometry>
 #include <cstdint>
@@ -33,12 +38,48 @@ struct SimConfig {
   double far_distance = 0.13;    ///< trigger-when-far: surface distance (m)
   double auto_speed = 0.1;       ///< m/s of the autonomous motion after the trigger
   double finger_speed = 1.0;     ///< rad/s of the fingers closing to q_goal
+  /// Hand-object contact (map.hand.proxy_spheres against map.object samples): a motion step that
+  /// would make a sphere penetrate deeper than this tolerance (m) is not taken (the hand stops at
+  /// contact). Off: the hand passes through the object.
+  bool check_collisions = true;
+  double collision_tolerance = 0.001;
+};
+
+/// The open hand's proxy spheres against the map's object surface samples (no mesh at runtime).
+/// A sphere (centre c, radius r) collides when its nearest sample s lies inside it by more than the
+/// tolerance (|c - s| < r - tol) or c lies on the inner side of s's tangent plane (n_s . (c - s) < 0:
+/// the centre is inside the object). The nearest sample is found exactly on a uniform grid. Keeps a
+/// reference to the map (which must outlive it).
+class HandObjectCollision {
+ public:
+  explicit HandObjectCollision(const map::GraspMap& map, double tolerance = 0.001);
+  /// Hand base (wrist) pose in the object frame. `ignore` (size = sphere count, or null): spheres to skip.
+  [[nodiscard]] bool collides(const Eigen::Vector3d& wrist, const Eigen::Quaterniond& q,
+                              const std::vector<std::uint8_t>* ignore = nullptr) const;
+  /// Per sphere: 1 when it collides at this hand pose.
+  [[nodiscard]] std::vector<std::uint8_t> collidingSpheres(const Eigen::Vector3d& wrist, const Eigen::Quaterniond& q) const;
+  [[nodiscard]] bool sphereCollides(const Eigen::Vector3d& c, double r) const;
+  /// Distance from p to the nearest surface sample (infinity without samples); its index in *index.
+  [[nodiscard]] double nearestSample(const Eigen::Vector3d& p, double max_distance, std::size_t* index) const;
+  [[nodiscard]] std::size_t sphereCount() const { return spheres_.size(); }
+
+ private:
+  const map::GraspMap& map_;
+  double tol_;
+  std::vector<Eigen::Vector4d> spheres_;
+  Eigen::AlignedBox3d box_;  // of the samples
+  Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
+  double h_ = 0.01;
+  int nx_ = 0, ny_ = 0, nz_ = 0;
+  std::vector<std::uint32_t> cell_first_, cell_samples_;  // CSR
 };
 
 struct StepRecord {
   double t;
-  Eigen::Vector3d p;
-  Eigen::Quaterniond q;
+  Eigen::Vector3d p;      ///< the TCP
+  Eigen::Quaterniond q;   ///< the hand orientation
+  Eigen::Vector3d wrist;  ///< the hand base position (p - R tcp)
+  bool blocked;           ///< this step's motion was not taken (it would have penetrated the object)
   fixture::Zone zone;
   double alpha;
   Eigen::Vector3d v_user, v_res;
@@ -48,27 +89,35 @@ struct StepRecord {
 
 struct Metrics {
   bool success = false;
-  double time_to_complete = 0.0;  ///< s: manual: until the trigger; assisted: until the target voxel is reached
-  double path_length = 0.0;       ///< m of translation until then
+  double time_to_complete = 0.0;  ///< s: manual: until the trigger; assisted: until the TCP reaches the target TCP's voxel
+  double path_length = 0.0;       ///< m of TCP translation until then
   double triggered_at = -1.0;     ///< s, -1 when never
   double epsilon = 0.0;           ///< target pose's quality (assisted)
   std::int64_t target_pose = -1;
   double grasp_closed_at = -1.0;  ///< s: the fingers reached q_goal (assisted), -1 when never
   std::vector<float> q_goal;      ///< the target pose's finger configuration
   std::string failure;
+  std::int64_t collisions = 0;      ///< motion steps blocked at contact with the object
+  double first_contact_time = -1.0; ///< s of the first blocked step, -1 when never
 };
 
 /// What drives the user command: returns (v_user, trigger pressed) for time t and the state seen.
 struct OperatorInput {
   double t;
-  Eigen::Vector3d p;
+  Eigen::Vector3d p;  ///< the TCP
   bool trigger_allowed;  ///< the object "turns green"
 };
 using Operator = std::function<std::pair<Eigen::Vector3d, bool>(const OperatorInput&)>;
 
-/// Runs one trial from (p0, q0). Records every step in `trace` when given.
+/// Runs one trial from the TCP position p0 and hand orientation q0 (object frame). Records every
+/// step in `trace` when given. Contact is checked with `collision` (built from the map when null;
+/// pass one to share it between trials).
 [[nodiscard]] Metrics simulate(const map::GraspMap& map, const SimConfig& config, const Eigen::Vector3d& p0,
-                               const Eigen::Quaterniond& q0, const Operator& op, std::vector<StepRecord>* trace = nullptr);
+                               const Eigen::Quaterniond& q0, const Operator& op, std::vector<StepRecord>* trace = nullptr,
+                               const HandObjectCollision* collision = nullptr);
+
+/// The hand base (wrist) position whose TCP is at `tcp` with orientation q.
+[[nodiscard]] Eigen::Vector3d wristFromTcp(const map::GraspMap& map, const Eigen::Vector3d& tcp, const Eigen::Quaterniond& q);
 
 /// Distance from p to the object's surface samples stored in the map (m).
 [[nodiscard]] double surfaceDistance(const map::GraspMap& map, const Eigen::Vector3d& p);

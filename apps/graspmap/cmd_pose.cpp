@@ -1,0 +1,252 @@
+// graspmap pose: one hand pose through the generator's per-pose pipeline, stage by stage.
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <sstream>
+
+#include "common.hpp"
+#include "graspmap/core/error.hpp"
+#include "graspmap/core/files.hpp"
+#include "graspmap/generate/pose_evaluator.hpp"
+#include "graspmap/io/generate_config.hpp"
+#include "graspmap/io/hand_yaml.hpp"
+#include "graspmap/io/object_io.hpp"
+#include "graspmap/map/map_file.hpp"
+
+namespace graspmap::app {
+
+namespace {
+
+struct PoseArgs {
+  std::string object, hand, config, map;
+  double scale = 1.0;
+  std::string position, orientation, voxel;
+  std::optional<long long> index, pose;
+  bool json = false;
+};
+
+Eigen::Quaterniond parseQuat(const std::string& text, const std::string& option) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    std::size_t used = 0;
+    double x = 0.0;
+    try {
+      x = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size() || !std::isfinite(x)) throw InputError(option + " = '" + text + "': expected qw,qx,qy,qz");
+    v.push_back(x);
+  }
+  if (v.size() != 4) throw InputError(option + " = '" + text + "': expected four numbers qw,qx,qy,qz");
+  Eigen::Quaterniond q(v[0], v[1], v[2], v[3]);
+  if (std::abs(q.norm() - 1.0) > 1e-3) throw InputError(option + " = '" + text + "': not a unit quaternion (norm " + std::to_string(q.norm()) + ")");
+  return q.normalized();
+}
+
+std::string vec(const Eigen::Vector3d& v) {
+  char b[96];
+  std::snprintf(b, sizeof b, "(%.6f, %.6f, %.6f)", v.x(), v.y(), v.z());
+  return b;
+}
+
+int runPose(const PoseArgs& a) {
+  const bool by_pose = !a.position.empty() || !a.orientation.empty();
+  const bool by_map = !a.map.empty();
+  if (by_pose == by_map) throw InputError("pose: give either --position and --orientation, or --map with --voxel [--index] or --pose");
+  if (by_pose && (a.position.empty() || a.orientation.empty())) throw InputError("pose: --position and --orientation go together");
+  if (by_map && a.voxel.empty() == !a.pose.has_value()) throw InputError("pose: with --map give --voxel i,j,k [--index n] or --pose N");
+  if (!by_map && (!a.voxel.empty() || a.pose || a.index)) throw InputError("pose: --voxel, --index and --pose need --map");
+
+  io::GenerateConfig cfg;
+  if (!a.config.empty()) io::parseGenerateConfig(readFile(a.config, 1 << 20), a.config, cfg);
+  const hand::HandModel hand = io::loadHandYaml(a.hand);
+  object::ObjectOptions oo;
+  oo.scale = a.scale;
+  oo.sampling.spacing = cfg.sample_spacing;
+  const object::ObjectModel obj = io::loadObject(a.object, oo);
+  for (const auto& w : obj.warnings) warn(w);
+  const generate::PoseEvaluator ev(obj, hand, cfg.options);
+  const map::GraspMap& grid = ev.emptyMap();
+
+  // The pose to explain: a voxel of the grid and an orientation of the set.
+  Eigen::Vector3d position;
+  Eigen::Quaterniond orientation;
+  std::optional<map::PoseRecord> stored;
+  long long stored_index = -1;
+  if (by_map) {
+    const map::GraspMap m = map::loadMap(a.map);
+    if (m.dims.nx != grid.dims.nx || m.dims.ny != grid.dims.ny || m.dims.nz != grid.dims.nz || m.sigma != grid.sigma ||
+        !(m.origin - grid.origin).isZero(1e-9) || m.object.sample_points.size() != obj.samples.size()) {
+      throw InputError(a.map + ": generated with another object, hand or configuration than the ones given (grid or samples differ)");
+    }
+    if (a.pose) {
+      if (*a.pose < 0 || static_cast<std::size_t>(*a.pose) >= m.poses.size()) {
+        throw InputError("--pose = " + std::to_string(*a.pose) + ": the map has " + std::to_string(m.poses.size()) + " poses");
+      }
+      stored_index = *a.pose;
+    } else {
+      const Eigen::Vector3d ijk = parseVec3(a.voxel, "--voxel");
+      const Eigen::Vector3d r = ijk.array().round();
+      if (!(r - ijk).isZero(0.0) || r.minCoeff() < 0 || r.x() >= m.dims.nx || r.y() >= m.dims.ny || r.z() >= m.dims.nz) {
+        throw InputError("--voxel = '" + a.voxel + "': integers inside the grid " + std::to_string(m.dims.nx) + " x " +
+                         std::to_string(m.dims.ny) + " x " + std::to_string(m.dims.nz) + " required");
+      }
+      const std::size_t v = m.dims.index(static_cast<std::int32_t>(r.x()), static_cast<std::int32_t>(r.y()), static_cast<std::int32_t>(r.z()));
+      const long long n = a.index.value_or(0);
+      if (n < 0 || static_cast<std::uint64_t>(n) >= m.voxel_count[v]) {
+        throw InputError("--index = " + std::to_string(n) + ": voxel " + a.voxel + " holds " + std::to_string(m.voxel_count[v]) + " poses");
+      }
+      stored_index = static_cast<long long>(m.voxel_first[v]) + n;
+    }
+    stored = m.poses[static_cast<std::size_t>(stored_index)];
+    position = stored->position.cast<double>();
+    orientation = stored->orientation.cast<double>();
+  } else {
+    position = parseVec3(a.position, "--position");
+    orientation = parseQuat(a.orientation, "--orientation");
+  }
+  const Eigen::Vector3d g = (position - grid.origin) / grid.sigma;
+  const Eigen::Vector3d cell = g.array().floor();
+  if (cell.minCoeff() < 0 || cell.x() >= grid.dims.nx || cell.y() >= grid.dims.ny || cell.z() >= grid.dims.nz) {
+    throw InputError("--position " + vec(position) + ": outside the map grid");
+  }
+  const std::size_t v = grid.dims.index(static_cast<std::int32_t>(cell.x()), static_cast<std::int32_t>(cell.y()), static_cast<std::int32_t>(cell.z()));
+  const Eigen::Vector3d centre = grid.voxelCenter(v);
+  if ((centre - position).norm() > 1e-4) {
+    throw InputError("--position " + vec(position) + ": the generator evaluates voxel centres; the nearest is " + vec(centre) +
+                     " (voxel " + std::to_string(static_cast<long>(cell.x())) + "," + std::to_string(static_cast<long>(cell.y())) + "," +
+                     std::to_string(static_cast<long>(cell.z())) + ")");
+  }
+  const auto oi = ev.findOrientation(orientation, 1e-4);
+  if (!oi) throw InputError("--orientation: not one of the " + std::to_string(ev.orientationCount()) + " orientations of the configured set (within 1e-4 rad)");
+
+  auto scratch = ev.makeScratch();
+  generate::PoseTrace tr;
+  map::PoseRecord rec;
+  generate::PoseStatus st = generate::PoseStatus::Unreachable;
+  const bool voxel_ok = ev.prepareVoxel(*scratch, v);
+  if (voxel_ok) st = ev.evaluate(*scratch, *oi, &rec, &tr, false, true);
+  const bool agrees = stored && st == generate::PoseStatus::Valid && rec == *stored;
+
+  const auto ijk = grid.dims.ijk(v);
+  const Eigen::Quaterniond qs = ev.orientation(*oi);
+  const std::vector<int>& fingers = ev.fingers();
+  if (a.json) {
+    json::Array reach, contacts, ik, parts, icr;
+    for (std::size_t f = 0; f < tr.reachable.size(); ++f) {
+      reach.push_back(json::Object{{"finger", hand.fingers[static_cast<std::size_t>(fingers[f])].name}, {"samples", tr.reachable[f]}});
+    }
+    for (std::size_t f = 0; f < tr.contacts.size(); ++f) {
+      const auto s = tr.contacts[f];
+      contacts.push_back(json::Object{{"finger", hand.fingers[static_cast<std::size_t>(fingers[f])].name},
+                                      {"sample", s},
+                                      {"point", toJson(obj.samples.points[s])},
+                                      {"normal", toJson(obj.samples.normals[s])}});
+    }
+    for (std::size_t f = 0; f < tr.ik.size(); ++f) {
+      json::Array q;
+      for (int k = 0; k < tr.q[f].size(); ++k) q.push_back(tr.q[f][k]);
+      ik.push_back(json::Object{{"finger", hand.fingers[static_cast<std::size_t>(fingers[f])].name},
+                                {"status", hand::toString(tr.ik[f])},
+                                {"residual", tr.ik_residual[f]},
+                                {"q", q}});
+    }
+    for (const auto& p : tr.parts) {
+      parts.push_back(json::Object{{"part", p.name}, {"kind", collision::toString(p.kind)}, {"collides", p.collides}, {"clearance", p.clearance}});
+    }
+    for (std::size_t f = 0; f < tr.icr_samples.size(); ++f) {
+      icr.push_back(json::Object{{"finger", hand.fingers[static_cast<std::size_t>(fingers[f])].name}, {"samples", tr.icr_samples[f]}, {"area", tr.icr_area[f]}});
+    }
+    json::Object out{{"status", generate::toString(st)},
+                     {"voxel", json::Object{{"index", v}, {"ijk", json::Array{ijk[0], ijk[1], ijk[2]}}, {"centre", toJson(centre)}}},
+                     {"orientation", json::Object{{"index", *oi}, {"q", json::Array{qs.w(), qs.x(), qs.y(), qs.z()}}}},
+                     {"voxel_in_reach", voxel_ok},
+                     {"workspaces_reach_object", tr.workspaces_reach_object},
+                     {"reachable", reach},
+                     {"palm", !tr.palm_checked ? json::Value(nullptr) : json::Value(tr.palm_clear ? "clear" : "collides")},
+                     {"prototype", json::Object{{"found", tr.prototype_found}, {"epsilon", tr.epsilon}, {"contacts", contacts}}},
+                     {"ik", ik},
+                     {"collision", !tr.collision_checked ? json::Value(nullptr)
+                                                         : json::Value(json::Object{{"verdict", collision::toString(tr.collision.verdict)},
+                                                                                    {"part", tr.collision_part},
+                                                                                    {"other", tr.collision_other}})},
+                     {"parts", parts},
+                     {"icr", icr}};
+    if (stored) {
+      out.emplace_back("stored_pose", stored_index);
+      out.emplace_back("stored_epsilon", static_cast<double>(stored->epsilon));
+      out.emplace_back("agrees_with_map", agrees);
+    }
+    printJson(out);
+  } else {
+    std::printf("pose: voxel (%zu, %zu, %zu) centre %s, orientation %zu q = (%.6f, %.6f, %.6f, %.6f)\n", ijk[0], ijk[1], ijk[2],
+                vec(centre).c_str(), *oi, qs.w(), qs.x(), qs.y(), qs.z());
+    if (!voxel_ok) std::printf("  voxel: out of reach (some finger reaches no sample from it at any orientation)\n");
+    if (voxel_ok) {
+      std::printf("  1 workspaces reach the object's box: %s\n", tr.workspaces_reach_object ? "yes" : "no");
+      for (std::size_t f = 0; f < tr.reachable.size(); ++f) {
+        std::printf("  2 reachable samples, %-8s %zu\n", hand.fingers[static_cast<std::size_t>(fingers[f])].name.c_str(), tr.reachable[f]);
+      }
+      if (tr.palm_checked) std::printf("  3 palm: %s\n", tr.palm_clear ? "clear" : "collides with the object");
+      if (tr.palm_clear) std::printf("  4 prototype: %s", tr.prototype_found ? "found" : "no force-closure grasp found\n");
+      if (tr.prototype_found) {
+        std::printf(", epsilon %.6g\n", tr.epsilon);
+        for (std::size_t f = 0; f < tr.contacts.size(); ++f) {
+          const auto s = tr.contacts[f];
+          std::printf("      %-8s sample %u at %s normal %s\n", hand.fingers[static_cast<std::size_t>(fingers[f])].name.c_str(), s,
+                      vec(obj.samples.points[s]).c_str(), vec(obj.samples.normals[s]).c_str());
+        }
+      }
+      for (std::size_t f = 0; f < tr.ik.size(); ++f) {
+        std::printf("  5 IK %-8s %s, residual %.2e m, q =", hand.fingers[static_cast<std::size_t>(fingers[f])].name.c_str(),
+                    hand::toString(tr.ik[f]), tr.ik_residual[f]);
+        for (int k = 0; k < tr.q[f].size(); ++k) std::printf(" %.4f", tr.q[f][k]);
+        std::printf("\n");
+      }
+      if (tr.collision_checked) {
+        std::printf("  6 whole hand at q_goal: %s", collision::toString(tr.collision.verdict));
+        if (!tr.collision_part.empty()) std::printf(" (%s%s%s)", tr.collision_part.c_str(), tr.collision_other.empty() ? "" : " and ",
+                                                    tr.collision_other.c_str());
+        std::printf("\n");
+        for (const auto& p : tr.parts) {
+          std::printf("      %-18s %-9s %s clearance %+.4f m\n", p.name.c_str(), collision::toString(p.kind),
+                      p.collides ? "COLLIDES" : "clear   ", p.clearance);
+        }
+      }
+      for (std::size_t f = 0; f < tr.icr_samples.size(); ++f) {
+        std::printf("  7 reachable ICR %-8s %zu samples, %.3g m^2\n", hand.fingers[static_cast<std::size_t>(fingers[f])].name.c_str(),
+                    tr.icr_samples[f], tr.icr_area[f]);
+      }
+    }
+    std::printf("verdict: %s\n", generate::toString(st));
+    if (stored) {
+      std::printf("map: pose %lld (epsilon %.6g): %s\n", stored_index, static_cast<double>(stored->epsilon),
+                  agrees ? "the stored record equals this evaluation" : "the stored record differs from this evaluation");
+    }
+  }
+  return stored && !agrees ? 1 : kExitOk;
+}
+
+}  // namespace
+
+void addPoseCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners) {
+  static PoseArgs p;
+  CLI::App* pc = app.add_subcommand("pose", "Explain one hand pose: every stage of the generator's per-pose pipeline and its verdict");
+  pc->add_option("--object", p.object, "Object mesh or point cloud")->required();
+  pc->add_option("--hand", p.hand, "Hand description (YAML)")->required();
+  pc->add_option("--config", p.config, "Generation configuration (YAML) the map was made with");
+  pc->add_option("--scale", p.scale, "Scale of the object file's coordinates");
+  pc->add_option("--position", p.position, "Hand frame position x,y,z (m, a voxel centre of the grid)");
+  pc->add_option("--orientation", p.orientation, "Hand orientation qw,qx,qy,qz (one of the configured set)");
+  pc->add_option("--map", p.map, "Take the pose from this map (exit 1 when the stored record differs from the evaluation)");
+  pc->add_option("--voxel", p.voxel, "With --map: voxel i,j,k");
+  pc->add_option("--index", p.index, "With --map --voxel: pose index within the voxel (default 0)");
+  pc->add_option("--pose", p.pose, "With --map: global pose index");
+  pc->add_flag("--json", p.json, "Machine-readable output");
+  runners.emplace_back(pc, [] { return runPose(p); });
+}
+
+}  // namespace graspmap::app

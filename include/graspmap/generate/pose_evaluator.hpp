@@ -1,0 +1,107 @@
+#pragma once
+/// The generator's per-pose pipeline as named stages (docs/map-generation.md): setup (grid,
+/// orientations, workspaces, candidate cells, collider) once; then, per hand pose, the verdict of
+/// each stage — workspaces reach the object, palm clear, reachable samples per finger, prototype
+/// force-closure grasp, IK per finger, the whole hand against the object and itself, reachable ICR —
+/// returned as a status and, for a valid pose, its record. generateMap accumulates these;
+/// `graspmap pose` prints them.
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "graspmap/collision/hand_collision.hpp"
+#include "graspmap/generate/generate.hpp"
+#include "graspmap/hand/hand_model.hpp"
+#include "graspmap/hand/kinematics.hpp"
+#include "graspmap/map/map_file.hpp"
+#include "graspmap/object/object_model.hpp"
+
+namespace graspmap::generate {
+
+/// Outcome of one hand pose, in pipeline order (the first stage that rejects it).
+enum class PoseStatus : std::uint8_t {
+  Valid,
+  Unreachable,         ///< some finger reaches no surface sample
+  PalmCollision,       ///< a palm box, or a finger at rest, meets the object
+  NoForceClosure,      ///< the prototype search found no force-closure grasp
+  IkFailed,            ///< a finger cannot put its fingertip on its contact
+  LinkCollision,       ///< a phalanx meets the object
+  FingertipCollision,  ///< a fingertip sphere penetrates the object (beyond the contact tolerance)
+  FingersCollide,      ///< two fingers meet
+  IcrFailed,           ///< the reachable ICR could not be built around the prototype
+};
+[[nodiscard]] const char* toString(PoseStatus s) noexcept;
+
+/// What each stage saw (filled by evaluate() when asked; stages not reached stay empty).
+struct PoseTrace {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
+  bool workspaces_reach_object = false;
+  bool palm_checked = false;
+  bool palm_clear = false;
+  std::vector<std::size_t> reachable;  ///< per participating finger: reachable samples
+  int attempts = 0;                     ///< prototype searches run (candidates removed in between)
+  bool prototype_found = false;         ///< in the last attempt
+  std::vector<std::uint32_t> contacts;  ///< per participating finger: sample index
+  double epsilon = 0.0;
+  std::vector<hand::IkStatus> ik;       ///< per participating finger (up to the first failure)
+  std::vector<double> ik_residual;      ///< m
+  std::vector<Eigen::VectorXd> q;       ///< per participating finger, rad
+  bool collision_checked = false;
+  collision::CheckResult collision;
+  std::string collision_part, collision_other;  ///< names of the failing part(s)
+  std::vector<collision::PartReport> parts;     ///< every part's clearance (when requested)
+  std::vector<std::size_t> icr_samples;
+  std::vector<double> icr_area;
+};
+
+/// Immutable after construction; evaluate() may run from many threads at once.
+class PoseEvaluator {
+ public:
+  /// The setup stage: validates the options and resolves the fingers (throws InputError). Keeps a
+  /// copy of the hand; `object` must outlive the evaluator.
+  PoseEvaluator(const object::ObjectModel& object, const hand::HandModel& hand, const GenerateOptions& options);
+  ~PoseEvaluator();
+  PoseEvaluator(const PoseEvaluator&) = delete;
+  PoseEvaluator& operator=(const PoseEvaluator&) = delete;
+
+  /// The map's grid (origin, sigma, dims), fingers, object and hand records; no poses.
+  [[nodiscard]] const map::GraspMap& emptyMap() const;
+  /// Voxels within the hand's reach of the object, ascending.
+  [[nodiscard]] const std::vector<std::size_t>& nearVoxels() const;
+  [[nodiscard]] std::size_t orientationCount() const;
+  [[nodiscard]] Eigen::Quaterniond orientation(std::size_t index) const;
+  /// Index of the set's orientation equal to q up to `tolerance` rad (either sign of q), if any.
+  [[nodiscard]] std::optional<std::size_t> findOrientation(const Eigen::Quaterniond& q, double tolerance = 1e-5) const;
+  [[nodiscard]] const hand::HandModel& hand() const;
+  [[nodiscard]] const object::ObjectModel& object() const;
+  [[nodiscard]] const collision::ObjectCollider& collider() const;
+  /// Hand finger index of each participating finger (GenerateOptions::fingers order).
+  [[nodiscard]] const std::vector<int>& fingers() const;
+
+  /// Per-thread scratch memory (one per worker).
+  class Scratch;
+  struct ScratchDeleter {
+    void operator()(Scratch* s) const noexcept;
+  };
+  using ScratchPtr = std::unique_ptr<Scratch, ScratchDeleter>;
+  [[nodiscard]] ScratchPtr makeScratch() const;
+  /// Per-voxel stage: prepares the scratch for voxel v; false when no orientation can reach the
+  /// object from it (every one of its poses is Unreachable).
+  bool prepareVoxel(Scratch& scratch, std::size_t voxel) const;
+  /// Per-pose stage for the voxel last prepared: exactly what generateMap stores or counts.
+  /// `brute_candidates`: test every sample for reachability (the oracle of the cell lists).
+  /// `report_parts`: fill trace->parts with every part's clearance (slow: for diagnostics).
+  PoseStatus evaluate(Scratch& scratch, std::size_t orientation, map::PoseRecord* record, PoseTrace* trace = nullptr,
+                      bool brute_candidates = false, bool report_parts = false) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace graspmap::generate

@@ -1,0 +1,143 @@
+#pragma once
+// Private to lib/collision: the signed-distance grid that pre-filters the exact collision tests.
+
+#include <tbb/parallel_for.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "graspmap/object/object_model.hpp"
+
+namespace graspmap::collision::detail {
+
+/// Signed distance field on a regular grid (trilinear); +infinity far outside the grid.
+class DistanceField {
+ public:
+  DistanceField() = default;
+  DistanceField(const object::ObjectModel& m, double res, double margin) : res_(res), margin_(margin) {
+    lo_ = m.bbox.min() - Eigen::Vector3d::Constant(margin);
+    const Eigen::Vector3d size = m.bbox.sizes() + Eigen::Vector3d::Constant(2 * margin);
+    for (int k = 0; k < 3; ++k) n_[k] = static_cast<int>(std::ceil(size[k] / res)) + 1;
+    v_.resize(static_cast<std::size_t>(n_[0]) * n_[1] * n_[2]);
+    const bool exact = m.watertight && m.distance;
+    if (exact) {
+      buildFromMesh(*m.distance);
+      return;
+    }
+    tbb::parallel_for(0, n_[2], [&](int k) {
+      for (int j = 0; j < n_[1]; ++j)
+        for (int i = 0; i < n_[0]; ++i) {
+          const Eigen::Vector3d q = lo_ + res_ * Eigen::Vector3d(i, j, k);
+          // Clouds and open meshes: nearest sample, sign from its outward normal.
+          double best = std::numeric_limits<double>::infinity();
+          std::size_t bi = 0;
+          for (std::size_t s = 0; s < m.samples.size(); ++s) {
+            const double dd = (m.samples.points[s] - q).squaredNorm();
+            if (dd < best) {
+              best = dd;
+              bi = s;
+            }
+          }
+          double d = std::sqrt(best);
+          if ((q - m.samples.points[bi]).dot(m.samples.normals[bi]) < 0.0) d = -d;
+          v_[index(i, j, k)] = static_cast<float>(d);
+        }
+    });
+  }
+
+  /// Watertight mesh: exact unsigned distance at every node; the exact inside test only where
+  /// needed. A node's sign is copied to a grid neighbour when either node's distance exceeds the
+  /// edge length (the segment between them cannot cross the surface); signs flood from nodes
+  /// decided exactly, one exact test per component the flood cannot cross into, plus one at
+  /// every node next to the surface. The values equal signedDistance() at every node.
+  void buildFromMesh(const object::MeshDistance& dist) {
+    const std::size_t total = v_.size();
+    std::vector<double> d(total);
+    tbb::parallel_for(0, n_[2], [&](int k) {
+      for (int j = 0; j < n_[1]; ++j)
+        for (int i = 0; i < n_[0]; ++i) d[index(i, j, k)] = dist.distance(lo_ + res_ * Eigen::Vector3d(i, j, k));
+    });
+    // Nodes next to the surface: every decision there is exact (in parallel).
+    std::vector<std::int8_t> sign(total, 0);  // +1 outside, -1 inside, 0 undecided
+    tbb::parallel_for(std::size_t{0}, total, [&](std::size_t c) {
+      if (d[c] <= res_) sign[c] = dist.inside(lo_ + res_ * coords(c).cast<double>()) ? -1 : 1;
+    });
+    std::vector<std::size_t> stack;
+    for (std::size_t start = 0; start < total; ++start) {
+      if (sign[start] != 0) continue;
+      sign[start] = dist.inside(lo_ + res_ * coords(start).cast<double>()) ? -1 : 1;
+      stack.assign(1, start);
+      while (!stack.empty()) {
+        const std::size_t c = stack.back();
+        stack.pop_back();
+        const Eigen::Vector3i a = coords(c);
+        for (int axis = 0; axis < 3; ++axis)
+          for (int step : {-1, 1}) {
+            Eigen::Vector3i b = a;
+            b[axis] += step;
+            if (b[axis] < 0 || b[axis] >= n_[axis]) continue;
+            const std::size_t nb = index(b.x(), b.y(), b.z());
+            if (sign[nb] != 0 || !(d[c] > res_ || d[nb] > res_)) continue;
+            sign[nb] = sign[c];
+            stack.push_back(nb);
+          }
+      }
+    }
+    for (std::size_t c = 0; c < total; ++c) v_[c] = static_cast<float>(sign[c] < 0 ? -d[c] : d[c]);
+  }
+
+  [[nodiscard]] Eigen::Vector3i coords(std::size_t c) const {
+    const auto nx = static_cast<std::size_t>(n_[0]), ny = static_cast<std::size_t>(n_[1]);
+    return {static_cast<int>(c % nx), static_cast<int>((c / nx) % ny), static_cast<int>(c / (nx * ny))};
+  }
+
+  [[nodiscard]] double operator()(const Eigen::Vector3d& p) const {
+    const Eigen::Vector3d g = (p - lo_) / res_;
+    const int i = static_cast<int>(std::floor(g.x())), j = static_cast<int>(std::floor(g.y())),
+              k = static_cast<int>(std::floor(g.z()));
+    if (i < 0 || j < 0 || k < 0 || i >= n_[0] - 1 || j >= n_[1] - 1 || k >= n_[2] - 1) {
+      return std::numeric_limits<double>::infinity();
+    }
+    const double fx = g.x() - i, fy = g.y() - j, fz = g.z() - k;
+    double acc = 0.0;
+    for (int c = 0; c < 8; ++c) {
+      const int di = c & 1, dj = (c >> 1) & 1, dk = (c >> 2) & 1;
+      const double w = (di ? fx : 1 - fx) * (dj ? fy : 1 - fy) * (dk ? fz : 1 - fz);
+      acc += w * v_[index(i + di, j + dj, k + dk)];
+    }
+    return acc;
+  }
+
+  /// Sound bounds lo <= sd(p) <= hi of the true signed distance, for a grid built from a
+  /// watertight mesh (exact node values). Trilinear interpolation of a 1-Lipschitz function errs by
+  /// at most sum_i w_i |p - x_i| <= sqrt(sum_i w_i |p - x_i|^2) = res sqrt(sum_k f_k (1 - f_k))
+  /// <= res sqrt(3) / 2 (docs/collision.md); outside the grid p lies at least `margin` from the
+  /// object's box, so sd(p) >= margin there.
+  void bounds(const Eigen::Vector3d& p, double& lo, double& hi) const {
+    const double v = (*this)(p);
+    if (!std::isfinite(v)) {
+      lo = margin_;
+      hi = std::numeric_limits<double>::infinity();
+      return;
+    }
+    const double e = 0.5 * std::sqrt(3.0) * res_ + 1e-6;  // + float rounding of the node values
+    lo = v - e;
+    hi = v + e;
+  }
+
+ private:
+  [[nodiscard]] std::size_t index(int i, int j, int k) const {
+    return static_cast<std::size_t>(i) + static_cast<std::size_t>(n_[0]) * (static_cast<std::size_t>(j) + static_cast<std::size_t>(n_[1]) * k);
+  }
+  double res_ = 1.0;
+  double margin_ = 0.0;
+  Eigen::Vector3d lo_ = Eigen::Vector3d::Zero();
+  int n_[3] = {0, 0, 0};
+  std::vector<float> v_;
+};
+
+
+}  // namespace graspmap::collision::detail

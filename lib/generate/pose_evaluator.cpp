@@ -1,0 +1,681 @@
+#include "graspmap/generate/pose_evaluator.hpp"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "graspmap/core/error.hpp"
+#include "graspmap/grasp/icr.hpp"
+#include "graspmap/grasp/prototype.hpp"
+#include "graspmap/hand/workspace.hpp"
+#include "graspmap/map/orientations.hpp"
+#include "graspmap/object/neighbours.hpp"
+
+namespace graspmap::generate {
+
+const char* toString(PoseStatus s) noexcept {
+  switch (s) {
+    case PoseStatus::Valid: return "valid";
+    case PoseStatus::Unreachable: return "unreachable";
+    case PoseStatus::PalmCollision: return "palm_collision";
+    case PoseStatus::NoForceClosure: return "no_force_closure";
+    case PoseStatus::IkFailed: return "ik_failed";
+    case PoseStatus::LinkCollision: return "link_collision";
+    case PoseStatus::FingertipCollision: return "fingertip_collision";
+    case PoseStatus::FingersCollide: return "fingers_collide";
+    case PoseStatus::IcrFailed: return "icr_failed";
+  }
+  return "?";
+}
+
+namespace {
+
+std::uint64_t mix(std::uint64_t a, std::uint64_t b) {
+  std::uint64_t z = a ^ (b + 0x9E3779B97F4A7C15ull + (a << 6) + (a >> 2));
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+Eigen::AlignedBox3d transformedBox(const Eigen::Isometry3d& T, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  Eigen::AlignedBox3d out;
+  for (int c = 0; c < 8; ++c) {
+    out.extend(T * Eigen::Vector3d((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(), (c & 4) ? hi.z() : lo.z()));
+  }
+  return out;
+}
+
+/// Spheres covering the hand with its participating fingers open (q = 0) and the others at rest:
+/// the runtime's collision proxy (docs/collision.md). Capsules: spheres of the capsule's radius
+/// every radius / 2 along the axis; boxes: spheres of the smallest half extent on the inner
+/// lattice, every half of that radius.
+std::vector<Eigen::Vector4f> proxySpheres(const hand::HandModel& hand, const std::vector<int>& fingers) {
+  std::vector<Eigen::VectorXd> q(hand.fingers.size());
+  for (int f : fingers) q[static_cast<std::size_t>(f)] = Eigen::VectorXd::Zero(hand.fingers[static_cast<std::size_t>(f)].dofs());
+  const auto parts = collision::placeHand(hand, Eigen::Isometry3d::Identity(), q, {});
+  std::vector<Eigen::Vector4f> out;
+  for (const auto& p : parts) {
+    if (p.kind == collision::PartKind::Palm) {
+      const double r = p.half.minCoeff();
+      int n[3];
+      for (int k = 0; k < 3; ++k) n[k] = std::max(0, static_cast<int>(std::ceil((p.half[k] - r) / (0.5 * r))));
+      for (int i = -n[0]; i <= n[0]; ++i)
+        for (int j = -n[1]; j <= n[1]; ++j)
+          for (int k = -n[2]; k <= n[2]; ++k) {
+            Eigen::Vector3d u(n[0] ? (p.half.x() - r) * i / n[0] : 0.0, n[1] ? (p.half.y() - r) * j / n[1] : 0.0,
+                              n[2] ? (p.half.z() - r) * k / n[2] : 0.0);
+            const Eigen::Vector3d c = p.box * u;
+            out.emplace_back(static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z()), static_cast<float>(r));
+          }
+      continue;
+    }
+    const double len = (p.b - p.a).norm();
+    const int k = std::max(1, static_cast<int>(std::ceil(len / (0.5 * p.radius))));
+    for (int i = 0; i <= k; ++i) {
+      const Eigen::Vector3d c = p.a + (p.b - p.a) * (static_cast<double>(i) / k);
+      out.emplace_back(static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z()), static_cast<float>(p.radius));
+      if (len == 0.0) break;
+    }
+  }
+  return out;
+}
+
+/// Per orientation and finger: the cells touched by the rotated workspace, as 64-bit masks over x
+/// within rows (z, y) of a window of (2 rc + 1)^3 cells around the voxel centre.
+struct RowBits {
+  std::uint32_t word;  ///< ((dz + rc) * wn + (dy + rc)) * nw + x word
+  std::int16_t x0;     ///< dx of bit 0
+  std::int8_t dy, dz;
+  std::uint64_t mask;
+};
+
+}  // namespace
+
+struct PoseEvaluator::Impl {
+  const object::ObjectModel* obj = nullptr;
+  const hand::HandModel* hand = nullptr;  ///< points to hand_copy
+  hand::HandModel hand_copy;
+  GenerateOptions opt;
+  std::vector<int> finger_idx;
+  std::size_t F = 0;
+  std::vector<hand::FingertipWorkspace> ws;
+  double reach = 0.0;
+  map::GraspMap empty;
+  Eigen::Vector3d lo = Eigen::Vector3d::Zero();
+  std::vector<std::size_t> near;
+  std::vector<Eigen::Quaterniond> orientations;
+  std::vector<Eigen::Matrix3d> rot;
+  std::vector<Eigen::AlignedBox3d> rel_boxes;
+  std::vector<double> shell_lo, shell_hi;
+  std::vector<Eigen::Vector3d> tips;
+  double h = 0.0;
+  Eigen::Vector3i cell_lo = Eigen::Vector3i::Zero(), cell_n = Eigen::Vector3i::Zero();
+  std::vector<std::uint32_t> cell_first, cell_ids;
+  std::vector<Eigen::Vector3i> tip_cell_coords;
+  std::vector<Eigen::Vector3d> tip_cell_centres;
+  double cell_radius = 0.0;
+  std::vector<std::vector<RowBits>> rel_rows;
+  bool cell_lists = false;
+  int rc = 0, wn = 0, nw = 0;
+  Eigen::AlignedBox3d reach_box;
+  std::unique_ptr<collision::ObjectCollider> collider;
+  object::NeighbourGraph graph;
+  grasp::IcrProblem problem;
+  grasp::ContactModel contact;
+  collision::CheckOptions check;
+
+  [[nodiscard]] Eigen::Vector3i cellOf(const Eigen::Vector3d& p) const {
+    return {static_cast<int>(std::floor((p.x() - lo.x()) / h)), static_cast<int>(std::floor((p.y() - lo.y()) / h)),
+            static_cast<int>(std::floor((p.z() - lo.z()) / h))};
+  }
+  [[nodiscard]] std::size_t cellIndex(const Eigen::Vector3i& a) const {
+    return static_cast<std::size_t>(a.x() - cell_lo.x()) +
+           static_cast<std::size_t>(cell_n.x()) * (static_cast<std::size_t>(a.y() - cell_lo.y()) +
+                                                   static_cast<std::size_t>(cell_n.y()) * static_cast<std::size_t>(a.z() - cell_lo.z()));
+  }
+};
+
+class PoseEvaluator::Scratch {
+ public:
+  std::vector<std::vector<std::uint32_t>> cand;
+  std::vector<std::size_t> order;
+  std::vector<Eigen::AlignedBox3d> boxes;
+  std::vector<double> overlap;
+  std::vector<std::vector<char>> allowed;
+  std::vector<std::uint64_t> occ;
+  std::vector<std::size_t> occ_set;
+  std::vector<Eigen::VectorXd> q_all;
+  std::vector<bool> in_contact;
+  std::vector<std::vector<std::uint32_t>> work;  ///< candidates left in the attempt loop
+  std::vector<std::vector<std::pair<std::uint32_t, Eigen::VectorXd>>> taken;  ///< contacts a finger can take, with q
+  std::vector<collision::Part> rest_parts, finger_parts;
+  std::size_t voxel = 0;
+  bool prepared = false;
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  Eigen::Vector3i corner = Eigen::Vector3i::Zero();
+};
+
+PoseEvaluator::PoseEvaluator(const object::ObjectModel& obj, const hand::HandModel& hand, const GenerateOptions& opt)
+    : impl_(std::make_unique<Impl>()) {
+  opt.validate();
+  Impl& s = *impl_;
+  s.obj = &obj;
+  s.hand_copy = hand;
+  s.hand = &s.hand_copy;
+  s.opt = opt;
+  for (const auto& name : opt.fingers) {
+    const int f = hand.fingerIndex(name);
+    if (f < 0) throw InputError("generate.fingers: the hand '" + hand.name + "' has no finger '" + name + "'");
+    if (std::find(s.finger_idx.begin(), s.finger_idx.end(), f) != s.finger_idx.end()) {
+      throw InputError("generate.fingers: finger '" + name + "' is listed twice");
+    }
+    s.finger_idx.push_back(f);
+  }
+  if (obj.samples.size() == 0) throw InputError(obj.name + ": the object has no surface samples");
+  const std::size_t F = s.F = s.finger_idx.size();
+  s.ws.resize(F);
+  tbb::parallel_for(std::size_t{0}, F, [&](std::size_t f) {
+    s.ws[f] = hand::computeWorkspace(hand.fingers[static_cast<std::size_t>(s.finger_idx[f])], {opt.workspace_resolution, 0.5});
+  });
+  for (std::size_t f = 0; f < F; ++f) {
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d a = s.ws[f].boundsMin(), b = s.ws[f].boundsMax();
+      s.reach = std::max(s.reach, Eigen::Vector3d((c & 1) ? b.x() : a.x(), (c & 2) ? b.y() : a.y(), (c & 4) ? b.z() : a.z()).norm());
+    }
+  }
+  s.reach += hand.fingertip_radius;
+
+  // Grid over the object's bounding box grown by the hand's reach.
+  map::GraspMap& m = s.empty;
+  m.sigma = opt.sigma;
+  s.lo = obj.bbox.min() - Eigen::Vector3d::Constant(s.reach);
+  const Eigen::Vector3d size = obj.bbox.sizes() + Eigen::Vector3d::Constant(2 * s.reach);
+  m.dims = {static_cast<std::int32_t>(std::ceil(size.x() / opt.sigma)), static_cast<std::int32_t>(std::ceil(size.y() / opt.sigma)),
+            static_cast<std::int32_t>(std::ceil(size.z() / opt.sigma))};
+  m.origin = s.lo;
+  if (m.dims.size() > 50'000'000) {
+    throw InputError("generate.sigma = " + std::to_string(opt.sigma) + ": grid of " + std::to_string(m.dims.size()) + " voxels is too large");
+  }
+  const std::size_t N = m.dims.size();
+  m.voxel_first.assign(N, 0);
+  m.voxel_count.assign(N, 0);
+  for (std::size_t f = 0; f < F; ++f) {
+    m.fingers.push_back(opt.fingers[f]);
+    m.finger_dofs.push_back(static_cast<std::uint32_t>(hand.fingers[static_cast<std::size_t>(s.finger_idx[f])].dofs()));
+  }
+  m.object.center_of_mass = obj.center_of_mass;
+  m.object.gravity = obj.gravity;
+  m.object.cylinder_radius = obj.cylinder.radius;
+  m.object.cylinder_h_top = obj.cylinder.h_top;
+  m.object.cylinder_h_bottom = obj.cylinder.h_bottom;
+  m.object.bbox_min = obj.bbox.min();
+  m.object.bbox_max = obj.bbox.max();
+  m.object.torque_scale = obj.torque_scale;
+  for (std::size_t smp = 0; smp < obj.samples.size(); ++smp) {
+    m.object.sample_points.push_back(obj.samples.points[smp].cast<float>());
+    m.object.sample_normals.push_back(obj.samples.normals[smp].cast<float>());
+  }
+  m.hand.name = hand.name;
+  m.hand.tcp = hand.tcp;
+  m.hand.proxy_spheres = proxySpheres(hand, s.finger_idx);
+
+  for (std::size_t v = 0; v < N; ++v) {
+    if (obj.bbox.exteriorDistance(m.voxelCenter(v)) <= s.reach) s.near.push_back(v);
+  }
+  s.orientations = map::superFibonacci(opt.orientations);
+
+  double palm_margin = 0.0;
+  for (const auto& b : hand.palm) palm_margin = std::max(palm_margin, b.half_extents.norm());
+  s.collider = std::make_unique<collision::ObjectCollider>(
+      obj, collision::ColliderOptions{opt.sdf_resolution, std::max(0.03, palm_margin) + opt.sdf_resolution});
+  s.graph = object::buildNeighbourGraph(obj.samples.points, object::defaultNeighbourRadius(obj.samples.points));
+  s.problem = grasp::IcrProblem{&obj.samples, &s.graph, obj.center_of_mass, obj.torque_scale};
+  s.contact = grasp::ContactModel{opt.mu, opt.edges};
+
+  // Per orientation: the rotation and each finger's rotated workspace box (relative to the palm
+  // origin), so that a pose's boxes are a translation away.
+  const std::size_t O = s.orientations.size();
+  s.rot.resize(O);
+  s.rel_boxes.resize(O * F);
+  for (std::size_t oi = 0; oi < O; ++oi) {
+    s.rot[oi] = s.orientations[oi].toRotationMatrix();
+    Eigen::Isometry3d R = Eigen::Isometry3d::Identity();
+    R.linear() = s.rot[oi];
+    for (std::size_t f = 0; f < F; ++f) s.rel_boxes[oi * F + f] = transformedBox(R, s.ws[f].boundsMin(), s.ws[f].boundsMax());
+  }
+  // Per finger: the range of distances from the palm origin to any point of its workspace voxels.
+  // A fingertip centre outside that shell around a voxel centre is out of reach for every
+  // orientation (exact: the shell bounds whole voxel cubes, not their centres).
+  s.shell_lo.assign(F, std::numeric_limits<double>::infinity());
+  s.shell_hi.assign(F, 0.0);
+  for (std::size_t f = 0; f < F; ++f) {
+    const double hd = 0.5 * std::sqrt(3.0) * s.ws[f].resolution();
+    for (const auto& c : s.ws[f].occupiedCentres()) {
+      s.shell_lo[f] = std::min(s.shell_lo[f], std::max(0.0, c.norm() - hd));
+      s.shell_hi[f] = std::max(s.shell_hi[f], c.norm() + hd);
+    }
+  }
+  // Fingertip centres (p + r n per sample) bucketed into cells of edge h = sigma / 2 aligned with
+  // the map grid, so that every voxel centre is a cell corner and the cells around a voxel look
+  // the same from every voxel. Per orientation and finger, the cells (relative to the voxel
+  // centre) that the rotated workspace touches are listed once; a pose then tests only the
+  // fingertip centres in those cells (exact pruning: every reachable one lies in a listed cell).
+  const double tip_r = hand.fingertip_radius;
+  s.tips.resize(obj.samples.size());
+  for (std::size_t i = 0; i < s.tips.size(); ++i) s.tips[i] = obj.samples.points[i] + tip_r * obj.samples.normals[i];
+  s.h = 0.5 * opt.sigma;
+  s.cell_lo = Eigen::Vector3i::Constant(std::numeric_limits<int>::max());
+  Eigen::Vector3i cell_hi = -s.cell_lo;
+  for (const auto& t : s.tips) {
+    s.cell_lo = s.cell_lo.cwiseMin(s.cellOf(t));
+    cell_hi = cell_hi.cwiseMax(s.cellOf(t));
+  }
+  s.cell_n = (cell_hi - s.cell_lo).array() + 1;
+  s.cell_first.assign(static_cast<std::size_t>(s.cell_n.prod()) + 1, 0);
+  s.cell_ids.resize(s.tips.size());
+  {
+    std::vector<std::size_t> of(s.tips.size());
+    for (std::size_t i = 0; i < s.tips.size(); ++i) ++s.cell_first[(of[i] = s.cellIndex(s.cellOf(s.tips[i]))) + 1];
+    for (std::size_t c = 1; c < s.cell_first.size(); ++c) s.cell_first[c] += s.cell_first[c - 1];
+    std::vector<std::uint32_t> fill(s.cell_first.begin(), s.cell_first.end() - 1);
+    for (std::size_t i = 0; i < s.tips.size(); ++i) s.cell_ids[fill[of[i]]++] = static_cast<std::uint32_t>(i);  // ascending per cell
+  }
+  // The non-empty cells: integer coordinates (for the voxels' occupancy masks) and centres (for
+  // the voxels' distance-shell test).
+  for (std::size_t c = 0; c + 1 < s.cell_first.size(); ++c)
+    if (s.cell_first[c + 1] > s.cell_first[c]) {
+      const auto nx = static_cast<std::size_t>(s.cell_n.x()), ny = static_cast<std::size_t>(s.cell_n.y());
+      const Eigen::Vector3i a = s.cell_lo + Eigen::Vector3i(static_cast<int>(c % nx), static_cast<int>((c / nx) % ny), static_cast<int>(c / (nx * ny)));
+      s.tip_cell_coords.push_back(a);
+      s.tip_cell_centres.push_back(s.lo + s.h * (a.cast<double>().array() + 0.5).matrix());
+    }
+  s.cell_radius = 0.5 * std::sqrt(3.0) * s.h;
+  // Workspace voxels merged into cubes of about 5 mm (a whole number of voxels, so each voxel lies
+  // in one cube); a rotated cube is covered by its axis-aligned box.
+  s.rel_rows.resize(O * F);
+  {
+    std::vector<std::vector<Eigen::Vector3d>> cubes(F);
+    std::vector<double> cube_half(F);
+    for (std::size_t f = 0; f < F; ++f) {
+      const double rw = s.ws[f].resolution();
+      const double cw = rw * std::max(1.0, std::round(0.005 / rw));
+      cube_half[f] = 0.5 * cw;
+      std::vector<Eigen::Vector3i> keys;
+      for (const auto& c : s.ws[f].occupiedCentres()) {
+        keys.emplace_back(static_cast<int>(std::floor(c.x() / cw)), static_cast<int>(std::floor(c.y() / cw)), static_cast<int>(std::floor(c.z() / cw)));
+      }
+      std::sort(keys.begin(), keys.end(), [](const Eigen::Vector3i& a, const Eigen::Vector3i& b) {
+        return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+      });
+      keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+      for (const auto& k : keys) cubes[f].push_back(cw * (k.cast<double>().array() + 0.5).matrix());
+    }
+    // Offsets stay within the hand's reach: a dense window of (2 rc + 1)^3 cells marks them.
+    double cube_reach = 0.0;
+    for (std::size_t f = 0; f < F; ++f) cube_reach = std::max(cube_reach, std::sqrt(3.0) * cube_half[f]);
+    s.rc = static_cast<int>(std::ceil((s.reach + cube_reach) / s.h)) + 2;
+    // Offsets are stored in 8 bits: for a sigma so fine that the reach spans more than 127 cells
+    // (sigma below ~3 mm for this hand) the lists would also be very long, and every pose tests
+    // every sample instead (the same result).
+    s.cell_lists = s.rc <= 127;
+    s.wn = 2 * s.rc + 1;
+    s.nw = (s.wn + 63) / 64;
+    const int rc = s.rc, wn = s.wn, nw = s.nw;
+    const double h = s.h;
+    if (s.cell_lists) tbb::parallel_for(std::size_t{0}, O, [&](std::size_t oi) {
+      const Eigen::Matrix3d& R = s.rot[oi];
+      const Eigen::Matrix3d A = R.cwiseAbs();
+      std::vector<char> seen(static_cast<std::size_t>(wn) * wn * wn, 0);
+      std::vector<std::int32_t> marked;
+      for (std::size_t f = 0; f < F; ++f) {
+        const Eigen::Vector3d e = A * Eigen::Vector3d::Constant(cube_half[f]) + Eigen::Vector3d::Constant(1e-9);
+        marked.clear();
+        for (const auto& w : cubes[f]) {
+          const Eigen::Vector3d c = R * w;
+          const Eigen::Vector3d a = ((c - e) / h).array().floor(), b = ((c + e) / h).array().floor();
+          for (int z = static_cast<int>(a.z()); z <= static_cast<int>(b.z()); ++z)
+            for (int y = static_cast<int>(a.y()); y <= static_cast<int>(b.y()); ++y)
+              for (int x = static_cast<int>(a.x()); x <= static_cast<int>(b.x()); ++x) {
+                const std::int32_t idx = ((z + rc) * wn + (y + rc)) * wn + (x + rc);  // (z, y, x) order
+                if (!seen[static_cast<std::size_t>(idx)]) {
+                  seen[static_cast<std::size_t>(idx)] = 1;
+                  marked.push_back(idx);
+                }
+              }
+        }
+        std::sort(marked.begin(), marked.end());
+        auto& out = s.rel_rows[oi * F + f];
+        for (const std::int32_t idx : marked) {
+          seen[static_cast<std::size_t>(idx)] = 0;
+          const int row = idx / wn, bx = idx % wn;
+          const auto word = static_cast<std::uint32_t>(row * nw + bx / 64);
+          if (out.empty() || out.back().word != word) {
+            out.push_back({word, static_cast<std::int16_t>((bx / 64) * 64 - rc), static_cast<std::int8_t>(row % wn - rc),
+                           static_cast<std::int8_t>(row / wn - rc), 0});
+          }
+          out.back().mask |= std::uint64_t{1} << (bx % 64);
+        }
+      }
+    });
+  }
+  s.reach_box = obj.bbox;
+  s.reach_box.min().array() -= hand.fingertip_radius;
+  s.reach_box.max().array() += hand.fingertip_radius;
+}
+
+PoseEvaluator::~PoseEvaluator() = default;
+
+const map::GraspMap& PoseEvaluator::emptyMap() const { return impl_->empty; }
+const std::vector<std::size_t>& PoseEvaluator::nearVoxels() const { return impl_->near; }
+std::size_t PoseEvaluator::orientationCount() const { return impl_->orientations.size(); }
+Eigen::Quaterniond PoseEvaluator::orientation(std::size_t i) const { return impl_->orientations.at(i); }
+const hand::HandModel& PoseEvaluator::hand() const { return *impl_->hand; }
+const object::ObjectModel& PoseEvaluator::object() const { return *impl_->obj; }
+const collision::ObjectCollider& PoseEvaluator::collider() const { return *impl_->collider; }
+const std::vector<int>& PoseEvaluator::fingers() const { return impl_->finger_idx; }
+
+std::optional<std::size_t> PoseEvaluator::findOrientation(const Eigen::Quaterniond& q, double tolerance) const {
+  const Eigen::Quaterniond u = q.normalized();
+  for (std::size_t i = 0; i < impl_->orientations.size(); ++i)
+    if (impl_->orientations[i].angularDistance(u) <= tolerance) return i;
+  return std::nullopt;
+}
+
+void PoseEvaluator::ScratchDeleter::operator()(Scratch* s) const noexcept { delete s; }
+
+PoseEvaluator::ScratchPtr PoseEvaluator::makeScratch() const {
+  const Impl& s = *impl_;
+  ScratchPtr sc(new Scratch());
+  sc->cand.resize(s.F);
+  sc->work.resize(s.F);
+  sc->taken.resize(s.F);
+  sc->order.resize(s.F);
+  sc->boxes.resize(s.F);
+  sc->overlap.resize(s.F);
+  sc->allowed.assign(s.F, std::vector<char>(s.obj->samples.size(), 0));
+  if (s.cell_lists) sc->occ.assign(static_cast<std::size_t>(s.wn) * static_cast<std::size_t>(s.wn) * static_cast<std::size_t>(s.nw), 0);
+  sc->q_all.resize(s.hand->fingers.size());
+  sc->in_contact.assign(s.hand->fingers.size(), false);
+  for (int f : s.finger_idx) sc->in_contact[static_cast<std::size_t>(f)] = true;
+  return sc;
+}
+
+bool PoseEvaluator::prepareVoxel(Scratch& sc, std::size_t v) const {
+  const Impl& s = *impl_;
+  if (v >= s.empty.dims.size()) throw InputError("voxel " + std::to_string(v) + " is outside the grid");
+  sc.voxel = v;
+  sc.prepared = true;
+  sc.centre = s.empty.voxelCenter(v);
+  // The voxel centre is the corner (2i+1, 2j+1, 2k+1) of the fingertip cells.
+  const auto ijk = s.empty.dims.ijk(v);
+  sc.corner = Eigen::Vector3i(2 * static_cast<int>(ijk[0]) + 1, 2 * static_cast<int>(ijk[1]) + 1, 2 * static_cast<int>(ijk[2]) + 1);
+  // This voxel's window: which cells around it hold fingertip centres.
+  if (s.cell_lists) {
+    for (const std::size_t w : sc.occ_set) sc.occ[w] = 0;
+    sc.occ_set.clear();
+    for (const Eigen::Vector3i& a : s.tip_cell_coords) {
+      const Eigen::Vector3i d = a - sc.corner;
+      if (d.cwiseAbs().maxCoeff() > s.rc) continue;
+      const int bx = d.x() + s.rc;
+      const auto w = static_cast<std::size_t>(((d.z() + s.rc) * s.wn + (d.y() + s.rc)) * s.nw + bx / 64);
+      if (sc.occ[w] == 0) sc.occ_set.push_back(w);
+      sc.occ[w] |= std::uint64_t{1} << (bx % 64);
+    }
+  }
+  // A finger with no fingertip cell near its distance shell reaches nothing from this voxel,
+  // whatever the orientation: the whole voxel is unreachable.
+  for (std::size_t f = 0; f < s.F; ++f) {
+    const double rlo = std::max(0.0, s.shell_lo[f] - s.cell_radius), rhi = s.shell_hi[f] + s.cell_radius;
+    bool any = false;
+    for (std::size_t k = 0; k < s.tip_cell_centres.size() && !any; ++k) {
+      const double r2 = (s.tip_cell_centres[k] - sc.centre).squaredNorm();
+      any = r2 >= rlo * rlo && r2 <= rhi * rhi;
+    }
+    if (!any) return false;
+  }
+  return true;
+}
+
+PoseStatus PoseEvaluator::evaluate(Scratch& sc, std::size_t oi, map::PoseRecord* record, PoseTrace* trace, bool brute,
+                                   bool report_parts) const {
+  const Impl& s = *impl_;
+  if (!sc.prepared) throw std::logic_error("PoseEvaluator::evaluate: prepareVoxel first");
+  if (oi >= s.orientations.size()) throw InputError("orientation " + std::to_string(oi) + " is outside the set of " + std::to_string(s.orientations.size()));
+  const std::size_t F = s.F;
+  const Eigen::Matrix3d& R = s.rot[oi];
+  const Eigen::Vector3d& centre = sc.centre;
+  const hand::HandModel& hand = *s.hand;
+  if (trace) {
+    *trace = {};
+    trace->position = centre;
+    trace->orientation = s.orientations[oi];
+  }
+  // 1. Every finger's workspace box must reach the object's box (grown by the fingertip radius).
+  for (std::size_t f = 0; f < F; ++f) {
+    const Eigen::AlignedBox3d& rb = s.rel_boxes[oi * F + f];
+    sc.boxes[f] = Eigen::AlignedBox3d(rb.min() + centre, rb.max() + centre);
+    if (!sc.boxes[f].intersects(s.reach_box)) return PoseStatus::Unreachable;
+  }
+  if (trace) trace->workspaces_reach_object = true;
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = R;
+  T.translation() = centre;
+  // 2. Reachable samples per finger: the fingertip centres in the cells the rotated workspace
+  // touches whose position lies in Phi. Most selective finger first (smallest overlap of its
+  // workspace box with the object's), so that a finger without candidates ends the test early.
+  for (std::size_t f = 0; f < F; ++f) {
+    sc.order[f] = f;
+    sc.overlap[f] = sc.boxes[f].intersection(s.reach_box).volume();
+    sc.cand[f].clear();
+  }
+  std::sort(sc.order.begin(), sc.order.end(), [&](std::size_t x, std::size_t y) {
+    return sc.overlap[x] < sc.overlap[y] || (sc.overlap[x] == sc.overlap[y] && x < y);
+  });
+  const Eigen::Matrix3d Rt = R.transpose();
+  bool all = true;
+  for (std::size_t k = 0; k < F && (all || trace); ++k) {
+    const std::size_t f = sc.order[k];
+    if (brute || !s.cell_lists) {  // the oracle of the cell lists: every sample
+      for (std::uint32_t smp = 0; smp < s.tips.size(); ++smp)
+        if (s.ws[f].contains(Rt * (s.tips[smp] - centre))) sc.cand[f].push_back(smp);
+    } else {
+      for (const RowBits& rb : s.rel_rows[oi * F + f]) {
+        std::uint64_t hit = rb.mask & sc.occ[rb.word];
+        while (hit != 0) {
+          const int b = __builtin_ctzll(hit);
+          hit &= hit - 1;
+          const std::size_t c = s.cellIndex(Eigen::Vector3i(sc.corner.x() + rb.x0 + b, sc.corner.y() + rb.dy, sc.corner.z() + rb.dz));
+          for (std::uint32_t x = s.cell_first[c]; x < s.cell_first[c + 1]; ++x) {
+            const std::uint32_t smp = s.cell_ids[x];
+            if (s.ws[f].contains(Rt * (s.tips[smp] - centre))) sc.cand[f].push_back(smp);
+          }
+        }
+      }
+      std::sort(sc.cand[f].begin(), sc.cand[f].end());
+    }
+    all = all && !sc.cand[f].empty();
+  }
+  if (trace) {
+    trace->reachable.resize(F);
+    for (std::size_t f = 0; f < F; ++f) trace->reachable[f] = sc.cand[f].size();
+  }
+  if (!all) return PoseStatus::Unreachable;
+  // 3. Palm and the fingers at rest against the object (grid bounds decide where they can;
+  // exact otherwise): they do not depend on the grasp.
+  if (trace) trace->palm_checked = true;
+  for (const auto& b : hand.palm)
+    if (s.collider->boxHits(T * b.pose, b.half_extents)) return PoseStatus::PalmCollision;
+  sc.rest_parts.clear();
+  for (std::size_t f = 0; f < hand.fingers.size(); ++f)
+    if (!sc.in_contact[f]) collision::placeFinger(hand, T, f, hand.fingers[f].restConfiguration(), false, sc.rest_parts);
+  {
+    const collision::CheckResult cr = collision::checkHand(*s.collider, sc.rest_parts, s.check);
+    if (cr.verdict != collision::Verdict::Clear) {
+      if (trace) trace->collision_part = sc.rest_parts[static_cast<std::size_t>(cr.part)].name(hand);
+      return PoseStatus::PalmCollision;
+    }
+  }
+  if (trace) trace->palm_clear = true;
+  // 4.-6. Prototype force-closure grasp; q_goal by IK per finger; each finger's phalanges and
+  // fingertip against the object; the fingers against each other. A contact that its finger
+  // cannot take (IK fails, or the finger meets the object) is removed from that finger's
+  // candidates and the search repeats, at most prototype_attempts times: whether finger f can
+  // take sample s depends on (pose, f, s) only, so no grasp is lost by the removal.
+  for (std::size_t f = 0; f < F; ++f) {
+    sc.work[f] = sc.cand[f];
+    sc.taken[f].clear();
+  }
+  grasp::PrototypeOptions po;
+  po.contact = s.contact;
+  po.initial_tries = s.opt.prototype_tries;
+  po.improve_rounds = s.opt.prototype_rounds;
+  po.candidates_per_round = s.opt.prototype_candidates;
+  const std::uint64_t base_seed = mix(mix(s.opt.seed, sc.voxel), oi);
+  PoseStatus last = PoseStatus::NoForceClosure;
+  grasp::PrototypeResult proto;
+  bool done = false;
+  auto drop = [&](std::size_t f, std::uint32_t smp) {
+    auto& w = sc.work[f];
+    w.erase(std::remove(w.begin(), w.end(), smp), w.end());
+  };
+  for (int attempt = 0; attempt < s.opt.prototype_attempts && !done; ++attempt) {
+    bool empty = false;
+    for (std::size_t f = 0; f < F; ++f) empty = empty || sc.work[f].empty();
+    if (empty) break;
+    po.seed = attempt == 0 ? base_seed : mix(base_seed, static_cast<std::uint64_t>(attempt));
+    proto = grasp::findPrototype(s.problem, sc.work, po);
+    if (trace) {
+      trace->attempts = attempt + 1;
+      trace->prototype_found = proto.found;
+      trace->contacts = proto.contacts;
+      trace->epsilon = proto.epsilon;
+      trace->ik.clear();
+      trace->ik_residual.clear();
+      trace->q.clear();
+      trace->collision_checked = false;
+      trace->collision = {};
+      trace->collision_part.clear();
+      trace->collision_other.clear();
+    }
+    if (!proto.found) {
+      last = attempt == 0 ? PoseStatus::NoForceClosure : last;
+      break;
+    }
+    for (auto& q : sc.q_all) q.resize(0);  // fingers not taking part: rest configuration
+    bool ok = true;
+    for (std::size_t f = 0; f < F && ok; ++f) {
+      const std::uint32_t smp = proto.contacts[f];
+      const std::size_t hf = static_cast<std::size_t>(s.finger_idx[f]);
+      const auto cached = std::find_if(sc.taken[f].begin(), sc.taken[f].end(), [&](const auto& e) { return e.first == smp; });
+      if (cached != sc.taken[f].end()) {
+        sc.q_all[hf] = cached->second;
+        if (trace) {
+          trace->ik.push_back(hand::IkStatus::Converged);
+          trace->ik_residual.push_back(0.0);
+          trace->q.push_back(cached->second);
+        }
+        continue;
+      }
+      const auto& finger = hand.fingers[hf];
+      const Eigen::Vector3d target = Rt * (s.tips[smp] - centre);
+      // Start from the joint sample that marked the target's workspace voxel (then the joint box
+      // centre and one corner).
+      Eigen::VectorXd seed;
+      hand::IkOptions iko{1e-4, 200, 3};
+      if (s.ws[f].seed(target, seed)) iko.initial = &seed;
+      const hand::IkResult ik = hand::solvePositionIk(finger, target, iko);
+      if (trace) {
+        trace->ik.push_back(ik.status);
+        trace->ik_residual.push_back(ik.residual);
+        trace->q.push_back(ik.q);
+      }
+      if (ik.status != hand::IkStatus::Converged) {
+        last = PoseStatus::IkFailed;
+        drop(f, smp);
+        ok = false;
+        break;
+      }
+      sc.finger_parts.clear();
+      collision::placeFinger(hand, T, hf, ik.q, true, sc.finger_parts);
+      const collision::CheckResult cr = collision::checkHand(*s.collider, sc.finger_parts, s.check);
+      if (cr.verdict != collision::Verdict::Clear) {
+        last = cr.verdict == collision::Verdict::FingertipHitsObject ? PoseStatus::FingertipCollision : PoseStatus::LinkCollision;
+        if (trace) {
+          trace->collision_checked = true;
+          trace->collision = cr;
+          trace->collision_part = sc.finger_parts[static_cast<std::size_t>(cr.part)].name(hand);
+        }
+        drop(f, smp);
+        ok = false;
+        break;
+      }
+      sc.taken[f].emplace_back(smp, ik.q);
+      sc.q_all[hf] = ik.q;
+    }
+    if (!ok) continue;
+    // Finger against finger (the grasping fingers and those at rest).
+    sc.finger_parts.clear();
+    for (std::size_t f = 0; f < hand.fingers.size(); ++f) {
+      const Eigen::VectorXd& q = sc.q_all[f].size() > 0 ? sc.q_all[f] : hand.fingers[f].restConfiguration();
+      collision::placeFinger(hand, T, f, q, sc.in_contact[f], sc.finger_parts);
+    }
+    const collision::CheckResult cr = collision::checkFingers(sc.finger_parts);
+    if (trace) {
+      trace->collision_checked = true;
+      trace->collision = cr;
+      if (cr.part >= 0) trace->collision_part = sc.finger_parts[static_cast<std::size_t>(cr.part)].name(hand);
+      if (cr.other >= 0) trace->collision_other = sc.finger_parts[static_cast<std::size_t>(cr.other)].name(hand);
+    }
+    if (cr.verdict != collision::Verdict::Clear) {
+      last = PoseStatus::FingersCollide;
+      // Drop the contact of the later grasping finger of the pair (deterministic).
+      int victim = -1;
+      for (const int pi : {cr.other, cr.part}) {
+        const int hf = sc.finger_parts[static_cast<std::size_t>(pi)].finger;
+        for (std::size_t f = 0; f < F && victim < 0; ++f)
+          if (s.finger_idx[f] == hf) victim = static_cast<int>(f);
+        if (victim >= 0) break;
+      }
+      if (victim < 0) break;  // two resting fingers: no grasp changes that
+      drop(static_cast<std::size_t>(victim), proto.contacts[static_cast<std::size_t>(victim)]);
+      continue;
+    }
+    done = true;
+  }
+  if (!done) return last;
+  if (trace && report_parts) trace->parts = collision::reportHand(*s.collider, hand, collision::placeHand(hand, T, sc.q_all, sc.in_contact), s.check);
+  // 7. Reachable ICR around the prototype.
+  for (std::size_t f = 0; f < F; ++f) {
+    std::fill(sc.allowed[f].begin(), sc.allowed[f].end(), 0);
+    for (auto smp : sc.cand[f]) sc.allowed[f][smp] = 1;
+  }
+  const grasp::IcrResult icr = grasp::computeIcr(s.problem, proto.contacts, {s.opt.quality_fraction, s.contact}, &sc.allowed);
+  if (!icr.ok) return PoseStatus::IcrFailed;
+  if (trace) {
+    for (std::size_t f = 0; f < F; ++f) {
+      trace->icr_samples.push_back(icr.regions[f].size());
+      trace->icr_area.push_back(icr.areas[f]);
+    }
+  }
+  if (record) {
+    map::PoseRecord& rec = *record;
+    rec = {};
+    Eigen::Quaternionf q = s.orientations[oi].cast<float>();
+    if (q.w() < 0) q.coeffs() = -q.coeffs();
+    rec.orientation = q;
+    rec.position = centre.cast<float>();
+    rec.epsilon = static_cast<float>(proto.epsilon);
+    for (std::size_t f = 0; f < F; ++f) {
+      rec.ricr_samples.push_back(static_cast<std::uint32_t>(icr.regions[f].size()));
+      rec.ricr_area.push_back(static_cast<float>(icr.areas[f]));
+      const Eigen::VectorXd& q = sc.q_all[static_cast<std::size_t>(s.finger_idx[f])];
+      for (int k = 0; k < q.size(); ++k) rec.q_goal.push_back(static_cast<float>(q[k]));
+      rec.contacts.push_back(proto.contacts[f]);
+    }
+  }
+  return PoseStatus::Valid;
+}
+
+}  // namespace graspmap::generate

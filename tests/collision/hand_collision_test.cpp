@@ -1,0 +1,183 @@
+#include "graspmap/collision/hand_collision.hpp"
+
+#include <gtest/gtest.h>
+
+#include "graspmap/core/random.hpp"
+#include "graspmap/hand/kinematics.hpp"
+#include "graspmap/io/object_io.hpp"
+#include "graspmap/object/object_model.hpp"
+#include "hand_fixtures.hpp"
+#include "test_helpers.hpp"
+
+using namespace graspmap;
+using collision::ObjectCollider;
+
+namespace {
+
+object::ObjectModel boxObject(const Eigen::Vector3d& size, double spacing = 0.004) {
+  object::ObjectOptions o;
+  o.sampling.spacing = spacing;
+  return object::buildObjectModel(object::makeBox(size), "box", o);
+}
+
+const object::ObjectModel& cube() {
+  static const object::ObjectModel m = boxObject({0.1, 0.1, 0.1});
+  return m;
+}
+
+Eigen::Isometry3d boxPose(const Eigen::Vector3d& t, const Eigen::Quaterniond& q = Eigen::Quaterniond::Identity()) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = q.toRotationMatrix();
+  T.translation() = t;
+  return T;
+}
+
+}  // namespace
+
+// Closed form: the cube's top face is z = 0.05. A part whose lowest point lies 0.1 mm above it is
+// clear, 0.1 mm below it hits; the grid-filtered and the exact tests agree.
+TEST(Collision, PartsAgainstACubeFace) {
+  const ObjectCollider c(cube());
+  const double r = 0.009, d = 1e-4;
+  for (double s : {-1.0, 1.0}) {
+    const double z = 0.05 + r + s * d;
+    const bool hit = s < 0;
+    EXPECT_EQ(c.capsuleHits({-0.02, 0.0, z}, {0.02, 0.01, z}, r), hit) << s;
+    EXPECT_EQ(c.capsuleHitsExact({-0.02, 0.0, z}, {0.02, 0.01, z}, r), hit) << s;
+    EXPECT_EQ(c.sphereHits({0.01, 0.02, z}, r), hit) << s;
+    EXPECT_EQ(c.sphereHitsExact({0.01, 0.02, z}, r), hit) << s;
+    const Eigen::Vector3d half(0.02, 0.05, 0.045);
+    EXPECT_EQ(c.boxHits(boxPose({0.0, 0.0, 0.05 + half.z() + s * d}), half), hit) << s;
+    EXPECT_EQ(c.boxHitsExact(boxPose({0.0, 0.0, 0.05 + half.z() + s * d}), half), hit) << s;
+  }
+  // Clearances: 5 mm above the face.
+  EXPECT_NEAR(c.sphereClearance({0.0, 0.0, 0.05 + r + 0.005}, r), 0.005, 1e-9);
+  EXPECT_NEAR(c.capsuleClearance({-0.02, 0.0, 0.05 + r + 0.005}, {0.02, 0.0, 0.05 + r + 0.005}, r), 0.005, 1e-6);
+  EXPECT_NEAR(c.boxClearance(boxPose({0.0, 0.0, 0.05 + 0.01 + 0.005}), {0.01, 0.01, 0.01}), 0.005, 1e-6);
+  // 3 mm into the face: the capsule's depth.
+  EXPECT_NEAR(c.capsuleClearance({-0.02, 0.0, 0.05 + r - 0.003}, {0.02, 0.0, 0.05 + r - 0.003}, r), -0.003, 3e-4);
+}
+
+// A part wholly inside the solid touches no triangle: the inside test catches it.
+TEST(Collision, PartsBuriedInTheSolidHit) {
+  const ObjectCollider c(cube());
+  EXPECT_TRUE(c.capsuleHitsExact({-0.01, 0, 0}, {0.01, 0, 0}, 0.005));
+  EXPECT_TRUE(c.capsuleHits({-0.01, 0, 0}, {0.01, 0, 0}, 0.005));
+  EXPECT_TRUE(c.boxHitsExact(boxPose({0, 0, 0}), {0.01, 0.01, 0.01}));
+  EXPECT_TRUE(c.sphereHitsExact({0, 0, 0}, 0.002));
+  EXPECT_LT(c.sphereClearance({0, 0, 0}, 0.002), -0.05);
+}
+
+// A 1 mm wall pierced by a capsule: no point of the capsule's axis is within the grid's reach of
+// deciding, the exact test sees it.
+TEST(Collision, ThinWallIsSeen) {
+  const object::ObjectModel plate = boxObject({0.1, 0.1, 0.001}, 0.003);
+  ASSERT_TRUE(plate.watertight);
+  const ObjectCollider c(plate);
+  EXPECT_TRUE(c.capsuleHits({0.0, 0.0, -0.03}, {0.0, 0.0, 0.03}, 0.004));
+  EXPECT_TRUE(c.capsuleHitsExact({0.0, 0.0, -0.03}, {0.0, 0.0, 0.03}, 0.004));
+  // A box straddling the plate (the plate passes through its middle).
+  EXPECT_TRUE(c.boxHits(boxPose({0.0, 0.0, 0.0}), {0.01, 0.01, 0.01}));
+  // Beside the plate's edge: clear.
+  EXPECT_FALSE(c.capsuleHits({0.06, 0.0, -0.03}, {0.06, 0.0, 0.03}, 0.004));
+}
+
+// The grid pre-filter only decides where it is sure: on random parts near the YCB mug's surface
+// (thin walls, the handle) the filtered test equals the exact one.
+TEST(Collision, GridFilterEqualsTheExactTestOnTheMug) {
+  object::ObjectOptions o;
+  o.sampling.spacing = 0.006;
+  const object::ObjectModel mug = io::loadObject(std::string(GRASPMAP_SOURCE_DIR) + "/meshes/025_mug.ply", o);
+  ASSERT_TRUE(mug.watertight);
+  const ObjectCollider c(mug);
+  SplitMix64 rng(3);
+  int hits = 0, n = 0;
+  for (int t = 0; t < 400; ++t) {
+    const auto& s = mug.samples.points[rng.next() % mug.samples.size()];
+    const Eigen::Vector3d p = s + 0.02 * Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal());
+    const Eigen::Vector3d d = Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()).normalized() * (0.01 + 0.04 * rng.uniform());
+    const double r = 0.003 + 0.01 * rng.uniform();
+    const bool cap = c.capsuleHits(p, p + d, r);
+    EXPECT_EQ(cap, c.capsuleHitsExact(p, p + d, r)) << t;
+    EXPECT_EQ(c.sphereHits(p, r), c.sphereHitsExact(p, r)) << t;
+    const Eigen::Quaterniond q = Eigen::Quaterniond(rng.normal(), rng.normal(), rng.normal(), rng.normal()).normalized();
+    const Eigen::Vector3d half(0.005 + 0.02 * rng.uniform(), 0.005 + 0.05 * rng.uniform(), 0.005 + 0.045 * rng.uniform());
+    EXPECT_EQ(c.boxHits(boxPose(p, q), half), c.boxHitsExact(boxPose(p, q), half)) << t;
+    hits += cap ? 1 : 0;
+    ++n;
+  }
+  // Both outcomes occur (the test can fail either way).
+  EXPECT_GT(hits, n / 10);
+  EXPECT_LT(hits, n - n / 10);
+}
+
+TEST(Collision, SegmentDistanceMatchesDenseSampling) {
+  SplitMix64 rng(7);
+  auto rnd = [&] { return Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()) * 0.05; };
+  for (int t = 0; t < 200; ++t) {
+    const Eigen::Vector3d p0 = rnd(), p1 = (t % 5 == 0) ? p0 : rnd(), q0 = rnd(), q1 = (t % 7 == 0) ? q0 : rnd();
+    double best = 1e9;
+    for (int i = 0; i <= 200; ++i)
+      for (int j = 0; j <= 200; ++j) {
+        best = std::min(best, ((p0 + (p1 - p0) * (i / 200.0)) - (q0 + (q1 - q0) * (j / 200.0))).norm());
+      }
+    const double d = collision::segmentDistance(p0, p1, q0, q1);
+    EXPECT_LE(d, best + 1e-12) << t;
+    EXPECT_GE(d, best - 0.002) << t;  // the sampling's resolution
+  }
+  // Parallel segments.
+  EXPECT_NEAR(collision::segmentDistance({0, 0, 0}, {1, 0, 0}, {0.5, 0.3, 0}, {2, 0.3, 0}), 0.3, 1e-12);
+}
+
+// Clouds: a part collides when a sample lies in it.
+TEST(Collision, CloudSamplesInsideAPart) {
+  object::PointCloud cloud;
+  for (int i = -10; i <= 10; ++i)
+    for (int j = -10; j <= 10; ++j) {
+      cloud.points.emplace_back(0.003 * i, 0.003 * j, 0.0);
+      cloud.normals.emplace_back(0.0, 0.0, 1.0);
+    }
+  object::ObjectOptions o;
+  o.sampling.spacing = 0.003;
+  const object::ObjectModel m = object::buildObjectModel(cloud, "sheet", o);
+  const ObjectCollider c(m);
+  EXPECT_FALSE(c.isMesh());
+  EXPECT_TRUE(c.capsuleHits({0.0, 0.0, -0.02}, {0.0, 0.0, 0.02}, 0.002));
+  EXPECT_FALSE(c.capsuleHits({0.0, 0.0, 0.005}, {0.02, 0.0, 0.005}, 0.004));
+  EXPECT_TRUE(c.sphereHits({0.0, 0.0, 0.004}, 0.005));
+  EXPECT_FALSE(c.sphereHits({0.0, 0.0, 0.006}, 0.005));
+  // Below the sheet = inside by the normals.
+  EXPECT_TRUE(c.sphereHits({0.0, 0.0, -0.01}, 0.001));
+  EXPECT_TRUE(c.boxHits(boxPose({0.0, 0.0, 0.0}), {0.005, 0.005, 0.005}));
+  EXPECT_FALSE(c.boxHits(boxPose({0.0, 0.0, 0.01}), {0.005, 0.005, 0.005}));
+}
+
+// The placed hand: parts at the FK of the given joints; the two fingers flexed into each other
+// collide, the open hand does not.
+TEST(Collision, PlacedHandAndFingerAgainstFinger) {
+  const hand::HandModel h = test::dlrHand();
+  std::vector<Eigen::VectorXd> q(h.fingers.size());
+  for (std::size_t f = 0; f < h.fingers.size(); ++f) q[f] = Eigen::VectorXd::Zero(h.fingers[f].dofs());
+  const auto parts = collision::placeHand(h, Eigen::Isometry3d::Identity(), q, {});
+  std::size_t n = h.palm.size();
+  for (const auto& f : h.fingers) n += f.links.size() + 1;
+  ASSERT_EQ(parts.size(), n);
+  // The fingertip part sits at the FK tip.
+  const auto tip = std::find_if(parts.begin(), parts.end(), [](const collision::Part& p) {
+    return p.kind == collision::PartKind::Fingertip && p.finger == 1;
+  });
+  ASSERT_NE(tip, parts.end());
+  EXPECT_TRUE(test::near(tip->a, hand::fingertipPosition(h.fingers[1], q[1]), 1e-12));
+  EXPECT_EQ(tip->name(h), "index.tip");
+  EXPECT_EQ(collision::checkFingers(parts).verdict, collision::Verdict::Clear);
+  // Index abducted fully towards the middle finger, middle abducted towards the index.
+  q[1][0] = h.fingers[1].upperLimits()[0];
+  q[2][0] = h.fingers[2].lowerLimits()[0];
+  const auto a = collision::placeHand(h, Eigen::Isometry3d::Identity(), q, {});
+  q[1][0] = h.fingers[1].lowerLimits()[0];
+  q[2][0] = h.fingers[2].upperLimits()[0];
+  const auto b = collision::placeHand(h, Eigen::Isometry3d::Identity(), q, {});
+  const bool ca = collision::checkFingers(a).verdict == collision::Verdict::FingersCollide;
+  const bool cb = collision::checkFingers(b).verdict == collision::Verdict::FingersCollide;
+  EXPECT_TRUE(ca || cb) << "abducting the index and middle fingers towards each other must make them meet";
+}
