@@ -20,6 +20,9 @@ namespace {
 struct PoseArgs {
   std::string object, hand, config, map;
   double scale = 1.0;
+  std::optional<double> sigma, mu;
+  std::optional<int> orientations;
+  std::string fingers;
   std::string position, orientation, voxel;
   std::optional<long long> index, pose;
   bool json = false;
@@ -62,6 +65,10 @@ int runPose(const PoseArgs& a) {
 
   io::GenerateConfig cfg;
   if (!a.config.empty()) io::parseGenerateConfig(readFile(a.config, 1 << 20), a.config, cfg);
+  if (a.sigma) cfg.options.sigma = *a.sigma;
+  if (a.mu) cfg.options.mu = *a.mu;
+  if (a.orientations) cfg.options.orientations = *a.orientations;
+  if (!a.fingers.empty()) cfg.options.fingers = splitList(a.fingers);
   const hand::HandModel hand = io::loadHandYaml(a.hand);
   object::ObjectOptions oo;
   oo.scale = a.scale;
@@ -174,6 +181,12 @@ int runPose(const PoseArgs& a) {
                                                                                     {"part", tr.collision_part},
                                                                                     {"other", tr.collision_other}})},
                      {"parts", parts},
+                     {"attempts", tr.attempts},
+                     {"rejections", [&] {
+                        json::Array r;
+                        for (const auto& x : tr.rejections) r.push_back(x);
+                        return r;
+                      }()},
                      {"icr", icr}};
     if (stored) {
       out.emplace_back("stored_pose", stored_index);
@@ -190,8 +203,10 @@ int runPose(const PoseArgs& a) {
       for (std::size_t f = 0; f < tr.reachable.size(); ++f) {
         std::printf("  2 reachable samples, %-8s %zu\n", hand.fingers[static_cast<std::size_t>(fingers[f])].name.c_str(), tr.reachable[f]);
       }
-      if (tr.palm_checked) std::printf("  3 palm: %s\n", tr.palm_clear ? "clear" : "collides with the object");
-      if (tr.palm_clear) std::printf("  4 prototype: %s", tr.prototype_found ? "found" : "no force-closure grasp found\n");
+      if (tr.palm_checked) std::printf("  3 palm and resting fingers: %s\n", tr.palm_clear ? "clear" : "collide with the object");
+      if (tr.attempts > 0) std::printf("  4-6 prototype attempts: %d\n", tr.attempts);
+      for (const auto& r : tr.rejections) std::printf("      %s\n", r.c_str());
+      if (tr.palm_clear) std::printf("  4 prototype (last attempt): %s", tr.prototype_found ? "found" : "no force-closure grasp found\n");
       if (tr.prototype_found) {
         std::printf(", epsilon %.6g\n", tr.epsilon);
         for (std::size_t f = 0; f < tr.contacts.size(); ++f) {
@@ -239,6 +254,10 @@ void addPoseCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& r
   pc->add_option("--hand", p.hand, "Hand description (YAML)")->required();
   pc->add_option("--config", p.config, "Generation configuration (YAML) the map was made with");
   pc->add_option("--scale", p.scale, "Scale of the object file's coordinates");
+  pc->add_option("--sigma", p.sigma, "Voxel edge (m), as given to generate");
+  pc->add_option("--orientations", p.orientations, "Hand orientations per voxel, as given to generate");
+  pc->add_option("--mu", p.mu, "Coulomb friction coefficient, as given to generate");
+  pc->add_option("--fingers", p.fingers, "Participating fingers, as given to generate");
   pc->add_option("--position", p.position, "Hand frame position x,y,z (m, a voxel centre of the grid)");
   pc->add_option("--orientation", p.orientation, "Hand orientation qw,qx,qy,qz (one of the configured set)");
   pc->add_option("--map", p.map, "Take the pose from this map (exit 1 when the stored record differs from the evaluation)");

@@ -47,16 +47,22 @@ Eigen::AlignedBox3d transformedBox(const Eigen::Isometry3d& T, const Eigen::Vect
   return out;
 }
 
-/// Spheres covering the hand with its participating fingers open (q = 0) and the others at rest:
-/// the runtime's collision proxy (docs/collision.md). Capsules: spheres of the capsule's radius
-/// every radius / 2 along the axis; boxes: spheres of the smallest half extent on the inner
-/// lattice, every half of that radius.
+/// Spheres covering the rigid body of the hand — the palm boxes and the capsules fixed to a finger
+/// base (the knuckles) — the runtime's collision proxy (docs/collision.md: the fingers are
+/// pre-shaped during the approach and their final configuration is checked offline). Capsules:
+/// spheres of the capsule's radius every radius / 2 along the axis; boxes: spheres of the smallest
+/// half extent on the inner lattice, every half of that radius.
 std::vector<Eigen::Vector4f> proxySpheres(const hand::HandModel& hand, const std::vector<int>& fingers) {
   std::vector<Eigen::VectorXd> q(hand.fingers.size());
   for (int f : fingers) q[static_cast<std::size_t>(f)] = Eigen::VectorXd::Zero(hand.fingers[static_cast<std::size_t>(f)].dofs());
   const auto parts = collision::placeHand(hand, Eigen::Isometry3d::Identity(), q, {});
   std::vector<Eigen::Vector4f> out;
   for (const auto& p : parts) {
+    if (p.kind == collision::PartKind::Fingertip) continue;
+    if (p.kind == collision::PartKind::Link &&
+        hand.fingers[static_cast<std::size_t>(p.finger)].links[static_cast<std::size_t>(p.index)].frame >= 0) {
+      continue;  // moves with the finger joints
+    }
     if (p.kind == collision::PartKind::Palm) {
       const double r = p.half.minCoeff();
       int n[3];
@@ -505,15 +511,27 @@ PoseStatus PoseEvaluator::evaluate(Scratch& sc, std::size_t oi, map::PoseRecord*
   // 3. Palm and the fingers at rest against the object (grid bounds decide where they can;
   // exact otherwise): they do not depend on the grasp.
   if (trace) trace->palm_checked = true;
-  for (const auto& b : hand.palm)
-    if (s.collider->boxHits(T * b.pose, b.half_extents)) return PoseStatus::PalmCollision;
+  for (std::size_t b = 0; b < hand.palm.size(); ++b) {
+    const hand::Box& box = hand.palm[b];
+    if (s.collider->boxHits(T * box.pose, box.half_extents)) {
+      if (trace) {
+        trace->collision_part = "palm[" + std::to_string(b) + "]";
+        trace->rejections.push_back("palm[" + std::to_string(b) + "] meets the object, clearance " +
+                                    std::to_string(s.collider->boxClearance(T * box.pose, box.half_extents)) + " m");
+      }
+      return PoseStatus::PalmCollision;
+    }
+  }
   sc.rest_parts.clear();
   for (std::size_t f = 0; f < hand.fingers.size(); ++f)
     if (!sc.in_contact[f]) collision::placeFinger(hand, T, f, hand.fingers[f].restConfiguration(), false, sc.rest_parts);
   {
     const collision::CheckResult cr = collision::checkHand(*s.collider, sc.rest_parts, s.check);
     if (cr.verdict != collision::Verdict::Clear) {
-      if (trace) trace->collision_part = sc.rest_parts[static_cast<std::size_t>(cr.part)].name(hand);
+      if (trace) {
+        trace->collision_part = sc.rest_parts[static_cast<std::size_t>(cr.part)].name(hand);
+        trace->rejections.push_back(trace->collision_part + " (at rest): " + collision::toString(cr.verdict));
+      }
       return PoseStatus::PalmCollision;
     }
   }
@@ -560,6 +578,7 @@ PoseStatus PoseEvaluator::evaluate(Scratch& sc, std::size_t oi, map::PoseRecord*
       trace->collision_other.clear();
     }
     if (!proto.found) {
+      if (trace) trace->rejections.push_back("attempt " + std::to_string(attempt + 1) + ": no force-closure grasp among the candidates left");
       last = attempt == 0 ? PoseStatus::NoForceClosure : last;
       break;
     }
@@ -592,6 +611,10 @@ PoseStatus PoseEvaluator::evaluate(Scratch& sc, std::size_t oi, map::PoseRecord*
         trace->q.push_back(ik.q);
       }
       if (ik.status != hand::IkStatus::Converged) {
+        if (trace) {
+          trace->rejections.push_back("attempt " + std::to_string(attempt + 1) + ": " + finger.name + " sample " + std::to_string(smp) +
+                                      ": IK " + hand::toString(ik.status) + ", residual " + std::to_string(ik.residual) + " m");
+        }
         last = PoseStatus::IkFailed;
         drop(f, smp);
         ok = false;
@@ -606,6 +629,12 @@ PoseStatus PoseEvaluator::evaluate(Scratch& sc, std::size_t oi, map::PoseRecord*
           trace->collision_checked = true;
           trace->collision = cr;
           trace->collision_part = sc.finger_parts[static_cast<std::size_t>(cr.part)].name(hand);
+          const collision::Part& bad = sc.finger_parts[static_cast<std::size_t>(cr.part)];
+          const double clr = bad.kind == collision::PartKind::Fingertip ? s.collider->sphereClearance(bad.a, bad.radius)
+                                                                        : s.collider->capsuleClearance(bad.a, bad.b, bad.radius);
+          trace->rejections.push_back("attempt " + std::to_string(attempt + 1) + ": " + finger.name + " sample " + std::to_string(smp) +
+                                      ": " + trace->collision_part + " " + collision::toString(cr.verdict) + ", clearance " +
+                                      std::to_string(clr) + " m");
         }
         drop(f, smp);
         ok = false;
@@ -629,6 +658,10 @@ PoseStatus PoseEvaluator::evaluate(Scratch& sc, std::size_t oi, map::PoseRecord*
       if (cr.other >= 0) trace->collision_other = sc.finger_parts[static_cast<std::size_t>(cr.other)].name(hand);
     }
     if (cr.verdict != collision::Verdict::Clear) {
+      if (trace) {
+        trace->rejections.push_back("attempt " + std::to_string(attempt + 1) + ": " + trace->collision_part + " meets " +
+                                    trace->collision_other);
+      }
       last = PoseStatus::FingersCollide;
       // Drop the contact of the later grasping finger of the pair (deterministic).
       int victim = -1;

@@ -274,6 +274,39 @@ TEST(Cli, GoldenMapsRegenerateIdentically) {
   }
 }
 
+// graspmap pose re-evaluates a stored pose with the generator's own function and finds the record
+// equal; it explains a rejected pose by stage; bad pose arguments are refused.
+TEST(Cli, PoseExplainsStoredAndRejectedPoses) {
+  const std::string base = "pose --object " + sourceDir() + "/meshes/box_60mm.obj --hand " + sourceDir() +
+                           "/config/hands/dlr_hit_ii.yaml --config " + sourceDir() + "/config/generate.yaml --sigma 0.03 --orientations 24";
+  const std::string golden = sourceDir() + "/maps/box_60mm_coarse.gmap";
+  const auto ok = runTool(base + " --map " + golden + " --pose 0 --json");
+  ASSERT_EQ(ok.exit_code, 0) << ok.err << ok.out;
+  EXPECT_TRUE(has(ok.out, "\"status\": \"valid\""));
+  EXPECT_TRUE(has(ok.out, "\"agrees_with_map\": true"));
+  EXPECT_TRUE(has(ok.out, "\"verdict\": \"clear\""));
+  EXPECT_TRUE(has(ok.out, "\"part\": \"index.link[3]\""));  // every part's clearance is listed
+  // The grid's first near voxel, orientation 0: some stage rejects it, and the text says which.
+  const auto text = runTool(base + " --map " + golden + " --voxel 0,0,0");
+  EXPECT_EQ(text.exit_code, 2);
+  EXPECT_TRUE(has(text.err, "voxel 0,0,0 holds 0 poses")) << text.err;
+  const auto off = runTool(base + " --position 0.001,0.002,0.003 --orientation 1,0,0,0");
+  EXPECT_EQ(off.exit_code, 2);
+  EXPECT_TRUE(has(off.err, "the generator evaluates voxel centres")) << off.err;
+  const auto badq = runTool(base + " --position 0,0,0 --orientation 1,0,0");
+  EXPECT_EQ(badq.exit_code, 2);
+  EXPECT_TRUE(has(badq.err, "expected four numbers")) << badq.err;
+  const auto both = runTool(base + " --position 0,0,0 --orientation 1,0,0,0 --map " + golden + " --pose 0");
+  EXPECT_EQ(both.exit_code, 2);
+  const auto range = runTool(base + " --map " + golden + " --pose 99999");
+  EXPECT_EQ(range.exit_code, 2);
+  EXPECT_TRUE(has(range.err, "the map has")) << range.err;
+  // Another object's map is refused.
+  const auto foreign = runTool(base + " --map " + sourceDir() + "/maps/cylinder_study_coarse.gmap --pose 0");
+  EXPECT_EQ(foreign.exit_code, 2);
+  EXPECT_TRUE(has(foreign.err, "generated with another object")) << foreign.err;
+}
+
 TEST(Cli, ExportRowsMatchInfoCounts) {
   TempDir dir;
   const std::string golden = sourceDir() + "/maps/cylinder_study_coarse.gmap";

@@ -55,6 +55,7 @@ struct PoseTrace {
   collision::CheckResult collision;
   std::string collision_part, collision_other;  ///< names of the failing part(s)
   std::vector<collision::PartReport> parts;     ///< every part's clearance (when requested)
+  std::vector<std::string> rejections;          ///< why each attempt (or the palm stage) failed, in order
   std::vector<std::size_t> icr_samples;
   std::vector<double> icr_area;
 };
