@@ -155,7 +155,9 @@ class PoseEvaluator::Scratch {
   std::vector<Eigen::VectorXd> q_all;
   std::vector<bool> in_contact;
   std::vector<std::vector<std::uint32_t>> work;  ///< candidates left in the attempt loop
-  std::vector<std::vector<std::pair<std::uint32_t, Eigen::VectorXd>>> taken;  ///< contacts a finger can take, with q
+  std::vector<std::vector<std::int8_t>> take_state;  ///< per finger and sample: 0 unknown, 1 takeable, -1 not
+  std::vector<std::vector<Eigen::VectorXd>> take_q;  ///< per finger and sample: q_goal when takeable
+  std::vector<std::vector<std::uint32_t>> touched;   ///< samples whose take_state is set (reset per pose)
   std::vector<collision::Part> rest_parts, finger_parts;
   std::size_t voxel = 0;
   bool prepared = false;
@@ -396,7 +398,9 @@ PoseEvaluator::ScratchPtr PoseEvaluator::makeScratch() const {
   ScratchPtr sc(new Scratch());
   sc->cand.resize(s.F);
   sc->work.resize(s.F);
-  sc->taken.resize(s.F);
+  sc->take_state.assign(s.F, std::vector<std::int8_t>(s.obj->samples.size(), 0));
+  sc->take_q.assign(s.F, std::vector<Eigen::VectorXd>(s.obj->samples.size()));
+  sc->touched.resize(s.F);
   sc->order.resize(s.F);
   sc->boxes.resize(s.F);
   sc->overlap.resize(s.F);
@@ -536,32 +540,105 @@ PoseStatus PoseEvaluator::evaluate(Scratch& sc, std::size_t oi, map::PoseRecord*
     }
   }
   if (trace) trace->palm_clear = true;
-  // 4.-6. Prototype force-closure grasp; q_goal by IK per finger; each finger's phalanges and
-  // fingertip against the object; the fingers against each other. A contact that its finger
-  // cannot take (IK fails, or the finger meets the object) is removed from that finger's
-  // candidates and the search repeats, at most prototype_attempts times: whether finger f can
-  // take sample s depends on (pose, f, s) only, so no grasp is lost by the removal.
+  // 4.-6. Prototype force-closure grasp among the grasps the fingers can take: before a draw
+  // becomes the search's best, every finger must take its contact — IK converges (q_goal), its
+  // phalanges clear the object and its fingertip penetrates nowhere beyond the contact tolerance —
+  // and the fingers must not meet. Whether finger f can take sample s depends on (pose, f, s)
+  // only: it is decided once per pose and cached. When no draw is accepted, the contacts found
+  // untakeable are removed from the candidates and the search repeats, up to prototype_attempts.
   for (std::size_t f = 0; f < F; ++f) {
     sc.work[f] = sc.cand[f];
-    sc.taken[f].clear();
+    for (const std::uint32_t smp : sc.touched[f]) sc.take_state[f][smp] = 0;
+    sc.touched[f].clear();
   }
+  PoseStatus last = PoseStatus::NoForceClosure;
+  int attempt = 0;
+  // 0 unknown, 1 takeable (q in take_q), -1 not.
+  auto takeable = [&](std::size_t f, std::uint32_t smp) -> bool {
+    std::int8_t& st = sc.take_state[f][smp];
+    if (st != 0) return st > 0;
+    sc.touched[f].push_back(smp);
+    const std::size_t hf = static_cast<std::size_t>(s.finger_idx[f]);
+    const auto& finger = hand.fingers[hf];
+    const Eigen::Vector3d target = Rt * (s.tips[smp] - centre);
+    // Start from the joint sample that marked the target's workspace voxel (then the joint box
+    // centre and one corner).
+    Eigen::VectorXd seed;
+    hand::IkOptions iko{1e-4, 200, 3};
+    if (s.ws[f].seed(target, seed)) iko.initial = &seed;
+    const hand::IkResult ik = hand::solvePositionIk(finger, target, iko);
+    if (ik.status != hand::IkStatus::Converged) {
+      if (trace) {
+        trace->rejections.push_back("attempt " + std::to_string(attempt + 1) + ": " + finger.name + " sample " + std::to_string(smp) +
+                                    ": IK " + hand::toString(ik.status) + ", residual " + std::to_string(ik.residual) + " m");
+      }
+      last = PoseStatus::IkFailed;
+      st = -1;
+      return false;
+    }
+    sc.finger_parts.clear();
+    collision::placeFinger(hand, T, hf, ik.q, true, sc.finger_parts);
+    const collision::CheckResult cr = collision::checkHand(*s.collider, sc.finger_parts, s.check);
+    if (cr.verdict != collision::Verdict::Clear) {
+      last = cr.verdict == collision::Verdict::FingertipHitsObject ? PoseStatus::FingertipCollision : PoseStatus::LinkCollision;
+      if (trace) {
+        const collision::Part& bad = sc.finger_parts[static_cast<std::size_t>(cr.part)];
+        const double clr = bad.kind == collision::PartKind::Fingertip ? s.collider->sphereClearance(bad.a, bad.radius)
+                                                                      : s.collider->capsuleClearance(bad.a, bad.b, bad.radius);
+        trace->rejections.push_back("attempt " + std::to_string(attempt + 1) + ": " + finger.name + " sample " + std::to_string(smp) +
+                                    ": " + bad.name(hand) + " " + collision::toString(cr.verdict) + ", clearance " + std::to_string(clr) + " m");
+      }
+      st = -1;
+      return false;
+    }
+    sc.take_q[f][smp] = ik.q;
+    st = 1;
+    return true;
+  };
+  auto accept = [&](const std::vector<std::uint32_t>& contacts) -> bool {
+    for (std::size_t f = 0; f < F; ++f)
+      if (!takeable(f, contacts[f])) return false;
+    // Finger against finger (the grasping fingers at q_goal and those at rest).
+    sc.finger_parts.clear();
+    for (std::size_t f = 0; f < hand.fingers.size(); ++f) {
+      if (sc.in_contact[f]) continue;
+      collision::placeFinger(hand, T, f, hand.fingers[f].restConfiguration(), false, sc.finger_parts);
+    }
+    for (std::size_t f = 0; f < F; ++f) {
+      const std::size_t hf = static_cast<std::size_t>(s.finger_idx[f]);
+      collision::placeFinger(hand, T, hf, sc.take_q[f][contacts[f]], true, sc.finger_parts);
+    }
+    const collision::CheckResult cr = collision::checkFingers(sc.finger_parts);
+    if (cr.verdict == collision::Verdict::Clear) return true;
+    last = PoseStatus::FingersCollide;
+    if (trace) {
+      trace->rejections.push_back("attempt " + std::to_string(attempt + 1) + ": " + sc.finger_parts[static_cast<std::size_t>(cr.part)].name(hand) +
+                                  " meets " + sc.finger_parts[static_cast<std::size_t>(cr.other)].name(hand));
+    }
+    return false;
+  };
   grasp::PrototypeOptions po;
   po.contact = s.contact;
   po.initial_tries = s.opt.prototype_tries;
   po.improve_rounds = s.opt.prototype_rounds;
   po.candidates_per_round = s.opt.prototype_candidates;
+  po.accept = accept;
   const std::uint64_t base_seed = mix(mix(s.opt.seed, sc.voxel), oi);
-  PoseStatus last = PoseStatus::NoForceClosure;
   grasp::PrototypeResult proto;
   bool done = false;
-  auto drop = [&](std::size_t f, std::uint32_t smp) {
-    auto& w = sc.work[f];
-    w.erase(std::remove(w.begin(), w.end(), smp), w.end());
-  };
-  for (int attempt = 0; attempt < s.opt.prototype_attempts && !done; ++attempt) {
-    bool empty = false;
-    for (std::size_t f = 0; f < F; ++f) empty = empty || sc.work[f].empty();
-    if (empty) break;
+  for (; attempt < s.opt.prototype_attempts && !done; ++attempt) {
+    if (attempt > 0) {
+      // Drop the contacts found untakeable; stop when nothing changed.
+      bool changed = false, empty = false;
+      for (std::size_t f = 0; f < F; ++f) {
+        auto& w = sc.work[f];
+        const std::size_t before = w.size();
+        w.erase(std::remove_if(w.begin(), w.end(), [&](std::uint32_t smp) { return sc.take_state[f][smp] < 0; }), w.end());
+        changed = changed || w.size() != before;
+        empty = empty || w.empty();
+      }
+      if (!changed || empty) break;
+    }
     po.seed = attempt == 0 ? base_seed : mix(base_seed, static_cast<std::uint64_t>(attempt));
     proto = grasp::findPrototype(s.problem, sc.work, po);
     if (trace) {
@@ -569,115 +646,25 @@ PoseStatus PoseEvaluator::evaluate(Scratch& sc, std::size_t oi, map::PoseRecord*
       trace->prototype_found = proto.found;
       trace->contacts = proto.contacts;
       trace->epsilon = proto.epsilon;
-      trace->ik.clear();
-      trace->ik_residual.clear();
-      trace->q.clear();
-      trace->collision_checked = false;
-      trace->collision = {};
-      trace->collision_part.clear();
-      trace->collision_other.clear();
     }
-    if (!proto.found) {
-      if (trace) trace->rejections.push_back("attempt " + std::to_string(attempt + 1) + ": no force-closure grasp among the candidates left");
-      last = attempt == 0 ? PoseStatus::NoForceClosure : last;
-      break;
-    }
-    for (auto& q : sc.q_all) q.resize(0);  // fingers not taking part: rest configuration
-    bool ok = true;
-    for (std::size_t f = 0; f < F && ok; ++f) {
-      const std::uint32_t smp = proto.contacts[f];
-      const std::size_t hf = static_cast<std::size_t>(s.finger_idx[f]);
-      const auto cached = std::find_if(sc.taken[f].begin(), sc.taken[f].end(), [&](const auto& e) { return e.first == smp; });
-      if (cached != sc.taken[f].end()) {
-        sc.q_all[hf] = cached->second;
-        if (trace) {
-          trace->ik.push_back(hand::IkStatus::Converged);
-          trace->ik_residual.push_back(0.0);
-          trace->q.push_back(cached->second);
-        }
-        continue;
-      }
-      const auto& finger = hand.fingers[hf];
-      const Eigen::Vector3d target = Rt * (s.tips[smp] - centre);
-      // Start from the joint sample that marked the target's workspace voxel (then the joint box
-      // centre and one corner).
-      Eigen::VectorXd seed;
-      hand::IkOptions iko{1e-4, 200, 3};
-      if (s.ws[f].seed(target, seed)) iko.initial = &seed;
-      const hand::IkResult ik = hand::solvePositionIk(finger, target, iko);
-      if (trace) {
-        trace->ik.push_back(ik.status);
-        trace->ik_residual.push_back(ik.residual);
-        trace->q.push_back(ik.q);
-      }
-      if (ik.status != hand::IkStatus::Converged) {
-        if (trace) {
-          trace->rejections.push_back("attempt " + std::to_string(attempt + 1) + ": " + finger.name + " sample " + std::to_string(smp) +
-                                      ": IK " + hand::toString(ik.status) + ", residual " + std::to_string(ik.residual) + " m");
-        }
-        last = PoseStatus::IkFailed;
-        drop(f, smp);
-        ok = false;
-        break;
-      }
-      sc.finger_parts.clear();
-      collision::placeFinger(hand, T, hf, ik.q, true, sc.finger_parts);
-      const collision::CheckResult cr = collision::checkHand(*s.collider, sc.finger_parts, s.check);
-      if (cr.verdict != collision::Verdict::Clear) {
-        last = cr.verdict == collision::Verdict::FingertipHitsObject ? PoseStatus::FingertipCollision : PoseStatus::LinkCollision;
-        if (trace) {
-          trace->collision_checked = true;
-          trace->collision = cr;
-          trace->collision_part = sc.finger_parts[static_cast<std::size_t>(cr.part)].name(hand);
-          const collision::Part& bad = sc.finger_parts[static_cast<std::size_t>(cr.part)];
-          const double clr = bad.kind == collision::PartKind::Fingertip ? s.collider->sphereClearance(bad.a, bad.radius)
-                                                                        : s.collider->capsuleClearance(bad.a, bad.b, bad.radius);
-          trace->rejections.push_back("attempt " + std::to_string(attempt + 1) + ": " + finger.name + " sample " + std::to_string(smp) +
-                                      ": " + trace->collision_part + " " + collision::toString(cr.verdict) + ", clearance " +
-                                      std::to_string(clr) + " m");
-        }
-        drop(f, smp);
-        ok = false;
-        break;
-      }
-      sc.taken[f].emplace_back(smp, ik.q);
-      sc.q_all[hf] = ik.q;
-    }
-    if (!ok) continue;
-    // Finger against finger (the grasping fingers and those at rest).
-    sc.finger_parts.clear();
-    for (std::size_t f = 0; f < hand.fingers.size(); ++f) {
-      const Eigen::VectorXd& q = sc.q_all[f].size() > 0 ? sc.q_all[f] : hand.fingers[f].restConfiguration();
-      collision::placeFinger(hand, T, f, q, sc.in_contact[f], sc.finger_parts);
-    }
-    const collision::CheckResult cr = collision::checkFingers(sc.finger_parts);
-    if (trace) {
-      trace->collision_checked = true;
-      trace->collision = cr;
-      if (cr.part >= 0) trace->collision_part = sc.finger_parts[static_cast<std::size_t>(cr.part)].name(hand);
-      if (cr.other >= 0) trace->collision_other = sc.finger_parts[static_cast<std::size_t>(cr.other)].name(hand);
-    }
-    if (cr.verdict != collision::Verdict::Clear) {
-      if (trace) {
-        trace->rejections.push_back("attempt " + std::to_string(attempt + 1) + ": " + trace->collision_part + " meets " +
-                                    trace->collision_other);
-      }
-      last = PoseStatus::FingersCollide;
-      // Drop the contact of the later grasping finger of the pair (deterministic).
-      int victim = -1;
-      for (const int pi : {cr.other, cr.part}) {
-        const int hf = sc.finger_parts[static_cast<std::size_t>(pi)].finger;
-        for (std::size_t f = 0; f < F && victim < 0; ++f)
-          if (s.finger_idx[f] == hf) victim = static_cast<int>(f);
-        if (victim >= 0) break;
-      }
-      if (victim < 0) break;  // two resting fingers: no grasp changes that
-      drop(static_cast<std::size_t>(victim), proto.contacts[static_cast<std::size_t>(victim)]);
-      continue;
-    }
-    done = true;
+    done = proto.found;
   }
   if (!done) return last;
+  for (auto& q : sc.q_all) q.resize(0);  // fingers not taking part: rest configuration
+  for (std::size_t f = 0; f < F; ++f) {
+    const Eigen::VectorXd& q = sc.take_q[f][proto.contacts[f]];
+    sc.q_all[static_cast<std::size_t>(s.finger_idx[f])] = q;
+    if (trace) {
+      trace->ik.push_back(hand::IkStatus::Converged);
+      trace->ik_residual.push_back((hand::fingertipPosition(hand.fingers[static_cast<std::size_t>(s.finger_idx[f])], q) -
+                                    Rt * (s.tips[proto.contacts[f]] - centre)).norm());
+      trace->q.push_back(q);
+    }
+  }
+  if (trace) {
+    trace->collision_checked = true;
+    trace->collision = {};
+  }
   if (trace && report_parts) trace->parts = collision::reportHand(*s.collider, hand, collision::placeHand(hand, T, sc.q_all, sc.in_contact), s.check);
   // 7. Reachable ICR around the prototype.
   for (std::size_t f = 0; f < F; ++f) {

@@ -90,7 +90,7 @@ PrototypeResult findPrototype(const IcrProblem& P, const std::vector<std::vector
       }
     }
     const double e = rate(current);
-    if (e > best.epsilon) {
+    if (e > best.epsilon && (!opt.accept || opt.accept(current))) {
       best.epsilon = e;
       best.contacts = current;
       best.found = true;
@@ -105,7 +105,7 @@ PrototypeResult findPrototype(const IcrProblem& P, const std::vector<std::vector
         current[f] = pick(candidates[f]);
         if (current[f] == best.contacts[f]) continue;
         const double e = rate(current);
-        if (e > best.epsilon) {
+        if (e > best.epsilon && (!opt.accept || opt.accept(current))) {
           best.epsilon = e;
           best.contacts = current;
           improved = true;

@@ -492,7 +492,7 @@ TEST(Validity, TheCheckerFailsPosesMadeInvalid) {
 TEST(Validity, EveryPoseOfTheStudyCylinderMapPasses) {
   std::string skip;
   checkShippedMap("cylinder_study.gmap", "cylinder_study.obj", skip);
-  if (!skip.empty()) GTEST_SKIP() << "old map file, to be regenerated: " << skip;
+  if (!skip.empty()) FAIL() << "shipped map could not be checked (regenerate it): " << skip;
 }
 
 TEST(Validity, EveryPoseOfTheOtherShippedMapsPasses) {
@@ -527,12 +527,9 @@ TEST(Validity, EveryPoseOfTheOtherShippedMapsPasses) {
     }
   }
   for (const auto& c : checked) std::cout << "[validity] checked maps/" << c << "\n";
-  if (checked.empty()) {
-    std::string msg;
-    for (const auto& s : skipped) msg += "\n  " + s;
-    GTEST_SKIP() << "no shipped map could be checked (old version 1 files, to be regenerated):" << msg;
-  }
-  for (const auto& s : skipped) std::cout << "[validity] skipped (old version 1 file): " << s << "\n";
+  // Every shipped map must be readable and checked: an old or unreadable one is a defect.
+  for (const auto& s : skipped) ADD_FAILURE() << "shipped map could not be checked (regenerate it): " << s;
+  EXPECT_FALSE(checked.empty());
 }
 
 TEST(Validity, EveryPoseOfMapFilesNamedInTheEnvironmentPasses) {

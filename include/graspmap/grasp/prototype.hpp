@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "graspmap/grasp/icr.hpp"
@@ -25,6 +26,10 @@ struct PrototypeOptions {
   int candidates_per_round = 16; ///< replacements tried per finger and sweep
   int opposition_draws = 4;      ///< draws per other finger, the one most opposed to finger 0 kept
   std::uint64_t seed = 1;        ///< the search is a pure function of its inputs and this seed
+  /// Optional: asked before a draw becomes the best so far; a draw it refuses is passed over (map
+  /// generation: can every finger take its contact, with the hand clear of the object?). Must be
+  /// a deterministic function of the contacts.
+  std::function<bool(const std::vector<std::uint32_t>& contacts)> accept;
 };
 
 struct PrototypeResult {
