@@ -83,3 +83,31 @@ TEST(HandYaml, BadInputNamesFileFieldAndLine) {
   EXPECT_THROW_MSG(parseHandYaml(replace(kMinimal, "limits: [0, 1]", "limits: [0, x]"), "x.yaml"), InputError,
                    "'x' is not a number");
 }
+
+// The collision model's additions: the TCP (default: centroid of the finger bases), the rest
+// configuration of fingers that take no part, and their errors.
+TEST(HandYaml, TcpAndRestConfiguration) {
+  const auto h = parseHandYaml(kMinimal, "mini.yaml");
+  EXPECT_TRUE(graspmap::test::near(h.tcp, Eigen::Vector3d(0, 0, 0.1), 1e-15));  // the one finger base
+  EXPECT_EQ(h.fingers[0].restConfiguration(), Eigen::VectorXd::Zero(2));
+  const auto g = parseHandYaml(replace(replace(kMinimal, "fingertip_radius: 0.01\n", "fingertip_radius: 0.01\ntcp: [0.01, 0.02, 0.03]\n"),
+                                       "    tip: [0.02, 0, 0]\n", "    tip: [0.02, 0, 0]\n    rest: [0.1, 0.9]\n"),
+                               "t.yaml");
+  EXPECT_TRUE(graspmap::test::near(g.tcp, Eigen::Vector3d(0.01, 0.02, 0.03), 1e-15));
+  EXPECT_DOUBLE_EQ(g.fingers[0].restConfiguration()[1], 0.9);
+  EXPECT_THROW_MSG((void)parseHandYaml(replace(kMinimal, "    tip: [0.02, 0, 0]\n", "    tip: [0.02, 0, 0]\n    rest: [0.1]\n"), "r.yaml"),
+                   InputError, "rest: must list one value per actuated joint (2)");
+  EXPECT_THROW_MSG((void)parseHandYaml(replace(kMinimal, "    tip: [0.02, 0, 0]\n", "    tip: [0.02, 0, 0]\n    rest: [0.1, 1.5]\n"), "r.yaml"),
+                   InputError, "rest[1]: outside the limits of joint 'b'");
+  EXPECT_THROW_MSG((void)parseHandYaml(replace(kMinimal, "fingertip_radius: 0.01\n", "fingertip_radius: 0.01\ntcp: [0, 0, 102]\n"), "mm.yaml"),
+                   InputError, "hand.tcp: more than 1 m from the hand origin");
+  // The shipped hand: the documented TCP, ring and little curled at rest, a distal capsule per finger.
+  const auto d = graspmap::io::loadHandYaml(std::string(GRASPMAP_SOURCE_DIR) + "/config/hands/dlr_hit_ii.yaml");
+  EXPECT_TRUE(graspmap::test::near(d.tcp, Eigen::Vector3d(0.011, 0.006, 0.102), 1e-15));
+  EXPECT_NEAR(d.fingers[static_cast<std::size_t>(d.fingerIndex("ring"))].restConfiguration()[1], 1.4835298642, 1e-12);
+  for (const auto& f : d.fingers) {
+    ASSERT_EQ(f.links.size(), 4u) << f.name;
+    EXPECT_EQ(f.links[0].frame, -1) << f.name;  // knuckle on the base
+    EXPECT_EQ(f.links[3].frame, 3) << f.name;   // distal phalanx on the distal joint
+  }
+}
