@@ -315,6 +315,9 @@ int runInfo(const InfoArgs& a) {
                                        {"s_ricr_samples", stats(ricr, 10)},
                                        {"zone_inscribed_radius", m.zone_inscribed},
                                        {"zone_circumscribed_radius", m.zone_circumscribed},
+                                       {"hand", json::Object{{"name", m.hand.name},
+                                                             {"tcp", toJson(m.hand.tcp)},
+                                                             {"proxy_spheres", m.hand.proxy_spheres.size()}}},
                                        {"provenance", prov}};
   if (a.json) {
     printJson(out);
@@ -332,7 +335,10 @@ int runInfo(const InfoArgs& a) {
       }
       std::printf("epsilon         min %.4g, mean %.4g, max %.4g\n", lo, mean, hi);
     }
-    std::printf("zones           inscribed %.4f m, circumscribed %.4f m\n", m.zone_inscribed, m.zone_circumscribed);
+    std::printf("zones           inscribed %.4f m, circumscribed %.4f m (box of the poses' TCPs)\n", m.zone_inscribed,
+                m.zone_circumscribed);
+    std::printf("hand            %s, TCP (%.4f, %.4f, %.4f) m in the hand frame, %zu proxy spheres\n", m.hand.name.c_str(),
+                m.hand.tcp.x(), m.hand.tcp.y(), m.hand.tcp.z(), m.hand.proxy_spheres.size());
     for (const auto& [k, v] : m.provenance) std::printf("  %s = %s\n", k.c_str(), v.c_str());
   }
   return kExitOk;

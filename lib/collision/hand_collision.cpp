@@ -267,7 +267,9 @@ bool ObjectCollider::capsuleHits(const Eigen::Vector3d& a, const Eigen::Vector3d
 bool ObjectCollider::boxHits(const Eigen::Isometry3d& pose, const Eigen::Vector3d& half) const {
   const Impl& m = *impl_;
   if (m.have_sdf) {
-    const Grid g = boxByGrid(m.sdf, pose, half, 16);
+    // One level only: below it FCL's box-triangle test is cheaper than more grid queries
+    // (bench: BM_CollisionPalm*).
+    const Grid g = boxByGrid(m.sdf, pose, half, 0);
     if (g != Grid::Unsure) return g == Grid::Hit;
   }
   return boxHitsExact(pose, half);
