@@ -28,5 +28,8 @@ prototype_candidates: 8
 # meets the object or another finger) is removed from that finger's candidates and the search
 # runs again, up to this many times.
 prototype_attempts: 6
+# Prototype search: fast (the randomized search above) or exhaustive (every combination of one
+# takeable candidate per finger, the best kept: the oracle of the fast search; much slower).
+search: fast
 # Seed of every random choice (the map is a pure function of inputs, configuration and seed).
 seed: 1

@@ -33,6 +33,7 @@ struct GenerateArgs {
   std::string shard;
   std::optional<double> checkpoint_seconds;
   std::string nearest = "edt";
+  std::string search;
   bool json = false;
 };
 
@@ -69,6 +70,11 @@ json::Object generateJob(const GenerateArgs& a, bool show_progress, bool skip_co
   if (a.orientations) o.orientations = *a.orientations;
   if (a.threads) o.threads = *a.threads;
   if (!a.fingers.empty()) o.fingers = splitList(a.fingers);
+  if (!a.search.empty()) {
+    if (a.search == "fast") o.search = generate::SearchMode::Fast;
+    else if (a.search == "exhaustive") o.search = generate::SearchMode::Exhaustive;
+    else throw InputError("--search = '" + a.search + "': must be fast or exhaustive");
+  }
   o.validate();
   generate::RunControl rc = parseShard(a.shard);
   const Mpi& mpi = Mpi::instance();
@@ -417,6 +423,7 @@ void addMapCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& ru
   gc->add_option("--shard", g.shard, "Evaluate only slice I of N (voxels v with v % N == I) into a shard file; see merge");
   gc->add_option("--checkpoint-interval", g.checkpoint_seconds,
                  "Seconds between checkpoints (OUTPUT.ckpt; a rerun resumes from it), default 30");
+  gc->add_option("--search", g.search, "Prototype search: fast (default) or exhaustive (every combination of takeable candidates: the oracle, slow)");
   gc->add_option("--nearest", g.nearest, "Nearest-valid-voxel table: edt (exact, linear time; default) or brute");
   gc->add_option("-o,--output", g.out, "Output map file (.gmap)")->required();
   gc->add_flag("--json", g.json, "Machine-readable summary");

@@ -22,7 +22,7 @@ struct PoseArgs {
   double scale = 1.0;
   std::optional<double> sigma, mu;
   std::optional<int> orientations;
-  std::string fingers;
+  std::string fingers, search;
   std::string position, orientation, voxel;
   std::optional<long long> index, pose;
   bool json = false;
@@ -69,6 +69,11 @@ int runPose(const PoseArgs& a) {
   if (a.mu) cfg.options.mu = *a.mu;
   if (a.orientations) cfg.options.orientations = *a.orientations;
   if (!a.fingers.empty()) cfg.options.fingers = splitList(a.fingers);
+  if (!a.search.empty()) {
+    if (a.search == "fast") cfg.options.search = generate::SearchMode::Fast;
+    else if (a.search == "exhaustive") cfg.options.search = generate::SearchMode::Exhaustive;
+    else throw InputError("--search = '" + a.search + "': must be fast or exhaustive");
+  }
   const hand::HandModel hand = io::loadHandYaml(a.hand);
   object::ObjectOptions oo;
   oo.scale = a.scale;
@@ -258,6 +263,7 @@ void addPoseCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& r
   pc->add_option("--orientations", p.orientations, "Hand orientations per voxel, as given to generate");
   pc->add_option("--mu", p.mu, "Coulomb friction coefficient, as given to generate");
   pc->add_option("--fingers", p.fingers, "Participating fingers, as given to generate");
+  pc->add_option("--search", p.search, "Prototype search: fast (default) or exhaustive");
   pc->add_option("--position", p.position, "Hand frame position x,y,z (m, a voxel centre of the grid)");
   pc->add_option("--orientation", p.orientation, "Hand orientation qw,qx,qy,qz (one of the configured set)");
   pc->add_option("--map", p.map, "Take the pose from this map (exit 1 when the stored record differs from the evaluation)");

@@ -213,6 +213,8 @@ std::vector<std::pair<std::string, std::string>> generationProvenance(
                   {"generate.prototype_attempts", std::to_string(opt.prototype_attempts)},
                   {"generate.seed", std::to_string(opt.seed)},
                   {"hand.name", hand.name}};
+  // Only when not the default, so that maps of the fast search keep their bytes.
+  if (opt.search == SearchMode::Exhaustive) prov.emplace_back("generate.search", "exhaustive");
   for (const auto& kv : extra) prov.push_back(kv);
   if (control.nearest_brute) prov.emplace_back("nearest", "brute");
   if (control.shard_count > 1) prov.emplace_back("shard", std::to_string(control.shard_index) + "/" + std::to_string(control.shard_count));

@@ -9,6 +9,7 @@
 #include "graspmap/core/error.hpp"
 #include "graspmap/grasp/icr.hpp"
 #include "graspmap/grasp/prototype.hpp"
+#include "graspmap/grasp/quality.hpp"
 #include "graspmap/hand/workspace.hpp"
 #include "graspmap/map/orientations.hpp"
 #include "graspmap/object/neighbours.hpp"
@@ -626,7 +627,46 @@ PoseStatus PoseEvaluator::evaluate(Scratch& sc, std::size_t oi, map::PoseRecord*
   const std::uint64_t base_seed = mix(mix(s.opt.seed, sc.voxel), oi);
   grasp::PrototypeResult proto;
   bool done = false;
-  for (; attempt < s.opt.prototype_attempts && !done; ++attempt) {
+  if (s.opt.search == SearchMode::Exhaustive) {
+    // The oracle: every combination of one takeable candidate per finger, the best force-closure
+    // one whose fingers do not meet (ties: the first in candidate order). Exact pruning only: a
+    // combination is skipped when an upper bound of its epsilon is at most the best so far.
+    proto = {};
+    for (std::size_t f = 0; f < F; ++f) {
+      auto& w = sc.work[f];
+      w.erase(std::remove_if(w.begin(), w.end(), [&](std::uint32_t smp) { return !takeable(f, smp); }), w.end());
+      if (w.empty()) return last;
+    }
+    std::vector<std::size_t> idx(F, 0);
+    std::vector<std::uint32_t> combo(F);
+    bool any_fc = false;
+    while (true) {
+      for (std::size_t f = 0; f < F; ++f) combo[f] = sc.work[f][idx[f]];
+      const grasp::WrenchSet W = grasp::sampleWrenches(s.problem, combo, s.contact);
+      if (grasp::epsilonUpperBound(W) > proto.epsilon && !grasp::separatedFromOrigin(W, 32) &&
+          grasp::forceClosure(W) == grasp::FcStatus::ForceClosure) {
+        const grasp::QualityResult q = grasp::epsilonFastAbove(W, proto.epsilon);
+        any_fc = true;
+        if (!q.below_threshold && q.forceClosure() && q.epsilon > proto.epsilon && accept(combo)) {
+          proto.found = true;
+          proto.epsilon = q.epsilon;
+          proto.contacts = combo;
+        }
+      }
+      std::size_t f = 0;
+      while (f < F && ++idx[f] == sc.work[f].size()) idx[f++] = 0;
+      if (f == F) break;
+    }
+    if (trace) {
+      trace->attempts = 1;
+      trace->prototype_found = proto.found;
+      trace->contacts = proto.contacts;
+      trace->epsilon = proto.epsilon;
+    }
+    done = proto.found;
+    if (!any_fc) last = PoseStatus::NoForceClosure;
+  }
+  for (; s.opt.search == SearchMode::Fast && attempt < s.opt.prototype_attempts && !done; ++attempt) {
     if (attempt > 0) {
       // Drop the contacts found untakeable; stop when nothing changed.
       bool changed = false, empty = false;

@@ -20,7 +20,7 @@ void parseGenerateConfig(const std::string& text, const std::string& source, Gen
   if (!root.IsMap()) throw InputError(source + ": the configuration must be a YAML mapping");
   const std::set<std::string> keys{"sigma", "orientations", "mu", "edges", "quality_fraction", "fingers",
                                    "sample_spacing", "workspace_resolution", "sdf_resolution", "prototype_tries",
-                                   "prototype_rounds", "prototype_candidates", "prototype_attempts", "seed", "threads"};
+                                   "prototype_rounds", "prototype_candidates", "prototype_attempts", "search", "seed", "threads"};
   auto where = [&](const YAML::Node& n, const std::string& k) {
     return source + ":" + std::to_string(n.Mark().line + 1) + ": generate." + k;
   };
@@ -34,6 +34,13 @@ void parseGenerateConfig(const std::string& text, const std::string& source, Gen
         if (!v.IsSequence() || v.size() == 0) throw InputError(where(v, k) + ": must be a non-empty list of finger names");
         o.fingers.clear();
         for (const auto& f : v) o.fingers.push_back(f.as<std::string>());
+        continue;
+      }
+      if (k == "search") {
+        const std::string m = v.IsScalar() ? v.Scalar() : std::string();
+        if (m == "fast") o.search = generate::SearchMode::Fast;
+        else if (m == "exhaustive") o.search = generate::SearchMode::Exhaustive;
+        else throw InputError(where(v, k) + " = '" + m + "': must be fast or exhaustive");
         continue;
       }
       if (!v.IsScalar()) throw InputError(where(v, k) + ": must be a number");

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <iostream>
+
 #include "graspmap/core/error.hpp"
 #include "graspmap/hand/kinematics.hpp"
 #include "graspmap/map/nearest.hpp"
@@ -189,4 +191,41 @@ TEST(Generate, ZoneRadiiFromTheTcpBox) {
   EXPECT_NEAR(m.zone_inscribed, 0.5 * box.sizes().minCoeff(), 1e-12);
   EXPECT_NEAR(m.zone_circumscribed, 0.5 * box.sizes().norm(), 1e-12);
   EXPECT_FALSE(m.hand.proxy_spheres.empty());
+}
+
+// The exhaustive search is the oracle of the fast one: on a sample of poses that reach the grasp
+// search (palm clear, every finger has candidates), wherever the fast search stores a grasp the
+// exhaustive one stores one too, with an epsilon at least as large; the sample's recall is printed.
+TEST(Generate, ExhaustiveSearchDominatesTheFastOne) {
+  generate::GenerateOptions fast_opt = coarse(1);
+  generate::GenerateOptions ex_opt = fast_opt;
+  ex_opt.search = generate::SearchMode::Exhaustive;
+  const hand::HandModel hand = test::dlrHand();
+  const generate::PoseEvaluator fast(cylinder(), hand, fast_opt), ex(cylinder(), hand, ex_opt);
+  auto sf = fast.makeScratch();
+  auto se = ex.makeScratch();
+  std::size_t sampled = 0, ex_valid = 0, both = 0, fast_valid = 0;
+  const auto& near = fast.nearVoxels();
+  for (std::size_t k = 0; k < near.size() * fast.orientationCount() && sampled < 40; k += 97) {
+    const std::size_t v = near[k / fast.orientationCount()], oi = k % fast.orientationCount();
+    if (!fast.prepareVoxel(*sf, v)) continue;
+    generate::PoseTrace tf;
+    map::PoseRecord rf, re;
+    const generate::PoseStatus a = fast.evaluate(*sf, oi, &rf, &tf);
+    if (!tf.palm_clear) continue;
+    ++sampled;
+    ASSERT_TRUE(ex.prepareVoxel(*se, v));
+    const generate::PoseStatus b = ex.evaluate(*se, oi, &re);
+    fast_valid += a == generate::PoseStatus::Valid;
+    ex_valid += b == generate::PoseStatus::Valid;
+    if (a == generate::PoseStatus::Valid) {
+      ASSERT_EQ(b, generate::PoseStatus::Valid) << "voxel " << v << " orientation " << oi;
+      EXPECT_GE(re.epsilon, rf.epsilon) << "voxel " << v << " orientation " << oi;
+      ++both;
+    }
+  }
+  EXPECT_GE(sampled, 20u);
+  EXPECT_GE(ex_valid, fast_valid);
+  std::cout << "[search] " << sampled << " poses reaching the search: exhaustive " << ex_valid << " valid, fast " << fast_valid
+            << " (recall " << (ex_valid ? 100.0 * both / ex_valid : 0.0) << " %)\n";
 }

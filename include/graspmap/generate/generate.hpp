@@ -13,6 +13,10 @@
 
 namespace graspmap::generate {
 
+/// How the prototype grasp of a pose is searched: the deterministic randomized search (fast), or
+/// every combination of takeable candidates (exhaustive: the oracle; slow).
+enum class SearchMode : std::uint8_t { Fast, Exhaustive };
+
 struct GenerateOptions {
   double sigma = 0.02;             ///< voxel edge (m)
   int orientations = 1643;         ///< hand orientations per voxel (super-Fibonacci set; 1643: <= 20 deg apart)
@@ -28,6 +32,7 @@ struct GenerateOptions {
   /// Prototype searches per pose: after a contact its finger cannot take (IK, collision) is
   /// removed from the finger's candidates, the search runs again.
   int prototype_attempts = 6;
+  SearchMode search = SearchMode::Fast;
   int threads = 0;                 ///< 0: all cores
   std::uint64_t seed = 1;
   /// Throws InputError naming the option and the rule.
