@@ -18,15 +18,24 @@ namespace graspmap::generate {
 
 const char* toString(PoseStatus s) noexcept {
   switch (s) {
-    case PoseStatus::Valid: return "valid";
-    case PoseStatus::Unreachable: return "unreachable";
-    case PoseStatus::PalmCollision: return "palm_collision";
-    case PoseStatus::NoForceClosure: return "no_force_closure";
-    case PoseStatus::IkFailed: return "ik_failed";
-    case PoseStatus::LinkCollision: return "link_collision";
-    case PoseStatus::FingertipCollision: return "fingertip_collision";
-    case PoseStatus::FingersCollide: return "fingers_collide";
-    case PoseStatus::IcrFailed: return "icr_failed";
+    case PoseStatus::Valid:
+      return "valid";
+    case PoseStatus::Unreachable:
+      return "unreachable";
+    case PoseStatus::PalmCollision:
+      return "palm_collision";
+    case PoseStatus::NoForceClosure:
+      return "no_force_closure";
+    case PoseStatus::IkFailed:
+      return "ik_failed";
+    case PoseStatus::LinkCollision:
+      return "link_collision";
+    case PoseStatus::FingertipCollision:
+      return "fingertip_collision";
+    case PoseStatus::FingersCollide:
+      return "fingers_collide";
+    case PoseStatus::IcrFailed:
+      return "icr_failed";
   }
   return "?";
 }
@@ -55,7 +64,8 @@ Eigen::AlignedBox3d transformedBox(const Eigen::Isometry3d& T, const Eigen::Vect
 /// half extent on the inner lattice, every half of that radius.
 std::vector<Eigen::Vector4f> proxySpheres(const hand::HandModel& hand, const std::vector<int>& fingers) {
   std::vector<Eigen::VectorXd> q(hand.fingers.size());
-  for (int f : fingers) q[static_cast<std::size_t>(f)] = Eigen::VectorXd::Zero(hand.fingers[static_cast<std::size_t>(f)].dofs());
+  for (int f : fingers)
+    q[static_cast<std::size_t>(f)] = Eigen::VectorXd::Zero(hand.fingers[static_cast<std::size_t>(f)].dofs());
   const auto parts = collision::placeHand(hand, Eigen::Isometry3d::Identity(), q, {});
   std::vector<Eigen::Vector4f> out;
   for (const auto& p : parts) {
@@ -74,7 +84,8 @@ std::vector<Eigen::Vector4f> proxySpheres(const hand::HandModel& hand, const std
             Eigen::Vector3d u(n[0] ? (p.half.x() - r) * i / n[0] : 0.0, n[1] ? (p.half.y() - r) * j / n[1] : 0.0,
                               n[2] ? (p.half.z() - r) * k / n[2] : 0.0);
             const Eigen::Vector3d c = p.box * u;
-            out.emplace_back(static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z()), static_cast<float>(r));
+            out.emplace_back(static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z()),
+                             static_cast<float>(r));
           }
       continue;
     }
@@ -82,7 +93,8 @@ std::vector<Eigen::Vector4f> proxySpheres(const hand::HandModel& hand, const std
     const int k = std::max(1, static_cast<int>(std::ceil(len / (0.5 * p.radius))));
     for (int i = 0; i <= k; ++i) {
       const Eigen::Vector3d c = p.a + (p.b - p.a) * (static_cast<double>(i) / k);
-      out.emplace_back(static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z()), static_cast<float>(p.radius));
+      out.emplace_back(static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z()),
+                       static_cast<float>(p.radius));
       if (len == 0.0) break;
     }
   }
@@ -102,7 +114,7 @@ struct RowBits {
 
 struct PoseEvaluator::Impl {
   const object::ObjectModel* obj = nullptr;
-  const hand::HandModel* hand = nullptr;  ///< points to hand_copy
+  const hand::HandModel* hand_model = nullptr;  ///< points to hand_copy
   hand::HandModel hand_copy;
   GenerateOptions opt;
   std::vector<int> finger_idx;
@@ -133,14 +145,25 @@ struct PoseEvaluator::Impl {
   grasp::ContactModel contact;
   collision::CheckOptions check;
 
+  struct Pose;
+  bool reachStage(Scratch& sc, Pose& P, bool brute) const;
+  bool bodyStage(Scratch& sc, Pose& P) const;
+  bool takeable(Scratch& sc, Pose& P, std::size_t f, std::uint32_t smp) const;
+  bool accept(Scratch& sc, Pose& P, const std::vector<std::uint32_t>& contacts) const;
+  bool exhaustiveSearch(Scratch& sc, Pose& P, grasp::PrototypeResult& proto) const;
+  bool fastSearch(Scratch& sc, Pose& P, grasp::PrototypeResult& proto) const;
+  PoseStatus finish(Scratch& sc, Pose& P, const grasp::PrototypeResult& proto, map::PoseRecord* record,
+                    bool report_parts) const;
+
   [[nodiscard]] Eigen::Vector3i cellOf(const Eigen::Vector3d& p) const {
     return {static_cast<int>(std::floor((p.x() - lo.x()) / h)), static_cast<int>(std::floor((p.y() - lo.y()) / h)),
             static_cast<int>(std::floor((p.z() - lo.z()) / h))};
   }
   [[nodiscard]] std::size_t cellIndex(const Eigen::Vector3i& a) const {
     return static_cast<std::size_t>(a.x() - cell_lo.x()) +
-           static_cast<std::size_t>(cell_n.x()) * (static_cast<std::size_t>(a.y() - cell_lo.y()) +
-                                                   static_cast<std::size_t>(cell_n.y()) * static_cast<std::size_t>(a.z() - cell_lo.z()));
+           static_cast<std::size_t>(cell_n.x()) *
+               (static_cast<std::size_t>(a.y() - cell_lo.y()) +
+                static_cast<std::size_t>(cell_n.y()) * static_cast<std::size_t>(a.z() - cell_lo.z()));
   }
 };
 
@@ -155,7 +178,7 @@ class PoseEvaluator::Scratch {
   std::vector<std::size_t> occ_set;
   std::vector<Eigen::VectorXd> q_all;
   std::vector<bool> in_contact;
-  std::vector<std::vector<std::uint32_t>> work;  ///< candidates left in the attempt loop
+  std::vector<std::vector<std::uint32_t>> work;      ///< candidates left in the attempt loop
   std::vector<std::vector<std::int8_t>> take_state;  ///< per finger and sample: 0 unknown, 1 takeable, -1 not
   std::vector<std::vector<Eigen::VectorXd>> take_q;  ///< per finger and sample: q_goal when takeable
   std::vector<std::vector<std::uint32_t>> touched;   ///< samples whose take_state is set (reset per pose)
@@ -172,7 +195,7 @@ PoseEvaluator::PoseEvaluator(const object::ObjectModel& obj, const hand::HandMod
   Impl& s = *impl_;
   s.obj = &obj;
   s.hand_copy = hand;
-  s.hand = &s.hand_copy;
+  s.hand_model = &s.hand_copy;
   s.opt = opt;
   for (const auto& name : opt.fingers) {
     const int f = hand.fingerIndex(name);
@@ -186,12 +209,14 @@ PoseEvaluator::PoseEvaluator(const object::ObjectModel& obj, const hand::HandMod
   const std::size_t F = s.F = s.finger_idx.size();
   s.ws.resize(F);
   tbb::parallel_for(std::size_t{0}, F, [&](std::size_t f) {
-    s.ws[f] = hand::computeWorkspace(hand.fingers[static_cast<std::size_t>(s.finger_idx[f])], {opt.workspace_resolution, 0.5});
+    s.ws[f] = hand::computeWorkspace(hand.fingers[static_cast<std::size_t>(s.finger_idx[f])],
+                                     {opt.workspace_resolution, 0.5});
   });
   for (std::size_t f = 0; f < F; ++f) {
     for (int c = 0; c < 8; ++c) {
       const Eigen::Vector3d a = s.ws[f].boundsMin(), b = s.ws[f].boundsMax();
-      s.reach = std::max(s.reach, Eigen::Vector3d((c & 1) ? b.x() : a.x(), (c & 2) ? b.y() : a.y(), (c & 4) ? b.z() : a.z()).norm());
+      s.reach = std::max(
+          s.reach, Eigen::Vector3d((c & 1) ? b.x() : a.x(), (c & 2) ? b.y() : a.y(), (c & 4) ? b.z() : a.z()).norm());
     }
   }
   s.reach += hand.fingertip_radius;
@@ -201,11 +226,13 @@ PoseEvaluator::PoseEvaluator(const object::ObjectModel& obj, const hand::HandMod
   m.sigma = opt.sigma;
   s.lo = obj.bbox.min() - Eigen::Vector3d::Constant(s.reach);
   const Eigen::Vector3d size = obj.bbox.sizes() + Eigen::Vector3d::Constant(2 * s.reach);
-  m.dims = {static_cast<std::int32_t>(std::ceil(size.x() / opt.sigma)), static_cast<std::int32_t>(std::ceil(size.y() / opt.sigma)),
+  m.dims = {static_cast<std::int32_t>(std::ceil(size.x() / opt.sigma)),
+            static_cast<std::int32_t>(std::ceil(size.y() / opt.sigma)),
             static_cast<std::int32_t>(std::ceil(size.z() / opt.sigma))};
   m.origin = s.lo;
   if (m.dims.size() > 50'000'000) {
-    throw InputError("generate.sigma = " + std::to_string(opt.sigma) + ": grid of " + std::to_string(m.dims.size()) + " voxels is too large");
+    throw InputError("generate.sigma = " + std::to_string(opt.sigma) + ": grid of " + std::to_string(m.dims.size()) +
+                     " voxels is too large");
   }
   const std::size_t N = m.dims.size();
   m.voxel_first.assign(N, 0);
@@ -252,7 +279,8 @@ PoseEvaluator::PoseEvaluator(const object::ObjectModel& obj, const hand::HandMod
     s.rot[oi] = s.orientations[oi].toRotationMatrix();
     Eigen::Isometry3d R = Eigen::Isometry3d::Identity();
     R.linear() = s.rot[oi];
-    for (std::size_t f = 0; f < F; ++f) s.rel_boxes[oi * F + f] = transformedBox(R, s.ws[f].boundsMin(), s.ws[f].boundsMax());
+    for (std::size_t f = 0; f < F; ++f)
+      s.rel_boxes[oi * F + f] = transformedBox(R, s.ws[f].boundsMin(), s.ws[f].boundsMax());
   }
   // Per finger: the range of distances from the palm origin to any point of its workspace voxels.
   // A fingertip centre outside that shell around a voxel centre is out of reach for every
@@ -289,14 +317,16 @@ PoseEvaluator::PoseEvaluator(const object::ObjectModel& obj, const hand::HandMod
     for (std::size_t i = 0; i < s.tips.size(); ++i) ++s.cell_first[(of[i] = s.cellIndex(s.cellOf(s.tips[i]))) + 1];
     for (std::size_t c = 1; c < s.cell_first.size(); ++c) s.cell_first[c] += s.cell_first[c - 1];
     std::vector<std::uint32_t> fill(s.cell_first.begin(), s.cell_first.end() - 1);
-    for (std::size_t i = 0; i < s.tips.size(); ++i) s.cell_ids[fill[of[i]]++] = static_cast<std::uint32_t>(i);  // ascending per cell
+    for (std::size_t i = 0; i < s.tips.size(); ++i)
+      s.cell_ids[fill[of[i]]++] = static_cast<std::uint32_t>(i);  // ascending per cell
   }
   // The non-empty cells: integer coordinates (for the voxels' occupancy masks) and centres (for
   // the voxels' distance-shell test).
   for (std::size_t c = 0; c + 1 < s.cell_first.size(); ++c)
     if (s.cell_first[c + 1] > s.cell_first[c]) {
       const auto nx = static_cast<std::size_t>(s.cell_n.x()), ny = static_cast<std::size_t>(s.cell_n.y());
-      const Eigen::Vector3i a = s.cell_lo + Eigen::Vector3i(static_cast<int>(c % nx), static_cast<int>((c / nx) % ny), static_cast<int>(c / (nx * ny)));
+      const Eigen::Vector3i a = s.cell_lo + Eigen::Vector3i(static_cast<int>(c % nx), static_cast<int>((c / nx) % ny),
+                                                            static_cast<int>(c / (nx * ny)));
       s.tip_cell_coords.push_back(a);
       s.tip_cell_centres.push_back(s.lo + s.h * (a.cast<double>().array() + 0.5).matrix());
     }
@@ -313,7 +343,8 @@ PoseEvaluator::PoseEvaluator(const object::ObjectModel& obj, const hand::HandMod
       cube_half[f] = 0.5 * cw;
       std::vector<Eigen::Vector3i> keys;
       for (const auto& c : s.ws[f].occupiedCentres()) {
-        keys.emplace_back(static_cast<int>(std::floor(c.x() / cw)), static_cast<int>(std::floor(c.y() / cw)), static_cast<int>(std::floor(c.z() / cw)));
+        keys.emplace_back(static_cast<int>(std::floor(c.x() / cw)), static_cast<int>(std::floor(c.y() / cw)),
+                          static_cast<int>(std::floor(c.z() / cw)));
       }
       std::sort(keys.begin(), keys.end(), [](const Eigen::Vector3i& a, const Eigen::Vector3i& b) {
         return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
@@ -333,41 +364,42 @@ PoseEvaluator::PoseEvaluator(const object::ObjectModel& obj, const hand::HandMod
     s.nw = (s.wn + 63) / 64;
     const int rc = s.rc, wn = s.wn, nw = s.nw;
     const double h = s.h;
-    if (s.cell_lists) tbb::parallel_for(std::size_t{0}, O, [&](std::size_t oi) {
-      const Eigen::Matrix3d& R = s.rot[oi];
-      const Eigen::Matrix3d A = R.cwiseAbs();
-      std::vector<char> seen(static_cast<std::size_t>(wn) * wn * wn, 0);
-      std::vector<std::int32_t> marked;
-      for (std::size_t f = 0; f < F; ++f) {
-        const Eigen::Vector3d e = A * Eigen::Vector3d::Constant(cube_half[f]) + Eigen::Vector3d::Constant(1e-9);
-        marked.clear();
-        for (const auto& w : cubes[f]) {
-          const Eigen::Vector3d c = R * w;
-          const Eigen::Vector3d a = ((c - e) / h).array().floor(), b = ((c + e) / h).array().floor();
-          for (int z = static_cast<int>(a.z()); z <= static_cast<int>(b.z()); ++z)
-            for (int y = static_cast<int>(a.y()); y <= static_cast<int>(b.y()); ++y)
-              for (int x = static_cast<int>(a.x()); x <= static_cast<int>(b.x()); ++x) {
-                const std::int32_t idx = ((z + rc) * wn + (y + rc)) * wn + (x + rc);  // (z, y, x) order
-                if (!seen[static_cast<std::size_t>(idx)]) {
-                  seen[static_cast<std::size_t>(idx)] = 1;
-                  marked.push_back(idx);
+    if (s.cell_lists)
+      tbb::parallel_for(std::size_t{0}, O, [&](std::size_t oi) {
+        const Eigen::Matrix3d& R = s.rot[oi];
+        const Eigen::Matrix3d A = R.cwiseAbs();
+        std::vector<char> seen(static_cast<std::size_t>(wn) * wn * wn, 0);
+        std::vector<std::int32_t> marked;
+        for (std::size_t f = 0; f < F; ++f) {
+          const Eigen::Vector3d e = A * Eigen::Vector3d::Constant(cube_half[f]) + Eigen::Vector3d::Constant(1e-9);
+          marked.clear();
+          for (const auto& w : cubes[f]) {
+            const Eigen::Vector3d c = R * w;
+            const Eigen::Vector3d a = ((c - e) / h).array().floor(), b = ((c + e) / h).array().floor();
+            for (int z = static_cast<int>(a.z()); z <= static_cast<int>(b.z()); ++z)
+              for (int y = static_cast<int>(a.y()); y <= static_cast<int>(b.y()); ++y)
+                for (int x = static_cast<int>(a.x()); x <= static_cast<int>(b.x()); ++x) {
+                  const std::int32_t idx = ((z + rc) * wn + (y + rc)) * wn + (x + rc);  // (z, y, x) order
+                  if (!seen[static_cast<std::size_t>(idx)]) {
+                    seen[static_cast<std::size_t>(idx)] = 1;
+                    marked.push_back(idx);
+                  }
                 }
-              }
-        }
-        std::sort(marked.begin(), marked.end());
-        auto& out = s.rel_rows[oi * F + f];
-        for (const std::int32_t idx : marked) {
-          seen[static_cast<std::size_t>(idx)] = 0;
-          const int row = idx / wn, bx = idx % wn;
-          const auto word = static_cast<std::uint32_t>(row * nw + bx / 64);
-          if (out.empty() || out.back().word != word) {
-            out.push_back({word, static_cast<std::int16_t>((bx / 64) * 64 - rc), static_cast<std::int8_t>(row % wn - rc),
-                           static_cast<std::int8_t>(row / wn - rc), 0});
           }
-          out.back().mask |= std::uint64_t{1} << (bx % 64);
+          std::sort(marked.begin(), marked.end());
+          auto& out = s.rel_rows[oi * F + f];
+          for (const std::int32_t idx : marked) {
+            seen[static_cast<std::size_t>(idx)] = 0;
+            const int row = idx / wn, bx = idx % wn;
+            const auto word = static_cast<std::uint32_t>(row * nw + bx / 64);
+            if (out.empty() || out.back().word != word) {
+              out.push_back({word, static_cast<std::int16_t>((bx / 64) * 64 - rc),
+                             static_cast<std::int8_t>(row % wn - rc), static_cast<std::int8_t>(row / wn - rc), 0});
+            }
+            out.back().mask |= std::uint64_t{1} << (bx % 64);
+          }
         }
-      }
-    });
+      });
   }
   s.reach_box = obj.bbox;
   s.reach_box.min().array() -= hand.fingertip_radius;
@@ -376,14 +408,30 @@ PoseEvaluator::PoseEvaluator(const object::ObjectModel& obj, const hand::HandMod
 
 PoseEvaluator::~PoseEvaluator() = default;
 
-const map::GraspMap& PoseEvaluator::emptyMap() const { return impl_->empty; }
-const std::vector<std::size_t>& PoseEvaluator::nearVoxels() const { return impl_->near; }
-std::size_t PoseEvaluator::orientationCount() const { return impl_->orientations.size(); }
-Eigen::Quaterniond PoseEvaluator::orientation(std::size_t i) const { return impl_->orientations.at(i); }
-const hand::HandModel& PoseEvaluator::hand() const { return *impl_->hand; }
-const object::ObjectModel& PoseEvaluator::object() const { return *impl_->obj; }
-const collision::ObjectCollider& PoseEvaluator::collider() const { return *impl_->collider; }
-const std::vector<int>& PoseEvaluator::fingers() const { return impl_->finger_idx; }
+const map::GraspMap& PoseEvaluator::emptyMap() const {
+  return impl_->empty;
+}
+const std::vector<std::size_t>& PoseEvaluator::nearVoxels() const {
+  return impl_->near;
+}
+std::size_t PoseEvaluator::orientationCount() const {
+  return impl_->orientations.size();
+}
+Eigen::Quaterniond PoseEvaluator::orientation(std::size_t i) const {
+  return impl_->orientations.at(i);
+}
+const hand::HandModel& PoseEvaluator::hand() const {
+  return *impl_->hand_model;
+}
+const object::ObjectModel& PoseEvaluator::object() const {
+  return *impl_->obj;
+}
+const collision::ObjectCollider& PoseEvaluator::collider() const {
+  return *impl_->collider;
+}
+const std::vector<int>& PoseEvaluator::fingers() const {
+  return impl_->finger_idx;
+}
 
 std::optional<std::size_t> PoseEvaluator::findOrientation(const Eigen::Quaterniond& q, double tolerance) const {
   const Eigen::Quaterniond u = q.normalized();
@@ -392,7 +440,9 @@ std::optional<std::size_t> PoseEvaluator::findOrientation(const Eigen::Quaternio
   return std::nullopt;
 }
 
-void PoseEvaluator::ScratchDeleter::operator()(Scratch* s) const noexcept { delete s; }
+void PoseEvaluator::ScratchDeleter::operator()(Scratch* s) const noexcept {
+  delete s;
+}
 
 PoseEvaluator::ScratchPtr PoseEvaluator::makeScratch() const {
   const Impl& s = *impl_;
@@ -406,9 +456,10 @@ PoseEvaluator::ScratchPtr PoseEvaluator::makeScratch() const {
   sc->boxes.resize(s.F);
   sc->overlap.resize(s.F);
   sc->allowed.assign(s.F, std::vector<char>(s.obj->samples.size(), 0));
-  if (s.cell_lists) sc->occ.assign(static_cast<std::size_t>(s.wn) * static_cast<std::size_t>(s.wn) * static_cast<std::size_t>(s.nw), 0);
-  sc->q_all.resize(s.hand->fingers.size());
-  sc->in_contact.assign(s.hand->fingers.size(), false);
+  if (s.cell_lists)
+    sc->occ.assign(static_cast<std::size_t>(s.wn) * static_cast<std::size_t>(s.wn) * static_cast<std::size_t>(s.nw), 0);
+  sc->q_all.resize(s.hand_model->fingers.size());
+  sc->in_contact.assign(s.hand_model->fingers.size(), false);
   for (int f : s.finger_idx) sc->in_contact[static_cast<std::size_t>(f)] = true;
   return sc;
 }
@@ -421,7 +472,8 @@ bool PoseEvaluator::prepareVoxel(Scratch& sc, std::size_t v) const {
   sc.centre = s.empty.voxelCenter(v);
   // The voxel centre is the corner (2i+1, 2j+1, 2k+1) of the fingertip cells.
   const auto ijk = s.empty.dims.ijk(v);
-  sc.corner = Eigen::Vector3i(2 * static_cast<int>(ijk[0]) + 1, 2 * static_cast<int>(ijk[1]) + 1, 2 * static_cast<int>(ijk[2]) + 1);
+  sc.corner = Eigen::Vector3i(2 * static_cast<int>(ijk[0]) + 1, 2 * static_cast<int>(ijk[1]) + 1,
+                              2 * static_cast<int>(ijk[2]) + 1);
   // This voxel's window: which cells around it hold fingertip centres.
   if (s.cell_lists) {
     for (const std::size_t w : sc.occ_set) sc.occ[w] = 0;
@@ -449,30 +501,33 @@ bool PoseEvaluator::prepareVoxel(Scratch& sc, std::size_t v) const {
   return true;
 }
 
-PoseStatus PoseEvaluator::evaluate(Scratch& sc, std::size_t oi, map::PoseRecord* record, PoseTrace* trace, bool brute,
-                                   bool report_parts) const {
-  const Impl& s = *impl_;
-  if (!sc.prepared) throw std::logic_error("PoseEvaluator::evaluate: prepareVoxel first");
-  if (oi >= s.orientations.size()) throw InputError("orientation " + std::to_string(oi) + " is outside the set of " + std::to_string(s.orientations.size()));
-  const std::size_t F = s.F;
-  const Eigen::Matrix3d& R = s.rot[oi];
-  const Eigen::Vector3d& centre = sc.centre;
-  const hand::HandModel& hand = *s.hand;
-  if (trace) {
-    *trace = {};
-    trace->position = centre;
-    trace->orientation = s.orientations[oi];
-  }
+// ---- The per-pose stages (docs/map-generation.md) --------------------------------------------------
+
+/// What the stages of one pose share.
+struct PoseEvaluator::Impl::Pose {
+  std::size_t oi = 0;
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d Rt = Eigen::Matrix3d::Identity();     ///< object -> hand rotation
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();  ///< hand frame in the object frame
+  PoseTrace* trace = nullptr;
+  int attempt = 0;                               ///< prototype search in progress
+  PoseStatus last = PoseStatus::NoForceClosure;  ///< reason of the last refusal
+};
+
+/// Stages 1-2: the workspaces reach the object, and every finger has reachable samples (sc.cand).
+bool PoseEvaluator::Impl::reachStage(Scratch& sc, Pose& P, bool brute) const {
+  const Impl& s = *this;
+  const std::size_t oi = P.oi;
+  const Eigen::Vector3d& centre = P.centre;
+  const Eigen::Matrix3d& Rt = P.Rt;
+  PoseTrace* trace = P.trace;
   // 1. Every finger's workspace box must reach the object's box (grown by the fingertip radius).
   for (std::size_t f = 0; f < F; ++f) {
     const Eigen::AlignedBox3d& rb = s.rel_boxes[oi * F + f];
     sc.boxes[f] = Eigen::AlignedBox3d(rb.min() + centre, rb.max() + centre);
-    if (!sc.boxes[f].intersects(s.reach_box)) return PoseStatus::Unreachable;
+    if (!sc.boxes[f].intersects(s.reach_box)) return false;
   }
   if (trace) trace->workspaces_reach_object = true;
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = R;
-  T.translation() = centre;
   // 2. Reachable samples per finger: the fingertip centres in the cells the rotated workspace
   // touches whose position lies in Phi. Most selective finger first (smallest overlap of its
   // workspace box with the object's), so that a finger without candidates ends the test early.
@@ -484,7 +539,6 @@ PoseStatus PoseEvaluator::evaluate(Scratch& sc, std::size_t oi, map::PoseRecord*
   std::sort(sc.order.begin(), sc.order.end(), [&](std::size_t x, std::size_t y) {
     return sc.overlap[x] < sc.overlap[y] || (sc.overlap[x] == sc.overlap[y] && x < y);
   });
-  const Eigen::Matrix3d Rt = R.transpose();
   bool all = true;
   for (std::size_t k = 0; k < F && (all || trace); ++k) {
     const std::size_t f = sc.order[k];
@@ -497,7 +551,8 @@ PoseStatus PoseEvaluator::evaluate(Scratch& sc, std::size_t oi, map::PoseRecord*
         while (hit != 0) {
           const int b = __builtin_ctzll(hit);
           hit &= hit - 1;
-          const std::size_t c = s.cellIndex(Eigen::Vector3i(sc.corner.x() + rb.x0 + b, sc.corner.y() + rb.dy, sc.corner.z() + rb.dz));
+          const std::size_t c =
+              s.cellIndex(Eigen::Vector3i(sc.corner.x() + rb.x0 + b, sc.corner.y() + rb.dy, sc.corner.z() + rb.dz));
           for (std::uint32_t x = s.cell_first[c]; x < s.cell_first[c + 1]; ++x) {
             const std::uint32_t smp = s.cell_ids[x];
             if (s.ws[f].contains(Rt * (s.tips[smp] - centre))) sc.cand[f].push_back(smp);
@@ -512,7 +567,16 @@ PoseStatus PoseEvaluator::evaluate(Scratch& sc, std::size_t oi, map::PoseRecord*
     trace->reachable.resize(F);
     for (std::size_t f = 0; f < F; ++f) trace->reachable[f] = sc.cand[f].size();
   }
-  if (!all) return PoseStatus::Unreachable;
+  if (!all) return false;
+  return all;
+}
+
+/// Stage 3: the palm boxes and the fingers at rest clear the object (they do not depend on the grasp).
+bool PoseEvaluator::Impl::bodyStage(Scratch& sc, Pose& P) const {
+  const Impl& s = *this;
+  const hand::HandModel& hand = *s.hand_model;
+  const Eigen::Isometry3d& T = P.T;
+  PoseTrace* trace = P.trace;
   // 3. Palm and the fingers at rest against the object (grid bounds decide where they can;
   // exact otherwise): they do not depend on the grasp.
   if (trace) trace->palm_checked = true;
@@ -524,12 +588,13 @@ PoseStatus PoseEvaluator::evaluate(Scratch& sc, std::size_t oi, map::PoseRecord*
         trace->rejections.push_back("palm[" + std::to_string(b) + "] meets the object, clearance " +
                                     std::to_string(s.collider->boxClearance(T * box.pose, box.half_extents)) + " m");
       }
-      return PoseStatus::PalmCollision;
+      return false;
     }
   }
   sc.rest_parts.clear();
   for (std::size_t f = 0; f < hand.fingers.size(); ++f)
-    if (!sc.in_contact[f]) collision::placeFinger(hand, T, f, hand.fingers[f].restConfiguration(), false, sc.rest_parts);
+    if (!sc.in_contact[f])
+      collision::placeFinger(hand, T, f, hand.fingers[f].restConfiguration(), false, sc.rest_parts);
   {
     const collision::CheckResult cr = collision::checkHand(*s.collider, sc.rest_parts, s.check);
     if (cr.verdict != collision::Verdict::Clear) {
@@ -537,167 +602,197 @@ PoseStatus PoseEvaluator::evaluate(Scratch& sc, std::size_t oi, map::PoseRecord*
         trace->collision_part = sc.rest_parts[static_cast<std::size_t>(cr.part)].name(hand);
         trace->rejections.push_back(trace->collision_part + " (at rest): " + collision::toString(cr.verdict));
       }
-      return PoseStatus::PalmCollision;
+      return false;
     }
   }
   if (trace) trace->palm_clear = true;
-  // 4.-6. Prototype force-closure grasp among the grasps the fingers can take: before a draw
-  // becomes the search's best, every finger must take its contact — IK converges (q_goal), its
-  // phalanges clear the object and its fingertip penetrates nowhere beyond the contact tolerance —
-  // and the fingers must not meet. Whether finger f can take sample s depends on (pose, f, s)
-  // only: it is decided once per pose and cached. When no draw is accepted, the contacts found
-  // untakeable are removed from the candidates and the search repeats, up to prototype_attempts.
-  for (std::size_t f = 0; f < F; ++f) {
-    sc.work[f] = sc.cand[f];
-    for (const std::uint32_t smp : sc.touched[f]) sc.take_state[f][smp] = 0;
-    sc.touched[f].clear();
-  }
-  PoseStatus last = PoseStatus::NoForceClosure;
-  int attempt = 0;
-  // 0 unknown, 1 takeable (q in take_q), -1 not.
-  auto takeable = [&](std::size_t f, std::uint32_t smp) -> bool {
-    std::int8_t& st = sc.take_state[f][smp];
-    if (st != 0) return st > 0;
-    sc.touched[f].push_back(smp);
-    const std::size_t hf = static_cast<std::size_t>(s.finger_idx[f]);
-    const auto& finger = hand.fingers[hf];
-    const Eigen::Vector3d target = Rt * (s.tips[smp] - centre);
-    // Start from the joint sample that marked the target's workspace voxel (then the joint box
-    // centre and one corner).
-    Eigen::VectorXd seed;
-    hand::IkOptions iko{1e-4, 200, 3};
-    if (s.ws[f].seed(target, seed)) iko.initial = &seed;
-    const hand::IkResult ik = hand::solvePositionIk(finger, target, iko);
-    if (ik.status != hand::IkStatus::Converged) {
-      if (trace) {
-        trace->rejections.push_back("attempt " + std::to_string(attempt + 1) + ": " + finger.name + " sample " + std::to_string(smp) +
-                                    ": IK " + hand::toString(ik.status) + ", residual " + std::to_string(ik.residual) + " m");
-      }
-      last = PoseStatus::IkFailed;
-      st = -1;
-      return false;
+  return true;
+}
+
+/// Stages 5-6 for one finger and sample, cached per pose: IK converges (q_goal), the finger's
+/// phalanges clear the object and its fingertip penetrates nowhere beyond the contact tolerance.
+/// Depends on (pose, finger, sample) only.
+bool PoseEvaluator::Impl::takeable(Scratch& sc, Pose& P, std::size_t f, std::uint32_t smp) const {
+  const Impl& s = *this;
+  const hand::HandModel& hand = *s.hand_model;
+  const Eigen::Isometry3d& T = P.T;
+  const Eigen::Matrix3d& Rt = P.Rt;
+  const Eigen::Vector3d& centre = P.centre;
+  std::int8_t& st = sc.take_state[f][smp];
+  if (st != 0) return st > 0;
+  sc.touched[f].push_back(smp);
+  const std::size_t hf = static_cast<std::size_t>(s.finger_idx[f]);
+  const auto& finger = hand.fingers[hf];
+  const Eigen::Vector3d target = Rt * (s.tips[smp] - centre);
+  // Start from the joint sample that marked the target's workspace voxel (then the joint box
+  // centre and one corner).
+  Eigen::VectorXd seed;
+  hand::IkOptions iko{1e-4, 200, 3};
+  if (s.ws[f].seed(target, seed)) iko.initial = &seed;
+  const hand::IkResult ik = hand::solvePositionIk(finger, target, iko);
+  if (ik.status != hand::IkStatus::Converged) {
+    if (P.trace) {
+      P.trace->rejections.push_back("attempt " + std::to_string(P.attempt + 1) + ": " + finger.name + " sample " +
+                                    std::to_string(smp) + ": IK " + hand::toString(ik.status) + ", residual " +
+                                    std::to_string(ik.residual) + " m");
     }
-    sc.finger_parts.clear();
-    collision::placeFinger(hand, T, hf, ik.q, true, sc.finger_parts);
-    const collision::CheckResult cr = collision::checkHand(*s.collider, sc.finger_parts, s.check);
-    if (cr.verdict != collision::Verdict::Clear) {
-      last = cr.verdict == collision::Verdict::FingertipHitsObject ? PoseStatus::FingertipCollision : PoseStatus::LinkCollision;
-      if (trace) {
-        const collision::Part& bad = sc.finger_parts[static_cast<std::size_t>(cr.part)];
-        const double clr = bad.kind == collision::PartKind::Fingertip ? s.collider->sphereClearance(bad.a, bad.radius)
-                                                                      : s.collider->capsuleClearance(bad.a, bad.b, bad.radius);
-        trace->rejections.push_back("attempt " + std::to_string(attempt + 1) + ": " + finger.name + " sample " + std::to_string(smp) +
-                                    ": " + bad.name(hand) + " " + collision::toString(cr.verdict) + ", clearance " + std::to_string(clr) + " m");
-      }
-      st = -1;
-      return false;
-    }
-    sc.take_q[f][smp] = ik.q;
-    st = 1;
-    return true;
-  };
-  auto accept = [&](const std::vector<std::uint32_t>& contacts) -> bool {
-    for (std::size_t f = 0; f < F; ++f)
-      if (!takeable(f, contacts[f])) return false;
-    // Finger against finger (the grasping fingers at q_goal and those at rest).
-    sc.finger_parts.clear();
-    for (std::size_t f = 0; f < hand.fingers.size(); ++f) {
-      if (sc.in_contact[f]) continue;
-      collision::placeFinger(hand, T, f, hand.fingers[f].restConfiguration(), false, sc.finger_parts);
-    }
-    for (std::size_t f = 0; f < F; ++f) {
-      const std::size_t hf = static_cast<std::size_t>(s.finger_idx[f]);
-      collision::placeFinger(hand, T, hf, sc.take_q[f][contacts[f]], true, sc.finger_parts);
-    }
-    const collision::CheckResult cr = collision::checkFingers(sc.finger_parts);
-    if (cr.verdict == collision::Verdict::Clear) return true;
-    last = PoseStatus::FingersCollide;
-    if (trace) {
-      trace->rejections.push_back("attempt " + std::to_string(attempt + 1) + ": " + sc.finger_parts[static_cast<std::size_t>(cr.part)].name(hand) +
-                                  " meets " + sc.finger_parts[static_cast<std::size_t>(cr.other)].name(hand));
-    }
+    P.last = PoseStatus::IkFailed;
+    st = -1;
     return false;
-  };
+  }
+  sc.finger_parts.clear();
+  collision::placeFinger(hand, T, hf, ik.q, true, sc.finger_parts);
+  const collision::CheckResult cr = collision::checkHand(*s.collider, sc.finger_parts, s.check);
+  if (cr.verdict != collision::Verdict::Clear) {
+    P.last = cr.verdict == collision::Verdict::FingertipHitsObject ? PoseStatus::FingertipCollision
+                                                                   : PoseStatus::LinkCollision;
+    if (P.trace) {
+      const collision::Part& bad = sc.finger_parts[static_cast<std::size_t>(cr.part)];
+      const double clr = bad.kind == collision::PartKind::Fingertip
+                             ? s.collider->sphereClearance(bad.a, bad.radius)
+                             : s.collider->capsuleClearance(bad.a, bad.b, bad.radius);
+      P.trace->rejections.push_back("attempt " + std::to_string(P.attempt + 1) + ": " + finger.name + " sample " +
+                                    std::to_string(smp) + ": " + bad.name(hand) + " " +
+                                    collision::toString(cr.verdict) + ", clearance " + std::to_string(clr) + " m");
+    }
+    st = -1;
+    return false;
+  }
+  sc.take_q[f][smp] = ik.q;
+  st = 1;
+  return true;
+}
+
+/// Stage 6, the combination: every finger takes its contact and no two fingers (grasping at
+/// q_goal, resting at rest) meet. The prototype search's acceptance test.
+bool PoseEvaluator::Impl::accept(Scratch& sc, Pose& P, const std::vector<std::uint32_t>& contacts) const {
+  const Impl& s = *this;
+  const hand::HandModel& hand = *s.hand_model;
+  const Eigen::Isometry3d& T = P.T;
+  for (std::size_t f = 0; f < F; ++f)
+    if (!takeable(sc, P, f, contacts[f])) return false;
+  // Finger against finger (the grasping fingers at q_goal and those at rest).
+  sc.finger_parts.clear();
+  for (std::size_t f = 0; f < hand.fingers.size(); ++f) {
+    if (sc.in_contact[f]) continue;
+    collision::placeFinger(hand, T, f, hand.fingers[f].restConfiguration(), false, sc.finger_parts);
+  }
+  for (std::size_t f = 0; f < F; ++f) {
+    const std::size_t hf = static_cast<std::size_t>(s.finger_idx[f]);
+    collision::placeFinger(hand, T, hf, sc.take_q[f][contacts[f]], true, sc.finger_parts);
+  }
+  const collision::CheckResult cr = collision::checkFingers(sc.finger_parts);
+  if (cr.verdict == collision::Verdict::Clear) return true;
+  P.last = PoseStatus::FingersCollide;
+  if (P.trace) {
+    P.trace->rejections.push_back("attempt " + std::to_string(P.attempt + 1) + ": " +
+                                  sc.finger_parts[static_cast<std::size_t>(cr.part)].name(hand) + " meets " +
+                                  sc.finger_parts[static_cast<std::size_t>(cr.other)].name(hand));
+  }
+  return false;
+}
+
+/// Stage 4, exhaustive: every combination of one takeable candidate per finger (the oracle).
+bool PoseEvaluator::Impl::exhaustiveSearch(Scratch& sc, Pose& P, grasp::PrototypeResult& proto) const {
+  const Impl& s = *this;
+  // The oracle: every combination of one takeable candidate per finger, the best force-closure
+  // one whose fingers do not meet (ties: the first in candidate order). Exact pruning only: a
+  // combination is skipped when an upper bound of its epsilon is at most the best so far.
+  proto = {};
+  for (std::size_t f = 0; f < F; ++f) {
+    auto& w = sc.work[f];
+    w.erase(std::remove_if(w.begin(), w.end(), [&](std::uint32_t smp) { return !takeable(sc, P, f, smp); }), w.end());
+    if (w.empty()) return false;
+  }
+  std::vector<std::size_t> idx(F, 0);
+  std::vector<std::uint32_t> combo(F);
+  bool any_fc = false;
+  while (true) {
+    for (std::size_t f = 0; f < F; ++f) combo[f] = sc.work[f][idx[f]];
+    const grasp::WrenchSet W = grasp::sampleWrenches(s.problem, combo, s.contact);
+    if (grasp::epsilonUpperBound(W) > proto.epsilon && !grasp::separatedFromOrigin(W, 32) &&
+        grasp::forceClosure(W) == grasp::FcStatus::ForceClosure) {
+      const grasp::QualityResult q = grasp::epsilonFastAbove(W, proto.epsilon);
+      any_fc = true;
+      if (!q.below_threshold && q.forceClosure() && q.epsilon > proto.epsilon && accept(sc, P, combo)) {
+        proto.found = true;
+        proto.epsilon = q.epsilon;
+        proto.contacts = combo;
+      }
+    }
+    std::size_t f = 0;
+    while (f < F && ++idx[f] == sc.work[f].size()) idx[f++] = 0;
+    if (f == F) break;
+  }
+  if (P.trace) {
+    P.trace->attempts = 1;
+    P.trace->prototype_found = proto.found;
+    P.trace->contacts = proto.contacts;
+    P.trace->epsilon = proto.epsilon;
+  }
+  if (!any_fc) P.last = PoseStatus::NoForceClosure;
+  return proto.found;
+}
+
+/// Stage 4, fast: the randomized search with the acceptance test; after a search that accepts
+/// nothing, the contacts found untakeable are removed and the search repeats (prototype_attempts).
+bool PoseEvaluator::Impl::fastSearch(Scratch& sc, Pose& P, grasp::PrototypeResult& proto) const {
+  const Impl& s = *this;
   grasp::PrototypeOptions po;
   po.contact = s.contact;
   po.initial_tries = s.opt.prototype_tries;
   po.improve_rounds = s.opt.prototype_rounds;
   po.candidates_per_round = s.opt.prototype_candidates;
-  po.accept = accept;
-  const std::uint64_t base_seed = mix(mix(s.opt.seed, sc.voxel), oi);
-  grasp::PrototypeResult proto;
+  po.accept = [&](const std::vector<std::uint32_t>& c) { return accept(sc, P, c); };
+  const std::uint64_t base_seed = mix(mix(s.opt.seed, sc.voxel), P.oi);
   bool done = false;
-  if (s.opt.search == SearchMode::Exhaustive) {
-    // The oracle: every combination of one takeable candidate per finger, the best force-closure
-    // one whose fingers do not meet (ties: the first in candidate order). Exact pruning only: a
-    // combination is skipped when an upper bound of its epsilon is at most the best so far.
-    proto = {};
-    for (std::size_t f = 0; f < F; ++f) {
-      auto& w = sc.work[f];
-      w.erase(std::remove_if(w.begin(), w.end(), [&](std::uint32_t smp) { return !takeable(f, smp); }), w.end());
-      if (w.empty()) return last;
-    }
-    std::vector<std::size_t> idx(F, 0);
-    std::vector<std::uint32_t> combo(F);
-    bool any_fc = false;
-    while (true) {
-      for (std::size_t f = 0; f < F; ++f) combo[f] = sc.work[f][idx[f]];
-      const grasp::WrenchSet W = grasp::sampleWrenches(s.problem, combo, s.contact);
-      if (grasp::epsilonUpperBound(W) > proto.epsilon && !grasp::separatedFromOrigin(W, 32) &&
-          grasp::forceClosure(W) == grasp::FcStatus::ForceClosure) {
-        const grasp::QualityResult q = grasp::epsilonFastAbove(W, proto.epsilon);
-        any_fc = true;
-        if (!q.below_threshold && q.forceClosure() && q.epsilon > proto.epsilon && accept(combo)) {
-          proto.found = true;
-          proto.epsilon = q.epsilon;
-          proto.contacts = combo;
-        }
-      }
-      std::size_t f = 0;
-      while (f < F && ++idx[f] == sc.work[f].size()) idx[f++] = 0;
-      if (f == F) break;
-    }
-    if (trace) {
-      trace->attempts = 1;
-      trace->prototype_found = proto.found;
-      trace->contacts = proto.contacts;
-      trace->epsilon = proto.epsilon;
-    }
-    done = proto.found;
-    if (!any_fc) last = PoseStatus::NoForceClosure;
-  }
-  for (; s.opt.search == SearchMode::Fast && attempt < s.opt.prototype_attempts && !done; ++attempt) {
-    if (attempt > 0) {
+  for (P.attempt = 0; P.attempt < s.opt.prototype_attempts && !done; ++P.attempt) {
+    if (P.attempt > 0) {
       // Drop the contacts found untakeable; stop when nothing changed.
-      bool changed = false, empty = false;
+      bool changed = false, none_left = false;
       for (std::size_t f = 0; f < F; ++f) {
         auto& w = sc.work[f];
         const std::size_t before = w.size();
-        w.erase(std::remove_if(w.begin(), w.end(), [&](std::uint32_t smp) { return sc.take_state[f][smp] < 0; }), w.end());
+        w.erase(std::remove_if(w.begin(), w.end(), [&](std::uint32_t smp) { return sc.take_state[f][smp] < 0; }),
+                w.end());
         changed = changed || w.size() != before;
-        empty = empty || w.empty();
+        none_left = none_left || w.empty();
       }
-      if (!changed || empty) break;
+      if (!changed || none_left) break;
     }
-    po.seed = attempt == 0 ? base_seed : mix(base_seed, static_cast<std::uint64_t>(attempt));
+    po.seed = P.attempt == 0 ? base_seed : mix(base_seed, static_cast<std::uint64_t>(P.attempt));
     proto = grasp::findPrototype(s.problem, sc.work, po);
-    if (trace) {
-      trace->attempts = attempt + 1;
-      trace->prototype_found = proto.found;
-      trace->contacts = proto.contacts;
-      trace->epsilon = proto.epsilon;
+    if (P.trace) {
+      P.trace->attempts = P.attempt + 1;
+      P.trace->prototype_found = proto.found;
+      P.trace->contacts = proto.contacts;
+      P.trace->epsilon = proto.epsilon;
     }
     done = proto.found;
   }
-  if (!done) return last;
+  return done;
+}
+
+/// Stage 7 and the record: q_goal of the accepted prototype, the reachable ICR around it.
+PoseStatus PoseEvaluator::Impl::finish(Scratch& sc, Pose& P, const grasp::PrototypeResult& proto,
+                                       map::PoseRecord* record, bool report_parts) const {
+  const Impl& s = *this;
+  const hand::HandModel& hand = *s.hand_model;
+  const Eigen::Isometry3d& T = P.T;
+  const Eigen::Matrix3d& Rt = P.Rt;
+  const Eigen::Vector3d& centre = P.centre;
+  PoseTrace* trace = P.trace;
+  const std::size_t oi = P.oi;
   for (auto& q : sc.q_all) q.resize(0);  // fingers not taking part: rest configuration
   for (std::size_t f = 0; f < F; ++f) {
     const Eigen::VectorXd& q = sc.take_q[f][proto.contacts[f]];
     sc.q_all[static_cast<std::size_t>(s.finger_idx[f])] = q;
     if (trace) {
       trace->ik.push_back(hand::IkStatus::Converged);
-      trace->ik_residual.push_back((hand::fingertipPosition(hand.fingers[static_cast<std::size_t>(s.finger_idx[f])], q) -
-                                    Rt * (s.tips[proto.contacts[f]] - centre)).norm());
+      trace->ik_residual.push_back(
+          (hand::fingertipPosition(hand.fingers[static_cast<std::size_t>(s.finger_idx[f])], q) -
+           Rt * (s.tips[proto.contacts[f]] - centre))
+              .norm());
       trace->q.push_back(q);
     }
   }
@@ -705,13 +800,16 @@ PoseStatus PoseEvaluator::evaluate(Scratch& sc, std::size_t oi, map::PoseRecord*
     trace->collision_checked = true;
     trace->collision = {};
   }
-  if (trace && report_parts) trace->parts = collision::reportHand(*s.collider, hand, collision::placeHand(hand, T, sc.q_all, sc.in_contact), s.check);
+  if (trace && report_parts)
+    trace->parts =
+        collision::reportHand(*s.collider, hand, collision::placeHand(hand, T, sc.q_all, sc.in_contact), s.check);
   // 7. Reachable ICR around the prototype.
   for (std::size_t f = 0; f < F; ++f) {
     std::fill(sc.allowed[f].begin(), sc.allowed[f].end(), 0);
     for (auto smp : sc.cand[f]) sc.allowed[f][smp] = 1;
   }
-  const grasp::IcrResult icr = grasp::computeIcr(s.problem, proto.contacts, {s.opt.quality_fraction, s.contact}, &sc.allowed);
+  const grasp::IcrResult icr =
+      grasp::computeIcr(s.problem, proto.contacts, {s.opt.quality_fraction, s.contact}, &sc.allowed);
   if (!icr.ok) return PoseStatus::IcrFailed;
   if (trace) {
     for (std::size_t f = 0; f < F; ++f) {
@@ -722,9 +820,9 @@ PoseStatus PoseEvaluator::evaluate(Scratch& sc, std::size_t oi, map::PoseRecord*
   if (record) {
     map::PoseRecord& rec = *record;
     rec = {};
-    Eigen::Quaternionf q = s.orientations[oi].cast<float>();
-    if (q.w() < 0) q.coeffs() = -q.coeffs();
-    rec.orientation = q;
+    Eigen::Quaternionf qr = s.orientations[oi].cast<float>();
+    if (qr.w() < 0) qr.coeffs() = -qr.coeffs();
+    rec.orientation = qr;
     rec.position = centre.cast<float>();
     rec.epsilon = static_cast<float>(proto.epsilon);
     for (std::size_t f = 0; f < F; ++f) {
@@ -736,6 +834,45 @@ PoseStatus PoseEvaluator::evaluate(Scratch& sc, std::size_t oi, map::PoseRecord*
     }
   }
   return PoseStatus::Valid;
+}
+
+PoseStatus PoseEvaluator::evaluate(Scratch& sc, std::size_t oi, map::PoseRecord* record, PoseTrace* trace, bool brute,
+                                   bool report_parts) const {
+  const Impl& s = *impl_;
+  if (!sc.prepared) throw std::logic_error("PoseEvaluator::evaluate: prepareVoxel first");
+  if (oi >= s.orientations.size())
+    throw InputError("orientation " + std::to_string(oi) + " is outside the set of " +
+                     std::to_string(s.orientations.size()));
+  Impl::Pose P;
+  P.oi = oi;
+  P.centre = sc.centre;
+  P.Rt = s.rot[oi].transpose();
+  P.T.linear() = s.rot[oi];
+  P.T.translation() = sc.centre;
+  P.trace = trace;
+  if (trace) {
+    *trace = {};
+    trace->position = sc.centre;
+    trace->orientation = s.orientations[oi];
+  }
+  if (!s.reachStage(sc, P, brute)) return PoseStatus::Unreachable;
+  if (!s.bodyStage(sc, P)) return PoseStatus::PalmCollision;
+  // 4.-6. Prototype force-closure grasp among the grasps the fingers can take: before a draw
+  // becomes the search's best, every finger must take its contact — IK converges (q_goal), its
+  // phalanges clear the object and its fingertip penetrates nowhere beyond the contact tolerance —
+  // and the fingers must not meet. Whether finger f can take sample s depends on (pose, f, s)
+  // only: it is decided once per pose and cached. When no draw is accepted, the contacts found
+  // untakeable are removed from the candidates and the search repeats, up to prototype_attempts.
+  for (std::size_t f = 0; f < s.F; ++f) {
+    sc.work[f] = sc.cand[f];
+    for (const std::uint32_t smp : sc.touched[f]) sc.take_state[f][smp] = 0;
+    sc.touched[f].clear();
+  }
+  grasp::PrototypeResult proto;
+  const bool found =
+      s.opt.search == SearchMode::Exhaustive ? s.exhaustiveSearch(sc, P, proto) : s.fastSearch(sc, P, proto);
+  if (!found) return P.last;
+  return s.finish(sc, P, proto, record, report_parts);
 }
 
 }  // namespace graspmap::generate
