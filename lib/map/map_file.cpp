@@ -506,7 +506,8 @@ std::string xxh3Hex(const std::string& bytes) {
 GraspMap parseMap(const std::string& bytes, const std::string& source) { return decode(bytes.data(), bytes.size(), source); }
 
 GraspMap loadMap(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  // O_NONBLOCK: opening a FIFO must not wait for a writer (it is refused below as not regular).
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
   if (fd < 0) throw InputError(path + ": " + std::strerror(errno));
   struct stat st {};
   if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {

@@ -6,6 +6,8 @@
 #include <cstring>
 #include <filesystem>
 
+#include <sys/stat.h>
+
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/random.hpp"
 #include "graspmap/map/nearest.hpp"
@@ -183,6 +185,14 @@ TEST(MapFile, HugeSectionTableOffsetIsRefused) {
   const std::uint64_t h = XXH3_64bits_helper(bytes.data(), 48);
   std::memcpy(bytes.data() + 48, &h, 8);
   EXPECT_THROW_MSG((void)parseMap(bytes, "h.gmap"), InputError, "section table out of range");
+}
+
+// A FIFO is refused at once (opening it must not wait for a writer).
+TEST(MapFile, FifoIsRefusedWithoutBlocking) {
+  graspmap::test::TempDir dir;
+  const std::string fifo = dir.file("pipe.gmap");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_THROW_MSG((void)loadMap(fifo), InputError, "not a regular file");
 }
 
 TEST(MapFile, MissingFileAndInconsistentMaps) {
