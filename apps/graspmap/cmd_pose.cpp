@@ -200,7 +200,8 @@ int runPose(const PoseArgs& a) {
     }
     printJson(out);
   } else {
-    std::printf("pose: voxel (%zu, %zu, %zu) centre %s, orientation %zu q = (%.6f, %.6f, %.6f, %.6f)\n", ijk[0], ijk[1], ijk[2],
+    std::printf("pose: voxel (%ld, %ld, %ld) centre %s, orientation %zu q = (%.6f, %.6f, %.6f, %.6f)\n", static_cast<long>(ijk[0]),
+                static_cast<long>(ijk[1]), static_cast<long>(ijk[2]),
                 vec(centre).c_str(), *oi, qs.w(), qs.x(), qs.y(), qs.z());
     if (!voxel_ok) std::printf("  voxel: out of reach (some finger reaches no sample from it at any orientation)\n");
     if (voxel_ok) {

@@ -803,17 +803,25 @@ PoseStatus PoseEvaluator::Impl::finish(Scratch& sc, Pose& P, const grasp::Protot
   if (trace && report_parts)
     trace->parts =
         collision::reportHand(*s.collider, hand, collision::placeHand(hand, T, sc.q_all, sc.in_contact), s.check);
-  // 7. Reachable ICR around the prototype.
+  // 7. Reachable ICR around the prototype, over the samples each finger reaches (in Phi) and can
+  // take (IK, the finger clear of the object): a region holds no contact its finger cannot take.
+  // Takeability is asked only for the samples that pass the wrench test (few).
   for (std::size_t f = 0; f < F; ++f) {
     std::fill(sc.allowed[f].begin(), sc.allowed[f].end(), 0);
     for (auto smp : sc.cand[f]) sc.allowed[f][smp] = 1;
   }
+  P.trace = nullptr;  // these takeability tests are not part of the search's story
+  const std::function<bool(std::size_t, std::uint32_t)> take = [&](std::size_t f, std::uint32_t smp) {
+    return takeable(sc, P, f, smp);
+  };
   const grasp::IcrResult icr =
-      grasp::computeIcr(s.problem, proto.contacts, {s.opt.quality_fraction, s.contact}, &sc.allowed);
+      grasp::computeIcr(s.problem, proto.contacts, {s.opt.quality_fraction, s.contact}, &sc.allowed, &take);
+  P.trace = trace;
   if (!icr.ok) return PoseStatus::IcrFailed;
   if (trace) {
     for (std::size_t f = 0; f < F; ++f) {
       trace->icr_samples.push_back(icr.regions[f].size());
+      trace->icr_regions.push_back(icr.regions[f]);
       trace->icr_area.push_back(icr.areas[f]);
     }
   }

@@ -32,7 +32,8 @@ using Zone = Eigen::Matrix<double, Eigen::Dynamic, 6>;
 }  // namespace
 
 IcrResult computeIcr(const IcrProblem& P, const std::vector<std::uint32_t>& prototype, const IcrOptions& opt,
-                     const std::vector<std::vector<char>>* allowed) {
+                     const std::vector<std::vector<char>>* allowed,
+                     const std::function<bool(std::size_t, std::uint32_t)>* take) {
   opt.validate();
   if (P.samples == nullptr || P.graph == nullptr || P.graph->size() != P.samples->size()) {
     throw InputError("ICR: samples and neighbour graph are required and must match");
@@ -98,7 +99,7 @@ IcrResult computeIcr(const IcrProblem& P, const std::vector<std::uint32_t>& prot
       for (auto k = P.graph->offsets[s]; k < P.graph->offsets[s + 1]; ++k) {
         const std::uint32_t t = P.graph->ids[k];
         if (state[t]) continue;
-        const bool ok = (!allowed || (*allowed)[i][t]) && accepts(i, t);
+        const bool ok = (!allowed || (*allowed)[i][t]) && accepts(i, t) && (!take || (*take)(i, t));
         state[t] = ok ? 1 : 2;
         if (ok) queue.push_back(t);
       }

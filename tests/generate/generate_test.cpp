@@ -94,7 +94,9 @@ TEST(Generate, NearestTableAndCountsConsistent) {
   const map::NearestTable brute = map::nearestValidBrute(m.dims, valid);
   for (std::size_t v = 0; v < valid.size(); ++v) {
     EXPECT_NEAR(m.nearest_distance[v], m.sigma * std::sqrt(static_cast<double>(brute.distance2[v])), 1e-6);
-    if (valid[v]) EXPECT_EQ(m.nearest[v], static_cast<std::int32_t>(v));
+    if (valid[v]) {
+      EXPECT_EQ(m.nearest[v], static_cast<std::int32_t>(v));
+    }
   }
   EXPECT_GT(m.zone_circumscribed, m.zone_inscribed);
   EXPECT_GT(m.zone_inscribed, 0.0);
@@ -228,4 +230,48 @@ TEST(Generate, ExhaustiveSearchDominatesTheFastOne) {
   EXPECT_GE(ex_valid, fast_valid);
   std::cout << "[search] " << sampled << " poses reaching the search: exhaustive " << ex_valid << " valid, fast " << fast_valid
             << " (recall " << (ex_valid ? 100.0 * both / ex_valid : 0.0) << " %)\n";
+}
+
+// Every sample of a stored pose's reachable ICR is one its finger can take: IK reaches its
+// fingertip centre and the finger, at that solution, clears the object (checked here with the
+// exact collision tests directly, not through the evaluator's cache).
+TEST(Generate, ReachableIcrHoldsOnlyContactsTheFingerCanTake) {
+  const map::GraspMap& m = coarseMap();
+  const hand::HandModel hand = test::dlrHand();
+  const generate::PoseEvaluator ev(cylinder(), hand, coarse(1));
+  const collision::ObjectCollider collider(cylinder());
+  auto scratch = ev.makeScratch();
+  std::size_t checked = 0;
+  for (std::size_t v = 0; v < m.dims.size() && checked < 60; ++v) {
+    if (m.voxel_count[v] == 0) continue;
+    ASSERT_TRUE(ev.prepareVoxel(*scratch, v));
+    for (std::uint32_t k = 0; k < m.voxel_count[v]; ++k) {
+      const auto& rec = m.poses[m.voxel_first[v] + k];
+      const auto oi = ev.findOrientation(rec.orientation.cast<double>(), 1e-5);
+      ASSERT_TRUE(oi.has_value());
+      generate::PoseTrace tr;
+      ASSERT_EQ(ev.evaluate(*scratch, *oi, nullptr, &tr), generate::PoseStatus::Valid);
+      Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+      T.linear() = rec.orientation.cast<double>().toRotationMatrix();
+      T.translation() = rec.position.cast<double>();
+      for (std::size_t f = 0; f < tr.icr_regions.size(); ++f) {
+        const std::size_t hf = static_cast<std::size_t>(hand.fingerIndex(m.fingers[f]));
+        EXPECT_EQ(tr.icr_regions[f].size(), rec.ricr_samples[f]);
+        for (const std::uint32_t smp : tr.icr_regions[f]) {
+          const Eigen::Vector3d tip = cylinder().samples.points[smp] + hand.fingertip_radius * cylinder().samples.normals[smp];
+          const hand::IkResult ik = hand::solvePositionIk(hand.fingers[hf], T.inverse() * tip, {1e-4, 400, 9});
+          ASSERT_EQ(ik.status, hand::IkStatus::Converged) << "finger " << f << " sample " << smp;
+          std::vector<collision::Part> parts;
+          collision::placeFinger(hand, T, hf, ik.q, true, parts);
+          for (const auto& p : parts) {
+            const bool hit = p.kind == collision::PartKind::Fingertip ? collider.sphereHitsExact(p.a, p.radius - 0.0005)
+                                                                      : collider.capsuleHitsExact(p.a, p.b, p.radius);
+            EXPECT_FALSE(hit) << p.name(hand) << " at region sample " << smp;
+          }
+          ++checked;
+        }
+      }
+    }
+  }
+  EXPECT_GT(checked, 10u);
 }

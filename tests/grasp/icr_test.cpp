@@ -85,8 +85,9 @@ TEST(Icr, RegionsDoNotShrinkWhenQualityFractionDecreases) {
   for (double q : {0.9, 0.7, 0.5, 0.3}) {
     const IcrResult r = computeIcr(s.problem, s.prototype, {q, {0.5, 8}});
     ASSERT_TRUE(r.ok);
-    if (!prev.empty())
+    if (!prev.empty()) {
       for (std::size_t i = 0; i < 3; ++i) EXPECT_TRUE(subset(prev[i], r.regions[i])) << "q " << q << " finger " << i;
+    }
     prev = r.regions;
   }
 }

@@ -57,6 +57,7 @@ struct PoseTrace {
   std::vector<collision::PartReport> parts;     ///< every part's clearance (when requested)
   std::vector<std::string> rejections;          ///< why each attempt (or the palm stage) failed, in order
   std::vector<std::size_t> icr_samples;
+  std::vector<std::vector<std::uint32_t>> icr_regions;  ///< per participating finger: the region's samples
   std::vector<double> icr_area;
 };
 

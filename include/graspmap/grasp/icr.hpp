@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -41,10 +42,12 @@ struct IcrResult {
 /// primitive wrenches lies in that vertex's search zone (the intersection of the far sides of the
 /// planes of the facets at the vertex, shifted to distance rho). Any grasp with one contact in
 /// each region then has epsilon >= rho. `allowed` (optional, per finger) restricts the samples a
-/// finger may use: the reachable ICR.
+/// finger may use: the reachable ICR. `take` (optional) is asked last, only for samples that pass
+/// every other test (map generation: can the finger take the sample without collision?).
 [[nodiscard]] IcrResult computeIcr(const IcrProblem& problem, const std::vector<std::uint32_t>& prototype,
                                    const IcrOptions& options,
-                                   const std::vector<std::vector<char>>* allowed = nullptr);
+                                   const std::vector<std::vector<char>>* allowed = nullptr,
+                                   const std::function<bool(std::size_t finger, std::uint32_t sample)>* take = nullptr);
 
 /// Wrenches of sample indices (one per finger), in contact order.
 [[nodiscard]] WrenchSet sampleWrenches(const IcrProblem& problem, const std::vector<std::uint32_t>& contacts,
