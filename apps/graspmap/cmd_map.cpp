@@ -70,11 +70,7 @@ json::Object generateJob(const GenerateArgs& a, bool show_progress, bool skip_co
   if (a.orientations) o.orientations = *a.orientations;
   if (a.threads) o.threads = *a.threads;
   if (!a.fingers.empty()) o.fingers = splitList(a.fingers);
-  if (!a.search.empty()) {
-    if (a.search == "fast") o.search = generate::SearchMode::Fast;
-    else if (a.search == "exhaustive") o.search = generate::SearchMode::Exhaustive;
-    else throw InputError("--search = '" + a.search + "': must be fast or exhaustive");
-  }
+  if (!a.search.empty()) o.search = generate::parseSearchMode(a.search, "--search");
   o.validate();
   generate::RunControl rc = parseShard(a.shard);
   const Mpi& mpi = Mpi::instance();

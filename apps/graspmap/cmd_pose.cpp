@@ -69,11 +69,7 @@ int runPose(const PoseArgs& a) {
   if (a.mu) cfg.options.mu = *a.mu;
   if (a.orientations) cfg.options.orientations = *a.orientations;
   if (!a.fingers.empty()) cfg.options.fingers = splitList(a.fingers);
-  if (!a.search.empty()) {
-    if (a.search == "fast") cfg.options.search = generate::SearchMode::Fast;
-    else if (a.search == "exhaustive") cfg.options.search = generate::SearchMode::Exhaustive;
-    else throw InputError("--search = '" + a.search + "': must be fast or exhaustive");
-  }
+  if (!a.search.empty()) cfg.options.search = generate::parseSearchMode(a.search, "--search");
   const hand::HandModel hand = io::loadHandYaml(a.hand);
   object::ObjectOptions oo;
   oo.scale = a.scale;

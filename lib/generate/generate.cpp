@@ -19,6 +19,14 @@
 
 namespace graspmap::generate {
 
+const char* toString(SearchMode m) noexcept { return m == SearchMode::Exhaustive ? "exhaustive" : "fast"; }
+
+SearchMode parseSearchMode(const std::string& text, const std::string& field) {
+  if (text == "fast") return SearchMode::Fast;
+  if (text == "exhaustive") return SearchMode::Exhaustive;
+  throw InputError(field + " = '" + text + "': must be fast or exhaustive");
+}
+
 void GenerateOptions::validate() const {
   auto num = [](double v) { return std::to_string(v); };
   if (!(sigma >= 0.002 && sigma <= 0.5)) throw InputError("generate.sigma = " + num(sigma) + ": must be in [0.002, 0.5] m");
@@ -214,7 +222,7 @@ std::vector<std::pair<std::string, std::string>> generationProvenance(
                   {"generate.seed", std::to_string(opt.seed)},
                   {"hand.name", hand.name}};
   // Only when not the default, so that maps of the fast search keep their bytes.
-  if (opt.search == SearchMode::Exhaustive) prov.emplace_back("generate.search", "exhaustive");
+  if (opt.search != SearchMode::Fast) prov.emplace_back("generate.search", toString(opt.search));
   for (const auto& kv : extra) prov.push_back(kv);
   if (control.nearest_brute) prov.emplace_back("nearest", "brute");
   if (control.shard_count > 1) prov.emplace_back("shard", std::to_string(control.shard_index) + "/" + std::to_string(control.shard_count));

@@ -37,10 +37,7 @@ void parseGenerateConfig(const std::string& text, const std::string& source, Gen
         continue;
       }
       if (k == "search") {
-        const std::string m = v.IsScalar() ? v.Scalar() : std::string();
-        if (m == "fast") o.search = generate::SearchMode::Fast;
-        else if (m == "exhaustive") o.search = generate::SearchMode::Exhaustive;
-        else throw InputError(where(v, k) + " = '" + m + "': must be fast or exhaustive");
+        o.search = generate::parseSearchMode(v.IsScalar() ? v.Scalar() : std::string(), where(v, k));
         continue;
       }
       if (!v.IsScalar()) throw InputError(where(v, k) + ": must be a number");

@@ -113,6 +113,15 @@ TEST(Generate, RejectsBadOptions) {
   o = coarse(1);
   o.fingers = {"thumb"};
   EXPECT_THROW_MSG((void)generate::generateMap(cylinder(), test::dlrHand(), o, st), InputError, "at least two fingers");
+  o = coarse(1);
+  o.prototype_attempts = 0;
+  EXPECT_THROW_MSG((void)generate::generateMap(cylinder(), test::dlrHand(), o, st), InputError, "generate.prototype_attempts = 0");
+  o = coarse(1);
+  o.prototype_tries = 1000000;
+  EXPECT_THROW_MSG((void)generate::generateMap(cylinder(), test::dlrHand(), o, st), InputError, "must be in [1, 10000]");
+  EXPECT_EQ(generate::parseSearchMode("exhaustive", "search"), generate::SearchMode::Exhaustive);
+  EXPECT_THROW_MSG((void)generate::parseSearchMode("broad", "cfg.yaml:3: generate.search"), InputError,
+                   "cfg.yaml:3: generate.search = 'broad': must be fast or exhaustive");
 }
 
 TEST(Generate, ShardsMergeToTheSingleRunBytes) {

@@ -16,6 +16,9 @@ namespace graspmap::generate {
 /// How the prototype grasp of a pose is searched: the deterministic randomized search (fast), or
 /// every combination of takeable candidates (exhaustive: the oracle; slow).
 enum class SearchMode : std::uint8_t { Fast, Exhaustive };
+[[nodiscard]] const char* toString(SearchMode m) noexcept;
+/// "fast" or "exhaustive"; throws InputError naming `field` otherwise.
+[[nodiscard]] SearchMode parseSearchMode(const std::string& text, const std::string& field);
 
 struct GenerateOptions {
   double sigma = 0.02;             ///< voxel edge (m)
