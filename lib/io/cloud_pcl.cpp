@@ -45,6 +45,8 @@ object::PointCloud readCloud(const std::string& path, const LoadLimits& limits) 
   if (rc < 0) throw InputError(path + ": cannot parse " + ext + " point cloud (malformed header or data)");
   const std::size_t n = static_cast<std::size_t>(blob.width) * blob.height;
   if (n > limits.max_vertices) throw InputError(path + ": point cloud has " + std::to_string(n) + " points (limit exceeded)");
+  // Before any conversion: PCL's fromPCLPointCloud2 indexes the data of an empty cloud.
+  if (n == 0 || blob.data.empty()) throw InputError(path + ": empty point cloud (0 points)");
   bool has_xyz = false, has_normals = false;
   for (const auto& f : blob.fields) {
     if (f.name == "x") has_xyz = true;

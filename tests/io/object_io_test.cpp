@@ -90,29 +90,34 @@ TEST(ObjectIo, PointCloudsWithAndWithoutNormals) {
 
 TEST(ObjectIo, BadFilesGiveClearErrors) {
   TempDir dir;
-  EXPECT_THROW_MSG(io::loadObject(dir.file("missing.obj"), {}), InputError, "missing.obj: No such file");
-  EXPECT_THROW_MSG(io::loadObject(dir.write("empty.obj", ""), {}), InputError, "empty.obj: empty file");
-  EXPECT_THROW_MSG(io::loadObject(dir.write("x.xyz", "1 2 3"), {}), InputError, "unsupported object format 'xyz'");
-  EXPECT_THROW_MSG(io::loadObject(dir.path().string(), {}), InputError, "not a regular file");
+  EXPECT_THROW_MSG((void)io::loadObject(dir.file("missing.obj"), {}), InputError, "missing.obj: No such file");
+  EXPECT_THROW_MSG((void)io::loadObject(dir.write("empty.obj", ""), {}), InputError, "empty.obj: empty file");
+  EXPECT_THROW_MSG((void)io::loadObject(dir.write("x.xyz", "1 2 3"), {}), InputError, "unsupported object format 'xyz'");
+  EXPECT_THROW_MSG((void)io::loadObject(dir.path().string(), {}), InputError, "not a regular file");
   for (const std::string ext : {"obj", "off", "stl", "ply", "pcd"}) {
     const std::string path = dir.write("random." + ext, randomBytes(4096, 17));
-    EXPECT_THROW(io::loadObject(path, {}), InputError) << ext;
+    EXPECT_THROW((void)io::loadObject(path, {}), InputError) << ext;
   }
-  EXPECT_THROW_MSG(io::loadObject(dir.write("nan.obj", "v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n"), {}), InputError,
+  EXPECT_THROW_MSG((void)io::loadObject(dir.write("nan.obj", "v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n"), {}), InputError,
                    "non-finite");
-  EXPECT_THROW_MSG(io::loadObject(dir.write("flat.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n"), {}), InputError,
+  EXPECT_THROW_MSG((void)io::loadObject(dir.write("flat.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n"), {}), InputError,
                    "every face has zero area");
-  EXPECT_THROW_MSG(io::loadObject(dir.write("points.obj", "v 0 0 0\nv 1 0 0\n"), {}), InputError, "points.obj");
+  EXPECT_THROW_MSG((void)io::loadObject(dir.write("points.obj", "v 0 0 0\nv 1 0 0\n"), {}), InputError, "points.obj");
+  // An empty PCD (POINTS 0) is refused before PCL converts it.
+  EXPECT_THROW_MSG((void)io::loadObject(dir.write("none.pcd", "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+                                                        "WIDTH 0\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 0\nDATA ascii\n"),
+                                   {}),
+                   InputError, "none.pcd");
   // Truncated binary STL.
   TempDir d2;
   io::writeMesh(object::makeBox({1, 1, 1}), d2.file("box.stl"));
   std::string stl = readFile(d2.file("box.stl"));
   stl.resize(stl.size() - 20);
-  EXPECT_THROW_MSG(io::loadObject(dir.write("trunc.stl", stl), {}), InputError, "corrupt or truncated");
+  EXPECT_THROW_MSG((void)io::loadObject(dir.write("trunc.stl", stl), {}), InputError, "corrupt or truncated");
   // Caps on size.
   io::LoadLimits tiny;
   tiny.max_file_bytes = 10;
-  EXPECT_THROW_MSG(io::loadObject(d2.file("box.stl"), {}, tiny), InputError, "above the limit");
+  EXPECT_THROW_MSG((void)io::loadObject(d2.file("box.stl"), {}, tiny), InputError, "above the limit");
 }
 
 TEST(Files, AtomicWriteLeavesNothingOnFailure) {
