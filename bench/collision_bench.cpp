@@ -69,29 +69,27 @@ void BM_CollisionCapsuleFiltered(benchmark::State& state) {
 }
 BENCHMARK(BM_CollisionCapsuleFiltered)->Unit(benchmark::kMicrosecond);
 
+/// A palm-sized box (40 x 100 x 90 mm) at the i-th random capsule's start, its z axis along it.
+Eigen::Isometry3d palmPose(std::size_t i) {
+  const Capsule& k = capsules()[i % capsules().size()];
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), k.b - k.a).toRotationMatrix();
+  T.translation() = k.a;
+  return T;
+}
+const Eigen::Vector3d kPalmHalf(0.02, 0.05, 0.045);
+
 void BM_CollisionPalmExact(benchmark::State& state) {
   const auto& c = collider();
   std::size_t i = 0;
-  for (auto _ : state) {
-    const Capsule& k = capsules()[i++ % capsules().size()];
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), k.b - k.a).toRotationMatrix();
-    T.translation() = k.a;
-    benchmark::DoNotOptimize(c.boxHitsExact(T, Eigen::Vector3d(0.02, 0.05, 0.045)));
-  }
+  for (auto _ : state) benchmark::DoNotOptimize(c.boxHitsExact(palmPose(i++), kPalmHalf));
 }
 BENCHMARK(BM_CollisionPalmExact)->Unit(benchmark::kMicrosecond);
 
 void BM_CollisionPalmFiltered(benchmark::State& state) {
   const auto& c = collider();
   std::size_t i = 0;
-  for (auto _ : state) {
-    const Capsule& k = capsules()[i++ % capsules().size()];
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), k.b - k.a).toRotationMatrix();
-    T.translation() = k.a;
-    benchmark::DoNotOptimize(c.boxHits(T, Eigen::Vector3d(0.02, 0.05, 0.045)));
-  }
+  for (auto _ : state) benchmark::DoNotOptimize(c.boxHits(palmPose(i++), kPalmHalf));
 }
 BENCHMARK(BM_CollisionPalmFiltered)->Unit(benchmark::kMicrosecond);
 

@@ -2,7 +2,6 @@
 #include <cmath>
 #include <cstdio>
 #include <optional>
-#include <sstream>
 
 #include "common.hpp"
 #include "graspmap/core/error.hpp"
@@ -29,21 +28,7 @@ struct PoseArgs {
 };
 
 Eigen::Quaterniond parseQuat(const std::string& text, const std::string& option) {
-  std::vector<double> v;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    std::size_t used = 0;
-    double x = 0.0;
-    try {
-      x = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != item.size() || !std::isfinite(x)) throw InputError(option + " = '" + text + "': expected qw,qx,qy,qz");
-    v.push_back(x);
-  }
-  if (v.size() != 4) throw InputError(option + " = '" + text + "': expected four numbers qw,qx,qy,qz");
+  const std::vector<double> v = parseNumbers(text, option, 4, "expected four numbers qw,qx,qy,qz");
   Eigen::Quaterniond q(v[0], v[1], v[2], v[3]);
   if (std::abs(q.norm() - 1.0) > 1e-3) throw InputError(option + " = '" + text + "': not a unit quaternion (norm " + std::to_string(q.norm()) + ")");
   return q.normalized();

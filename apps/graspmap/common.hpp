@@ -20,6 +20,11 @@ struct GlobalOptions {
 };
 GlobalOptions& globals();
 
+/// "a,b,..." -> exactly `count` finite numbers; otherwise InputError naming the option, with
+/// `expected` describing the form.
+std::vector<double> parseNumbers(const std::string& text, const std::string& option, std::size_t count,
+                                 const std::string& expected);
+
 /// "x,y,z" -> vector; throws InputError naming the option.
 Eigen::Vector3d parseVec3(const std::string& text, const std::string& option);
 

@@ -20,7 +20,8 @@ GlobalOptions& globals() {
   return g;
 }
 
-Eigen::Vector3d parseVec3(const std::string& text, const std::string& option) {
+std::vector<double> parseNumbers(const std::string& text, const std::string& option, std::size_t count,
+                                 const std::string& expected) {
   std::stringstream ss(text);
   std::string part;
   std::vector<double> v;
@@ -34,9 +35,14 @@ Eigen::Vector3d parseVec3(const std::string& text, const std::string& option) {
       throw InputError(option + " = '" + text + "': '" + part + "' is not a number");
     }
   }
-  if (v.size() != 3) throw InputError(option + " = '" + text + "': expected three comma-separated numbers x,y,z");
+  if (v.size() != count) throw InputError(option + " = '" + text + "': " + expected);
   for (double d : v)
     if (!std::isfinite(d)) throw InputError(option + " = '" + text + "': values must be finite");
+  return v;
+}
+
+Eigen::Vector3d parseVec3(const std::string& text, const std::string& option) {
+  const std::vector<double> v = parseNumbers(text, option, 3, "expected three comma-separated numbers x,y,z");
   return {v[0], v[1], v[2]};
 }
 

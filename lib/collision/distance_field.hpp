@@ -13,7 +13,7 @@
 
 namespace graspmap::collision::detail {
 
-/// Signed distance field on a regular grid (trilinear); +infinity far outside the grid.
+/// Signed distance field of a closed mesh on a regular grid (trilinear); +infinity outside the grid.
 class DistanceField {
  public:
   DistanceField() = default;
@@ -22,30 +22,8 @@ class DistanceField {
     const Eigen::Vector3d size = m.bbox.sizes() + Eigen::Vector3d::Constant(2 * margin);
     for (int k = 0; k < 3; ++k) n_[k] = static_cast<int>(std::ceil(size[k] / res)) + 1;
     v_.resize(static_cast<std::size_t>(n_[0]) * n_[1] * n_[2]);
-    const bool exact = m.watertight && m.distance;
-    if (exact) {
-      buildFromMesh(*m.distance);
-      return;
-    }
-    tbb::parallel_for(0, n_[2], [&](int k) {
-      for (int j = 0; j < n_[1]; ++j)
-        for (int i = 0; i < n_[0]; ++i) {
-          const Eigen::Vector3d q = lo_ + res_ * Eigen::Vector3d(i, j, k);
-          // Clouds and open meshes: nearest sample, sign from its outward normal.
-          double best = std::numeric_limits<double>::infinity();
-          std::size_t bi = 0;
-          for (std::size_t s = 0; s < m.samples.size(); ++s) {
-            const double dd = (m.samples.points[s] - q).squaredNorm();
-            if (dd < best) {
-              best = dd;
-              bi = s;
-            }
-          }
-          double d = std::sqrt(best);
-          if ((q - m.samples.points[bi]).dot(m.samples.normals[bi]) < 0.0) d = -d;
-          v_[index(i, j, k)] = static_cast<float>(d);
-        }
-    });
+    // Built only for closed meshes (ObjectCollider): every node holds the exact signed distance.
+    buildFromMesh(*m.distance);
   }
 
   /// Watertight mesh: exact unsigned distance at every node; the exact inside test only where

@@ -671,12 +671,8 @@ bool PoseEvaluator::Impl::accept(Scratch& sc, Pose& P, const std::vector<std::ui
   const Eigen::Isometry3d& T = P.T;
   for (std::size_t f = 0; f < F; ++f)
     if (!takeable(sc, P, f, contacts[f])) return false;
-  // Finger against finger (the grasping fingers at q_goal and those at rest).
-  sc.finger_parts.clear();
-  for (std::size_t f = 0; f < hand.fingers.size(); ++f) {
-    if (sc.in_contact[f]) continue;
-    collision::placeFinger(hand, T, f, hand.fingers[f].restConfiguration(), false, sc.finger_parts);
-  }
+  // Finger against finger (the grasping fingers at q_goal and those at rest, placed by bodyStage).
+  sc.finger_parts = sc.rest_parts;
   for (std::size_t f = 0; f < F; ++f) {
     const std::size_t hf = static_cast<std::size_t>(s.finger_idx[f]);
     collision::placeFinger(hand, T, hf, sc.take_q[f][contacts[f]], true, sc.finger_parts);
