@@ -46,10 +46,10 @@ void searchRecall(benchmark::State& state, const std::string& mesh, std::size_t 
     for (std::size_t k = 0; k < total; k += 101) {
       const std::size_t v = near[k / fast.orientationCount()], oi = k % fast.orientationCount();
       if (!fast.prepareVoxel(*sf, v)) continue;
-      generate::PoseTrace tf;
       map::PoseRecord rf;
-      const bool a = fast.evaluate(*sf, oi, &rf, &tf) == generate::PoseStatus::Valid;
-      if (tf.palm_clear) reach.push_back({v, oi, a, rf.epsilon});
+      const generate::PoseStatus st = fast.evaluate(*sf, oi, &rf);
+      if (st != generate::PoseStatus::Unreachable && st != generate::PoseStatus::PalmCollision)
+        reach.push_back({v, oi, st == generate::PoseStatus::Valid, rf.epsilon});
     }
     const std::size_t n = std::min(sample, reach.size());
     for (std::size_t j = 0; j < n; ++j) {

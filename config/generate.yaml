@@ -20,15 +20,14 @@ sample_spacing: 0.004
 # workspace voxels mean fewer candidate contacts that IK then cannot reach exactly.
 workspace_resolution: 0.002
 sdf_resolution: 0.004
-# Prototype grasp search per pose: random draws, improvement sweeps, replacements per sweep.
+# Prototype grasp search per pose, over the contacts each finger can take (docs/map-generation.md):
+# after the opposition sweep (each thumb contact with the most opposed contact of every other
+# finger), this many random draws, then this many coordinate-ascent sweeps, each trying for one
+# finger at a time this many replacements (0: every contact of the finger).
 prototype_tries: 16
-prototype_rounds: 1
-prototype_candidates: 8
-# Prototype searches per pose: a contact its finger cannot take (IK fails, or the finger then
-# meets the object or another finger) is removed from that finger's candidates and the search
-# runs again, up to this many times.
-prototype_attempts: 6
-# Prototype search: fast (the randomized search above) or exhaustive (every combination of one
+prototype_rounds: 2
+prototype_candidates: 0
+# Prototype search: fast (the search above) or exhaustive (every combination of one
 # takeable candidate per finger, the best kept: the oracle of the fast search; much slower).
 search: fast
 # Seed of every random choice (the map is a pure function of inputs, configuration and seed).

@@ -172,9 +172,12 @@ json::Object generateJob(const GenerateArgs& a, bool show_progress, bool skip_co
                       {"poses_no_force_closure", st.poses_no_fc},
                       {"poses_ik_failed", st.poses_ik_failed},
                       {"poses_link_collision", st.poses_link_collision},
-                      {"poses_fingertip_collision", st.poses_fingertip_collision},
+                      {"samples_fingertip_blocked", st.samples_fingertip_blocked},
                       {"poses_fingers_collide", st.poses_fingers_collide},
                       {"poses_icr_failed", st.poses_icr_failed},
+                      {"search_combinations", st.search_combinations},
+                      {"search_pruned", st.search_pruned},
+                      {"search_tested", st.search_tested},
                       {"seconds", st.seconds},
                       {"poses_evaluated_per_second", per_s}};
 }

@@ -167,7 +167,11 @@ int runPose(const PoseArgs& a) {
                                                                                     {"part", tr.collision_part},
                                                                                     {"other", tr.collision_other}})},
                      {"parts", parts},
-                     {"attempts", tr.attempts},
+                     {"takeable", [&] {
+                        json::Array r;
+                        for (const auto x : tr.takeable) r.push_back(x);
+                        return r;
+                      }()},
                      {"rejections", [&] {
                         json::Array r;
                         for (const auto& x : tr.rejections) r.push_back(x);
@@ -191,9 +195,14 @@ int runPose(const PoseArgs& a) {
         std::printf("  2 reachable samples, %-8s %zu\n", hand.fingers[static_cast<std::size_t>(fingers[f])].name.c_str(), tr.reachable[f]);
       }
       if (tr.palm_checked) std::printf("  3 palm and resting fingers: %s\n", tr.palm_clear ? "clear" : "collide with the object");
-      if (tr.attempts > 0) std::printf("  4-6 prototype attempts: %d\n", tr.attempts);
-      for (const auto& r : tr.rejections) std::printf("      %s\n", r.c_str());
-      if (tr.palm_clear) std::printf("  4 prototype (last attempt): %s", tr.prototype_found ? "found" : "no force-closure grasp found\n");
+      for (std::size_t f = 0; f < tr.takeable.size(); ++f) {
+        std::printf("  5-6 takeable (IK, phalanges clear), %-8s %zu of %zu\n", hand.fingers[static_cast<std::size_t>(fingers[f])].name.c_str(),
+                    tr.takeable[f], tr.reachable[f]);
+      }
+      constexpr std::size_t kShown = 12;
+      for (std::size_t r = 0; r < tr.rejections.size() && r < kShown; ++r) std::printf("      %s\n", tr.rejections[r].c_str());
+      if (tr.rejections.size() > kShown) std::printf("      ... %zu more (all of them in --json)\n", tr.rejections.size() - kShown);
+      if (tr.palm_clear) std::printf("  4 prototype: %s", tr.prototype_found ? "found" : "no force-closure grasp found\n");
       if (tr.prototype_found) {
         std::printf(", epsilon %.6g\n", tr.epsilon);
         for (std::size_t f = 0; f < tr.contacts.size(); ++f) {

@@ -1,6 +1,8 @@
 // The only translation unit that includes FCL.
 #include "graspmap/collision/hand_collision.hpp"
 
+#include <array>
+
 #include <fcl/geometry/bvh/BVH_model.h>
 #include <fcl/geometry/shape/box.h>
 #include <fcl/geometry/shape/capsule.h>
@@ -82,7 +84,18 @@ struct ObjectCollider::Impl {
     return depth;
   }
   [[nodiscard]] bool inside(const Eigen::Vector3d& p) const {
-    if (mesh) return closed && object->distance->inside(p);
+    if (mesh) {
+      if (!closed) return false;
+      // The grid's sign decides where its error bound allows (exact node values, 1-Lipschitz
+      // distance); the ray test decides the rest.
+      if (have_sdf) {
+        double lo = 0.0, hi = 0.0;
+        sdf.bounds(p, lo, hi);
+        if (lo > 0.0) return false;
+        if (hi < 0.0) return true;
+      }
+      return object->distance->inside(p);
+    }
     // Cloud: the side of the nearest sample's tangent plane.
     const auto& pts = object->samples.points;
     std::size_t best = 0;
@@ -255,35 +268,47 @@ Grid boxByGrid(const detail::DistanceField& sdf, const Eigen::Isometry3d& pose, 
 
 }  // namespace
 
-bool ObjectCollider::capsuleHits(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const {
+std::optional<bool> ObjectCollider::capsuleHitsByGrid(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const {
   const Impl& m = *impl_;
-  if (m.have_sdf) {
-    const Grid g = capsuleByGrid(m.sdf, a, b, r, 8);
-    if (g != Grid::Unsure) return g == Grid::Hit;
-  }
-  return capsuleHitsExact(a, b, r);
+  if (!m.have_sdf) return std::nullopt;
+  const Grid g = capsuleByGrid(m.sdf, a, b, r, 8);
+  if (g == Grid::Unsure) return std::nullopt;
+  return g == Grid::Hit;
+}
+
+std::optional<bool> ObjectCollider::boxHitsByGrid(const Eigen::Isometry3d& pose, const Eigen::Vector3d& half) const {
+  const Impl& m = *impl_;
+  if (!m.have_sdf) return std::nullopt;
+  // One level only: below it FCL's box-triangle test is cheaper than more grid queries
+  // (bench: BM_CollisionPalm*).
+  const Grid g = boxByGrid(m.sdf, pose, half, 0);
+  if (g == Grid::Unsure) return std::nullopt;
+  return g == Grid::Hit;
+}
+
+std::optional<bool> ObjectCollider::sphereHitsByGrid(const Eigen::Vector3d& c, double r) const {
+  const Impl& m = *impl_;
+  if (!m.have_sdf) return std::nullopt;
+  double lo = 0.0, hi = 0.0;
+  m.sdf.bounds(c, lo, hi);
+  if (hi < r) return true;
+  if (lo > r) return false;
+  return std::nullopt;
+}
+
+bool ObjectCollider::capsuleHits(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const {
+  const auto g = capsuleHitsByGrid(a, b, r);
+  return g ? *g : capsuleHitsExact(a, b, r);
 }
 
 bool ObjectCollider::boxHits(const Eigen::Isometry3d& pose, const Eigen::Vector3d& half) const {
-  const Impl& m = *impl_;
-  if (m.have_sdf) {
-    // One level only: below it FCL's box-triangle test is cheaper than more grid queries
-    // (bench: BM_CollisionPalm*).
-    const Grid g = boxByGrid(m.sdf, pose, half, 0);
-    if (g != Grid::Unsure) return g == Grid::Hit;
-  }
-  return boxHitsExact(pose, half);
+  const auto g = boxHitsByGrid(pose, half);
+  return g ? *g : boxHitsExact(pose, half);
 }
 
 bool ObjectCollider::sphereHits(const Eigen::Vector3d& c, double r) const {
-  const Impl& m = *impl_;
-  if (m.have_sdf) {
-    double lo = 0.0, hi = 0.0;
-    m.sdf.bounds(c, lo, hi);
-    if (hi < r) return true;
-    if (lo > r) return false;
-  }
-  return sphereHitsExact(c, r);
+  const auto g = sphereHitsByGrid(c, r);
+  return g ? *g : sphereHitsExact(c, r);
 }
 
 double ObjectCollider::capsuleClearance(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const {
@@ -435,13 +460,25 @@ double partDistance(const Part& p, const Part& q) {
 
 namespace {
 
-bool partHitsObject(const ObjectCollider& object, const Part& p, const CheckOptions& o) {
+/// A tip in contact touches the surface: only a penetration beyond the tolerance counts.
+double sphereRadius(const Part& p, const CheckOptions& o) {
+  return p.in_contact ? p.radius - o.contact_tolerance : p.radius;
+}
+
+std::optional<bool> partHitsByGrid(const ObjectCollider& object, const Part& p, const CheckOptions& o) {
   switch (p.kind) {
-    case PartKind::Palm: return object.boxHits(p.box, p.half);
-    case PartKind::Link: return object.capsuleHits(p.a, p.b, p.radius);
-    case PartKind::Fingertip:
-      // A tip in contact touches the surface: only a penetration beyond the tolerance counts.
-      return object.sphereHits(p.a, p.in_contact ? p.radius - o.contact_tolerance : p.radius);
+    case PartKind::Palm: return object.boxHitsByGrid(p.box, p.half);
+    case PartKind::Link: return object.capsuleHitsByGrid(p.a, p.b, p.radius);
+    case PartKind::Fingertip: return object.sphereHitsByGrid(p.a, sphereRadius(p, o));
+  }
+  return false;
+}
+
+bool partHitsExact(const ObjectCollider& object, const Part& p, const CheckOptions& o) {
+  switch (p.kind) {
+    case PartKind::Palm: return object.boxHitsExact(p.box, p.half);
+    case PartKind::Link: return object.capsuleHitsExact(p.a, p.b, p.radius);
+    case PartKind::Fingertip: return object.sphereHitsExact(p.a, sphereRadius(p, o));
   }
   return false;
 }
@@ -458,9 +495,35 @@ Verdict objectVerdict(PartKind k) {
 }  // namespace
 
 CheckResult checkHand(const ObjectCollider& object, const std::vector<Part>& parts, const CheckOptions& options) {
-  for (PartKind kind : {PartKind::Palm, PartKind::Link, PartKind::Fingertip})
+  // Two passes with the same answer as testing each part exactly: first the grid's certain
+  // answers (a certain hit anywhere ends the check before any exact test), then the exact tests
+  // of the parts the grid left open. Within a pass: palm, links, fingertips, each in order.
+  constexpr std::size_t kSmall = 64;
+  std::array<bool, kSmall> open_small{};
+  std::vector<bool> open_large(parts.size() > kSmall ? parts.size() : 0, false);
+  auto open = [&](std::size_t i) -> bool { return parts.size() > kSmall ? open_large[i] : open_small[i]; };
+  auto setOpen = [&](std::size_t i) {
+    if (parts.size() > kSmall) {
+      open_large[i] = true;
+    } else {
+      open_small[i] = true;
+    }
+  };
+  constexpr PartKind kOrder[] = {PartKind::Palm, PartKind::Link, PartKind::Fingertip};
+  for (PartKind kind : kOrder)
+    for (std::size_t i = 0; i < parts.size(); ++i) {
+      if (parts[i].kind != kind) continue;
+      const auto g = partHitsByGrid(object, parts[i], options);
+      if (!g) {
+        setOpen(i);
+      } else if (*g) {
+        return {objectVerdict(kind), static_cast<int>(i), -1};
+      }
+    }
+  for (PartKind kind : kOrder)
     for (std::size_t i = 0; i < parts.size(); ++i)
-      if (parts[i].kind == kind && partHitsObject(object, parts[i], options)) return {objectVerdict(kind), static_cast<int>(i), -1};
+      if (parts[i].kind == kind && open(i) && partHitsExact(object, parts[i], options))
+        return {objectVerdict(kind), static_cast<int>(i), -1};
   return checkFingers(parts);
 }
 

@@ -45,17 +45,14 @@ void GenerateOptions::validate() const {
   if (!(sdf_resolution >= 0.001 && sdf_resolution <= 0.05)) {
     throw InputError("generate.sdf_resolution = " + num(sdf_resolution) + ": must be in [0.001, 0.05] m");
   }
-  if (prototype_tries < 1 || prototype_tries > 10000) {
-    throw InputError("generate.prototype_tries = " + std::to_string(prototype_tries) + ": must be in [1, 10000]");
+  if (prototype_tries < 0 || prototype_tries > 10000) {
+    throw InputError("generate.prototype_tries = " + std::to_string(prototype_tries) + ": must be in [0, 10000]");
   }
   if (prototype_rounds < 0 || prototype_rounds > 100) {
     throw InputError("generate.prototype_rounds = " + std::to_string(prototype_rounds) + ": must be in [0, 100]");
   }
   if (prototype_candidates < 0 || prototype_candidates > 10000) {
     throw InputError("generate.prototype_candidates = " + std::to_string(prototype_candidates) + ": must be in [0, 10000]");
-  }
-  if (prototype_attempts < 1 || prototype_attempts > 1000) {
-    throw InputError("generate.prototype_attempts = " + std::to_string(prototype_attempts) + ": must be in [1, 1000]");
   }
   if (threads < 0 || threads > 1024) throw InputError("generate.threads = " + std::to_string(threads) + ": must be in [0, 1024]");
 }
@@ -187,7 +184,13 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
   stats.voxels_out_of_reach = c_unreach_voxel;
   stats.poses_no_fc = count(PoseStatus::NoForceClosure);
   stats.poses_link_collision = count(PoseStatus::LinkCollision);
-  stats.poses_fingertip_collision = count(PoseStatus::FingertipCollision);
+  stats.samples_fingertip_blocked = evaluator.fingertipBlockedSamples();
+  for (const auto& sc : scratch) {
+    const grasp::EnumerateCounters c = evaluator.searchCounters(*sc);
+    stats.search_combinations += c.combinations;
+    stats.search_pruned += c.pruned;
+    stats.search_tested += c.evaluated;
+  }
   stats.poses_fingers_collide = count(PoseStatus::FingersCollide);
   stats.poses_icr_failed = count(PoseStatus::IcrFailed);
   stats.poses_ik_failed = count(PoseStatus::IkFailed);
@@ -218,7 +221,6 @@ std::vector<std::pair<std::string, std::string>> generationProvenance(
                   {"generate.prototype_tries", std::to_string(opt.prototype_tries)},
                   {"generate.prototype_rounds", std::to_string(opt.prototype_rounds)},
                   {"generate.prototype_candidates", std::to_string(opt.prototype_candidates)},
-                  {"generate.prototype_attempts", std::to_string(opt.prototype_attempts)},
                   {"generate.seed", std::to_string(opt.seed)},
                   {"hand.name", hand.name}};
   // Only when not the default, so that maps of the fast search keep their bytes.

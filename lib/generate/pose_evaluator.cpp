@@ -10,6 +10,7 @@
 #include "graspmap/grasp/icr.hpp"
 #include "graspmap/grasp/prototype.hpp"
 #include "graspmap/grasp/quality.hpp"
+#include "graspmap/grasp/support_bounds.hpp"
 #include "graspmap/hand/workspace.hpp"
 #include "graspmap/map/orientations.hpp"
 #include "graspmap/object/neighbours.hpp"
@@ -30,8 +31,6 @@ const char* toString(PoseStatus s) noexcept {
       return "ik_failed";
     case PoseStatus::LinkCollision:
       return "link_collision";
-    case PoseStatus::FingertipCollision:
-      return "fingertip_collision";
     case PoseStatus::FingersCollide:
       return "fingers_collide";
     case PoseStatus::IcrFailed:
@@ -41,6 +40,10 @@ const char* toString(PoseStatus s) noexcept {
 }
 
 namespace {
+
+/// Position tolerance of the fingers' IK (m): q_goal puts the fingertip centre this close to its
+/// contact's fingertip position.
+constexpr double kIkTolerance = 1e-4;
 
 std::uint64_t mix(std::uint64_t a, std::uint64_t b) {
   std::uint64_t z = a ^ (b + 0x9E3779B97F4A7C15ull + (a << 6) + (a >> 2));
@@ -101,6 +104,12 @@ std::vector<Eigen::Vector4f> proxySpheres(const hand::HandModel& hand, const std
   return out;
 }
 
+/// A finger link attached to the finger's base frame: its place does not depend on the joints.
+bool fixedToBase(const hand::HandModel& hand, const collision::Part& p) {
+  return p.kind == collision::PartKind::Link &&
+         hand.fingers[static_cast<std::size_t>(p.finger)].links[static_cast<std::size_t>(p.index)].frame < 0;
+}
+
 /// Per orientation and finger: the cells touched by the rotated workspace, as 64-bit masks over x
 /// within rows (z, y) of a window of (2 rc + 1)^3 cells around the voxel centre.
 struct RowBits {
@@ -129,6 +138,7 @@ struct PoseEvaluator::Impl {
   std::vector<Eigen::AlignedBox3d> rel_boxes;
   std::vector<double> shell_lo, shell_hi;
   std::vector<Eigen::Vector3d> tips;
+  std::vector<char> tip_clear;  ///< per sample: a fingertip in contact there penetrates nothing else
   double h = 0.0;
   Eigen::Vector3i cell_lo = Eigen::Vector3i::Zero(), cell_n = Eigen::Vector3i::Zero();
   std::vector<std::uint32_t> cell_first, cell_ids;
@@ -143,6 +153,7 @@ struct PoseEvaluator::Impl {
   object::NeighbourGraph graph;
   grasp::IcrProblem problem;
   grasp::ContactModel contact;
+  grasp::SupportBounds bounds;
   collision::CheckOptions check;
 
   struct Pose;
@@ -150,6 +161,7 @@ struct PoseEvaluator::Impl {
   bool bodyStage(Scratch& sc, Pose& P) const;
   bool takeable(Scratch& sc, Pose& P, std::size_t f, std::uint32_t smp) const;
   bool accept(Scratch& sc, Pose& P, const std::vector<std::uint32_t>& contacts) const;
+  bool filterTakeable(Scratch& sc, Pose& P) const;
   bool exhaustiveSearch(Scratch& sc, Pose& P, grasp::PrototypeResult& proto) const;
   bool fastSearch(Scratch& sc, Pose& P, grasp::PrototypeResult& proto) const;
   PoseStatus finish(Scratch& sc, Pose& P, const grasp::PrototypeResult& proto, map::PoseRecord* record,
@@ -178,11 +190,12 @@ class PoseEvaluator::Scratch {
   std::vector<std::size_t> occ_set;
   std::vector<Eigen::VectorXd> q_all;
   std::vector<bool> in_contact;
-  std::vector<std::vector<std::uint32_t>> work;      ///< candidates left in the attempt loop
+  std::vector<std::vector<std::uint32_t>> work;      ///< per finger: the takeable candidates
   std::vector<std::vector<std::int8_t>> take_state;  ///< per finger and sample: 0 unknown, 1 takeable, -1 not
   std::vector<std::vector<Eigen::VectorXd>> take_q;  ///< per finger and sample: q_goal when takeable
   std::vector<std::vector<std::uint32_t>> touched;   ///< samples whose take_state is set (reset per pose)
   std::vector<collision::Part> rest_parts, finger_parts;
+  grasp::EnumerateCounters search_counters;
   std::size_t voxel = 0;
   bool prepared = false;
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
@@ -269,6 +282,7 @@ PoseEvaluator::PoseEvaluator(const object::ObjectModel& obj, const hand::HandMod
   s.graph = object::buildNeighbourGraph(obj.samples.points, object::defaultNeighbourRadius(obj.samples.points));
   s.problem = grasp::IcrProblem{&obj.samples, &s.graph, obj.center_of_mass, obj.torque_scale};
   s.contact = grasp::ContactModel{opt.mu, opt.edges};
+  s.bounds = grasp::SupportBounds(s.problem, s.contact);
 
   // Per orientation: the rotation and each finger's rotated workspace box (relative to the palm
   // origin), so that a pose's boxes are a translation away.
@@ -302,6 +316,14 @@ PoseEvaluator::PoseEvaluator(const object::ObjectModel& obj, const hand::HandMod
   const double tip_r = hand.fingertip_radius;
   s.tips.resize(obj.samples.size());
   for (std::size_t i = 0; i < s.tips.size(); ++i) s.tips[i] = obj.samples.points[i] + tip_r * obj.samples.normals[i];
+  // A fingertip in contact at sample i has its centre at tips[i] whatever the pose (up to the IK
+  // tolerance): whether it penetrates the object elsewhere is decided once per sample, with the
+  // contact tolerance shrunk by the IK tolerance so that the sphere at FK(q_goal) passes too.
+  // Samples whose fingertip penetrates are no candidates at all (docs/map-generation.md).
+  s.tip_clear.assign(s.tips.size(), 0);
+  tbb::parallel_for(std::size_t{0}, s.tips.size(), [&](std::size_t i) {
+    s.tip_clear[i] = s.collider->sphereHits(s.tips[i], tip_r - s.check.contact_tolerance + kIkTolerance) ? 0 : 1;
+  });
   s.h = 0.5 * opt.sigma;
   s.cell_lo = Eigen::Vector3i::Constant(std::numeric_limits<int>::max());
   Eigen::Vector3i cell_hi = -s.cell_lo;
@@ -314,11 +336,13 @@ PoseEvaluator::PoseEvaluator(const object::ObjectModel& obj, const hand::HandMod
   s.cell_ids.resize(s.tips.size());
   {
     std::vector<std::size_t> of(s.tips.size());
-    for (std::size_t i = 0; i < s.tips.size(); ++i) ++s.cell_first[(of[i] = s.cellIndex(s.cellOf(s.tips[i]))) + 1];
+    for (std::size_t i = 0; i < s.tips.size(); ++i)
+      if (s.tip_clear[i]) ++s.cell_first[(of[i] = s.cellIndex(s.cellOf(s.tips[i]))) + 1];
     for (std::size_t c = 1; c < s.cell_first.size(); ++c) s.cell_first[c] += s.cell_first[c - 1];
     std::vector<std::uint32_t> fill(s.cell_first.begin(), s.cell_first.end() - 1);
     for (std::size_t i = 0; i < s.tips.size(); ++i)
-      s.cell_ids[fill[of[i]]++] = static_cast<std::uint32_t>(i);  // ascending per cell
+      if (s.tip_clear[i]) s.cell_ids[fill[of[i]]++] = static_cast<std::uint32_t>(i);  // ascending per cell
+    s.cell_ids.resize(s.cell_first.back());
   }
   // The non-empty cells: integer coordinates (for the voxels' occupancy masks) and centres (for
   // the voxels' distance-shell test).
@@ -407,6 +431,14 @@ PoseEvaluator::PoseEvaluator(const object::ObjectModel& obj, const hand::HandMod
 }
 
 PoseEvaluator::~PoseEvaluator() = default;
+
+grasp::EnumerateCounters PoseEvaluator::searchCounters(const Scratch& scratch) const {
+  return scratch.search_counters;
+}
+
+std::size_t PoseEvaluator::fingertipBlockedSamples() const {
+  return static_cast<std::size_t>(std::count(impl_->tip_clear.begin(), impl_->tip_clear.end(), 0));
+}
 
 const map::GraspMap& PoseEvaluator::emptyMap() const {
   return impl_->empty;
@@ -510,7 +542,6 @@ struct PoseEvaluator::Impl::Pose {
   Eigen::Matrix3d Rt = Eigen::Matrix3d::Identity();     ///< object -> hand rotation
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();  ///< hand frame in the object frame
   PoseTrace* trace = nullptr;
-  int attempt = 0;                               ///< prototype search in progress
   PoseStatus last = PoseStatus::NoForceClosure;  ///< reason of the last refusal
 };
 
@@ -544,7 +575,7 @@ bool PoseEvaluator::Impl::reachStage(Scratch& sc, Pose& P, bool brute) const {
     const std::size_t f = sc.order[k];
     if (brute || !s.cell_lists) {  // the oracle of the cell lists: every sample
       for (std::uint32_t smp = 0; smp < s.tips.size(); ++smp)
-        if (s.ws[f].contains(Rt * (s.tips[smp] - centre))) sc.cand[f].push_back(smp);
+        if (s.tip_clear[smp] && s.ws[f].contains(Rt * (s.tips[smp] - centre))) sc.cand[f].push_back(smp);
     } else {
       for (const RowBits& rb : s.rel_rows[oi * F + f]) {
         std::uint64_t hit = rb.mask & sc.occ[rb.word];
@@ -595,12 +626,25 @@ bool PoseEvaluator::Impl::bodyStage(Scratch& sc, Pose& P) const {
   for (std::size_t f = 0; f < hand.fingers.size(); ++f)
     if (!sc.in_contact[f])
       collision::placeFinger(hand, T, f, hand.fingers[f].restConfiguration(), false, sc.rest_parts);
+  // The grasping fingers' links fixed to their bases (the knuckles) do not move with the joints:
+  // checked here once per pose, not per contact.
+  sc.finger_parts = sc.rest_parts;
+  for (const int hf : s.finger_idx) {
+    const std::size_t first = sc.finger_parts.size();
+    const auto& finger = hand.fingers[static_cast<std::size_t>(hf)];
+    collision::placeFinger(hand, T, static_cast<std::size_t>(hf), finger.restConfiguration(), true, sc.finger_parts);
+    sc.finger_parts.erase(std::remove_if(sc.finger_parts.begin() + static_cast<std::ptrdiff_t>(first), sc.finger_parts.end(),
+                                         [&](const collision::Part& p) { return !fixedToBase(hand, p); }),
+                          sc.finger_parts.end());
+  }
   {
-    const collision::CheckResult cr = collision::checkHand(*s.collider, sc.rest_parts, s.check);
+    const collision::CheckResult cr = collision::checkHand(*s.collider, sc.finger_parts, s.check);
     if (cr.verdict != collision::Verdict::Clear) {
       if (trace) {
-        trace->collision_part = sc.rest_parts[static_cast<std::size_t>(cr.part)].name(hand);
-        trace->rejections.push_back(trace->collision_part + " (at rest): " + collision::toString(cr.verdict));
+        const collision::Part& bad = sc.finger_parts[static_cast<std::size_t>(cr.part)];
+        trace->collision_part = bad.name(hand);
+        trace->rejections.push_back(trace->collision_part + (fixedToBase(hand, bad) ? " (knuckle): " : " (at rest): ") +
+                                    collision::toString(cr.verdict));
       }
       return false;
     }
@@ -627,12 +671,12 @@ bool PoseEvaluator::Impl::takeable(Scratch& sc, Pose& P, std::size_t f, std::uin
   // Start from the joint sample that marked the target's workspace voxel (then the joint box
   // centre and one corner).
   Eigen::VectorXd seed;
-  hand::IkOptions iko{1e-4, 200, 3};
-  if (s.ws[f].seed(target, seed)) iko.initial = &seed;
-  const hand::IkResult ik = hand::solvePositionIk(finger, target, iko);
+  const hand::IkResult ik = s.ws[f].seed(target, seed)
+                                ? hand::refinePositionIk(finger, target, seed, kIkTolerance)
+                                : hand::solvePositionIk(finger, target, {kIkTolerance, 200, 3});
   if (ik.status != hand::IkStatus::Converged) {
     if (P.trace) {
-      P.trace->rejections.push_back("attempt " + std::to_string(P.attempt + 1) + ": " + finger.name + " sample " +
+      P.trace->rejections.push_back(finger.name + " sample " +
                                     std::to_string(smp) + ": IK " + hand::toString(ik.status) + ", residual " +
                                     std::to_string(ik.residual) + " m");
     }
@@ -642,18 +686,22 @@ bool PoseEvaluator::Impl::takeable(Scratch& sc, Pose& P, std::size_t f, std::uin
   }
   sc.finger_parts.clear();
   collision::placeFinger(hand, T, hf, ik.q, true, sc.finger_parts);
+  // The fingertip was checked with its sample (tip_clear), the knuckle with the pose (bodyStage):
+  // the moving phalanges remain.
+  sc.finger_parts.erase(std::remove_if(sc.finger_parts.begin(), sc.finger_parts.end(),
+                                       [&](const collision::Part& p) {
+                                         return p.kind == collision::PartKind::Fingertip || fixedToBase(hand, p);
+                                       }),
+                        sc.finger_parts.end());
   const collision::CheckResult cr = collision::checkHand(*s.collider, sc.finger_parts, s.check);
   if (cr.verdict != collision::Verdict::Clear) {
-    P.last = cr.verdict == collision::Verdict::FingertipHitsObject ? PoseStatus::FingertipCollision
-                                                                   : PoseStatus::LinkCollision;
+    P.last = PoseStatus::LinkCollision;
     if (P.trace) {
+      // No clearance here (an exact distance per refused contact would dominate the trace's cost);
+      // `graspmap pose` reports every part's clearance for the grasp it keeps.
       const collision::Part& bad = sc.finger_parts[static_cast<std::size_t>(cr.part)];
-      const double clr = bad.kind == collision::PartKind::Fingertip
-                             ? s.collider->sphereClearance(bad.a, bad.radius)
-                             : s.collider->capsuleClearance(bad.a, bad.b, bad.radius);
-      P.trace->rejections.push_back("attempt " + std::to_string(P.attempt + 1) + ": " + finger.name + " sample " +
-                                    std::to_string(smp) + ": " + bad.name(hand) + " " +
-                                    collision::toString(cr.verdict) + ", clearance " + std::to_string(clr) + " m");
+      P.trace->rejections.push_back(finger.name + " sample " + std::to_string(smp) + ": " + bad.name(hand) + " " +
+                                    collision::toString(cr.verdict));
     }
     st = -1;
     return false;
@@ -681,11 +729,25 @@ bool PoseEvaluator::Impl::accept(Scratch& sc, Pose& P, const std::vector<std::ui
   if (cr.verdict == collision::Verdict::Clear) return true;
   P.last = PoseStatus::FingersCollide;
   if (P.trace) {
-    P.trace->rejections.push_back("attempt " + std::to_string(P.attempt + 1) + ": " +
+    P.trace->rejections.push_back(
                                   sc.finger_parts[static_cast<std::size_t>(cr.part)].name(hand) + " meets " +
                                   sc.finger_parts[static_cast<std::size_t>(cr.other)].name(hand));
   }
   return false;
+}
+
+/// Stages 5-6 before the search: every candidate is tested for takeability (IK, its finger clear
+/// of the object); the search then runs over the contacts the fingers can take.
+bool PoseEvaluator::Impl::filterTakeable(Scratch& sc, Pose& P) const {
+  for (std::size_t f = 0; f < F; ++f) {
+    auto& w = sc.work[f];
+    w.clear();
+    for (const std::uint32_t smp : sc.cand[f])
+      if (takeable(sc, P, f, smp)) w.push_back(smp);
+    if (P.trace) P.trace->takeable.push_back(w.size());
+    if (w.empty()) return false;
+  }
+  return true;
 }
 
 /// Stage 4, exhaustive: every combination of one takeable candidate per finger (the oracle).
@@ -695,21 +757,16 @@ bool PoseEvaluator::Impl::exhaustiveSearch(Scratch& sc, Pose& P, grasp::Prototyp
   // one whose fingers do not meet (ties: the first in candidate order). Exact pruning only: a
   // combination is skipped when an upper bound of its epsilon is at most the best so far.
   proto = {};
-  for (std::size_t f = 0; f < F; ++f) {
-    auto& w = sc.work[f];
-    w.erase(std::remove_if(w.begin(), w.end(), [&](std::uint32_t smp) { return !takeable(sc, P, f, smp); }), w.end());
-    if (w.empty()) return false;
-  }
+  if (!filterTakeable(sc, P)) return false;
   std::vector<std::size_t> idx(F, 0);
   std::vector<std::uint32_t> combo(F);
-  bool any_fc = false;
+  P.last = PoseStatus::NoForceClosure;
   while (true) {
     for (std::size_t f = 0; f < F; ++f) combo[f] = sc.work[f][idx[f]];
     const grasp::WrenchSet W = grasp::sampleWrenches(s.problem, combo, s.contact);
     if (grasp::epsilonUpperBound(W) > proto.epsilon && !grasp::separatedFromOrigin(W, 32) &&
         grasp::forceClosure(W) == grasp::FcStatus::ForceClosure) {
       const grasp::QualityResult q = grasp::epsilonFastAbove(W, proto.epsilon);
-      any_fc = true;
       if (!q.below_threshold && q.forceClosure() && q.epsilon > proto.epsilon && accept(sc, P, combo)) {
         proto.found = true;
         proto.epsilon = q.epsilon;
@@ -721,52 +778,40 @@ bool PoseEvaluator::Impl::exhaustiveSearch(Scratch& sc, Pose& P, grasp::Prototyp
     if (f == F) break;
   }
   if (P.trace) {
-    P.trace->attempts = 1;
     P.trace->prototype_found = proto.found;
     P.trace->contacts = proto.contacts;
     P.trace->epsilon = proto.epsilon;
   }
-  if (!any_fc) P.last = PoseStatus::NoForceClosure;
   return proto.found;
 }
 
-/// Stage 4, fast: the randomized search with the acceptance test; after a search that accepts
-/// nothing, the contacts found untakeable are removed and the search repeats (prototype_attempts).
+/// Stage 4, fast: over the takeable contacts, the opposition sweep (each thumb contact with the
+/// most opposed contact of every other finger), the random draws, then coordinate ascent that
+/// tries every contact of one finger at a time; a draw becomes the best only if the fingers do not
+/// meet (docs/map-generation.md).
 bool PoseEvaluator::Impl::fastSearch(Scratch& sc, Pose& P, grasp::PrototypeResult& proto) const {
   const Impl& s = *this;
+  proto = {};
+  if (!filterTakeable(sc, P)) return false;
   grasp::PrototypeOptions po;
   po.contact = s.contact;
   po.initial_tries = s.opt.prototype_tries;
   po.improve_rounds = s.opt.prototype_rounds;
   po.candidates_per_round = s.opt.prototype_candidates;
+  po.opposition_sweep = true;
+  po.sweep_all = s.opt.prototype_candidates == 0;
   po.accept = [&](const std::vector<std::uint32_t>& c) { return accept(sc, P, c); };
-  const std::uint64_t base_seed = mix(mix(s.opt.seed, sc.voxel), P.oi);
-  bool done = false;
-  for (P.attempt = 0; P.attempt < s.opt.prototype_attempts && !done; ++P.attempt) {
-    if (P.attempt > 0) {
-      // Drop the contacts found untakeable; stop when nothing changed.
-      bool changed = false, none_left = false;
-      for (std::size_t f = 0; f < F; ++f) {
-        auto& w = sc.work[f];
-        const std::size_t before = w.size();
-        w.erase(std::remove_if(w.begin(), w.end(), [&](std::uint32_t smp) { return sc.take_state[f][smp] < 0; }),
-                w.end());
-        changed = changed || w.size() != before;
-        none_left = none_left || w.empty();
-      }
-      if (!changed || none_left) break;
-    }
-    po.seed = P.attempt == 0 ? base_seed : mix(base_seed, static_cast<std::uint64_t>(P.attempt));
-    proto = grasp::findPrototype(s.problem, sc.work, po);
-    if (P.trace) {
-      P.trace->attempts = P.attempt + 1;
-      P.trace->prototype_found = proto.found;
-      P.trace->contacts = proto.contacts;
-      P.trace->epsilon = proto.epsilon;
-    }
-    done = proto.found;
+  po.seed = mix(mix(s.opt.seed, sc.voxel), P.oi);
+  P.last = PoseStatus::NoForceClosure;
+  proto = grasp::findPrototype(s.problem, sc.work, po);
+  // Then every combination the support bounds cannot rule out (exact: the best there is).
+  proto = grasp::enumerateBest(s.problem, s.bounds, sc.work, s.contact, po.accept, proto, &sc.search_counters);
+  if (P.trace) {
+    P.trace->prototype_found = proto.found;
+    P.trace->contacts = proto.contacts;
+    P.trace->epsilon = proto.epsilon;
   }
-  return done;
+  return proto.found;
 }
 
 /// Stage 7 and the record: q_goal of the accepted prototype, the reachable ICR around it.
@@ -861,14 +906,11 @@ PoseStatus PoseEvaluator::evaluate(Scratch& sc, std::size_t oi, map::PoseRecord*
   }
   if (!s.reachStage(sc, P, brute)) return PoseStatus::Unreachable;
   if (!s.bodyStage(sc, P)) return PoseStatus::PalmCollision;
-  // 4.-6. Prototype force-closure grasp among the grasps the fingers can take: before a draw
-  // becomes the search's best, every finger must take its contact — IK converges (q_goal), its
-  // phalanges clear the object and its fingertip penetrates nowhere beyond the contact tolerance —
-  // and the fingers must not meet. Whether finger f can take sample s depends on (pose, f, s)
-  // only: it is decided once per pose and cached. When no draw is accepted, the contacts found
-  // untakeable are removed from the candidates and the search repeats, up to prototype_attempts.
+  // 5.-6. then 4. Which candidates each finger can take — IK converges (q_goal) and its phalanges
+  // clear the object (its fingertip was cleared with the sample) — depends on (pose, finger,
+  // sample) only: decided once per pose and cached, for every candidate. The prototype search then
+  // runs over those contacts only; a draw becomes its best only if the fingers do not meet.
   for (std::size_t f = 0; f < s.F; ++f) {
-    sc.work[f] = sc.cand[f];
     for (const std::uint32_t smp : sc.touched[f]) sc.take_state[f][smp] = 0;
     sc.touched[f].clear();
   }

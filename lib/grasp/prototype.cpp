@@ -23,8 +23,8 @@ std::vector<char> reachableSamples(const object::SurfaceSamples& samples, const 
 PrototypeResult findPrototype(const IcrProblem& P, const std::vector<std::vector<std::uint32_t>>& candidates,
                               const PrototypeOptions& opt) {
   opt.contact.validate();
-  if (opt.initial_tries < 1 || opt.improve_rounds < 0 || opt.candidates_per_round < 0 || opt.opposition_draws < 1) {
-    throw InputError("prototype search: initial_tries >= 1, improve_rounds >= 0, candidates_per_round >= 0 required");
+  if (opt.initial_tries < (opt.opposition_sweep ? 0 : 1) || opt.improve_rounds < 0 || opt.candidates_per_round < 0 || opt.opposition_draws < 1) {
+    throw InputError("prototype search: initial_tries >= 1 (>= 0 with the opposition sweep), improve_rounds >= 0, candidates_per_round >= 0 required");
   }
   PrototypeResult best;
   for (const auto& c : candidates)
@@ -77,6 +77,33 @@ PrototypeResult findPrototype(const IcrProblem& P, const std::vector<std::vector
     return !q.below_threshold && q.forceClosure() ? q.epsilon : 0.0;
   };
   std::vector<std::uint32_t> current(candidates.size());
+  auto consider = [&](const std::vector<std::uint32_t>& draw) {
+    const double e = rate(draw);
+    if (e > best.epsilon && (!opt.accept || opt.accept(draw))) {
+      best.epsilon = e;
+      best.contacts = draw;
+      best.found = true;
+      return true;
+    }
+    return false;
+  };
+  if (opt.opposition_sweep) {
+    for (const std::uint32_t c0 : candidates[0]) {
+      current[0] = c0;
+      const Eigen::Vector3d& n0 = P.samples->normals[c0];
+      for (std::size_t f = 1; f < candidates.size(); ++f) {
+        double best_dot = std::numeric_limits<double>::infinity();
+        for (const std::uint32_t c : candidates[f]) {
+          const double d = P.samples->normals[c].dot(n0);
+          if (d < best_dot) {
+            best_dot = d;
+            current[f] = c;
+          }
+        }
+      }
+      consider(current);
+    }
+  }
   for (int t = 0; t < opt.initial_tries; ++t) {
     // Finger 0 (the thumb in a precision grasp) opposes the others: each other finger takes the
     // best-opposed (most negative n_0 . n) of `opposition_draws` random candidates.
@@ -89,27 +116,20 @@ PrototypeResult findPrototype(const IcrProblem& P, const std::vector<std::vector
         if (P.samples->normals[c].dot(n0) < P.samples->normals[current[f]].dot(n0)) current[f] = c;
       }
     }
-    const double e = rate(current);
-    if (e > best.epsilon && (!opt.accept || opt.accept(current))) {
-      best.epsilon = e;
-      best.contacts = current;
-      best.found = true;
-    }
+    consider(current);
   }
   if (!best.found) return best;
   for (int round = 0; round < opt.improve_rounds; ++round) {
     bool improved = false;
     for (std::size_t f = 0; f < candidates.size(); ++f) {
       current = best.contacts;
-      for (int k = 0; k < opt.candidates_per_round; ++k) {
-        current[f] = pick(candidates[f]);
+      const std::size_t tries =
+          opt.sweep_all ? candidates[f].size() : static_cast<std::size_t>(opt.candidates_per_round);
+      for (std::size_t k = 0; k < tries; ++k) {
+        current[f] = opt.sweep_all ? candidates[f][k] : pick(candidates[f]);
         if (current[f] == best.contacts[f]) continue;
-        const double e = rate(current);
-        if (e > best.epsilon && (!opt.accept || opt.accept(current))) {
-          best.epsilon = e;
-          best.contacts = current;
-          improved = true;
-        }
+        if (consider(current)) improved = true;
+        current = best.contacts;
       }
     }
     if (!improved) break;

@@ -1,7 +1,9 @@
 #include "graspmap/hand/kinematics.hpp"
 
+#include <Eigen/QR>
 #include <nlopt.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -133,6 +135,126 @@ IkResult solvePositionIk(const Finger& finger, const Eigen::Vector3d& target, co
   best.evaluations = problem.evaluations;
   best.status = best.residual <= opt.tolerance ? IkStatus::Converged : IkStatus::Unreachable;
   return best;
+}
+
+namespace {
+
+constexpr int kMaxJoints = 8;
+
+/// Fingertip centre and its 3 x dofs Jacobian at actuated values q (allocation-free FK; the
+/// same composition as forwardKinematics and the same column rule as fingertipJacobian).
+void tipAndJacobian(const Finger& finger, const double* q_act, Eigen::Vector3d& tip,
+                    Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxJoints>& J) {
+  const std::size_t nj = finger.joints.size();
+  double q[kMaxJoints];
+  Eigen::Matrix3d R[kMaxJoints];
+  Eigen::Vector3d t[kMaxJoints];
+  int a = 0;
+  Eigen::Matrix3d Rc = finger.base.linear();
+  Eigen::Vector3d tc = finger.base.translation();
+  for (std::size_t j = 0; j < nj; ++j) {
+    const Joint& jt = finger.joints[j];
+    q[j] = jt.actuated() ? q_act[a++] : jt.ratio * q[jt.coupled_to] + jt.offset;
+    tc += Rc * jt.origin.translation();
+    Rc = Rc * jt.origin.linear() * Eigen::AngleAxisd(q[j], jt.axis).toRotationMatrix();
+    R[j] = Rc;
+    t[j] = tc;
+  }
+  tip = tc + Rc * finger.tip;
+  J.setZero(3, finger.dofs());
+  int act[kMaxJoints];
+  for (int k = 0; k < finger.dofs(); ++k) act[finger.actuated[static_cast<std::size_t>(k)]] = k;
+  for (std::size_t j = 0; j < nj; ++j) {
+    const Joint& jt = finger.joints[j];
+    const Eigen::Vector3d col = (R[j] * jt.axis).cross(tip - t[j]);
+    if (jt.actuated()) {
+      J.col(act[j]) += col;
+    } else {
+      J.col(act[jt.coupled_to]) += jt.ratio * col;
+    }
+  }
+}
+
+}  // namespace
+
+IkResult refinePositionIk(const Finger& finger, const Eigen::Vector3d& target, const Eigen::VectorXd& initial,
+                          double tolerance, int max_iterations) {
+  const int n = finger.dofs();
+  if (finger.joints.size() > static_cast<std::size_t>(kMaxJoints) || initial.size() != n) {
+    IkOptions o;
+    o.tolerance = tolerance;
+    o.initial = initial.size() == n ? &initial : nullptr;
+    return solvePositionIk(finger, target, o);
+  }
+  IkResult out;
+  if (!target.allFinite() || n == 0 || !initial.allFinite()) {
+    out.q = 0.5 * (finger.lowerLimits() + finger.upperLimits());
+    out.residual = std::numeric_limits<double>::infinity();
+    out.status = IkStatus::InvalidInput;
+    return out;
+  }
+  using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxJoints, 1>;
+  using Jac = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxJoints>;
+  Vec lo(n), hi(n), q(n), trial(n), dq(n);
+  for (int k = 0; k < n; ++k) {
+    const Joint& jt = finger.joints[static_cast<std::size_t>(finger.actuated[static_cast<std::size_t>(k)])];
+    lo[k] = jt.lower;
+    hi[k] = jt.upper;
+    // Start strictly inside the box: at a bound where the Jacobian is singular (a flexion joint
+    // at 0, the finger stretched) the gradient vanishes and the step would be held there.
+    const double inset = 0.01 * (hi[k] - lo[k]);
+    q[k] = std::clamp(initial[k], lo[k] + inset, hi[k] - inset);
+  }
+  Eigen::Vector3d tip;
+  Jac J(3, n), Jt(3, n);
+  tipAndJacobian(finger, q.data(), tip, J);
+  double r = (target - tip).norm();
+  int evaluations = 1;
+  // Levenberg-Marquardt over the free joints: a joint at a bound whose descent direction (the
+  // gradient J^T e) points outward is held; lambda falls after a step that reduces the residual
+  // and rises tenfold after one that does not.
+  double lambda = 1e-6;
+  int failures = 0;
+  for (int it = 0; it < max_iterations && r > tolerance && failures < 12; ++it) {
+    const Eigen::Vector3d e = target - tip;
+    const Vec g = J.transpose() * e;
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxJoints, kMaxJoints> A = J.transpose() * J;
+    const double scale = std::max(A.diagonal().maxCoeff(), 1e-12);
+    Vec rhs = g;
+    for (int k = 0; k < n; ++k) {
+      const bool held = (q[k] <= lo[k] && g[k] < 0.0) || (q[k] >= hi[k] && g[k] > 0.0);
+      if (held) {
+        A.row(k).setZero();
+        A.col(k).setZero();
+        A(k, k) = 1.0;
+        rhs[k] = 0.0;
+      } else {
+        A(k, k) += lambda * scale;
+      }
+    }
+    dq = A.ldlt().solve(rhs);
+    for (int k = 0; k < n; ++k) trial[k] = std::clamp(q[k] + dq[k], lo[k], hi[k]);
+    Eigen::Vector3d tip_t;
+    tipAndJacobian(finger, trial.data(), tip_t, Jt);
+    ++evaluations;
+    const double rt = (target - tip_t).norm();
+    if (rt < r) {
+      q = trial;
+      tip = tip_t;
+      J = Jt;
+      r = rt;
+      lambda = std::max(lambda / 3.0, 1e-9);
+      failures = 0;
+    } else {
+      lambda *= 10.0;
+      ++failures;
+    }
+  }
+  out.q = Eigen::Map<const Eigen::VectorXd>(q.data(), n);
+  out.residual = r;
+  out.evaluations = evaluations;
+  out.status = r <= tolerance ? IkStatus::Converged : IkStatus::Unreachable;
+  return out;
 }
 
 }  // namespace graspmap::hand

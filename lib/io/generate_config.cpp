@@ -20,7 +20,7 @@ void parseGenerateConfig(const std::string& text, const std::string& source, Gen
   if (!root.IsMap()) throw InputError(source + ": the configuration must be a YAML mapping");
   const std::set<std::string> keys{"sigma", "orientations", "mu", "edges", "quality_fraction", "fingers",
                                    "sample_spacing", "workspace_resolution", "sdf_resolution", "prototype_tries",
-                                   "prototype_rounds", "prototype_candidates", "prototype_attempts", "search", "seed", "threads"};
+                                   "prototype_rounds", "prototype_candidates", "search", "seed", "threads"};
   auto where = [&](const YAML::Node& n, const std::string& k) {
     return source + ":" + std::to_string(n.Mark().line + 1) + ": generate." + k;
   };
@@ -42,14 +42,13 @@ void parseGenerateConfig(const std::string& text, const std::string& source, Gen
       }
       if (!v.IsScalar()) throw InputError(where(v, k) + ": must be a number");
       if (k == "orientations" || k == "edges" || k == "prototype_tries" || k == "prototype_rounds" ||
-          k == "prototype_candidates" || k == "prototype_attempts" || k == "threads") {
+          k == "prototype_candidates" || k == "threads") {
         const int x = v.as<int>();
         if (k == "orientations") o.orientations = x;
         if (k == "edges") o.edges = x;
         if (k == "prototype_tries") o.prototype_tries = x;
         if (k == "prototype_rounds") o.prototype_rounds = x;
         if (k == "prototype_candidates") o.prototype_candidates = x;
-        if (k == "prototype_attempts") o.prototype_attempts = x;
         if (k == "threads") o.threads = x;
       } else if (k == "seed") {
         o.seed = v.as<std::uint64_t>();

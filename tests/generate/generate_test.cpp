@@ -33,6 +33,15 @@ const object::ObjectModel& cylinder() {
   return m;
 }
 
+const object::ObjectModel& box() {
+  static const object::ObjectModel m = [] {
+    object::ObjectOptions opt;
+    opt.sampling.spacing = 0.005;
+    return object::buildObjectModel(object::makeBox(Eigen::Vector3d(0.06, 0.05, 0.08)), "box", opt);
+  }();
+  return m;
+}
+
 const map::GraspMap& coarseMap() {
   static const map::GraspMap m = [] {
     generate::GenerateStats st;
@@ -114,11 +123,8 @@ TEST(Generate, RejectsBadOptions) {
   o.fingers = {"thumb"};
   EXPECT_THROW_MSG((void)generate::generateMap(cylinder(), test::dlrHand(), o, st), InputError, "at least two fingers");
   o = coarse(1);
-  o.prototype_attempts = 0;
-  EXPECT_THROW_MSG((void)generate::generateMap(cylinder(), test::dlrHand(), o, st), InputError, "generate.prototype_attempts = 0");
-  o = coarse(1);
   o.prototype_tries = 1000000;
-  EXPECT_THROW_MSG((void)generate::generateMap(cylinder(), test::dlrHand(), o, st), InputError, "must be in [1, 10000]");
+  EXPECT_THROW_MSG((void)generate::generateMap(cylinder(), test::dlrHand(), o, st), InputError, "must be in [0, 10000]");
   EXPECT_EQ(generate::parseSearchMode("exhaustive", "search"), generate::SearchMode::Exhaustive);
   EXPECT_THROW_MSG((void)generate::parseSearchMode("broad", "cfg.yaml:3: generate.search"), InputError,
                    "cfg.yaml:3: generate.search = 'broad': must be fast or exhaustive");
@@ -204,41 +210,39 @@ TEST(Generate, ZoneRadiiFromTheTcpBox) {
   EXPECT_FALSE(m.hand.proxy_spheres.empty());
 }
 
-// The exhaustive search is the oracle of the fast one: on a sample of poses that reach the grasp
-// search (palm clear, every finger has candidates), wherever the fast search stores a grasp the
-// exhaustive one stores one too, with an epsilon at least as large; the sample's recall is printed.
-TEST(Generate, ExhaustiveSearchDominatesTheFastOne) {
+// The exhaustive search (every combination, no support bounds, its own enumeration order) is the
+// oracle of the fast one (the opposition sweep, draws and ascent, then the enumeration the support
+// bounds prune): on a sample of poses that reach the grasp search, both store a grasp at the same
+// poses, with the same epsilon (ties between equal epsilons may pick different contacts).
+TEST(Generate, FastSearchFindsTheExhaustiveOptimum) {
   generate::GenerateOptions fast_opt = coarse(1);
   generate::GenerateOptions ex_opt = fast_opt;
   ex_opt.search = generate::SearchMode::Exhaustive;
   const hand::HandModel hand = test::dlrHand();
-  const generate::PoseEvaluator fast(cylinder(), hand, fast_opt), ex(cylinder(), hand, ex_opt);
-  auto sf = fast.makeScratch();
-  auto se = ex.makeScratch();
-  std::size_t sampled = 0, ex_valid = 0, both = 0, fast_valid = 0;
-  const auto& near = fast.nearVoxels();
-  for (std::size_t k = 0; k < near.size() * fast.orientationCount() && sampled < 40; k += 97) {
-    const std::size_t v = near[k / fast.orientationCount()], oi = k % fast.orientationCount();
-    if (!fast.prepareVoxel(*sf, v)) continue;
-    generate::PoseTrace tf;
-    map::PoseRecord rf, re;
-    const generate::PoseStatus a = fast.evaluate(*sf, oi, &rf, &tf);
-    if (!tf.palm_clear) continue;
-    ++sampled;
-    ASSERT_TRUE(ex.prepareVoxel(*se, v));
-    const generate::PoseStatus b = ex.evaluate(*se, oi, &re);
-    fast_valid += a == generate::PoseStatus::Valid;
-    ex_valid += b == generate::PoseStatus::Valid;
-    if (a == generate::PoseStatus::Valid) {
-      ASSERT_EQ(b, generate::PoseStatus::Valid) << "voxel " << v << " orientation " << oi;
-      EXPECT_GE(re.epsilon, rf.epsilon) << "voxel " << v << " orientation " << oi;
-      ++both;
+  for (const object::ObjectModel* obj : {&cylinder(), &box()}) {
+    const generate::PoseEvaluator fast(*obj, hand, fast_opt), ex(*obj, hand, ex_opt);
+    auto sf = fast.makeScratch();
+    auto se = ex.makeScratch();
+    std::size_t sampled = 0, ex_valid = 0;
+    const auto& near = fast.nearVoxels();
+    for (std::size_t k = 0; k < near.size() * fast.orientationCount() && sampled < 600 && ex_valid < 10; k += 7) {
+      const std::size_t v = near[k / fast.orientationCount()], oi = k % fast.orientationCount();
+      if (!fast.prepareVoxel(*sf, v)) continue;
+      map::PoseRecord rf, re;
+      const generate::PoseStatus a = fast.evaluate(*sf, oi, &rf);
+      if (a == generate::PoseStatus::Unreachable || a == generate::PoseStatus::PalmCollision) continue;
+      ++sampled;
+      ASSERT_TRUE(ex.prepareVoxel(*se, v));
+      const generate::PoseStatus b = ex.evaluate(*se, oi, &re);
+      EXPECT_EQ(a, b) << obj->name << " voxel " << v << " orientation " << oi;
+      if (a == generate::PoseStatus::Valid && b == generate::PoseStatus::Valid) {
+        ++ex_valid;
+        EXPECT_NEAR(rf.epsilon, re.epsilon, 1e-6f) << obj->name << " voxel " << v << " orientation " << oi;
+      }
     }
+    EXPECT_GE(sampled, 30u) << obj->name;
+    EXPECT_GE(ex_valid, 10u) << obj->name;  // the sample holds valid poses to compare
   }
-  EXPECT_GE(sampled, 20u);
-  EXPECT_GE(ex_valid, fast_valid);
-  std::cout << "[search] " << sampled << " poses reaching the search: exhaustive " << ex_valid << " valid, fast " << fast_valid
-            << " (recall " << (ex_valid ? 100.0 * both / ex_valid : 0.0) << " %)\n";
 }
 
 // Every sample of a stored pose's reachable ICR is one its finger can take: IK reaches its

@@ -108,3 +108,42 @@ TEST(Workspace, SeedsLieInTheirVoxelAndStartIkThere) {
     EXPECT_EQ(untouched[0], 7.0);
   }
 }
+
+// The generator's IK (projected Gauss-Newton from the workspace seed) against the SLSQP solver
+// from 9 starts, on targets spread uniformly over every workspace voxel — including the boundary
+// voxels, where part of the voxel is out of reach: both must agree on reachability, and a
+// converged answer is within the tolerance by construction (its residual is recomputed here).
+TEST(Workspace, SeededNewtonIkAgreesWithMultiStartSlsqp) {
+  const HandModel h = graspmap::test::dlrHand();
+  WorkspaceOptions opt;
+  opt.resolution = 0.002;
+  graspmap::SplitMix64 rng(17);
+  for (const Finger& f : h.fingers) {
+    const FingertipWorkspace ws = computeWorkspace(f, opt);
+    const auto centres = ws.occupiedCentres();
+    int converged = 0, disagree = 0, tested = 0;
+    for (std::size_t c = 0; c < centres.size(); c += 7) {
+      const Eigen::Vector3d p =
+          centres[c] + opt.resolution * Eigen::Vector3d(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5);
+      Eigen::VectorXd seed;
+      if (!ws.seed(p, seed)) continue;
+      ++tested;
+      const IkResult a = refinePositionIk(f, p, seed, 1e-4);
+      const IkResult b = solvePositionIk(f, p, {1e-4, 400, 9, &seed});
+      if (a.status == IkStatus::Converged) {
+        ++converged;
+        EXPECT_LE((fingertipPosition(f, a.q) - p).norm(), 1e-4);
+        EXPECT_TRUE((a.q.array() >= f.lowerLimits().array()).all() && (a.q.array() <= f.upperLimits().array()).all());
+      }
+      if (a.status != b.status) {
+        ++disagree;
+        ADD_FAILURE() << f.name << " target (" << p.transpose() << "): Newton q " << a.q.transpose() << " SLSQP q " << b.q.transpose() << " seed " << seed.transpose() << " " << toString(a.status) << " residual "
+                      << a.residual << ", SLSQP " << toString(b.status) << " residual " << b.residual;
+        if (disagree > 5) return;
+      }
+    }
+    EXPECT_GT(tested, 1000) << f.name;
+    EXPECT_GT(converged, tested * 3 / 4) << f.name;  // most of the workspace is reachable
+    EXPECT_LT(converged, tested) << f.name;          // and the boundary voxels are not all
+  }
+}

@@ -11,6 +11,7 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,11 @@ class ObjectCollider {
   /// Solid sphere meets the object.
   [[nodiscard]] bool sphereHits(const Eigen::Vector3d& c, double r) const;
   /// The same three without the grid pre-filter (the exact test alone; for tests and `pose`).
+  /// The grid's answer alone: a certain hit or a certain miss, or nothing where its error bound
+  /// (or the object: no grid for point clouds and open meshes) leaves the question open.
+  [[nodiscard]] std::optional<bool> capsuleHitsByGrid(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const;
+  [[nodiscard]] std::optional<bool> boxHitsByGrid(const Eigen::Isometry3d& pose, const Eigen::Vector3d& half) const;
+  [[nodiscard]] std::optional<bool> sphereHitsByGrid(const Eigen::Vector3d& c, double r) const;
   [[nodiscard]] bool capsuleHitsExact(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const;
   [[nodiscard]] bool boxHitsExact(const Eigen::Isometry3d& pose, const Eigen::Vector3d& half) const;
   [[nodiscard]] bool sphereHitsExact(const Eigen::Vector3d& c, double r) const;

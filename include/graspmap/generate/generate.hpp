@@ -29,12 +29,11 @@ struct GenerateOptions {
   std::vector<std::string> fingers{"thumb", "index", "middle"};
   double workspace_resolution = 0.002;  ///< m
   double sdf_resolution = 0.004;        ///< collision pre-filter grid (m); the decisions are exact
+  /// Fast prototype search (over the contacts the fingers can take, after the opposition sweep):
+  /// random draws, coordinate-ascent sweeps, replacements per finger and sweep (0: every contact).
   int prototype_tries = 16;
-  int prototype_rounds = 1;
-  int prototype_candidates = 8;
-  /// Prototype searches per pose: after a contact its finger cannot take (IK, collision) is
-  /// removed from the finger's candidates, the search runs again.
-  int prototype_attempts = 6;
+  int prototype_rounds = 2;
+  int prototype_candidates = 0;
   SearchMode search = SearchMode::Fast;
   int threads = 0;                 ///< 0: all cores
   std::uint64_t seed = 1;
@@ -52,11 +51,15 @@ struct GenerateStats {
   std::size_t poses_unreachable = 0;  ///< some finger reaches no surface sample (includes the out-of-reach voxels' poses)
   std::size_t poses_no_fc = 0;        ///< prototype search found no force-closure grasp
   std::size_t poses_link_collision = 0;      ///< a phalanx meets the object at q_goal
-  std::size_t poses_fingertip_collision = 0; ///< a fingertip sphere penetrates beyond the contact tolerance
+  std::size_t samples_fingertip_blocked = 0; ///< samples whose fingertip in contact penetrates elsewhere (never candidates)
   std::size_t poses_fingers_collide = 0;     ///< two fingers meet at q_goal
   std::size_t poses_icr_failed = 0;          ///< the reachable ICR could not be built
   std::size_t poses_ik_failed = 0;
   std::size_t poses_valid = 0;
+  /// The fast search's pruned enumeration: combinations visited, cut by the support masks, tested.
+  std::uint64_t search_combinations = 0;
+  std::uint64_t search_pruned = 0;
+  std::uint64_t search_tested = 0;
   double seconds = 0.0;
 };
 

@@ -15,6 +15,7 @@
 
 #include "graspmap/collision/hand_collision.hpp"
 #include "graspmap/generate/generate.hpp"
+#include "graspmap/grasp/support_bounds.hpp"
 #include "graspmap/hand/hand_model.hpp"
 #include "graspmap/hand/kinematics.hpp"
 #include "graspmap/map/map_file.hpp"
@@ -30,7 +31,6 @@ enum class PoseStatus : std::uint8_t {
   NoForceClosure,      ///< the prototype search found no force-closure grasp
   IkFailed,            ///< a finger cannot put its fingertip on its contact
   LinkCollision,       ///< a phalanx meets the object
-  FingertipCollision,  ///< a fingertip sphere penetrates the object (beyond the contact tolerance)
   FingersCollide,      ///< two fingers meet
   IcrFailed,           ///< the reachable ICR could not be built around the prototype
 };
@@ -44,8 +44,8 @@ struct PoseTrace {
   bool palm_checked = false;
   bool palm_clear = false;
   std::vector<std::size_t> reachable;  ///< per participating finger: reachable samples
-  int attempts = 0;                     ///< prototype searches run (candidates removed in between)
-  bool prototype_found = false;         ///< in the last attempt
+  std::vector<std::size_t> takeable;    ///< per participating finger: reachable samples it can take
+  bool prototype_found = false;
   std::vector<std::uint32_t> contacts;  ///< per participating finger: sample index
   double epsilon = 0.0;
   std::vector<hand::IkStatus> ik;       ///< per participating finger (up to the first failure)
@@ -100,6 +100,11 @@ class PoseEvaluator {
   /// `report_parts`: fill trace->parts with every part's clearance (slow: for diagnostics).
   PoseStatus evaluate(Scratch& scratch, std::size_t orientation, map::PoseRecord* record, PoseTrace* trace = nullptr,
                       bool brute_candidates = false, bool report_parts = false) const;
+  /// The fast search's enumeration counters summed over every evaluate() on this scratch.
+  [[nodiscard]] grasp::EnumerateCounters searchCounters(const Scratch& scratch) const;
+  /// Surface samples whose fingertip sphere, in contact there, penetrates the object elsewhere:
+  /// no candidate of any pose.
+  [[nodiscard]] std::size_t fingertipBlockedSamples() const;
 
  private:
   struct Impl;

@@ -25,6 +25,13 @@ struct PrototypeOptions {
   int improve_rounds = 2;        ///< coordinate-ascent sweeps over the fingers
   int candidates_per_round = 16; ///< replacements tried per finger and sweep
   int opposition_draws = 4;      ///< draws per other finger, the one most opposed to finger 0 kept
+  /// Before the random draws, one draw per candidate c of finger 0 (in candidate order): every
+  /// other finger takes its candidate most opposed to c (smallest n_c . n, the first on ties) —
+  /// the thumb-opposition grasps, tried systematically (map generation; off by default).
+  bool opposition_sweep = false;
+  /// Improvement sweeps try every candidate of the finger (in order) instead of
+  /// `candidates_per_round` random ones (map generation; off by default).
+  bool sweep_all = false;
   std::uint64_t seed = 1;        ///< the search is a pure function of its inputs and this seed
   /// Optional: asked before a draw becomes the best so far; a draw it refuses is passed over (map
   /// generation: can every finger take its contact, with the hand clear of the object?). Must be
@@ -42,7 +49,7 @@ struct PrototypeResult {
   int evaluations = 0; ///< epsilon evaluations
 };
 
-/// Deterministic search: `initial_tries` draws of one candidate per finger (finger 0 at random,
+/// Deterministic search: optionally the opposition sweep (see PrototypeOptions), then `initial_tries` draws of one candidate per finger (finger 0 at random,
 /// each other finger the best-opposed to it of `opposition_draws` random candidates), each screened
 /// by the force-closure pre-test and rated by the fast epsilon; the best is improved by
 /// coordinate ascent (per finger, `candidates_per_round` random replacements, keep the best).

@@ -42,6 +42,17 @@ struct IkResult {
   int evaluations = 0;
 };
 
+/// Position IK by projected Gauss-Newton from `initial` (the hot path of map generation, seeded
+/// from FingertipWorkspace::seed()): each step solves J dq = e in the least-squares sense over the
+/// joints not held at a limit by the step (a joint at a bound whose step points outward is frozen
+/// and the step recomputed), then clamps to the joint box; a step that does not reduce the residual
+/// is halved (up to 8 times). Stops at `tolerance` (Converged) or after `max_iterations`, or when
+/// no step reduces the residual (a constrained minimum: Unreachable). No heap allocation for
+/// fingers of up to 8 joints. Agrees with solvePositionIk on the status and reaches the same
+/// point within the tolerance (tests/hand/kinematics_test.cpp).
+[[nodiscard]] IkResult refinePositionIk(const Finger& finger, const Eigen::Vector3d& target,
+                                        const Eigen::VectorXd& initial, double tolerance, int max_iterations = 40);
+
 /// Position IK: minimises |FK(q) - target|^2 over the joint box with NLopt (SLSQP, analytic
 /// gradient) from deterministic starts; returns the best. Target in the hand frame.
 [[nodiscard]] IkResult solvePositionIk(const Finger& finger, const Eigen::Vector3d& target, const IkOptions& options = {});

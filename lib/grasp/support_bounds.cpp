@@ -1,0 +1,181 @@
+#include "graspmap/grasp/support_bounds.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "graspmap/grasp/quality.hpp"
+
+namespace graspmap::grasp {
+
+namespace {
+
+/// n points on the unit sphere, the golden-angle spiral.
+std::vector<Eigen::Vector3d> sphere(int n) {
+  std::vector<Eigen::Vector3d> out;
+  const double golden = M_PI * (3.0 - std::sqrt(5.0));
+  for (int i = 0; i < n; ++i) {
+    const double z = 1.0 - (2.0 * i + 1.0) / n, r = std::sqrt(1.0 - z * z), a = golden * i;
+    out.emplace_back(r * std::cos(a), r * std::sin(a), z);
+  }
+  return out;
+}
+
+/// The fixed unit directions of wrench space: pure forces, pure torques, and force + torque
+/// pairs at 45 degrees (force i with torque 37 i + 11 mod 64, two signs of the torque).
+std::vector<Eigen::Matrix<double, 6, 1>> directions() {
+  const auto s = sphere(64);
+  std::vector<Eigen::Matrix<double, 6, 1>> d;
+  for (const auto& u : s) d.push_back((Eigen::Matrix<double, 6, 1>() << u, Eigen::Vector3d::Zero()).finished());
+  for (const auto& u : s) d.push_back((Eigen::Matrix<double, 6, 1>() << Eigen::Vector3d::Zero(), u).finished());
+  const double c = std::sqrt(0.5);
+  for (int sign : {1, -1})
+    for (int i = 0; i < 64; ++i) {
+      const Eigen::Vector3d& t = s[static_cast<std::size_t>((37 * i + 11) % 64)];
+      d.push_back((Eigen::Matrix<double, 6, 1>() << c * s[static_cast<std::size_t>(i)], sign * c * t).finished());
+    }
+  return d;
+}
+
+}  // namespace
+
+SupportBounds::SupportBounds(const IcrProblem& problem, const ContactModel& contact) {
+  const auto d = directions();
+  const std::size_t n = problem.samples->size();
+  h_.resize(n * kDirections);
+  edges_ = contact.edges;
+  wrenches_.resize(6, static_cast<Eigen::Index>(n) * edges_);
+  for (std::size_t s = 0; s < n; ++s) {
+    const WrenchSet W = sampleWrenches(problem, {static_cast<std::uint32_t>(s)}, contact);
+    wrenches_.middleCols(static_cast<Eigen::Index>(s) * edges_, edges_) = W;
+    for (int k = 0; k < kDirections; ++k) {
+      double h = -std::numeric_limits<double>::infinity();
+      for (Eigen::Index i = 0; i < W.cols(); ++i) h = std::max(h, d[static_cast<std::size_t>(k)].dot(W.col(i)));
+      h_[s * kDirections + static_cast<std::size_t>(k)] = h;
+    }
+  }
+}
+
+void SupportBounds::mask(std::uint32_t sample, double threshold, std::uint64_t* out) const {
+  const double* h = h_.data() + static_cast<std::size_t>(sample) * kDirections;
+  const double t = threshold - 1e-12;
+  for (int w = 0; w < kWords; ++w) {
+    std::uint64_t m = 0;
+    for (int b = 0; b < 64; ++b) m |= static_cast<std::uint64_t>(h[64 * w + b] < t) << b;
+    out[w] = m;
+  }
+}
+
+double SupportBounds::supportAlong(std::uint32_t sample, const Eigen::Matrix<double, 6, 1>& d) const {
+  double h = -std::numeric_limits<double>::infinity();
+  const Eigen::Index first = static_cast<Eigen::Index>(sample) * edges_;
+  for (Eigen::Index i = first; i < first + edges_; ++i) h = std::max(h, d.dot(wrenches_.col(i)));
+  return h;
+}
+
+PrototypeResult enumerateBest(const IcrProblem& problem, const SupportBounds& bounds,
+                              const std::vector<std::vector<std::uint32_t>>& candidates, const ContactModel& contact,
+                              const std::function<bool(const std::vector<std::uint32_t>&)>& accept, PrototypeResult best,
+                              EnumerateCounters* counters) {
+  const std::size_t F = candidates.size();
+  for (const auto& c : candidates)
+    if (c.empty()) return best;
+  // Per candidate: kWords words of the fixed directions, then one word of the directions learnt
+  // from this enumeration's own tests (a separating direction, the bounding direction of an
+  // expansion stopped below the best, the nearest facet of a new best): any unit direction
+  // bounds epsilon, so learning keeps the enumeration exact.
+  constexpr int FW = SupportBounds::kWords;
+  constexpr int W = FW + 1;
+  constexpr int kLearnt = 64;
+  std::vector<Eigen::Matrix<double, 6, 1>> learnt;
+  int next_slot = 0;
+  std::vector<std::vector<std::uint64_t>> masks(F);
+  auto learntBit = [&](std::uint32_t smp, int slot) {
+    return static_cast<std::uint64_t>(bounds.supportAlong(smp, learnt[static_cast<std::size_t>(slot)]) <
+                                      best.epsilon - 1e-12)
+           << slot;
+  };
+  auto refresh = [&] {
+    for (std::size_t f = 0; f < F; ++f) {
+      masks[f].resize(candidates[f].size() * W);
+      for (std::size_t i = 0; i < candidates[f].size(); ++i) {
+        std::uint64_t* m = masks[f].data() + i * W;
+        bounds.mask(candidates[f][i], best.epsilon, m);
+        m[FW] = 0;
+        for (int j = 0; j < static_cast<int>(learnt.size()); ++j) m[FW] |= learntBit(candidates[f][i], j);
+      }
+    }
+  };
+  auto learn = [&](const Eigen::Matrix<double, 6, 1>& d) {
+    const double len = d.norm();
+    if (!(len > 0.0) || !d.allFinite()) return;
+    const int slot = next_slot;
+    next_slot = (next_slot + 1) % kLearnt;
+    if (static_cast<int>(learnt.size()) <= slot) {
+      learnt.push_back(d / len);
+    } else {
+      learnt[static_cast<std::size_t>(slot)] = d / len;
+    }
+    const std::uint64_t clear = ~(std::uint64_t{1} << slot);
+    for (std::size_t f = 0; f < F; ++f)
+      for (std::size_t i = 0; i < candidates[f].size(); ++i) {
+        std::uint64_t& m = masks[f][i * W + FW];
+        m = (m & clear) | learntBit(candidates[f][i], slot);
+      }
+  };
+  refresh();
+  std::vector<std::size_t> idx(F, 0);
+  std::vector<std::uint32_t> combo(F);
+  // prefix[f]: AND of the masks of fingers 0..f-1's current candidates (prefix[0] all ones).
+  std::vector<std::uint64_t> prefix((F + 1) * W, ~std::uint64_t{0});
+  auto setPrefix = [&](std::size_t from) {
+    for (std::size_t f = from; f < F; ++f)
+      for (int w = 0; w < W; ++w) prefix[(f + 1) * W + w] = prefix[f * W + w] & masks[f][idx[f] * W + w];
+  };
+  setPrefix(0);
+  EnumerateCounters cnt;
+  Eigen::Matrix<double, 6, 1> sep;
+  while (true) {
+    ++cnt.combinations;
+    std::uint64_t any = 0;
+    for (int w = 0; w < W; ++w) any |= prefix[F * W + w];
+    if (any != 0) {
+      ++cnt.pruned;
+    } else {
+      for (std::size_t f = 0; f < F; ++f) combo[f] = candidates[f][idx[f]];
+      ++cnt.evaluated;
+      const WrenchSet Wr = sampleWrenches(problem, combo, contact);
+      bool changed = false;
+      if (epsilonUpperBound(Wr) > best.epsilon) {
+        if (separatedFromOrigin(Wr, 32, &sep)) {
+          learn(sep);
+          changed = true;
+        } else if (forceClosure(Wr) == FcStatus::ForceClosure) {
+          const QualityResult q = epsilonFastAbove(Wr, best.epsilon);
+          if (!q.below_threshold && q.forceClosure() && q.epsilon > best.epsilon && (!accept || accept(combo))) {
+            best.found = true;
+            best.epsilon = q.epsilon;
+            best.contacts = combo;
+            refresh();
+          }
+          learn(q.direction);
+          changed = true;
+        }
+      }
+      if (changed) setPrefix(0);
+    }
+    // Next combination: the last finger runs fastest (odometer), prefixes rebuilt from the
+    // finger that changed.
+    std::size_t f = F;
+    while (f > 0 && ++idx[f - 1] == candidates[f - 1].size()) idx[--f] = 0;
+    if (f == 0) break;
+    setPrefix(f - 1);
+  }
+  if (counters) {
+    counters->combinations += cnt.combinations;
+    counters->pruned += cnt.pruned;
+    counters->evaluated += cnt.evaluated;
+  }
+  return best;
+}
+
+}  // namespace graspmap::grasp

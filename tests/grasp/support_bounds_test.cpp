@@ -1,0 +1,135 @@
+#include "graspmap/grasp/support_bounds.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "graspmap/core/random.hpp"
+#include "graspmap/grasp/quality.hpp"
+#include "graspmap/object/object_model.hpp"
+
+using namespace graspmap;
+using namespace graspmap::grasp;
+
+namespace {
+
+struct Scene {
+  object::ObjectModel model;
+  object::NeighbourGraph graph;
+  IcrProblem problem;
+  ContactModel contact{0.5, 8};
+  SupportBounds bounds;
+};
+
+const Scene& scene() {
+  static const Scene s = [] {
+    Scene sc;
+    object::ObjectOptions opt;
+    opt.sampling.spacing = 0.006;
+    sc.model = object::buildObjectModel(object::makeBox(Eigen::Vector3d(0.05, 0.07, 0.09)), "box", opt);
+    sc.graph = object::buildNeighbourGraph(sc.model.samples.points, object::defaultNeighbourRadius(sc.model.samples.points));
+    sc.problem = {&sc.model.samples, &sc.graph, sc.model.center_of_mass, sc.model.torque_scale};
+    sc.bounds = SupportBounds(sc.problem, sc.contact);
+    return sc;
+  }();
+  return s;
+}
+
+std::vector<std::uint32_t> randomList(SplitMix64& rng, std::size_t n, std::size_t of) {
+  std::vector<std::uint32_t> out;
+  while (out.size() < n) {
+    const auto c = static_cast<std::uint32_t>(rng.next() % of);
+    if (std::find(out.begin(), out.end(), c) == out.end()) out.push_back(c);
+  }
+  return out;
+}
+
+/// Brute force: every combination, epsilon by the full qhull hull, the best accepted one.
+double bruteBest(const Scene& s, const std::vector<std::vector<std::uint32_t>>& lists,
+                 const std::function<bool(const std::vector<std::uint32_t>&)>& accept) {
+  double best = 0.0;
+  std::vector<std::uint32_t> c(3);
+  for (auto a : lists[0])
+    for (auto b : lists[1])
+      for (auto d : lists[2]) {
+        c = {a, b, d};
+        const WrenchSet W = sampleWrenches(s.problem, c, s.contact);
+        if (forceClosure(W) != FcStatus::ForceClosure) continue;
+        const QualityResult q = epsilonHull(W);
+        if (q.forceClosure() && q.epsilon > best && (!accept || accept(c))) best = q.epsilon;
+      }
+  return best;
+}
+
+}  // namespace
+
+// h_s(d) is the support of the sample's own cone-edge wrenches, and the fixed directions bound
+// epsilon: for any combination, epsilon <= max over its contacts of h_c(d_k), for every k.
+TEST(SupportBounds, SupportValuesBoundEpsilon) {
+  const Scene& s = scene();
+  SplitMix64 rng(3);
+  const std::size_t n = s.model.samples.size();
+  ASSERT_EQ(s.bounds.samples(), n);
+  for (int t = 0; t < 50; ++t) {
+    const auto smp = static_cast<std::uint32_t>(rng.next() % n);
+    Eigen::Matrix<double, 6, 1> d;
+    for (int k = 0; k < 6; ++k) d[k] = rng.uniform() - 0.5;
+    const WrenchSet W = sampleWrenches(s.problem, {smp}, s.contact);
+    EXPECT_NEAR(s.bounds.supportAlong(smp, d), (d.transpose() * W).maxCoeff(), 1e-15);
+  }
+  int fc = 0;
+  for (int t = 0; t < 400; ++t) {
+    const auto c = randomList(rng, 3, n);
+    const QualityResult q = epsilonHull(sampleWrenches(s.problem, c, s.contact));
+    if (!q.forceClosure()) continue;
+    for (int k = 0; k < SupportBounds::kDirections; ++k) {
+      const double h = std::max({s.bounds.support(c[0], k), s.bounds.support(c[1], k), s.bounds.support(c[2], k)});
+      ASSERT_LE(q.epsilon, h + 1e-12) << "direction " << k;
+    }
+    // The masks: a bit set for every contact means epsilon below that threshold.
+    std::uint64_t m[3][SupportBounds::kWords];
+    const double threshold = 0.02;
+    for (int i = 0; i < 3; ++i) s.bounds.mask(c[static_cast<std::size_t>(i)], threshold, m[i]);
+    for (int w = 0; w < SupportBounds::kWords; ++w)
+      if ((m[0][w] & m[1][w] & m[2][w]) != 0) EXPECT_LT(q.epsilon, threshold);
+    ++fc;
+  }
+  EXPECT_GT(fc, 20);  // the sample holds force-closure grasps to bound
+}
+
+// The pruned enumeration finds the brute-force optimum (epsilon by qhull), from scratch and from a
+// given best, and never returns a combination the acceptance test refuses.
+TEST(SupportBounds, EnumerationEqualsBruteForce) {
+  const Scene& s = scene();
+  SplitMix64 rng(11);
+  const std::size_t n = s.model.samples.size();
+  int found = 0;
+  for (int t = 0; t < 10; ++t) {
+    const std::vector<std::vector<std::uint32_t>> lists{randomList(rng, 8, n), randomList(rng, 9, n), randomList(rng, 7, n)};
+    EnumerateCounters cnt;
+    const PrototypeResult r = enumerateBest(s.problem, s.bounds, lists, s.contact, nullptr, {}, &cnt);
+    const double brute = bruteBest(s, lists, nullptr);
+    EXPECT_EQ(r.found, brute > 0.0) << "trial " << t;
+    EXPECT_NEAR(r.epsilon, brute, 1e-9) << "trial " << t;
+    EXPECT_EQ(cnt.combinations, 8u * 9u * 7u);
+    if (!r.found) continue;
+    ++found;
+    // The answer is one of the combinations and its epsilon is its own.
+    for (std::size_t f = 0; f < 3; ++f)
+      EXPECT_NE(std::find(lists[f].begin(), lists[f].end(), r.contacts[f]), lists[f].end());
+    EXPECT_NEAR(epsilonHull(sampleWrenches(s.problem, r.contacts, s.contact)).epsilon, r.epsilon, 1e-9);
+    // From a best above the optimum: nothing better, the start returned unchanged.
+    PrototypeResult high;
+    high.epsilon = brute + 1e-3;
+    const PrototypeResult h = enumerateBest(s.problem, s.bounds, lists, s.contact, nullptr, high);
+    EXPECT_FALSE(h.found);
+    EXPECT_EQ(h.epsilon, high.epsilon);
+    // Refuse the optimum's thumb contact: the best of the rest.
+    const std::uint32_t banned = r.contacts[0];
+    const auto accept = [banned](const std::vector<std::uint32_t>& c) { return c[0] != banned; };
+    const PrototypeResult a = enumerateBest(s.problem, s.bounds, lists, s.contact, accept, {});
+    EXPECT_NEAR(a.epsilon, bruteBest(s, lists, accept), 1e-9);
+    if (a.found) EXPECT_NE(a.contacts[0], banned);
+  }
+  EXPECT_GE(found, 4);
+}
