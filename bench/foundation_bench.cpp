@@ -47,6 +47,30 @@ void BM_PositionIk(benchmark::State& state) {
 }
 BENCHMARK(BM_PositionIk)->Unit(benchmark::kMicrosecond);
 
+// The generator's IK: Levenberg-Marquardt from the workspace seed of the target's voxel (2 mm).
+void BM_PositionIkSeeded(benchmark::State& state) {
+  const auto hand = graspmap::io::loadHandYaml(kHand);
+  const auto& f = hand.fingers[1];
+  const auto ws = graspmap::hand::computeWorkspace(f, {0.002, 0.5});
+  graspmap::SplitMix64 rng(1);
+  std::vector<Eigen::Vector3d> targets;
+  std::vector<Eigen::VectorXd> seeds;
+  while (targets.size() < 64) {
+    Eigen::VectorXd q(3), seed;
+    for (int k = 0; k < 3; ++k) q[k] = f.lowerLimits()[k] + rng.uniform() * (f.upperLimits()[k] - f.lowerLimits()[k]);
+    const Eigen::Vector3d p = graspmap::hand::fingertipPosition(f, q);
+    if (!ws.seed(p, seed)) continue;
+    targets.push_back(p);
+    seeds.push_back(seed);
+  }
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const std::size_t k = i++ % targets.size();
+    benchmark::DoNotOptimize(graspmap::hand::refinePositionIk(f, targets[k], seeds[k], 1e-4));
+  }
+}
+BENCHMARK(BM_PositionIkSeeded)->Unit(benchmark::kMicrosecond);
+
 void BM_Workspace3mm(benchmark::State& state) {
   const auto hand = graspmap::io::loadHandYaml(kHand);
   for (auto _ : state) benchmark::DoNotOptimize(graspmap::hand::computeWorkspace(hand.fingers[1], {0.003, 0.5}));

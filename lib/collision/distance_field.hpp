@@ -4,9 +4,11 @@
 #include <tbb/parallel_for.h>
 
 #include <Eigen/Geometry>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <vector>
 
 #include "graspmap/object/object_model.hpp"
@@ -117,5 +119,92 @@ class DistanceField {
   std::vector<float> v_;
 };
 
+
+/// Unsigned distance to a mesh's surface on a fine regular grid, built lazily in blocks of 8^3
+/// nodes on first use (thread-safe: a block is computed from exact CGAL distances and published
+/// with one compare-and-swap; whichever thread builds it, its values are the same). Meant for
+/// the thin shell near the surface that the coarse signed grid cannot decide: only the blocks
+/// that queries reach are ever built.
+class LazyUnsignedField {
+ public:
+  static constexpr int kB = 8;  ///< nodes per block edge
+
+  LazyUnsignedField(const object::MeshDistance& dist, const Eigen::Vector3d& lo, const Eigen::Vector3d& size, double res)
+      : dist_(&dist), lo_(lo), res_(res) {
+    for (int k = 0; k < 3; ++k) {
+      n_[k] = static_cast<int>(std::ceil(size[k] / res)) + 1;
+      nb_[k] = (n_[k] + kB - 1) / kB;
+    }
+    const std::size_t blocks = static_cast<std::size_t>(nb_[0]) * nb_[1] * nb_[2];
+    blocks_ = std::make_unique<std::atomic<float*>[]>(blocks);
+    for (std::size_t b = 0; b < blocks; ++b) blocks_[b].store(nullptr, std::memory_order_relaxed);
+    count_ = blocks;
+  }
+  ~LazyUnsignedField() {
+    for (std::size_t b = 0; b < count_; ++b) delete[] blocks_[b].load(std::memory_order_relaxed);
+  }
+  LazyUnsignedField(const LazyUnsignedField&) = delete;
+  LazyUnsignedField& operator=(const LazyUnsignedField&) = delete;
+
+  /// Sound bounds lo <= u(p) <= hi of the unsigned distance (interpolation error
+  /// res * sqrt(sum_k f_k (1 - f_k)) for a 1-Lipschitz function, docs/collision.md, plus float
+  /// storage); false outside the grid.
+  bool bounds(const Eigen::Vector3d& p, double& lo, double& hi) const {
+    const Eigen::Vector3d g = (p - lo_) / res_;
+    const int i = static_cast<int>(std::floor(g.x())), j = static_cast<int>(std::floor(g.y())),
+              k = static_cast<int>(std::floor(g.z()));
+    if (i < 0 || j < 0 || k < 0 || i >= n_[0] - 1 || j >= n_[1] - 1 || k >= n_[2] - 1) return false;
+    const double fx = g.x() - i, fy = g.y() - j, fz = g.z() - k;
+    double acc = 0.0;
+    for (int c = 0; c < 8; ++c) {
+      const int di = c & 1, dj = (c >> 1) & 1, dk = (c >> 2) & 1;
+      const double w = (di ? fx : 1 - fx) * (dj ? fy : 1 - fy) * (dk ? fz : 1 - fz);
+      acc += w * node(i + di, j + dj, k + dk);
+    }
+    const double e = res_ * std::sqrt(fx * (1 - fx) + fy * (1 - fy) + fz * (1 - fz)) + 1e-6;
+    lo = acc - e;
+    hi = acc + e;
+    return true;
+  }
+  /// Blocks built so far (for tests and benchmarks).
+  [[nodiscard]] std::size_t builtBlocks() const {
+    std::size_t n = 0;
+    for (std::size_t b = 0; b < count_; ++b) n += blocks_[b].load(std::memory_order_relaxed) != nullptr;
+    return n;
+  }
+
+ private:
+  [[nodiscard]] double node(int i, int j, int k) const {
+    const int bx = i / kB, by = j / kB, bz = k / kB;
+    const std::size_t b = static_cast<std::size_t>(bx) + static_cast<std::size_t>(nb_[0]) *
+                                                             (static_cast<std::size_t>(by) + static_cast<std::size_t>(nb_[1]) * bz);
+    const float* v = blocks_[b].load(std::memory_order_acquire);
+    if (v == nullptr) v = build(b, bx, by, bz);
+    return v[((k - bz * kB) * kB + (j - by * kB)) * kB + (i - bx * kB)];
+  }
+  const float* build(std::size_t b, int bx, int by, int bz) const {
+    auto* v = new float[kB * kB * kB];
+    for (int z = 0; z < kB; ++z)
+      for (int y = 0; y < kB; ++y)
+        for (int x = 0; x < kB; ++x) {
+          const Eigen::Vector3d q = lo_ + res_ * Eigen::Vector3d(bx * kB + x, by * kB + y, bz * kB + z);
+          v[(z * kB + y) * kB + x] = static_cast<float>(dist_->distance(q));
+        }
+    float* expected = nullptr;
+    if (!blocks_[b].compare_exchange_strong(expected, v, std::memory_order_acq_rel)) {
+      delete[] v;  // another thread published the same values first
+      return expected;
+    }
+    return v;
+  }
+
+  const object::MeshDistance* dist_;
+  Eigen::Vector3d lo_;
+  double res_;
+  int n_[3] = {0, 0, 0};
+  int nb_[3] = {0, 0, 0};
+  std::unique_ptr<std::atomic<float*>[]> blocks_;
+  std::size_t count_ = 0;
+};
 
 }  // namespace graspmap::collision::detail

@@ -56,6 +56,8 @@ struct ObjectCollider::Impl {
   std::shared_ptr<Bvh> bvh;
   detail::DistanceField sdf;
   bool have_sdf = false;
+  /// Unsigned distance at a quarter of the grid spacing, built where the queries go.
+  std::unique_ptr<detail::LazyUnsignedField> fine;
   // Clouds: samples bucketed in a uniform grid of cells of edge `cell`.
   double cell = 0.005;
   Eigen::Vector3d lo = Eigen::Vector3d::Zero();
@@ -154,6 +156,9 @@ ObjectCollider::ObjectCollider(const object::ObjectModel& object, const Collider
     if (m.closed) {
       m.sdf = detail::DistanceField(object, options.sdf_resolution, options.sdf_margin);
       m.have_sdf = true;
+      m.fine = std::make_unique<detail::LazyUnsignedField>(
+          *object.distance, object.bbox.min() - Eigen::Vector3d::Constant(options.sdf_margin),
+          object.bbox.sizes() + Eigen::Vector3d::Constant(2 * options.sdf_margin), 0.25 * options.sdf_resolution);
     }
     return;
   }
@@ -243,6 +248,33 @@ Grid capsuleByGrid(const detail::DistanceField& sdf, const Eigen::Vector3d& a, c
   return g1 == Grid::Clear && g2 == Grid::Clear ? Grid::Clear : Grid::Unsure;
 }
 
+/// The same with the fine unsigned field, for a capsule the signed grid left open: a piece whose
+/// axis midpoint has a surface point closer than r is a hit (the capsule meets the surface); a
+/// piece farther than r + half its length from the surface meets no triangle, so it is wholly
+/// inside (a hit) or wholly outside (clear), which the signed grid's sign at the midpoint decides
+/// where its bound allows.
+Grid capsuleByFine(const detail::DistanceField& sdf, const detail::LazyUnsignedField& fine, const Eigen::Vector3d& a,
+                   const Eigen::Vector3d& b, double r, int depth) {
+  const Eigen::Vector3d mid = 0.5 * (a + b);
+  const double half = 0.5 * (b - a).norm();
+  double ulo = 0.0, uhi = 0.0;
+  if (!fine.bounds(mid, ulo, uhi)) return Grid::Unsure;
+  if (uhi < r) return Grid::Hit;
+  if (ulo > r + half) {
+    double lo = 0.0, hi = 0.0;
+    sdf.bounds(mid, lo, hi);
+    if (lo > 0.0) return Grid::Clear;
+    if (hi < 0.0) return Grid::Hit;
+    return Grid::Unsure;
+  }
+  if (depth == 0 || half < 0.00025) return Grid::Unsure;
+  const Grid g1 = capsuleByFine(sdf, fine, a, mid, r, depth - 1);
+  if (g1 == Grid::Hit) return g1;
+  const Grid g2 = capsuleByFine(sdf, fine, mid, b, r, depth - 1);
+  if (g2 == Grid::Hit) return g2;
+  return g1 == Grid::Clear && g2 == Grid::Clear ? Grid::Clear : Grid::Unsure;
+}
+
 /// A box (pose, half extents) by bisection along its longest axis: a piece whose centre lies
 /// farther than its half diagonal from the surface is clear; a centre inside the solid is a hit.
 Grid boxByGrid(const detail::DistanceField& sdf, const Eigen::Isometry3d& pose, const Eigen::Vector3d& half, int depth) {
@@ -271,7 +303,8 @@ Grid boxByGrid(const detail::DistanceField& sdf, const Eigen::Isometry3d& pose, 
 std::optional<bool> ObjectCollider::capsuleHitsByGrid(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const {
   const Impl& m = *impl_;
   if (!m.have_sdf) return std::nullopt;
-  const Grid g = capsuleByGrid(m.sdf, a, b, r, 8);
+  Grid g = capsuleByGrid(m.sdf, a, b, r, 8);
+  if (g == Grid::Unsure && m.fine) g = capsuleByFine(m.sdf, *m.fine, a, b, r, 10);
   if (g == Grid::Unsure) return std::nullopt;
   return g == Grid::Hit;
 }

@@ -213,9 +213,12 @@ IkResult refinePositionIk(const Finger& finger, const Eigen::Vector3d& target, c
   // Levenberg-Marquardt over the free joints: a joint at a bound whose descent direction (the
   // gradient J^T e) points outward is held; lambda falls after a step that reduces the residual
   // and rises tenfold after one that does not.
+  // Iterates to 1 % of the tolerance (one or two more steps at quadratic convergence), so that a
+  // stored q_goal rounded to float still meets the tolerance; Converged at the tolerance itself.
+  const double aim = 0.01 * tolerance;
   double lambda = 1e-6;
   int failures = 0;
-  for (int it = 0; it < max_iterations && r > tolerance && failures < 12; ++it) {
+  for (int it = 0; it < max_iterations && r > aim && failures < 12; ++it) {
     const Eigen::Vector3d e = target - tip;
     const Vec g = J.transpose() * e;
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxJoints, kMaxJoints> A = J.transpose() * J;

@@ -111,6 +111,41 @@ TEST(Collision, GridFilterEqualsTheExactTestOnTheMug) {
   EXPECT_LT(hits, n - n / 10);
 }
 
+// Phalanx capsules that graze the mug (clearance within a few millimetres of zero, where the
+// coarse signed grid cannot decide): the grid's answer (coarse, then the fine unsigned field),
+// where it gives one, equals the exact test, and it decides most of them.
+TEST(Collision, FineFieldDecidesGrazingCapsulesLikeTheExactTest) {
+  object::ObjectOptions o;
+  o.sampling.spacing = 0.006;
+  const object::ObjectModel mug = io::loadObject(std::string(GRASPMAP_SOURCE_DIR) + "/meshes/025_mug.ply", o);
+  const ObjectCollider c(mug);
+  SplitMix64 rng(5);
+  int decided = 0, hits = 0, grazing = 0;
+  for (int t = 0; t < 600 && grazing < 300; ++t) {
+    const std::size_t i = rng.next() % mug.samples.size();
+    const double r = 0.0085 + 0.0005 * rng.uniform();
+    // Axis start at r + [-4, 4] mm along the normal, direction roughly tangent.
+    const Eigen::Vector3d n = mug.samples.normals[i];
+    const Eigen::Vector3d p = mug.samples.points[i] + (r + 0.008 * (rng.uniform() - 0.5)) * n;
+    Eigen::Vector3d d = Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal());
+    d = (d - d.dot(n) * n + 0.2 * rng.normal() * n).normalized() * (0.014 + 0.04 * rng.uniform());
+    const double clr = c.capsuleClearance(p, p + d, r);
+    if (std::abs(clr) > 0.004) continue;
+    ++grazing;
+    const bool exact = c.capsuleHitsExact(p, p + d, r);
+    const auto g = c.capsuleHitsByGrid(p, p + d, r);
+    if (g) {
+      ++decided;
+      EXPECT_EQ(*g, exact) << "trial " << t << " clearance " << clr;
+    }
+    hits += exact ? 1 : 0;
+  }
+  EXPECT_GE(grazing, 200);
+  EXPECT_GT(hits, grazing / 10);            // both outcomes occur
+  EXPECT_LT(hits, grazing - grazing / 10);
+  EXPECT_GT(decided, grazing / 2);          // the fine field decides most grazing capsules
+}
+
 TEST(Collision, SegmentDistanceMatchesDenseSampling) {
   SplitMix64 rng(7);
   auto rnd = [&] { return Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()) * 0.05; };

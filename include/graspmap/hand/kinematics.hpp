@@ -42,14 +42,15 @@ struct IkResult {
   int evaluations = 0;
 };
 
-/// Position IK by projected Gauss-Newton from `initial` (the hot path of map generation, seeded
-/// from FingertipWorkspace::seed()): each step solves J dq = e in the least-squares sense over the
-/// joints not held at a limit by the step (a joint at a bound whose step points outward is frozen
-/// and the step recomputed), then clamps to the joint box; a step that does not reduce the residual
-/// is halved (up to 8 times). Stops at `tolerance` (Converged) or after `max_iterations`, or when
-/// no step reduces the residual (a constrained minimum: Unreachable). No heap allocation for
-/// fingers of up to 8 joints. Agrees with solvePositionIk on the status and reaches the same
-/// point within the tolerance (tests/hand/kinematics_test.cpp).
+/// Position IK by projected Levenberg-Marquardt from `initial` (the hot path of map generation,
+/// seeded from FingertipWorkspace::seed()): the start is moved 1 % of the range inside the joint
+/// box (at a bound the Jacobian may be singular, e.g. a stretched finger); each step solves the
+/// damped normal equations over the joints not held at a bound (held: at a bound with the
+/// gradient J^T e pointing outward), then clamps to the box; lambda falls after a step that
+/// reduces the residual and rises tenfold after one that does not (12 in a row end the search).
+/// Iterates to 1 % of `tolerance` (so that q rounded to float still meets it) or `max_iterations`;
+/// Converged when the residual is at most `tolerance`. No heap allocation for fingers of up to 8
+/// joints. Agrees with solvePositionIk on reachability (tests/hand/workspace_test.cpp).
 [[nodiscard]] IkResult refinePositionIk(const Finger& finger, const Eigen::Vector3d& target,
                                         const Eigen::VectorXd& initial, double tolerance, int max_iterations = 40);
 
