@@ -78,6 +78,7 @@ void searchRecall(benchmark::State& state, const std::string& mesh, std::size_t 
     state.counters["fast_valid"] = static_cast<double>(fast_found);
     state.counters["recall"] = ex_good ? static_cast<double>(hit) / static_cast<double>(ex_good) : 0.0;
     state.counters["eps_ratio_median"] = ratio.empty() ? 0.0 : ratio[ratio.size() / 2];
+    state.counters["eps_ratio_min"] = ratio.empty() ? 0.0 : ratio.front();
   }
 }
 
