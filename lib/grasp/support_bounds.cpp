@@ -79,20 +79,21 @@ PrototypeResult enumerateBest(const IcrProblem& problem, const SupportBounds& bo
   const std::size_t F = candidates.size();
   for (const auto& c : candidates)
     if (c.empty()) return best;
-  // Per candidate: kWords words of the fixed directions, then one word of the directions learnt
+  // Per candidate: kWords words of the fixed directions, then kLearntWords words of the directions learnt
   // from this enumeration's own tests (a separating direction, the bounding direction of an
   // expansion stopped below the best, the nearest facet of a new best): any unit direction
   // bounds epsilon, so learning keeps the enumeration exact.
   constexpr int FW = SupportBounds::kWords;
-  constexpr int W = FW + 1;
-  constexpr int kLearnt = 64;
+  constexpr int kLearntWords = 2;
+  constexpr int W = FW + kLearntWords;
+  constexpr int kLearnt = 64 * kLearntWords;
   std::vector<Eigen::Matrix<double, 6, 1>> learnt;
   int next_slot = 0;
   std::vector<std::vector<std::uint64_t>> masks(F);
   auto learntBit = [&](std::uint32_t smp, int slot) {
     return static_cast<std::uint64_t>(bounds.supportAlong(smp, learnt[static_cast<std::size_t>(slot)]) <
                                       best.epsilon - 1e-12)
-           << slot;
+           << (slot % 64);
   };
   auto refresh = [&] {
     for (std::size_t f = 0; f < F; ++f) {
@@ -100,8 +101,8 @@ PrototypeResult enumerateBest(const IcrProblem& problem, const SupportBounds& bo
       for (std::size_t i = 0; i < candidates[f].size(); ++i) {
         std::uint64_t* m = masks[f].data() + i * W;
         bounds.mask(candidates[f][i], best.epsilon, m);
-        m[FW] = 0;
-        for (int j = 0; j < static_cast<int>(learnt.size()); ++j) m[FW] |= learntBit(candidates[f][i], j);
+        for (int w = 0; w < kLearntWords; ++w) m[FW + w] = 0;
+        for (int j = 0; j < static_cast<int>(learnt.size()); ++j) m[FW + j / 64] |= learntBit(candidates[f][i], j);
       }
     }
   };
@@ -115,10 +116,10 @@ PrototypeResult enumerateBest(const IcrProblem& problem, const SupportBounds& bo
     } else {
       learnt[static_cast<std::size_t>(slot)] = d / len;
     }
-    const std::uint64_t clear = ~(std::uint64_t{1} << slot);
+    const std::uint64_t clear = ~(std::uint64_t{1} << (slot % 64));
     for (std::size_t f = 0; f < F; ++f)
       for (std::size_t i = 0; i < candidates[f].size(); ++i) {
-        std::uint64_t& m = masks[f][i * W + FW];
+        std::uint64_t& m = masks[f][i * W + FW + slot / 64];
         m = (m & clear) | learntBit(candidates[f][i], slot);
       }
   };
