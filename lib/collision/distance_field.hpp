@@ -15,6 +15,19 @@
 
 namespace graspmap::collision::detail {
 
+/// Trilinear interpolation in the cell whose corner (i, j, k) values value(i + di, j + dj, k + dk)
+/// gives, at fractional coordinates f (both grids below).
+template <typename Value>
+double trilinear(int i, int j, int k, const Eigen::Vector3d& f, const Value& value) {
+  double acc = 0.0;
+  for (int c = 0; c < 8; ++c) {
+    const int di = c & 1, dj = (c >> 1) & 1, dk = (c >> 2) & 1;
+    const double w = (di ? f.x() : 1 - f.x()) * (dj ? f.y() : 1 - f.y()) * (dk ? f.z() : 1 - f.z());
+    acc += w * value(i + di, j + dj, k + dk);
+  }
+  return acc;
+}
+
 /// Signed distance field of a closed mesh on a regular grid (trilinear); +infinity outside the grid.
 class DistanceField {
  public:
@@ -81,14 +94,8 @@ class DistanceField {
     if (i < 0 || j < 0 || k < 0 || i >= n_[0] - 1 || j >= n_[1] - 1 || k >= n_[2] - 1) {
       return std::numeric_limits<double>::infinity();
     }
-    const double fx = g.x() - i, fy = g.y() - j, fz = g.z() - k;
-    double acc = 0.0;
-    for (int c = 0; c < 8; ++c) {
-      const int di = c & 1, dj = (c >> 1) & 1, dk = (c >> 2) & 1;
-      const double w = (di ? fx : 1 - fx) * (dj ? fy : 1 - fy) * (dk ? fz : 1 - fz);
-      acc += w * v_[index(i + di, j + dj, k + dk)];
-    }
-    return acc;
+    return trilinear(i, j, k, Eigen::Vector3d(g.x() - i, g.y() - j, g.z() - k),
+                     [&](int a, int b, int c) { return static_cast<double>(v_[index(a, b, c)]); });
   }
 
   /// Sound bounds lo <= sd(p) <= hi of the true signed distance, for a grid built from a
@@ -155,12 +162,7 @@ class LazyUnsignedField {
               k = static_cast<int>(std::floor(g.z()));
     if (i < 0 || j < 0 || k < 0 || i >= n_[0] - 1 || j >= n_[1] - 1 || k >= n_[2] - 1) return false;
     const double fx = g.x() - i, fy = g.y() - j, fz = g.z() - k;
-    double acc = 0.0;
-    for (int c = 0; c < 8; ++c) {
-      const int di = c & 1, dj = (c >> 1) & 1, dk = (c >> 2) & 1;
-      const double w = (di ? fx : 1 - fx) * (dj ? fy : 1 - fy) * (dk ? fz : 1 - fz);
-      acc += w * node(i + di, j + dj, k + dk);
-    }
+    const double acc = trilinear(i, j, k, Eigen::Vector3d(fx, fy, fz), [&](int a, int b, int c) { return node(a, b, c); });
     const double e = res_ * std::sqrt(fx * (1 - fx) + fy * (1 - fy) + fz * (1 - fz)) + 1e-6;
     lo = acc - e;
     hi = acc + e;

@@ -91,10 +91,10 @@ struct ObjectCollider::Impl {
       // The grid's sign decides where its error bound allows (exact node values, 1-Lipschitz
       // distance); the ray test decides the rest.
       if (have_sdf) {
-        double lo = 0.0, hi = 0.0;
-        sdf.bounds(p, lo, hi);
-        if (lo > 0.0) return false;
-        if (hi < 0.0) return true;
+        double sd_lo = 0.0, sd_hi = 0.0;
+        sdf.bounds(p, sd_lo, sd_hi);
+        if (sd_lo > 0.0) return false;
+        if (sd_hi < 0.0) return true;
       }
       return object->distance->inside(p);
     }

@@ -543,6 +543,13 @@ struct PoseEvaluator::Impl::Pose {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();  ///< hand frame in the object frame
   PoseTrace* trace = nullptr;
   PoseStatus last = PoseStatus::NoForceClosure;  ///< reason of the last refusal
+  /// The search's outcome into the trace, when there is one.
+  void recordPrototype(const grasp::PrototypeResult& proto) const {
+    if (!trace) return;
+    trace->prototype_found = proto.found;
+    trace->contacts = proto.contacts;
+    trace->epsilon = proto.epsilon;
+  }
 };
 
 /// Stages 1-2: the workspaces reach the object, and every finger has reachable samples (sc.cand).
@@ -777,11 +784,7 @@ bool PoseEvaluator::Impl::exhaustiveSearch(Scratch& sc, Pose& P, grasp::Prototyp
     while (f < F && ++idx[f] == sc.work[f].size()) idx[f++] = 0;
     if (f == F) break;
   }
-  if (P.trace) {
-    P.trace->prototype_found = proto.found;
-    P.trace->contacts = proto.contacts;
-    P.trace->epsilon = proto.epsilon;
-  }
+  P.recordPrototype(proto);
   return proto.found;
 }
 
@@ -791,7 +794,6 @@ bool PoseEvaluator::Impl::exhaustiveSearch(Scratch& sc, Pose& P, grasp::Prototyp
 /// meet (docs/map-generation.md).
 bool PoseEvaluator::Impl::fastSearch(Scratch& sc, Pose& P, grasp::PrototypeResult& proto) const {
   const Impl& s = *this;
-  proto = {};
   if (!filterTakeable(sc, P)) return false;
   grasp::PrototypeOptions po;
   po.contact = s.contact;
@@ -806,11 +808,7 @@ bool PoseEvaluator::Impl::fastSearch(Scratch& sc, Pose& P, grasp::PrototypeResul
   proto = grasp::findPrototype(s.problem, sc.work, po);
   // Then every combination the support bounds cannot rule out (exact: the best there is).
   proto = grasp::enumerateBest(s.problem, s.bounds, sc.work, s.contact, po.accept, proto, &sc.search_counters);
-  if (P.trace) {
-    P.trace->prototype_found = proto.found;
-    P.trace->contacts = proto.contacts;
-    P.trace->epsilon = proto.epsilon;
-  }
+  P.recordPrototype(proto);
   return proto.found;
 }
 

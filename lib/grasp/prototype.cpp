@@ -129,7 +129,6 @@ PrototypeResult findPrototype(const IcrProblem& P, const std::vector<std::vector
         current[f] = opt.sweep_all ? candidates[f][k] : pick(candidates[f]);
         if (current[f] == best.contacts[f]) continue;
         if (consider(current)) improved = true;
-        current = best.contacts;
       }
     }
     if (!improved) break;

@@ -243,6 +243,9 @@ TEST(Cli, GenerateErrorsWriteNothing) {
       {"--config " + dir.write("bad.yaml", "sigma: [1\n"), "malformed YAML"},
       {"--config " + dir.write("key.yaml", "sigma: 0.02\ncolour: red\n"), "key.yaml:2: generate.colour: unknown key"},
       {"--config " + dir.write("val.yaml", "orientations: many\n"), "'many' is not a valid value"},
+      // Removed with the complete search: an old configuration is refused, not silently ignored.
+      {"--config " + dir.write("old.yaml", "prototype_attempts: 6\n"), "old.yaml:1: generate.prototype_attempts: unknown key"},
+      {"--config " + dir.write("tries.yaml", "prototype_tries: -1\n"), "generate.prototype_tries = -1: must be in [0, 10000]"},
   };
   for (const auto& c : cases) {
     const auto r = runTool("generate --object " + obj + " --hand " + hand + " " + c.args + " -o " + dir.file("m.gmap"));
