@@ -70,7 +70,7 @@ graspmap_library(generate
   PRIVATE TBB::tbb)
 
 graspmap_library(io
-  SOURCES io/object_io.cpp io/mesh_assimp.cpp io/cloud_pcl.cpp io/hand_yaml.cpp io/contacts_csv.cpp io/regions_io.cpp io/generate_config.cpp io/map_export.cpp io/replay_io.cpp
+  SOURCES io/object_io.cpp io/mesh_assimp.cpp io/mesh_formats.cpp io/cloud_pcl.cpp io/hand_yaml.cpp io/contacts_csv.cpp io/regions_io.cpp io/generate_config.cpp io/map_export.cpp io/replay_io.cpp
   PUBLIC graspmap::object graspmap::hand graspmap::grasp graspmap::generate graspmap::sim
   PRIVATE assimp::assimp graspmap_pcl yaml-cpp)
 

@@ -1,22 +1,26 @@
-// assimp is included here only.
+// assimp is included here only, and reads STL only: PLY, OFF and OBJ have graspmap's own bounded
+// readers (mesh_formats.cpp), since Debian's assimp 5.2 crashes or aborts on truncated PLY files.
 #include <assimp/BaseImporter.h>
-#include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
 #include <algorithm>
+#include <assimp/Importer.hpp>
 #include <cmath>
 #include <cstring>
 #include <vector>
 
 #include "graspmap/core/error.hpp"
 #include "graspmap/io/object_io.hpp"
+#include "mesh_formats.hpp"
 
 namespace graspmap::io {
 
 namespace {
 
-bool supportedMeshFormat(const std::string& f) { return f == "obj" || f == "stl" || f == "ply" || f == "off"; }
+bool supportedMeshFormat(const std::string& f) {
+  return f == "obj" || f == "stl" || f == "ply" || f == "off";
+}
 
 /// Text formats must look like text: no NUL bytes and mostly printable characters in the head.
 void requireText(const std::string& bytes, const std::string& source, const std::string& format) {
@@ -29,36 +33,20 @@ void requireText(const std::string& bytes, const std::string& source, const std:
   }
   if (bad * 20 > n) throw InputError(source + ": not a text " + format + " file (binary content)");
 }
-
-}  // namespace
-
-object::TriangleMesh parseMesh(const std::string& bytes, const std::string& format, const std::string& source,
-                               const LoadLimits& limits) {
-  if (!supportedMeshFormat(format)) {
-    throw InputError(source + ": unsupported mesh format '" + format + "' (supported: obj, stl, ply, off)");
-  }
-  if (bytes.empty()) throw InputError(source + ": empty file");
-  if (bytes.size() > limits.max_file_bytes) throw InputError(source + ": file too large");
-  if (format == "obj" || format == "off") requireText(bytes, source, format);
-  if (format == "off") {
-    // assimp's OFF reader trusts the header counts; check them against the file first.
-    std::size_t pos = bytes.find_first_not_of(" \t\r\n");
-    if (pos == std::string::npos || bytes.compare(pos, 3, "OFF") != 0) {
-      throw InputError(source + ": not an OFF file (missing 'OFF' header)");
-    }
-  }
-  if (format == "ply" && bytes.compare(0, 3, "ply") != 0) throw InputError(source + ": not a PLY file (missing 'ply' magic)");
-  if (format == "stl") {
-    const bool ascii = bytes.compare(0, 5, "solid") == 0 && bytes.find("facet") != std::string::npos;
-    if (!ascii) {
-      if (bytes.size() < 84) throw InputError(source + ": truncated binary STL (" + std::to_string(bytes.size()) + " bytes)");
-      std::uint32_t n = 0;
-      std::memcpy(&n, bytes.data() + 80, 4);
-      if (n > limits.max_faces) throw InputError(source + ": binary STL declares " + std::to_string(n) + " faces (limit exceeded)");
-      if (84 + 50ull * n != bytes.size()) {
-        throw InputError(source + ": binary STL size " + std::to_string(bytes.size()) + " does not match its " +
-                         std::to_string(n) + " declared faces (corrupt or truncated)");
-      }
+/// STL through assimp; a binary file's size must match its declared face count first.
+object::TriangleMesh parseStl(const std::string& bytes, const std::string& source, const LoadLimits& limits) {
+  const std::string format = "stl";
+  const bool ascii = bytes.compare(0, 5, "solid") == 0 && bytes.find("facet") != std::string::npos;
+  if (!ascii) {
+    if (bytes.size() < 84)
+      throw InputError(source + ": truncated binary STL (" + std::to_string(bytes.size()) + " bytes)");
+    std::uint32_t n = 0;
+    std::memcpy(&n, bytes.data() + 80, 4);
+    if (n > limits.max_faces)
+      throw InputError(source + ": binary STL declares " + std::to_string(n) + " faces (limit exceeded)");
+    if (84 + 50ull * n != bytes.size()) {
+      throw InputError(source + ": binary STL size " + std::to_string(bytes.size()) + " does not match its " +
+                       std::to_string(n) + " declared faces (corrupt or truncated)");
     }
   }
 
@@ -119,6 +107,33 @@ object::TriangleMesh parseMesh(const std::string& bytes, const std::string& form
       if (!ok) throw InputError(source + ": face " + std::to_string(f) + " has an out-of-range vertex index");
       mesh.faces.push_back(tri);
     }
+  }
+  return mesh;
+}
+
+}  // namespace
+
+object::TriangleMesh parseMesh(const std::string& bytes, const std::string& format, const std::string& source,
+                               const LoadLimits& limits) {
+  if (!supportedMeshFormat(format)) {
+    throw InputError(source + ": unsupported mesh format '" + format + "' (supported: obj, stl, ply, off)");
+  }
+  if (bytes.empty()) throw InputError(source + ": empty file");
+  if (bytes.size() > limits.max_file_bytes) throw InputError(source + ": file too large");
+  object::TriangleMesh mesh;
+  if (format == "ply") {
+    detail::PlyContent ply = detail::parsePly(bytes, source, limits);
+    if (ply.declared_faces == 0) throw InputError(source + ": PLY has no faces (a point cloud, not a mesh)");
+    mesh.vertices = std::move(ply.vertices);
+    mesh.faces = std::move(ply.faces);
+  } else if (format == "off") {
+    requireText(bytes, source, format);
+    mesh = detail::parseOff(bytes, source, limits);
+  } else if (format == "obj") {
+    requireText(bytes, source, format);
+    mesh = detail::parseObj(bytes, source, limits);
+  } else {
+    mesh = parseStl(bytes, source, limits);
   }
   object::validateMesh(mesh, source);
   return mesh;

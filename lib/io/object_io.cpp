@@ -6,34 +6,15 @@
 
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/files.hpp"
+#include "mesh_formats.hpp"
 
 namespace graspmap::io {
-
-namespace {
-
-/// Face count declared in a PLY header (0 when none); throws when there is no end_header.
-std::size_t plyFaceCount(const std::string& bytes, const std::string& source) {
-  const std::size_t end = bytes.find("end_header");
-  if (end == std::string::npos || end > (1u << 20)) throw InputError(source + ": PLY header has no end_header");
-  std::istringstream header(bytes.substr(0, end));
-  std::string line;
-  while (std::getline(header, line)) {
-    std::istringstream ls(line);
-    std::string word, name;
-    long long count = 0;
-    if (ls >> word >> name >> count && word == "element" && name == "face") return count > 0 ? static_cast<std::size_t>(count) : 0;
-  }
-  return 0;
-}
-
-}  // namespace
 
 ObjectFileKind detectObjectKind(const std::string& path, const std::string& bytes) {
   const std::string ext = extension(path);
   if (ext == "pcd") return ObjectFileKind::PointCloud;
   if (ext == "ply") {
-    if (bytes.compare(0, 3, "ply") != 0) throw InputError(path + ": not a PLY file (missing 'ply' magic)");
-    return plyFaceCount(bytes, path) > 0 ? ObjectFileKind::Mesh : ObjectFileKind::PointCloud;
+    return detail::plyDeclaredFaces(bytes, path) > 0 ? ObjectFileKind::Mesh : ObjectFileKind::PointCloud;
   }
   if (ext == "obj" || ext == "stl" || ext == "off") return ObjectFileKind::Mesh;
   throw InputError(path + ": unsupported object format '" + ext + "' (meshes: obj, stl, ply, off; clouds: pcd, ply)");
@@ -44,7 +25,8 @@ object::TriangleMesh readMesh(const std::string& path, const LoadLimits& limits)
   return parseMesh(bytes, extension(path), path, limits);
 }
 
-object::ObjectModel loadObject(const std::string& path, const object::ObjectOptions& options, const LoadLimits& limits) {
+object::ObjectModel loadObject(const std::string& path, const object::ObjectOptions& options,
+                               const LoadLimits& limits) {
   options.validate();
   const std::string bytes = readFile(path, limits.max_file_bytes);
   if (bytes.empty()) throw InputError(path + ": empty file");
@@ -69,9 +51,10 @@ void writeMesh(const object::TriangleMesh& mesh, const std::string& path) {
       out += buf;
     }
   } else if (ext == "ply") {
-    out += "ply\nformat ascii 1.0\ncomment written by graspmap\nelement vertex " + std::to_string(mesh.vertices.size()) +
-           "\nproperty double x\nproperty double y\nproperty double z\nelement face " + std::to_string(mesh.faces.size()) +
-           "\nproperty list uchar uint vertex_indices\nend_header\n";
+    out += "ply\nformat ascii 1.0\ncomment written by graspmap\nelement vertex " +
+           std::to_string(mesh.vertices.size()) +
+           "\nproperty double x\nproperty double y\nproperty double z\nelement face " +
+           std::to_string(mesh.faces.size()) + "\nproperty list uchar uint vertex_indices\nend_header\n";
     for (const auto& v : mesh.vertices) {
       std::snprintf(buf, sizeof buf, "%.17g %.17g %.17g\n", v.x(), v.y(), v.z());
       out += buf;

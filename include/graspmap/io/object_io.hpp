@@ -1,6 +1,7 @@
 #pragma once
-/// Loading objects: meshes with assimp (OBJ, STL, PLY, OFF only), point clouds with PCL (PCD,
-/// and PLY files without faces). Inputs are capped in size and element count and validated,
+/// Loading objects: meshes (PLY, OFF, OBJ with graspmap's own bounded readers, STL with assimp),
+/// point clouds (PCD with PCL, PLY without faces with the own reader).
+/// Inputs are capped in size and element count and validated,
 /// because Debian's assimp 5.2 predates many fuzzing fixes (docs/BUILDING.md).
 
 #include <string>
