@@ -22,7 +22,7 @@ endfunction()
 
 include(GNUInstallDirs)
 
-graspmap_library(base SOURCES core/json.cpp core/files.cpp PUBLIC Eigen3::Eigen)
+graspmap_library(base SOURCES core/json.cpp core/files.cpp core/format.cpp PUBLIC Eigen3::Eigen)
 
 graspmap_library(object
   SOURCES object/mesh.cpp object/mass_properties.cpp object/sampling.cpp object/cylinder.cpp

@@ -1,21 +1,21 @@
 // graspmap grasp quality | grasp icr
+#include <Eigen/Geometry>
 #include <chrono>
 #include <cstdio>
+#include <sstream>
 
 #include "common.hpp"
 #include "graspmap/core/error.hpp"
-#include "graspmap/grasp/quality.hpp"
-#include "graspmap/io/contacts_csv.hpp"
+#include "graspmap/core/format.hpp"
 #include "graspmap/grasp/icr.hpp"
 #include "graspmap/grasp/prototype.hpp"
+#include "graspmap/grasp/quality.hpp"
 #include "graspmap/hand/workspace.hpp"
+#include "graspmap/io/contacts_csv.hpp"
 #include "graspmap/io/hand_yaml.hpp"
 #include "graspmap/io/object_io.hpp"
 #include "graspmap/io/regions_io.hpp"
 #include "graspmap/object/neighbours.hpp"
-
-#include <Eigen/Geometry>
-#include <sstream>
 
 namespace graspmap::app {
 
@@ -57,7 +57,7 @@ int runQuality(const QualityArgs& a) {
     }
     center = parseVec3(a.center, "--center");
     if (!(a.torque_scale > 0.0) || !std::isfinite(a.torque_scale)) {
-      throw InputError("--torque-scale = " + std::to_string(a.torque_scale) + ": must be a finite number > 0");
+      throw InputError("--torque-scale = " + numberText(a.torque_scale) + ": must be a finite number > 0");
     }
     L = a.torque_scale;
   }
@@ -105,7 +105,7 @@ struct IcrArgs {
   int edges = 8;
   std::string hand;
   std::string pose;
-  std::string fingers = "thumb,index,middle";
+  std::string fingers;  ///< with --hand; default thumb,index,middle
   double resolution = 0.003;
   bool json = false;
   std::string regions_csv;
@@ -140,6 +140,8 @@ int runIcr(const IcrArgs& a) {
   const grasp::IcrOptions iopt{a.quality_fraction, {a.mu, a.edges}};
   iopt.validate();
   if (a.hand.empty() != a.pose.empty()) throw InputError("--hand and --pose go together (reachable ICR)");
+  if (a.hand.empty() && !a.fingers.empty())
+    throw InputError("--fingers names the fingers of --hand: give --hand and --pose too");
   object::ObjectOptions oopt;
   oopt.scale = a.scale;
   oopt.sampling.spacing = a.spacing;
@@ -149,7 +151,7 @@ int runIcr(const IcrArgs& a) {
   hand::HandModel hm;
   if (!a.hand.empty()) {
     hm = io::loadHandYaml(a.hand);
-    names = splitList(a.fingers);
+    names = splitList(a.fingers.empty() ? std::string("thumb,index,middle") : a.fingers);
     if (names.size() != contacts.size()) {
       throw InputError("--fingers names " + std::to_string(names.size()) + " fingers but " + a.contacts + " has " +
                        std::to_string(contacts.size()) + " contacts");
@@ -244,7 +246,8 @@ void addGraspCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& 
   icr->add_option("--edges", ic.edges, "Friction cone edges");
   icr->add_option("--hand", ic.hand, "Hand description (YAML) for reachable regions");
   icr->add_option("--pose", ic.pose, "Hand pose x,y,z,qw,qx,qy,qz (hand frame in the object frame)");
-  icr->add_option("--fingers", ic.fingers, "Fingers of the contacts, in CSV order");
+  icr->add_option("--fingers", ic.fingers,
+                  "Fingers of the contacts, in CSV order (with --hand; default thumb,index,middle)");
   icr->add_option("--resolution", ic.resolution, "Fingertip workspace resolution (m)");
   icr->add_option("--regions-csv", ic.regions_csv, "Write finger,x,y,z,nx,ny,nz for every region sample");
   icr->add_option("--ply", ic.ply, "Write the samples coloured by region (PLY)");

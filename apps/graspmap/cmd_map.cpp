@@ -98,7 +98,7 @@ json::Object generateJob(const GenerateArgs& a, bool show_progress, bool skip_co
       {"object.file", std::filesystem::path(a.object).filename().string()},
       {"object.xxh3", map::xxh3Hex(object_bytes)},
       {"object.scale", scale.str()},
-      {"object.sample_spacing", std::to_string(cfg.sample_spacing)},
+      {"object.sample_spacing", std::to_string(cfg.sample_spacing)},  // provenance text kept as in format 2 maps
       {"hand.file", std::filesystem::path(a.hand).filename().string()},
       {"hand.xxh3", map::xxh3Hex(hand_bytes)},
       {"config.file", std::filesystem::path(a.config).filename().string()},

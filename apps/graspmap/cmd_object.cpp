@@ -4,6 +4,7 @@
 
 #include "common.hpp"
 #include "graspmap/core/error.hpp"
+#include "graspmap/core/format.hpp"
 #include "graspmap/io/object_io.hpp"
 
 namespace graspmap::app {
@@ -104,12 +105,12 @@ int runPrimitive(const PrimitiveArgs& a) {
     if (!(s.minCoeff() > 0.0)) throw InputError("--size = '" + a.size + "': every extent must be > 0");
     mesh = object::makeBox(s);
   } else if (a.shape == "cylinder") {
-    if (!(a.radius > 0.0)) throw InputError("--radius = " + std::to_string(a.radius) + ": must be > 0");
-    if (!(a.height > 0.0)) throw InputError("--height = " + std::to_string(a.height) + ": must be > 0");
+    if (!(a.radius > 0.0)) throw InputError("--radius = " + numberText(a.radius) + ": must be > 0");
+    if (!(a.height > 0.0)) throw InputError("--height = " + numberText(a.height) + ": must be > 0");
     if (a.segments < 3 || a.segments > 4096) throw InputError("--segments = " + std::to_string(a.segments) + ": must be in [3, 4096]");
     mesh = object::makeCylinder(a.radius, a.height, a.segments);
   } else if (a.shape == "sphere") {
-    if (!(a.radius > 0.0)) throw InputError("--radius = " + std::to_string(a.radius) + ": must be > 0");
+    if (!(a.radius > 0.0)) throw InputError("--radius = " + numberText(a.radius) + ": must be > 0");
     if (a.subdivisions < 0 || a.subdivisions > 7) throw InputError("--subdivisions = " + std::to_string(a.subdivisions) + ": must be in [0, 7]");
     mesh = object::makeSphere(a.radius, a.subdivisions);
   } else {

@@ -14,6 +14,7 @@
 #include <unordered_map>
 
 #include "graspmap/core/error.hpp"
+#include "graspmap/core/format.hpp"
 #include "graspmap/generate/pose_evaluator.hpp"
 #include "graspmap/map/nearest.hpp"
 
@@ -28,7 +29,7 @@ SearchMode parseSearchMode(const std::string& text, const std::string& field) {
 }
 
 void GenerateOptions::validate() const {
-  auto num = [](double v) { return std::to_string(v); };
+  auto num = [](double v) { return numberText(v); };
   if (!(sigma >= 0.002 && sigma <= 0.5)) throw InputError("generate.sigma = " + num(sigma) + ": must be in [0.002, 0.5] m");
   if (orientations < 1 || orientations > 100000) {
     throw InputError("generate.orientations = " + std::to_string(orientations) + ": must be in [1, 100000]");

@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "graspmap/core/error.hpp"
+#include "graspmap/core/format.hpp"
 #include "graspmap/grasp/icr.hpp"
 #include "graspmap/grasp/prototype.hpp"
 #include "graspmap/grasp/quality.hpp"
@@ -244,7 +245,7 @@ PoseEvaluator::PoseEvaluator(const object::ObjectModel& obj, const hand::HandMod
             static_cast<std::int32_t>(std::ceil(size.z() / opt.sigma))};
   m.origin = s.lo;
   if (m.dims.size() > 50'000'000) {
-    throw InputError("generate.sigma = " + std::to_string(opt.sigma) + ": grid of " + std::to_string(m.dims.size()) +
+    throw InputError("generate.sigma = " + numberText(opt.sigma) + ": grid of " + std::to_string(m.dims.size()) +
                      " voxels is too large");
   }
   const std::size_t N = m.dims.size();
@@ -683,9 +684,8 @@ bool PoseEvaluator::Impl::takeable(Scratch& sc, Pose& P, std::size_t f, std::uin
                                 : hand::solvePositionIk(finger, target, {kIkTolerance, 200, 3});
   if (ik.status != hand::IkStatus::Converged) {
     if (P.trace) {
-      P.trace->rejections.push_back(finger.name + " sample " +
-                                    std::to_string(smp) + ": IK " + hand::toString(ik.status) + ", residual " +
-                                    std::to_string(ik.residual) + " m");
+      P.trace->rejections.push_back(finger.name + " sample " + std::to_string(smp) + ": IK " +
+                                    hand::toString(ik.status) + ", residual " + numberText(ik.residual) + " m");
     }
     P.last = PoseStatus::IkFailed;
     st = -1;

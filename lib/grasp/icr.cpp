@@ -5,6 +5,7 @@
 #include <deque>
 
 #include "graspmap/core/error.hpp"
+#include "graspmap/core/format.hpp"
 #include "graspmap/grasp/quality.hpp"
 #include "qhull_epsilon.hpp"
 
@@ -12,7 +13,7 @@ namespace graspmap::grasp {
 
 void IcrOptions::validate() const {
   if (!(quality_fraction > 0.0 && quality_fraction <= 1.0)) {
-    throw InputError("quality_fraction = " + std::to_string(quality_fraction) + ": must be in (0, 1]");
+    throw InputError("quality_fraction = " + numberText(quality_fraction) + ": must be in (0, 1]");
   }
   contact.validate();
 }

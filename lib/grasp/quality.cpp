@@ -656,6 +656,13 @@ QualityResult epsilonFastAbove(const WrenchSet& W, double threshold) {
 }
 
 QualityResult epsilon(const WrenchSet& W, QualityMethod method) {
+  // Bounded work: qhull's 6-D hull grows steeply with the wrench count (256 contacts x 8 edges:
+  // 1 s; 256 x 16: past a minute), so the count is refused before the hull is started.
+  if (W.cols() > kMaxQualityWrenches) {
+    throw InputError(
+        "epsilon: " + std::to_string(W.cols()) + " primitive wrenches (contacts x cone edges) exceed the limit of " +
+        std::to_string(kMaxQualityWrenches) + " (e.g. 256 contacts at 8 edges): use fewer contacts or edges");
+  }
   return method == QualityMethod::Hull ? epsilonHull(W) : epsilonFast(W);
 }
 

@@ -7,11 +7,12 @@
 #include <vector>
 
 #include "graspmap/core/error.hpp"
+#include "graspmap/core/format.hpp"
 
 namespace graspmap::grasp {
 
 void ContactModel::validate() const {
-  if (!(mu > 0.0) || !std::isfinite(mu)) throw InputError("mu = " + std::to_string(mu) + ": must be a finite number > 0");
+  if (!(mu > 0.0) || !std::isfinite(mu)) throw InputError("mu = " + numberText(mu) + ": must be a finite number > 0");
   if (edges < 3 || edges > 64) throw InputError("edges = " + std::to_string(edges) + ": must be in [3, 64]");
 }
 
@@ -53,7 +54,7 @@ WrenchSet primitiveWrenches(const std::vector<Contact>& contacts, const ContactM
                             const Eigen::Vector3d& center, double torque_scale) {
   model.validate();
   if (!(torque_scale > 0.0) || !std::isfinite(torque_scale)) {
-    throw InputError("torque_scale = " + std::to_string(torque_scale) + ": must be a finite number > 0");
+    throw InputError("torque_scale = " + numberText(torque_scale) + ": must be a finite number > 0");
   }
   if (!center.allFinite()) throw InputError("center: must be finite");
   WrenchSet W(6, static_cast<Eigen::Index>(contacts.size()) * model.edges);

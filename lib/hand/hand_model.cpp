@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "graspmap/core/error.hpp"
+#include "graspmap/core/format.hpp"
 
 namespace graspmap::hand {
 
@@ -38,9 +39,7 @@ double HandModel::reach() const {
 
 namespace {
 std::string num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
+  return numberText(v);
 }
 }  // namespace
 

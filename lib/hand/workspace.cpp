@@ -1,27 +1,27 @@
 // OctoMap is included here only.
 #include "graspmap/hand/workspace.hpp"
 
-#include <octomap/OcTree.h>
-
 #include <fcntl.h>
+#include <octomap/OcTree.h>
 #include <unistd.h>
 
 #include <cmath>
-#include <limits>
 #include <cstdio>
+#include <limits>
 #include <sstream>
 
 #include "graspmap/core/error.hpp"
+#include "graspmap/core/format.hpp"
 #include "graspmap/hand/kinematics.hpp"
 
 namespace graspmap::hand {
 
 void WorkspaceOptions::validate() const {
   if (!(resolution >= 1e-4 && resolution <= 0.1)) {
-    throw InputError("workspace.resolution = " + std::to_string(resolution) + ": must be in [0.0001, 0.1] m");
+    throw InputError("workspace.resolution = " + numberText(resolution) + ": must be in [0.0001, 0.1] m");
   }
   if (!(step_fraction > 0.0 && step_fraction <= 1.0)) {
-    throw InputError("workspace.step_fraction = " + std::to_string(step_fraction) + ": must be in (0, 1]");
+    throw InputError("workspace.step_fraction = " + numberText(step_fraction) + ": must be in (0, 1]");
   }
 }
 
@@ -115,7 +115,7 @@ FingertipWorkspace computeWorkspace(const Finger& finger, const WorkspaceOptions
   // Lever arm of each actuated joint: a bound on the distance from its axis to the fingertip.
   std::vector<int> counts(n);
   const double max_step = opt.step_fraction * opt.resolution;
-  std::size_t total = 1;
+  double total_d = 1.0;  // in double: a fine resolution on a long finger overflows 64 bits
   for (int a = 0; a < n; ++a) {
     double lever = finger.tip.norm();
     for (std::size_t j = finger.actuated[a] + 1; j < finger.joints.size(); ++j) lever += finger.joints[j].origin.translation().norm();
@@ -124,11 +124,17 @@ FingertipWorkspace computeWorkspace(const Finger& finger, const WorkspaceOptions
     for (std::size_t j = finger.actuated[a] + 1; j < finger.joints.size(); ++j)
       if (finger.joints[j].coupled_to == finger.actuated[a]) gain += std::abs(finger.joints[j].ratio);
     const double range = hi[a] - lo[a];
-    counts[a] = std::max(1, static_cast<int>(std::ceil(range * lever * gain / max_step))) + 1;
-    if (range == 0.0) counts[a] = 1;
-    total *= static_cast<std::size_t>(counts[a]);
+    const double steps = std::ceil(range * lever * gain / max_step);
+    counts[a] = range == 0.0 ? 1 : static_cast<int>(std::min(std::max(1.0, steps), 1e9)) + 1;
+    total_d *= counts[a];
   }
-  if (total > 50'000'000) throw InputError("workspace of finger '" + finger.name + "': joint grid of " + std::to_string(total) + " samples is too fine; raise workspace.resolution");
+  if (!(total_d <= 50e6)) {
+    throw InputError("workspace of finger '" + finger.name + "': a joint grid of about " + numberText(total_d) +
+                     " samples (limit 50000000) at resolution " + numberText(opt.resolution) +
+                     " m is too fine: raise the workspace resolution (--resolution, or generate.workspace_resolution "
+                     "in a configuration)");
+  }
+  const auto total = static_cast<std::size_t>(total_d);
 
   std::vector<Eigen::Vector3d> tips;
   tips.reserve(total);

@@ -18,8 +18,15 @@ std::vector<grasp::Contact> parseContactsCsv(const std::string& text, const std:
     ++lineno;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.find_first_not_of(" \t") == std::string::npos) continue;
-    if (!header) {  // the first non-empty line is the header
+    if (!header) {  // the first non-empty line is the header, and a header is not numbers
       header = true;
+      const std::size_t b = line.find_first_not_of(" \t");
+      const char c0 = line[b];
+      if ((c0 >= '0' && c0 <= '9') || c0 == '-' || c0 == '+' || c0 == '.') {
+        throw InputError(source + ":" + std::to_string(lineno) +
+                         ": the first line is data, not a header: the file starts "
+                         "with the header line x,y,z,nx,ny,nz");
+      }
       continue;
     }
     std::vector<double> v;

@@ -6,6 +6,7 @@
 #include <set>
 
 #include "graspmap/core/error.hpp"
+#include "graspmap/core/format.hpp"
 
 namespace graspmap::io {
 
@@ -25,15 +26,21 @@ void parseGenerateConfig(const std::string& text, const std::string& source, Gen
     return source + ":" + std::to_string(n.Mark().line + 1) + ": generate." + k;
   };
   auto& o = c.options;
+  std::set<std::string> seen;
   for (const auto& kv : root) {
-    const auto k = kv.first.as<std::string>();
+    if (!kv.first.IsScalar()) throw InputError(where(kv.first, "?") + ": a key must be a plain name");
+    const std::string k = kv.first.Scalar();
     const YAML::Node& v = kv.second;
     if (!keys.count(k)) throw InputError(where(kv.first, k) + ": unknown key");
+    if (!seen.insert(k).second) throw InputError(where(kv.first, k) + ": duplicate key");
     try {
       if (k == "fingers") {
         if (!v.IsSequence() || v.size() == 0) throw InputError(where(v, k) + ": must be a non-empty list of finger names");
         o.fingers.clear();
-        for (const auto& f : v) o.fingers.push_back(f.as<std::string>());
+        for (const auto& f : v) {
+          if (!f.IsScalar()) throw InputError(where(f, k) + ": must be a list of finger names");
+          o.fingers.push_back(f.Scalar());
+        }
         continue;
       }
       if (k == "search") {
@@ -72,7 +79,8 @@ void parseGenerateConfig(const std::string& text, const std::string& source, Gen
     throw InputError(source + ": " + e.what());
   }
   if (!(c.sample_spacing >= 0.0005 && c.sample_spacing <= 0.05)) {
-    throw InputError(source + ": generate.sample_spacing = " + std::to_string(c.sample_spacing) + ": must be in [0.0005, 0.05] m");
+    throw InputError(source + ": generate.sample_spacing = " + numberText(c.sample_spacing) +
+                     ": must be in [0.0005, 0.05] m");
   }
 }
 

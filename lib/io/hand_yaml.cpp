@@ -7,6 +7,7 @@
 
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/files.hpp"
+#include "graspmap/core/format.hpp"
 #include "yaml_fields.hpp"
 
 namespace graspmap::io {
@@ -78,7 +79,7 @@ hand::Finger parseFinger(const Ctx& c, const YAML::Node& n, const std::string& p
       jt.lower = c.number(ln[0], jp + ".limits[0]");
       jt.upper = c.number(ln[1], jp + ".limits[1]");
       if (jt.lower > jt.upper) {
-        c.fail(ln, jp + ".limits", "lower " + std::to_string(jt.lower) + " > upper " + std::to_string(jt.upper));
+        c.fail(ln, jp + ".limits", "lower " + numberText(jt.lower) + " > upper " + numberText(jt.upper));
       }
       if (jt.upper - jt.lower > 2.0 * M_PI) c.fail(ln, jp + ".limits", "range exceeds 2 pi (radians expected)");
       f.actuated.push_back(static_cast<int>(f.joints.size()));
@@ -143,7 +144,8 @@ hand::HandModel parseHandYaml(const std::string& text, const std::string& source
     if (root["source"]) h.source = c.text(root["source"], "hand.source");
     h.fingertip_radius = c.number(c.required(root, "fingertip_radius", "hand"), "hand.fingertip_radius");
     if (h.fingertip_radius < 0.0 || h.fingertip_radius > 0.1) {
-      c.fail(root["fingertip_radius"], "hand.fingertip_radius", std::to_string(h.fingertip_radius) + ": must be in [0, 0.1] m");
+      c.fail(root["fingertip_radius"], "hand.fingertip_radius",
+             numberText(h.fingertip_radius) + ": must be in [0, 0.1] m");
     }
     if (root["palm"]) {
       const YAML::Node palm = root["palm"];

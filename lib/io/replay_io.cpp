@@ -36,14 +36,14 @@ sim::ReplayScript parseReplayScript(const std::string& text, const std::string& 
     s.start_orientation = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized();
   }
   if (root["condition"]) {
-    const std::string c = root["condition"].as<std::string>();
+    const std::string c = y.text(root["condition"], "script.condition");
     if (c == "manual") s.condition = sim::Condition::Manual;
     else if (c == "trigger-when-near") s.condition = sim::Condition::TriggerWhenNear;
     else if (c == "trigger-when-far") s.condition = sim::Condition::TriggerWhenFar;
     else y.fail(root["condition"], "script.condition", "'" + c + "': must be manual, trigger-when-near or trigger-when-far");
   }
   if (root["mapping"]) {
-    const std::string m = root["mapping"].as<std::string>();
+    const std::string m = y.text(root["mapping"], "script.mapping");
     if (m == "undistorted") s.mapping = sim::Mapping::Undistorted;
     else if (m == "distorted") s.mapping = sim::Mapping::Distorted;
     else y.fail(root["mapping"], "script.mapping", "'" + m + "': must be undistorted or distorted");
@@ -84,11 +84,12 @@ sim::ReplayScript parseReplayScript(const std::string& text, const std::string& 
     const YAML::Node o = root["operator"];
     y.keys(o, "script.operator", {"v_max", "slow_radius", "delay", "noise", "seed"});
     sim::OperatorModel m;
-    if (o["v_max"]) m.v_max = y.number(o["v_max"], "script.operator.v_max");
-    if (o["slow_radius"]) m.slow_radius = y.number(o["slow_radius"], "script.operator.slow_radius");
-    if (o["delay"]) m.delay = y.number(o["delay"], "script.operator.delay");
-    if (o["noise"]) m.noise = y.number(o["noise"], "script.operator.noise");
-    if (o["seed"]) m.seed = o["seed"].as<std::uint64_t>();
+    // Every field is required, as everywhere else in the script.
+    m.v_max = y.number(y.required(o, "v_max", "script.operator"), "script.operator.v_max");
+    m.slow_radius = y.number(y.required(o, "slow_radius", "script.operator"), "script.operator.slow_radius");
+    m.delay = y.number(y.required(o, "delay", "script.operator"), "script.operator.delay");
+    m.noise = y.number(y.required(o, "noise", "script.operator"), "script.operator.noise");
+    m.seed = y.unsignedInteger(y.required(o, "seed", "script.operator"), "script.operator.seed");
     if (!(m.v_max > 0 && m.v_max <= 2 && m.slow_radius > 0 && m.delay >= 0 && m.noise >= 0)) {
       y.fail(o, "script.operator", "need 0 < v_max <= 2, slow_radius > 0, delay >= 0, noise >= 0");
     }

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <cstdint>
 #include <set>
 #include <string>
 
@@ -20,11 +21,15 @@ struct YamlFields {
     if (n && n.Mark().line >= 0) where += ":" + std::to_string(n.Mark().line + 1);
     throw InputError(where + ": " + path + ": " + what);
   }
-  /// n must be a mapping whose keys are all in `allowed`.
+  /// n must be a mapping whose keys are all in `allowed`, each once (yaml-cpp would keep the
+  /// first of two equal keys silently).
   void keys(const YAML::Node& n, const std::string& path, const std::set<std::string>& allowed) const {
     if (!n.IsMap()) fail(n, path, "must be a mapping");
+    std::set<std::string> seen;
     for (const auto& kv : n) {
-      const auto k = kv.first.as<std::string>();
+      if (!kv.first.IsScalar()) fail(kv.first, path, "a key must be a plain name");
+      const auto k = kv.first.Scalar();
+      if (!seen.insert(k).second) fail(kv.first, path + "." + k, "duplicate key");
       if (!allowed.count(k)) {
         std::string list;
         for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
@@ -41,6 +46,22 @@ struct YamlFields {
       fail(n, path, "'" + n.Scalar() + "' is not a number");
     }
     if (!std::isfinite(v)) fail(n, path, "must be finite");
+    return v;
+  }
+  /// A whole non-negative integer (no sign, no fraction, no exponent), below 2^64.
+  std::uint64_t unsignedInteger(const YAML::Node& n, const std::string& path) const {
+    if (!n || !n.IsScalar()) fail(n, path, "must be an integer >= 0");
+    const std::string& t = n.Scalar();
+    std::uint64_t v = 0;
+    bool ok = !t.empty() && t.size() <= 20;
+    for (const char ch : t) {
+      if (ch < '0' || ch > '9') ok = false;
+      if (!ok) break;
+      const std::uint64_t d = static_cast<std::uint64_t>(ch - '0');
+      if (v > (~std::uint64_t{0} - d) / 10) ok = false;
+      v = v * 10 + d;
+    }
+    if (!ok) fail(n, path, "'" + t + "' is not an integer in [0, 2^64)");
     return v;
   }
   std::string text(const YAML::Node& n, const std::string& path) const {

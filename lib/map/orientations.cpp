@@ -4,6 +4,7 @@
 #include <string>
 
 #include "graspmap/core/error.hpp"
+#include "graspmap/core/format.hpp"
 
 namespace graspmap::map {
 
@@ -38,7 +39,7 @@ double maxNearestNeighbourAngle(const std::vector<Eigen::Quaterniond>& q) {
 
 int orientationsForSpacing(double angle) {
   if (!(angle >= 5.0 * M_PI / 180.0) || !std::isfinite(angle)) {
-    throw InputError("orientation spacing = " + std::to_string(angle) + " rad: must be >= 5 degrees");
+    throw InputError("orientation spacing = " + numberText(angle) + " rad: must be >= 5 degrees");
   }
   for (int n = 8;; n = std::max(n + 1, static_cast<int>(n * 1.05))) {
     if (maxNearestNeighbourAngle(superFibonacci(n)) <= angle) return n;

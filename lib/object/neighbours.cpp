@@ -8,6 +8,7 @@
 #include <unordered_map>
 
 #include "graspmap/core/error.hpp"
+#include "graspmap/core/format.hpp"
 
 namespace graspmap::object {
 
@@ -19,7 +20,8 @@ std::uint64_t cellKey(std::int64_t i, std::int64_t j, std::int64_t k) {
 }  // namespace
 
 NeighbourGraph buildNeighbourGraph(const std::vector<Eigen::Vector3d>& points, double radius) {
-  if (!(radius > 0.0) || !std::isfinite(radius)) throw InputError("neighbour radius = " + std::to_string(radius) + ": must be > 0");
+  if (!(radius > 0.0) || !std::isfinite(radius))
+    throw InputError("neighbour radius = " + numberText(radius) + ": must be > 0");
   std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells;
   auto coord = [&](const Eigen::Vector3d& p) {
     return std::array<std::int64_t, 3>{static_cast<std::int64_t>(std::floor(p.x() / radius)),

@@ -4,15 +4,14 @@
 #include <sstream>
 
 #include "graspmap/core/error.hpp"
+#include "graspmap/core/format.hpp"
 #include "graspmap/object/mass_properties.hpp"
 
 namespace graspmap::object {
 
 namespace {
 std::string num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
+  return numberText(v);
 }
 }  // namespace
 
@@ -48,6 +47,11 @@ void sizeWarning(ObjectModel& m) {
 }
 
 void finish(ObjectModel& m, const ObjectOptions& opt) {
+  const double across = m.bbox.sizes().maxCoeff();
+  if (!(across >= 1e-3)) {
+    throw InputError(m.name + ": object is " + num(across) +
+                     " m across (below the 1 mm limit): are the units right? (--scale " + num(opt.scale) + ")");
+  }
   m.torque_scale = opt.torque_scale ? *opt.torque_scale : maxDistance(m.samples.points, m.center_of_mass);
   if (!(m.torque_scale > 0.0)) throw InputError(m.name + ": torque scale is zero (all samples at the centre of mass)");
   sizeWarning(m);

@@ -180,6 +180,13 @@ Metrics simulate(const map::GraspMap& map, const SimConfig& cfg, const Eigen::Ve
   double finger_progress = 0.0;
   const double trigger_dist = cfg.condition == Condition::TriggerWhenFar ? cfg.far_distance : cfg.near_distance;
   double surf = surfaceDistance(map, p);
+  if (collision && collision->collides(wristFromTcp(map, p, q), q, nullptr)) {
+    // A start inside the object is no trial: nothing after it is physical.
+    out.failure = "the hand starts in contact with the object (the start pose collides)";
+    out.first_contact_time = 0.0;
+    out.time_to_complete = cfg.time_limit;
+    return out;
+  }
   for (int k = 0; k <= steps; ++k) {
     const double t = k * cfg.dt;
     if (k % sel_every == 0) surf = surfaceDistance(map, p);  // the "object turns green" check, 100 Hz, from the TCP

@@ -244,8 +244,13 @@ TEST(Cli, GenerateErrorsWriteNothing) {
       {"--config " + dir.write("key.yaml", "sigma: 0.02\ncolour: red\n"), "key.yaml:2: generate.colour: unknown key"},
       {"--config " + dir.write("val.yaml", "orientations: many\n"), "'many' is not a valid value"},
       // Removed with the complete search: an old configuration is refused, not silently ignored.
-      {"--config " + dir.write("old.yaml", "prototype_attempts: 6\n"), "old.yaml:1: generate.prototype_attempts: unknown key"},
-      {"--config " + dir.write("tries.yaml", "prototype_tries: -1\n"), "generate.prototype_tries = -1: must be in [0, 10000]"},
+      {"--config " + dir.write("old.yaml", "prototype_attempts: 6\n"),
+       "old.yaml:1: generate.prototype_attempts: unknown key"},
+      {"--config " + dir.write("tries.yaml", "prototype_tries: -1\n"),
+       "generate.prototype_tries = -1: must be in [0, 10000]"},
+      {"--config " + dir.write("dup.yaml", "sigma: 0.02\nsigma: 0.03\n"), "dup.yaml:2: generate.sigma: duplicate key"},
+      {"--config " + dir.write("keyseq.yaml", "[a]: 1\n"), "a key must be a plain name"},
+      {"--sigma 1e-9", "generate.sigma = 1e-09: must be in [0.002, 0.5] m"},
   };
   for (const auto& c : cases) {
     const auto r = runTool("generate --object " + obj + " --hand " + hand + " " + c.args + " -o " + dir.file("m.gmap"));
@@ -480,12 +485,19 @@ TEST(Cli, ReplayWritesTrajectoryMetricsAndPlot) {
   const Case cases[] = {
       {"start: {position: [0.3, 0, 0]}\ncommands: [{t: 0, v: [0, 0, 0]}]\ncolour: red\n", "script.colour: unknown key"},
       {"start: {position: [0.3, 0, 0]}\n", "give either commands (with trigger) or operator"},
-      {"start: {position: [0.3, 0, 0]}\ncondition: auto\ncommands: [{t: 0, v: [0, 0, 0]}]\n", "must be manual, trigger-when-near"},
+      {"start: {position: [0.3, 0, 0]}\ncondition: auto\ncommands: [{t: 0, v: [0, 0, 0]}]\n",
+       "must be manual, trigger-when-near"},
       {"start: {position: [0.3, 0, 0]}\ncommands: [{t: 1, v: [0, 0, 0]}, {t: 0.5, v: [0, 0, 0]}]\n", "increasing"},
       {"start: {position: [0.3, 0, 0]}\ncommands: [{t: 0, v: [50, 0, 0]}]\n", "are the units m/s"},
       {"commands: [{t: 0, v: [0, 0, 0]}]\n", "script.start: missing"},
       {"start: {position: [0.3, 0]}\ncommands: [{t: 0, v: [0, 0, 0]}]\n", "list of 3 numbers"},
       {"start: [1\n", "malformed YAML"},
+      // Every operator field is required; a duplicate key is refused, not resolved silently.
+      {"start: {position: [0.3, 0, 0]}\noperator: {v_max: 0.05}\n", "script.operator.slow_radius: missing (required)"},
+      {"start: {position: [0.3, 0, 0]}\noperator: {v_max: 0.05, slow_radius: 0.08, delay: 0.3, noise: 0.3, seed: -1}\n",
+       "script.operator.seed: '-1' is not an integer"},
+      {"start: {position: [0.3, 0, 0]}\nstart: {position: [0.2, 0, 0]}\ncommands: [{t: 0, v: [0, 0, 0]}]\n",
+       "script.start: duplicate key"},
   };
   int i = 0;
   for (const auto& c : cases) {

@@ -131,6 +131,12 @@ TEST(Quality, DegenerateSetsAreResultsNotCrashes) {
   EXPECT_FALSE(epsilonHull(W).forceClosure());
 }
 
+TEST(Quality, WrenchCountAboveTheLimitIsRefusedBeforeTheHull) {
+  WrenchSet W = WrenchSet::Random(6, kMaxQualityWrenches + 1);
+  EXPECT_THROW_MSG((void)epsilon(W, QualityMethod::Hull), graspmap::InputError, "2049 primitive wrenches");
+  EXPECT_THROW_MSG((void)epsilon(W, QualityMethod::Fast), graspmap::InputError, "limit of 2048");
+}
+
 TEST(Quality, FastEqualsHullOnThousandsOfRandomGrasps) {
   SplitMix64 rng(2026);
   int fc = 0, fallbacks = 0;

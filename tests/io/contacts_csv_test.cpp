@@ -19,6 +19,9 @@ TEST(ContactsCsv, ParsesAndNormalises) {
 TEST(ContactsCsv, BadInput) {
   EXPECT_THROW_MSG(parseContactsCsv("", "e.csv"), InputError, "e.csv: empty contact file");
   EXPECT_THROW_MSG(parseContactsCsv("x,y,z,nx,ny,nz\n", "h.csv"), InputError, "no contacts after the header");
+  // Without its header the first contact would be lost: refused instead.
+  EXPECT_THROW_MSG(parseContactsCsv("0.1,0,0,1,0,0\n-0.1,0,0,-1,0,0\n", "nohead.csv"), InputError,
+                   "nohead.csv:1: the first line is data, not a header");
   EXPECT_THROW_MSG(parseContactsCsv("h\n1,2,3,0,0\n", "s.csv"), InputError, "s.csv:2: expected 6 values");
   EXPECT_THROW_MSG(parseContactsCsv("h\n1,2,a,0,0,1\n", "a.csv"), InputError, "a.csv:2: 'a' is not a number");
   EXPECT_THROW_MSG(parseContactsCsv("h\n1,2,3x,0,0,1\n", "b.csv"), InputError, "'3x' is not a number");

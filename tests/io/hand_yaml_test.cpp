@@ -63,6 +63,10 @@ TEST(HandYaml, BadInputNamesFileFieldAndLine) {
   EXPECT_THROW_MSG(parseHandYaml("- 1\n- 2\n", "list.yaml"), InputError, "must be a YAML mapping");
   EXPECT_THROW_MSG(parseHandYaml(replace(kMinimal, "fingertip_radius: 0.01", "fingertip_radius: 0.01\ncolour: red"), "k.yaml"),
                    InputError, "k.yaml:3: hand.colour: unknown key");
+  EXPECT_THROW_MSG(
+      parseHandYaml(replace(kMinimal, "fingertip_radius: 0.01", "fingertip_radius: 0.01\nfingertip_radius: 0.02"),
+                    "d.yaml"),
+      InputError, "d.yaml:3: hand.fingertip_radius: duplicate key");
   EXPECT_THROW_MSG(parseHandYaml(replace(kMinimal, "limits: [-0.5, 0.5]", "limits: [0.5, -0.5]"), "l.yaml"), InputError,
                    "hand.fingers[0].joints[0].limits: lower");
   EXPECT_THROW_MSG(parseHandYaml(replace(kMinimal, "limits: [0, 1]", "limits: [0, 90]"), "deg.yaml"), InputError,

@@ -84,4 +84,10 @@ TEST(Sampling, DeterministicForSeed) {
 TEST(Sampling, RejectsBadSpacing) {
   EXPECT_THROW_MSG(sampleSurface(makeBox({1, 1, 1}), {0.0, 1, 24}), graspmap::InputError, "must be > 0");
   EXPECT_THROW_MSG(sampleSurface(makeBox({100, 100, 100}), {0.001, 1, 24}), graspmap::InputError, "check the units");
+  // Bounded work: a 1 m cube at 3 mm would need ~470,000 samples; refused before sampling, with
+  // the values as given (not std::to_string's "0.003000").
+  EXPECT_THROW_MSG(sampleSurface(makeBox({1, 1, 1}), {0.003, 1, 24}), graspmap::InputError,
+                   "sampling.spacing = 0.003 m on 6 m^2 of surface gives about 466667 samples (limit 200000)");
+  EXPECT_THROW_MSG(sampleSurface(makeBox({0.1, 0.1, 0.1}), {0.003, 1, 2000}), graspmap::InputError,
+                   "candidates (limit 5000000)");
 }

@@ -198,6 +198,33 @@ TEST(Sim, StraightThroughTheObjectStopsAtContact) {
   EXPECT_EQ(f.collisions, 0);
 }
 
+TEST(Sim, AStartInsideTheObjectIsAFailureNotASuccess) {
+  // The same hand and cylinder; the TCP starts at the axis, so the fingertip sphere 0.08 m beyond
+  // it is inside the cylinder. Manual trials succeed at the trigger: this one must not.
+  map::GraspMap m;
+  m.dims = {1, 1, 1};
+  m.voxel_first = {0};
+  m.voxel_count = {0};
+  m.nearest = {-1};
+  m.nearest_distance = {-1};
+  addCylinderSamples(m);
+  m.hand.tcp = {0, 0, 0.1};
+  m.hand.proxy_spheres = {{0, 0, 0.1f, 0.01f}, {0, 0, 0.18f, 0.01f}};
+  sim::ReplayScript s;
+  s.commands = {{0.0, Eigen::Vector3d(0.05, 0, 0)}};
+  s.trigger = 0.0;
+  sim::SimConfig cfg;
+  cfg.condition = sim::Condition::Manual;
+  cfg.time_limit = 2.0;
+  const sim::Metrics r = sim::simulate(m, cfg, {-0.04, 0, 0}, kTowardsMinusX, sim::scriptedOperator(s), nullptr);
+  EXPECT_FALSE(r.success);
+  EXPECT_EQ(r.failure, "the hand starts in contact with the object (the start pose collides)");
+  EXPECT_EQ(r.first_contact_time, 0.0);
+  // The same script from 0.3 m out is an ordinary trial (it moves away and is never triggered).
+  const sim::Metrics out = sim::simulate(m, cfg, {0.3, 0, 0}, kTowardsMinusX, sim::scriptedOperator(s), nullptr);
+  EXPECT_EQ(out.failure, "not triggered within the time limit");
+}
+
 TEST(Sim, GraspMotionReachesATargetWhoseOpenFingersTouchTheObject) {
   const map::GraspMap m = targetMap();
   const sim::HandObjectCollision c(m);

@@ -83,6 +83,9 @@ struct QualityResult {
 /// Reference by enumeration of all 6-subsets (small sets only: throws beyond 24 points).
 [[nodiscard]] QualityResult epsilonBruteForce(const WrenchSet& W);
 
+/// Most primitive wrenches epsilon() accepts (InputError above it).
+inline constexpr long kMaxQualityWrenches = 2048;
+
 [[nodiscard]] QualityResult epsilon(const WrenchSet& W, QualityMethod method);
 
 /// epsilon_Linf: the same ball in the Minkowski sum over contacts of conv({0} U the contact's
