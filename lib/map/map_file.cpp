@@ -13,10 +13,12 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <map>
 
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/files.hpp"
+#include "graspmap/map/nearest.hpp"
 
 namespace graspmap::map {
 
@@ -99,6 +101,44 @@ class Reader {
 
 std::size_t poseRecordSize(std::size_t fingers, std::size_t dofs) { return 4 * (4 + 3 + 1) + fingers * 12 + dofs * 4; }
 
+/// |‖x‖ − 1| allowed for the unit vectors and quaternions stored as f32 (a few hundred float ulps).
+constexpr double kUnitTolerance = 1e-4;
+/// |‖g‖ − 1| allowed for the f64 gravity direction.
+constexpr double kGravityUnitTolerance = 1e-6;
+/// A pose's position may lie this far (times 1 + |centre|, m) outside its voxel: f32 rounding.
+constexpr double kPositionSlack = 1e-6;
+/// Relative tolerance of a stored nearest distance (f32) against sigma sqrt(d2).
+constexpr double kDistanceTolerance = 1e-6;
+
+std::string num(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.9g", x);
+  return b;
+}
+
+template <typename V>
+std::string vec(const V& v) {
+  std::string s = "(";
+  for (Eigen::Index k = 0; k < v.size(); ++k) s += (k ? ", " : "") + num(static_cast<double>(v[k]));
+  return s + ")";
+}
+
+std::string quat(const Eigen::Quaternionf& q) {
+  return vec(Eigen::Vector4f(q.w(), q.x(), q.y(), q.z()));
+}
+
+std::string voxelName(const GridDims& d, std::size_t v) {
+  const auto a = d.ijk(v);
+  return "voxel " + std::to_string(v) + " (" + std::to_string(a[0]) + "," + std::to_string(a[1]) + "," +
+         std::to_string(a[2]) + ")";
+}
+
+/// nx ny nz does not fit in 64 bits (a crafted grid whose product would wrap).
+bool gridOverflows(const GridDims& d) {
+  const std::uint64_t xy = static_cast<std::uint64_t>(d.nx) * static_cast<std::uint64_t>(d.ny);  // < 2^62
+  return d.nz > 0 && xy > std::numeric_limits<std::uint64_t>::max() / static_cast<std::uint64_t>(d.nz);
+}
+
 }  // namespace
 
 bool PoseRecord::operator==(const PoseRecord& o) const {
@@ -150,12 +190,17 @@ std::uint32_t GraspMap::totalDofs() const {
 
 void GraspMap::validate(const std::string& src) const {
   const auto fail = [&](const std::string& what) { throw InputError(src + ": inconsistent map: " + what); };
-  if (!(sigma > 0.0) || !std::isfinite(sigma)) fail("sigma must be > 0");
+  if (!(sigma > 0.0) || !std::isfinite(sigma)) fail("sigma = " + num(sigma) + ": must be a finite number > 0");
   if (dims.nx <= 0 || dims.ny <= 0 || dims.nz <= 0) fail("grid dimensions must be positive");
-  if (!origin.allFinite()) fail("origin is not finite");
-  if (!hand.tcp.allFinite()) fail("hand TCP is not finite");
-  for (const auto& sp : hand.proxy_spheres)
-    if (!sp.allFinite() || !(sp.w() >= 0.0f)) fail("hand proxy sphere is not finite or has a negative radius");
+  if (gridOverflows(dims)) fail("grid dimensions overflow the voxel count");
+  if (!origin.allFinite()) fail("origin = " + vec(origin) + ": must be finite");
+  if (!hand.tcp.allFinite()) fail("hand TCP = " + vec(hand.tcp) + ": must be finite");
+  for (std::size_t s = 0; s < hand.proxy_spheres.size(); ++s) {
+    const auto& sp = hand.proxy_spheres[s];
+    if (!sp.allFinite() || !(sp.w() >= 0.0f)) {
+      fail("hand proxy sphere " + std::to_string(s) + " = " + vec(sp) + ": must be finite with a radius >= 0");
+    }
+  }
   const std::size_t n = dims.size();
   if (voxel_first.size() != n || voxel_count.size() != n || nearest.size() != n || nearest_distance.size() != n) {
     fail("per-voxel arrays do not match the grid (" + std::to_string(n) + " voxels)");
@@ -169,22 +214,143 @@ void GraspMap::validate(const std::string& src) const {
     next += voxel_count[v];
   }
   if (next != poses.size()) fail("voxel pose counts sum to " + std::to_string(next) + ", not " + std::to_string(poses.size()));
-  for (std::size_t i = 0; i < poses.size(); ++i) {
-    const auto& p = poses[i];
-    if (p.ricr_samples.size() != fingers.size() || p.ricr_area.size() != fingers.size() || p.q_goal.size() != dofs ||
-        p.contacts.size() != fingers.size()) {
-      fail("pose " + std::to_string(i) + " has the wrong number of per-finger values");
+
+  // The object record (DESIGN.md section 3 step 1): finite, gravity and normals unit, a box with
+  // min <= max, an inscribed cylinder of non-negative size, a torque scale > 0.
+  const ObjectRecord& ob = object;
+  if (!ob.center_of_mass.allFinite()) fail("object center_of_mass = " + vec(ob.center_of_mass) + ": must be finite");
+  if (!ob.gravity.allFinite() || !(std::abs(ob.gravity.norm() - 1.0) <= kGravityUnitTolerance)) {
+    fail("object gravity = " + vec(ob.gravity) + ": must be a unit vector");
+  }
+  for (const auto& [name, x] : {std::pair<const char*, double>{"cylinder_radius", ob.cylinder_radius},
+                                {"cylinder_h_top", ob.cylinder_h_top},
+                                {"cylinder_h_bottom", ob.cylinder_h_bottom}}) {
+    if (!std::isfinite(x) || !(x >= 0.0))
+      fail(std::string("object ") + name + " = " + num(x) + ": must be finite and >= 0");
+  }
+  if (!ob.bbox_min.allFinite() || !ob.bbox_max.allFinite() || !(ob.bbox_min.array() <= ob.bbox_max.array()).all()) {
+    fail("object bbox " + vec(ob.bbox_min) + " .. " + vec(ob.bbox_max) + ": must be finite with min <= max");
+  }
+  if (!std::isfinite(ob.torque_scale) || !(ob.torque_scale > 0.0)) {
+    fail("object torque_scale = " + num(ob.torque_scale) + ": must be finite and > 0");
+  }
+  if (ob.sample_points.size() != ob.sample_normals.size()) fail("object sample points and normals differ in length");
+  for (std::size_t s = 0; s < ob.sample_points.size(); ++s) {
+    if (!ob.sample_points[s].allFinite())
+      fail("object sample " + std::to_string(s) + " point = " + vec(ob.sample_points[s]) + ": must be finite");
+    const Eigen::Vector3f& nrm = ob.sample_normals[s];
+    if (!nrm.allFinite() || !(std::abs(nrm.cast<double>().norm() - 1.0) <= kUnitTolerance)) {
+      fail("object sample " + std::to_string(s) + " normal = " + vec(nrm) + ": must be a unit vector");
     }
-    for (const auto c : p.contacts)
-      if (c >= object.sample_points.size()) {
-        fail("pose " + std::to_string(i) + " names contact sample " + std::to_string(c) + " of " +
-             std::to_string(object.sample_points.size()));
+  }
+  const std::size_t samples = ob.sample_points.size();
+
+  // Every pose, named by its index and its voxel: a unit quaternion with w >= 0 (DESIGN.md
+  // section 2), a position in its voxel (the generator evaluates voxel centres), a force-closure
+  // grasp (epsilon > 0), regions no larger than the sample set, finite areas and joint values.
+  for (std::size_t v = 0; v < n; ++v) {
+    const Eigen::Vector3d centre = voxelCenter(v);
+    const double slack = kPositionSlack * (1.0 + centre.cwiseAbs().maxCoeff());
+    for (std::uint32_t k = 0; k < voxel_count[v]; ++k) {
+      const std::size_t i = voxel_first[v] + k;
+      const PoseRecord& p = poses[i];
+      const auto where = [&] { return "pose " + std::to_string(i) + " (" + voxelName(dims, v) + ")"; };
+      if (p.ricr_samples.size() != fingers.size() || p.ricr_area.size() != fingers.size() || p.q_goal.size() != dofs ||
+          p.contacts.size() != fingers.size()) {
+        fail("pose " + std::to_string(i) + " has the wrong number of per-finger values");
       }
+      for (const auto c : p.contacts)
+        if (c >= samples)
+          fail("pose " + std::to_string(i) + " names contact sample " + std::to_string(c) + " of " +
+               std::to_string(samples));
+      const Eigen::Vector4f q = p.orientation.coeffs();  // x, y, z, w
+      if (!q.allFinite() || !(std::abs(q.cast<double>().norm() - 1.0) <= kUnitTolerance)) {
+        fail(where() + ": orientation (w, x, y, z) = " + quat(p.orientation) +
+             ": must be a unit quaternion (|norm - 1| <= " + num(kUnitTolerance) + ")");
+      }
+      if (!(p.orientation.w() >= 0.0f))
+        fail(where() + ": orientation (w, x, y, z) = " + quat(p.orientation) + ": stored with w >= 0");
+      if (!p.position.allFinite()) fail(where() + ": position = " + vec(p.position) + ": must be finite");
+      if (!((p.position.cast<double>() - centre).cwiseAbs().maxCoeff() <= 0.5 * sigma + slack)) {
+        fail(where() + ": position = " + vec(p.position) + " lies outside its voxel (centre " + vec(centre) +
+             ", edge " + num(sigma) + ")");
+      }
+      if (!std::isfinite(p.epsilon) || !(p.epsilon > 0.0f)) {
+        fail(where() + ": epsilon = " + num(p.epsilon) +
+             ": a stored grasp is force closure, epsilon must be finite and > 0");
+      }
+      for (std::size_t f = 0; f < fingers.size(); ++f) {
+        if (p.ricr_samples[f] > samples) {
+          fail(where() + ": ricr_samples[" + fingers[f] + "] = " + std::to_string(p.ricr_samples[f]) +
+               ": more than the " + std::to_string(samples) + " object samples");
+        }
+        if (!std::isfinite(p.ricr_area[f]) || !(p.ricr_area[f] >= 0.0f)) {
+          fail(where() + ": ricr_area[" + fingers[f] + "] = " + num(p.ricr_area[f]) + ": must be finite and >= 0");
+        }
+      }
+      for (std::size_t j = 0; j < p.q_goal.size(); ++j)
+        if (!std::isfinite(p.q_goal[j]))
+          fail(where() + ": q_goal[" + std::to_string(j) + "] = " + num(p.q_goal[j]) + ": must be finite");
+    }
+  }
+
+  // Zones: radii of the spheres inscribed in and circumscribing a box.
+  if (!std::isfinite(zone_inscribed) || !(zone_inscribed >= 0.0))
+    fail("zone_inscribed = " + num(zone_inscribed) + ": must be finite and >= 0");
+  if (!std::isfinite(zone_circumscribed) || !(zone_circumscribed >= 0.0)) {
+    fail("zone_circumscribed = " + num(zone_circumscribed) + ": must be finite and >= 0");
+  }
+  if (zone_inscribed > zone_circumscribed) {
+    fail("zone_inscribed = " + num(zone_inscribed) + " > zone_circumscribed = " + num(zone_circumscribed) +
+         ": the inscribed sphere cannot be larger than the circumscribed one");
+  }
+
+  // Nearest table (DESIGN.md section 3 step 5, as generate::finalizeMap writes it): a valid voxel
+  // names itself at distance 0; every other voxel names a valid voxel at the least squared distance
+  // (any of tied ones), checked against this module's exact distance transform; -1 with distance
+  // -1 only when the map has no valid voxel. The distance is sigma sqrt(d2) between voxel centres.
+  std::vector<char> valid(n, 0);
+  std::size_t valid_count = 0;
+  for (std::size_t v = 0; v < n; ++v) {
+    valid[v] = voxel_count[v] > 0 ? 1 : 0;
+    valid_count += valid[v];
   }
   for (std::size_t v = 0; v < n; ++v) {
-    if (nearest[v] < -1 || nearest[v] >= static_cast<std::int64_t>(n)) fail("nearest index of voxel " + std::to_string(v) + " out of range");
-    if (nearest[v] >= 0 && voxel_count[static_cast<std::size_t>(nearest[v])] == 0) {
-      fail("nearest voxel of voxel " + std::to_string(v) + " has no pose");
+    if (nearest[v] < -1 || nearest[v] >= static_cast<std::int64_t>(n)) {
+      fail("nearest index of " + voxelName(dims, v) + " = " + std::to_string(nearest[v]) + " out of range");
+    }
+    if (valid_count == 0) {
+      if (nearest[v] != -1 || nearest_distance[v] != -1.0f) {
+        fail(voxelName(dims, v) + ": nearest = " + std::to_string(nearest[v]) + " at distance " +
+             num(nearest_distance[v]) + ": the map has no valid voxel, must be -1 at distance -1");
+      }
+      continue;
+    }
+    if (nearest[v] < 0) {
+      fail(voxelName(dims, v) + ": nearest = -1, but the map has " + std::to_string(valid_count) + " valid voxels");
+    }
+    const auto nv = static_cast<std::size_t>(nearest[v]);
+    if (voxel_count[nv] == 0) fail("nearest voxel of " + voxelName(dims, v) + " has no pose: " + voxelName(dims, nv));
+    if (valid[v] && nv != v)
+      fail(voxelName(dims, v) + " holds poses, but its nearest is " + voxelName(dims, nv) + ", not itself");
+  }
+  if (valid_count == 0) return;
+  const NearestTable exact = nearestValidEdt(dims, valid);
+  for (std::size_t v = 0; v < n; ++v) {
+    const auto nv = static_cast<std::size_t>(nearest[v]);
+    const auto a = dims.ijk(v), b = dims.ijk(nv);
+    const std::int64_t dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+    const std::int64_t d2 = dx * dx + dy * dy + dz * dz;
+    if (d2 != exact.distance2[v]) {
+      fail(voxelName(dims, v) + ": nearest is " + voxelName(dims, nv) + " at " +
+           num(sigma * std::sqrt(static_cast<double>(d2))) + " m, but " +
+           voxelName(dims, static_cast<std::size_t>(exact.nearest[v])) + " holds poses at " +
+           num(sigma * std::sqrt(static_cast<double>(exact.distance2[v]))) + " m");
+    }
+    const double expect = static_cast<float>(sigma * std::sqrt(static_cast<double>(d2)));
+    if (!(std::abs(nearest_distance[v] - expect) <= kDistanceTolerance * (sigma + expect))) {
+      fail(voxelName(dims, v) + ": nearest_distance = " + num(nearest_distance[v]) + ", but its nearest " +
+           voxelName(dims, nv) + " is " + num(expect) + " m away");
     }
   }
 }
@@ -229,7 +395,6 @@ std::string serializeMap(const GraspMap& m) {
     w.putVec(o.bbox_min);
     w.putVec(o.bbox_max);
     w.put<double>(o.torque_scale);
-    if (o.sample_points.size() != o.sample_normals.size()) throw InputError("map: object sample points and normals differ in length");
     w.put<std::uint64_t>(o.sample_points.size());
     for (std::size_t i = 0; i < o.sample_points.size(); ++i) {
       w.putVecf(o.sample_points[i]);
@@ -338,11 +503,15 @@ GraspMap decode(const char* data, std::size_t size, const std::string& src) {
   const auto header_size = h.get<std::uint32_t>();
   const auto file_size = h.get<std::uint64_t>();
   const auto count = h.get<std::uint32_t>();
-  (void)h.get<std::uint32_t>();
+  const auto header_reserved = h.get<std::uint32_t>();
   const auto table = h.get<std::uint64_t>();
   const auto table_hash = h.get<std::uint64_t>();
   const auto header_hash = h.get<std::uint64_t>();
   if (XXH3_64bits(data, 48) != header_hash) throw InputError(src + ": corrupted: header checksum mismatch");
+  if (header_reserved != 0) {
+    throw InputError(src + ": corrupted: reserved header field at byte 28 is " + std::to_string(header_reserved) +
+                     ", not zero");
+  }
   if (h.get<std::uint64_t>() != 0) throw InputError(src + ": corrupted: reserved header bytes are not zero");
   if (version > kFormatVersion) {
     throw InputError(src + ": format version " + std::to_string(version) + " is newer than this tool's " +
@@ -364,7 +533,7 @@ GraspMap decode(const char* data, std::size_t size, const std::string& src) {
   Reader t(data + table, count * kEntrySize, src + ": section table");
   for (std::uint32_t s = 0; s < count; ++s) {
     const auto id = t.get<std::uint32_t>();
-    (void)t.get<std::uint32_t>();
+    const auto entry_reserved = t.get<std::uint32_t>();
     const auto off = t.get<std::uint64_t>();
     const auto len = t.get<std::uint64_t>();
     const auto hash = t.get<std::uint64_t>();
@@ -372,6 +541,12 @@ GraspMap decode(const char* data, std::size_t size, const std::string& src) {
     if (XXH3_64bits(data + off, len) != hash) {
       throw InputError(src + ": corrupted: checksum mismatch in section " + std::string(sectionName(id)));
     }
+    if (entry_reserved != 0) {
+      throw InputError(src + ": corrupted: reserved field of section table entry " + std::to_string(s) + " (" +
+                       sectionName(id) + ") is " + std::to_string(entry_reserved) + ", not zero");
+    }
+    if (sec.count(id))
+      throw InputError(src + ": corrupted: section " + std::string(sectionName(id)) + " appears twice in the table");
     sec[id] = {data + off, len};
   }
   // Every byte outside the header, table and sections is zero padding: with this check a single
@@ -409,17 +584,27 @@ GraspMap decode(const char* data, std::size_t size, const std::string& src) {
   const auto dofs = g.get<std::uint32_t>();
   const auto record = g.get<std::uint32_t>();
   const auto voxels = g.get<std::uint64_t>();
-  (void)g.get<std::uint64_t>();  // valid voxels: derived, checked below
+  const auto valid_voxels = g.get<std::uint64_t>();  // derived from VOXELS, checked below
   const auto poses = g.get<std::uint64_t>();
   m.zone_inscribed = g.get<double>();
   m.zone_circumscribed = g.get<double>();
-  if (m.dims.nx <= 0 || m.dims.ny <= 0 || m.dims.nz <= 0 || voxels != m.dims.size()) throw InputError(src + ": corrupted: bad grid");
+  if (g.left() != 0)
+    throw InputError(src + ": corrupted: section GRID has " + std::to_string(g.left()) + " bytes after its fields");
+  // Each voxel takes 16 bytes (VOXELS and NEAREST) and each pose its record: counts beyond the file
+  // are refused before any product of them can wrap.
+  if (m.dims.nx <= 0 || m.dims.ny <= 0 || m.dims.nz <= 0 || gridOverflows(m.dims) || voxels != m.dims.size() ||
+      voxels > size / 16) {
+    throw InputError(src + ": corrupted: bad grid");
+  }
   if (fingers > 16 || dofs > 256 || record != poseRecordSize(fingers, dofs)) throw InputError(src + ": corrupted: bad pose layout");
+  if (poses > size / record) throw InputError(src + ": corrupted: pose count exceeds the file");
   Reader f = reader(kFingers);
   for (std::uint32_t i = 0; i < fingers; ++i) {
     m.finger_dofs.push_back(f.get<std::uint32_t>());
     m.fingers.push_back(f.text(f.get<std::uint32_t>()));
   }
+  if (f.left() != 0)
+    throw InputError(src + ": corrupted: section FINGERS has " + std::to_string(f.left()) + " bytes after its fields");
   Reader o = reader(kObject);
   m.object.center_of_mass = o.getVec();
   m.object.gravity = o.getVec();
@@ -435,6 +620,8 @@ GraspMap decode(const char* data, std::size_t size, const std::string& src) {
     m.object.sample_points.push_back(o.getVecf());
     m.object.sample_normals.push_back(o.getVecf());
   }
+  if (o.left() != 0)
+    throw InputError(src + ": corrupted: section OBJECT has " + std::to_string(o.left()) + " bytes after its samples");
   if (sec[kVoxels].second != voxels * 8 || sec[kNearest].second != voxels * 8 || sec[kPoses].second != poses * record) {
     throw InputError(src + ": corrupted: section sizes do not match the grid and pose counts");
   }
@@ -444,6 +631,10 @@ GraspMap decode(const char* data, std::size_t size, const std::string& src) {
   for (std::size_t i = 0; i < voxels; ++i) {
     m.voxel_first[i] = v.get<std::uint32_t>();
     m.voxel_count[i] = v.get<std::uint32_t>();
+  }
+  if (valid_voxels != m.validVoxels()) {
+    throw InputError(src + ": corrupted: GRID counts " + std::to_string(valid_voxels) + " valid voxels, VOXELS holds " +
+                     std::to_string(m.validVoxels()));
   }
   Reader p = reader(kPoses);
   m.poses.resize(poses);

@@ -43,13 +43,15 @@ GraspMap makeMap(std::uint64_t seed) {
     m.voxel_count[v] = static_cast<std::uint32_t>(k);
     for (int i = 0; i < k; ++i) {
       PoseRecord p;
+      // Coefficients (x, y, z, w); stored quaternions are unit with w >= 0.
       p.orientation = Eigen::Quaternionf(Eigen::Vector4f(static_cast<float>(rng.uniform()), static_cast<float>(rng.normal()),
                                                          static_cast<float>(rng.normal()), static_cast<float>(rng.normal())))
                           .normalized();
+      if (p.orientation.w() < 0.0f) p.orientation.coeffs() = -p.orientation.coeffs();
       p.position = m.voxelCenter(v).cast<float>();
-      p.epsilon = static_cast<float>(rng.uniform() * 0.2);
+      p.epsilon = static_cast<float>(0.001 + rng.uniform() * 0.2);  // force closure: > 0
       for (int f = 0; f < 3; ++f) {
-        p.ricr_samples.push_back(static_cast<std::uint32_t>(rng.next() % 100));
+        p.ricr_samples.push_back(static_cast<std::uint32_t>(rng.next() % 3));  // at most the 2 samples
         p.ricr_area.push_back(static_cast<float>(rng.uniform() * 1e-3));
       }
       for (int q = 0; q < 9; ++q) p.q_goal.push_back(static_cast<float>(rng.uniform()));

@@ -2,8 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "graspmap/core/random.hpp"
 #include "graspmap/sim/script.hpp"
+#include "map_fixtures.hpp"
 #include "test_helpers.hpp"
 
 using namespace graspmap;
@@ -66,6 +69,7 @@ void addCylinderSamples(map::GraspMap& m) {
   m.object.cylinder_h_top = m.object.cylinder_h_bottom = 0.02;
   m.object.bbox_min = {-0.04, -0.04, -0.02};
   m.object.bbox_max = {0.04, 0.04, 0.02};
+  m.object.torque_scale = std::sqrt(0.04 * 0.04 + 0.02 * 0.02);  // centre to the rim
   for (int i = 0; i < 360; ++i) {
     const float a = static_cast<float>(i * M_PI / 180.0);
     for (float z : {-0.02f, -0.01f, 0.0f, 0.01f, 0.02f}) {
@@ -106,8 +110,7 @@ map::GraspMap targetMap() {
   p.q_goal = {0.1f, 0.2f};
   p.contacts = {0, 180 * 5};
   m.poses = {p};
-  m.nearest.assign(n, static_cast<std::int32_t>(v));
-  m.nearest_distance.assign(n, 0.0f);
+  test::fillNearestTable(m);
   m.zone_inscribed = 0.1;
   m.zone_circumscribed = 0.13;
   m.validate("test map");
