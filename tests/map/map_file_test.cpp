@@ -5,16 +5,18 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <functional>
+#include <limits>
 
 #include <sys/stat.h>
 
 #include "graspmap/core/error.hpp"
-#include "graspmap/core/random.hpp"
-#include "graspmap/map/nearest.hpp"
+#include "map_fixtures.hpp"
 #include "test_helpers.hpp"
 
 using namespace graspmap::map;
 using graspmap::InputError;
+using graspmap::test::makeTestMap;
 
 extern "C" std::uint64_t XXH3_64bits(const void*, std::size_t);
 
@@ -22,71 +24,81 @@ namespace {
 
 std::uint64_t XXH3_64bits_helper(const void* p, std::size_t n) { return XXH3_64bits(p, n); }
 
-/// A small, fully populated map: 5 x 4 x 3 voxels, random valid voxels with 1-3 poses each.
-GraspMap makeMap(std::uint64_t seed) {
-  graspmap::SplitMix64 rng(seed);
-  GraspMap m;
-  m.origin = {-0.1, -0.08, -0.06};
-  m.sigma = 0.02;
-  m.dims = {5, 4, 3};
-  m.fingers = {"thumb", "index", "middle"};
-  m.finger_dofs = {3, 3, 3};
-  const std::size_t n = m.dims.size();
-  m.voxel_first.assign(n, 0);
-  m.voxel_count.assign(n, 0);
-  std::vector<char> valid(n, 0);
-  for (std::size_t v = 0; v < n; ++v) {
-    if (rng.uniform() < 0.4) continue;
-    valid[v] = 1;
-    m.voxel_first[v] = static_cast<std::uint32_t>(m.poses.size());
-    const int k = 1 + static_cast<int>(rng.next() % 3);
-    m.voxel_count[v] = static_cast<std::uint32_t>(k);
-    for (int i = 0; i < k; ++i) {
-      PoseRecord p;
-      // Coefficients (x, y, z, w); stored quaternions are unit with w >= 0.
-      p.orientation = Eigen::Quaternionf(Eigen::Vector4f(static_cast<float>(rng.uniform()), static_cast<float>(rng.normal()),
-                                                         static_cast<float>(rng.normal()), static_cast<float>(rng.normal())))
-                          .normalized();
-      if (p.orientation.w() < 0.0f) p.orientation.coeffs() = -p.orientation.coeffs();
-      p.position = m.voxelCenter(v).cast<float>();
-      p.epsilon = static_cast<float>(0.001 + rng.uniform() * 0.2);  // force closure: > 0
-      for (int f = 0; f < 3; ++f) {
-        p.ricr_samples.push_back(static_cast<std::uint32_t>(rng.next() % 3));  // at most the 2 samples
-        p.ricr_area.push_back(static_cast<float>(rng.uniform() * 1e-3));
-      }
-      for (int q = 0; q < 9; ++q) p.q_goal.push_back(static_cast<float>(rng.uniform()));
-      for (int f = 0; f < 3; ++f) p.contacts.push_back(static_cast<std::uint32_t>(rng.next() % 2));
-      m.poses.push_back(p);
-    }
+// Section ids, header and table layout of docs/map-format.md.
+enum : std::uint32_t { kGrid = 1, kObject = 2, kVoxels = 3, kPoses = 4, kNearest = 5, kHand = 8 };
+constexpr std::size_t kTable = 64, kEntry = 32;
+constexpr float kNan = std::numeric_limits<float>::quiet_NaN();
+
+template <typename T>
+T readAt(const std::string& b, std::size_t pos) {
+  T v;
+  std::memcpy(&v, b.data() + pos, sizeof(T));
+  return v;
+}
+
+template <typename T>
+void writeAt(std::string& b, std::size_t pos, T v) {
+  std::memcpy(b.data() + pos, &v, sizeof(T));
+}
+
+std::uint32_t sectionCount(const std::string& b) {
+  return readAt<std::uint32_t>(b, 24);
+}
+
+/// Index of section `id` in the table.
+std::size_t sectionEntry(const std::string& b, std::uint32_t id) {
+  for (std::uint32_t s = 0; s < sectionCount(b); ++s)
+    if (readAt<std::uint32_t>(b, kTable + s * kEntry) == id) return s;
+  ADD_FAILURE() << "no section " << id;
+  return 0;
+}
+
+/// Byte offset of section `id` in the file.
+std::size_t sectionOffset(const std::string& b, std::uint32_t id) {
+  return readAt<std::uint64_t>(b, kTable + sectionEntry(b, id) * kEntry + 8);
+}
+
+/// Recomputes every section checksum, the table's and the header's: a patched file then passes
+/// every integrity check, and only the content checks can refuse it.
+void rehash(std::string& b) {
+  for (std::uint32_t s = 0; s < sectionCount(b); ++s) {
+    const std::size_t e = kTable + s * kEntry;
+    const auto off = readAt<std::uint64_t>(b, e + 8), len = readAt<std::uint64_t>(b, e + 16);
+    writeAt<std::uint64_t>(b, e + 24, XXH3_64bits_helper(b.data() + off, len));
   }
-  const NearestTable t = nearestValidEdt(m.dims, valid);
-  for (std::size_t v = 0; v < n; ++v) {
-    m.nearest.push_back(static_cast<std::int32_t>(t.nearest[v]));
-    m.nearest_distance.push_back(static_cast<float>(m.sigma * std::sqrt(static_cast<double>(t.distance2[v]))));
-  }
-  m.zone_inscribed = 0.03;
-  m.zone_circumscribed = 0.0707;
-  m.object.center_of_mass = {0.001, 0.002, 0.003};
-  m.object.cylinder_radius = 0.04;
-  m.object.cylinder_h_top = 0.06;
-  m.object.cylinder_h_bottom = 0.06;
-  m.object.bbox_min = {-0.04, -0.04, -0.06};
-  m.object.bbox_max = {0.04, 0.04, 0.06};
-  m.object.torque_scale = 0.07;
-  m.object.sample_points = {{0.04f, 0, 0}, {0, 0.04f, 0}};
-  m.object.sample_normals = {{1, 0, 0}, {0, 1, 0}};
-  m.hand.name = "test_hand";
-  m.hand.tcp = {0.011, 0.006, 0.102};
-  m.hand.proxy_spheres = {{0.0f, 0.0f, 0.05f, 0.02f}, {0.0f, 0.0f, 0.12f, 0.009f}};
-  m.provenance = {{"tool_version", "0.1.0"}, {"object_xxh3", "0123456789abcdef"}, {"sigma", "0.02"}};
-  return m;
+  writeAt<std::uint64_t>(b, 40, XXH3_64bits_helper(b.data() + kTable, sectionCount(b) * kEntry));
+  writeAt<std::uint64_t>(b, 48, XXH3_64bits_helper(b.data(), 48));
+}
+
+/// The bytes of `m` with `value` written at `offset` within section `id`, checksums recomputed.
+template <typename T>
+std::string patched(const GraspMap& m, std::uint32_t id, std::size_t offset, T value) {
+  std::string b = serializeMap(m);
+  writeAt<T>(b, sectionOffset(b, id) + offset, value);
+  rehash(b);
+  return b;
+}
+
+std::size_t firstVoxel(const GraspMap& m, bool valid) {
+  for (std::size_t v = 0; v < m.dims.size(); ++v)
+    if ((m.voxel_count[v] > 0) == valid) return v;
+  ADD_FAILURE() << "no " << (valid ? "valid" : "empty") << " voxel";
+  return 0;
+}
+
+/// A voxel other than `except` for which `pred` holds.
+std::size_t otherVoxel(const GraspMap& m, std::size_t except, const std::function<bool(std::size_t)>& pred) {
+  for (std::size_t v = 0; v < m.dims.size(); ++v)
+    if (v != except && pred(v)) return v;
+  ADD_FAILURE() << "no such voxel";
+  return 0;
 }
 
 }  // namespace
 
 TEST(MapFile, RoundTripEveryField) {
   graspmap::test::TempDir dir;
-  const GraspMap m = makeMap(1);
+  const GraspMap m = makeTestMap(1);
   ASSERT_GT(m.poses.size(), 10u);
   writeMap(m, dir.file("m.gmap"));
   const GraspMap back = loadMap(dir.file("m.gmap"));
@@ -97,21 +109,21 @@ TEST(MapFile, RoundTripEveryField) {
 }
 
 TEST(MapFile, DeterministicBytesAndAlignment) {
-  const std::string a = serializeMap(makeMap(2)), b = serializeMap(makeMap(2));
+  const std::string a = serializeMap(makeTestMap(2)), b = serializeMap(makeTestMap(2));
   EXPECT_EQ(a, b);
   EXPECT_EQ(a.size() % 64, 0u);
   EXPECT_EQ(a.substr(0, 8), "GRASPMAP");
 }
 
 TEST(MapFile, TruncatedFilesAreRefused) {
-  const std::string bytes = serializeMap(makeMap(3));
+  const std::string bytes = serializeMap(makeTestMap(3));
   for (std::size_t len : {std::size_t{0}, std::size_t{10}, std::size_t{63}, std::size_t{64}, bytes.size() / 2, bytes.size() - 1}) {
     EXPECT_THROW_MSG((void)parseMap(bytes.substr(0, len), "t.gmap"), InputError, "t.gmap: truncated");
   }
 }
 
 TEST(MapFile, EveryFlippedByteIsDetected) {
-  const std::string bytes = serializeMap(makeMap(4));
+  const std::string bytes = serializeMap(makeTestMap(4));
   // Flip one bit of every byte in turn: header, table, sections and zero padding are all covered.
   for (std::size_t pos = 0; pos < bytes.size(); ++pos) {
     std::string bad = bytes;
@@ -129,7 +141,7 @@ TEST(MapFile, EveryFlippedByteIsDetected) {
 }
 
 TEST(MapFile, ChecksumMismatchNamesTheSection) {
-  std::string bytes = serializeMap(makeMap(5));
+  std::string bytes = serializeMap(makeTestMap(5));
   bytes[bytes.size() / 2] = static_cast<char>(bytes[bytes.size() / 2] ^ 1);
   try {
     (void)parseMap(bytes, "s.gmap");
@@ -140,7 +152,7 @@ TEST(MapFile, ChecksumMismatchNamesTheSection) {
 }
 
 TEST(MapFile, WrongMagicAndNewerVersion) {
-  std::string bytes = serializeMap(makeMap(6));
+  std::string bytes = serializeMap(makeTestMap(6));
   std::string magic = bytes;
   magic[0] = 'X';
   EXPECT_THROW_MSG((void)parseMap(magic, "m.gmap"), InputError, "not a graspmap file (bad magic)");
@@ -162,7 +174,7 @@ TEST(MapFile, WrongMagicAndNewerVersion) {
 }
 
 TEST(MapFile, ContactsAndTcpRoundTrip) {
-  const GraspMap m = makeMap(8);
+  const GraspMap m = makeTestMap(8);
   const GraspMap back = parseMap(serializeMap(m), "mem");
   ASSERT_EQ(back.poses.size(), m.poses.size());
   for (std::size_t i = 0; i < m.poses.size(); ++i) EXPECT_EQ(back.poses[i].contacts, m.poses[i].contacts);
@@ -174,14 +186,14 @@ TEST(MapFile, ContactsAndTcpRoundTrip) {
   const Eigen::Vector3d expect = p.position.cast<double>() + p.orientation.cast<double>().toRotationMatrix() * m.hand.tcp;
   EXPECT_TRUE(back.poseTcp(0).isApprox(expect, 1e-12));
   // A contact outside the samples is refused.
-  GraspMap bad = makeMap(8);
+  GraspMap bad = makeTestMap(8);
   bad.poses[0].contacts[1] = 2;
   EXPECT_THROW_MSG((void)serializeMap(bad), InputError, "names contact sample 2 of 2");
 }
 
 // A section table offset near 2^64 (header checksum recomputed) must not wrap the bound check.
 TEST(MapFile, HugeSectionTableOffsetIsRefused) {
-  std::string bytes = serializeMap(makeMap(9));
+  std::string bytes = serializeMap(makeTestMap(9));
   const std::uint64_t off = ~std::uint64_t{0} - 16;
   std::memcpy(bytes.data() + 32, &off, 8);
   const std::uint64_t h = XXH3_64bits_helper(bytes.data(), 48);
@@ -201,13 +213,280 @@ TEST(MapFile, MissingFileAndInconsistentMaps) {
   graspmap::test::TempDir dir;
   EXPECT_THROW_MSG((void)loadMap(dir.file("none.gmap")), InputError, "none.gmap: No such file");
   EXPECT_THROW_MSG((void)loadMap(dir.write("empty.gmap", "")), InputError, "truncated");
-  GraspMap m = makeMap(7);
+  GraspMap m = makeTestMap(7);
   m.voxel_count[0] += 1;
   EXPECT_THROW_MSG((void)serializeMap(m), InputError, "inconsistent map");
-  GraspMap n = makeMap(7);
+  GraspMap n = makeTestMap(7);
   n.poses[0].q_goal.pop_back();
   EXPECT_THROW_MSG((void)serializeMap(n), InputError, "wrong number of per-finger values");
   // A failed write leaves nothing behind.
   EXPECT_THROW((void)writeMap(m, dir.file("bad.gmap")), InputError);
   EXPECT_FALSE(std::filesystem::exists(dir.file("bad.gmap")));
+}
+
+// The patching helper alone (checksums recomputed, nothing changed) gives a file that loads.
+TEST(MapFile, RehashedFileStillLoads) {
+  const GraspMap m = makeTestMap(10);
+  std::string b = serializeMap(m);
+  rehash(b);
+  EXPECT_EQ(b, serializeMap(m));
+  EXPECT_TRUE(parseMap(patched<float>(m, kPoses, 28, m.poses[0].epsilon * 2.0f), "p.gmap").poses[0].epsilon ==
+              m.poses[0].epsilon * 2.0f);
+}
+
+// Files whose checksums are valid but whose content is impossible are refused on load, with a
+// message naming the pose, voxel or field and its value (issue 15). Pose records (104 bytes with
+// three fingers of three joints): q w,x,y,z at 0, position at 16, epsilon at 28, ricr_samples at
+// 32, ricr_area at 44, q_goal at 56, contacts at 92.
+TEST(MapFile, ImpossiblePosesAreRefusedOnLoad) {
+  const GraspMap m = makeTestMap(11);
+  const std::size_t v0 = firstVoxel(m, true);
+  const std::string p0 = "pose 0 (voxel " + std::to_string(v0) + " (";
+  EXPECT_THROW_MSG((void)parseMap(patched<float>(m, kPoses, 28, kNan), "e.gmap"), InputError,
+                   "e.gmap: inconsistent map: " + p0);
+  EXPECT_THROW_MSG((void)parseMap(patched<float>(m, kPoses, 28, kNan), "e.gmap"), InputError, "epsilon = nan");
+  EXPECT_THROW_MSG((void)parseMap(patched<float>(m, kPoses, 28, 0.0f), "e.gmap"), InputError,
+                   "epsilon = 0: a stored grasp is force closure");
+  EXPECT_THROW_MSG((void)parseMap(patched<float>(m, kPoses, 28, -0.01f), "e.gmap"), InputError,
+                   "epsilon = -0.00999999978");
+  EXPECT_THROW_MSG((void)parseMap(patched<float>(m, kPoses, 20, kNan), "x.gmap"), InputError, "position = (");
+  EXPECT_THROW_MSG((void)parseMap(patched<float>(m, kPoses, 20, kNan), "x.gmap"), InputError, "nan");
+  EXPECT_THROW_MSG((void)parseMap(patched<float>(m, kPoses, 16, m.poses[0].position.x() + 0.011f), "x.gmap"),
+                   InputError, "lies outside its voxel");
+  // A non-unit quaternion (w scaled), a NaN one, and one stored with w < 0.
+  EXPECT_THROW_MSG((void)parseMap(patched<float>(m, kPoses, 0, m.poses[0].orientation.w() + 0.1f), "q.gmap"),
+                   InputError, "must be a unit quaternion");
+  EXPECT_THROW_MSG((void)parseMap(patched<float>(m, kPoses, 8, kNan), "q.gmap"), InputError,
+                   "must be a unit quaternion");
+  {
+    std::string b = serializeMap(m);
+    const std::size_t at = sectionOffset(b, kPoses);
+    for (int k = 0; k < 4; ++k) writeAt<float>(b, at + 4 * k, -readAt<float>(b, at + 4 * k));
+    rehash(b);
+    if (m.poses[0].orientation.w() > 0.0f)
+      EXPECT_THROW_MSG((void)parseMap(b, "w.gmap"), InputError, "stored with w >= 0");
+  }
+  EXPECT_THROW_MSG((void)parseMap(patched<std::uint32_t>(m, kPoses, 32, 3), "r.gmap"), InputError,
+                   "ricr_samples[thumb] = 3: more than the 2 object samples");
+  EXPECT_THROW_MSG((void)parseMap(patched<float>(m, kPoses, 48, -1e-4f), "r.gmap"), InputError,
+                   "ricr_area[index] = -9.99999975e-05");
+  EXPECT_THROW_MSG((void)parseMap(patched<float>(m, kPoses, 56 + 4 * 4, kNan), "g.gmap"), InputError,
+                   "q_goal[4] = nan");
+}
+
+TEST(MapFile, ImpossibleNearestTablesAreRefusedOnLoad) {
+  const GraspMap m = makeTestMap(12);
+  const std::size_t valid = firstVoxel(m, true), empty = firstVoxel(m, false);
+  const auto at = [](std::size_t v) { return 8 * v; };  // i32 nearest, f32 distance per voxel
+  // -1 although the map has valid voxels.
+  EXPECT_THROW_MSG((void)parseMap(patched<std::int32_t>(m, kNearest, at(empty), -1), "n.gmap"), InputError,
+                   "voxel " + std::to_string(empty) + " (");
+  EXPECT_THROW_MSG((void)parseMap(patched<std::int32_t>(m, kNearest, at(empty), -1), "n.gmap"), InputError,
+                   "nearest = -1, but the map has " + std::to_string(m.validVoxels()) + " valid voxels");
+  // Pointing at an empty voxel, at a valid voxel that is not the nearest, out of the grid.
+  const std::size_t other_empty = otherVoxel(m, empty, [&](std::size_t v) { return m.voxel_count[v] == 0; });
+  EXPECT_THROW_MSG(
+      (void)parseMap(patched<std::int32_t>(m, kNearest, at(empty), static_cast<std::int32_t>(other_empty)), "n.gmap"),
+      InputError, "has no pose");
+  const auto d2 = [&](std::size_t a, std::size_t b) {
+    const auto x = m.dims.ijk(a), y = m.dims.ijk(b);
+    return (x[0] - y[0]) * (x[0] - y[0]) + (x[1] - y[1]) * (x[1] - y[1]) + (x[2] - y[2]) * (x[2] - y[2]);
+  };
+  const auto best = static_cast<std::size_t>(m.nearest[empty]);
+  const std::size_t farther =
+      otherVoxel(m, best, [&](std::size_t v) { return m.voxel_count[v] > 0 && d2(empty, v) > d2(empty, best); });
+  EXPECT_THROW_MSG(
+      (void)parseMap(patched<std::int32_t>(m, kNearest, at(empty), static_cast<std::int32_t>(farther)), "n.gmap"),
+      InputError, "nearest is voxel " + std::to_string(farther));
+  EXPECT_THROW_MSG((void)parseMap(patched<std::int32_t>(m, kNearest, at(empty), 100000), "n.gmap"), InputError,
+                   "= 100000 out of range");
+  // A valid voxel names another valid voxel, not itself.
+  const std::size_t other_valid = otherVoxel(m, valid, [&](std::size_t v) { return m.voxel_count[v] > 0; });
+  EXPECT_THROW_MSG(
+      (void)parseMap(patched<std::int32_t>(m, kNearest, at(valid), static_cast<std::int32_t>(other_valid)), "n.gmap"),
+      InputError, "holds poses, but its nearest is voxel " + std::to_string(other_valid));
+  // The distance disagrees with the voxel centres, or is NaN.
+  EXPECT_THROW_MSG(
+      (void)parseMap(patched<float>(m, kNearest, at(empty) + 4, m.nearest_distance[empty] + 0.001f), "d.gmap"),
+      InputError, "nearest_distance = ");
+  EXPECT_THROW_MSG((void)parseMap(patched<float>(m, kNearest, at(valid) + 4, kNan), "d.gmap"), InputError,
+                   "nearest_distance = nan");
+}
+
+TEST(MapFile, ImpossibleZonesAreRefusedOnLoad) {
+  const GraspMap m = makeTestMap(13);
+  // GRID: zone_inscribed at 80, zone_circumscribed at 88 (f64).
+  EXPECT_THROW_MSG((void)parseMap(patched<double>(m, kGrid, 80, std::nan("")), "z.gmap"), InputError,
+                   "z.gmap: inconsistent map: zone_inscribed = nan: must be finite and >= 0");
+  EXPECT_THROW_MSG((void)parseMap(patched<double>(m, kGrid, 88, std::nan("")), "z.gmap"), InputError,
+                   "zone_circumscribed = nan");
+  EXPECT_THROW_MSG((void)parseMap(patched<double>(m, kGrid, 80, -0.01), "z.gmap"), InputError,
+                   "zone_inscribed = -0.01");
+  EXPECT_THROW_MSG((void)parseMap(patched<double>(m, kGrid, 88, -0.5), "z.gmap"), InputError,
+                   "zone_circumscribed = -0.5");
+  EXPECT_THROW_MSG((void)parseMap(patched<double>(m, kGrid, 80, 0.08), "z.gmap"), InputError,
+                   "zone_inscribed = 0.08 > zone_circumscribed = 0.0707");
+  EXPECT_THROW_MSG((void)parseMap(patched<double>(m, kGrid, 88, std::numeric_limits<double>::infinity()), "z.gmap"),
+                   InputError, "zone_circumscribed = inf");
+}
+
+TEST(MapFile, ImpossibleObjectAndHandRecordsAreRefusedOnLoad) {
+  const GraspMap m = makeTestMap(14);
+  // OBJECT: com 0, gravity 24, cylinder radius 48, h_top 56, h_bottom 64, bbox_min 72, bbox_max 96,
+  // torque scale 120, sample count 128, samples (f32 point, normal) from 136.
+  EXPECT_THROW_MSG((void)parseMap(patched<double>(m, kObject, 8, std::nan("")), "o.gmap"), InputError,
+                   "object center_of_mass = (");
+  EXPECT_THROW_MSG((void)parseMap(patched<double>(m, kObject, 40, -2.0), "o.gmap"), InputError,
+                   "object gravity = (0, 0, -2): must be a unit vector");
+  EXPECT_THROW_MSG((void)parseMap(patched<double>(m, kObject, 48, -0.01), "o.gmap"), InputError,
+                   "object cylinder_radius = -0.01");
+  EXPECT_THROW_MSG((void)parseMap(patched<double>(m, kObject, 64, std::nan("")), "o.gmap"), InputError,
+                   "object cylinder_h_bottom = nan");
+  EXPECT_THROW_MSG((void)parseMap(patched<double>(m, kObject, 72, 0.05), "o.gmap"), InputError,
+                   "must be finite with min <= max");
+  EXPECT_THROW_MSG((void)parseMap(patched<double>(m, kObject, 120, 0.0), "o.gmap"), InputError,
+                   "object torque_scale = 0: must be finite and > 0");
+  EXPECT_THROW_MSG((void)parseMap(patched<float>(m, kObject, 136 + 4, kNan), "o.gmap"), InputError,
+                   "object sample 0 point = (");
+  EXPECT_THROW_MSG((void)parseMap(patched<float>(m, kObject, 136 + 24 + 12 + 4, 0.5f), "o.gmap"), InputError,
+                   "object sample 1 normal = (0, 0.5, 0): must be a unit vector");
+  // HAND: tcp (f64) at 0, then counts and name; spheres (x, y, z, r) at the end.
+  EXPECT_THROW_MSG((void)parseMap(patched<double>(m, kHand, 16, std::nan("")), "h.gmap"), InputError, "hand TCP = (");
+  std::string b = serializeMap(m);
+  const std::size_t hand = sectionOffset(b, kHand),
+                    len = readAt<std::uint64_t>(b, kTable + sectionEntry(b, kHand) * kEntry + 16);
+  writeAt<float>(b, hand + len - 4, -0.001f);
+  rehash(b);
+  EXPECT_THROW_MSG((void)parseMap(b, "h.gmap"), InputError,
+                   "hand proxy sphere 1 = (0, 0, 0.119999997, -0.00100000005)");
+}
+
+// The reserved fields of docs/map-format.md are zero; a file with one set (checksums recomputed)
+// is refused, as are a table that lists a section twice, a GRID with bytes after its fields and a
+// valid-voxel count that disagrees with VOXELS.
+TEST(MapFile, NonZeroReservedFieldsAreRefused) {
+  const std::string good = serializeMap(makeTestMap(15));
+  std::string h = good;
+  writeAt<std::uint32_t>(h, 28, 1);
+  rehash(h);
+  EXPECT_THROW_MSG((void)parseMap(h, "r.gmap"), InputError,
+                   "r.gmap: corrupted: reserved header field at byte 28 is 1, not zero");
+  std::string h56 = good;
+  writeAt<std::uint64_t>(h56, 56, 7);  // not under the header checksum
+  EXPECT_THROW_MSG((void)parseMap(h56, "r.gmap"), InputError, "reserved header bytes are not zero");
+  std::string t = good;
+  writeAt<std::uint32_t>(t, kTable + sectionEntry(t, kPoses) * kEntry + 4, 0x100);
+  rehash(t);
+  EXPECT_THROW_MSG((void)parseMap(t, "r.gmap"), InputError,
+                   "reserved field of section table entry " + std::to_string(sectionEntry(good, kPoses)) +
+                       " (POSES) is 256, not zero");
+  std::string dup = good;
+  writeAt<std::uint32_t>(dup, kTable + sectionEntry(dup, kHand) * kEntry, kGrid);
+  rehash(dup);
+  EXPECT_THROW_MSG((void)parseMap(dup, "r.gmap"), InputError, "section GRID appears twice in the table");
+  std::string longer = good;  // GRID's 96 bytes are followed by zero padding: claim 8 of it
+  writeAt<std::uint64_t>(longer, kTable + sectionEntry(longer, kGrid) * kEntry + 16, 104);
+  rehash(longer);
+  EXPECT_THROW_MSG((void)parseMap(longer, "r.gmap"), InputError, "section GRID has 8 bytes after its fields");
+  std::string count = good;
+  const std::size_t grid = sectionOffset(count, kGrid);
+  writeAt<std::uint64_t>(count, grid + 64, readAt<std::uint64_t>(count, grid + 64) + 1);  // valid voxels
+  rehash(count);
+  EXPECT_THROW_MSG((void)parseMap(count, "r.gmap"), InputError, "GRID counts");
+}
+
+// The in-memory checks (GraspMap::validate, run by serializeMap before anything is written).
+TEST(MapFile, ValidateNamesTheImpossibleValue) {
+  struct Case {
+    const char* name;
+    std::function<void(GraspMap&)> mutate;
+    std::string message;
+  };
+  const Case cases[] = {
+      {"NaN epsilon", [](GraspMap& m) { m.poses[1].epsilon = kNan; }, "pose 1 (voxel "},
+      {"NaN position", [](GraspMap& m) { m.poses[2].position.y() = kNan; }, "pose 2 (voxel "},
+      {"infinite position", [](GraspMap& m) { m.poses[0].position.z() = std::numeric_limits<float>::infinity(); },
+       "inf"},
+      {"non-unit quaternion", [](GraspMap& m) { m.poses[0].orientation.coeffs() *= 1.01f; },
+       "must be a unit quaternion"},
+      {"zero quaternion", [](GraspMap& m) { m.poses[0].orientation.coeffs().setZero(); },
+       "(w, x, y, z) = (0, 0, 0, 0)"},
+      {"NaN ricr area", [](GraspMap& m) { m.poses[0].ricr_area[2] = kNan; }, "ricr_area[middle] = nan"},
+      {"NaN q_goal", [](GraspMap& m) { m.poses[0].q_goal[8] = kNan; }, "q_goal[8] = nan"},
+      {"NaN gravity", [](GraspMap& m) { m.object.gravity.x() = std::nan(""); }, "object gravity"},
+      {"non-unit gravity",
+       [](GraspMap& m) {
+         m.object.gravity = {0, 0, -0.9};
+       },
+       "object gravity = (0, 0, -0.9)"},
+      {"negative h_top", [](GraspMap& m) { m.object.cylinder_h_top = -0.01; }, "object cylinder_h_top = -0.01"},
+      {"bbox min > max", [](GraspMap& m) { m.object.bbox_min.z() = 0.1; },
+       "object bbox (-0.04, -0.04, 0.1) .. (0.04, 0.04, 0.06)"},
+      {"NaN bbox", [](GraspMap& m) { m.object.bbox_max.x() = std::nan(""); }, "object bbox"},
+      {"NaN torque scale", [](GraspMap& m) { m.object.torque_scale = std::nan(""); }, "object torque_scale = nan"},
+      {"zero normal", [](GraspMap& m) { m.object.sample_normals[0].setZero(); }, "object sample 0 normal = (0, 0, 0)"},
+      {"samples and normals", [](GraspMap& m) { m.object.sample_normals.pop_back(); },
+       "sample points and normals differ"},
+      {"NaN zone", [](GraspMap& m) { m.zone_circumscribed = std::nan(""); }, "zone_circumscribed = nan"},
+      {"negative zones",
+       [](GraspMap& m) {
+         m.zone_inscribed = -0.2;
+         m.zone_circumscribed = -0.1;
+       },
+       "zone_inscribed = -0.2"},
+      {"inscribed > circumscribed", [](GraspMap& m) { m.zone_inscribed = 0.1; },
+       "zone_inscribed = 0.1 > zone_circumscribed"},
+      {"NaN sigma", [](GraspMap& m) { m.sigma = std::nan(""); }, "sigma = nan"},
+      {"NaN origin", [](GraspMap& m) { m.origin.y() = std::nan(""); }, "origin = (-0.1, nan, -0.06)"},
+      {"valid voxel not itself",
+       [](GraspMap& m) {
+         const std::size_t v = firstVoxel(m, true);
+         m.nearest[v] =
+             static_cast<std::int32_t>(otherVoxel(m, v, [&](std::size_t u) { return m.voxel_count[u] > 0; }));
+       },
+       "holds poses, but its nearest is"},
+      {"NaN nearest distance", [](GraspMap& m) { m.nearest_distance[firstVoxel(m, false)] = kNan; },
+       "nearest_distance = nan"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.name);
+    GraspMap m = makeTestMap(16);
+    c.mutate(m);
+    EXPECT_THROW_MSG(m.validate("mem"), InputError, c.message);
+    EXPECT_THROW_MSG((void)serializeMap(m), InputError, "map: inconsistent map: ");
+  }
+  EXPECT_NO_THROW(makeTestMap(16).validate("mem"));
+}
+
+// A map without a valid voxel: every nearest entry is -1 at distance -1 (as the generator writes
+// it); anything else is refused.
+TEST(MapFile, EmptyMapNearestIsMinusOne) {
+  GraspMap m = makeTestMap(17);
+  m.poses.clear();
+  std::fill(m.voxel_first.begin(), m.voxel_first.end(), 0u);
+  std::fill(m.voxel_count.begin(), m.voxel_count.end(), 0u);
+  graspmap::test::fillNearestTable(m);
+  EXPECT_TRUE(parseMap(serializeMap(m), "e.gmap") == m);
+  GraspMap zero = m;
+  zero.nearest_distance[3] = 0.0f;
+  EXPECT_THROW_MSG(zero.validate("e.gmap"), InputError,
+                   "voxel 3 (3,0,0): nearest = -1 at distance 0: the map has no valid voxel");
+  GraspMap self = m;
+  self.nearest[4] = 4;
+  EXPECT_THROW_MSG(self.validate("e.gmap"), InputError, "voxel 4 (4,0,0): nearest = 4");
+}
+
+// Loading and checking a shipped map stays fast: the checks are linear in the map's size (the
+// speed is measured in bench/, this only proves that the shipped maps pass).
+TEST(MapFile, ShippedMapsPassTheContentChecks) {
+  for (const char* name :
+       {"025_mug.gmap", "cylinder_study.gmap", "cylinder_study_coarse.gmap", "box_60mm_coarse.gmap"}) {
+    const std::string path = graspmap::test::sourceDir() + "/maps/" + name;
+    try {
+      const GraspMap m = loadMap(path);
+      EXPECT_GT(m.poses.size(), 0u) << name;
+    } catch (const InputError& e) {
+      ADD_FAILURE() << e.what();
+    }
+  }
 }

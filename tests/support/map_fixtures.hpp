@@ -1,10 +1,11 @@
 #pragma once
-// Hand-built maps for tests: the nearest-valid-voxel table as the generator writes it, so that a
-// test map passes GraspMap::validate.
+// Hand-built maps for tests that pass GraspMap::validate: the nearest-valid-voxel table as the
+// generator writes it, and a small fully populated map.
 
 #include <cmath>
 #include <vector>
 
+#include "graspmap/core/random.hpp"
 #include "graspmap/map/map_file.hpp"
 #include "graspmap/map/nearest.hpp"
 
@@ -25,6 +26,62 @@ inline void fillNearestTable(map::GraspMap& m) {
     if (t.distance2[v] >= 0)
       m.nearest_distance[v] = static_cast<float>(m.sigma * std::sqrt(static_cast<double>(t.distance2[v])));
   }
+}
+
+/// A small, fully populated map that passes GraspMap::validate: 5 x 4 x 3 voxels, random valid
+/// voxels with 1-3 poses each, two object samples, three fingers of three joints.
+inline map::GraspMap makeTestMap(std::uint64_t seed) {
+  graspmap::SplitMix64 rng(seed);
+  map::GraspMap m;
+  m.origin = {-0.1, -0.08, -0.06};
+  m.sigma = 0.02;
+  m.dims = {5, 4, 3};
+  m.fingers = {"thumb", "index", "middle"};
+  m.finger_dofs = {3, 3, 3};
+  const std::size_t n = m.dims.size();
+  m.voxel_first.assign(n, 0);
+  m.voxel_count.assign(n, 0);
+  for (std::size_t v = 0; v < n; ++v) {
+    if (rng.uniform() < 0.4) continue;
+    m.voxel_first[v] = static_cast<std::uint32_t>(m.poses.size());
+    const int k = 1 + static_cast<int>(rng.next() % 3);
+    m.voxel_count[v] = static_cast<std::uint32_t>(k);
+    for (int i = 0; i < k; ++i) {
+      map::PoseRecord p;
+      // Coefficients (x, y, z, w); stored quaternions are unit with w >= 0.
+      p.orientation =
+          Eigen::Quaternionf(Eigen::Vector4f(static_cast<float>(rng.uniform()), static_cast<float>(rng.normal()),
+                                             static_cast<float>(rng.normal()), static_cast<float>(rng.normal())))
+              .normalized();
+      if (p.orientation.w() < 0.0f) p.orientation.coeffs() = -p.orientation.coeffs();
+      p.position = m.voxelCenter(v).cast<float>();
+      p.epsilon = static_cast<float>(0.001 + rng.uniform() * 0.2);  // force closure: > 0
+      for (int f = 0; f < 3; ++f) {
+        p.ricr_samples.push_back(static_cast<std::uint32_t>(rng.next() % 3));  // at most the 2 samples
+        p.ricr_area.push_back(static_cast<float>(rng.uniform() * 1e-3));
+      }
+      for (int q = 0; q < 9; ++q) p.q_goal.push_back(static_cast<float>(rng.uniform()));
+      for (int f = 0; f < 3; ++f) p.contacts.push_back(static_cast<std::uint32_t>(rng.next() % 2));
+      m.poses.push_back(p);
+    }
+  }
+  fillNearestTable(m);
+  m.zone_inscribed = 0.03;
+  m.zone_circumscribed = 0.0707;
+  m.object.center_of_mass = {0.001, 0.002, 0.003};
+  m.object.cylinder_radius = 0.04;
+  m.object.cylinder_h_top = 0.06;
+  m.object.cylinder_h_bottom = 0.06;
+  m.object.bbox_min = {-0.04, -0.04, -0.06};
+  m.object.bbox_max = {0.04, 0.04, 0.06};
+  m.object.torque_scale = 0.07;
+  m.object.sample_points = {{0.04f, 0, 0}, {0, 0.04f, 0}};
+  m.object.sample_normals = {{1, 0, 0}, {0, 1, 0}};
+  m.hand.name = "test_hand";
+  m.hand.tcp = {0.011, 0.006, 0.102};
+  m.hand.proxy_spheres = {{0.0f, 0.0f, 0.05f, 0.02f}, {0.0f, 0.0f, 0.12f, 0.009f}};
+  m.provenance = {{"tool_version", "0.1.0"}, {"object_xxh3", "0123456789abcdef"}, {"sigma", "0.02"}};
+  return m;
 }
 
 }  // namespace graspmap::test
