@@ -17,6 +17,7 @@
 using namespace graspmap::map;
 using graspmap::InputError;
 using graspmap::test::makeTestMap;
+using namespace graspmap::test::gmap;
 
 extern "C" std::uint64_t XXH3_64bits(const void*, std::size_t);
 
@@ -24,60 +25,7 @@ namespace {
 
 std::uint64_t XXH3_64bits_helper(const void* p, std::size_t n) { return XXH3_64bits(p, n); }
 
-// Section ids, header and table layout of docs/map-format.md.
-enum : std::uint32_t { kGrid = 1, kObject = 2, kVoxels = 3, kPoses = 4, kNearest = 5, kHand = 8 };
-constexpr std::size_t kTable = 64, kEntry = 32;
 constexpr float kNan = std::numeric_limits<float>::quiet_NaN();
-
-template <typename T>
-T readAt(const std::string& b, std::size_t pos) {
-  T v;
-  std::memcpy(&v, b.data() + pos, sizeof(T));
-  return v;
-}
-
-template <typename T>
-void writeAt(std::string& b, std::size_t pos, T v) {
-  std::memcpy(b.data() + pos, &v, sizeof(T));
-}
-
-std::uint32_t sectionCount(const std::string& b) {
-  return readAt<std::uint32_t>(b, 24);
-}
-
-/// Index of section `id` in the table.
-std::size_t sectionEntry(const std::string& b, std::uint32_t id) {
-  for (std::uint32_t s = 0; s < sectionCount(b); ++s)
-    if (readAt<std::uint32_t>(b, kTable + s * kEntry) == id) return s;
-  ADD_FAILURE() << "no section " << id;
-  return 0;
-}
-
-/// Byte offset of section `id` in the file.
-std::size_t sectionOffset(const std::string& b, std::uint32_t id) {
-  return readAt<std::uint64_t>(b, kTable + sectionEntry(b, id) * kEntry + 8);
-}
-
-/// Recomputes every section checksum, the table's and the header's: a patched file then passes
-/// every integrity check, and only the content checks can refuse it.
-void rehash(std::string& b) {
-  for (std::uint32_t s = 0; s < sectionCount(b); ++s) {
-    const std::size_t e = kTable + s * kEntry;
-    const auto off = readAt<std::uint64_t>(b, e + 8), len = readAt<std::uint64_t>(b, e + 16);
-    writeAt<std::uint64_t>(b, e + 24, XXH3_64bits_helper(b.data() + off, len));
-  }
-  writeAt<std::uint64_t>(b, 40, XXH3_64bits_helper(b.data() + kTable, sectionCount(b) * kEntry));
-  writeAt<std::uint64_t>(b, 48, XXH3_64bits_helper(b.data(), 48));
-}
-
-/// The bytes of `m` with `value` written at `offset` within section `id`, checksums recomputed.
-template <typename T>
-std::string patched(const GraspMap& m, std::uint32_t id, std::size_t offset, T value) {
-  std::string b = serializeMap(m);
-  writeAt<T>(b, sectionOffset(b, id) + offset, value);
-  rehash(b);
-  return b;
-}
 
 std::size_t firstVoxel(const GraspMap& m, bool valid) {
   for (std::size_t v = 0; v < m.dims.size(); ++v)

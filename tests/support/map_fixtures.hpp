@@ -1,8 +1,15 @@
 #pragma once
 // Hand-built maps for tests that pass GraspMap::validate: the nearest-valid-voxel table as the
-// generator writes it, and a small fully populated map.
+// generator writes it, and a small fully populated map; patching map files with their checksums
+// recomputed.
+
+#include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <string>
 #include <vector>
 
 #include "graspmap/core/random.hpp"
@@ -83,5 +90,77 @@ inline map::GraspMap makeTestMap(std::uint64_t seed) {
   m.provenance = {{"tool_version", "0.1.0"}, {"object_xxh3", "0123456789abcdef"}, {"sigma", "0.02"}};
   return m;
 }
+
+/// Patching map files in tests: section ids, header and table layout of docs/map-format.md.
+namespace gmap {
+
+enum : std::uint32_t {
+  kGrid = 1,
+  kObject = 2,
+  kVoxels = 3,
+  kPoses = 4,
+  kNearest = 5,
+  kProvenance = 6,
+  kFingers = 7,
+  kHand = 8
+};
+constexpr std::size_t kTable = 64, kEntry = 32;
+
+template <typename T>
+inline T readAt(const std::string& b, std::size_t pos) {
+  T v;
+  std::memcpy(&v, b.data() + pos, sizeof(T));
+  return v;
+}
+
+template <typename T>
+inline void writeAt(std::string& b, std::size_t pos, T v) {
+  std::memcpy(b.data() + pos, &v, sizeof(T));
+}
+
+inline std::uint32_t sectionCount(const std::string& b) {
+  return readAt<std::uint32_t>(b, 24);
+}
+
+/// Index of section `id` in the table.
+inline std::size_t sectionEntry(const std::string& b, std::uint32_t id) {
+  for (std::uint32_t s = 0; s < sectionCount(b); ++s)
+    if (readAt<std::uint32_t>(b, kTable + s * kEntry) == id) return s;
+  ADD_FAILURE() << "no section " << id;
+  return 0;
+}
+
+/// Byte offset of section `id` in the file.
+inline std::size_t sectionOffset(const std::string& b, std::uint32_t id) {
+  return readAt<std::uint64_t>(b, kTable + sectionEntry(b, id) * kEntry + 8);
+}
+
+/// xxh3-64 of bytes (through the library's xxh3Hex: tests need not link libxxhash).
+inline std::uint64_t xxh3(const std::string& bytes) {
+  return std::strtoull(map::xxh3Hex(bytes).c_str(), nullptr, 16);
+}
+
+/// Recomputes every section checksum, the table's and the header's: a patched file then passes
+/// every integrity check, and only the content checks can refuse it.
+inline void rehash(std::string& b) {
+  for (std::uint32_t s = 0; s < sectionCount(b); ++s) {
+    const std::size_t e = kTable + s * kEntry;
+    const auto off = readAt<std::uint64_t>(b, e + 8), len = readAt<std::uint64_t>(b, e + 16);
+    writeAt<std::uint64_t>(b, e + 24, xxh3(b.substr(off, len)));
+  }
+  writeAt<std::uint64_t>(b, 40, xxh3(b.substr(kTable, sectionCount(b) * kEntry)));
+  writeAt<std::uint64_t>(b, 48, xxh3(b.substr(0, 48)));
+}
+
+/// The bytes of `m` with `value` written at `offset` within section `id`, checksums recomputed.
+template <typename T>
+inline std::string patched(const map::GraspMap& m, std::uint32_t id, std::size_t offset, T value) {
+  std::string b = map::serializeMap(m);
+  writeAt<T>(b, sectionOffset(b, id) + offset, value);
+  rehash(b);
+  return b;
+}
+
+}  // namespace gmap
 
 }  // namespace graspmap::test
