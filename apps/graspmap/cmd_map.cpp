@@ -464,7 +464,8 @@ void addMapCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& ru
   dc->add_option("a", d.a, "First map")->required();
   dc->add_option("b", d.b, "Second map")->required();
   dc->add_option("--tolerance-epsilon", d.tol_eps, "Allowed |epsilon_a - epsilon_b|");
-  dc->add_option("--tolerance-value", d.tol_value, "Allowed difference of positions, q_goal and areas");
+  dc->add_option("--tolerance-value", d.tol_value,
+                 "Allowed difference of every other float (positions, q_goal, areas, ...)");
   dc->add_flag("--ignore-provenance", d.ignore_provenance, "Do not compare provenance (tool.version never is)");
   dc->add_flag("--json", d.json, "Machine-readable output");
   runners.emplace_back(dc, [] { return runDiff(d); });

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <type_traits>
 
 #include "graspmap/core/files.hpp"
 
@@ -24,6 +25,33 @@ std::string fmt(const char* f, double v) {
   char b[48];
   std::snprintf(b, sizeof b, f, v);
   return b;
+}
+
+/// Not within `tol`: NaN differs from every value, NaN included (equal infinities do not differ).
+bool differs(double x, double y, double tol) {
+  return !(x == y) && !(std::abs(x - y) <= tol);
+}
+
+/// Sequences of numbers (Eigen vectors, std::vector): a different length or any element that differs.
+template <typename A, typename B>
+bool differs(const A& x, const B& y, double tol) {
+  if (static_cast<std::size_t>(x.size()) != static_cast<std::size_t>(y.size())) return true;
+  for (std::size_t k = 0; k < static_cast<std::size_t>(x.size()); ++k)
+    if (differs(static_cast<double>(x[k]), static_cast<double>(y[k]), tol)) return true;
+  return false;
+}
+
+template <typename A>
+json::Array toJson(const A& x) {
+  json::Array out;
+  for (std::size_t k = 0; k < static_cast<std::size_t>(x.size()); ++k) {
+    if constexpr (std::is_floating_point_v<std::decay_t<decltype(x[0])>>) {
+      out.emplace_back(static_cast<double>(x[k]));
+    } else {
+      out.emplace_back(x[k]);
+    }
+  }
+  return out;
 }
 
 }  // namespace
@@ -124,41 +152,85 @@ DiffResult diffMaps(const map::GraspMap& a, const map::GraspMap& b, const DiffOp
     ++r.differences;
     if (r.details.size() < 20) r.details.emplace_back(json::Object{{"what", what}, {"where", where}, {"a", std::move(va)}, {"b", std::move(vb)}});
   };
+  const double tolv = opt.tolerance_value;
+  // Scalars and sequences of numbers (Eigen vectors, std::vector): a difference is anything not
+  // within the tolerance, so NaN differs from every value, NaN included.
+  auto num = [&](const std::string& what, const std::string& where, double x, double y, double tol) {
+    if (differs(x, y, tol)) add(what, where, x, y);
+  };
+  auto seq = [&](const std::string& what, const std::string& where, const auto& x, const auto& y, double tol) {
+    if (differs(x, y, tol)) add(what, where, toJson(x), toJson(y));
+  };
   if (a.dims.nx != b.dims.nx || a.dims.ny != b.dims.ny || a.dims.nz != b.dims.nz) {
     add("grid", "dims", json::Array{a.dims.nx, a.dims.ny, a.dims.nz}, json::Array{b.dims.nx, b.dims.ny, b.dims.nz});
     return r;  // nothing else is comparable voxel by voxel
   }
-  if (a.sigma != b.sigma) add("grid", "sigma", a.sigma, b.sigma);
-  if (a.origin != b.origin) add("grid", "origin", json::Array{a.origin.x(), a.origin.y(), a.origin.z()}, json::Array{b.origin.x(), b.origin.y(), b.origin.z()});
-  if (a.fingers != b.fingers || a.finger_dofs != b.finger_dofs) add("fingers", "fingers", static_cast<long long>(a.fingers.size()), static_cast<long long>(b.fingers.size()));
-  const auto tolv = opt.tolerance_value;
+  if (a.voxel_count.size() != a.dims.size() || b.voxel_count.size() != b.dims.size()) {
+    add("grid", "per-voxel arrays", static_cast<long long>(a.voxel_count.size()),
+        static_cast<long long>(b.voxel_count.size()));
+    return r;
+  }
+  num("grid", "sigma", a.sigma, b.sigma, 0.0);
+  seq("grid", "origin", a.origin, b.origin, 0.0);
+  if (a.fingers != b.fingers) add("fingers", "names", toJson(a.fingers), toJson(b.fingers));
+  if (a.finger_dofs != b.finger_dofs) add("fingers", "dofs", toJson(a.finger_dofs), toJson(b.finger_dofs));
+  num("zones", "zone_inscribed", a.zone_inscribed, b.zone_inscribed, tolv);
+  num("zones", "zone_circumscribed", a.zone_circumscribed, b.zone_circumscribed, tolv);
   for (std::size_t v = 0; v < a.dims.size(); ++v) {
     const auto ijk = a.dims.ijk(v);
     const std::string where = "voxel (" + std::to_string(ijk[0]) + "," + std::to_string(ijk[1]) + "," + std::to_string(ijk[2]) + ")";
     if (a.voxel_count[v] != b.voxel_count[v]) {
       add("pose count", where, static_cast<long long>(a.voxel_count[v]), static_cast<long long>(b.voxel_count[v]));
+    } else if (a.voxel_count[v] == 0) {
+      // A valid voxel's first pose follows from the counts before it (contiguity); an empty one's is stored as is.
+      if (a.voxel_first[v] != b.voxel_first[v])
+        add("first pose", where, static_cast<long long>(a.voxel_first[v]), static_cast<long long>(b.voxel_first[v]));
     } else {
       for (std::uint32_t k = 0; k < a.voxel_count[v]; ++k) {
         const auto& pa = a.poses[a.voxel_first[v] + k];
         const auto& pb = b.poses[b.voxel_first[v] + k];
         const std::string pw = where + " pose " + std::to_string(k);
-        if (std::abs(pa.epsilon - pb.epsilon) > opt.tolerance_epsilon) add("epsilon", pw, pa.epsilon, pb.epsilon);
-        if ((pa.orientation.coeffs() - pb.orientation.coeffs()).cwiseAbs().maxCoeff() > tolv ||
-            (pa.position - pb.position).cwiseAbs().maxCoeff() > tolv) {
-          add("pose", pw, "differs", "differs");
-        }
-        if (pa.ricr_samples != pb.ricr_samples) add("ricr_samples", pw, static_cast<long long>(pa.ricr_samples.empty() ? 0 : pa.ricr_samples[0]), static_cast<long long>(pb.ricr_samples.empty() ? 0 : pb.ricr_samples[0]));
-        bool qdiff = pa.q_goal.size() != pb.q_goal.size() || pa.ricr_area.size() != pb.ricr_area.size();
-        for (std::size_t i = 0; !qdiff && i < pa.q_goal.size(); ++i) qdiff = std::abs(pa.q_goal[i] - pb.q_goal[i]) > tolv;
-        for (std::size_t i = 0; !qdiff && i < pa.ricr_area.size(); ++i) qdiff = std::abs(pa.ricr_area[i] - pb.ricr_area[i]) > tolv;
-        if (qdiff) add("q_goal or region area", pw, "differs", "differs");
+        const Eigen::Vector4f qa(pa.orientation.w(), pa.orientation.x(), pa.orientation.y(), pa.orientation.z());
+        const Eigen::Vector4f qb(pb.orientation.w(), pb.orientation.x(), pb.orientation.y(), pb.orientation.z());
+        seq("orientation", pw, qa, qb, tolv);
+        seq("position", pw, pa.position, pb.position, tolv);
+        num("epsilon", pw, pa.epsilon, pb.epsilon, opt.tolerance_epsilon);
+        seq("ricr_samples", pw, pa.ricr_samples, pb.ricr_samples, 0.0);
+        seq("ricr_area", pw, pa.ricr_area, pb.ricr_area, tolv);
+        seq("q_goal", pw, pa.q_goal, pb.q_goal, tolv);
+        seq("contacts", pw, pa.contacts, pb.contacts, 0.0);
       }
     }
-    if (a.nearest[v] != b.nearest[v] && a.nearest_distance[v] != b.nearest_distance[v]) {
-      add("nearest distance", where, a.nearest_distance[v], b.nearest_distance[v]);
+    if (a.nearest[v] != b.nearest[v]) add("nearest", where, a.nearest[v], b.nearest[v]);
+    num("nearest distance", where, a.nearest_distance[v], b.nearest_distance[v], tolv);
+  }
+  const map::ObjectRecord &oa = a.object, &ob = b.object;
+  seq("object", "center_of_mass", oa.center_of_mass, ob.center_of_mass, tolv);
+  seq("object", "gravity", oa.gravity, ob.gravity, tolv);
+  num("object", "cylinder_radius", oa.cylinder_radius, ob.cylinder_radius, tolv);
+  num("object", "cylinder_h_top", oa.cylinder_h_top, ob.cylinder_h_top, tolv);
+  num("object", "cylinder_h_bottom", oa.cylinder_h_bottom, ob.cylinder_h_bottom, tolv);
+  seq("object", "bbox_min", oa.bbox_min, ob.bbox_min, tolv);
+  seq("object", "bbox_max", oa.bbox_max, ob.bbox_max, tolv);
+  num("object", "torque_scale", oa.torque_scale, ob.torque_scale, tolv);
+  if (oa.sample_points.size() != ob.sample_points.size() || oa.sample_normals.size() != ob.sample_normals.size()) {
+    add("object", "sample count", static_cast<long long>(oa.sample_points.size()),
+        static_cast<long long>(ob.sample_points.size()));
+  } else {
+    for (std::size_t i = 0; i < oa.sample_points.size(); ++i) {
+      seq("object", "sample " + std::to_string(i) + " point", oa.sample_points[i], ob.sample_points[i], tolv);
+      seq("object", "sample " + std::to_string(i) + " normal", oa.sample_normals[i], ob.sample_normals[i], tolv);
     }
   }
-  if (!(a.object == b.object)) add("object", "object record", "differs", "differs");
+  if (a.hand.name != b.hand.name) add("hand", "name", a.hand.name, b.hand.name);
+  seq("hand", "tcp", a.hand.tcp, b.hand.tcp, tolv);
+  if (a.hand.proxy_spheres.size() != b.hand.proxy_spheres.size()) {
+    add("hand", "proxy sphere count", static_cast<long long>(a.hand.proxy_spheres.size()),
+        static_cast<long long>(b.hand.proxy_spheres.size()));
+  } else {
+    for (std::size_t i = 0; i < a.hand.proxy_spheres.size(); ++i)
+      seq("hand", "proxy sphere " + std::to_string(i), a.hand.proxy_spheres[i], b.hand.proxy_spheres[i], tolv);
+  }
   if (!opt.ignore_provenance) {
     std::map<std::string, std::string> pa(a.provenance.begin(), a.provenance.end()), pb(b.provenance.begin(), b.provenance.end());
     for (const auto& [k, v] : pa) {

@@ -4,10 +4,11 @@
 #include <filesystem>
 #include <sstream>
 
-#include "graspmap/io/object_io.hpp"
-
-#include "graspmap/hand/workspace.hpp"
 #include "graspmap/core/files.hpp"
+#include "graspmap/hand/workspace.hpp"
+#include "graspmap/io/object_io.hpp"
+#include "graspmap/map/map_file.hpp"
+#include "map_fixtures.hpp"
 #include "test_helpers.hpp"
 
 using graspmap::test::runTool;
@@ -336,6 +337,41 @@ TEST(Cli, ExportRowsMatchInfoCounts) {
   const auto color = runTool("export " + golden + " --ply " + dir.file("x.ply") + " --color blue");
   EXPECT_EQ(color.exit_code, 2);
   EXPECT_FALSE(std::filesystem::exists(dir.file("x.ply")));
+}
+
+// diff compares every stored field: a map that differs from the golden one only in a field the
+// old diff skipped (the hand's TCP, a pose's contacts) is "different" (exit 1). A file whose
+// checksums are valid but whose content is impossible (NaN epsilon) is an error (exit 2) for
+// diff and info, never "equal".
+TEST(Cli, DiffSeesEveryFieldAndImpossibleMapsAreErrors) {
+  TempDir dir;
+  const std::string golden = sourceDir() + "/maps/cylinder_study_coarse.gmap";
+  const graspmap::map::GraspMap m = graspmap::map::loadMap(golden);
+  ASSERT_GT(m.poses.size(), 0u);
+  graspmap::map::GraspMap tcp = m;
+  tcp.hand.tcp.x() += 1e-9;
+  graspmap::map::writeMap(tcp, dir.file("tcp.gmap"));
+  const auto d = runTool("diff " + golden + " " + dir.file("tcp.gmap") + " --json --tolerance-value 1e-10");
+  EXPECT_EQ(d.exit_code, 1) << d.out << d.err;
+  EXPECT_TRUE(has(d.out, "\"equal\": false"));
+  EXPECT_TRUE(has(d.out, "\"what\": \"hand\"")) << d.out;
+  graspmap::map::GraspMap contact = m;
+  contact.poses[0].contacts[0] =
+      (contact.poses[0].contacts[0] + 1) % static_cast<std::uint32_t>(m.object.sample_points.size());
+  graspmap::map::writeMap(contact, dir.file("contact.gmap"));
+  const auto c = runTool("diff " + golden + " " + dir.file("contact.gmap"));
+  EXPECT_EQ(c.exit_code, 1) << c.out << c.err;
+  EXPECT_TRUE(has(c.out, "\"what\": \"contacts\"")) << c.out;
+  const std::string bad =
+      dir.write("nan.gmap", graspmap::test::gmap::patched<float>(m, graspmap::test::gmap::kPoses, 28, std::nanf("")));
+  const auto info = runTool("info " + bad);
+  EXPECT_EQ(info.exit_code, 2);
+  EXPECT_TRUE(has(info.err, "nan.gmap: inconsistent map: pose 0 (voxel ")) << info.err;
+  EXPECT_TRUE(has(info.err, "epsilon = nan")) << info.err;
+  const auto nd = runTool("diff " + golden + " " + bad + " --json");
+  EXPECT_EQ(nd.exit_code, 2);
+  EXPECT_FALSE(has(nd.out, "\"equal\": true"));
+  EXPECT_TRUE(has(nd.err, "epsilon = nan")) << nd.err;
 }
 
 TEST(Cli, KilledGenerateResumesToTheSameMap) {

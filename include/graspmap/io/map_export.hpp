@@ -22,7 +22,9 @@ void writeVoxelsCsv(const map::GraspMap& m, const std::string& path);
 
 struct DiffOptions {
   double tolerance_epsilon = 1e-9;  ///< |epsilon_a - epsilon_b| allowed
-  double tolerance_value = 0.0;     ///< other float values (positions, q_goal, areas)
+  /// Every other stored float (orientations, positions, q_goal, areas, nearest distances, zone radii,
+  /// the object and hand records); the grid (origin, sigma), indices, counts and names are exact.
+  double tolerance_value = 0.0;
   bool ignore_provenance = false;   ///< otherwise only tool.version may differ
 };
 
@@ -32,6 +34,8 @@ struct DiffResult {
   json::Array details;  ///< the first 20 differences: what, where, a, b
 };
 
+/// Compares every field the maps store. A value differs unless |a - b| <= tolerance: NaN differs
+/// from everything, NaN included. Maps with different grid dimensions give that one difference.
 [[nodiscard]] DiffResult diffMaps(const map::GraspMap& a, const map::GraspMap& b, const DiffOptions& options);
 
 }  // namespace graspmap::io
