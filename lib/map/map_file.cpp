@@ -101,7 +101,7 @@ class Reader {
 
 std::size_t poseRecordSize(std::size_t fingers, std::size_t dofs) { return 4 * (4 + 3 + 1) + fingers * 12 + dofs * 4; }
 
-/// |‖x‖ − 1| allowed for the unit vectors and quaternions stored as f32 (a few hundred float ulps).
+/// |‖x‖ − 1| allowed for the unit vectors and quaternions stored as f32 (about 800 f32 ulps at 1).
 constexpr double kUnitTolerance = 1e-4;
 /// |‖g‖ − 1| allowed for the f64 gravity direction.
 constexpr double kGravityUnitTolerance = 1e-6;

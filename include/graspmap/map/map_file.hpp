@@ -62,7 +62,7 @@ struct GraspMap {
   std::vector<std::uint32_t> voxel_first, voxel_count;
   std::vector<PoseRecord> poses;
   std::vector<std::int32_t> nearest;      ///< per voxel: nearest valid voxel (itself when valid), -1
-  std::vector<float> nearest_distance;    ///< per voxel, m
+  std::vector<float> nearest_distance;    ///< per voxel, m (-1 with nearest -1)
   double zone_inscribed = 0.0;            ///< radius of the sphere inscribed in the map's bounding box
   double zone_circumscribed = 0.0;        ///< radius of the circumscribed sphere
   ObjectRecord object;
@@ -75,7 +75,10 @@ struct GraspMap {
   [[nodiscard]] std::uint32_t totalDofs() const;
   /// The TCP (end-effector point) of pose `i` in the object frame: position + R tcp.
   [[nodiscard]] Eigen::Vector3d poseTcp(std::size_t i) const;
-  /// Internal consistency (sizes, ranges, contiguity); throws InputError naming `source`.
+  /// Internal consistency (sizes, ranges, contiguity) and content that can exist (finite values,
+  /// unit quaternions and normals, epsilon > 0, zones, a nearest table that names the nearest valid
+  /// voxel: docs/map-format.md "Content checks"), in time linear in the map's size; throws
+  /// InputError naming `source` and the pose, voxel or field with its value.
   void validate(const std::string& source) const;
   bool operator==(const GraspMap& o) const;
 };
