@@ -1,11 +1,14 @@
 #include "graspmap/core/files.hpp"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
+#include <climits>
+#include <csignal>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +16,47 @@
 #include "graspmap/core/error.hpp"
 
 namespace graspmap {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string tempName(const std::string& path) { return path + ".tmp-" + std::to_string(::getpid()); }
+
+/// The directory a file is created in ("." for a bare name).
+std::string directoryOf(const std::string& path) {
+  const fs::path p(path);
+  return p.has_parent_path() ? p.parent_path().string() : std::string(".");
+}
+
+/// Throws "<path>: Is a directory" when path is one now.
+void refuseDirectory(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) throw InputError(path + ": " + std::strerror(EISDIR));
+}
+
+/// Creates `probe` with O_EXCL and removes it; returns 0 or the errno of the failure. A probe of this
+/// process's own PID left over (EEXIST) is removed and tried once more.
+int probeCreate(const std::string& probe) {
+  int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0 && errno == EEXIST && ::unlink(probe.c_str()) == 0) {
+    fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  }
+  if (fd < 0) return errno;
+  ::close(fd);
+  ::unlink(probe.c_str());
+  return 0;
+}
+
+void fsyncDirectory(const std::string& dir) {
+  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd >= 0) {
+    ::fsync(dfd);
+    ::close(dfd);
+  }
+}
+
+}  // namespace
 
 std::string extension(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
@@ -37,11 +81,17 @@ std::string readFile(const std::string& path, std::size_t max_bytes) {
   return bytes;
 }
 
-void writeFileAtomic(const std::string& path, const std::string& bytes) {
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
+AtomicFileSet::~AtomicFileSet() {
+  for (const auto& f : files_) ::unlink(f.temp.c_str());
+}
+
+void AtomicFileSet::add(const std::string& path, const std::string& bytes) {
+  if (path.empty()) throw InputError("'': empty output path");
+  for (const auto& f : files_)
+    if (sameOutputPath(f.path, path)) throw InputError(path + ": given twice as an output (same file as " + f.path + ")");
+  refuseDirectory(path);
+  removeStaleTemps(path);
+  const std::string tmp = tempName(path);
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw InputError(path + ": cannot create: " + std::strerror(errno));
   std::size_t done = 0;
@@ -56,21 +106,142 @@ void writeFileAtomic(const std::string& path, const std::string& bytes) {
     }
     done += static_cast<std::size_t>(n);
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+  if (::fsync(fd) != 0) {
+    const std::string why = std::strerror(errno);
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    throw InputError(path + ": cannot flush: " + why);
+  }
+  if (::close(fd) != 0) {
     const std::string why = std::strerror(errno);
     ::unlink(tmp.c_str());
     throw InputError(path + ": cannot flush: " + why);
   }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string why = std::strerror(errno);
-    ::unlink(tmp.c_str());
-    throw InputError(path + ": cannot rename into place: " + why);
+  files_.push_back({path, tmp});
+}
+
+void AtomicFileSet::commit() {
+  // A target that became a directory since add(): refused before anything is replaced.
+  for (const auto& f : files_) refuseDirectory(f.path);
+  std::string replaced;
+  for (std::size_t i = 0; i < files_.size(); ++i) {
+    if (::rename(files_[i].temp.c_str(), files_[i].path.c_str()) != 0) {
+      const std::string why = std::strerror(errno);
+      const std::string path = files_[i].path;
+      files_.erase(files_.begin(), files_.begin() + static_cast<std::ptrdiff_t>(i));  // the rest: removed by the destructor
+      throw InputError(path + ": cannot rename into place: " + why +
+                       (replaced.empty() ? "" : " (already replaced: " + replaced + ")"));
+    }
+    replaced += (replaced.empty() ? "" : ", ") + files_[i].path;
   }
-  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dfd >= 0) {
-    ::fsync(dfd);
-    ::close(dfd);
+  std::vector<std::string> dirs;
+  for (const auto& f : files_) {
+    const std::string d = directoryOf(f.path);
+    if (std::find(dirs.begin(), dirs.end(), d) == dirs.end()) dirs.push_back(d);
   }
+  files_.clear();
+  for (const auto& d : dirs) fsyncDirectory(d);
+}
+
+bool sameOutputPath(const std::string& a, const std::string& b) {
+  std::error_code ea, eb;
+  const fs::path pa = fs::weakly_canonical(fs::absolute(a, ea), ea), pb = fs::weakly_canonical(fs::absolute(b, eb), eb);
+  return ea || eb ? fs::path(a).lexically_normal() == fs::path(b).lexically_normal() : pa == pb;
+}
+
+void writeFileAtomic(const std::string& path, const std::string& bytes) {
+  AtomicFileSet set;
+  set.add(path, bytes);
+  set.commit();
+}
+
+void checkOutputFile(const std::string& path) {
+  if (path.empty()) throw InputError("'': empty output path");
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0) {
+    if (S_ISDIR(st.st_mode)) throw InputError(path + ": " + std::strerror(EISDIR));
+    if (!S_ISREG(st.st_mode)) throw InputError(path + ": not a regular file");
+  } else if (errno != ENOENT) {
+    throw InputError(path + ": " + std::strerror(errno));
+  }
+  if (const int err = probeCreate(tempName(path))) {
+    throw InputError(path + ": cannot create files in " + directoryOf(path) + ": " + std::strerror(err));
+  }
+}
+
+void prepareOutputDirectory(const std::string& dir) {
+  if (dir.empty()) throw InputError("'': empty output directory");
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw InputError(dir + ": cannot create the directory: " + ec.message());
+  if (!fs::is_directory(dir)) throw InputError(dir + ": " + std::strerror(ENOTDIR));
+  if (const int err = probeCreate((fs::path(dir) / (".graspmap-probe-" + std::to_string(::getpid()))).string())) {
+    throw InputError(dir + ": cannot create files in it: " + std::strerror(err));
+  }
+}
+
+std::size_t removeStaleTemps(const std::string& path) {
+  const fs::path target(path);
+  const std::string prefix = target.filename().string() + ".tmp-";
+  if (prefix.size() == 5) return 0;  // no file name
+  std::error_code ec;
+  fs::directory_iterator it(directoryOf(path), ec);
+  if (ec) return 0;
+  std::size_t removed = 0;
+  for (; it != fs::directory_iterator(); it.increment(ec)) {
+    if (ec) break;
+    const std::string name = it->path().filename().string();
+    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string digits = name.substr(prefix.size());
+    if (digits.size() > 10 || digits[0] == '0' || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    const long long pid = std::stoll(digits);
+    if (pid > INT_MAX || pid == ::getpid()) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // alive, or not ours to judge
+    std::error_code fe;
+    if (!it->is_regular_file(fe) || it->is_symlink(fe)) continue;
+    if (::unlink(it->path().c_str()) == 0) ++removed;
+  }
+  return removed;
+}
+
+OutputLock::OutputLock(const std::string& output) : path_(output + ".lock") {
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    const int fd = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0) throw InputError(path_ + ": cannot create the lock file: " + std::strerror(errno));
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      const int err = errno;
+      char buf[32] = {};
+      const ssize_t n = ::pread(fd, buf, sizeof buf - 1, 0);
+      ::close(fd);
+      std::string owner = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string();
+      owner.erase(std::find_if(owner.begin(), owner.end(), [](char c) { return c < '0' || c > '9'; }), owner.end());
+      if (err == EWOULDBLOCK) {
+        throw InputError(output + ": in use by another run (" + (owner.empty() ? "" : "pid " + owner + ", ") + "lock " +
+                         path_ + ")");
+      }
+      throw InputError(path_ + ": cannot lock: " + std::strerror(err));
+    }
+    // The previous owner may have removed the file between our open() and flock(): then the lock is
+    // on an unlinked file that nobody else will see; take the one at the path instead.
+    struct stat held {}, now {};
+    if (::fstat(fd, &held) == 0 && ::stat(path_.c_str(), &now) == 0 && held.st_dev == now.st_dev &&
+        held.st_ino == now.st_ino) {
+      const std::string pid = std::to_string(::getpid()) + "\n";
+      if (::ftruncate(fd, 0) != 0 || ::pwrite(fd, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size())) {
+        // The lock holds without the PID; only the message of a competing run is poorer.
+      }
+      fd_ = fd;
+      return;
+    }
+    ::close(fd);
+  }
+  throw InputError(path_ + ": cannot take the lock: the file keeps being replaced");
+}
+
+OutputLock::~OutputLock() {
+  if (fd_ < 0) return;
+  ::unlink(path_.c_str());  // still holding the lock: nobody else owns this file
+  ::close(fd_);
 }
 
 }  // namespace graspmap

@@ -1,0 +1,174 @@
+#include "graspmap/core/files.hpp"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "graspmap/core/error.hpp"
+#include "test_helpers.hpp"
+
+using graspmap::AtomicFileSet;
+using graspmap::InputError;
+using graspmap::OutputLock;
+using graspmap::readFile;
+using graspmap::test::TempDir;
+
+namespace {
+
+/// The names in `dir` that contain ".tmp-" (temporary files of atomic writes).
+std::vector<std::string> temps(const TempDir& dir) {
+  std::vector<std::string> out;
+  for (const auto& e : std::filesystem::directory_iterator(dir.path()))
+    if (e.path().filename().string().find(".tmp-") != std::string::npos) out.push_back(e.path().filename().string());
+  return out;
+}
+
+/// The PID of a process that has exited and been reaped (so no process has it, barring reuse).
+pid_t deadPid() {
+  const pid_t pid = ::fork();
+  if (pid == 0) ::_exit(0);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return pid;
+}
+
+}  // namespace
+
+TEST(AtomicFileSet, CommitReplacesEveryFile) {
+  TempDir dir;
+  const std::string a = dir.write("a.csv", "old a"), b = dir.file("b.csv");
+  AtomicFileSet set;
+  set.add(a, "new a");
+  set.add(b, "new b");
+  EXPECT_EQ(readFile(a), "old a");  // nothing replaced before commit()
+  EXPECT_FALSE(std::filesystem::exists(b));
+  EXPECT_EQ(temps(dir).size(), 2u);
+  set.commit();
+  EXPECT_EQ(readFile(a), "new a");
+  EXPECT_EQ(readFile(b), "new b");
+  EXPECT_TRUE(temps(dir).empty());
+}
+
+TEST(AtomicFileSet, ALaterFailureReplacesNothing) {
+  TempDir dir;
+  const std::string a = dir.write("a.csv", "old a"), fresh = dir.file("fresh.csv"), sub = dir.file("sub");
+  std::filesystem::create_directory(sub);
+  {
+    AtomicFileSet set;
+    set.add(a, "new a");
+    set.add(fresh, "new");
+    EXPECT_THROW_MSG(set.add(sub, "x"), InputError, "sub: Is a directory");
+  }  // destroyed without commit
+  EXPECT_EQ(readFile(a), "old a");
+  EXPECT_FALSE(std::filesystem::exists(fresh));
+  EXPECT_TRUE(temps(dir).empty());
+  // A target that becomes a directory between add() and commit(): refused before any rename.
+  const std::string late = dir.file("late.csv");
+  {
+    AtomicFileSet set;
+    set.add(a, "new a");
+    set.add(late, "late");
+    std::filesystem::create_directory(late);
+    EXPECT_THROW_MSG(set.commit(), InputError, "late.csv: Is a directory");
+  }
+  EXPECT_EQ(readFile(a), "old a");
+  EXPECT_TRUE(temps(dir).empty());
+}
+
+TEST(AtomicFileSet, RefusesOnePathTwice) {
+  TempDir dir;
+  AtomicFileSet set;
+  set.add(dir.file("x.csv"), "1");
+  EXPECT_THROW_MSG(set.add(dir.path().string() + "/./x.csv", "2"), InputError, "given twice as an output");
+}
+
+TEST(Files, CheckOutputFileRefusesWhatCannotBeWritten) {
+  TempDir dir;
+  std::filesystem::create_directory(dir.file("sub"));
+  EXPECT_THROW_MSG(graspmap::checkOutputFile(""), InputError, "'': empty output path");
+  EXPECT_THROW_MSG(graspmap::checkOutputFile(dir.file("sub")), InputError, "sub: Is a directory");
+  EXPECT_THROW_MSG(graspmap::checkOutputFile(dir.file("none/x.gmap")), InputError,
+                   "none/x.gmap: cannot create files in " + dir.file("none") + ": No such file or directory");
+  EXPECT_THROW_MSG(graspmap::checkOutputFile("/dev/null"), InputError, "/dev/null: not a regular file");
+  const std::string existing = dir.write("x.gmap", "previous");
+  graspmap::checkOutputFile(existing);
+  graspmap::checkOutputFile(dir.file("new.gmap"));
+  EXPECT_EQ(readFile(existing), "previous");  // the probe touches nothing
+  EXPECT_FALSE(std::filesystem::exists(dir.file("new.gmap")));
+  EXPECT_TRUE(temps(dir).empty());
+}
+
+TEST(Files, CheckOutputFileRefusesAReadOnlyDirectory) {
+  if (::geteuid() == 0) GTEST_SKIP() << "root ignores directory permissions";
+  TempDir dir;
+  const std::string ro = dir.file("ro");
+  std::filesystem::create_directory(ro);
+  ::chmod(ro.c_str(), 0555);
+  EXPECT_THROW_MSG(graspmap::checkOutputFile(ro + "/x.gmap"), InputError,
+                   "ro/x.gmap: cannot create files in " + ro + ": Permission denied");
+  EXPECT_THROW_MSG(graspmap::prepareOutputDirectory(ro), InputError, "ro: cannot create files in it: Permission denied");
+  ::chmod(ro.c_str(), 0755);
+}
+
+TEST(Files, PrepareOutputDirectory) {
+  TempDir dir;
+  graspmap::prepareOutputDirectory(dir.file("a/b"));
+  EXPECT_TRUE(std::filesystem::is_directory(dir.file("a/b")));
+  EXPECT_TRUE(std::filesystem::is_empty(dir.file("a/b")));  // the probe is gone
+  EXPECT_THROW_MSG(graspmap::prepareOutputDirectory(dir.write("f", "x")), InputError, "f: cannot create the directory");
+  EXPECT_THROW_MSG(graspmap::prepareOutputDirectory(""), InputError, "'': empty output directory");
+}
+
+TEST(Files, StaleTempFilesOfDeadProcessesAreRemoved) {
+  TempDir dir;
+  const std::string out = dir.file("m.gmap");
+  const std::string dead = std::to_string(deadPid());
+  const std::string alive = std::to_string(::getppid());  // the test runner's parent: alive
+  for (const std::string& name : {"m.gmap.tmp-" + dead, "m.gmap.tmp-" + alive, "m.gmap.tmp-0" + dead,
+                                  "m.gmap.tmp-" + dead + "x", "other.gmap.tmp-" + dead, "m.gmap.ckpt.tmp-" + dead}) {
+    (void)dir.write(name, "partial");
+  }
+  graspmap::writeFileAtomic(out, "map");
+  EXPECT_EQ(readFile(out), "map");
+  EXPECT_FALSE(std::filesystem::exists(dir.file("m.gmap.tmp-" + dead)));
+  for (const std::string& kept : {"m.gmap.tmp-" + alive, "m.gmap.tmp-0" + dead, "m.gmap.tmp-" + dead + "x",
+                                  "other.gmap.tmp-" + dead, "m.gmap.ckpt.tmp-" + dead}) {
+    EXPECT_TRUE(std::filesystem::exists(dir.file(kept))) << kept;  // not this file's, or not of a dead process
+  }
+  EXPECT_EQ(graspmap::removeStaleTemps(dir.file("m.gmap.ckpt")), 1u);
+  // A PID above any possible one (pid_max is at most 2^22) counts as dead too.
+  (void)dir.write("m.gmap.tmp-2147483000", "partial");
+  EXPECT_EQ(graspmap::removeStaleTemps(out), 1u);
+}
+
+TEST(Files, OutputLockIsExclusiveAndRemovedByItsOwner) {
+  TempDir dir;
+  const std::string out = dir.file("m.gmap");
+  {
+    const OutputLock lock(out);
+    EXPECT_EQ(readFile(out + ".lock"), std::to_string(::getpid()) + "\n");
+    // flock locks belong to open files: a second lock, even from this process, is refused.
+    EXPECT_THROW_MSG(OutputLock again(out), InputError,
+                     out + ": in use by another run (pid " + std::to_string(::getpid()) + ", lock " + out + ".lock)");
+  }
+  EXPECT_FALSE(std::filesystem::exists(out + ".lock"));
+  // A lock file left by a killed run is not locked: taken over, then removed.
+  (void)dir.write("m.gmap.lock", "12345\n");
+  { const OutputLock lock(out); }
+  EXPECT_FALSE(std::filesystem::exists(out + ".lock"));
+  // A lock held by someone else is left alone.
+  const int fd = ::open((out + ".lock").c_str(), O_RDWR | O_CREAT, 0644);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
+  EXPECT_THROW_MSG(OutputLock other(out), InputError, "in use by another run (lock ");
+  EXPECT_TRUE(std::filesystem::exists(out + ".lock"));
+  ::close(fd);
+}
