@@ -28,7 +28,7 @@ std::string fmt(const char* f, double v) {
 
 }  // namespace
 
-void writeMapPly(const map::GraspMap& m, ExportColor color, const std::string& path) {
+std::string mapPly(const map::GraspMap& m, ExportColor color) {
   struct V {
     Eigen::Vector3d c;
     double ricr, eps;
@@ -64,10 +64,10 @@ void writeMapPly(const map::GraspMap& m, ExportColor color, const std::string& p
                         static_cast<float>(v.eps)};
     out.append(reinterpret_cast<const char*>(q), sizeof q);
   }
-  writeFileAtomic(path, out);
+  return out;
 }
 
-void writePosesCsv(const map::GraspMap& m, const std::string& path) {
+std::string posesCsv(const map::GraspMap& m) {
   std::string out = "i,j,k,x,y,z,qw,qx,qy,qz,epsilon";
   for (const auto& f : m.fingers) out += ",ricr_" + f;
   for (const auto& f : m.fingers) out += ",area_" + f;
@@ -97,10 +97,10 @@ void writePosesCsv(const map::GraspMap& m, const std::string& path) {
       out += "\n";
     }
   }
-  writeFileAtomic(path, out);
+  return out;
 }
 
-void writeVoxelsCsv(const map::GraspMap& m, const std::string& path) {
+std::string voxelsCsv(const map::GraspMap& m) {
   std::string out = "i,j,k,valid,ni,nj,nk,distance\n";
   for (std::size_t v = 0; v < m.dims.size(); ++v) {
     const auto a = m.dims.ijk(v);
@@ -114,8 +114,16 @@ void writeVoxelsCsv(const map::GraspMap& m, const std::string& path) {
     }
     out += "\n";
   }
-  writeFileAtomic(path, out);
+  return out;
 }
+
+void writeMapPly(const map::GraspMap& m, ExportColor color, const std::string& path) {
+  writeFileAtomic(path, mapPly(m, color));
+}
+
+void writePosesCsv(const map::GraspMap& m, const std::string& path) { writeFileAtomic(path, posesCsv(m)); }
+
+void writeVoxelsCsv(const map::GraspMap& m, const std::string& path) { writeFileAtomic(path, voxelsCsv(m)); }
 
 DiffResult diffMaps(const map::GraspMap& a, const map::GraspMap& b, const DiffOptions& opt) {
   DiffResult r;

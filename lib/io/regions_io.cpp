@@ -8,8 +8,8 @@
 
 namespace graspmap::io {
 
-void writeRegionsCsv(const object::SurfaceSamples& samples, const std::vector<std::vector<std::uint32_t>>& regions,
-                     const std::vector<std::string>& names, const std::string& path) {
+std::string regionsCsv(const object::SurfaceSamples& samples, const std::vector<std::vector<std::uint32_t>>& regions,
+                       const std::vector<std::string>& names) {
   std::string out = "finger,x,y,z,nx,ny,nz\n";
   char buf[256];
   for (std::size_t f = 0; f < regions.size(); ++f) {
@@ -20,11 +20,10 @@ void writeRegionsCsv(const object::SurfaceSamples& samples, const std::vector<st
       out += (f < names.size() ? names[f] : std::to_string(f)) + buf;
     }
   }
-  writeFileAtomic(path, out);
+  return out;
 }
 
-void writeRegionsPly(const object::SurfaceSamples& samples, const std::vector<std::vector<std::uint32_t>>& regions,
-                     const std::string& path) {
+std::string regionsPly(const object::SurfaceSamples& samples, const std::vector<std::vector<std::uint32_t>>& regions) {
   static const std::array<std::array<unsigned char, 3>, 6> palette{
       {{230, 57, 70}, {29, 120, 200}, {46, 160, 67}, {240, 160, 20}, {140, 80, 200}, {20, 180, 180}}};
   std::vector<int> region(samples.size(), -1);
@@ -48,7 +47,17 @@ void writeRegionsPly(const object::SurfaceSamples& samples, const std::vector<st
     const std::int32_t r = region[i];
     out.append(reinterpret_cast<const char*>(&r), 4);
   }
-  writeFileAtomic(path, out);
+  return out;
+}
+
+void writeRegionsCsv(const object::SurfaceSamples& samples, const std::vector<std::vector<std::uint32_t>>& regions,
+                     const std::vector<std::string>& finger_names, const std::string& path) {
+  writeFileAtomic(path, regionsCsv(samples, regions, finger_names));
+}
+
+void writeRegionsPly(const object::SurfaceSamples& samples, const std::vector<std::vector<std::uint32_t>>& regions,
+                     const std::string& path) {
+  writeFileAtomic(path, regionsPly(samples, regions));
 }
 
 }  // namespace graspmap::io

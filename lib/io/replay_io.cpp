@@ -98,7 +98,7 @@ sim::ReplayScript parseReplayScript(const std::string& text, const std::string& 
   return s;
 }
 
-void writeTrajectoryCsv(const std::vector<sim::StepRecord>& trace, const std::string& path) {
+std::string trajectoryCsv(const std::vector<sim::StepRecord>& trace) {
   std::string out = "t,x,y,z,qw,qx,qy,qz,zone,alpha,vux,vuy,vuz,vrx,vry,vrz,target,lambda,wx,wy,wz,blocked\n";
   char buf[512];
   for (const auto& r : trace) {
@@ -108,11 +108,11 @@ void writeTrajectoryCsv(const std::vector<sim::StepRecord>& trace, const std::st
                   static_cast<long long>(r.target), r.lambda, r.wrist.x(), r.wrist.y(), r.wrist.z(), r.blocked ? 1 : 0);
     out += buf;
   }
-  writeFileAtomic(path, out);
+  return out;
 }
 
-void writeTrajectorySvg(const std::vector<sim::StepRecord>& trace, const Eigen::Vector3d& c,
-                        const fixture::FixtureConfig& z, const Eigen::Vector3d* target, const std::string& path) {
+std::string trajectorySvg(const std::vector<sim::StepRecord>& trace, const Eigen::Vector3d& c,
+                          const fixture::FixtureConfig& z, const Eigen::Vector3d* target) {
   const double W = 900, H = 420, pad = 40;
   std::string s = "<svg xmlns='http://www.w3.org/2000/svg' width='900' height='420' font-family='sans-serif' font-size='12'>\n"
                   "<rect width='900' height='420' fill='white'/>\n";
@@ -178,7 +178,16 @@ void writeTrajectorySvg(const std::vector<sim::StepRecord>& trace, const Eigen::
   }
   s += "</svg>\n";
   (void)H;
-  writeFileAtomic(path, s);
+  return s;
+}
+
+void writeTrajectoryCsv(const std::vector<sim::StepRecord>& trace, const std::string& path) {
+  writeFileAtomic(path, trajectoryCsv(trace));
+}
+
+void writeTrajectorySvg(const std::vector<sim::StepRecord>& trace, const Eigen::Vector3d& p_cm,
+                        const fixture::FixtureConfig& zones, const Eigen::Vector3d* target_tcp, const std::string& path) {
+  writeFileAtomic(path, trajectorySvg(trace, p_cm, zones, target_tcp));
 }
 
 }  // namespace graspmap::io

@@ -13,11 +13,17 @@ enum class ExportColor { Ricr, Epsilon };
 
 /// Valid voxel centres coloured by the best pose's total region size (ricr) or quality (epsilon):
 /// binary PLY with red/green/blue, `quality` (MeshLab) and `scalar_ricr`, `scalar_epsilon`
-/// (CloudCompare). Atomic write.
-void writeMapPly(const map::GraspMap& m, ExportColor color, const std::string& path);
+/// (CloudCompare).
+[[nodiscard]] std::string mapPly(const map::GraspMap& m, ExportColor color);
 /// `i,j,k,x,y,z,qw,qx,qy,qz,epsilon,ricr_<finger>...,area_<finger>...,q_<finger>_<n>...`, one line per pose.
-void writePosesCsv(const map::GraspMap& m, const std::string& path);
+[[nodiscard]] std::string posesCsv(const map::GraspMap& m);
 /// `i,j,k,valid,ni,nj,nk,distance`, one line per voxel (nearest valid voxel and its distance, m).
+[[nodiscard]] std::string voxelsCsv(const map::GraspMap& m);
+
+/// The same, each written atomically to `path` (writeFileAtomic). To write several files all or
+/// nothing, give the bytes to one AtomicFileSet instead.
+void writeMapPly(const map::GraspMap& m, ExportColor color, const std::string& path);
+void writePosesCsv(const map::GraspMap& m, const std::string& path);
 void writeVoxelsCsv(const map::GraspMap& m, const std::string& path);
 
 struct DiffOptions {

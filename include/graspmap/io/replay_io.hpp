@@ -14,10 +14,15 @@ namespace graspmap::io {
 /// Header `t,x,y,z,qw,qx,qy,qz,zone,alpha,vux,vuy,vuz,vrx,vry,vrz,target,lambda,wx,wy,wz,blocked`, one
 /// row per step: x,y,z the TCP, q the hand orientation, wx,wy,wz the hand base (wrist) position,
 /// blocked 1 when the step's motion was not taken (contact with the object).
-void writeTrajectoryCsv(const std::vector<sim::StepRecord>& trace, const std::string& path);
+[[nodiscard]] std::string trajectoryCsv(const std::vector<sim::StepRecord>& trace);
 
 /// Top view of the TCP path with the zones around p_cm and the target, alpha and the distance to
 /// p_cm over time.
+[[nodiscard]] std::string trajectorySvg(const std::vector<sim::StepRecord>& trace, const Eigen::Vector3d& p_cm,
+                                        const fixture::FixtureConfig& zones, const Eigen::Vector3d* target_tcp);
+
+/// The same, each written atomically to `path`.
+void writeTrajectoryCsv(const std::vector<sim::StepRecord>& trace, const std::string& path);
 void writeTrajectorySvg(const std::vector<sim::StepRecord>& trace, const Eigen::Vector3d& p_cm,
                         const fixture::FixtureConfig& zones, const Eigen::Vector3d* target_tcp, const std::string& path);
 
