@@ -95,10 +95,13 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
   std::mutex progress_mutex;
   tbb::enumerable_thread_specific<PoseEvaluator::ScratchPtr> scratch([&] { return evaluator.makeScratch(); });
 
+  auto stopping = [&control] { return control.stop != nullptr && control.stop->load(std::memory_order_relaxed); };
+  std::vector<char> finished(near.size(), 0);  // per near voxel: its poses are in per_voxel
   auto evaluate = [&](const tbb::blocked_range<std::size_t>& range) {
     PoseEvaluator::Scratch& sc = *scratch.local();
     std::array<std::size_t, kStatuses> local{};
     for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
+      if (stopping()) break;  // the voxels left are not started; the finished prefix is saved below
       if (!evaluator.prepareVoxel(sc, near[vi])) {
         local[static_cast<std::size_t>(PoseStatus::Unreachable)] += O;  // every orientation of the voxel
         ++c_unreach_voxel;
@@ -110,6 +113,7 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
           if (st == PoseStatus::Valid) per_voxel[vi].push_back(std::move(rec));
         }
       }
+      finished[vi] = 1;
       const std::size_t d = ++done;
       if (progress && progress_mutex.try_lock()) {
         progress(d, near.size());
@@ -162,15 +166,36 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
   }
   const std::size_t chunk = 256;
   auto last_ck = std::chrono::steady_clock::now();
+  std::size_t saved = start;  // near voxels [0, saved) are in the checkpoint file
+  auto checkpoint = [&](std::size_t upto) {
+    map::GraspMap ck = assemble(upto);
+    ck.provenance.emplace_back("checkpoint.done_near", std::to_string(upto));
+    map::writeMap(ck, control.checkpoint_path);
+    saved = upto;
+    last_ck = std::chrono::steady_clock::now();
+  };
   for (std::size_t b = start; b < near.size(); b += chunk) {
     const std::size_t e = std::min(near.size(), b + chunk);
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(b, e, 1), evaluate);
+    if (!stopping()) tbb::parallel_for(tbb::blocked_range<std::size_t>(b, e, 1), evaluate);
+    if (stopping()) {
+      // Asked to stop: keep the longest prefix of finished voxels (a few voxels past it, finished by
+      // other workers, are dropped) and say where it is.
+      std::size_t upto = b;
+      while (upto < e && finished[upto]) ++upto;
+      if (upto < near.size()) {
+        if (!control.checkpoint_path.empty() && upto > saved) checkpoint(upto);
+        const bool kept = !control.checkpoint_path.empty() && saved > 0;
+        throw Interrupted("interrupted after " + std::to_string(upto) + " of " + std::to_string(near.size()) +
+                              " voxels near the object; " +
+                              (kept ? "checkpoint " + control.checkpoint_path + " holds " + std::to_string(saved) +
+                                          ": the same command resumes from it"
+                                    : std::string("nothing saved")),
+                          upto, near.size(), kept ? control.checkpoint_path : std::string());
+      }
+    }
     if (!control.checkpoint_path.empty() && e < near.size() &&
         std::chrono::duration<double>(std::chrono::steady_clock::now() - last_ck).count() >= control.checkpoint_seconds) {
-      map::GraspMap ck = assemble(e);
-      ck.provenance.emplace_back("checkpoint.done_near", std::to_string(e));
-      map::writeMap(ck, control.checkpoint_path);
-      last_ck = std::chrono::steady_clock::now();
+      checkpoint(e);
     }
   }
 

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <filesystem>
 #include <iostream>
 
 #include "graspmap/core/error.hpp"
@@ -287,4 +289,54 @@ TEST(Generate, ReachableIcrHoldsOnlyContactsTheFingerCanTake) {
     }
   }
   EXPECT_GT(checked, 10u);
+}
+
+// A stop request (what the CLI's SIGINT/SIGTERM handler raises) ends the run within a voxel per
+// worker, saves the finished prefix to the checkpoint although its interval has not elapsed, and
+// throws Interrupted; the rerun resumes from it and gives the uninterrupted map, byte for byte.
+TEST(Generate, StopSavesTheCheckpointAndTheRerunGivesTheSameMap) {
+  test::TempDir dir;
+  std::atomic<bool> stop{false};
+  generate::RunControl rc;
+  rc.checkpoint_path = dir.file("m.gmap.ckpt");
+  rc.checkpoint_seconds = 1e9;  // no periodic checkpoint: only the stop writes one
+  rc.stop = &stop;
+  generate::GenerateOptions o = coarse(2);
+  o.sigma = 0.05;
+  o.orientations = 8;
+  generate::GenerateStats st;
+  const std::string uninterrupted = map::serializeMap(generate::generateMap(box(), test::dlrHand(), o, st));
+  const generate::Progress stop_after_40 = [&stop](std::size_t done, std::size_t) {
+    if (done >= 40) stop = true;
+  };
+  std::size_t done = 0;
+  try {
+    (void)generate::generateMap(box(), test::dlrHand(), o, st, stop_after_40, {}, rc);
+    ADD_FAILURE() << "the run was not stopped";
+  } catch (const Interrupted& e) {
+    done = e.done;
+    EXPECT_EQ(e.checkpoint, rc.checkpoint_path);
+    EXPECT_NE(std::string(e.what()).find("checkpoint " + rc.checkpoint_path + " holds"), std::string::npos) << e.what();
+  }
+  EXPECT_GE(done, 1u);
+  EXPECT_LT(done, 256u);  // stopped within the first chunk, not at its end
+  ASSERT_TRUE(std::filesystem::exists(rc.checkpoint_path));
+  bool recorded = false;
+  for (const auto& [k, v] : map::loadMap(rc.checkpoint_path).provenance)
+    recorded |= k == "checkpoint.done_near" && v == std::to_string(done);
+  EXPECT_TRUE(recorded) << "the checkpoint holds the prefix the exception reports";
+
+  stop = false;
+  generate::GenerateStats resumed;
+  const map::GraspMap m = generate::generateMap(box(), test::dlrHand(), o, resumed, {}, {}, rc);
+  EXPECT_EQ(map::serializeMap(m), uninterrupted);
+  EXPECT_EQ(resumed.poses_evaluated, (resumed.voxels_near - done) * static_cast<std::size_t>(o.orientations));
+  EXPECT_FALSE(std::filesystem::exists(rc.checkpoint_path));
+
+  // Without a checkpoint path nothing is saved, and the exception says so.
+  generate::RunControl bare;
+  bare.stop = &stop;
+  stop = true;
+  EXPECT_THROW_MSG((void)generate::generateMap(box(), test::dlrHand(), o, st, {}, {}, bare), Interrupted,
+                   "nothing saved");
 }

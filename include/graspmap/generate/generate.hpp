@@ -2,6 +2,7 @@
 /// Map generation (DESIGN.md section 3 steps 4-6): voxelised search of hand poses with
 /// force-closure precision grasps, their quality, reachable ICR sizes and q_goal.
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -80,6 +81,11 @@ struct RunControl {
   /// Test every surface sample for reachability at every pose instead of only those in the cells
   /// the rotated workspace touches (the oracle of that pruning: the maps are byte-identical).
   bool brute_candidates = false;
+  /// When set and it turns true (e.g. from a signal handler: lock-free, async-signal-safe), the run
+  /// stops within one voxel per worker, saves the longest finished prefix of voxels to the checkpoint
+  /// (when checkpoint_path is set) and throws Interrupted. A flag that turns true only after the last
+  /// voxel does not stop the run.
+  const std::atomic<bool>* stop = nullptr;
   void validate() const;
 };
 
