@@ -1,9 +1,11 @@
 // graspmap grasp quality | grasp icr
 #include <chrono>
 #include <cstdio>
+#include <optional>
 
 #include "common.hpp"
 #include "graspmap/core/error.hpp"
+#include "graspmap/core/files.hpp"
 #include "graspmap/grasp/quality.hpp"
 #include "graspmap/io/contacts_csv.hpp"
 #include "graspmap/grasp/icr.hpp"
@@ -108,8 +110,8 @@ struct IcrArgs {
   std::string fingers = "thumb,index,middle";
   double resolution = 0.003;
   bool json = false;
-  std::string regions_csv;
-  std::string ply;
+  std::optional<std::string> regions_csv;
+  std::optional<std::string> ply;
 };
 
 Eigen::Isometry3d parsePose(const std::string& text) {
@@ -140,6 +142,11 @@ int runIcr(const IcrArgs& a) {
   const grasp::IcrOptions iopt{a.quality_fraction, {a.mu, a.edges}};
   iopt.validate();
   if (a.hand.empty() != a.pose.empty()) throw InputError("--hand and --pose go together (reachable ICR)");
+  if (a.regions_csv) checkOutputFile(*a.regions_csv);
+  if (a.ply) checkOutputFile(*a.ply);
+  if (a.regions_csv && a.ply && sameOutputPath(*a.regions_csv, *a.ply)) {
+    throw InputError(*a.ply + ": given to both --regions-csv and --ply");
+  }
   object::ObjectOptions oopt;
   oopt.scale = a.scale;
   oopt.sampling.spacing = a.spacing;
@@ -187,8 +194,10 @@ int runIcr(const IcrArgs& a) {
   }
   const grasp::IcrResult r = grasp::computeIcr(problem, prototype, iopt, allowed.empty() ? nullptr : &allowed);
   if (!r.ok) throw InputError("no contact regions: " + r.failure);
-  if (!a.regions_csv.empty()) io::writeRegionsCsv(m.samples, r.regions, names, a.regions_csv);
-  if (!a.ply.empty()) io::writeRegionsPly(m.samples, r.regions, a.ply);
+  AtomicFileSet files;  // both or neither
+  if (a.regions_csv) files.add(*a.regions_csv, io::regionsCsv(m.samples, r.regions, names));
+  if (a.ply) files.add(*a.ply, io::regionsPly(m.samples, r.regions));
+  files.commit();
   json::Array regions;
   for (std::size_t i = 0; i < r.regions.size(); ++i) {
     regions.emplace_back(json::Object{{"finger", names[i]}, {"samples", r.regions[i].size()}, {"area", r.areas[i]}});

@@ -73,25 +73,27 @@ int runWorkspace(const HandArgs& a) {
   const hand::HandModel h = io::loadHandYaml(a.file);
   hand::WorkspaceOptions wopt;
   wopt.resolution = a.resolution;
-  std::error_code ec;
-  std::filesystem::create_directories(a.out_dir, ec);
-  if (ec || !std::filesystem::is_directory(a.out_dir)) {
-    throw InputError(a.out_dir + ": cannot create output directory" + (ec ? ": " + ec.message() : ""));
-  }
-  // Compute every finger first, then write: an error leaves no partial set behind.
-  std::vector<std::pair<std::string, std::string>> files;
+  wopt.validate();
+  prepareOutputDirectory(a.out_dir);
+  for (const auto& f : h.fingers) checkOutputFile((std::filesystem::path(a.out_dir) / (f.name + ".bt")).string());
+  // Every finger is computed and written to its temporary file, then all are renamed into place:
+  // an error leaves no partial set behind.
+  AtomicFileSet files;
+  std::vector<std::pair<std::string, std::size_t>> written;
   json::Array summary;
   for (const auto& f : h.fingers) {
     const hand::FingertipWorkspace ws = hand::computeWorkspace(f, wopt);
     const std::string path = (std::filesystem::path(a.out_dir) / (f.name + ".bt")).string();
-    files.emplace_back(path, ws.octreeBinary());
+    const std::string bytes = ws.octreeBinary();
+    files.add(path, bytes);
+    written.emplace_back(path, bytes.size());
     summary.emplace_back(json::Object{{"finger", f.name}, {"file", path}, {"voxels", ws.occupiedVoxels()}, {"volume", ws.volume()}});
   }
-  for (const auto& [path, bytes] : files) writeFileAtomic(path, bytes);
+  files.commit();
   if (a.json) {
     printJson(json::Object{{"hand", h.name}, {"resolution", a.resolution}, {"fingers", summary}});
   } else if (!globals().quiet) {
-    for (const auto& [path, bytes] : files) std::printf("wrote %s (%zu bytes)\n", path.c_str(), bytes.size());
+    for (const auto& [path, size] : written) std::printf("wrote %s (%zu bytes)\n", path.c_str(), size);
   }
   return kExitOk;
 }

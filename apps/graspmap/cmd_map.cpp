@@ -1,10 +1,14 @@
 // graspmap generate | info
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
+#include <memory>
 #include <optional>
 #include <sstream>
 
@@ -55,6 +59,88 @@ generate::RunControl parseShard(const std::string& text) {
 }
 
 
+// SIGINT and SIGTERM during generate and batch: the handler only raises the flag (lock-free, so
+// async-signal-safe); the generator sees it between voxels, saves its checkpoint and throws
+// Interrupted, and the command exits with 128 + the signal number.
+std::atomic<bool> g_stop{false};
+volatile std::sig_atomic_t g_signal = 0;
+static_assert(std::atomic<bool>::is_always_lock_free, "the stop flag is set from a signal handler");
+
+void onStopSignal(int sig) {
+  g_signal = sig;
+  g_stop.store(true, std::memory_order_relaxed);
+}
+
+/// Installs the handler for the object's lifetime. SA_RESETHAND: a second signal kills at once (the
+/// files stay sound: every write is atomic). A signal ignored at start (a background job of a
+/// script) stays ignored.
+class StopOnSignals {
+ public:
+  StopOnSignals() {
+    struct sigaction sa {};
+    sa.sa_handler = onStopSignal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESETHAND | SA_RESTART;
+    for (std::size_t i = 0; i < 2; ++i) {
+      struct sigaction old {};
+      installed_[i] = ::sigaction(kSignals[i], nullptr, &old) == 0 && old.sa_handler != SIG_IGN &&
+                      ::sigaction(kSignals[i], &sa, &old_[i]) == 0;
+    }
+  }
+  StopOnSignals(const StopOnSignals&) = delete;
+  StopOnSignals& operator=(const StopOnSignals&) = delete;
+  ~StopOnSignals() {
+    for (std::size_t i = 0; i < 2; ++i)
+      if (installed_[i]) ::sigaction(kSignals[i], &old_[i], nullptr);
+  }
+
+ private:
+  static constexpr int kSignals[2] = {SIGINT, SIGTERM};
+  struct sigaction old_[2] {};
+  bool installed_[2] = {false, false};
+};
+
+/// The message and exit code (128 + signal: 130 for SIGINT, 143 for SIGTERM) of an interrupted run.
+int reportInterrupted(const std::string& out, const Interrupted& e) {
+  const int sig = g_signal != 0 ? static_cast<int>(g_signal) : SIGINT;
+  const std::string name = sig == SIGTERM ? "SIGTERM" : sig == SIGINT ? "SIGINT" : "signal " + std::to_string(sig);
+  std::string msg = out + ": interrupted by " + name;
+  if (e.total == 0) {
+    msg += std::string(" ") + e.what();
+  } else {
+    msg += " after " + std::to_string(e.done) + " of " + std::to_string(e.total) + " voxels near the object";
+    msg += e.checkpoint.empty() ? "; nothing saved"
+                                : "; checkpoint " + e.checkpoint + " holds them: run the same command again to resume";
+  }
+  std::fflush(stdout);
+  std::fprintf(stderr, "error: %s\n", msg.c_str());
+  return 128 + sig;
+}
+
+/// Before any work: the map and its checkpoint (and their temporary files) can be created, and no
+/// other run writes this output (the lock, held until the job ends). Stale temporary files of
+/// killed runs are removed. Under MPI, rank 0 owns the map and the lock, every rank its checkpoint,
+/// and all ranks stop together when one of them cannot write.
+std::unique_ptr<OutputLock> takeOutputs(const std::string& out, const std::string& checkpoint) {
+  const Mpi& mpi = Mpi::instance();
+  std::unique_ptr<OutputLock> lock;
+  std::string error;
+  try {
+    if (mpi.rank() == 0) checkOutputFile(out);
+    checkOutputFile(checkpoint);
+    if (mpi.rank() == 0) lock = std::make_unique<OutputLock>(out);
+  } catch (const InputError& e) {
+    error = e.what();
+  }
+  if (!mpi.allTrue(error.empty())) {
+    if (!error.empty()) throw InputError(error);
+    throw InputError("rank " + std::to_string(mpi.rank()) + ": stopped: another rank cannot write its output (see its message)");
+  }
+  if (mpi.rank() == 0) removeStaleTemps(out);
+  removeStaleTemps(checkpoint);
+  return lock;
+}
+
 /// One generate job; returns its JSON summary. `skip_complete`: when the output already holds a
 /// complete map of the same inputs, nothing is generated and the summary says "skipped".
 json::Object generateJob(const GenerateArgs& a, bool show_progress, bool skip_complete) {
@@ -84,11 +170,8 @@ json::Object generateJob(const GenerateArgs& a, bool show_progress, bool skip_co
   if (a.nearest != "edt" && a.nearest != "brute") throw InputError("--nearest = '" + a.nearest + "': must be edt or brute");
   rc.nearest_brute = a.nearest == "brute";
   rc.validate();
-  // Check the output location before the long run.
-  const std::filesystem::path out(a.out);
-  if (out.has_parent_path() && !std::filesystem::is_directory(out.parent_path())) {
-    throw InputError(a.out + ": the output directory does not exist");
-  }
+  rc.stop = &g_stop;
+  const std::unique_ptr<OutputLock> lock = takeOutputs(a.out, rc.checkpoint_path);
   const std::string object_bytes = readFile(a.object);
   const std::string hand_bytes = readFile(a.hand, 16 << 20);
   const hand::HandModel hand = io::parseHandYaml(hand_bytes, a.hand);
@@ -184,7 +267,14 @@ json::Object generateJob(const GenerateArgs& a, bool show_progress, bool skip_co
 
 int runGenerate(const GenerateArgs& a) {
   const bool tty = !globals().quiet && !a.json && ::isatty(2);
-  const json::Object summary = generateJob(a, tty, false);
+  const StopOnSignals signals;
+  json::Object summary;
+  try {
+    summary = generateJob(a, tty, false);
+  } catch (const Interrupted& e) {
+    if (tty) std::fputc('\n', stderr);  // end the progress line
+    return reportInterrupted(a.out, e);
+  }
   if (Mpi::instance().rank() != 0) return kExitOk;
   if (a.json) {
     printJson(summary);
@@ -200,19 +290,26 @@ struct BatchArgs {
   bool json = false;
 };
 
+/// One manifest entry, parsed before any work is done.
+struct BatchEntry {
+  int index = 0;       ///< entry number (the shards split by it)
+  int line = 0;        ///< line in the manifest
+  std::string where;   ///< MANIFEST:LINE
+  std::string object;  ///< as written in the manifest
+  GenerateArgs args;
+  std::string error;  ///< a bad per-object option: this entry fails, the others go on
+};
+
 /// Manifest: one object per line, then optional per-object options (--scale, --sigma,
-/// --orientations, --mu, --fingers); '#' starts a comment; relative paths are relative to the
-/// manifest's directory.
-int runBatch(const BatchArgs& b) {
-  const generate::RunControl sel = parseShard(b.shard);
+/// --orientations, --mu, --fingers, --name); '#' starts a comment; relative paths are relative to
+/// the manifest's directory. The map of an entry is DIR/<name>.gmap, name = --name or the file stem.
+std::vector<BatchEntry> parseManifest(const BatchArgs& b) {
   const std::string text = readFile(b.manifest, 16 << 20);
-  std::filesystem::create_directories(b.out_dir);
-  if (!std::filesystem::is_directory(b.out_dir)) throw InputError(b.out_dir + ": cannot create the output directory");
   const std::filesystem::path base = std::filesystem::path(b.manifest).parent_path();
   std::istringstream in(text);
   std::string line;
-  int lineno = 0, entry = -1;
-  json::Array done, skipped, failed;
+  int lineno = 0;
+  std::vector<BatchEntry> entries;
   while (std::getline(in, line)) {
     ++lineno;
     if (const auto h = line.find('#'); h != std::string::npos) line.erase(h);
@@ -220,26 +317,28 @@ int runBatch(const BatchArgs& b) {
     std::vector<std::string> words;
     for (std::string w; ls >> w;) words.push_back(w);
     if (words.empty()) continue;
-    ++entry;
-    if (entry % sel.shard_count != sel.shard_index) continue;
-    const std::string where = b.manifest + ":" + std::to_string(lineno);
-    GenerateArgs g;
+    BatchEntry entry;
+    entry.index = static_cast<int>(entries.size());
+    entry.line = lineno;
+    entry.where = b.manifest + ":" + std::to_string(lineno);
+    entry.object = words[0];
+    GenerateArgs& g = entry.args;
     std::filesystem::path obj(words[0]);
     if (obj.is_relative()) obj = base / obj;
     g.object = obj.string();
     g.hand = b.hand;
     g.config = b.config;
-    g.out = (std::filesystem::path(b.out_dir) / (obj.stem().string() + ".gmap")).string();
+    std::string name = obj.stem().string();
     try {
       for (std::size_t k = 1; k < words.size(); ++k) {
         const std::string& opt = words[k];
-        if (k + 1 >= words.size()) throw InputError(where + ": option " + opt + " needs a value");
+        if (k + 1 >= words.size()) throw InputError(entry.where + ": option " + opt + " needs a value");
         const std::string& val = words[++k];
         auto number = [&]() {
           try {
             return std::stod(val);
           } catch (const std::exception&) {
-            throw InputError(where + ": " + opt + " = '" + val + "' is not a number");
+            throw InputError(entry.where + ": " + opt + " = '" + val + "' is not a number");
           }
         };
         if (opt == "--scale") g.scale = number();
@@ -247,17 +346,92 @@ int runBatch(const BatchArgs& b) {
         else if (opt == "--mu") g.mu = number();
         else if (opt == "--orientations") g.orientations = static_cast<int>(number());
         else if (opt == "--fingers") g.fingers = val;
-        else throw InputError(where + ": unknown per-object option '" + opt + "' (--scale, --sigma, --orientations, --mu, --fingers)");
+        else if (opt == "--name") {
+          if (val == "." || val == ".." || val.find('/') != std::string::npos) {
+            throw InputError(entry.where + ": --name = '" + val + "': must be a file name without '/'");
+          }
+          name = val;
+        } else {
+          throw InputError(entry.where + ": unknown per-object option '" + opt +
+                           "' (--scale, --sigma, --orientations, --mu, --fingers, --name)");
+        }
       }
+    } catch (const InputError& e) {
+      entry.error = e.what();
+    }
+    g.out = (std::filesystem::path(b.out_dir) / (name + ".gmap")).string();
+    entries.push_back(std::move(entry));
+  }
+  return entries;
+}
+
+/// Refuses a manifest where two entries write the same map (one would be lost and every rerun would
+/// regenerate both), naming both entries; over the whole manifest, whatever the shard.
+void refuseOutputCollisions(const std::vector<BatchEntry>& entries) {
+  std::map<std::string, const BatchEntry*> by_output;
+  const BatchEntry* first = nullptr;
+  const BatchEntry* second = nullptr;
+  std::size_t collisions = 0;
+  for (const auto& e : entries) {
+    const auto [it, fresh] = by_output.emplace(e.args.out, &e);
+    if (fresh) continue;
+    if (collisions++ == 0) {
+      first = it->second;
+      second = &e;
+    }
+  }
+  if (collisions == 0) return;
+  throw InputError(second->where + ": " + second->object + " writes " + second->args.out + ", as does " + first->where +
+                   " (" + first->object + "); give one of them --name NAME" +
+                   (collisions > 1 ? " (" + std::to_string(collisions - 1) + " more collisions)" : ""));
+}
+
+int runBatch(const BatchArgs& b) {
+  const generate::RunControl sel = parseShard(b.shard);
+  const StopOnSignals signals;
+  // Everything that can be refused is refused before the first map is started.
+  const std::vector<BatchEntry> entries = parseManifest(b);
+  refuseOutputCollisions(entries);
+  prepareOutputDirectory(b.out_dir);
+  const std::string summary_name = b.shard.empty() ? "batch-summary.json"
+                                                   : "batch-summary-" + std::to_string(sel.shard_index) + "-of-" +
+                                                         std::to_string(sel.shard_count) + ".json";
+  const std::string summary_path = (std::filesystem::path(b.out_dir) / summary_name).string();
+  checkOutputFile(summary_path);
+  std::vector<const BatchEntry*> mine;
+  for (const auto& e : entries) {
+    if (e.index % sel.shard_count != sel.shard_index) continue;
+    mine.push_back(&e);
+    if (!e.error.empty()) continue;
+    try {
+      checkOutputFile(e.args.out);
+      checkOutputFile(e.args.out + ".ckpt");
+    } catch (const InputError& err) {
+      throw InputError(e.where + ": " + err.what());
+    }
+  }
+  json::Array done, skipped, failed;
+  for (const BatchEntry* e : mine) {
+    const GenerateArgs& g = e->args;
+    try {
+      if (g_stop.load()) {
+        throw Interrupted("before " + g.object + ": the maps written so far are complete; run the same command again to go on",
+                          0, 0, "");
+      }
+      if (!e->error.empty()) throw InputError(e->error);
       json::Object r = generateJob(g, false, true);
       bool was_skipped = false;
       for (const auto& [key, value] : r) was_skipped |= key == "status" && value.dump(-1) == "\"skipped\"";
       r.emplace_back("object", g.object);
       (was_skipped ? skipped : done).emplace_back(r);
       if (!globals().quiet && !b.json) std::fprintf(stderr, "%s %s\n", was_skipped ? "skipped" : "done   ", g.object.c_str());
-    } catch (const std::exception& e) {
-      failed.emplace_back(json::Object{{"object", g.object}, {"line", lineno}, {"error", e.what()}});
-      if (!globals().quiet && !b.json) std::fprintf(stderr, "failed  %s: %s\n", g.object.c_str(), e.what());
+    } catch (const Interrupted& i) {
+      // Stop the whole batch: the maps done so far are complete, this one has its checkpoint, a
+      // rerun of the same command skips the first and resumes the second. No summary is written.
+      return reportInterrupted(i.total > 0 ? g.out : b.out_dir, i);
+    } catch (const std::exception& err) {
+      failed.emplace_back(json::Object{{"object", g.object}, {"line", e->line}, {"error", err.what()}});
+      if (!globals().quiet && !b.json) std::fprintf(stderr, "failed  %s: %s\n", g.object.c_str(), err.what());
     }
   }
   const json::Value summary = json::Object{{"manifest", b.manifest},
@@ -265,8 +439,7 @@ int runBatch(const BatchArgs& b) {
                                            {"done", done},
                                            {"skipped", skipped},
                                            {"failed", failed}};
-  const std::string name = b.shard.empty() ? "batch-summary.json" : "batch-summary-" + std::to_string(sel.shard_index) + "-of-" + std::to_string(sel.shard_count) + ".json";
-  writeFileAtomic((std::filesystem::path(b.out_dir) / name).string(), summary.dump(2) + "\n");
+  writeFileAtomic(summary_path, summary.dump(2) + "\n");
   if (b.json) printJson(summary);
   return failed.empty() ? kExitOk : kExitError;
 }
@@ -350,18 +523,33 @@ int runInfo(const InfoArgs& a) {
 }
 
 struct ExportArgs {
-  std::string file, ply, color = "ricr", poses_csv, voxels_csv;
+  std::string file, color = "ricr";
+  std::optional<std::string> ply, poses_csv, voxels_csv;
 };
 
+/// All or nothing: every output is checked before the map is loaded, written to its temporary file,
+/// and only when all are complete renamed into place (AtomicFileSet).
 int runExport(const ExportArgs& a) {
   if (a.color != "ricr" && a.color != "epsilon") throw InputError("--color = '" + a.color + "': must be ricr or epsilon");
-  if (a.ply.empty() && a.poses_csv.empty() && a.voxels_csv.empty()) {
-    throw InputError("nothing to export: give --ply, --poses-csv and/or --voxels-csv");
+  std::vector<std::pair<std::string, std::string>> outputs;  // option, path
+  if (a.ply) outputs.emplace_back("--ply", *a.ply);
+  if (a.poses_csv) outputs.emplace_back("--poses-csv", *a.poses_csv);
+  if (a.voxels_csv) outputs.emplace_back("--voxels-csv", *a.voxels_csv);
+  if (outputs.empty()) throw InputError("nothing to export: give --ply, --poses-csv and/or --voxels-csv");
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    checkOutputFile(outputs[i].second);
+    for (std::size_t j = 0; j < i; ++j) {
+      if (sameOutputPath(outputs[i].second, outputs[j].second)) {
+        throw InputError(outputs[i].second + ": given to both " + outputs[j].first + " and " + outputs[i].first);
+      }
+    }
   }
   const map::GraspMap m = map::loadMap(a.file);
-  if (!a.ply.empty()) io::writeMapPly(m, a.color == "ricr" ? io::ExportColor::Ricr : io::ExportColor::Epsilon, a.ply);
-  if (!a.poses_csv.empty()) io::writePosesCsv(m, a.poses_csv);
-  if (!a.voxels_csv.empty()) io::writeVoxelsCsv(m, a.voxels_csv);
+  AtomicFileSet files;
+  if (a.ply) files.add(*a.ply, io::mapPly(m, a.color == "ricr" ? io::ExportColor::Ricr : io::ExportColor::Epsilon));
+  if (a.poses_csv) files.add(*a.poses_csv, io::posesCsv(m));
+  if (a.voxels_csv) files.add(*a.voxels_csv, io::voxelsCsv(m));
+  files.commit();
   if (!globals().quiet) {
     std::printf("exported %s: %zu valid voxels, %zu poses, %zu voxels\n", a.file.c_str(), m.validVoxels(), m.poses.size(),
                 m.dims.size());
@@ -397,6 +585,7 @@ struct MergeArgs {
 };
 
 int runMerge(const MergeArgs& a) {
+  checkOutputFile(a.out);
   std::vector<map::GraspMap> shards;
   for (const auto& f : a.shards) shards.push_back(map::loadMap(f));
   const map::GraspMap m = generate::mergeShards(shards, a.shards);

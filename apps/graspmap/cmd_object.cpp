@@ -4,6 +4,7 @@
 
 #include "common.hpp"
 #include "graspmap/core/error.hpp"
+#include "graspmap/core/files.hpp"
 #include "graspmap/io/object_io.hpp"
 
 namespace graspmap::app {
@@ -98,6 +99,7 @@ struct PrimitiveArgs {
 };
 
 int runPrimitive(const PrimitiveArgs& a) {
+  checkOutputFile(a.out);
   object::TriangleMesh mesh;
   if (a.shape == "box") {
     const Eigen::Vector3d s = parseVec3(a.size, "--size");

@@ -56,19 +56,23 @@ int runReplay(const ReplayArgs& a) {
   cfg.mapping = s.mapping;
   cfg.time_limit = s.time_limit;
   cfg.fixture = zonesFor(m, s.d1, s.d2, s.d3);
-  std::filesystem::create_directories(a.out);
-  if (!std::filesystem::is_directory(a.out)) throw InputError(a.out + ": cannot create the output directory");
+  const std::filesystem::path dir(a.out);
+  const std::string csv_path = (dir / "trajectory.csv").string(), svg_path = (dir / "trajectory.svg").string(),
+                    metrics_path = (dir / "metrics.json").string();
+  prepareOutputDirectory(a.out);
+  for (const auto& p : {csv_path, svg_path, metrics_path}) checkOutputFile(p);
   const sim::Operator op = s.op ? sim::makeOperator(*s.op, m.object.center_of_mass) : sim::scriptedOperator(s);
   std::vector<sim::StepRecord> trace;
   const sim::Metrics r = sim::simulate(m, cfg, s.start_position, s.start_orientation, op, &trace);
-  const std::filesystem::path dir(a.out);
-  io::writeTrajectoryCsv(trace, (dir / "trajectory.csv").string());
+  AtomicFileSet files;  // the three files together or none
+  files.add(csv_path, io::trajectoryCsv(trace));
   Eigen::Vector3d target;
   const bool has_target = r.target_pose >= 0;
   if (has_target) target = m.poseTcp(static_cast<std::size_t>(r.target_pose));  // the SVG shows TCPs
-  io::writeTrajectorySvg(trace, m.object.center_of_mass, cfg.fixture, has_target ? &target : nullptr, (dir / "trajectory.svg").string());
+  files.add(svg_path, io::trajectorySvg(trace, m.object.center_of_mass, cfg.fixture, has_target ? &target : nullptr));
   const json::Value mj = metricsJson(r);
-  writeFileAtomic((dir / "metrics.json").string(), mj.dump(2) + "\n");
+  files.add(metrics_path, mj.dump(2) + "\n");
+  files.commit();
   if (a.json) {
     printJson(mj);
   } else if (!globals().quiet) {
@@ -80,7 +84,8 @@ int runReplay(const ReplayArgs& a) {
 }
 
 struct StudyArgs {
-  std::string map, out;
+  std::string map;
+  std::optional<std::string> out;
   int participants = 18;
   int repetitions = 4;
   std::uint64_t seed = 1;
@@ -110,6 +115,13 @@ double sd(const std::vector<double>& v) {
 int runStudy(const StudyArgs& a) {
   if (a.participants < 1 || a.participants > 1000) throw InputError("--participants = " + std::to_string(a.participants) + ": must be in [1, 1000]");
   if (a.repetitions < 1 || a.repetitions > 100) throw InputError("--repetitions = " + std::to_string(a.repetitions) + ": must be in [1, 100]");
+  const std::string csv_path = (std::filesystem::path(a.out.value_or("")) / "study.csv").string(),
+                    json_path = (std::filesystem::path(a.out.value_or("")) / "study.json").string();
+  if (a.out) {
+    prepareOutputDirectory(*a.out);
+    checkOutputFile(csv_path);
+    checkOutputFile(json_path);
+  }
   const map::GraspMap m = map::loadMap(a.map);
   const Eigen::Vector3d c = m.object.center_of_mass;
   const sim::HandObjectCollision collision(m, sim::SimConfig{}.collision_tolerance);  // shared by all trials
@@ -223,10 +235,11 @@ int runStudy(const StudyArgs& a) {
   }
   const json::Value summary = json::Object{{"map", a.map}, {"participants", a.participants}, {"repetitions", a.repetitions},
                                            {"seed", static_cast<long long>(a.seed)}, {"rows", rows}};
-  if (!a.out.empty()) {
-    std::filesystem::create_directories(a.out);
-    writeFileAtomic((std::filesystem::path(a.out) / "study.csv").string(), csv);
-    writeFileAtomic((std::filesystem::path(a.out) / "study.json").string(), summary.dump(2) + "\n");
+  if (a.out) {
+    AtomicFileSet files;  // both or neither
+    files.add(csv_path, csv);
+    files.add(json_path, summary.dump(2) + "\n");
+    files.commit();
   }
   if (a.json) printJson(summary);
   return kExitOk;

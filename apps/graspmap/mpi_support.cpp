@@ -74,4 +74,15 @@ std::size_t Mpi::sum(std::size_t value) const {
 #endif
 }
 
+bool Mpi::allTrue(bool ok) const {
+  if (size_ == 1) return ok;
+#ifdef GRASPMAP_HAVE_MPI
+  int v = ok ? 1 : 0, all = 0;
+  MPI_Allreduce(&v, &all, 1, MPI_INT, MPI_LAND, MPI_COMM_WORLD);
+  return all != 0;
+#else
+  return ok;
+#endif
+}
+
 }  // namespace graspmap::app

@@ -18,6 +18,8 @@ class Mpi {
   /// Rank 0 receives every rank's bytes in rank order; the other ranks get an empty vector.
   [[nodiscard]] std::vector<std::string> gather(const std::string& bytes) const;
   [[nodiscard]] std::size_t sum(std::size_t value) const;
+  /// True on every rank when `ok` is true on every rank; a collective: every rank calls it.
+  [[nodiscard]] bool allTrue(bool ok) const;
 
  private:
   int rank_ = 0;

@@ -1,8 +1,19 @@
 // End-to-end tests of the graspmap tool: exit codes, messages, JSON keys, files written.
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <filesystem>
+#include <functional>
 #include <sstream>
+#include <thread>
+#include <vector>
 
 #include "graspmap/io/object_io.hpp"
 
@@ -16,6 +27,71 @@ using graspmap::test::TempDir;
 
 namespace {
 bool has(const std::string& hay, const std::string& needle) { return hay.find(needle) != std::string::npos; }
+
+/// Starts the tool with `args` (split at spaces: the tests' paths have none), stdout and stderr to
+/// the given files, without a shell (a shell's background job would ignore SIGINT); returns its PID.
+pid_t startTool(const std::string& args, const std::string& out, const std::string& err) {
+  std::vector<std::string> words{GRASPMAP_BIN};
+  std::istringstream in(args);
+  for (std::string w; in >> w;) words.push_back(w);
+  std::vector<char*> argv;
+  for (auto& w : words) argv.push_back(w.data());
+  argv.push_back(nullptr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int o = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int e = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(o, 1);
+    ::dup2(e, 2);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+/// Reaps the child: its exit code, or -1 when a signal killed it.
+int waitTool(pid_t pid) {
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+/// Polls `ready` until it holds (true) or the child has exited (false; the child is not reaped).
+bool waitFor(pid_t pid, const std::function<bool()>& ready) {
+  const auto t0 = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - t0 < std::chrono::minutes(5)) {
+    if (ready()) return true;
+    siginfo_t info{};
+    if (::waitid(P_PID, static_cast<id_t>(pid), &info, WEXITED | WNOHANG | WNOWAIT) == 0 && info.si_pid == pid) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return false;
+}
+
+/// The PID of a process that has exited and been reaped: no process has it (barring reuse).
+pid_t deadPid() {
+  const pid_t pid = ::fork();
+  if (pid == 0) ::_exit(0);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return pid;
+}
+
+/// Names in `dir` of temporary files (".tmp-") and probes.
+std::vector<std::string> leftovers(const TempDir& dir) {
+  std::vector<std::string> out;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir.path())) {
+    const std::string name = e.path().filename().string();
+    if (has(name, ".tmp-") || has(name, "probe")) out.push_back(name);
+  }
+  return out;
+}
+
+std::string joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += x + " ";
+  return s;
+}
 }  // namespace
 
 TEST(Cli, ObjectInfoJsonOnBundledMug) {
@@ -255,7 +331,8 @@ TEST(Cli, GenerateErrorsWriteNothing) {
   }
   const auto nodir = runTool("generate --object " + obj + " --hand " + hand + " -o " + dir.file("no/such/m.gmap"));
   EXPECT_EQ(nodir.exit_code, 2);
-  EXPECT_TRUE(has(nodir.err, "output directory does not exist"));
+  EXPECT_TRUE(has(nodir.err, "no/such/m.gmap: cannot create files in " + dir.file("no/such") + ": No such file or directory"))
+      << nodir.err;
   const auto missing = runTool("generate --object " + dir.file("none.ply") + " --hand " + hand + " -o " + dir.file("m.gmap"));
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_TRUE(has(missing.err, "none.ply: No such file"));
@@ -389,7 +466,7 @@ TEST(Cli, BatchDoesSkipsAndSurvivesFailures) {
   std::filesystem::copy_file(sourceDir() + "/meshes/cylinder_study.obj", dir.file("cyl.obj"));
   const std::string manifest = dir.write("objects.txt",
                                          "# objects\nbox_60mm.obj --sigma 0.03 --orientations 24\nmissing.obj\n"
-                                         "cyl.obj --sigma 0.03 --orientations 16   # comment\ncyl.obj --colour red\n");
+                                         "cyl.obj --sigma 0.03 --orientations 16   # comment\nother.obj --colour red\n");
   const std::string common = "batch --manifest " + manifest + " --hand " + sourceDir() + "/config/hands/dlr_hit_ii.yaml --config " +
                              sourceDir() + "/config/generate.yaml -o " + dir.file("maps") + " --json";
   const auto first = runTool(common);
@@ -519,4 +596,250 @@ TEST(Cli, StudyIsDeterministicForASeed) {
   const auto nomap = runTool("study --map " + dir.file("none.gmap"));
   EXPECT_EQ(nomap.exit_code, 2);
   EXPECT_TRUE(has(nomap.err, "none.gmap: No such file"));
+}
+
+// Issue 15: data lost without an error.
+
+// Two entries whose files share a stem would write one map (one lost, both regenerated on every
+// rerun): refused before any work, naming both entries; --name gives each its own map.
+TEST(Cli, BatchRefusesTwoEntriesWritingOneMap) {
+  TempDir dir;
+  for (const char* sub : {"a", "b"}) {
+    std::filesystem::create_directory(dir.file(sub));
+    std::filesystem::copy_file(sourceDir() + "/meshes/box_60mm.obj", dir.file(std::string(sub) + "/box.obj"));
+  }
+  const std::string hand = sourceDir() + "/config/hands/dlr_hit_ii.yaml";
+  const std::string manifest = dir.write("m.txt", "# one stem twice\na/box.obj --sigma 0.05 --orientations 2\n"
+                                                  "b/box.obj --sigma 0.05 --orientations 2\n");
+  for (const std::string shard : {"", " --shard 1/2"}) {  // also when this shard holds only one of them
+    const auto r = runTool("batch --manifest " + manifest + " --hand " + hand + " -o " + dir.file("maps") + shard);
+    EXPECT_EQ(r.exit_code, 2) << shard;
+    EXPECT_EQ(r.err, "error: " + manifest + ":3: b/box.obj writes " + dir.file("maps/box.gmap") + ", as does " + manifest +
+                         ":2 (a/box.obj); give one of them --name NAME\n");
+    EXPECT_FALSE(std::filesystem::exists(dir.file("maps"))) << "refused before anything was written";
+  }
+  const std::string named = dir.write("n.txt", "a/box.obj --sigma 0.05 --orientations 2 --name box_a\n"
+                                               "b/box.obj --name box_b --sigma 0.05 --orientations 2\n"
+                                               "a/box.obj --name ../x\n");
+  const auto r = runTool("batch --manifest " + named + " --hand " + hand + " -q -o " + dir.file("maps") + " --json");
+  EXPECT_EQ(r.exit_code, 2);  // the third entry's bad name
+  EXPECT_TRUE(has(r.out, named + ":3: --name = '../x': must be a file name without '/'")) << r.out;
+  ASSERT_TRUE(std::filesystem::exists(dir.file("maps/box_a.gmap")));
+  ASSERT_TRUE(std::filesystem::exists(dir.file("maps/box_b.gmap")));
+  // Same object bytes, file name and parameters: the same map.
+  EXPECT_TRUE(graspmap::readFile(dir.file("maps/box_a.gmap")) == graspmap::readFile(dir.file("maps/box_b.gmap")));
+}
+
+// Output problems surface before the work: each case exits 2 at once (a run of these arguments takes
+// about 35 s on 2 cores; the refusals take milliseconds) with one line naming the path and the
+// reason, and writes nothing.
+TEST(Cli, OutputProblemsAreRefusedBeforeTheWork) {
+  TempDir dir;
+  const std::string cyl = dir.file("c.obj");
+  ASSERT_EQ(runTool("object primitive cylinder --radius 0.03 --height 0.1 --segments 48 -q -o " + cyl).exit_code, 0);
+  const std::string gen = "generate --object " + cyl + " --hand " + sourceDir() +
+                          "/config/hands/dlr_hit_ii.yaml --sigma 0.02 --orientations 100 --checkpoint-interval 0";
+  const std::string sub = dir.file("sub");
+  std::filesystem::create_directory(sub);
+  const std::string kept = dir.write("k.gmap", "previous map");
+  std::filesystem::create_directory(dir.file("k.gmap.ckpt"));
+  const std::string golden = sourceDir() + "/maps/box_60mm_coarse.gmap";
+  struct Case {
+    std::string args, message;
+  };
+  const Case cases[] = {
+      {gen + " -o ''", "'': empty output path"},
+      {gen + " -o " + sub, sub + ": Is a directory"},
+      {gen + " -o " + dir.file("none/m.gmap"), dir.file("none/m.gmap") + ": cannot create files in " + dir.file("none") +
+                                                   ": No such file or directory"},
+      {gen + " -o " + kept, kept + ".ckpt: Is a directory"},
+      {"batch --manifest " + dir.write("m.txt", "c.obj\n") + " --hand " + sourceDir() + "/config/hands/dlr_hit_ii.yaml -o " + kept,
+       kept + ": cannot create the directory"},
+      {"batch --manifest " + dir.write("s.txt", "sub.obj\n") + " --hand " + sourceDir() + "/config/hands/dlr_hit_ii.yaml -o " +
+           dir.path().string(),
+       dir.file("s.txt") + ":1: " + dir.file("sub.gmap") + ": Is a directory"},
+      {"export " + golden + " --ply " + dir.file("none/x.ply"), dir.file("none/x.ply") + ": cannot create files in"},
+      {"export " + golden + " --voxels-csv ''", "'': empty output path"},
+      {"merge " + golden + " -o " + sub, sub + ": Is a directory"},
+      {"object primitive box -o " + sub, sub + ": Is a directory"},
+      {"replay --map " + golden + " --script " + sourceDir() + "/config/replay/side_approach.yaml -o " + kept,
+       kept + ": cannot create the directory"},
+      {"hand workspace " + sourceDir() + "/config/hands/dlr_hit_ii.yaml -o ''", "'': empty output directory"},
+  };
+  std::filesystem::create_directory(dir.file("sub.gmap"));
+  (void)dir.write("sub.obj", "");
+  for (const auto& c : cases) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto r = runTool(c.args);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_EQ(r.exit_code, 2) << c.args;
+    EXPECT_TRUE(has(r.err, "error: " + c.message)) << c.args << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;  // no progress, no work
+    EXPECT_LT(seconds, 5.0) << c.args;
+  }
+  EXPECT_EQ(graspmap::readFile(kept), "previous map");
+  EXPECT_TRUE(std::filesystem::is_empty(sub));
+  EXPECT_TRUE(leftovers(dir).empty()) << joined(leftovers(dir));
+  for (const char* never : {"none", "m.gmap.ckpt", "x.ply", "c.gmap", "batch-summary.json"}) {
+    EXPECT_FALSE(std::filesystem::exists(dir.file(never))) << never;
+  }
+}
+
+TEST(Cli, OutputInAReadOnlyDirectoryIsRefusedBeforeTheWork) {
+  if (::geteuid() == 0) GTEST_SKIP() << "root ignores directory permissions";
+  TempDir dir;
+  const std::string ro = dir.file("ro");
+  std::filesystem::create_directory(ro);
+  const std::string kept = dir.write("ro/m.gmap", "previous map");
+  ::chmod(ro.c_str(), 0555);
+  const std::string hand = sourceDir() + "/config/hands/dlr_hit_ii.yaml";
+  const std::string golden = sourceDir() + "/maps/box_60mm_coarse.gmap";
+  struct Case {
+    std::string args, message;
+  };
+  const Case cases[] = {
+      {"generate --object " + sourceDir() + "/meshes/cylinder_study.obj --hand " + hand +
+           " --sigma 0.02 --orientations 100 -o " + kept,
+       kept + ": cannot create files in " + ro + ": Permission denied"},
+      {"batch --manifest " + dir.write("m.txt", "x.obj\n") + " --hand " + hand + " -o " + ro,
+       ro + ": cannot create files in it: Permission denied"},
+      {"export " + golden + " --voxels-csv " + ro + "/v.csv", ro + "/v.csv: cannot create files in " + ro + ": Permission denied"},
+  };
+  for (const auto& c : cases) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto r = runTool(c.args);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_EQ(r.exit_code, 2) << c.args;
+    EXPECT_EQ(r.err, "error: " + c.message + "\n") << c.args;
+    EXPECT_LT(seconds, 5.0) << c.args;
+  }
+  EXPECT_EQ(graspmap::readFile(kept), "previous map");
+  ::chmod(ro.c_str(), 0755);
+}
+
+// A second run writing the same output fails at once, naming the run that holds it (here the test
+// itself holds the lock, as a running generate does), and touches nothing.
+TEST(Cli, GenerateRefusesAnOutputInUse) {
+  TempDir dir;
+  const std::string out = dir.write("m.gmap", "previous map");
+  const std::string lock = out + ".lock", me = std::to_string(::getpid());
+  const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
+  ASSERT_EQ(::write(fd, (me + "\n").data(), me.size() + 1), static_cast<ssize_t>(me.size() + 1));
+  const std::string hand = sourceDir() + "/config/hands/dlr_hit_ii.yaml";
+  const auto r = runTool("generate --object " + sourceDir() + "/meshes/box_60mm.obj --hand " + hand + " --config " + sourceDir() +
+                         "/config/generate.yaml --sigma 0.03 --orientations 24 -o " + out);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "error: " + out + ": in use by another run (pid " + me + ", lock " + lock + ")\n");
+  EXPECT_EQ(graspmap::readFile(out), "previous map");
+  EXPECT_EQ(graspmap::readFile(lock), me + "\n");  // not removed by a run that does not own it
+  EXPECT_FALSE(std::filesystem::exists(out + ".ckpt"));
+  // In a batch, the entry whose map is in use fails and says why.
+  std::filesystem::copy_file(sourceDir() + "/meshes/box_60mm.obj", dir.file("m.obj"));
+  const auto b = runTool("batch --manifest " + dir.write("list.txt", "m.obj\n") + " --hand " + hand + " -o " +
+                         dir.path().string() + " --json");
+  EXPECT_EQ(b.exit_code, 2);
+  EXPECT_TRUE(has(b.out, out + ": in use by another run (pid " + me)) << b.out;
+  EXPECT_EQ(graspmap::readFile(out), "previous map");
+  ::close(fd);
+}
+
+// export writes all its files or none: nothing is replaced when a later output cannot be written
+// (here refused up front; a failure while writing, such as a full disk, goes through the same
+// AtomicFileSet, tested in core_test), and one file named twice is refused.
+TEST(Cli, ExportIsAllOrNothing) {
+  TempDir dir;
+  const std::string golden = sourceDir() + "/maps/cylinder_study_coarse.gmap";
+  const std::string ply = dir.write("m.ply", "previous ply");
+  std::filesystem::create_directory(dir.file("p.csv"));
+  const auto r = runTool("export " + golden + " --ply " + ply + " --poses-csv " + dir.file("p.csv") + " --voxels-csv " +
+                         dir.file("v.csv"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "error: " + dir.file("p.csv") + ": Is a directory\n");
+  EXPECT_EQ(graspmap::readFile(ply), "previous ply");
+  EXPECT_FALSE(std::filesystem::exists(dir.file("v.csv")));
+  const auto fresh = runTool("export " + golden + " --ply " + dir.file("new.ply") + " --poses-csv " + dir.file("p.csv"));
+  EXPECT_EQ(fresh.exit_code, 2);
+  EXPECT_FALSE(std::filesystem::exists(dir.file("new.ply")));
+  const auto twice = runTool("export " + golden + " --ply " + dir.file("x.csv") + " --voxels-csv " + dir.path().string() + "/./x.csv");
+  EXPECT_EQ(twice.exit_code, 2);
+  EXPECT_TRUE(has(twice.err, "x.csv: given to both --ply and --voxels-csv")) << twice.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("x.csv")));
+  EXPECT_TRUE(leftovers(dir).empty()) << joined(leftovers(dir));
+  const auto ok = runTool("export " + golden + " -q --ply " + ply + " --voxels-csv " + dir.file("v.csv"));
+  EXPECT_EQ(ok.exit_code, 0) << ok.err;
+  EXPECT_NE(graspmap::readFile(ply), "previous ply");
+  EXPECT_TRUE(std::filesystem::exists(dir.file("v.csv")));
+}
+
+// OUT.tmp-<pid> left by a killed run is removed by the next write of OUT, and only that.
+TEST(Cli, StaleTempFilesOfKilledRunsAreRemoved) {
+  TempDir dir;
+  const std::string out = dir.file("v.csv"), dead = std::to_string(deadPid()), alive = std::to_string(::getpid());
+  for (const std::string& name : {"v.csv.tmp-" + dead, "v.csv.tmp-" + alive, "v.csv.tmp-" + dead + "x", "w.csv.tmp-" + dead}) {
+    (void)dir.write(name, "partial");
+  }
+  const auto r = runTool("export " + sourceDir() + "/maps/box_60mm_coarse.gmap -q --voxels-csv " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(out + ".tmp-" + dead));
+  for (const std::string& name : {"v.csv.tmp-" + alive, "v.csv.tmp-" + dead + "x", "w.csv.tmp-" + dead}) {
+    EXPECT_TRUE(std::filesystem::exists(dir.file(name))) << name;
+  }
+}
+
+// SIGINT and SIGTERM: the run saves its checkpoint, says so, exits 130 / 143 and leaves no temporary
+// file, lock or changed output; the rerun resumes and writes the uninterrupted map (the golden map of
+// these arguments), byte for byte.
+TEST(Cli, SignalsSaveTheCheckpointAndTheRerunResumes) {
+  TempDir dir;
+  const std::string out = dir.write("run.gmap", "previous map"), ckpt = out + ".ckpt";
+  const std::string dead = std::to_string(deadPid());
+  (void)dir.write("run.gmap.tmp-" + dead, "partial");  // left by killed runs
+  (void)dir.write("run.gmap.ckpt.tmp-" + dead, "partial");
+  const std::string args = "generate --object " + sourceDir() + "/meshes/box_60mm.obj --hand " + sourceDir() +
+                           "/config/hands/dlr_hit_ii.yaml --config " + sourceDir() +
+                           "/config/generate.yaml --sigma 0.03 --orientations 24 --checkpoint-interval 0 -q -o " + out;
+  struct Step {
+    int signal, exit_code;
+    std::string name;
+  };
+  ino_t previous = 0;
+  std::size_t done_before = 0;
+  for (const Step& step : {Step{SIGINT, 130, "SIGINT"}, Step{SIGTERM, 143, "SIGTERM"}}) {
+    const pid_t pid = startTool(args, dir.file("stdout"), dir.file("stderr"));
+    // Signal once this run has written a checkpoint (each write renames a new file into place).
+    const bool ready = waitFor(pid, [&] {
+      struct stat st {};
+      return ::stat(ckpt.c_str(), &st) == 0 && st.st_ino != previous;
+    });
+    if (!ready) {
+      waitTool(pid);
+      FAIL() << "the run ended before writing a checkpoint: " << graspmap::readFile(dir.file("stderr"));
+    }
+    ::kill(pid, step.signal);
+    EXPECT_EQ(waitTool(pid), step.exit_code) << step.name;
+    const std::string err = graspmap::readFile(dir.file("stderr"));
+    const std::string head = "error: " + out + ": interrupted by " + step.name + " after ";
+    ASSERT_EQ(err.rfind(head, 0), 0u) << err;
+    EXPECT_TRUE(has(err, " of 4311 voxels near the object; checkpoint " + ckpt +
+                             " holds them: run the same command again to resume\n"))
+        << err;
+    const std::size_t done = std::stoul(err.substr(head.size()));
+    EXPECT_GT(done, done_before) << "the second run resumed from the first one's checkpoint";
+    const auto info = runTool("info " + ckpt + " --json");
+    EXPECT_TRUE(has(info.out, "\"checkpoint.done_near\": \"" + std::to_string(done) + "\"")) << step.name;
+    EXPECT_EQ(graspmap::readFile(out), "previous map");
+    EXPECT_FALSE(std::filesystem::exists(out + ".lock"));
+    EXPECT_TRUE(leftovers(dir).empty()) << joined(leftovers(dir));
+    struct stat st {};
+    ASSERT_EQ(::stat(ckpt.c_str(), &st), 0);
+    previous = st.st_ino;
+    done_before = done;
+  }
+  const auto resumed = runTool(args + " --json");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_EQ(graspmap::test::jsonNumber(resumed.out, "poses_evaluated"), static_cast<double>((4311 - done_before) * 24));
+  EXPECT_TRUE(graspmap::readFile(out) == graspmap::readFile(sourceDir() + "/maps/box_60mm_coarse.gmap"));
+  EXPECT_FALSE(std::filesystem::exists(ckpt));
 }
