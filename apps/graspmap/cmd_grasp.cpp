@@ -1,23 +1,22 @@
 // graspmap grasp quality | grasp icr
+#include <Eigen/Geometry>
 #include <chrono>
 #include <cstdio>
 #include <optional>
+#include <sstream>
 
 #include "common.hpp"
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/files.hpp"
-#include "graspmap/grasp/quality.hpp"
-#include "graspmap/io/contacts_csv.hpp"
 #include "graspmap/grasp/icr.hpp"
 #include "graspmap/grasp/prototype.hpp"
+#include "graspmap/grasp/quality.hpp"
 #include "graspmap/hand/workspace.hpp"
+#include "graspmap/io/contacts_csv.hpp"
 #include "graspmap/io/hand_yaml.hpp"
 #include "graspmap/io/object_io.hpp"
 #include "graspmap/io/regions_io.hpp"
 #include "graspmap/object/neighbours.hpp"
-
-#include <Eigen/Geometry>
-#include <sstream>
 
 namespace graspmap::app {
 
@@ -55,7 +54,8 @@ int runQuality(const QualityArgs& a) {
     L = m.torque_scale;
   } else {
     if (a.center.empty() || a.torque_scale == 0.0) {
-      throw InputError("the centre and torque scale are needed: give --object OBJ, or --center x,y,z and --torque-scale R");
+      throw InputError(
+          "the centre and torque scale are needed: give --object OBJ, or --center x,y,z and --torque-scale R");
     }
     center = parseVec3(a.center, "--center");
     if (!(a.torque_scale > 0.0) || !std::isfinite(a.torque_scale)) {
@@ -137,7 +137,6 @@ Eigen::Isometry3d parsePose(const std::string& text) {
   return T;
 }
 
-
 int runIcr(const IcrArgs& a) {
   const grasp::IcrOptions iopt{a.quality_fraction, {a.mu, a.edges}};
   iopt.validate();
@@ -214,8 +213,8 @@ int runIcr(const IcrArgs& a) {
                            {"snap_distances", snaps},
                            {"regions", regions}});
   } else {
-    std::printf("prototype       epsilon = %.9g, rho = %.9g (q = %g)%s\n", r.epsilon_prototype, r.rho, a.quality_fraction,
-                a.hand.empty() ? "" : ", reachable from the given hand pose");
+    std::printf("prototype       epsilon = %.9g, rho = %.9g (q = %g)%s\n", r.epsilon_prototype, r.rho,
+                a.quality_fraction, a.hand.empty() ? "" : ", reachable from the given hand pose");
     for (std::size_t i = 0; i < r.regions.size(); ++i) {
       std::printf("region %-8s %zu samples, %.4g cm^2\n", names[i].c_str(), r.regions[i].size(), r.areas[i] * 1e4);
     }
@@ -230,7 +229,8 @@ void addGraspCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& 
   gc->require_subcommand(1);
   static QualityArgs q;
   CLI::App* qc = gc->add_subcommand("quality", "Force closure and Ferrari-Canny epsilon of a set of contacts");
-  qc->add_option("--contacts", q.contacts, "CSV: header, then x,y,z,nx,ny,nz per contact (outward normals)")->required();
+  qc->add_option("--contacts", q.contacts, "CSV: header, then x,y,z,nx,ny,nz per contact (outward normals)")
+      ->required();
   qc->add_option("--object", q.object, "Object file: centre of mass and torque scale from its model");
   qc->add_option("--scale", q.scale, "Scale of the object file's coordinates");
   qc->add_option("--center", q.center, "Centre x,y,z (instead of --object)");
@@ -243,9 +243,11 @@ void addGraspCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& 
   runners.emplace_back(qc, [] { return runQuality(q); });
 
   static IcrArgs ic;
-  CLI::App* icr = gc->add_subcommand("icr", "Independent contact regions from a prototype grasp (reachable with --hand/--pose)");
+  CLI::App* icr =
+      gc->add_subcommand("icr", "Independent contact regions from a prototype grasp (reachable with --hand/--pose)");
   icr->add_option("--object", ic.object, "Object mesh or cloud")->required();
-  icr->add_option("--contacts", ic.contacts, "Prototype contacts CSV (snapped to the nearest surface samples)")->required();
+  icr->add_option("--contacts", ic.contacts, "Prototype contacts CSV (snapped to the nearest surface samples)")
+      ->required();
   icr->add_option("--scale", ic.scale, "Scale of the object file's coordinates");
   icr->add_option("--spacing", ic.spacing, "Surface sample spacing (m)");
   icr->add_option("--quality-fraction", ic.quality_fraction, "q: guaranteed fraction of the prototype's epsilon");

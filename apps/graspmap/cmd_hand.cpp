@@ -5,8 +5,8 @@
 
 #include "common.hpp"
 #include "graspmap/core/error.hpp"
-#include "graspmap/hand/workspace.hpp"
 #include "graspmap/core/files.hpp"
+#include "graspmap/hand/workspace.hpp"
 #include "graspmap/io/hand_yaml.hpp"
 
 namespace graspmap::app {
@@ -34,8 +34,9 @@ int runInfo(const HandArgs& a) {
     const hand::FingertipWorkspace ws = hand::computeWorkspace(f, wopt);
     json::Array joints;
     if (!a.json) {
-      std::printf("finger %-8s %d actuated of %zu joints, workspace %.4g cm^3 (%zu voxels of %.1f mm)\n", f.name.c_str(),
-                  f.dofs(), f.joints.size(), ws.volume() * 1e6, ws.occupiedVoxels(), a.resolution * 1e3);
+      std::printf("finger %-8s %d actuated of %zu joints, workspace %.4g cm^3 (%zu voxels of %.1f mm)\n",
+                  f.name.c_str(), f.dofs(), f.joints.size(), ws.volume() * 1e6, ws.occupiedVoxels(),
+                  a.resolution * 1e3);
     }
     for (const auto& j : f.joints) {
       json::Object jo{{"name", j.name}, {"lower", j.lower}, {"upper", j.upper}, {"actuated", j.actuated()}};
@@ -46,8 +47,9 @@ int runInfo(const HandArgs& a) {
       }
       joints.emplace_back(jo);
       if (!a.json) {
-        std::printf("    %-12s [%8.4f, %8.4f] rad%s\n", j.name.c_str(), j.lower, j.upper,
-                    j.actuated() ? "" : (" = " + std::to_string(j.ratio) + " * " + f.joints[j.coupled_to].name).c_str());
+        std::printf(
+            "    %-12s [%8.4f, %8.4f] rad%s\n", j.name.c_str(), j.lower, j.upper,
+            j.actuated() ? "" : (" = " + std::to_string(j.ratio) + " * " + f.joints[j.coupled_to].name).c_str());
       }
     }
     fingers.emplace_back(json::Object{{"name", f.name},
@@ -87,7 +89,8 @@ int runWorkspace(const HandArgs& a) {
     const std::string bytes = ws.octreeBinary();
     files.add(path, bytes);
     written.emplace_back(path, bytes.size());
-    summary.emplace_back(json::Object{{"finger", f.name}, {"file", path}, {"voxels", ws.occupiedVoxels()}, {"volume", ws.volume()}});
+    summary.emplace_back(
+        json::Object{{"finger", f.name}, {"file", path}, {"voxels", ws.occupiedVoxels()}, {"volume", ws.volume()}});
   }
   files.commit();
   if (a.json) {

@@ -3,8 +3,8 @@
 
 #include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -13,16 +13,16 @@
 #include <sstream>
 
 #include "common.hpp"
-#include "mpi_support.hpp"
 #include "graspmap/core/error.hpp"
-#include "graspmap/generate/generate.hpp"
 #include "graspmap/core/files.hpp"
+#include "graspmap/generate/generate.hpp"
 #include "graspmap/io/generate_config.hpp"
 #include "graspmap/io/hand_yaml.hpp"
 #include "graspmap/io/map_export.hpp"
 #include "graspmap/io/object_io.hpp"
 #include "graspmap/map/map_file.hpp"
 #include "graspmap/version.hpp"
+#include "mpi_support.hpp"
 
 namespace graspmap::app {
 
@@ -57,7 +57,6 @@ generate::RunControl parseShard(const std::string& text) {
   rc.validate();
   return rc;
 }
-
 
 // SIGINT and SIGTERM during generate and batch: the handler only raises the flag (lock-free, so
 // async-signal-safe); the generator sees it between voxels, saves its checkpoint and throws
@@ -96,7 +95,7 @@ class StopOnSignals {
 
  private:
   static constexpr int kSignals[2] = {SIGINT, SIGTERM};
-  struct sigaction old_[2] {};
+  struct sigaction old_[2]{};
   bool installed_[2] = {false, false};
 };
 
@@ -134,7 +133,8 @@ std::unique_ptr<OutputLock> takeOutputs(const std::string& out, const std::strin
   }
   if (!mpi.allTrue(error.empty())) {
     if (!error.empty()) throw InputError(error);
-    throw InputError("rank " + std::to_string(mpi.rank()) + ": stopped: another rank cannot write its output (see its message)");
+    throw InputError("rank " + std::to_string(mpi.rank()) +
+                     ": stopped: another rank cannot write its output (see its message)");
   }
   if (mpi.rank() == 0) removeStaleTemps(out);
   removeStaleTemps(checkpoint);
@@ -167,7 +167,8 @@ json::Object generateJob(const GenerateArgs& a, bool show_progress, bool skip_co
   }
   rc.checkpoint_path = mpi.size() > 1 ? a.out + ".ckpt-rank" + std::to_string(mpi.rank()) : a.out + ".ckpt";
   if (a.checkpoint_seconds) rc.checkpoint_seconds = *a.checkpoint_seconds;
-  if (a.nearest != "edt" && a.nearest != "brute") throw InputError("--nearest = '" + a.nearest + "': must be edt or brute");
+  if (a.nearest != "edt" && a.nearest != "brute")
+    throw InputError("--nearest = '" + a.nearest + "': must be edt or brute");
   rc.nearest_brute = a.nearest == "brute";
   rc.validate();
   rc.stop = &g_stop;
@@ -192,7 +193,8 @@ json::Object generateJob(const GenerateArgs& a, bool show_progress, bool skip_co
     try {
       const map::GraspMap old = map::loadMap(a.out);
       if (old.provenance == generate::generationProvenance(o, hand, extra, rc)) {
-        return json::Object{{"map", a.out}, {"status", "skipped"}, {"reason", "complete map of the same inputs exists"}};
+        return json::Object{
+            {"map", a.out}, {"status", "skipped"}, {"reason", "complete map of the same inputs exists"}};
       }
     } catch (const InputError&) {
       // damaged or foreign: regenerate
@@ -341,11 +343,16 @@ std::vector<BatchEntry> parseManifest(const BatchArgs& b) {
             throw InputError(entry.where + ": " + opt + " = '" + val + "' is not a number");
           }
         };
-        if (opt == "--scale") g.scale = number();
-        else if (opt == "--sigma") g.sigma = number();
-        else if (opt == "--mu") g.mu = number();
-        else if (opt == "--orientations") g.orientations = static_cast<int>(number());
-        else if (opt == "--fingers") g.fingers = val;
+        if (opt == "--scale")
+          g.scale = number();
+        else if (opt == "--sigma")
+          g.sigma = number();
+        else if (opt == "--mu")
+          g.mu = number();
+        else if (opt == "--orientations")
+          g.orientations = static_cast<int>(number());
+        else if (opt == "--fingers")
+          g.fingers = val;
         else if (opt == "--name") {
           if (val == "." || val == ".." || val.find('/') != std::string::npos) {
             throw InputError(entry.where + ": --name = '" + val + "': must be a file name without '/'");
@@ -415,8 +422,9 @@ int runBatch(const BatchArgs& b) {
     const GenerateArgs& g = e->args;
     try {
       if (g_stop.load()) {
-        throw Interrupted("before " + g.object + ": the maps written so far are complete; run the same command again to go on",
-                          0, 0, "");
+        throw Interrupted(
+            "before " + g.object + ": the maps written so far are complete; run the same command again to go on", 0, 0,
+            "");
       }
       if (!e->error.empty()) throw InputError(e->error);
       json::Object r = generateJob(g, false, true);
@@ -424,7 +432,8 @@ int runBatch(const BatchArgs& b) {
       for (const auto& [key, value] : r) was_skipped |= key == "status" && value.dump(-1) == "\"skipped\"";
       r.emplace_back("object", g.object);
       (was_skipped ? skipped : done).emplace_back(r);
-      if (!globals().quiet && !b.json) std::fprintf(stderr, "%s %s\n", was_skipped ? "skipped" : "done   ", g.object.c_str());
+      if (!globals().quiet && !b.json)
+        std::fprintf(stderr, "%s %s\n", was_skipped ? "skipped" : "done   ", g.object.c_str());
     } catch (const Interrupted& i) {
       // Stop the whole batch: the maps done so far are complete, this one has its checkpoint, a
       // rerun of the same command skips the first and resumes the second. No summary is written.
@@ -501,8 +510,8 @@ int runInfo(const InfoArgs& a) {
     printJson(out);
   } else {
     std::printf("map             %s (format %u)\n", a.file.c_str(), map::kFormatVersion);
-    std::printf("grid            %d x %d x %d voxels of %.4g m at (%.4f, %.4f, %.4f)\n", m.dims.nx, m.dims.ny, m.dims.nz,
-                m.sigma, m.origin.x(), m.origin.y(), m.origin.z());
+    std::printf("grid            %d x %d x %d voxels of %.4g m at (%.4f, %.4f, %.4f)\n", m.dims.nx, m.dims.ny,
+                m.dims.nz, m.sigma, m.origin.x(), m.origin.y(), m.origin.z());
     std::printf("valid voxels    %zu of %zu, %zu poses\n", m.validVoxels(), m.dims.size(), m.poses.size());
     if (!eps.empty()) {
       double lo = 1e9, hi = 0, mean = 0;
@@ -515,8 +524,8 @@ int runInfo(const InfoArgs& a) {
     }
     std::printf("zones           inscribed %.4f m, circumscribed %.4f m (box of the poses' TCPs)\n", m.zone_inscribed,
                 m.zone_circumscribed);
-    std::printf("hand            %s, TCP (%.4f, %.4f, %.4f) m in the hand frame, %zu proxy spheres\n", m.hand.name.c_str(),
-                m.hand.tcp.x(), m.hand.tcp.y(), m.hand.tcp.z(), m.hand.proxy_spheres.size());
+    std::printf("hand            %s, TCP (%.4f, %.4f, %.4f) m in the hand frame, %zu proxy spheres\n",
+                m.hand.name.c_str(), m.hand.tcp.x(), m.hand.tcp.y(), m.hand.tcp.z(), m.hand.proxy_spheres.size());
     for (const auto& [k, v] : m.provenance) std::printf("  %s = %s\n", k.c_str(), v.c_str());
   }
   return kExitOk;
@@ -530,7 +539,8 @@ struct ExportArgs {
 /// All or nothing: every output is checked before the map is loaded, written to its temporary file,
 /// and only when all are complete renamed into place (AtomicFileSet).
 int runExport(const ExportArgs& a) {
-  if (a.color != "ricr" && a.color != "epsilon") throw InputError("--color = '" + a.color + "': must be ricr or epsilon");
+  if (a.color != "ricr" && a.color != "epsilon")
+    throw InputError("--color = '" + a.color + "': must be ricr or epsilon");
   std::vector<std::pair<std::string, std::string>> outputs;  // option, path
   if (a.ply) outputs.emplace_back("--ply", *a.ply);
   if (a.poses_csv) outputs.emplace_back("--poses-csv", *a.poses_csv);
@@ -551,8 +561,8 @@ int runExport(const ExportArgs& a) {
   if (a.voxels_csv) files.add(*a.voxels_csv, io::voxelsCsv(m));
   files.commit();
   if (!globals().quiet) {
-    std::printf("exported %s: %zu valid voxels, %zu poses, %zu voxels\n", a.file.c_str(), m.validVoxels(), m.poses.size(),
-                m.dims.size());
+    std::printf("exported %s: %zu valid voxels, %zu poses, %zu voxels\n", a.file.c_str(), m.validVoxels(),
+                m.poses.size(), m.dims.size());
   }
   return kExitOk;
 }
@@ -574,7 +584,8 @@ int runDiff(const DiffArgs& d) {
   } else if (r.equal) {
     std::printf("equal: %s and %s\n", d.a.c_str(), d.b.c_str());
   } else {
-    std::printf("different: %zu difference(s); first ones:\n%s\n", r.differences, json::Value(r.details).dump(2).c_str());
+    std::printf("different: %zu difference(s); first ones:\n%s\n", r.differences,
+                json::Value(r.details).dump(2).c_str());
   }
   return r.equal ? kExitOk : 1;
 }
@@ -590,7 +601,9 @@ int runMerge(const MergeArgs& a) {
   for (const auto& f : a.shards) shards.push_back(map::loadMap(f));
   const map::GraspMap m = generate::mergeShards(shards, a.shards);
   map::writeMap(m, a.out);
-  if (!globals().quiet) std::printf("merged %zu shards into %s: %zu valid voxels, %zu poses\n", shards.size(), a.out.c_str(), m.validVoxels(), m.poses.size());
+  if (!globals().quiet)
+    std::printf("merged %zu shards into %s: %zu valid voxels, %zu poses\n", shards.size(), a.out.c_str(),
+                m.validVoxels(), m.poses.size());
   return kExitOk;
 }
 
@@ -608,10 +621,13 @@ void addMapCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& ru
   gc->add_option("--mu", g.mu, "Coulomb friction coefficient");
   gc->add_option("--fingers", g.fingers, "Participating fingers, e.g. thumb,index,middle");
   gc->add_option("--threads", g.threads, "Worker threads (0: all cores)");
-  gc->add_option("--shard", g.shard, "Evaluate only slice I of N (voxels v with v % N == I) into a shard file; see merge");
+  gc->add_option("--shard", g.shard,
+                 "Evaluate only slice I of N (voxels v with v % N == I) into a shard file; see merge");
   gc->add_option("--checkpoint-interval", g.checkpoint_seconds,
                  "Seconds between checkpoints (OUTPUT.ckpt; a rerun resumes from it), default 30");
-  gc->add_option("--search", g.search, "Prototype search: fast (default) or exhaustive (every combination of takeable candidates: the oracle, slow)");
+  gc->add_option(
+      "--search", g.search,
+      "Prototype search: fast (default) or exhaustive (every combination of takeable candidates: the oracle, slow)");
   gc->add_option("--nearest", g.nearest, "Nearest-valid-voxel table: edt (exact, linear time; default) or brute");
   gc->add_option("-o,--output", g.out, "Output map file (.gmap)")->required();
   gc->add_flag("--json", g.json, "Machine-readable summary");
@@ -624,23 +640,27 @@ void addMapCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& ru
   runners.emplace_back(ic, [] { return runInfo(i); });
 
   static BatchArgs ba;
-  CLI::App* bc = app.add_subcommand("batch", "Generate one map per object of a manifest; skips complete maps, continues past failures");
+  CLI::App* bc = app.add_subcommand(
+      "batch", "Generate one map per object of a manifest; skips complete maps, continues past failures");
   bc->add_option("--manifest", ba.manifest, "One object file per line, optional per-object options")->required();
   bc->add_option("--hand", ba.hand, "Hand description (YAML)")->required();
   bc->add_option("--config", ba.config, "Generation defaults (YAML)");
-  bc->add_option("--shard", ba.shard, "Only manifest entries e with e % N == I (Slurm arrays, indexed jobs, GNU parallel)");
+  bc->add_option("--shard", ba.shard,
+                 "Only manifest entries e with e % N == I (Slurm arrays, indexed jobs, GNU parallel)");
   bc->add_option("-o,--output", ba.out_dir, "Output directory")->required();
   bc->add_flag("--json", ba.json, "Print the summary as JSON");
   runners.emplace_back(bc, [] { return runBatch(ba); });
 
   static MergeArgs mg;
-  CLI::App* mc = app.add_subcommand("merge", "Merge the shards of one generate run into its map (byte-identical to a single run)");
+  CLI::App* mc =
+      app.add_subcommand("merge", "Merge the shards of one generate run into its map (byte-identical to a single run)");
   mc->add_option("shards", mg.shards, "Shard files (any order)")->required();
   mc->add_option("-o,--output", mg.out, "Output map file")->required();
   runners.emplace_back(mc, [] { return runMerge(mg); });
 
   static ExportArgs e;
-  CLI::App* ec = app.add_subcommand("export", "Export a map: valid voxels as PLY (paper Fig. 1), poses and voxels as CSV");
+  CLI::App* ec =
+      app.add_subcommand("export", "Export a map: valid voxels as PLY (paper Fig. 1), poses and voxels as CSV");
   ec->add_option("file", e.file, "Map file (.gmap)")->required();
   ec->add_option("--ply", e.ply, "Valid voxel centres coloured by region size or quality");
   ec->add_option("--color", e.color, "ricr (default) or epsilon");

@@ -43,9 +43,9 @@ json::Value objectJson(const object::ObjectModel& m) {
   o.emplace_back("bbox_max", toJson(m.bbox.max()));
   o.emplace_back("gravity", toJson(m.gravity));
   o.emplace_back("samples", m.samples.size());
-  o.emplace_back("cylinder", json::Object{{"radius", m.cylinder.radius},
-                                          {"h_top", m.cylinder.h_top},
-                                          {"h_bottom", m.cylinder.h_bottom}});
+  o.emplace_back(
+      "cylinder",
+      json::Object{{"radius", m.cylinder.radius}, {"h_top", m.cylinder.h_top}, {"h_bottom", m.cylinder.h_bottom}});
   o.emplace_back("torque_scale", m.torque_scale);
   json::Array w;
   for (const auto& s : m.warnings) w.emplace_back(s);
@@ -75,9 +75,14 @@ int runInfo(const InfoArgs& a) {
     std::printf("mesh            %zu vertices, %zu faces, %zu component(s)\n", m.topology->vertices, m.topology->faces,
                 m.topology->components);
   }
-  std::printf("watertight      %s%s\n", m.watertight ? "yes" : "no", m.self_intersections ? (" (" + std::to_string(m.self_intersections) + " self-intersecting face pairs)").c_str() : "");
-  if (m.volume) std::printf("volume          %.9g m^3\n", *m.volume);
-  else std::printf("volume          n/a (not a closed solid)\n");
+  std::printf("watertight      %s%s\n", m.watertight ? "yes" : "no",
+              m.self_intersections
+                  ? (" (" + std::to_string(m.self_intersections) + " self-intersecting face pairs)").c_str()
+                  : "");
+  if (m.volume)
+    std::printf("volume          %.9g m^3\n", *m.volume);
+  else
+    std::printf("volume          n/a (not a closed solid)\n");
   std::printf("surface area    %.6g m^2\n", m.surface_area);
   std::printf("centre of mass  %s m (%s)\n", v3(m.center_of_mass).c_str(), m.center_of_mass_method.c_str());
   std::printf("bounding box    %s .. %s m\n", v3(m.bbox.min()).c_str(), v3(m.bbox.max()).c_str());
@@ -108,17 +113,20 @@ int runPrimitive(const PrimitiveArgs& a) {
   } else if (a.shape == "cylinder") {
     if (!(a.radius > 0.0)) throw InputError("--radius = " + std::to_string(a.radius) + ": must be > 0");
     if (!(a.height > 0.0)) throw InputError("--height = " + std::to_string(a.height) + ": must be > 0");
-    if (a.segments < 3 || a.segments > 4096) throw InputError("--segments = " + std::to_string(a.segments) + ": must be in [3, 4096]");
+    if (a.segments < 3 || a.segments > 4096)
+      throw InputError("--segments = " + std::to_string(a.segments) + ": must be in [3, 4096]");
     mesh = object::makeCylinder(a.radius, a.height, a.segments);
   } else if (a.shape == "sphere") {
     if (!(a.radius > 0.0)) throw InputError("--radius = " + std::to_string(a.radius) + ": must be > 0");
-    if (a.subdivisions < 0 || a.subdivisions > 7) throw InputError("--subdivisions = " + std::to_string(a.subdivisions) + ": must be in [0, 7]");
+    if (a.subdivisions < 0 || a.subdivisions > 7)
+      throw InputError("--subdivisions = " + std::to_string(a.subdivisions) + ": must be in [0, 7]");
     mesh = object::makeSphere(a.radius, a.subdivisions);
   } else {
     throw InputError("shape '" + a.shape + "': must be box, cylinder or sphere");
   }
   io::writeMesh(mesh, a.out);
-  if (!globals().quiet) std::printf("wrote %s (%zu vertices, %zu faces)\n", a.out.c_str(), mesh.vertices.size(), mesh.faces.size());
+  if (!globals().quiet)
+    std::printf("wrote %s (%zu vertices, %zu faces)\n", a.out.c_str(), mesh.vertices.size(), mesh.faces.size());
   return kExitOk;
 }
 

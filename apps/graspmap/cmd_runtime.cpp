@@ -6,8 +6,8 @@
 
 #include "common.hpp"
 #include "graspmap/core/error.hpp"
-#include "graspmap/core/random.hpp"
 #include "graspmap/core/files.hpp"
+#include "graspmap/core/random.hpp"
 #include "graspmap/io/replay_io.hpp"
 #include "graspmap/map/map_file.hpp"
 #include "graspmap/sim/script.hpp"
@@ -21,8 +21,8 @@ struct ReplayArgs {
   bool json = false;
 };
 
-fixture::FixtureConfig zonesFor(const map::GraspMap& m, const std::optional<double>& d1, const std::optional<double>& d2,
-                                const std::optional<double>& d3) {
+fixture::FixtureConfig zonesFor(const map::GraspMap& m, const std::optional<double>& d1,
+                                const std::optional<double>& d2, const std::optional<double>& d3) {
   fixture::FixtureConfig c = fixture::defaultsFromMap(m, d3.value_or(0.12));
   if (d1) c.d1 = *d1;
   if (d2) c.d2 = *d2;
@@ -31,21 +31,23 @@ fixture::FixtureConfig zonesFor(const map::GraspMap& m, const std::optional<doub
 }
 
 json::Value metricsJson(const sim::Metrics& m) {
-  return json::Object{{"success", m.success},
-                      {"time_to_complete", m.time_to_complete},
-                      {"path_length", m.path_length},
-                      {"triggered_at", m.triggered_at < 0 ? json::Value(nullptr) : json::Value(m.triggered_at)},
-                      {"epsilon", m.epsilon},
-                      {"target_pose", m.target_pose},
-                      {"grasp_closed_at", m.grasp_closed_at < 0 ? json::Value(nullptr) : json::Value(m.grasp_closed_at)},
-                      {"q_goal", [&] {
-                         json::Array a;
-                         for (float q : m.q_goal) a.emplace_back(static_cast<double>(q));
-                         return a;
-                       }()},
-                      {"collisions", static_cast<long long>(m.collisions)},
-                      {"first_contact_time", m.first_contact_time < 0 ? json::Value(nullptr) : json::Value(m.first_contact_time)},
-                      {"failure", m.failure.empty() ? json::Value(nullptr) : json::Value(m.failure)}};
+  return json::Object{
+      {"success", m.success},
+      {"time_to_complete", m.time_to_complete},
+      {"path_length", m.path_length},
+      {"triggered_at", m.triggered_at < 0 ? json::Value(nullptr) : json::Value(m.triggered_at)},
+      {"epsilon", m.epsilon},
+      {"target_pose", m.target_pose},
+      {"grasp_closed_at", m.grasp_closed_at < 0 ? json::Value(nullptr) : json::Value(m.grasp_closed_at)},
+      {"q_goal",
+       [&] {
+         json::Array a;
+         for (float q : m.q_goal) a.emplace_back(static_cast<double>(q));
+         return a;
+       }()},
+      {"collisions", static_cast<long long>(m.collisions)},
+      {"first_contact_time", m.first_contact_time < 0 ? json::Value(nullptr) : json::Value(m.first_contact_time)},
+      {"failure", m.failure.empty() ? json::Value(nullptr) : json::Value(m.failure)}};
 }
 
 int runReplay(const ReplayArgs& a) {
@@ -76,9 +78,10 @@ int runReplay(const ReplayArgs& a) {
   if (a.json) {
     printJson(mj);
   } else if (!globals().quiet) {
-    std::printf("%s in %.3f s, path %.3f m, %lld blocked steps%s; wrote %s/{trajectory.csv,trajectory.svg,metrics.json}\n",
-                r.success ? "success" : "failure", r.time_to_complete, r.path_length, static_cast<long long>(r.collisions),
-                r.failure.empty() ? "" : (" (" + r.failure + ")").c_str(), a.out.c_str());
+    std::printf(
+        "%s in %.3f s, path %.3f m, %lld blocked steps%s; wrote %s/{trajectory.csv,trajectory.svg,metrics.json}\n",
+        r.success ? "success" : "failure", r.time_to_complete, r.path_length, static_cast<long long>(r.collisions),
+        r.failure.empty() ? "" : (" (" + r.failure + ")").c_str(), a.out.c_str());
   }
   return kExitOk;
 }
@@ -93,7 +96,7 @@ struct StudyArgs {
 };
 
 struct Cell {
-  std::vector<double> ttc, path, success;  // per participant means
+  std::vector<double> ttc, path, success;   // per participant means
   std::vector<double> collisions, contact;  // blocked steps per trial; % of trials stopped at contact
   double first_contact_sum = 0.0;           // over all trials with contact (s)
   int first_contact_n = 0;
@@ -113,8 +116,10 @@ double sd(const std::vector<double>& v) {
 }
 
 int runStudy(const StudyArgs& a) {
-  if (a.participants < 1 || a.participants > 1000) throw InputError("--participants = " + std::to_string(a.participants) + ": must be in [1, 1000]");
-  if (a.repetitions < 1 || a.repetitions > 100) throw InputError("--repetitions = " + std::to_string(a.repetitions) + ": must be in [1, 100]");
+  if (a.participants < 1 || a.participants > 1000)
+    throw InputError("--participants = " + std::to_string(a.participants) + ": must be in [1, 1000]");
+  if (a.repetitions < 1 || a.repetitions > 100)
+    throw InputError("--repetitions = " + std::to_string(a.repetitions) + ": must be in [1, 100]");
   const std::string csv_path = (std::filesystem::path(a.out.value_or("")) / "study.csv").string(),
                     json_path = (std::filesystem::path(a.out.value_or("")) / "study.json").string();
   if (a.out) {
@@ -130,7 +135,8 @@ int runStudy(const StudyArgs& a) {
   const Eigen::Quaterniond q0(Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitY()));  // z_hand -> -x
   const Eigen::Vector3d dirs[3] = {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(std::cos(M_PI / 3), std::sin(M_PI / 3), 0),
                                    Eigen::Vector3d(std::cos(M_PI / 3), std::sin(M_PI / 3), 0.4).normalized()};
-  const sim::Condition conds[3] = {sim::Condition::Manual, sim::Condition::TriggerWhenNear, sim::Condition::TriggerWhenFar};
+  const sim::Condition conds[3] = {sim::Condition::Manual, sim::Condition::TriggerWhenNear,
+                                   sim::Condition::TriggerWhenFar};
   const sim::Mapping maps[2] = {sim::Mapping::Undistorted, sim::Mapping::Distorted};
   Cell cells[2][3];
   SplitMix64 prng(a.seed);
@@ -152,7 +158,8 @@ int runStudy(const StudyArgs& a) {
             cfg.condition = conds[ci];
             cfg.mapping = maps[mi];
             cfg.fixture = zonesFor(m, 0.10, 0.03, 0.12);  // the study's zones
-            const sim::Metrics r = sim::simulate(m, cfg, c + 0.3 * dirs[placement], q0, sim::makeOperator(om, c), nullptr, &collision);
+            const sim::Metrics r =
+                sim::simulate(m, cfg, c + 0.3 * dirs[placement], q0, sim::makeOperator(om, c), nullptr, &collision);
             blocked += static_cast<double>(r.collisions);
             if (r.first_contact_time >= 0) {
               contact += 1;
@@ -172,7 +179,8 @@ int runStudy(const StudyArgs& a) {
       }
   }
   const char* names[3] = {"Manual", "Trigger-when-near", "Trigger-when-far"};
-  const double paper[3][6] = {{8.8, 7.9, 6.7, 9.4, 7.9, 7.7}, {0.8, 0.7, 0.6, 0.9, 0.7, 0.6}, {99.1, 97.2, 97.2, 100, 94.4, 94.4}};
+  const double paper[3][6] = {
+      {8.8, 7.9, 6.7, 9.4, 7.9, 7.7}, {0.8, 0.7, 0.6, 0.9, 0.7, 0.6}, {99.1, 97.2, 97.2, 100, 94.4, 94.4}};
   std::string csv = "measure,mapping,condition,mean,sd,paper_mean\n";
   json::Array rows;
   auto cellText = [](const std::vector<double>& v, const char* f) {
@@ -181,7 +189,8 @@ int runStudy(const StudyArgs& a) {
     return std::string(b);
   };
   std::printf("%-28s | %-13s %-18s %-17s | %-13s %-18s %-17s\n", "", "Undistorted", "", "", "Distorted", "", "");
-  std::printf("%-28s | %-13s %-18s %-17s | %-13s %-18s %-17s\n", "", names[0], names[1], names[2], names[0], names[1], names[2]);
+  std::printf("%-28s | %-13s %-18s %-17s | %-13s %-18s %-17s\n", "", names[0], names[1], names[2], names[0], names[1],
+              names[2]);
   const char* measures[3] = {"Time to Complete, TTC [s]", "Translational Movement [m]", "Task Success Rate [%]"};
   for (int r = 0; r < 3; ++r) {
     std::printf("%-28s |", measures[r]);
@@ -191,10 +200,15 @@ int runStudy(const StudyArgs& a) {
         const std::string t = cellText(v, r == 1 ? "%.2f (%.2f)" : "%.1f (%.1f)");
         std::printf(" %-*s", ci == 0 ? 13 : ci == 1 ? 18 : 17, t.c_str());
         char line[256];
-        std::snprintf(line, sizeof line, "%s,%s,%s,%.6g,%.6g,%.6g\n", measures[r], sim::toString(maps[mi]), names[ci], mean(v), sd(v), paper[r][mi * 3 + ci]);
+        std::snprintf(line, sizeof line, "%s,%s,%s,%.6g,%.6g,%.6g\n", measures[r], sim::toString(maps[mi]), names[ci],
+                      mean(v), sd(v), paper[r][mi * 3 + ci]);
         csv += line;
-        rows.emplace_back(json::Object{{"measure", measures[r]}, {"mapping", sim::toString(maps[mi])}, {"condition", names[ci]},
-                                       {"mean", mean(v)}, {"sd", sd(v)}, {"paper_mean", paper[r][mi * 3 + ci]}});
+        rows.emplace_back(json::Object{{"measure", measures[r]},
+                                       {"mapping", sim::toString(maps[mi])},
+                                       {"condition", names[ci]},
+                                       {"mean", mean(v)},
+                                       {"sd", sd(v)},
+                                       {"paper_mean", paper[r][mi * 3 + ci]}});
       }
       if (mi == 0) std::printf(" |");
     }
@@ -223,18 +237,26 @@ int runStudy(const StudyArgs& a) {
         }
         std::printf(" %-*s", ci == 0 ? 13 : ci == 1 ? 18 : 17, t.c_str());
         char line[256];
-        std::snprintf(line, sizeof line, "%s,%s,%s,%.6g,%.6g,\n", contact_measures[r], sim::toString(maps[mi]), names[ci], mv, sv);
+        std::snprintf(line, sizeof line, "%s,%s,%s,%.6g,%.6g,\n", contact_measures[r], sim::toString(maps[mi]),
+                      names[ci], mv, sv);
         csv += line;
-        rows.emplace_back(json::Object{{"measure", contact_measures[r]}, {"mapping", sim::toString(maps[mi])}, {"condition", names[ci]},
-                                       {"mean", r == 2 && !cell.first_contact_n ? json::Value(nullptr) : json::Value(mv)},
-                                       {"sd", sv}, {"paper_mean", nullptr}});
+        rows.emplace_back(
+            json::Object{{"measure", contact_measures[r]},
+                         {"mapping", sim::toString(maps[mi])},
+                         {"condition", names[ci]},
+                         {"mean", r == 2 && !cell.first_contact_n ? json::Value(nullptr) : json::Value(mv)},
+                         {"sd", sv},
+                         {"paper_mean", nullptr}});
       }
       if (mi == 0) std::printf(" |");
     }
     std::printf("\n");
   }
-  const json::Value summary = json::Object{{"map", a.map}, {"participants", a.participants}, {"repetitions", a.repetitions},
-                                           {"seed", static_cast<long long>(a.seed)}, {"rows", rows}};
+  const json::Value summary = json::Object{{"map", a.map},
+                                           {"participants", a.participants},
+                                           {"repetitions", a.repetitions},
+                                           {"seed", static_cast<long long>(a.seed)},
+                                           {"rows", rows}};
   if (a.out) {
     AtomicFileSet files;  // both or neither
     files.add(csv_path, csv);
@@ -249,7 +271,8 @@ int runStudy(const StudyArgs& a) {
 
 void addRuntimeCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners) {
   static ReplayArgs r;
-  CLI::App* rc = app.add_subcommand("replay", "Replay a scripted approach through the virtual fixture and the hand simulation");
+  CLI::App* rc =
+      app.add_subcommand("replay", "Replay a scripted approach through the virtual fixture and the hand simulation");
   rc->add_option("--map", r.map, "Map file")->required();
   rc->add_option("--script", r.script, "Replay script (YAML, docs/runtime.md)")->required();
   rc->add_option("-o,--output", r.out, "Output directory (trajectory.csv, metrics.json, trajectory.svg)")->required();

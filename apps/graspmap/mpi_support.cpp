@@ -56,7 +56,9 @@ std::vector<std::string> Mpi::gather(const std::string& bytes) const {
   MPI_Gatherv(bytes.data(), len, MPI_CHAR, all.data(), lens.data(), offs.data(), MPI_CHAR, 0, MPI_COMM_WORLD);
   std::vector<std::string> out;
   if (rank_ == 0)
-    for (int r = 0; r < size_; ++r) out.push_back(all.substr(static_cast<std::size_t>(offs[static_cast<std::size_t>(r)]), static_cast<std::size_t>(lens[static_cast<std::size_t>(r)])));
+    for (int r = 0; r < size_; ++r)
+      out.push_back(all.substr(static_cast<std::size_t>(offs[static_cast<std::size_t>(r)]),
+                               static_cast<std::size_t>(lens[static_cast<std::size_t>(r)])));
   return out;
 #else
   return {bytes};

@@ -21,7 +21,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string tempName(const std::string& path) { return path + ".tmp-" + std::to_string(::getpid()); }
+std::string tempName(const std::string& path) {
+  return path + ".tmp-" + std::to_string(::getpid());
+}
 
 /// The directory a file is created in ("." for a bare name).
 std::string directoryOf(const std::string& path) {
@@ -61,7 +63,8 @@ void fsyncDirectory(const std::string& dir) {
 std::string extension(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
   if (!ext.empty() && ext[0] == '.') ext.erase(0, 1);
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return ext;
 }
 
@@ -88,7 +91,8 @@ AtomicFileSet::~AtomicFileSet() {
 void AtomicFileSet::add(const std::string& path, const std::string& bytes) {
   if (path.empty()) throw InputError("'': empty output path");
   for (const auto& f : files_)
-    if (sameOutputPath(f.path, path)) throw InputError(path + ": given twice as an output (same file as " + f.path + ")");
+    if (sameOutputPath(f.path, path))
+      throw InputError(path + ": given twice as an output (same file as " + f.path + ")");
   refuseDirectory(path);
   removeStaleTemps(path);
   const std::string tmp = tempName(path);
@@ -128,7 +132,8 @@ void AtomicFileSet::commit() {
     if (::rename(files_[i].temp.c_str(), files_[i].path.c_str()) != 0) {
       const std::string why = std::strerror(errno);
       const std::string path = files_[i].path;
-      files_.erase(files_.begin(), files_.begin() + static_cast<std::ptrdiff_t>(i));  // the rest: removed by the destructor
+      files_.erase(files_.begin(),
+                   files_.begin() + static_cast<std::ptrdiff_t>(i));  // the rest: removed by the destructor
       throw InputError(path + ": cannot rename into place: " + why +
                        (replaced.empty() ? "" : " (already replaced: " + replaced + ")"));
     }
@@ -223,7 +228,8 @@ OutputLock::OutputLock(const std::string& output) : path_(output + ".lock") {
     }
     // The previous owner may have removed the file between our open() and flock(): then the lock is
     // on an unlinked file that nobody else will see; take the one at the path instead.
-    struct stat held {}, now {};
+    struct stat held {
+    }, now{};
     if (::fstat(fd, &held) == 0 && ::stat(path_.c_str(), &now) == 0 && held.st_dev == now.st_dev &&
         held.st_ino == now.st_ino) {
       const std::string pid = std::to_string(::getpid()) + "\n";

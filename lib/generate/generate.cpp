@@ -19,7 +19,9 @@
 
 namespace graspmap::generate {
 
-const char* toString(SearchMode m) noexcept { return m == SearchMode::Exhaustive ? "exhaustive" : "fast"; }
+const char* toString(SearchMode m) noexcept {
+  return m == SearchMode::Exhaustive ? "exhaustive" : "fast";
+}
 
 SearchMode parseSearchMode(const std::string& text, const std::string& field) {
   if (text == "fast") return SearchMode::Fast;
@@ -29,7 +31,8 @@ SearchMode parseSearchMode(const std::string& text, const std::string& field) {
 
 void GenerateOptions::validate() const {
   auto num = [](double v) { return std::to_string(v); };
-  if (!(sigma >= 0.002 && sigma <= 0.5)) throw InputError("generate.sigma = " + num(sigma) + ": must be in [0.002, 0.5] m");
+  if (!(sigma >= 0.002 && sigma <= 0.5))
+    throw InputError("generate.sigma = " + num(sigma) + ": must be in [0.002, 0.5] m");
   if (orientations < 1 || orientations > 100000) {
     throw InputError("generate.orientations = " + std::to_string(orientations) + ": must be in [1, 100000]");
   }
@@ -52,9 +55,11 @@ void GenerateOptions::validate() const {
     throw InputError("generate.prototype_rounds = " + std::to_string(prototype_rounds) + ": must be in [0, 100]");
   }
   if (prototype_candidates < 0 || prototype_candidates > 10000) {
-    throw InputError("generate.prototype_candidates = " + std::to_string(prototype_candidates) + ": must be in [0, 10000]");
+    throw InputError("generate.prototype_candidates = " + std::to_string(prototype_candidates) +
+                     ": must be in [0, 10000]");
   }
-  if (threads < 0 || threads > 1024) throw InputError("generate.threads = " + std::to_string(threads) + ": must be in [0, 1024]");
+  if (threads < 0 || threads > 1024)
+    throw InputError("generate.threads = " + std::to_string(threads) + ": must be in [0, 1024]");
 }
 
 void RunControl::validate() const {
@@ -67,13 +72,15 @@ void RunControl::validate() const {
 
 map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel& hand, const GenerateOptions& opt,
                           GenerateStats& stats, const Progress& progress,
-                          const std::vector<std::pair<std::string, std::string>>& provenance, const RunControl& control) {
+                          const std::vector<std::pair<std::string, std::string>>& provenance,
+                          const RunControl& control) {
   opt.validate();
   control.validate();
   const auto t0 = std::chrono::steady_clock::now();
   std::unique_ptr<tbb::global_control> limit;
   if (opt.threads > 0) {
-    limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(opt.threads));
+    limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                  static_cast<std::size_t>(opt.threads));
   }
   // Stage 1: setup (grid, orientations, workspaces, candidate cells, collider).
   const PoseEvaluator evaluator(obj, hand, opt);
@@ -149,13 +156,16 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
       std::vector<std::pair<std::string, std::string>> ck_prov;
       std::size_t done_near = 0;
       for (const auto& kv : ck.provenance) {
-        if (kv.first == "checkpoint.done_near") done_near = std::stoull(kv.second);
-        else ck_prov.push_back(kv);
+        if (kv.first == "checkpoint.done_near")
+          done_near = std::stoull(kv.second);
+        else
+          ck_prov.push_back(kv);
       }
       if (ck_prov == prov && ck.dims.size() == N && done_near <= near.size()) {
         for (std::size_t vi = 0; vi < done_near; ++vi) {
           const std::size_t v = near[vi];
-          for (std::uint32_t k = 0; k < ck.voxel_count[v]; ++k) per_voxel[vi].push_back(ck.poses[ck.voxel_first[v] + k]);
+          for (std::uint32_t k = 0; k < ck.voxel_count[v]; ++k)
+            per_voxel[vi].push_back(ck.poses[ck.voxel_first[v] + k]);
         }
         start = done_near;
         done = start;
@@ -194,7 +204,8 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
       }
     }
     if (!control.checkpoint_path.empty() && e < near.size() &&
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - last_ck).count() >= control.checkpoint_seconds) {
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - last_ck).count() >=
+            control.checkpoint_seconds) {
       checkpoint(e);
     }
   }
@@ -225,8 +236,8 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
 }
 
 std::vector<std::pair<std::string, std::string>> generationProvenance(
-    const GenerateOptions& opt, const hand::HandModel& hand, const std::vector<std::pair<std::string, std::string>>& extra,
-    const RunControl& control) {
+    const GenerateOptions& opt, const hand::HandModel& hand,
+    const std::vector<std::pair<std::string, std::string>>& extra, const RunControl& control) {
   auto num = [](double x) {
     char b[40];
     std::snprintf(b, sizeof b, "%.17g", x);
@@ -234,25 +245,27 @@ std::vector<std::pair<std::string, std::string>> generationProvenance(
   };
   std::string finger_list;
   for (const auto& f : opt.fingers) finger_list += (finger_list.empty() ? "" : ",") + f;
-  std::vector<std::pair<std::string, std::string>> prov = {{"generate.sigma", num(opt.sigma)},
-                  {"generate.orientations", std::to_string(opt.orientations)},
-                  {"generate.orientation_set", "super-fibonacci"},
-                  {"generate.mu", num(opt.mu)},
-                  {"generate.edges", std::to_string(opt.edges)},
-                  {"generate.quality_fraction", num(opt.quality_fraction)},
-                  {"generate.fingers", finger_list},
-                  {"generate.workspace_resolution", num(opt.workspace_resolution)},
-                  {"generate.sdf_resolution", num(opt.sdf_resolution)},
-                  {"generate.prototype_tries", std::to_string(opt.prototype_tries)},
-                  {"generate.prototype_rounds", std::to_string(opt.prototype_rounds)},
-                  {"generate.prototype_candidates", std::to_string(opt.prototype_candidates)},
-                  {"generate.seed", std::to_string(opt.seed)},
-                  {"hand.name", hand.name}};
+  std::vector<std::pair<std::string, std::string>> prov = {
+      {"generate.sigma", num(opt.sigma)},
+      {"generate.orientations", std::to_string(opt.orientations)},
+      {"generate.orientation_set", "super-fibonacci"},
+      {"generate.mu", num(opt.mu)},
+      {"generate.edges", std::to_string(opt.edges)},
+      {"generate.quality_fraction", num(opt.quality_fraction)},
+      {"generate.fingers", finger_list},
+      {"generate.workspace_resolution", num(opt.workspace_resolution)},
+      {"generate.sdf_resolution", num(opt.sdf_resolution)},
+      {"generate.prototype_tries", std::to_string(opt.prototype_tries)},
+      {"generate.prototype_rounds", std::to_string(opt.prototype_rounds)},
+      {"generate.prototype_candidates", std::to_string(opt.prototype_candidates)},
+      {"generate.seed", std::to_string(opt.seed)},
+      {"hand.name", hand.name}};
   // Only when not the default, so that maps of the fast search keep their bytes.
   if (opt.search != SearchMode::Fast) prov.emplace_back("generate.search", toString(opt.search));
   for (const auto& kv : extra) prov.push_back(kv);
   if (control.nearest_brute) prov.emplace_back("nearest", "brute");
-  if (control.shard_count > 1) prov.emplace_back("shard", std::to_string(control.shard_index) + "/" + std::to_string(control.shard_count));
+  if (control.shard_count > 1)
+    prov.emplace_back("shard", std::to_string(control.shard_index) + "/" + std::to_string(control.shard_count));
   return prov;
 }
 
@@ -260,13 +273,15 @@ void finalizeMap(map::GraspMap& m, bool nearest_brute) {
   const std::size_t N = m.dims.size();
   std::vector<char> valid(N, 0);
   for (std::size_t v = 0; v < N; ++v) valid[v] = m.voxel_count[v] > 0 ? 1 : 0;
-  const map::NearestTable table = nearest_brute ? map::nearestValidBrute(m.dims, valid) : map::nearestValidEdt(m.dims, valid);
+  const map::NearestTable table =
+      nearest_brute ? map::nearestValidBrute(m.dims, valid) : map::nearestValidEdt(m.dims, valid);
   m.nearest.resize(N);
   m.nearest_distance.resize(N);
   for (std::size_t v = 0; v < N; ++v) {
     m.nearest[v] = static_cast<std::int32_t>(table.nearest[v]);
-    m.nearest_distance[v] =
-        table.distance2[v] < 0 ? -1.0f : static_cast<float>(m.sigma * std::sqrt(static_cast<double>(table.distance2[v])));
+    m.nearest_distance[v] = table.distance2[v] < 0
+                                ? -1.0f
+                                : static_cast<float>(m.sigma * std::sqrt(static_cast<double>(table.distance2[v])));
   }
   // Zone radii from the bounding box of the stored poses' TCPs (the end-effector point the
   // paper measures from; DESIGN.md section 4).
@@ -303,11 +318,13 @@ map::GraspMap mergeShards(const std::vector<map::GraspMap>& shards, const std::v
     if (n != n0 || prov != prov0 || shards[s].dims.size() != shards[0].dims.size()) {
       throw InputError(names[s] + ": shard of a different run than " + names[0]);
     }
-    if (by_index[static_cast<std::size_t>(i)] != nullptr) throw InputError(names[s] + ": shard " + std::to_string(i) + "/" + std::to_string(n) + " given twice");
+    if (by_index[static_cast<std::size_t>(i)] != nullptr)
+      throw InputError(names[s] + ": shard " + std::to_string(i) + "/" + std::to_string(n) + " given twice");
     by_index[static_cast<std::size_t>(i)] = &shards[s];
   }
   for (int i = 0; i < n0; ++i)
-    if (by_index[static_cast<std::size_t>(i)] == nullptr) throw InputError("merge: shard " + std::to_string(i) + "/" + std::to_string(n0) + " is missing");
+    if (by_index[static_cast<std::size_t>(i)] == nullptr)
+      throw InputError("merge: shard " + std::to_string(i) + "/" + std::to_string(n0) + " is missing");
   map::GraspMap m = shards[0];
   m.provenance = prov0;
   m.poses.clear();

@@ -1,12 +1,11 @@
 // End-to-end tests of the graspmap tool: exit codes, messages, JSON keys, files written.
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/file.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
-
-#include <gtest/gtest.h>
 
 #include <chrono>
 #include <filesystem>
@@ -15,10 +14,9 @@
 #include <thread>
 #include <vector>
 
-#include "graspmap/io/object_io.hpp"
-
-#include "graspmap/hand/workspace.hpp"
 #include "graspmap/core/files.hpp"
+#include "graspmap/hand/workspace.hpp"
+#include "graspmap/io/object_io.hpp"
 #include "test_helpers.hpp"
 
 using graspmap::test::runTool;
@@ -26,7 +24,9 @@ using graspmap::test::sourceDir;
 using graspmap::test::TempDir;
 
 namespace {
-bool has(const std::string& hay, const std::string& needle) { return hay.find(needle) != std::string::npos; }
+bool has(const std::string& hay, const std::string& needle) {
+  return hay.find(needle) != std::string::npos;
+}
 
 /// Starts the tool with `args` (split at spaces: the tests' paths have none), stdout and stderr to
 /// the given files, without a shell (a shell's background job would ignore SIGINT); returns its PID.
@@ -62,7 +62,8 @@ bool waitFor(pid_t pid, const std::function<bool()>& ready) {
   while (std::chrono::steady_clock::now() - t0 < std::chrono::minutes(5)) {
     if (ready()) return true;
     siginfo_t info{};
-    if (::waitid(P_PID, static_cast<id_t>(pid), &info, WEXITED | WNOHANG | WNOWAIT) == 0 && info.si_pid == pid) return false;
+    if (::waitid(P_PID, static_cast<id_t>(pid), &info, WEXITED | WNOHANG | WNOWAIT) == 0 && info.si_pid == pid)
+      return false;
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   return false;
@@ -97,8 +98,9 @@ std::string joined(const std::vector<std::string>& v) {
 TEST(Cli, ObjectInfoJsonOnBundledMug) {
   const auto r = runTool("object info " + sourceDir() + "/meshes/025_mug.ply --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* key : {"\"volume\"", "\"center_of_mass\"", "\"bbox_min\"", "\"bbox_max\"", "\"watertight\": true",
-                          "\"samples\"", "\"cylinder\"", "\"radius\"", "\"h_top\"", "\"h_bottom\"", "\"torque_scale\""}) {
+  for (const char* key :
+       {"\"volume\"", "\"center_of_mass\"", "\"bbox_min\"", "\"bbox_max\"", "\"watertight\": true", "\"samples\"",
+        "\"cylinder\"", "\"radius\"", "\"h_top\"", "\"h_bottom\"", "\"torque_scale\""}) {
     EXPECT_TRUE(has(r.out, key)) << key << "\n" << r.out;
   }
 }
@@ -154,7 +156,8 @@ TEST(Cli, HandInfoAndWorkspace) {
   const std::string hand = sourceDir() + "/config/hands/dlr_hit_ii.yaml";
   const auto info = runTool("hand info " + hand + " --json");
   ASSERT_EQ(info.exit_code, 0) << info.err;
-  for (const char* key : {"\"fingers\"", "\"thumb\"", "\"little\"", "\"workspace_volume\"", "\"coupled_to\": \"middle\""}) {
+  for (const char* key :
+       {"\"fingers\"", "\"thumb\"", "\"little\"", "\"workspace_volume\"", "\"coupled_to\": \"middle\""}) {
     EXPECT_TRUE(has(info.out, key)) << key;
   }
   TempDir dir;
@@ -176,7 +179,8 @@ TEST(Cli, HandErrors) {
   const auto bad = runTool("hand info " + dir.write("bad.yaml", "name: x\nfingertip_radius: 0.01\nfingers: 3\n"));
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_TRUE(has(bad.err, "hand.fingers: must be a non-empty list")) << bad.err;
-  const auto res = runTool("hand workspace " + sourceDir() + "/config/hands/dlr_hit_ii.yaml --resolution 5 -o " + dir.file("o"));
+  const auto res =
+      runTool("hand workspace " + sourceDir() + "/config/hands/dlr_hit_ii.yaml --resolution 5 -o " + dir.file("o"));
   EXPECT_EQ(res.exit_code, 2);
   EXPECT_TRUE(has(res.err, "workspace.resolution = 5"));
   EXPECT_FALSE(std::filesystem::exists(dir.file("o") + "/thumb.bt"));
@@ -186,17 +190,21 @@ TEST(Cli, HandErrors) {
 
 TEST(Cli, GraspQualityClosedFormAndErrors) {
   TempDir dir;
-  const std::string six = dir.write("six.csv", "x,y,z,nx,ny,nz\n1,0,0,1,0,0\n-1,0,0,-1,0,0\n0,1,0,0,1,0\n0,-1,0,0,-1,0\n0,0,1,0,0,1\n0,0,-1,0,0,-1\n");
+  const std::string six =
+      dir.write("six.csv",
+                "x,y,z,nx,ny,nz\n1,0,0,1,0,0\n-1,0,0,-1,0,0\n0,1,0,0,1,0\n0,-1,0,0,-1,0\n0,0,1,0,0,1\n0,0,-1,0,0,-1\n");
   for (const char* method : {"fast", "hull"}) {
-    const auto r = runTool("grasp quality --contacts " + six + " --center 0,0,0 --torque-scale 1 --edges 4 --mu 0.5 --json --method " + method);
+    const auto r = runTool("grasp quality --contacts " + six +
+                           " --center 0,0,0 --torque-scale 1 --edges 4 --mu 0.5 --json --method " + method);
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    for (const char* key : {"\"force_closure\": true", "\"epsilon_l1\": 0.28867513459481", "\"wrenches\": 24", "\"mu\": 0.5",
-                            "\"edges\": 4", "\"torque_scale\": 1"}) {
+    for (const char* key : {"\"force_closure\": true", "\"epsilon_l1\": 0.28867513459481", "\"wrenches\": 24",
+                            "\"mu\": 0.5", "\"edges\": 4", "\"torque_scale\": 1"}) {
       EXPECT_TRUE(has(r.out, key)) << key << "\n" << r.out;
     }
   }
   // With the object: centre and torque scale come from the model.
-  const auto obj = runTool("grasp quality --contacts " + six + " --object " + sourceDir() + "/meshes/sphere_40mm.obj --json");
+  const auto obj =
+      runTool("grasp quality --contacts " + six + " --object " + sourceDir() + "/meshes/sphere_40mm.obj --json");
   EXPECT_EQ(obj.exit_code, 0) << obj.err;
   // L = farthest surface sample: on the icosphere faces, just inside the 0.04 m vertex radius.
   EXPECT_NEAR(graspmap::test::jsonNumber(obj.out, "torque_scale"), 0.04, 1e-4);
@@ -210,9 +218,12 @@ TEST(Cli, GraspQualityClosedFormAndErrors) {
       {"grasp quality --contacts " + six + " --center 0,0,0 --torque-scale 1 --edges 2", "edges = 2"},
       {"grasp quality --contacts " + six + " --center 0,0,0", "give --object OBJ, or --center"},
       {"grasp quality --contacts " + six + " --center 0,0,0 --torque-scale 1 --method qp", "must be 'fast' or 'hull'"},
-      {"grasp quality --contacts " + dir.write("bad.csv", "h\n1,2,3\n") + " --center 0,0,0 --torque-scale 1", "bad.csv:2: expected 6 values"},
-      {"grasp quality --contacts " + dir.write("nan.csv", "h\n1,2,3,nan,0,1\n") + " --center 0,0,0 --torque-scale 1", "non-finite"},
-      {"grasp quality --contacts " + dir.write("zero.csv", "h\n1,2,3,0,0,0\n") + " --center 0,0,0 --torque-scale 1", "zero normal"},
+      {"grasp quality --contacts " + dir.write("bad.csv", "h\n1,2,3\n") + " --center 0,0,0 --torque-scale 1",
+       "bad.csv:2: expected 6 values"},
+      {"grasp quality --contacts " + dir.write("nan.csv", "h\n1,2,3,nan,0,1\n") + " --center 0,0,0 --torque-scale 1",
+       "non-finite"},
+      {"grasp quality --contacts " + dir.write("zero.csv", "h\n1,2,3,0,0,0\n") + " --center 0,0,0 --torque-scale 1",
+       "zero normal"},
   };
   for (const auto& c : cases) {
     const auto r = runTool(c.args);
@@ -223,15 +234,19 @@ TEST(Cli, GraspQualityClosedFormAndErrors) {
 
 TEST(Cli, GraspIcrOutputsAndErrors) {
   TempDir dir;
-  const std::string tri = dir.write("tri.csv", "x,y,z,nx,ny,nz\n0.04,0,0,1,0,0\n-0.02,0.0346,0,-0.5,0.866,0\n-0.02,-0.0346,0,-0.5,-0.866,0\n");
+  const std::string tri = dir.write(
+      "tri.csv", "x,y,z,nx,ny,nz\n0.04,0,0,1,0,0\n-0.02,0.0346,0,-0.5,0.866,0\n-0.02,-0.0346,0,-0.5,-0.866,0\n");
   const std::string cyl = sourceDir() + "/meshes/cylinder_study.obj";
-  const auto r = runTool("grasp icr --object " + cyl + " --contacts " + tri + " --quality-fraction 0.3 --json --regions-csv " +
-                         dir.file("r.csv") + " --ply " + dir.file("r.ply"));
+  const auto r =
+      runTool("grasp icr --object " + cyl + " --contacts " + tri + " --quality-fraction 0.3 --json --regions-csv " +
+              dir.file("r.csv") + " --ply " + dir.file("r.ply"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* key : {"\"epsilon_prototype\"", "\"rho\"", "\"regions\"", "\"finger\": \"finger0\"", "\"samples\"", "\"area\""}) {
+  for (const char* key :
+       {"\"epsilon_prototype\"", "\"rho\"", "\"regions\"", "\"finger\": \"finger0\"", "\"samples\"", "\"area\""}) {
     EXPECT_TRUE(has(r.out, key)) << key;
   }
-  EXPECT_NEAR(graspmap::test::jsonNumber(r.out, "rho"), 0.3 * graspmap::test::jsonNumber(r.out, "epsilon_prototype"), 1e-12);
+  EXPECT_NEAR(graspmap::test::jsonNumber(r.out, "rho"), 0.3 * graspmap::test::jsonNumber(r.out, "epsilon_prototype"),
+              1e-12);
   // CSV rows = the regions' sample counts.
   const std::string csv = graspmap::readFile(dir.file("r.csv"));
   EXPECT_EQ(csv.rfind("finger,x,y,z,nx,ny,nz\n", 0), 0u);
@@ -320,8 +335,10 @@ TEST(Cli, GenerateErrorsWriteNothing) {
       {"--config " + dir.write("key.yaml", "sigma: 0.02\ncolour: red\n"), "key.yaml:2: generate.colour: unknown key"},
       {"--config " + dir.write("val.yaml", "orientations: many\n"), "'many' is not a valid value"},
       // Removed with the complete search: an old configuration is refused, not silently ignored.
-      {"--config " + dir.write("old.yaml", "prototype_attempts: 6\n"), "old.yaml:1: generate.prototype_attempts: unknown key"},
-      {"--config " + dir.write("tries.yaml", "prototype_tries: -1\n"), "generate.prototype_tries = -1: must be in [0, 10000]"},
+      {"--config " + dir.write("old.yaml", "prototype_attempts: 6\n"),
+       "old.yaml:1: generate.prototype_attempts: unknown key"},
+      {"--config " + dir.write("tries.yaml", "prototype_tries: -1\n"),
+       "generate.prototype_tries = -1: must be in [0, 10000]"},
   };
   for (const auto& c : cases) {
     const auto r = runTool("generate --object " + obj + " --hand " + hand + " " + c.args + " -o " + dir.file("m.gmap"));
@@ -331,9 +348,11 @@ TEST(Cli, GenerateErrorsWriteNothing) {
   }
   const auto nodir = runTool("generate --object " + obj + " --hand " + hand + " -o " + dir.file("no/such/m.gmap"));
   EXPECT_EQ(nodir.exit_code, 2);
-  EXPECT_TRUE(has(nodir.err, "no/such/m.gmap: cannot create files in " + dir.file("no/such") + ": No such file or directory"))
+  EXPECT_TRUE(
+      has(nodir.err, "no/such/m.gmap: cannot create files in " + dir.file("no/such") + ": No such file or directory"))
       << nodir.err;
-  const auto missing = runTool("generate --object " + dir.file("none.ply") + " --hand " + hand + " -o " + dir.file("m.gmap"));
+  const auto missing =
+      runTool("generate --object " + dir.file("none.ply") + " --hand " + hand + " -o " + dir.file("m.gmap"));
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_TRUE(has(missing.err, "none.ply: No such file"));
 }
@@ -358,7 +377,8 @@ TEST(Cli, GoldenMapsRegenerateIdentically) {
 // equal; it explains a rejected pose by stage; bad pose arguments are refused.
 TEST(Cli, PoseExplainsStoredAndRejectedPoses) {
   const std::string base = "pose --object " + sourceDir() + "/meshes/box_60mm.obj --hand " + sourceDir() +
-                           "/config/hands/dlr_hit_ii.yaml --config " + sourceDir() + "/config/generate.yaml --sigma 0.03 --orientations 24";
+                           "/config/hands/dlr_hit_ii.yaml --config " + sourceDir() +
+                           "/config/generate.yaml --sigma 0.03 --orientations 24";
   const std::string golden = sourceDir() + "/maps/box_60mm_coarse.gmap";
   const auto ok = runTool(base + " --map " + golden + " --pose 0 --json");
   ASSERT_EQ(ok.exit_code, 0) << ok.err << ok.out;
@@ -399,7 +419,9 @@ TEST(Cli, ExportRowsMatchInfoCounts) {
   EXPECT_EQ(lines(graspmap::readFile(dir.file("p.csv"))) - 1, graspmap::test::jsonNumber(info.out, "poses"));
   EXPECT_EQ(lines(graspmap::readFile(dir.file("v.csv"))) - 1, graspmap::test::jsonNumber(info.out, "voxels"));
   const std::string ply = graspmap::readFile(dir.file("m.ply"));
-  EXPECT_TRUE(has(ply, "element vertex " + std::to_string(static_cast<long long>(graspmap::test::jsonNumber(info.out, "valid_voxels"))) + "\n"));
+  EXPECT_TRUE(has(
+      ply, "element vertex " +
+               std::to_string(static_cast<long long>(graspmap::test::jsonNumber(info.out, "valid_voxels"))) + "\n"));
   EXPECT_TRUE(has(ply, "property float quality"));
   // Different maps: exit 1 with what differs; errors: exit 2.
   const auto d = runTool("diff " + golden + " " + sourceDir() + "/maps/box_60mm_coarse.gmap --json");
@@ -425,15 +447,17 @@ TEST(Cli, KilledGenerateResumesToTheSameMap) {
   ASSERT_EQ(full.exit_code, 0) << full.err;
   // Start a run, kill it (SIGKILL) as soon as its first checkpoint exists, then rerun it.
   const std::string out = dir.file("run.gmap");
-  const std::string script = std::string(GRASPMAP_BIN) + " " + args + " -o " + out + " & pid=$!; while [ ! -f " + out +
-                             ".ckpt ] && kill -0 $pid 2>/dev/null; do sleep 0.01; done; kill -9 $pid 2>/dev/null; wait $pid";
+  const std::string script =
+      std::string(GRASPMAP_BIN) + " " + args + " -o " + out + " & pid=$!; while [ ! -f " + out +
+      ".ckpt ] && kill -0 $pid 2>/dev/null; do sleep 0.01; done; kill -9 $pid 2>/dev/null; wait $pid";
   std::system(("sh -c '" + script + "' >/dev/null 2>&1").c_str());
   ASSERT_TRUE(std::filesystem::exists(out + ".ckpt")) << "the run finished before a checkpoint was seen";
   EXPECT_FALSE(std::filesystem::exists(out));  // nothing half-written
   const auto resumed = runTool(args + " -o " + out + " --json");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
   // The rerun evaluated only what the checkpoint did not hold.
-  EXPECT_LT(graspmap::test::jsonNumber(resumed.out, "poses_evaluated"), graspmap::test::jsonNumber(full.out, "poses_evaluated"));
+  EXPECT_LT(graspmap::test::jsonNumber(resumed.out, "poses_evaluated"),
+            graspmap::test::jsonNumber(full.out, "poses_evaluated"));
   EXPECT_TRUE(graspmap::readFile(out) == graspmap::readFile(dir.file("full.gmap")));
   EXPECT_FALSE(std::filesystem::exists(out + ".ckpt"));  // removed on completion
 }
@@ -441,9 +465,11 @@ TEST(Cli, KilledGenerateResumesToTheSameMap) {
 TEST(Cli, ShardsAndMerge) {
   TempDir dir;
   const std::string base = "generate --object " + sourceDir() + "/meshes/box_60mm.obj --hand " + sourceDir() +
-                           "/config/hands/dlr_hit_ii.yaml --config " + sourceDir() + "/config/generate.yaml --sigma 0.03 --orientations 24 -q";
+                           "/config/hands/dlr_hit_ii.yaml --config " + sourceDir() +
+                           "/config/generate.yaml --sigma 0.03 --orientations 24 -q";
   for (int i = 0; i < 2; ++i) {
-    const auto r = runTool(base + " --shard " + std::to_string(i) + "/2 -o " + dir.file("s" + std::to_string(i) + ".gmap"));
+    const auto r =
+        runTool(base + " --shard " + std::to_string(i) + "/2 -o " + dir.file("s" + std::to_string(i) + ".gmap"));
     ASSERT_EQ(r.exit_code, 0) << r.err;
   }
   const auto m = runTool("merge " + dir.file("s1.gmap") + " " + dir.file("s0.gmap") + " -o " + dir.file("m.gmap"));
@@ -464,11 +490,13 @@ TEST(Cli, BatchDoesSkipsAndSurvivesFailures) {
   // Two good objects (one with a per-object option), one missing file, one bad option.
   std::filesystem::copy_file(sourceDir() + "/meshes/box_60mm.obj", dir.file("box_60mm.obj"));
   std::filesystem::copy_file(sourceDir() + "/meshes/cylinder_study.obj", dir.file("cyl.obj"));
-  const std::string manifest = dir.write("objects.txt",
-                                         "# objects\nbox_60mm.obj --sigma 0.03 --orientations 24\nmissing.obj\n"
-                                         "cyl.obj --sigma 0.03 --orientations 16   # comment\nother.obj --colour red\n");
-  const std::string common = "batch --manifest " + manifest + " --hand " + sourceDir() + "/config/hands/dlr_hit_ii.yaml --config " +
-                             sourceDir() + "/config/generate.yaml -o " + dir.file("maps") + " --json";
+  const std::string manifest =
+      dir.write("objects.txt",
+                "# objects\nbox_60mm.obj --sigma 0.03 --orientations 24\nmissing.obj\n"
+                "cyl.obj --sigma 0.03 --orientations 16   # comment\nother.obj --colour red\n");
+  const std::string common = "batch --manifest " + manifest + " --hand " + sourceDir() +
+                             "/config/hands/dlr_hit_ii.yaml --config " + sourceDir() + "/config/generate.yaml -o " +
+                             dir.file("maps") + " --json";
   const auto first = runTool(common);
   EXPECT_EQ(first.exit_code, 2);  // some objects failed
   EXPECT_TRUE(has(first.out, "missing.obj: No such file")) << first.out;
@@ -477,7 +505,8 @@ TEST(Cli, BatchDoesSkipsAndSurvivesFailures) {
   EXPECT_TRUE(std::filesystem::exists(dir.file("maps/cyl.gmap")));
   EXPECT_TRUE(std::filesystem::exists(dir.file("maps/batch-summary.json")));
   // The box map equals the golden one made by a single generate.
-  EXPECT_TRUE(graspmap::readFile(dir.file("maps/box_60mm.gmap")) == graspmap::readFile(sourceDir() + "/maps/box_60mm_coarse.gmap"));
+  EXPECT_TRUE(graspmap::readFile(dir.file("maps/box_60mm.gmap")) ==
+              graspmap::readFile(sourceDir() + "/maps/box_60mm_coarse.gmap"));
   // Second run: complete maps are skipped.
   const auto second = runTool(common);
   const auto skipped_pos = second.out.find("\"skipped\": [");
@@ -494,10 +523,13 @@ TEST(Cli, BatchDoesSkipsAndSurvivesFailures) {
 TEST(Cli, NearestBruteMatchesEdtDistances) {
   TempDir dir;
   const std::string base = "generate --object " + sourceDir() + "/meshes/box_60mm.obj --hand " + sourceDir() +
-                           "/config/hands/dlr_hit_ii.yaml --config " + sourceDir() + "/config/generate.yaml --sigma 0.03 --orientations 24 -q";
+                           "/config/hands/dlr_hit_ii.yaml --config " + sourceDir() +
+                           "/config/generate.yaml --sigma 0.03 --orientations 24 -q";
   ASSERT_EQ(runTool(base + " --nearest brute -o " + dir.file("b.gmap")).exit_code, 0);
   ASSERT_EQ(runTool("export " + dir.file("b.gmap") + " -q --voxels-csv " + dir.file("b.csv")).exit_code, 0);
-  ASSERT_EQ(runTool("export " + sourceDir() + "/maps/box_60mm_coarse.gmap -q --voxels-csv " + dir.file("e.csv")).exit_code, 0);
+  ASSERT_EQ(
+      runTool("export " + sourceDir() + "/maps/box_60mm_coarse.gmap -q --voxels-csv " + dir.file("e.csv")).exit_code,
+      0);
   // Same distance column (the last) on every line.
   std::istringstream b(graspmap::readFile(dir.file("b.csv"))), e(graspmap::readFile(dir.file("e.csv")));
   std::string lb, le;
@@ -528,8 +560,9 @@ TEST(Cli, GenerateFromAPointCloud) {
     pcd += buf;
   }
   const std::string cloud = dir.write("cyl.pcd", pcd);
-  const auto g = runTool("generate --object " + cloud + " --hand " + sourceDir() + "/config/hands/dlr_hit_ii.yaml --config " +
-                         sourceDir() + "/config/generate.yaml --sigma 0.03 --orientations 24 -q --json -o " + dir.file("c.gmap"));
+  const auto g =
+      runTool("generate --object " + cloud + " --hand " + sourceDir() + "/config/hands/dlr_hit_ii.yaml --config " +
+              sourceDir() + "/config/generate.yaml --sigma 0.03 --orientations 24 -q --json -o " + dir.file("c.gmap"));
   ASSERT_EQ(g.exit_code, 0) << g.err;
   EXPECT_GT(graspmap::test::jsonNumber(g.out, "poses_evaluated"), 0.0);
   const auto info = runTool("info " + dir.file("c.gmap") + " --json");
@@ -539,13 +572,16 @@ TEST(Cli, GenerateFromAPointCloud) {
 TEST(Cli, ReplayWritesTrajectoryMetricsAndPlot) {
   TempDir dir;
   const std::string m = sourceDir() + "/maps/cylinder_study.gmap";
-  const auto r = runTool("replay --map " + m + " --script " + sourceDir() + "/config/replay/side_approach.yaml -o " + dir.file("out") + " --json");
+  const auto r = runTool("replay --map " + m + " --script " + sourceDir() + "/config/replay/side_approach.yaml -o " +
+                         dir.file("out") + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* key : {"\"success\"", "\"time_to_complete\"", "\"path_length\"", "\"triggered_at\": 4", "\"epsilon\"", "\"collisions\"", "\"first_contact_time\""}) {
+  for (const char* key : {"\"success\"", "\"time_to_complete\"", "\"path_length\"", "\"triggered_at\": 4",
+                          "\"epsilon\"", "\"collisions\"", "\"first_contact_time\""}) {
     EXPECT_TRUE(has(r.out, key)) << key;
   }
   const std::string csv = graspmap::readFile(dir.file("out/trajectory.csv"));
-  EXPECT_EQ(csv.rfind("t,x,y,z,qw,qx,qy,qz,zone,alpha,vux,vuy,vuz,vrx,vry,vrz,target,lambda,wx,wy,wz,blocked\n", 0), 0u);
+  EXPECT_EQ(csv.rfind("t,x,y,z,qw,qx,qy,qz,zone,alpha,vux,vuy,vuz,vrx,vry,vrz,target,lambda,wx,wy,wz,blocked\n", 0),
+            0u);
   EXPECT_GT(std::count(csv.begin(), csv.end(), '\n'), 1000);
   for (const char* zone : {",outer,", ",interpolation,", ",grasp,"}) EXPECT_TRUE(has(csv, zone)) << zone;
   EXPECT_TRUE(has(graspmap::readFile(dir.file("out/trajectory.svg")), "<svg"));
@@ -557,7 +593,8 @@ TEST(Cli, ReplayWritesTrajectoryMetricsAndPlot) {
   const Case cases[] = {
       {"start: {position: [0.3, 0, 0]}\ncommands: [{t: 0, v: [0, 0, 0]}]\ncolour: red\n", "script.colour: unknown key"},
       {"start: {position: [0.3, 0, 0]}\n", "give either commands (with trigger) or operator"},
-      {"start: {position: [0.3, 0, 0]}\ncondition: auto\ncommands: [{t: 0, v: [0, 0, 0]}]\n", "must be manual, trigger-when-near"},
+      {"start: {position: [0.3, 0, 0]}\ncondition: auto\ncommands: [{t: 0, v: [0, 0, 0]}]\n",
+       "must be manual, trigger-when-near"},
       {"start: {position: [0.3, 0, 0]}\ncommands: [{t: 1, v: [0, 0, 0]}, {t: 0.5, v: [0, 0, 0]}]\n", "increasing"},
       {"start: {position: [0.3, 0, 0]}\ncommands: [{t: 0, v: [50, 0, 0]}]\n", "are the units m/s"},
       {"commands: [{t: 0, v: [0, 0, 0]}]\n", "script.start: missing"},
@@ -571,16 +608,18 @@ TEST(Cli, ReplayWritesTrajectoryMetricsAndPlot) {
     EXPECT_EQ(b.exit_code, 2) << c.script;
     EXPECT_TRUE(has(b.err, c.message)) << c.script << "\n" << b.err;
   }
-  const auto badmap = runTool("replay --map " + dir.write("x.gmap", "GRASPMAP but not really") + " --script " + sourceDir() +
-                              "/config/replay/side_approach.yaml -o " + dir.file("o2"));
+  const auto badmap = runTool("replay --map " + dir.write("x.gmap", "GRASPMAP but not really") + " --script " +
+                              sourceDir() + "/config/replay/side_approach.yaml -o " + dir.file("o2"));
   EXPECT_EQ(badmap.exit_code, 2);
 }
 
 TEST(Cli, StudyIsDeterministicForASeed) {
   TempDir dir;
   const std::string m = sourceDir() + "/maps/cylinder_study.gmap";
-  const auto a = runTool("study --map " + m + " --participants 3 --repetitions 1 --seed 5 -o " + dir.file("a") + " --json");
-  const auto b = runTool("study --map " + m + " --participants 3 --repetitions 1 --seed 5 -o " + dir.file("b") + " --json");
+  const auto a =
+      runTool("study --map " + m + " --participants 3 --repetitions 1 --seed 5 -o " + dir.file("a") + " --json");
+  const auto b =
+      runTool("study --map " + m + " --participants 3 --repetitions 1 --seed 5 -o " + dir.file("b") + " --json");
   ASSERT_EQ(a.exit_code, 0) << a.err;
   EXPECT_EQ(a.out, b.out);
   EXPECT_TRUE(has(a.out, "Time to Complete"));
@@ -609,18 +648,20 @@ TEST(Cli, BatchRefusesTwoEntriesWritingOneMap) {
     std::filesystem::copy_file(sourceDir() + "/meshes/box_60mm.obj", dir.file(std::string(sub) + "/box.obj"));
   }
   const std::string hand = sourceDir() + "/config/hands/dlr_hit_ii.yaml";
-  const std::string manifest = dir.write("m.txt", "# one stem twice\na/box.obj --sigma 0.05 --orientations 2\n"
-                                                  "b/box.obj --sigma 0.05 --orientations 2\n");
+  const std::string manifest = dir.write("m.txt",
+                                         "# one stem twice\na/box.obj --sigma 0.05 --orientations 2\n"
+                                         "b/box.obj --sigma 0.05 --orientations 2\n");
   for (const std::string shard : {"", " --shard 1/2"}) {  // also when this shard holds only one of them
     const auto r = runTool("batch --manifest " + manifest + " --hand " + hand + " -o " + dir.file("maps") + shard);
     EXPECT_EQ(r.exit_code, 2) << shard;
-    EXPECT_EQ(r.err, "error: " + manifest + ":3: b/box.obj writes " + dir.file("maps/box.gmap") + ", as does " + manifest +
-                         ":2 (a/box.obj); give one of them --name NAME\n");
+    EXPECT_EQ(r.err, "error: " + manifest + ":3: b/box.obj writes " + dir.file("maps/box.gmap") + ", as does " +
+                         manifest + ":2 (a/box.obj); give one of them --name NAME\n");
     EXPECT_FALSE(std::filesystem::exists(dir.file("maps"))) << "refused before anything was written";
   }
-  const std::string named = dir.write("n.txt", "a/box.obj --sigma 0.05 --orientations 2 --name box_a\n"
-                                               "b/box.obj --name box_b --sigma 0.05 --orientations 2\n"
-                                               "a/box.obj --name ../x\n");
+  const std::string named = dir.write("n.txt",
+                                      "a/box.obj --sigma 0.05 --orientations 2 --name box_a\n"
+                                      "b/box.obj --name box_b --sigma 0.05 --orientations 2\n"
+                                      "a/box.obj --name ../x\n");
   const auto r = runTool("batch --manifest " + named + " --hand " + hand + " -q -o " + dir.file("maps") + " --json");
   EXPECT_EQ(r.exit_code, 2);  // the third entry's bad name
   EXPECT_TRUE(has(r.out, named + ":3: --name = '../x': must be a file name without '/'")) << r.out;
@@ -650,13 +691,14 @@ TEST(Cli, OutputProblemsAreRefusedBeforeTheWork) {
   const Case cases[] = {
       {gen + " -o ''", "'': empty output path"},
       {gen + " -o " + sub, sub + ": Is a directory"},
-      {gen + " -o " + dir.file("none/m.gmap"), dir.file("none/m.gmap") + ": cannot create files in " + dir.file("none") +
-                                                   ": No such file or directory"},
+      {gen + " -o " + dir.file("none/m.gmap"),
+       dir.file("none/m.gmap") + ": cannot create files in " + dir.file("none") + ": No such file or directory"},
       {gen + " -o " + kept, kept + ".ckpt: Is a directory"},
-      {"batch --manifest " + dir.write("m.txt", "c.obj\n") + " --hand " + sourceDir() + "/config/hands/dlr_hit_ii.yaml -o " + kept,
+      {"batch --manifest " + dir.write("m.txt", "c.obj\n") + " --hand " + sourceDir() +
+           "/config/hands/dlr_hit_ii.yaml -o " + kept,
        kept + ": cannot create the directory"},
-      {"batch --manifest " + dir.write("s.txt", "sub.obj\n") + " --hand " + sourceDir() + "/config/hands/dlr_hit_ii.yaml -o " +
-           dir.path().string(),
+      {"batch --manifest " + dir.write("s.txt", "sub.obj\n") + " --hand " + sourceDir() +
+           "/config/hands/dlr_hit_ii.yaml -o " + dir.path().string(),
        dir.file("s.txt") + ":1: " + dir.file("sub.gmap") + ": Is a directory"},
       {"export " + golden + " --ply " + dir.file("none/x.ply"), dir.file("none/x.ply") + ": cannot create files in"},
       {"export " + golden + " --voxels-csv ''", "'': empty output path"},
@@ -703,7 +745,8 @@ TEST(Cli, OutputInAReadOnlyDirectoryIsRefusedBeforeTheWork) {
        kept + ": cannot create files in " + ro + ": Permission denied"},
       {"batch --manifest " + dir.write("m.txt", "x.obj\n") + " --hand " + hand + " -o " + ro,
        ro + ": cannot create files in it: Permission denied"},
-      {"export " + golden + " --voxels-csv " + ro + "/v.csv", ro + "/v.csv: cannot create files in " + ro + ": Permission denied"},
+      {"export " + golden + " --voxels-csv " + ro + "/v.csv",
+       ro + "/v.csv: cannot create files in " + ro + ": Permission denied"},
   };
   for (const auto& c : cases) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -728,8 +771,8 @@ TEST(Cli, GenerateRefusesAnOutputInUse) {
   ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
   ASSERT_EQ(::write(fd, (me + "\n").data(), me.size() + 1), static_cast<ssize_t>(me.size() + 1));
   const std::string hand = sourceDir() + "/config/hands/dlr_hit_ii.yaml";
-  const auto r = runTool("generate --object " + sourceDir() + "/meshes/box_60mm.obj --hand " + hand + " --config " + sourceDir() +
-                         "/config/generate.yaml --sigma 0.03 --orientations 24 -o " + out);
+  const auto r = runTool("generate --object " + sourceDir() + "/meshes/box_60mm.obj --hand " + hand + " --config " +
+                         sourceDir() + "/config/generate.yaml --sigma 0.03 --orientations 24 -o " + out);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(r.err, "error: " + out + ": in use by another run (pid " + me + ", lock " + lock + ")\n");
   EXPECT_EQ(graspmap::readFile(out), "previous map");
@@ -759,10 +802,12 @@ TEST(Cli, ExportIsAllOrNothing) {
   EXPECT_EQ(r.err, "error: " + dir.file("p.csv") + ": Is a directory\n");
   EXPECT_EQ(graspmap::readFile(ply), "previous ply");
   EXPECT_FALSE(std::filesystem::exists(dir.file("v.csv")));
-  const auto fresh = runTool("export " + golden + " --ply " + dir.file("new.ply") + " --poses-csv " + dir.file("p.csv"));
+  const auto fresh =
+      runTool("export " + golden + " --ply " + dir.file("new.ply") + " --poses-csv " + dir.file("p.csv"));
   EXPECT_EQ(fresh.exit_code, 2);
   EXPECT_FALSE(std::filesystem::exists(dir.file("new.ply")));
-  const auto twice = runTool("export " + golden + " --ply " + dir.file("x.csv") + " --voxels-csv " + dir.path().string() + "/./x.csv");
+  const auto twice =
+      runTool("export " + golden + " --ply " + dir.file("x.csv") + " --voxels-csv " + dir.path().string() + "/./x.csv");
   EXPECT_EQ(twice.exit_code, 2);
   EXPECT_TRUE(has(twice.err, "x.csv: given to both --ply and --voxels-csv")) << twice.err;
   EXPECT_FALSE(std::filesystem::exists(dir.file("x.csv")));
@@ -777,7 +822,8 @@ TEST(Cli, ExportIsAllOrNothing) {
 TEST(Cli, StaleTempFilesOfKilledRunsAreRemoved) {
   TempDir dir;
   const std::string out = dir.file("v.csv"), dead = std::to_string(deadPid()), alive = std::to_string(::getpid());
-  for (const std::string& name : {"v.csv.tmp-" + dead, "v.csv.tmp-" + alive, "v.csv.tmp-" + dead + "x", "w.csv.tmp-" + dead}) {
+  for (const std::string& name :
+       {"v.csv.tmp-" + dead, "v.csv.tmp-" + alive, "v.csv.tmp-" + dead + "x", "w.csv.tmp-" + dead}) {
     (void)dir.write(name, "partial");
   }
   const auto r = runTool("export " + sourceDir() + "/maps/box_60mm_coarse.gmap -q --voxels-csv " + out);

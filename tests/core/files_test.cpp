@@ -1,12 +1,11 @@
 #include "graspmap/core/files.hpp"
 
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <sys/file.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
-
-#include <gtest/gtest.h>
 
 #include <filesystem>
 #include <string>
@@ -114,7 +113,8 @@ TEST(Files, CheckOutputFileRefusesAReadOnlyDirectory) {
   ::chmod(ro.c_str(), 0555);
   EXPECT_THROW_MSG(graspmap::checkOutputFile(ro + "/x.gmap"), InputError,
                    "ro/x.gmap: cannot create files in " + ro + ": Permission denied");
-  EXPECT_THROW_MSG(graspmap::prepareOutputDirectory(ro), InputError, "ro: cannot create files in it: Permission denied");
+  EXPECT_THROW_MSG(graspmap::prepareOutputDirectory(ro), InputError,
+                   "ro: cannot create files in it: Permission denied");
   ::chmod(ro.c_str(), 0755);
 }
 

@@ -1,5 +1,4 @@
 #include "graspmap/generate/generate.hpp"
-#include "graspmap/generate/pose_evaluator.hpp"
 
 #include <gtest/gtest.h>
 
@@ -8,6 +7,7 @@
 #include <iostream>
 
 #include "graspmap/core/error.hpp"
+#include "graspmap/generate/pose_evaluator.hpp"
 #include "graspmap/hand/kinematics.hpp"
 #include "graspmap/map/nearest.hpp"
 #include "graspmap/object/object_model.hpp"
@@ -117,7 +117,8 @@ TEST(Generate, RejectsBadOptions) {
   generate::GenerateStats st;
   auto o = coarse(1);
   o.fingers = {"thumb", "pinky"};
-  EXPECT_THROW_MSG((void)generate::generateMap(cylinder(), test::dlrHand(), o, st), InputError, "has no finger 'pinky'");
+  EXPECT_THROW_MSG((void)generate::generateMap(cylinder(), test::dlrHand(), o, st), InputError,
+                   "has no finger 'pinky'");
   o = coarse(1);
   o.sigma = 0.0;
   EXPECT_THROW_MSG((void)generate::generateMap(cylinder(), test::dlrHand(), o, st), InputError, "generate.sigma = 0");
@@ -126,7 +127,8 @@ TEST(Generate, RejectsBadOptions) {
   EXPECT_THROW_MSG((void)generate::generateMap(cylinder(), test::dlrHand(), o, st), InputError, "at least two fingers");
   o = coarse(1);
   o.prototype_tries = 1000000;
-  EXPECT_THROW_MSG((void)generate::generateMap(cylinder(), test::dlrHand(), o, st), InputError, "must be in [0, 10000]");
+  EXPECT_THROW_MSG((void)generate::generateMap(cylinder(), test::dlrHand(), o, st), InputError,
+                   "must be in [0, 10000]");
   EXPECT_EQ(generate::parseSearchMode("exhaustive", "search"), generate::SearchMode::Exhaustive);
   EXPECT_THROW_MSG((void)generate::parseSearchMode("broad", "cfg.yaml:3: generate.search"), InputError,
                    "cfg.yaml:3: generate.search = 'broad': must be fast or exhaustive");
@@ -273,7 +275,8 @@ TEST(Generate, ReachableIcrHoldsOnlyContactsTheFingerCanTake) {
         const std::size_t hf = static_cast<std::size_t>(hand.fingerIndex(m.fingers[f]));
         EXPECT_EQ(tr.icr_regions[f].size(), rec.ricr_samples[f]);
         for (const std::uint32_t smp : tr.icr_regions[f]) {
-          const Eigen::Vector3d tip = cylinder().samples.points[smp] + hand.fingertip_radius * cylinder().samples.normals[smp];
+          const Eigen::Vector3d tip =
+              cylinder().samples.points[smp] + hand.fingertip_radius * cylinder().samples.normals[smp];
           const hand::IkResult ik = hand::solvePositionIk(hand.fingers[hf], T.inverse() * tip, {1e-4, 400, 9});
           ASSERT_EQ(ik.status, hand::IkStatus::Converged) << "finger " << f << " sample " << smp;
           std::vector<collision::Part> parts;

@@ -22,11 +22,11 @@ enum class SearchMode : std::uint8_t { Fast, Exhaustive };
 [[nodiscard]] SearchMode parseSearchMode(const std::string& text, const std::string& field);
 
 struct GenerateOptions {
-  double sigma = 0.02;             ///< voxel edge (m)
-  int orientations = 1643;         ///< hand orientations per voxel (super-Fibonacci set; 1643: <= 20 deg apart)
+  double sigma = 0.02;      ///< voxel edge (m)
+  int orientations = 1643;  ///< hand orientations per voxel (super-Fibonacci set; 1643: <= 20 deg apart)
   double mu = 0.5;
   int edges = 8;
-  double quality_fraction = 0.5;   ///< q of the reachable ICR
+  double quality_fraction = 0.5;  ///< q of the reachable ICR
   std::vector<std::string> fingers{"thumb", "index", "middle"};
   double workspace_resolution = 0.002;  ///< m
   double sdf_resolution = 0.004;        ///< collision pre-filter grid (m); the decisions are exact
@@ -36,7 +36,7 @@ struct GenerateOptions {
   int prototype_rounds = 2;
   int prototype_candidates = 0;
   SearchMode search = SearchMode::Fast;
-  int threads = 0;                 ///< 0: all cores
+  int threads = 0;  ///< 0: all cores
   std::uint64_t seed = 1;
   /// Throws InputError naming the option and the rule.
   void validate() const;
@@ -44,17 +44,19 @@ struct GenerateOptions {
 
 struct GenerateStats {
   std::size_t voxels = 0;
-  std::size_t voxels_near = 0;        ///< voxels within the hand's reach of the object
-  std::size_t voxels_out_of_reach = 0; ///< near voxels where some finger reaches no sample at any orientation
+  std::size_t voxels_near = 0;          ///< voxels within the hand's reach of the object
+  std::size_t voxels_out_of_reach = 0;  ///< near voxels where some finger reaches no sample at any orientation
   std::size_t valid_voxels = 0;
-  std::size_t poses_evaluated = 0;    ///< hand poses examined (voxels near the object x orientations)
+  std::size_t poses_evaluated = 0;  ///< hand poses examined (voxels near the object x orientations)
   std::size_t poses_palm_collision = 0;
-  std::size_t poses_unreachable = 0;  ///< some finger reaches no surface sample (includes the out-of-reach voxels' poses)
-  std::size_t poses_no_fc = 0;        ///< prototype search found no force-closure grasp
-  std::size_t poses_link_collision = 0;      ///< a phalanx meets the object at q_goal
-  std::size_t samples_fingertip_blocked = 0; ///< samples whose fingertip in contact penetrates elsewhere (never candidates)
-  std::size_t poses_fingers_collide = 0;     ///< two fingers meet at q_goal
-  std::size_t poses_icr_failed = 0;          ///< the reachable ICR could not be built
+  std::size_t poses_unreachable =
+      0;                        ///< some finger reaches no surface sample (includes the out-of-reach voxels' poses)
+  std::size_t poses_no_fc = 0;  ///< prototype search found no force-closure grasp
+  std::size_t poses_link_collision = 0;  ///< a phalanx meets the object at q_goal
+  std::size_t samples_fingertip_blocked =
+      0;  ///< samples whose fingertip in contact penetrates elsewhere (never candidates)
+  std::size_t poses_fingers_collide = 0;  ///< two fingers meet at q_goal
+  std::size_t poses_icr_failed = 0;       ///< the reachable ICR could not be built
   std::size_t poses_ik_failed = 0;
   std::size_t poses_valid = 0;
   /// The fast search's pruned enumeration: combinations visited, cut by the support masks, tested.
@@ -110,6 +112,7 @@ void finalizeMap(map::GraspMap& map, bool nearest_brute = false);
 
 /// Merges the N shards of one run (any order) into the map a single run gives, byte for byte.
 /// Throws InputError when shards are missing, repeated or from different runs.
-[[nodiscard]] map::GraspMap mergeShards(const std::vector<map::GraspMap>& shards, const std::vector<std::string>& names);
+[[nodiscard]] map::GraspMap mergeShards(const std::vector<map::GraspMap>& shards,
+                                        const std::vector<std::string>& names);
 
 }  // namespace graspmap::generate

@@ -24,6 +24,7 @@ namespace graspmap::io {
 /// The same, each written atomically to `path`.
 void writeTrajectoryCsv(const std::vector<sim::StepRecord>& trace, const std::string& path);
 void writeTrajectorySvg(const std::vector<sim::StepRecord>& trace, const Eigen::Vector3d& p_cm,
-                        const fixture::FixtureConfig& zones, const Eigen::Vector3d* target_tcp, const std::string& path);
+                        const fixture::FixtureConfig& zones, const Eigen::Vector3d* target_tcp,
+                        const std::string& path);
 
 }  // namespace graspmap::io
