@@ -2,11 +2,13 @@
 #include <Eigen/Geometry>
 #include <chrono>
 #include <cstdio>
+#include <optional>
 #include <sstream>
 
 #include "common.hpp"
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/format.hpp"
+#include "graspmap/core/files.hpp"
 #include "graspmap/grasp/icr.hpp"
 #include "graspmap/grasp/prototype.hpp"
 #include "graspmap/grasp/quality.hpp"
@@ -53,7 +55,8 @@ int runQuality(const QualityArgs& a) {
     L = m.torque_scale;
   } else {
     if (a.center.empty() || a.torque_scale == 0.0) {
-      throw InputError("the centre and torque scale are needed: give --object OBJ, or --center x,y,z and --torque-scale R");
+      throw InputError(
+          "the centre and torque scale are needed: give --object OBJ, or --center x,y,z and --torque-scale R");
     }
     center = parseVec3(a.center, "--center");
     if (!(a.torque_scale > 0.0) || !std::isfinite(a.torque_scale)) {
@@ -108,8 +111,8 @@ struct IcrArgs {
   std::string fingers;  ///< with --hand; default thumb,index,middle
   double resolution = 0.003;
   bool json = false;
-  std::string regions_csv;
-  std::string ply;
+  std::optional<std::string> regions_csv;
+  std::optional<std::string> ply;
 };
 
 Eigen::Isometry3d parsePose(const std::string& text) {
@@ -135,13 +138,17 @@ Eigen::Isometry3d parsePose(const std::string& text) {
   return T;
 }
 
-
 int runIcr(const IcrArgs& a) {
   const grasp::IcrOptions iopt{a.quality_fraction, {a.mu, a.edges}};
   iopt.validate();
   if (a.hand.empty() != a.pose.empty()) throw InputError("--hand and --pose go together (reachable ICR)");
   if (a.hand.empty() && !a.fingers.empty())
     throw InputError("--fingers names the fingers of --hand: give --hand and --pose too");
+  if (a.regions_csv) checkOutputFile(*a.regions_csv);
+  if (a.ply) checkOutputFile(*a.ply);
+  if (a.regions_csv && a.ply && sameOutputPath(*a.regions_csv, *a.ply)) {
+    throw InputError(*a.ply + ": given to both --regions-csv and --ply");
+  }
   object::ObjectOptions oopt;
   oopt.scale = a.scale;
   oopt.sampling.spacing = a.spacing;
@@ -189,8 +196,10 @@ int runIcr(const IcrArgs& a) {
   }
   const grasp::IcrResult r = grasp::computeIcr(problem, prototype, iopt, allowed.empty() ? nullptr : &allowed);
   if (!r.ok) throw InputError("no contact regions: " + r.failure);
-  if (!a.regions_csv.empty()) io::writeRegionsCsv(m.samples, r.regions, names, a.regions_csv);
-  if (!a.ply.empty()) io::writeRegionsPly(m.samples, r.regions, a.ply);
+  AtomicFileSet files;  // both or neither
+  if (a.regions_csv) files.add(*a.regions_csv, io::regionsCsv(m.samples, r.regions, names));
+  if (a.ply) files.add(*a.ply, io::regionsPly(m.samples, r.regions));
+  files.commit();
   json::Array regions;
   for (std::size_t i = 0; i < r.regions.size(); ++i) {
     regions.emplace_back(json::Object{{"finger", names[i]}, {"samples", r.regions[i].size()}, {"area", r.areas[i]}});
@@ -207,8 +216,8 @@ int runIcr(const IcrArgs& a) {
                            {"snap_distances", snaps},
                            {"regions", regions}});
   } else {
-    std::printf("prototype       epsilon = %.9g, rho = %.9g (q = %g)%s\n", r.epsilon_prototype, r.rho, a.quality_fraction,
-                a.hand.empty() ? "" : ", reachable from the given hand pose");
+    std::printf("prototype       epsilon = %.9g, rho = %.9g (q = %g)%s\n", r.epsilon_prototype, r.rho,
+                a.quality_fraction, a.hand.empty() ? "" : ", reachable from the given hand pose");
     for (std::size_t i = 0; i < r.regions.size(); ++i) {
       std::printf("region %-8s %zu samples, %.4g cm^2\n", names[i].c_str(), r.regions[i].size(), r.areas[i] * 1e4);
     }
@@ -223,7 +232,8 @@ void addGraspCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& 
   gc->require_subcommand(1);
   static QualityArgs q;
   CLI::App* qc = gc->add_subcommand("quality", "Force closure and Ferrari-Canny epsilon of a set of contacts");
-  qc->add_option("--contacts", q.contacts, "CSV: header, then x,y,z,nx,ny,nz per contact (outward normals)")->required();
+  qc->add_option("--contacts", q.contacts, "CSV: header, then x,y,z,nx,ny,nz per contact (outward normals)")
+      ->required();
   qc->add_option("--object", q.object, "Object file: centre of mass and torque scale from its model");
   qc->add_option("--scale", q.scale, "Scale of the object file's coordinates");
   qc->add_option("--center", q.center, "Centre x,y,z (instead of --object)");
@@ -236,9 +246,11 @@ void addGraspCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& 
   runners.emplace_back(qc, [] { return runQuality(q); });
 
   static IcrArgs ic;
-  CLI::App* icr = gc->add_subcommand("icr", "Independent contact regions from a prototype grasp (reachable with --hand/--pose)");
+  CLI::App* icr =
+      gc->add_subcommand("icr", "Independent contact regions from a prototype grasp (reachable with --hand/--pose)");
   icr->add_option("--object", ic.object, "Object mesh or cloud")->required();
-  icr->add_option("--contacts", ic.contacts, "Prototype contacts CSV (snapped to the nearest surface samples)")->required();
+  icr->add_option("--contacts", ic.contacts, "Prototype contacts CSV (snapped to the nearest surface samples)")
+      ->required();
   icr->add_option("--scale", ic.scale, "Scale of the object file's coordinates");
   icr->add_option("--spacing", ic.spacing, "Surface sample spacing (m)");
   icr->add_option("--quality-fraction", ic.quality_fraction, "q: guaranteed fraction of the prototype's epsilon");

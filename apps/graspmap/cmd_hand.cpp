@@ -5,8 +5,8 @@
 
 #include "common.hpp"
 #include "graspmap/core/error.hpp"
-#include "graspmap/hand/workspace.hpp"
 #include "graspmap/core/files.hpp"
+#include "graspmap/hand/workspace.hpp"
 #include "graspmap/io/hand_yaml.hpp"
 
 namespace graspmap::app {
@@ -34,8 +34,9 @@ int runInfo(const HandArgs& a) {
     const hand::FingertipWorkspace ws = hand::computeWorkspace(f, wopt);
     json::Array joints;
     if (!a.json) {
-      std::printf("finger %-8s %d actuated of %zu joints, workspace %.4g cm^3 (%zu voxels of %.1f mm)\n", f.name.c_str(),
-                  f.dofs(), f.joints.size(), ws.volume() * 1e6, ws.occupiedVoxels(), a.resolution * 1e3);
+      std::printf("finger %-8s %d actuated of %zu joints, workspace %.4g cm^3 (%zu voxels of %.1f mm)\n",
+                  f.name.c_str(), f.dofs(), f.joints.size(), ws.volume() * 1e6, ws.occupiedVoxels(),
+                  a.resolution * 1e3);
     }
     for (const auto& j : f.joints) {
       json::Object jo{{"name", j.name}, {"lower", j.lower}, {"upper", j.upper}, {"actuated", j.actuated()}};
@@ -46,8 +47,9 @@ int runInfo(const HandArgs& a) {
       }
       joints.emplace_back(jo);
       if (!a.json) {
-        std::printf("    %-12s [%8.4f, %8.4f] rad%s\n", j.name.c_str(), j.lower, j.upper,
-                    j.actuated() ? "" : (" = " + std::to_string(j.ratio) + " * " + f.joints[j.coupled_to].name).c_str());
+        std::printf(
+            "    %-12s [%8.4f, %8.4f] rad%s\n", j.name.c_str(), j.lower, j.upper,
+            j.actuated() ? "" : (" = " + std::to_string(j.ratio) + " * " + f.joints[j.coupled_to].name).c_str());
       }
     }
     fingers.emplace_back(json::Object{{"name", f.name},
@@ -73,25 +75,28 @@ int runWorkspace(const HandArgs& a) {
   const hand::HandModel h = io::loadHandYaml(a.file);
   hand::WorkspaceOptions wopt;
   wopt.resolution = a.resolution;
-  std::error_code ec;
-  std::filesystem::create_directories(a.out_dir, ec);
-  if (ec || !std::filesystem::is_directory(a.out_dir)) {
-    throw InputError(a.out_dir + ": cannot create output directory" + (ec ? ": " + ec.message() : ""));
-  }
-  // Compute every finger first, then write: an error leaves no partial set behind.
-  std::vector<std::pair<std::string, std::string>> files;
+  wopt.validate();
+  prepareOutputDirectory(a.out_dir);
+  for (const auto& f : h.fingers) checkOutputFile((std::filesystem::path(a.out_dir) / (f.name + ".bt")).string());
+  // Every finger is computed and written to its temporary file, then all are renamed into place:
+  // an error leaves no partial set behind.
+  AtomicFileSet files;
+  std::vector<std::pair<std::string, std::size_t>> written;
   json::Array summary;
   for (const auto& f : h.fingers) {
     const hand::FingertipWorkspace ws = hand::computeWorkspace(f, wopt);
     const std::string path = (std::filesystem::path(a.out_dir) / (f.name + ".bt")).string();
-    files.emplace_back(path, ws.octreeBinary());
-    summary.emplace_back(json::Object{{"finger", f.name}, {"file", path}, {"voxels", ws.occupiedVoxels()}, {"volume", ws.volume()}});
+    const std::string bytes = ws.octreeBinary();
+    files.add(path, bytes);
+    written.emplace_back(path, bytes.size());
+    summary.emplace_back(
+        json::Object{{"finger", f.name}, {"file", path}, {"voxels", ws.occupiedVoxels()}, {"volume", ws.volume()}});
   }
-  for (const auto& [path, bytes] : files) writeFileAtomic(path, bytes);
+  files.commit();
   if (a.json) {
     printJson(json::Object{{"hand", h.name}, {"resolution", a.resolution}, {"fingers", summary}});
   } else if (!globals().quiet) {
-    for (const auto& [path, bytes] : files) std::printf("wrote %s (%zu bytes)\n", path.c_str(), bytes.size());
+    for (const auto& [path, size] : written) std::printf("wrote %s (%zu bytes)\n", path.c_str(), size);
   }
   return kExitOk;
 }

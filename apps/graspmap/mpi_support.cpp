@@ -56,7 +56,9 @@ std::vector<std::string> Mpi::gather(const std::string& bytes) const {
   MPI_Gatherv(bytes.data(), len, MPI_CHAR, all.data(), lens.data(), offs.data(), MPI_CHAR, 0, MPI_COMM_WORLD);
   std::vector<std::string> out;
   if (rank_ == 0)
-    for (int r = 0; r < size_; ++r) out.push_back(all.substr(static_cast<std::size_t>(offs[static_cast<std::size_t>(r)]), static_cast<std::size_t>(lens[static_cast<std::size_t>(r)])));
+    for (int r = 0; r < size_; ++r)
+      out.push_back(all.substr(static_cast<std::size_t>(offs[static_cast<std::size_t>(r)]),
+                               static_cast<std::size_t>(lens[static_cast<std::size_t>(r)])));
   return out;
 #else
   return {bytes};
@@ -71,6 +73,17 @@ std::size_t Mpi::sum(std::size_t value) const {
   return static_cast<std::size_t>(total);
 #else
   return value;
+#endif
+}
+
+bool Mpi::allTrue(bool ok) const {
+  if (size_ == 1) return ok;
+#ifdef GRASPMAP_HAVE_MPI
+  int v = ok ? 1 : 0, all = 0;
+  MPI_Allreduce(&v, &all, 1, MPI_INT, MPI_LAND, MPI_COMM_WORLD);
+  return all != 0;
+#else
+  return ok;
 #endif
 }
 

@@ -18,7 +18,8 @@ std::array<unsigned char, 3> ramp(double t) {  // blue -> cyan -> green -> yello
   const double r = std::clamp(1.5 - std::abs(4.0 * t - 3.0), 0.0, 1.0);
   const double g = std::clamp(1.5 - std::abs(4.0 * t - 2.0), 0.0, 1.0);
   const double b = std::clamp(1.5 - std::abs(4.0 * t - 1.0), 0.0, 1.0);
-  return {static_cast<unsigned char>(255 * r), static_cast<unsigned char>(255 * g), static_cast<unsigned char>(255 * b)};
+  return {static_cast<unsigned char>(255 * r), static_cast<unsigned char>(255 * g),
+          static_cast<unsigned char>(255 * b)};
 }
 
 std::string fmt(const char* f, double v) {
@@ -56,7 +57,7 @@ json::Array toJson(const A& x) {
 
 }  // namespace
 
-void writeMapPly(const map::GraspMap& m, ExportColor color, const std::string& path) {
+std::string mapPly(const map::GraspMap& m, ExportColor color) {
   struct V {
     Eigen::Vector3d c;
     double ricr, eps;
@@ -76,32 +77,35 @@ void writeMapPly(const map::GraspMap& m, ExportColor color, const std::string& p
     max_ricr = std::max(max_ricr, r);
     max_eps = std::max(max_eps, e);
   }
-  std::string out = "ply\nformat binary_little_endian 1.0\ncomment graspmap valid voxels coloured by " +
-                    std::string(color == ExportColor::Ricr ? "reachable ICR size" : "grasp quality epsilon") +
-                    " of the best pose\nelement vertex " + std::to_string(vs.size()) +
-                    "\nproperty float x\nproperty float y\nproperty float z\nproperty uchar red\nproperty uchar green\n"
-                    "property uchar blue\nproperty float quality\nproperty float scalar_ricr\nproperty float scalar_epsilon\n"
-                    "end_header\n";
+  std::string out =
+      "ply\nformat binary_little_endian 1.0\ncomment graspmap valid voxels coloured by " +
+      std::string(color == ExportColor::Ricr ? "reachable ICR size" : "grasp quality epsilon") +
+      " of the best pose\nelement vertex " + std::to_string(vs.size()) +
+      "\nproperty float x\nproperty float y\nproperty float z\nproperty uchar red\nproperty uchar green\n"
+      "property uchar blue\nproperty float quality\nproperty float scalar_ricr\nproperty float scalar_epsilon\n"
+      "end_header\n";
   for (const auto& v : vs) {
     const float xyz[3] = {static_cast<float>(v.c.x()), static_cast<float>(v.c.y()), static_cast<float>(v.c.z())};
     out.append(reinterpret_cast<const char*>(xyz), sizeof xyz);
-    const double t = color == ExportColor::Ricr ? (max_ricr > 0 ? v.ricr / max_ricr : 0) : (max_eps > 0 ? v.eps / max_eps : 0);
+    const double t =
+        color == ExportColor::Ricr ? (max_ricr > 0 ? v.ricr / max_ricr : 0) : (max_eps > 0 ? v.eps / max_eps : 0);
     const auto rgb = ramp(t);
     out.append(reinterpret_cast<const char*>(rgb.data()), 3);
     const float q[3] = {static_cast<float>(color == ExportColor::Ricr ? v.ricr : v.eps), static_cast<float>(v.ricr),
                         static_cast<float>(v.eps)};
     out.append(reinterpret_cast<const char*>(q), sizeof q);
   }
-  writeFileAtomic(path, out);
+  return out;
 }
 
-void writePosesCsv(const map::GraspMap& m, const std::string& path) {
+std::string posesCsv(const map::GraspMap& m) {
   std::string out = "i,j,k,x,y,z,qw,qx,qy,qz,epsilon";
   for (const auto& f : m.fingers) out += ",ricr_" + f;
   for (const auto& f : m.fingers) out += ",area_" + f;
   for (std::size_t f = 0; f < m.fingers.size(); ++f)
     for (std::uint32_t k = 0; k < m.finger_dofs[f]; ++k) out += ",q_" + m.fingers[f] + "_" + std::to_string(k);
-  for (const auto& f : m.fingers) out += ",contact_" + f + ",cx_" + f + ",cy_" + f + ",cz_" + f + ",cnx_" + f + ",cny_" + f + ",cnz_" + f;
+  for (const auto& f : m.fingers)
+    out += ",contact_" + f + ",cx_" + f + ",cy_" + f + ",cz_" + f + ",cnx_" + f + ",cny_" + f + ",cnz_" + f;
   out += ",pose,tcp_x,tcp_y,tcp_z\n";
   for (std::size_t v = 0; v < m.dims.size(); ++v) {
     const auto ijk = m.dims.ijk(v);
@@ -125,10 +129,10 @@ void writePosesCsv(const map::GraspMap& m, const std::string& path) {
       out += "\n";
     }
   }
-  writeFileAtomic(path, out);
+  return out;
 }
 
-void writeVoxelsCsv(const map::GraspMap& m, const std::string& path) {
+std::string voxelsCsv(const map::GraspMap& m) {
   std::string out = "i,j,k,valid,ni,nj,nk,distance\n";
   for (std::size_t v = 0; v < m.dims.size(); ++v) {
     const auto a = m.dims.ijk(v);
@@ -136,13 +140,26 @@ void writeVoxelsCsv(const map::GraspMap& m, const std::string& path) {
            (m.voxel_count[v] > 0 ? "1" : "0");
     if (m.nearest[v] >= 0) {
       const auto b = m.dims.ijk(static_cast<std::size_t>(m.nearest[v]));
-      out += "," + std::to_string(b[0]) + "," + std::to_string(b[1]) + "," + std::to_string(b[2]) + fmt(",%.9g", m.nearest_distance[v]);
+      out += "," + std::to_string(b[0]) + "," + std::to_string(b[1]) + "," + std::to_string(b[2]) +
+             fmt(",%.9g", m.nearest_distance[v]);
     } else {
       out += ",-1,-1,-1,-1";
     }
     out += "\n";
   }
-  writeFileAtomic(path, out);
+  return out;
+}
+
+void writeMapPly(const map::GraspMap& m, ExportColor color, const std::string& path) {
+  writeFileAtomic(path, mapPly(m, color));
+}
+
+void writePosesCsv(const map::GraspMap& m, const std::string& path) {
+  writeFileAtomic(path, posesCsv(m));
+}
+
+void writeVoxelsCsv(const map::GraspMap& m, const std::string& path) {
+  writeFileAtomic(path, voxelsCsv(m));
 }
 
 DiffResult diffMaps(const map::GraspMap& a, const map::GraspMap& b, const DiffOptions& opt) {
@@ -150,7 +167,9 @@ DiffResult diffMaps(const map::GraspMap& a, const map::GraspMap& b, const DiffOp
   auto add = [&](const std::string& what, const std::string& where, json::Value va, json::Value vb) {
     r.equal = false;
     ++r.differences;
-    if (r.details.size() < 20) r.details.emplace_back(json::Object{{"what", what}, {"where", where}, {"a", std::move(va)}, {"b", std::move(vb)}});
+    if (r.details.size() < 20)
+      r.details.emplace_back(
+          json::Object{{"what", what}, {"where", where}, {"a", std::move(va)}, {"b", std::move(vb)}});
   };
   const double tolv = opt.tolerance_value;
   // Scalars and sequences of numbers (Eigen vectors, std::vector): a difference is anything not
@@ -178,7 +197,8 @@ DiffResult diffMaps(const map::GraspMap& a, const map::GraspMap& b, const DiffOp
   num("zones", "zone_circumscribed", a.zone_circumscribed, b.zone_circumscribed, tolv);
   for (std::size_t v = 0; v < a.dims.size(); ++v) {
     const auto ijk = a.dims.ijk(v);
-    const std::string where = "voxel (" + std::to_string(ijk[0]) + "," + std::to_string(ijk[1]) + "," + std::to_string(ijk[2]) + ")";
+    const std::string where =
+        "voxel (" + std::to_string(ijk[0]) + "," + std::to_string(ijk[1]) + "," + std::to_string(ijk[2]) + ")";
     if (a.voxel_count[v] != b.voxel_count[v]) {
       add("pose count", where, static_cast<long long>(a.voxel_count[v]), static_cast<long long>(b.voxel_count[v]));
     } else if (a.voxel_count[v] == 0) {
@@ -232,12 +252,15 @@ DiffResult diffMaps(const map::GraspMap& a, const map::GraspMap& b, const DiffOp
       seq("hand", "proxy sphere " + std::to_string(i), a.hand.proxy_spheres[i], b.hand.proxy_spheres[i], tolv);
   }
   if (!opt.ignore_provenance) {
-    std::map<std::string, std::string> pa(a.provenance.begin(), a.provenance.end()), pb(b.provenance.begin(), b.provenance.end());
+    std::map<std::string, std::string> pa(a.provenance.begin(), a.provenance.end()),
+        pb(b.provenance.begin(), b.provenance.end());
     for (const auto& [k, v] : pa) {
       if (k == "tool.version") continue;
       auto it = pb.find(k);
-      if (it == pb.end()) add("provenance", k, v, nullptr);
-      else if (it->second != v) add("provenance", k, v, it->second);
+      if (it == pb.end())
+        add("provenance", k, v, nullptr);
+      else if (it->second != v)
+        add("provenance", k, v, it->second);
     }
     for (const auto& [k, v] : pb)
       if (k != "tool.version" && !pa.count(k)) add("provenance", k, nullptr, v);
