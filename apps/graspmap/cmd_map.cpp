@@ -2,6 +2,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -227,7 +228,11 @@ json::Object generateJob(const GenerateArgs& a, bool show_progress, bool skip_co
     // Every rank computed its shard; rank 0 gathers them, merges and writes the one map.
     const std::vector<std::string> parts = mpi.gather(map::serializeMap(m));
     std::size_t evaluated = mpi.sum(st.poses_evaluated);
-    if (mpi.rank() != 0) return json::Object{{"map", a.out}, {"status", "rank"}};
+    if (mpi.rank() != 0) {
+      // Rank 0 reports whether it stored the map; only then is this rank's checkpoint redundant.
+      if (mpi.sum(0) == 0) std::filesystem::remove(rc.checkpoint_path);
+      return json::Object{{"map", a.out}, {"status", "rank"}};
+    }
     std::vector<map::GraspMap> shards;
     std::vector<std::string> names;
     for (std::size_t r = 0; r < parts.size(); ++r) {
@@ -240,7 +245,16 @@ json::Object generateJob(const GenerateArgs& a, bool show_progress, bool skip_co
     st.poses_valid = m.poses.size();
     st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
-  map::writeMap(m, a.out);
+  // Only once the map is stored are the checkpoints redundant: a write that fails (disk full)
+  // leaves them for the rerun. Under MPI every rank waits for rank 0's answer.
+  try {
+    map::writeMap(m, a.out);
+  } catch (...) {
+    if (mpi.size() > 1) (void)mpi.sum(1);
+    throw;
+  }
+  if (mpi.size() > 1) (void)mpi.sum(0);
+  std::filesystem::remove(rc.checkpoint_path);
   const double per_s = st.seconds > 0 ? st.poses_evaluated / st.seconds : 0.0;
   return json::Object{{"map", a.out},
                       {"status", "done"},
@@ -337,11 +351,25 @@ std::vector<BatchEntry> parseManifest(const BatchArgs& b) {
         if (k + 1 >= words.size()) throw InputError(entry.where + ": option " + opt + " needs a value");
         const std::string& val = words[++k];
         auto number = [&]() {
+          double v = 0.0;
+          std::size_t used = 0;
           try {
-            return std::stod(val);
+            v = std::stod(val, &used);
           } catch (const std::exception&) {
-            throw InputError(entry.where + ": " + opt + " = '" + val + "' is not a number");
+            used = 0;
           }
+          if (used != val.size() || !std::isfinite(v)) {
+            throw InputError(entry.where + ": " + opt + " = '" + val + "' is not a finite number");
+          }
+          return v;
+        };
+        auto integer = [&]() {
+          long long v = 0;
+          const auto r = std::from_chars(val.data(), val.data() + val.size(), v);
+          if (r.ec != std::errc() || r.ptr != val.data() + val.size() || v < 1 || v > 100000) {
+            throw InputError(entry.where + ": " + opt + " = '" + val + "': must be an integer in [1, 100000]");
+          }
+          return static_cast<int>(v);
         };
         if (opt == "--scale")
           g.scale = number();
@@ -350,7 +378,7 @@ std::vector<BatchEntry> parseManifest(const BatchArgs& b) {
         else if (opt == "--mu")
           g.mu = number();
         else if (opt == "--orientations")
-          g.orientations = static_cast<int>(number());
+          g.orientations = integer();
         else if (opt == "--fingers")
           g.fingers = val;
         else if (opt == "--name") {
@@ -440,7 +468,12 @@ int runBatch(const BatchArgs& b) {
       return reportInterrupted(i.total > 0 ? g.out : b.out_dir, i);
     } catch (const std::exception& err) {
       failed.emplace_back(json::Object{{"object", g.object}, {"line", e->line}, {"error", err.what()}});
-      if (!globals().quiet && !b.json) std::fprintf(stderr, "failed  %s: %s\n", g.object.c_str(), err.what());
+      // The manifest line is named on stderr too (errors from the manifest itself carry it already).
+      if (!globals().quiet && !b.json) {
+        const std::string what = err.what();
+        std::fprintf(stderr, "failed  %s: %s%s\n", g.object.c_str(),
+                     what.rfind(e->where, 0) == 0 ? "" : (e->where + ": ").c_str(), what.c_str());
+      }
     }
   }
   const json::Value summary = json::Object{{"manifest", b.manifest},

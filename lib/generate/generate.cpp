@@ -210,8 +210,7 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
     }
   }
 
-  map::GraspMap m = assemble(near.size());
-  if (!control.checkpoint_path.empty()) std::filesystem::remove(control.checkpoint_path);
+  map::GraspMap m = assemble(near.size());  // the checkpoint stays until the caller has stored m
   auto count = [&](PoseStatus st) { return counts[static_cast<std::size_t>(st)].load(); };
   stats.valid_voxels = m.validVoxels();
   stats.poses_evaluated = (near.size() - start) * O;

@@ -717,6 +717,23 @@ TEST(Cli, BatchRefusesTwoEntriesWritingOneMap) {
   EXPECT_TRUE(graspmap::readFile(dir.file("maps/box_a.gmap")) == graspmap::readFile(dir.file("maps/box_b.gmap")));
 }
 
+// Manifest values are whole tokens, integers are not truncated, and every failure names its
+// manifest line on stderr, including errors found only when the entry's options are validated.
+TEST(Cli, BatchManifestValuesAreCheckedAndEveryFailureNamesItsLine) {
+  TempDir dir;
+  std::filesystem::copy_file(sourceDir() + "/meshes/box_60mm.obj", dir.file("box.obj"));
+  const std::string manifest = dir.write("m.txt",
+                                         "box.obj --orientations 1e20\n"
+                                         "box.obj --name b2 --sigma 0.3x\n"
+                                         "box.obj --name b3 --sigma 1e-9\n");
+  const auto r = runTool("batch --manifest " + manifest + " --hand " + sourceDir() + "/config/hands/dlr_hit_ii.yaml -o " +
+                         dir.file("maps"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_TRUE(has(r.err, manifest + ":1: --orientations = '1e20': must be an integer in [1, 100000]")) << r.err;
+  EXPECT_TRUE(has(r.err, manifest + ":2: --sigma = '0.3x' is not a finite number")) << r.err;
+  EXPECT_TRUE(has(r.err, manifest + ":3: generate.sigma = 1e-09: must be in [0.002, 0.5] m")) << r.err;
+}
+
 // Output problems surface before the work: each case exits 2 at once (a run of these arguments takes
 // about 35 s on 2 cores; the refusals take milliseconds) with one line naming the path and the
 // reason, and writes nothing.

@@ -334,7 +334,8 @@ TEST(Generate, StopSavesTheCheckpointAndTheRerunGivesTheSameMap) {
   const map::GraspMap m = generate::generateMap(box(), test::dlrHand(), o, resumed, {}, {}, rc);
   EXPECT_EQ(map::serializeMap(m), uninterrupted);
   EXPECT_EQ(resumed.poses_evaluated, (resumed.voxels_near - done) * static_cast<std::size_t>(o.orientations));
-  EXPECT_FALSE(std::filesystem::exists(rc.checkpoint_path));
+  // The checkpoint outlives the run: only the caller, once the map is stored, removes it.
+  EXPECT_TRUE(std::filesystem::exists(rc.checkpoint_path));
 
   // Without a checkpoint path nothing is saved, and the exception says so.
   generate::RunControl bare;

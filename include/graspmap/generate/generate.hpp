@@ -74,7 +74,8 @@ struct RunControl {
   int shard_index = 0;  ///< this run evaluates the voxels v with v % shard_count == shard_index
   int shard_count = 1;
   /// When set, progress is saved there (a partial map) at most every `checkpoint_seconds` and a
-  /// rerun with the same inputs resumes from it; removed when the run completes.
+  /// rerun with the same inputs resumes from it. It is left in place when the run completes: the
+  /// caller removes it once the map is stored (a failed final write then loses nothing).
   std::string checkpoint_path;
   double checkpoint_seconds = 30.0;
   /// Nearest-valid-voxel table by brute force instead of the exact EDT (for comparison; the
