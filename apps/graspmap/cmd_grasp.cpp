@@ -153,6 +153,10 @@ int runIcr(const IcrArgs& a) {
   oopt.scale = a.scale;
   oopt.sampling.spacing = a.spacing;
   const auto contacts = io::readContactsCsv(a.contacts);
+  // One contact per finger; the map format and the region search are sized for at most 16.
+  if (contacts.size() > 16) {
+    throw InputError(a.contacts + ": " + std::to_string(contacts.size()) + " contacts (limit 16: one per finger)");
+  }
   std::vector<std::vector<char>> allowed;
   std::vector<std::string> names;
   hand::HandModel hm;

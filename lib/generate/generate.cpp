@@ -93,6 +93,13 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
   stats.voxels = N;
   stats.voxels_near = near.size();
   const std::size_t O = evaluator.orientationCount();
+  // Bounded work: at 0.1-0.3 M poses/s on 2 cores, 1e10 poses is more than 10 hours per process.
+  if (static_cast<double>(near.size()) * static_cast<double>(O) > 1e10) {
+    throw InputError("generate: " + std::to_string(near.size()) + " voxels near the object x " + std::to_string(O) +
+                     " orientations = " + numberText(static_cast<double>(near.size()) * static_cast<double>(O)) +
+                     " poses for this process (limit 1e10): raise generate.sigma, lower generate.orientations, or "
+                     "split the run (--shard, MPI)");
+  }
 
   // Stage 2: per voxel and orientation, the pose's status and record; counted per voxel.
   constexpr std::size_t kStatuses = static_cast<std::size_t>(PoseStatus::IcrFailed) + 1;

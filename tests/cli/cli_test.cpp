@@ -344,6 +344,7 @@ TEST(Cli, GenerateErrorsWriteNothing) {
       {"--config " + dir.write("dup.yaml", "sigma: 0.02\nsigma: 0.03\n"), "dup.yaml:2: generate.sigma: duplicate key"},
       {"--config " + dir.write("keyseq.yaml", "[a]: 1\n"), "a key must be a plain name"},
       {"--sigma 1e-9", "generate.sigma = 1e-09: must be in [0.002, 0.5] m"},
+      {"--sigma 0.003 --orientations 100000", "orientations = 431879700000 poses for this process (limit 1e10)"},
   };
   for (const auto& c : cases) {
     const auto r = runTool("generate --object " + obj + " --hand " + hand + " " + c.args + " -o " + dir.file("m.gmap"));
