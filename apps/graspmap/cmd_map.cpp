@@ -535,6 +535,16 @@ int runInfo(const InfoArgs& a) {
                                        {"s_ricr_samples", stats(ricr, 10)},
                                        {"zone_inscribed_radius", m.zone_inscribed},
                                        {"zone_circumscribed_radius", m.zone_circumscribed},
+                                       {"object", json::Object{{"center_of_mass", toJson(m.object.center_of_mass)},
+                                                               {"gravity", toJson(m.object.gravity)},
+                                                               {"bbox_min", toJson(m.object.bbox_min)},
+                                                               {"bbox_max", toJson(m.object.bbox_max)},
+                                                               {"inscribed_cylinder",
+                                                                json::Object{{"radius", m.object.cylinder_radius},
+                                                                             {"h_top", m.object.cylinder_h_top},
+                                                                             {"h_bottom", m.object.cylinder_h_bottom}}},
+                                                               {"torque_scale", m.object.torque_scale},
+                                                               {"samples", m.object.sample_points.size()}}},
                                        {"hand", json::Object{{"name", m.hand.name},
                                                              {"tcp", toJson(m.hand.tcp)},
                                                              {"proxy_spheres", m.hand.proxy_spheres.size()}}},
@@ -557,6 +567,14 @@ int runInfo(const InfoArgs& a) {
     }
     std::printf("zones           inscribed %.4f m, circumscribed %.4f m (box of the poses' TCPs)\n", m.zone_inscribed,
                 m.zone_circumscribed);
+    const auto& o = m.object;
+    std::printf("object          centre of mass (%.4f, %.4f, %.4f) m, gravity (%.3f, %.3f, %.3f), %zu samples\n",
+                o.center_of_mass.x(), o.center_of_mass.y(), o.center_of_mass.z(), o.gravity.x(), o.gravity.y(),
+                o.gravity.z(), o.sample_points.size());
+    std::printf("                box (%.4f, %.4f, %.4f) .. (%.4f, %.4f, %.4f) m, torque scale %.4f m\n", o.bbox_min.x(),
+                o.bbox_min.y(), o.bbox_min.z(), o.bbox_max.x(), o.bbox_max.y(), o.bbox_max.z(), o.torque_scale);
+    std::printf("                inscribed cylinder r_c %.4f m, h_t %.4f m, h_b %.4f m\n", o.cylinder_radius,
+                o.cylinder_h_top, o.cylinder_h_bottom);
     std::printf("hand            %s, TCP (%.4f, %.4f, %.4f) m in the hand frame, %zu proxy spheres\n",
                 m.hand.name.c_str(), m.hand.tcp.x(), m.hand.tcp.y(), m.hand.tcp.z(), m.hand.proxy_spheres.size());
     for (const auto& [k, v] : m.provenance) std::printf("  %s = %s\n", k.c_str(), v.c_str());

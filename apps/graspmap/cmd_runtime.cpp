@@ -188,17 +188,19 @@ int runStudy(const StudyArgs& a) {
     std::snprintf(b, sizeof b, f, mean(v), sd(v));
     return std::string(b);
   };
-  std::printf("%-28s | %-13s %-18s %-17s | %-13s %-18s %-17s\n", "", "Undistorted", "", "", "Distorted", "", "");
-  std::printf("%-28s | %-13s %-18s %-17s | %-13s %-18s %-17s\n", "", names[0], names[1], names[2], names[0], names[1],
+  // With --json, stdout is the JSON document alone: the human table goes to stderr.
+  std::FILE* table = a.json ? stderr : stdout;
+  std::fprintf(table, "%-28s | %-13s %-18s %-17s | %-13s %-18s %-17s\n", "", "Undistorted", "", "", "Distorted", "", "");
+  std::fprintf(table, "%-28s | %-13s %-18s %-17s | %-13s %-18s %-17s\n", "", names[0], names[1], names[2], names[0], names[1],
               names[2]);
   const char* measures[3] = {"Time to Complete, TTC [s]", "Translational Movement [m]", "Task Success Rate [%]"};
   for (int r = 0; r < 3; ++r) {
-    std::printf("%-28s |", measures[r]);
+    std::fprintf(table, "%-28s |", measures[r]);
     for (int mi = 0; mi < 2; ++mi) {
       for (int ci = 0; ci < 3; ++ci) {
         const auto& v = r == 0 ? cells[mi][ci].ttc : r == 1 ? cells[mi][ci].path : cells[mi][ci].success;
         const std::string t = cellText(v, r == 1 ? "%.2f (%.2f)" : "%.1f (%.1f)");
-        std::printf(" %-*s", ci == 0 ? 13 : ci == 1 ? 18 : 17, t.c_str());
+        std::fprintf(table, " %-*s", ci == 0 ? 13 : ci == 1 ? 18 : 17, t.c_str());
         char line[256];
         std::snprintf(line, sizeof line, "%s,%s,%s,%.6g,%.6g,%.6g\n", measures[r], sim::toString(maps[mi]), names[ci],
                       mean(v), sd(v), paper[r][mi * 3 + ci]);
@@ -210,15 +212,15 @@ int runStudy(const StudyArgs& a) {
                                        {"sd", sd(v)},
                                        {"paper_mean", paper[r][mi * 3 + ci]}});
       }
-      if (mi == 0) std::printf(" |");
+      if (mi == 0) std::fprintf(table, " |");
     }
-    std::printf("\n");
+    std::fprintf(table, "\n");
   }
   // Contact with the object (not in the paper's table): blocked steps per trial, trials stopped at
   // contact, mean time of the first contact over the trials that had one.
   const char* contact_measures[3] = {"Blocked steps per trial", "Trials with contact [%]", "First contact time [s]"};
   for (int r = 0; r < 3; ++r) {
-    std::printf("%-28s |", contact_measures[r]);
+    std::fprintf(table, "%-28s |", contact_measures[r]);
     for (int mi = 0; mi < 2; ++mi) {
       for (int ci = 0; ci < 3; ++ci) {
         const Cell& cell = cells[mi][ci];
@@ -235,7 +237,7 @@ int runStudy(const StudyArgs& a) {
           std::snprintf(b, sizeof b, cell.first_contact_n ? "%.2f" : "-", mv);
           t = b;
         }
-        std::printf(" %-*s", ci == 0 ? 13 : ci == 1 ? 18 : 17, t.c_str());
+        std::fprintf(table, " %-*s", ci == 0 ? 13 : ci == 1 ? 18 : 17, t.c_str());
         char line[256];
         std::snprintf(line, sizeof line, "%s,%s,%s,%.6g,%.6g,\n", contact_measures[r], sim::toString(maps[mi]),
                       names[ci], mv, sv);
@@ -248,9 +250,9 @@ int runStudy(const StudyArgs& a) {
                          {"sd", sv},
                          {"paper_mean", nullptr}});
       }
-      if (mi == 0) std::printf(" |");
+      if (mi == 0) std::fprintf(table, " |");
     }
-    std::printf("\n");
+    std::fprintf(table, "\n");
   }
   const json::Value summary = json::Object{{"map", a.map},
                                            {"participants", a.participants},

@@ -953,3 +953,33 @@ TEST(Cli, SignalsSaveTheCheckpointAndTheRerunResumes) {
   EXPECT_TRUE(graspmap::readFile(out) == graspmap::readFile(sourceDir() + "/maps/box_60mm_coarse.gmap"));
   EXPECT_FALSE(std::filesystem::exists(ckpt));
 }
+
+// --json: stdout is the JSON document alone (the study printed its table there first); the human
+// table goes to stderr.
+TEST(Cli, StudyJsonStdoutIsOnlyJson) {
+  TempDir dir;
+  const auto r = runTool("study --map " + sourceDir() + "/maps/cylinder_study_coarse.gmap --participants 2 --repetitions 1 --json -o " +
+                         dir.file("st"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_FALSE(r.out.empty());
+  EXPECT_EQ(r.out.front(), '{') << r.out.substr(0, 200);
+  EXPECT_EQ(r.out.substr(r.out.size() - 2), "}\n");
+  EXPECT_FALSE(has(r.out, "| Undistorted")) << "the table is not on stdout";
+  EXPECT_TRUE(has(r.err, "| Undistorted")) << r.err;
+  EXPECT_TRUE(graspmap::readFile(dir.file("st/study.json")) == r.out);
+}
+
+// info shows the object record the runtime depends on, in text and JSON.
+TEST(Cli, InfoShowsTheObjectRecord) {
+  const std::string m = sourceDir() + "/maps/cylinder_study_coarse.gmap";
+  const auto map = graspmap::map::loadMap(m);
+  const auto j = runTool("info " + m + " --json");
+  ASSERT_EQ(j.exit_code, 0) << j.err;
+  EXPECT_TRUE(has(j.out, "\"object\": {")) << j.out;
+  EXPECT_TRUE(has(j.out, "\"samples\": " + std::to_string(map.object.sample_points.size()))) << j.out;
+  EXPECT_TRUE(has(j.out, "\"bbox_max\": [0.04, 0.04, 0.06]")) << j.out;
+  EXPECT_TRUE(has(j.out, "\"inscribed_cylinder\"")) << j.out;
+  const auto t = runTool("info " + m);
+  EXPECT_TRUE(has(t.out, "torque scale 0.0721 m")) << t.out;
+  EXPECT_TRUE(has(t.out, std::to_string(map.object.sample_points.size()) + " samples")) << t.out;
+}
