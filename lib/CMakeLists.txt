@@ -69,20 +69,27 @@ graspmap_library(generate
   PUBLIC graspmap::map graspmap::grasp graspmap::object graspmap::hand graspmap::collision
   PRIVATE TBB::tbb)
 
+# The light map tools: map export/diff and replay scripts (the light `graspmap` commands: info,
+# diff, export, replay, study). Map reader, runtime and yaml-cpp only (checked below).
+graspmap_library(maptools
+  SOURCES io/map_export.cpp io/replay_io.cpp
+  PUBLIC graspmap::map graspmap::sim
+  PRIVATE yaml-cpp)
+
 graspmap_library(io
-  SOURCES io/object_io.cpp io/mesh_assimp.cpp io/mesh_formats.cpp io/cloud_pcl.cpp io/hand_yaml.cpp io/contacts_csv.cpp io/regions_io.cpp io/generate_config.cpp io/map_export.cpp io/replay_io.cpp
-  PUBLIC graspmap::object graspmap::hand graspmap::grasp graspmap::generate graspmap::sim
+  SOURCES io/object_io.cpp io/mesh_assimp.cpp io/mesh_formats.cpp io/cloud_pcl.cpp io/hand_yaml.cpp io/contacts_csv.cpp io/regions_io.cpp io/generate_config.cpp
+  PUBLIC graspmap::object graspmap::hand graspmap::grasp graspmap::generate graspmap::sim graspmap::maptools
   PRIVATE assimp::assimp graspmap_pcl yaml-cpp)
 
 add_library(graspmap_core INTERFACE)
 add_library(graspmap::core ALIAS graspmap_core)
 set_target_properties(graspmap_core PROPERTIES EXPORT_NAME core)
-target_link_libraries(graspmap_core INTERFACE graspmap::base graspmap::object graspmap::hand graspmap::grasp graspmap::collision graspmap::map graspmap::generate graspmap::fixture graspmap::sim graspmap::io)
+target_link_libraries(graspmap_core INTERFACE graspmap::base graspmap::object graspmap::hand graspmap::grasp graspmap::collision graspmap::map graspmap::generate graspmap::fixture graspmap::sim graspmap::maptools graspmap::io)
 install(TARGETS graspmap_core graspmap_pcl EXPORT graspmapTargets)
 
 # The fixture and the map reader must stay light enough for a robot controller: no PCL, CGAL,
 # assimp, OctoMap, NLopt, qhull or TBB anywhere in their link closure.
-foreach(light graspmap_fixture graspmap_sim graspmap_map graspmap_base)
+foreach(light graspmap_fixture graspmap_sim graspmap_map graspmap_base graspmap_maptools)
   get_target_property(_libs ${light} LINK_LIBRARIES)
   foreach(_l IN LISTS _libs)
     if(_l MATCHES "pcl|PCL|CGAL|assimp|octomap|nlopt|NLopt|qhull|Qhull|TBB|tbb|fcl|grasp$|object$|hand$|collision$|generate$|io$")

@@ -45,3 +45,10 @@ endif()
 
 # Independent re-check of every stored map pose (dense points + CGAL inside test; no lib/collision, no FCL).
 graspmap_test(validity_test validity/independent_check_test.cpp)
+
+# The light commands must not load the heavy libraries (issue: `graspmap info` in milliseconds):
+# the user-facing executable's dynamic dependencies hold none of them.
+add_test(NAME Cli.LightExecutableLoadsNoHeavyLibrary
+         COMMAND sh -c "! ldd \"$1\" | grep -E -i 'pcl|vtk|cgal|gmp|mpfr|assimp|octomap|nlopt|qhull|tbb|fcl|mpi|Qt' && ldd \"$1\" | grep -q yaml-cpp"
+                 sh $<TARGET_FILE:graspmap>)
+

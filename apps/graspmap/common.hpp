@@ -42,9 +42,14 @@ void printJson(const json::Value& v);
 using Runner = std::function<int()>;
 void addObjectCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);
 void addHandCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);
-void addMapCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);
+void addMapCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);      ///< generate, batch, merge
+void addMapInfoCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);  ///< info, export, diff (light)
 void addRuntimeCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);
 void addGraspCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);
 void addPoseCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);
+
+/// Global flags, parsing, dispatch and the error contract (one line on stderr, exit 2) of both
+/// executables.
+int runCommandLine(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners, int argc, char** argv);
 
 }  // namespace graspmap::app

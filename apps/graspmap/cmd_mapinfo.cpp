@@ -1,0 +1,204 @@
+// graspmap info | export | diff: light commands (map reader and map tools only; docs/BUILDING.md)
+#include <algorithm>
+#include <cstdio>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common.hpp"
+#include "graspmap/core/error.hpp"
+#include "graspmap/core/files.hpp"
+#include "graspmap/io/map_export.hpp"
+#include "graspmap/map/map_file.hpp"
+
+namespace graspmap::app {
+
+namespace {
+
+struct InfoArgs {
+  std::string file;
+  bool json = false;
+};
+
+json::Value stats(const std::vector<double>& v, int bins) {
+  if (v.empty()) return json::Object{{"count", 0}};
+  double lo = v[0], hi = v[0], sum = 0.0;
+  for (double x : v) {
+    lo = std::min(lo, x);
+    hi = std::max(hi, x);
+    sum += x;
+  }
+  json::Array hist;
+  std::vector<long long> h(static_cast<std::size_t>(bins), 0);
+  for (double x : v) {
+    int b = hi > lo ? static_cast<int>((x - lo) / (hi - lo) * bins) : 0;
+    h[static_cast<std::size_t>(std::clamp(b, 0, bins - 1))]++;
+  }
+  for (auto c : h) hist.emplace_back(c);
+  return json::Object{{"count", v.size()}, {"min", lo}, {"mean", sum / v.size()}, {"max", hi}, {"histogram", hist}};
+}
+
+int runInfo(const InfoArgs& a) {
+  const map::GraspMap m = map::loadMap(a.file);
+  std::vector<double> eps, ricr;
+  for (const auto& p : m.poses) {
+    eps.push_back(p.epsilon);
+    double s = 0;
+    for (auto r : p.ricr_samples) s += r;
+    ricr.push_back(s);
+  }
+  json::Object prov;
+  for (const auto& [k, v] : m.provenance) prov.emplace_back(k, v);
+  json::Array fingers;
+  for (const auto& f : m.fingers) fingers.emplace_back(f);
+  const json::Value out = json::Object{{"file", a.file},
+                                       {"format_version", map::kFormatVersion},
+                                       {"sigma", m.sigma},
+                                       {"origin", toJson(m.origin)},
+                                       {"grid", json::Array{m.dims.nx, m.dims.ny, m.dims.nz}},
+                                       {"voxels", m.dims.size()},
+                                       {"valid_voxels", m.validVoxels()},
+                                       {"poses", m.poses.size()},
+                                       {"fingers", fingers},
+                                       {"epsilon", stats(eps, 10)},
+                                       {"s_ricr_samples", stats(ricr, 10)},
+                                       {"zone_inscribed_radius", m.zone_inscribed},
+                                       {"zone_circumscribed_radius", m.zone_circumscribed},
+                                       {"object", json::Object{{"center_of_mass", toJson(m.object.center_of_mass)},
+                                                               {"gravity", toJson(m.object.gravity)},
+                                                               {"bbox_min", toJson(m.object.bbox_min)},
+                                                               {"bbox_max", toJson(m.object.bbox_max)},
+                                                               {"inscribed_cylinder",
+                                                                json::Object{{"radius", m.object.cylinder_radius},
+                                                                             {"h_top", m.object.cylinder_h_top},
+                                                                             {"h_bottom", m.object.cylinder_h_bottom}}},
+                                                               {"torque_scale", m.object.torque_scale},
+                                                               {"samples", m.object.sample_points.size()}}},
+                                       {"hand", json::Object{{"name", m.hand.name},
+                                                             {"tcp", toJson(m.hand.tcp)},
+                                                             {"proxy_spheres", m.hand.proxy_spheres.size()}}},
+                                       {"provenance", prov}};
+  if (a.json) {
+    printJson(out);
+  } else {
+    std::printf("map             %s (format %u)\n", a.file.c_str(), map::kFormatVersion);
+    std::printf("grid            %d x %d x %d voxels of %.4g m at (%.4f, %.4f, %.4f)\n", m.dims.nx, m.dims.ny,
+                m.dims.nz, m.sigma, m.origin.x(), m.origin.y(), m.origin.z());
+    std::printf("valid voxels    %zu of %zu, %zu poses\n", m.validVoxels(), m.dims.size(), m.poses.size());
+    if (!eps.empty()) {
+      double lo = 1e9, hi = 0, mean = 0;
+      for (double e : eps) {
+        lo = std::min(lo, e);
+        hi = std::max(hi, e);
+        mean += e / eps.size();
+      }
+      std::printf("epsilon         min %.4g, mean %.4g, max %.4g\n", lo, mean, hi);
+    }
+    std::printf("zones           inscribed %.4f m, circumscribed %.4f m (box of the poses' TCPs)\n", m.zone_inscribed,
+                m.zone_circumscribed);
+    const auto& o = m.object;
+    std::printf("object          centre of mass (%.4f, %.4f, %.4f) m, gravity (%.3f, %.3f, %.3f), %zu samples\n",
+                o.center_of_mass.x(), o.center_of_mass.y(), o.center_of_mass.z(), o.gravity.x(), o.gravity.y(),
+                o.gravity.z(), o.sample_points.size());
+    std::printf("                box (%.4f, %.4f, %.4f) .. (%.4f, %.4f, %.4f) m, torque scale %.4f m\n", o.bbox_min.x(),
+                o.bbox_min.y(), o.bbox_min.z(), o.bbox_max.x(), o.bbox_max.y(), o.bbox_max.z(), o.torque_scale);
+    std::printf("                inscribed cylinder r_c %.4f m, h_t %.4f m, h_b %.4f m\n", o.cylinder_radius,
+                o.cylinder_h_top, o.cylinder_h_bottom);
+    std::printf("hand            %s, TCP (%.4f, %.4f, %.4f) m in the hand frame, %zu proxy spheres\n",
+                m.hand.name.c_str(), m.hand.tcp.x(), m.hand.tcp.y(), m.hand.tcp.z(), m.hand.proxy_spheres.size());
+    for (const auto& [k, v] : m.provenance) std::printf("  %s = %s\n", k.c_str(), v.c_str());
+  }
+  return kExitOk;
+}
+
+struct ExportArgs {
+  std::string file, color = "ricr";
+  std::optional<std::string> ply, poses_csv, voxels_csv;
+};
+
+/// All or nothing: every output is checked before the map is loaded, written to its temporary file,
+/// and only when all are complete renamed into place (AtomicFileSet).
+int runExport(const ExportArgs& a) {
+  if (a.color != "ricr" && a.color != "epsilon")
+    throw InputError("--color = '" + a.color + "': must be ricr or epsilon");
+  std::vector<std::pair<std::string, std::string>> outputs;  // option, path
+  if (a.ply) outputs.emplace_back("--ply", *a.ply);
+  if (a.poses_csv) outputs.emplace_back("--poses-csv", *a.poses_csv);
+  if (a.voxels_csv) outputs.emplace_back("--voxels-csv", *a.voxels_csv);
+  if (outputs.empty()) throw InputError("nothing to export: give --ply, --poses-csv and/or --voxels-csv");
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    checkOutputFile(outputs[i].second);
+    for (std::size_t j = 0; j < i; ++j) {
+      if (sameOutputPath(outputs[i].second, outputs[j].second)) {
+        throw InputError(outputs[i].second + ": given to both " + outputs[j].first + " and " + outputs[i].first);
+      }
+    }
+  }
+  const map::GraspMap m = map::loadMap(a.file);
+  AtomicFileSet files;
+  if (a.ply) files.add(*a.ply, io::mapPly(m, a.color == "ricr" ? io::ExportColor::Ricr : io::ExportColor::Epsilon));
+  if (a.poses_csv) files.add(*a.poses_csv, io::posesCsv(m));
+  if (a.voxels_csv) files.add(*a.voxels_csv, io::voxelsCsv(m));
+  files.commit();
+  if (!globals().quiet) {
+    std::printf("exported %s: %zu valid voxels, %zu poses, %zu voxels\n", a.file.c_str(), m.validVoxels(),
+                m.poses.size(), m.dims.size());
+  }
+  return kExitOk;
+}
+
+struct DiffArgs {
+  std::string a, b;
+  double tol_eps = 1e-9;
+  double tol_value = 0.0;
+  bool ignore_provenance = false;
+  bool json = false;
+};
+
+int runDiff(const DiffArgs& d) {
+  if (!(d.tol_eps >= 0.0) || !(d.tol_value >= 0.0)) throw InputError("tolerances must be >= 0");
+  const map::GraspMap a = map::loadMap(d.a), b = map::loadMap(d.b);
+  const io::DiffResult r = io::diffMaps(a, b, {d.tol_eps, d.tol_value, d.ignore_provenance});
+  if (d.json) {
+    printJson(json::Object{{"equal", r.equal}, {"differences", r.differences}, {"details", r.details}});
+  } else if (r.equal) {
+    std::printf("equal: %s and %s\n", d.a.c_str(), d.b.c_str());
+  } else {
+    std::printf("different: %zu difference(s); first ones:\n%s\n", r.differences,
+                json::Value(r.details).dump(2).c_str());
+  }
+  return r.equal ? kExitOk : 1;
+}
+
+}  // namespace
+
+void addMapInfoCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners) {
+  static InfoArgs i;
+  CLI::App* ic = app.add_subcommand("info", "Statistics and provenance of a map file");
+  ic->add_option("file", i.file, "Map file (.gmap)")->required();
+  ic->add_flag("--json", i.json, "Machine-readable output");
+  runners.emplace_back(ic, [] { return runInfo(i); });
+
+  static ExportArgs e;
+  CLI::App* ec =
+      app.add_subcommand("export", "Export a map: valid voxels as PLY (paper Fig. 1), poses and voxels as CSV");
+  ec->add_option("file", e.file, "Map file (.gmap)")->required();
+  ec->add_option("--ply", e.ply, "Valid voxel centres coloured by region size or quality");
+  ec->add_option("--color", e.color, "ricr (default) or epsilon");
+  ec->add_option("--poses-csv", e.poses_csv, "One line per pose");
+  ec->add_option("--voxels-csv", e.voxels_csv, "One line per voxel with its nearest valid voxel");
+  runners.emplace_back(ec, [] { return runExport(e); });
+
+  static DiffArgs d;
+  CLI::App* dc = app.add_subcommand("diff", "Compare two maps: exit 0 equal, 1 different, 2 error");
+  dc->add_option("a", d.a, "First map")->required();
+  dc->add_option("b", d.b, "Second map")->required();
+  dc->add_option("--tolerance-epsilon", d.tol_eps, "Allowed |epsilon_a - epsilon_b|");
+  dc->add_option("--tolerance-value", d.tol_value,
+                 "Allowed difference of every other float (positions, q_goal, areas, ...)");
+  dc->add_flag("--ignore-provenance", d.ignore_provenance, "Do not compare provenance (tool.version never is)");
+  dc->add_flag("--json", d.json, "Machine-readable output");
+  runners.emplace_back(dc, [] { return runDiff(d); });
+}
+
+}  // namespace graspmap::app

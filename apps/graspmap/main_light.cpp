@@ -1,0 +1,68 @@
+// graspmap: the command users call. The light commands (info, diff, export, replay, study) run
+// here, in an executable that links the map reader, the map tools and the runtime only (no PCL,
+// VTK, CGAL, assimp, OctoMap, NLopt, qhull, TBB, FCL or MPI: checked by CMake and by a test), so
+// that they start in milliseconds. Every other command, and the help, is handed to graspmap-full
+// (installed beside this executable) by execv: same arguments, same process, same exit code.
+#include <unistd.h>
+
+#include <cerrno>
+#include <climits>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "common.hpp"
+#include "graspmap/version.hpp"
+
+namespace {
+
+bool isLight(const std::string& command) {
+  return command == "info" || command == "diff" || command == "export" || command == "replay" || command == "study";
+}
+
+/// The subcommand: the first argument that is not a global flag; "" when there is none.
+std::string subcommand(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "-q" || a == "--quiet") continue;
+    return a;
+  }
+  return "";
+}
+
+/// graspmap-full beside this executable (/proc/self/exe, so a symlink or PATH lookup finds the
+/// real directory).
+std::string fullExecutable() {
+  char buf[PATH_MAX];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) return "graspmap-full";
+  std::string self(buf, static_cast<std::size_t>(n));
+  const std::size_t slash = self.rfind('/');
+  return (slash == std::string::npos ? std::string() : self.substr(0, slash + 1)) + "graspmap-full";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace graspmap::app;
+  const std::string cmd = subcommand(argc, argv);
+  if (cmd == "--version") {
+    std::printf("%s\n", GRASPMAP_VERSION_STRING);
+    return kExitOk;
+  }
+  if (!isLight(cmd)) {
+    const std::string full = fullExecutable();
+    std::vector<char*> args(argv, argv + argc);
+    args.push_back(nullptr);
+    execv(full.c_str(), args.data());
+    std::fprintf(stderr, "error: cannot run %s for '%s': %s\n", full.c_str(), cmd.c_str(), std::strerror(errno));
+    return kExitError;
+  }
+  CLI::App app{"graspmap " GRASPMAP_VERSION_STRING
+               ": graspability maps and dynamic virtual fixtures for semi-autonomous grasping"};
+  std::vector<std::pair<CLI::App*, Runner>> runners;
+  addMapInfoCommands(app, runners);
+  addRuntimeCommands(app, runners);
+  return runCommandLine(app, runners, argc, argv);
+}
