@@ -45,6 +45,7 @@ endif()
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(DIRECTORY include/graspmap DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT graspmapLightTargets NAMESPACE graspmap:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/graspmap)
 install(EXPORT graspmapTargets NAMESPACE graspmap:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/graspmap)
 configure_package_config_file(cmake/graspmapConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/graspmapConfig.cmake

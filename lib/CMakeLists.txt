@@ -8,7 +8,9 @@
 # graspmap::io     - files, assimp/PCL loaders, YAML parsers
 # graspmap::core   - all of the above
 function(graspmap_library name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
+  # LIGHT: in the export set of the light components (find_package(graspmap COMPONENTS ...) needs
+  # only Eigen and yaml-cpp for them, cmake/graspmapConfig.cmake.in).
+  cmake_parse_arguments(ARG "LIGHT" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
   add_library(graspmap_${name} STATIC ${ARG_SOURCES})
   add_library(graspmap::${name} ALIAS graspmap_${name})
   set_target_properties(graspmap_${name} PROPERTIES EXPORT_NAME ${name})
@@ -17,12 +19,17 @@ function(graspmap_library name)
   target_compile_features(graspmap_${name} PUBLIC cxx_std_20)
   target_link_libraries(graspmap_${name} PUBLIC ${ARG_PUBLIC} PRIVATE ${ARG_PRIVATE})
   graspmap_set_warnings(graspmap_${name})
-  install(TARGETS graspmap_${name} EXPORT graspmapTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  if(ARG_LIGHT)
+    set(_export graspmapLightTargets)
+  else()
+    set(_export graspmapTargets)
+  endif()
+  install(TARGETS graspmap_${name} EXPORT ${_export} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 endfunction()
 
 include(GNUInstallDirs)
 
-graspmap_library(base SOURCES core/json.cpp core/files.cpp core/format.cpp PUBLIC Eigen3::Eigen)
+graspmap_library(base LIGHT SOURCES core/json.cpp core/files.cpp core/format.cpp PUBLIC Eigen3::Eigen)
 
 graspmap_library(object
   SOURCES object/mesh.cpp object/mass_properties.cpp object/sampling.cpp object/cylinder.cpp
@@ -43,18 +50,18 @@ graspmap_library(grasp
 # libxxhash has no CMake config on Debian 12.
 find_library(GRASPMAP_XXHASH_LIBRARY NAMES xxhash REQUIRED)
 find_path(GRASPMAP_XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
-graspmap_library(map
+graspmap_library(map LIGHT
   SOURCES map/nearest.cpp map/orientations.cpp map/map_file.cpp
   PUBLIC graspmap::base
   PRIVATE ${GRASPMAP_XXHASH_LIBRARY})
 target_include_directories(graspmap_map SYSTEM PRIVATE ${GRASPMAP_XXHASH_INCLUDE_DIR})
 
 # The embeddable runtime: Eigen and the map reader only (checked below).
-graspmap_library(fixture
+graspmap_library(fixture LIGHT
   SOURCES fixture/fixture.cpp
   PUBLIC graspmap::map)
 
-graspmap_library(sim
+graspmap_library(sim LIGHT
   SOURCES sim/sim.cpp
   PUBLIC graspmap::fixture)
 
@@ -71,7 +78,7 @@ graspmap_library(generate
 
 # The light map tools: map export/diff and replay scripts (the light `graspmap` commands: info,
 # diff, export, replay, study). Map reader, runtime and yaml-cpp only (checked below).
-graspmap_library(maptools
+graspmap_library(maptools LIGHT
   SOURCES io/map_export.cpp io/replay_io.cpp
   PUBLIC graspmap::map graspmap::sim
   PRIVATE yaml-cpp)
