@@ -84,9 +84,9 @@ graspmap_library(maptools LIGHT
   PRIVATE yaml-cpp)
 
 graspmap_library(io
-  SOURCES io/object_io.cpp io/mesh_assimp.cpp io/mesh_formats.cpp io/cloud_pcl.cpp io/hand_yaml.cpp io/contacts_csv.cpp io/regions_io.cpp io/generate_config.cpp
+  SOURCES io/object_io.cpp io/mesh_assimp.cpp io/mesh_formats.cpp io/cloud_pcl.cpp io/hand_yaml.cpp io/contacts_csv.cpp io/regions_io.cpp io/generate_config.cpp io/map_hdf5.cpp
   PUBLIC graspmap::object graspmap::hand graspmap::grasp graspmap::generate graspmap::sim graspmap::maptools
-  PRIVATE assimp::assimp graspmap_pcl yaml-cpp)
+  PRIVATE assimp::assimp graspmap_pcl yaml-cpp HDF5::HDF5)
 
 add_library(graspmap_core INTERFACE)
 add_library(graspmap::core ALIAS graspmap_core)

@@ -8,7 +8,8 @@ build="${GRASPMAP_BUILD_DIR:-$root/build}"
 packages=(build-essential cmake ninja-build ccache pkg-config
   libeigen3-dev libpcl-dev libcgal-dev libassimp-dev libnlopt-cxx-dev liboctomap-dev libqhull-dev
   libtbb-dev libyaml-cpp-dev libcli11-dev libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev
-  libxxhash-dev libfcl-dev openmpi-bin libopenmpi-dev)
+  libxxhash-dev libfcl-dev openmpi-bin libopenmpi-dev
+  libhdf5-dev python3-h5py python3-numpy python3-pytest)
 
 missing=()
 for p in "${packages[@]}"; do

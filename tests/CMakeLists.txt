@@ -52,3 +52,7 @@ add_test(NAME Cli.LightExecutableLoadsNoHeavyLibrary
          COMMAND sh -c "! ldd \"$1\" | grep -E -i 'pcl|vtk|cgal|gmp|mpfr|assimp|octomap|nlopt|qhull|tbb|fcl|mpi|Qt' && ldd \"$1\" | grep -q yaml-cpp"
                  sh $<TARGET_FILE:graspmap>)
 
+# The HDF5 export read back with h5py (python3-h5py, python3-pytest: scripts/setup.sh).
+add_test(NAME Python.Hdf5Export COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_hdf5_export.py)
+set_tests_properties(Python.Hdf5Export PROPERTIES ENVIRONMENT "GRASPMAP_BIN=$<TARGET_FILE:graspmap>;GRASPMAP_SOURCE_DIR=${PROJECT_SOURCE_DIR}" TIMEOUT 300)
+

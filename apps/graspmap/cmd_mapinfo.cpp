@@ -9,6 +9,9 @@
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/files.hpp"
 #include "graspmap/io/map_export.hpp"
+#ifdef GRASPMAP_FULL
+#include "graspmap/io/map_hdf5.hpp"
+#endif
 #include "graspmap/map/map_file.hpp"
 
 namespace graspmap::app {
@@ -113,7 +116,7 @@ int runInfo(const InfoArgs& a) {
 
 struct ExportArgs {
   std::string file, color = "ricr";
-  std::optional<std::string> ply, poses_csv, voxels_csv;
+  std::optional<std::string> ply, poses_csv, voxels_csv, hdf5;
 };
 
 /// All or nothing: every output is checked before the map is loaded, written to its temporary file,
@@ -125,7 +128,12 @@ int runExport(const ExportArgs& a) {
   if (a.ply) outputs.emplace_back("--ply", *a.ply);
   if (a.poses_csv) outputs.emplace_back("--poses-csv", *a.poses_csv);
   if (a.voxels_csv) outputs.emplace_back("--voxels-csv", *a.voxels_csv);
-  if (outputs.empty()) throw InputError("nothing to export: give --ply, --poses-csv and/or --voxels-csv");
+  if (a.hdf5) outputs.emplace_back("--hdf5", *a.hdf5);
+  if (outputs.empty()) throw InputError("nothing to export: give --ply, --poses-csv, --voxels-csv and/or --hdf5");
+#ifndef GRASPMAP_FULL
+  // The light executable hands --hdf5 to graspmap-full (main_light.cpp); reaching here is a bug.
+  if (a.hdf5) throw NotImplementedError("--hdf5 is written by graspmap-full");
+#endif
   for (std::size_t i = 0; i < outputs.size(); ++i) {
     checkOutputFile(outputs[i].second);
     for (std::size_t j = 0; j < i; ++j) {
@@ -139,6 +147,9 @@ int runExport(const ExportArgs& a) {
   if (a.ply) files.add(*a.ply, io::mapPly(m, a.color == "ricr" ? io::ExportColor::Ricr : io::ExportColor::Epsilon));
   if (a.poses_csv) files.add(*a.poses_csv, io::posesCsv(m));
   if (a.voxels_csv) files.add(*a.voxels_csv, io::voxelsCsv(m));
+#ifdef GRASPMAP_FULL
+  if (a.hdf5) files.add(*a.hdf5, io::mapHdf5(m));
+#endif
   files.commit();
   if (!globals().quiet) {
     std::printf("exported %s: %zu valid voxels, %zu poses, %zu voxels\n", a.file.c_str(), m.validVoxels(),
@@ -187,6 +198,7 @@ void addMapInfoCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>
   ec->add_option("--color", e.color, "ricr (default) or epsilon");
   ec->add_option("--poses-csv", e.poses_csv, "One line per pose");
   ec->add_option("--voxels-csv", e.voxels_csv, "One line per voxel with its nearest valid voxel");
+  ec->add_option("--hdf5", e.hdf5, "The whole map as HDF5 (layout: docs/hdf5.md; grasps/transforms N x 4 x 4, ...)");
   runners.emplace_back(ec, [] { return runExport(e); });
 
   static DiffArgs d;

@@ -51,7 +51,9 @@ int main(int argc, char** argv) {
     std::printf("%s\n", GRASPMAP_VERSION_STRING);
     return kExitOk;
   }
-  if (!isLight(cmd)) {
+  bool hdf5 = false;  // export --hdf5 needs libhdf5: graspmap-full writes it
+  for (int i = 1; i < argc; ++i) hdf5 |= std::strncmp(argv[i], "--hdf5", 6) == 0;
+  if (!isLight(cmd) || (cmd == "export" && hdf5)) {
     const std::string full = fullExecutable();
     std::vector<char*> args(argv, argv + argc);
     args.push_back(nullptr);

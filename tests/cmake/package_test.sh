@@ -12,7 +12,7 @@ ninja -C "$tmp/b" >/dev/null
 out="$("$tmp/b/c")"
 [ "$out" = "6" ] || { echo "core consumer printed '$out', expected 6"; exit 1; }
 disable=()
-for p in PCL CGAL assimp NLopt octomap Qhull TBB fcl MPI spdlog VTK; do disable+=("-DCMAKE_DISABLE_FIND_PACKAGE_$p=TRUE"); done
+for p in PCL CGAL assimp NLopt octomap Qhull TBB fcl MPI spdlog VTK HDF5; do disable+=("-DCMAKE_DISABLE_FIND_PACKAGE_$p=TRUE"); done
 cmake -S "$src/tests/cmake/consumer_fixture" -B "$tmp/f" -G Ninja -DCMAKE_PREFIX_PATH="$tmp/prefix" "${disable[@]}" >/dev/null 2>"$tmp/err" || { cat "$tmp/err"; exit 1; }
 ninja -C "$tmp/f" >/dev/null
 out="$("$tmp/f/c")"

@@ -1,0 +1,112 @@
+"""graspmap export --hdf5: the file read back with h5py holds the map's own numbers, compared with
+an independent path (the poses CSV and `graspmap info --json`), and bad input is refused with
+nothing written. Run by ctest (Python.Hdf5Export) with GRASPMAP_BIN and GRASPMAP_SOURCE_DIR set."""
+import csv
+import json
+import os
+import subprocess
+
+import h5py
+import numpy as np
+import pytest
+
+BIN = os.environ["GRASPMAP_BIN"]
+SRC = os.environ["GRASPMAP_SOURCE_DIR"]
+MAP = os.path.join(SRC, "maps", "cylinder_study_coarse.gmap")
+
+
+def run(*args):
+    return subprocess.run([BIN, *args], capture_output=True, text=True)
+
+
+@pytest.fixture(scope="module")
+def exported(tmp_path_factory):
+    d = tmp_path_factory.mktemp("h5")
+    h5, poses = str(d / "m.h5"), str(d / "poses.csv")
+    r = run("export", MAP, "--hdf5", h5, "--poses-csv", poses)
+    assert r.returncode == 0, r.stderr
+    info = json.loads(run("info", MAP, "--json").stdout)
+    with open(poses) as f:
+        rows = list(csv.DictReader(f))
+    return h5py.File(h5, "r"), rows, info
+
+
+def test_counts_and_attributes(exported):
+    f, rows, info = exported
+    n = info["poses"]
+    assert len(rows) == n == f["grasps/transforms"].shape[0]
+    assert f["grasps/transforms"].shape == (n, 4, 4)
+    assert f.attrs["format"] == "graspmap-hdf5"
+    assert f.attrs["map_format_version"][0] == info["format_version"]
+    assert f.attrs["sigma"][0] == info["sigma"]
+    assert list(f.attrs["grid"]) == info["grid"]
+    assert f.attrs["fingers"] == ",".join(info["fingers"])
+    assert f["voxels/nearest"].shape == tuple(info["grid"])
+    assert int((f["voxels/grasp_count"][()] > 0).sum()) == info["valid_voxels"]
+    assert f["object/sample_points"].shape == (info["object"]["samples"], 3)
+    assert f["object/torque_scale"][0] == info["object"]["torque_scale"]
+    prov = dict(f["provenance"].attrs)
+    assert prov["generate.orientations"] == info["provenance"]["generate.orientations"]
+
+
+def test_every_grasp_matches_the_csv(exported):
+    f, rows, _ = exported
+    T = f["grasps/transforms"][()]
+    eps = f["grasps/epsilon"][()]
+    vox = f["grasps/voxel"][()]
+    q = f["grasps/q_goal"][()]
+    contacts = f["grasps/contacts"][()]
+    points = f["grasps/contact_points"][()]
+    tcp = f["grasps/tcp"][()]
+    for i, r in enumerate(rows):
+        assert int(r["pose"]) == i
+        assert [int(r["i"]), int(r["j"]), int(r["k"])] == list(vox[i])
+        np.testing.assert_allclose(T[i, :3, 3], [float(r["x"]), float(r["y"]), float(r["z"])], atol=1e-8)
+        w, x, y, z = (float(r[k]) for k in ("qw", "qx", "qy", "qz"))
+        R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                      [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                      [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+        np.testing.assert_allclose(T[i, :3, :3], R, atol=1e-6)
+        np.testing.assert_allclose(T[i, 3], [0, 0, 0, 1])
+        assert eps[i] == pytest.approx(float(r["epsilon"]), rel=1e-6)
+        np.testing.assert_allclose(tcp[i], [float(r["tcp_x"]), float(r["tcp_y"]), float(r["tcp_z"])], atol=1e-7)
+        for fi, name in enumerate(("thumb", "index", "middle")):
+            assert contacts[i, fi] == int(r["contact_" + name])
+            np.testing.assert_allclose(points[i, fi], [float(r[c + "_" + name]) for c in ("cx", "cy", "cz")], atol=1e-8)
+            for d in range(3):
+                assert q[i, 3 * fi + d] == pytest.approx(float(r[f"q_{name}_{d}"]), rel=1e-6, abs=1e-9)
+
+
+def test_rotations_are_proper(exported):
+    f, _, _ = exported
+    R = f["grasps/transforms"][()][:, :3, :3]
+    np.testing.assert_allclose(np.einsum("nij,nkj->nik", R, R), np.broadcast_to(np.eye(3), R.shape), atol=1e-6)
+    np.testing.assert_allclose(np.linalg.det(R), 1.0, atol=1e-6)
+
+
+def test_nearest_table_points_at_valid_voxels(exported):
+    f, _, _ = exported
+    nx, ny, nz = f.attrs["grid"]
+    nearest = f["voxels/nearest"][()]
+    count = f["voxels/grasp_count"][()]
+    flat = nearest.ravel()
+    i, j, k = flat % nx, (flat // nx) % ny, flat // (nx * ny)
+    assert (count[i, j, k] > 0).all()
+    # a valid voxel is its own nearest
+    vi, vj, vk = np.nonzero(count)
+    assert (nearest[vi, vj, vk] == vi + nx * (vj + ny * vk)).all()
+
+
+def test_bad_input_writes_nothing(tmp_path):
+    out = tmp_path / "x.h5"
+    r = run("export", str(tmp_path / "missing.gmap"), "--hdf5", str(out))
+    assert r.returncode == 2 and "missing.gmap" in r.stderr and not out.exists()
+    bad = tmp_path / "bad.gmap"
+    bad.write_bytes(b"GRASPMAP but not really")
+    r = run("export", str(bad), "--hdf5", str(out))
+    assert r.returncode == 2 and r.stderr.startswith("error: ") and not out.exists()
+    r = run("export", MAP, "--hdf5", str(tmp_path / "no" / "dir" / "x.h5"))
+    assert r.returncode == 2 and "no/dir" in r.stderr
+    out.write_bytes(b"previous")
+    r = run("export", MAP, "--hdf5", str(out), "--poses-csv", str(tmp_path))  # second output is a directory
+    assert r.returncode == 2 and out.read_bytes() == b"previous"
