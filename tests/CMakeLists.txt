@@ -1,14 +1,20 @@
 include(GoogleTest)
 find_package(GTest REQUIRED)
 
+# graspmap_test(name sources... [LABELS labels...]): one test binary, its tests discovered by CTest.
 function(graspmap_test name)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(ARG "" "" "LABELS" ${ARGN})
+  add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE graspmap::core GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(${name} PRIVATE GRASPMAP_BIN="$<TARGET_FILE:graspmap>"
                                              GRASPMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   graspmap_set_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  set(properties TIMEOUT 600)
+  if(ARG_LABELS)
+    list(APPEND properties LABELS "${ARG_LABELS}")
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
 endfunction()
 
 graspmap_test(core_test core/json_test.cpp core/random_test.cpp core/format_test.cpp core/files_test.cpp)
@@ -42,6 +48,11 @@ if(GRASPMAP_WITH_MPI AND MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/mpi_test.sh $<TARGET_FILE:graspmap> ${PROJECT_SOURCE_DIR} ${MPIEXEC_EXECUTABLE})
   set_tests_properties(Mpi.TwoRanksGiveTheSingleRunMap PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
+
+# Mutation fuzzer (docs/robustness.md): `ctest -L fuzz`; failing inputs land in build/tests/fuzz-failures.
+graspmap_test(fuzz_test fuzz/fuzz_test.cpp fuzz/fuzz_cli_test.cpp fuzz/fuzz_corpus_test.cpp LABELS fuzz)
+target_compile_definitions(fuzz_test PRIVATE GRASPMAP_FUZZ_OUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/fuzz-failures")
+add_dependencies(fuzz_test graspmap)
 
 # Independent re-check of every stored map pose (dense points + CGAL inside test; no lib/collision, no FCL).
 graspmap_test(validity_test validity/independent_check_test.cpp)

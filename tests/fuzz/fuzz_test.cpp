@@ -1,0 +1,194 @@
+// In-process fuzz targets (docs/robustness.md): mutants of valid inputs of every reader, each run
+// in a fork()ed child with a 5 s timeout; accepted, or refused with InputError and a message.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "fuzz_harness.hpp"
+#include "fuzz_seeds.hpp"
+#include "graspmap/core/files.hpp"
+#include "graspmap/grasp/quality.hpp"
+#include "graspmap/grasp/wrench.hpp"
+#include "graspmap/io/contacts_csv.hpp"
+#include "graspmap/io/generate_config.hpp"
+#include "graspmap/io/hand_yaml.hpp"
+#include "graspmap/io/object_io.hpp"
+#include "graspmap/io/replay_io.hpp"
+#include "graspmap/map/map_file.hpp"
+#include "map_fixtures.hpp"
+#include "test_helpers.hpp"
+
+using namespace graspmap;
+using graspmap::fuzz::Campaign;
+using graspmap::fuzz::runCampaign;
+using graspmap::test::sourceDir;
+using graspmap::test::TempDir;
+
+namespace {
+
+std::string shipped(const std::string& rel) {
+  return readFile(sourceDir() + "/" + rel);
+}
+
+/// Writes `bytes` to `path` and returns it (the child's own temporary input file).
+const std::string& writeInput(const std::string& path, const std::string& bytes) {
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+  return path;
+}
+
+Campaign meshCampaign(const std::string& target, const std::string& format, std::vector<std::string> seeds,
+                      std::uint64_t seed, std::size_t cases) {
+  Campaign c;
+  c.target = target;
+  c.seeds = std::move(seeds);
+  c.seed = seed;
+  c.cases = cases;
+  c.parse = [format](const std::string& bytes) { (void)io::parseMesh(bytes, format, "fuzz." + format); };
+  return c;
+}
+
+/// The contact-file target: the file, its primitive wrenches and epsilon, as `graspmap grasp
+/// quality` computes them (the 2,048-wrench cap is a refusal of the quality step, not of the file).
+void contactsQuality(const std::string& text) {
+  const auto contacts = io::parseContactsCsv(text, "fuzz.csv");
+  grasp::ContactModel model;
+  const grasp::WrenchSet W = grasp::primitiveWrenches(contacts, model, Eigen::Vector3d::Zero(), 0.03);
+  (void)grasp::epsilon(W, grasp::QualityMethod::Fast);
+}
+
+}  // namespace
+
+// ---- meshes: the own PLY, OFF and OBJ readers; STL through assimp ---------------------------
+
+TEST(Fuzz, PlyAsciiMesh) {
+  runCampaign(meshCampaign("ply_ascii", "ply", {fuzz::cubePlyAscii()}, 101, 600));
+}
+
+TEST(Fuzz, PlyBinaryLittleEndianMesh) {
+  runCampaign(
+      meshCampaign("ply_binary_le", "ply", {fuzz::cubePlyBinary(false), fuzz::cubePlyBinary(false, true)}, 102, 500));
+}
+
+TEST(Fuzz, PlyBinaryBigEndianMesh) {
+  runCampaign(
+      meshCampaign("ply_binary_be", "ply", {fuzz::cubePlyBinary(true), fuzz::cubePlyBinary(true, true)}, 103, 500));
+}
+
+TEST(Fuzz, OffMesh) {
+  runCampaign(meshCampaign("off", "off", {fuzz::cubeOff(false), fuzz::cubeOff(true)}, 104, 500));
+}
+
+TEST(Fuzz, ObjMesh) {
+  runCampaign(meshCampaign("obj", "obj", {fuzz::cubeObj(false), fuzz::cubeObj(true), shipped("meshes/box_60mm.obj")},
+                           105, 500));
+}
+
+TEST(Fuzz, StlAsciiMesh) {
+  runCampaign(meshCampaign("stl_ascii", "stl", {fuzz::cubeStlAscii()}, 106, 400));
+}
+
+TEST(Fuzz, StlBinaryMesh) {
+  runCampaign(meshCampaign("stl_binary", "stl", {fuzz::cubeStlBinary()}, 107, 400));
+}
+
+// ---- point clouds: PCD through PCL, PLY through the own reader (readCloud needs a file) -------
+
+TEST(Fuzz, PcdCloud) {
+  TempDir tmp;
+  Campaign c;
+  c.target = "pcd";
+  c.seeds = {fuzz::cloudPcdAscii(false), fuzz::cloudPcdAscii(true), fuzz::cloudPcdBinary(), fuzz::cloudPcdCompressed()};
+  c.seed = 201;
+  c.cases = 600;
+  const std::string path = tmp.file("case.pcd");
+  c.parse = [path](const std::string& bytes) { (void)io::readCloud(writeInput(path, bytes)); };
+  runCampaign(c);
+}
+
+TEST(Fuzz, PlyCloud) {
+  TempDir tmp;
+  Campaign c;
+  c.target = "ply_cloud";
+  c.seeds = {fuzz::cloudPly(false), fuzz::cloudPly(true)};
+  c.seed = 202;
+  c.cases = 400;
+  const std::string path = tmp.file("case.ply");
+  c.parse = [path](const std::string& bytes) { (void)io::readCloud(writeInput(path, bytes)); };
+  runCampaign(c);
+}
+
+// ---- map files ------------------------------------------------------------------------------
+
+TEST(Fuzz, MapFileSmall) {
+  Campaign c;
+  c.target = "map_small";
+  c.seeds = {map::serializeMap(test::makeTestMap(1)), map::serializeMap(test::makeTestMap(2))};
+  // The surgery helper rebuilds the writer's exact bytes: its mutants differ only where mutated.
+  ASSERT_EQ(fuzz::mapfile::assemble(c.seeds[0], fuzz::mapfile::sections(c.seeds[0])), c.seeds[0]);
+  c.seed = 301;
+  c.cases = 600;
+  c.mutate = fuzz::mapfile::mutateMap;
+  c.parse = [](const std::string& bytes) { (void)map::parseMap(bytes, "fuzz.gmap"); };
+  runCampaign(c);
+}
+
+TEST(Fuzz, MapFileShipped) {
+  TempDir tmp;
+  Campaign c;
+  c.target = "map_shipped";
+  c.seeds = {shipped("maps/box_60mm_coarse.gmap")};
+  ASSERT_EQ(fuzz::mapfile::assemble(c.seeds[0], fuzz::mapfile::sections(c.seeds[0])), c.seeds[0]);
+  c.seed = 302;
+  c.cases = 300;
+  c.mutate = fuzz::mapfile::mutateMap;
+  const std::string path = tmp.file("case.gmap");
+  c.parse = [path](const std::string& bytes) { (void)map::loadMap(writeInput(path, bytes)); };  // the mmap path
+  runCampaign(c);
+}
+
+// ---- YAML and CSV inputs --------------------------------------------------------------------
+
+TEST(Fuzz, HandYaml) {
+  Campaign c;
+  c.target = "hand_yaml";
+  c.seeds = {shipped("config/hands/dlr_hit_ii.yaml")};
+  c.seed = 401;
+  c.cases = 400;
+  c.parse = [](const std::string& text) { (void)io::parseHandYaml(text, "fuzz_hand.yaml"); };
+  runCampaign(c);
+}
+
+TEST(Fuzz, GenerateConfig) {
+  Campaign c;
+  c.target = "generate_config";
+  c.seeds = {shipped("config/generate.yaml")};
+  c.seed = 402;
+  c.cases = 400;
+  c.parse = [](const std::string& text) {
+    io::GenerateConfig config;
+    io::parseGenerateConfig(text, "fuzz_generate.yaml", config);
+  };
+  runCampaign(c);
+}
+
+TEST(Fuzz, ReplayScript) {
+  Campaign c;
+  c.target = "replay_script";
+  c.seeds = {shipped("config/replay/side_approach.yaml"), shipped("config/replay/operator_distorted.yaml")};
+  c.seed = 403;
+  c.cases = 400;
+  c.parse = [](const std::string& text) { (void)io::parseReplayScript(text, "fuzz_replay.yaml"); };
+  runCampaign(c);
+}
+
+TEST(Fuzz, ContactsCsv) {
+  Campaign c;
+  c.target = "contacts_csv";
+  c.seeds = {fuzz::contactsCsv()};
+  c.seed = 404;
+  c.cases = 400;
+  c.parse = contactsQuality;
+  runCampaign(c);
+}
