@@ -18,6 +18,9 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(GRASPMAP_WITH_MPI "Build MPI support into graspmap generate" ON)
 option(GRASPMAP_BUILD_BENCHMARKS "Build the Google Benchmark programs in bench/" ON)
 option(GRASPMAP_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+option(GRASPMAP_LIBFUZZER "Build the libFuzzer targets of tests/fuzz/libfuzzer (clang; instruments the whole build)" OFF)
+set(GRASPMAP_LIBFUZZER_SANITIZERS "address,undefined" CACHE STRING
+    "Sanitizers of a GRASPMAP_LIBFUZZER build (comma-separated; empty for none)")
 include(CTest)  # provides BUILD_TESTING
 
 find_program(GRASPMAP_CCACHE ccache)
@@ -30,12 +33,28 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(GraspmapDependencies)
 include(GraspmapWarnings)
 
+# libFuzzer (docs/robustness.md): coverage instrumentation and sanitizers on every target, so that
+# the fuzzer sees the library's branches; a build directory of its own.
+if(GRASPMAP_LIBFUZZER)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "GRASPMAP_LIBFUZZER=ON needs clang (CXX=clang++), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link -fno-omit-frame-pointer -g)
+  if(GRASPMAP_LIBFUZZER_SANITIZERS)
+    add_compile_options(-fsanitize=${GRASPMAP_LIBFUZZER_SANITIZERS} -fno-sanitize-recover=all)
+    add_link_options(-fsanitize=${GRASPMAP_LIBFUZZER_SANITIZERS})
+  endif()
+endif()
+
 configure_file(include/graspmap/version.hpp.in ${PROJECT_BINARY_DIR}/include/graspmap/version.hpp @ONLY)
 add_subdirectory(lib)
 add_subdirectory(apps)
 
 if(BUILD_TESTING)
   add_subdirectory(tests)
+endif()
+if(GRASPMAP_LIBFUZZER)
+  add_subdirectory(tests/fuzz/libfuzzer)
 endif()
 if(GRASPMAP_BUILD_BENCHMARKS)
   add_subdirectory(bench)

@@ -4,14 +4,17 @@
 // checksum recomputed, for mutants that reach the content checks behind the checksums.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include "fuzz_harness.hpp"
+#include "fuzz_mutator.hpp"
 #include "graspmap/core/random.hpp"
 #include "graspmap/map/map_file.hpp"
 
@@ -100,7 +103,8 @@ inline std::string cubeObj(bool slashes = false) {
   for (std::size_t f = 0; f < 6; ++f) {
     s += "f";
     for (int i : kQuads[f]) {
-      s += " " + std::to_string(slashes ? i - 8 : i + 1);  // negative (relative) indices with slashes
+      s += ' ';
+      s += std::to_string(slashes ? i - 8 : i + 1);  // negative (relative) indices with slashes
       if (slashes) s += "/1/1";
     }
     s += "\n";
