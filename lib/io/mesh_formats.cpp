@@ -147,6 +147,19 @@ bool plyIsInteger(PlyType t) {
   return t != PlyType::Float32 && t != PlyType::Float64;
 }
 
+/// An ASCII integer must fit the property's declared type (as the binary encoding would).
+bool fitsType(PlyType t, long long v) {
+  switch (t) {
+    case PlyType::Int8: return v >= -128 && v <= 127;
+    case PlyType::UInt8: return v >= 0 && v <= 255;
+    case PlyType::Int16: return v >= -32768 && v <= 32767;
+    case PlyType::UInt16: return v >= 0 && v <= 65535;
+    case PlyType::Int32: return v >= -2147483648LL && v <= 2147483647LL;
+    case PlyType::UInt32: return v >= 0 && v <= 4294967295LL;
+    default: return true;
+  }
+}
+
 struct PlyProperty {
   std::string name;
   PlyType type = PlyType::Float32;
@@ -276,6 +289,10 @@ class PlyData {
       long long v = 0;
       if (!toInt(tok, v))
         throw InputError(source_ + ": PLY " + what + ": '" + std::string(tok.substr(0, 40)) + "' is not an integer");
+      if (!fitsType(t, v)) {
+        throw InputError(source_ + ": PLY " + what + ": " + std::string(tok.substr(0, 40)) +
+                         " is out of range for its declared type");
+      }
       return static_cast<double>(v);
     }
     double v = 0.0;
@@ -423,8 +440,12 @@ PlyContent parsePly(const std::string& bytes, const std::string& source, const L
             if (raw_indices.size() + count > 3 * limits.max_faces)
               throw InputError(source + ": PLY faces exceed the face limit");
             face_sizes.push_back(static_cast<std::uint32_t>(count));
-            for (std::size_t k = 0; k < count; ++k)
-              raw_indices.push_back(static_cast<std::int64_t>(data.value(p.type, what)));
+            for (std::size_t k = 0; k < count; ++k) {
+              // Clamped in double before the conversion (a huge index would not fit int64); any
+              // index this large is out of range and refused by name below.
+              const double idx = std::clamp(data.value(p.type, what), -9.0e18, 9.0e18);
+              raw_indices.push_back(static_cast<std::int64_t>(idx));
+            }
           } else {
             for (std::size_t k = 0; k < count; ++k) (void)data.value(p.type, what);
           }

@@ -201,6 +201,10 @@ TEST(MeshFormats, BadIndicesAndSyntaxAreRefused) {
   std::string ply = asciiPly();
   ply.replace(ply.find("4 0 3 2 1"), 9, "4 0 3 2 9");
   EXPECT_THROW_MSG((void)io::parseMesh(ply, "ply", "idx.ply"), InputError, "PLY face 0: vertex index 9 out of range");
+  std::string huge_index = asciiPly();
+  huge_index.replace(huge_index.find("4 0 3 2 1"), 9, "4 0 3 2 9223372036854775807");
+  EXPECT_THROW_MSG((void)io::parseMesh(huge_index, "ply", "big.ply"), InputError,
+                   "9223372036854775807 is out of range for its declared type");
   std::string trailing = asciiPly() + "1 2 3\n";
   EXPECT_THROW_MSG((void)io::parseMesh(trailing, "ply", "more.ply"), InputError,
                    "data after its last declared element");
