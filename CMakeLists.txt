@@ -34,6 +34,29 @@ configure_file(include/graspmap/version.hpp.in ${PROJECT_BINARY_DIR}/include/gra
 add_subdirectory(lib)
 add_subdirectory(apps)
 
+# Python bindings (python/, docs/python.md; pybind11-dev and python3-dev: scripts/setup.sh). On by
+# default when pybind11 and the interpreter's headers are found. The interpreter decides the module's
+# ABI: Debian's pybind11 and python3-numpy belong to /usr/bin/python3, so it is preferred over
+# whatever `python3` is first on PATH (override with -DPython3_EXECUTABLE=...).
+if(NOT DEFINED GRASPMAP_BUILD_PYTHON OR GRASPMAP_BUILD_PYTHON)
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter of the graspmap module")
+  endif()
+  find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
+  if(Python3_FOUND)
+    find_package(pybind11 2.6 CONFIG QUIET)  # after Python3: pybind11 then uses FindPython's targets
+  endif()
+endif()
+if(Python3_FOUND AND pybind11_FOUND)
+  set(_graspmap_python_default ON)
+else()
+  set(_graspmap_python_default OFF)
+endif()
+option(GRASPMAP_BUILD_PYTHON "Build the Python module graspmap (pybind11)" ${_graspmap_python_default})
+if(GRASPMAP_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()

@@ -9,7 +9,7 @@ packages=(build-essential cmake ninja-build ccache pkg-config
   libeigen3-dev libpcl-dev libcgal-dev libassimp-dev libnlopt-cxx-dev liboctomap-dev libqhull-dev
   libtbb-dev libyaml-cpp-dev libcli11-dev libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev
   libxxhash-dev libfcl-dev openmpi-bin libopenmpi-dev
-  libhdf5-dev python3-h5py python3-numpy python3-pytest)
+  libhdf5-dev python3-h5py python3-numpy python3-pytest pybind11-dev python3-dev)
 
 missing=()
 for p in "${packages[@]}"; do

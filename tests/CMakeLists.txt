@@ -56,3 +56,17 @@ add_test(NAME Cli.LightExecutableLoadsNoHeavyLibrary
 add_test(NAME Python.Hdf5Export COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_hdf5_export.py)
 set_tests_properties(Python.Hdf5Export PROPERTIES ENVIRONMENT "GRASPMAP_BIN=$<TARGET_FILE:graspmap>;GRASPMAP_SOURCE_DIR=${PROJECT_SOURCE_DIR}" TIMEOUT 300)
 
+
+# The Python module (python/, docs/python.md) with pytest, against the CLI's CSV and JSON output.
+# Its own interpreter (Python3_EXECUTABLE, /usr/bin/python3 by default): the module's ABI is that one's.
+if(GRASPMAP_BUILD_PYTHON)
+  add_test(NAME Python.Bindings
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_bindings.py)
+  set_tests_properties(Python.Bindings PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;GRASPMAP_BIN=$<TARGET_FILE:graspmap>;GRASPMAP_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+    TIMEOUT 300)
+  # Like Cli.LightExecutableLoadsNoHeavyLibrary: `import graspmap` must not pull in the heavy libraries.
+  add_test(NAME Python.ModuleLoadsNoHeavyLibrary
+           COMMAND sh -c "! ldd \"$1\" | grep -E -i 'pcl|vtk|cgal|gmp|mpfr|assimp|octomap|nlopt|qhull|tbb|fcl|mpi|hdf5|yaml|Qt'"
+                   sh $<TARGET_FILE:graspmap_python>)
+endif()
