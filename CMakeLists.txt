@@ -18,6 +18,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(GRASPMAP_WITH_MPI "Build MPI support into graspmap generate" ON)
 option(GRASPMAP_BUILD_BENCHMARKS "Build the Google Benchmark programs in bench/" ON)
 option(GRASPMAP_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+option(GRASPMAP_SANITIZE "Build the project's own targets with AddressSanitizer and UndefinedBehaviorSanitizer (docs/sanitizers.md)" OFF)
 include(CTest)  # provides BUILD_TESTING
 
 find_program(GRASPMAP_CCACHE ccache)
@@ -29,6 +30,15 @@ endif()
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(GraspmapDependencies)
 include(GraspmapWarnings)
+
+# After the dependencies are found (their try_compile checks stay unsanitized), before the project's
+# targets: every target created below (libraries, the tool, tests, benchmarks) is compiled and linked
+# with ASan + UBSan. Third-party libraries are the Debian builds, uninstrumented.
+if(GRASPMAP_SANITIZE)
+  set(GRASPMAP_SANITIZE_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_compile_options(${GRASPMAP_SANITIZE_FLAGS})
+  add_link_options(${GRASPMAP_SANITIZE_FLAGS})
+endif()
 
 configure_file(include/graspmap/version.hpp.in ${PROJECT_BINARY_DIR}/include/graspmap/version.hpp @ONLY)
 add_subdirectory(lib)

@@ -17,6 +17,11 @@ function(graspmap_library name)
   target_compile_features(graspmap_${name} PUBLIC cxx_std_20)
   target_link_libraries(graspmap_${name} PUBLIC ${ARG_PUBLIC} PRIVATE ${ARG_PRIVATE})
   graspmap_set_warnings(graspmap_${name})
+  if(GRASPMAP_SANITIZE)
+    # Instrumented static libraries need the sanitizer runtimes wherever they are linked, also in a
+    # find_package(graspmap) consumer of an installed sanitizer build.
+    target_link_options(graspmap_${name} INTERFACE -fsanitize=address,undefined)
+  endif()
   install(TARGETS graspmap_${name} EXPORT graspmapTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 endfunction()
 

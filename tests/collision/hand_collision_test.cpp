@@ -148,7 +148,8 @@ TEST(Collision, FineFieldDecidesGrazingCapsulesLikeTheExactTest) {
 
 TEST(Collision, SegmentDistanceMatchesDenseSampling) {
   SplitMix64 rng(7);
-  auto rnd = [&] { return Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()) * 0.05; };
+  // An explicit return type: `auto` would return the expression, which refers to a dead temporary.
+  auto rnd = [&]() -> Eigen::Vector3d { return Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()) * 0.05; };
   for (int t = 0; t < 200; ++t) {
     const Eigen::Vector3d p0 = rnd(), p1 = (t % 5 == 0) ? p0 : rnd(), q0 = rnd(), q1 = (t % 7 == 0) ? q0 : rnd();
     double best = 1e9;

@@ -1,0 +1,55 @@
+#!/usr/bin/env bash
+# Builds graspmap's tests with AddressSanitizer + UndefinedBehaviorSanitizer (CMake preset `asan`:
+# GRASPMAP_SANITIZE=ON, -O1 -g, no benchmarks) into ${GRASPMAP_ASAN_BUILD_DIR:-build-asan} and runs
+# them under ctest, then the fuzz corpus (tests/data/fuzz/) when a fuzz test exists. Any sanitizer
+# report fails the test that produced it. Not part of CI (scripts/test.sh): see docs/sanitizers.md
+# for what it excludes and why, the suppressions and how long it takes.
+# The build dependencies must be installed (scripts/setup.sh installs them). Extra arguments go to
+# the unit-test ctest run (e.g. -R Generate).
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build="${GRASPMAP_ASAN_BUILD_DIR:-$root/build-asan}"
+
+# Tests left out under ASan (a ctest regex; docs/sanitizers.md says why for each):
+slow=(
+  # Re-checks every pose of the shipped maps with dense point sets: minutes in the release build.
+  'Validity\.EveryPoseOfTheStudyCylinderMapPasses'
+  'Validity\.EveryPoseOfTheOtherShippedMapsPasses'
+  # Installs the tree and builds a consumer project: packaging, not memory safety.
+  'PackageConfig\.FindPackageFromInstallTree'
+  # mpirun + OpenMPI under ASan: see docs/sanitizers.md.
+  'Mpi\.TwoRanksGiveTheSingleRunMap'
+)
+exclude="$(IFS='|'; echo "${slow[*]}")"
+
+# Every sanitizer report aborts the process (a failing test); leaks are reported at exit.
+# Leaks in uninstrumented third-party libraries are suppressed by library name in scripts/lsan.supp.
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1${GRASPMAP_ASAN_OPTIONS:+:$GRASPMAP_ASAN_OPTIONS}"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+export LSAN_OPTIONS="suppressions=$root/scripts/lsan.supp:print_suppressions=0"
+
+cd "$root"
+cmake --preset asan -B "$build" ${GRASPMAP_CMAKE_ARGS:-} >/dev/null
+# The default target of this build is the libraries, the graspmap tool the CLI tests run and the
+# test programs (benchmarks are off). Test discovery runs each test program once, under ASan.
+ninja -C "$build" ${GRASPMAP_NINJA_TARGETS:-}
+
+cd "$build"
+start=$(date +%s)
+ctest --output-on-failure -j "$(nproc)" -LE fuzz -E "$exclude|[Ff]uzz" "$@"
+echo "sanitize: unit tests passed under ASan + UBSan in $(($(date +%s) - start)) s (excluded: ${slow[*]})"
+
+# The fuzz corpus: tests labelled `fuzz`, else tests whose name says fuzz, else the fuzz_test
+# program itself when it is built but not registered with ctest.
+start=$(date +%s)
+if ctest -N -L fuzz | grep -q 'Test *#'; then
+  ctest --output-on-failure -j "$(nproc)" -L fuzz
+elif ctest -N -R '[Ff]uzz' | grep -q 'Test *#'; then
+  ctest --output-on-failure -j "$(nproc)" -R '[Ff]uzz'
+elif [ -x "$build/tests/fuzz_test" ]; then
+  "$build/tests/fuzz_test"
+else
+  echo "sanitize: no fuzz test in this tree (tests/data/fuzz/ and fuzz_test come with the fuzz harness)"
+  exit 0
+fi
+echo "sanitize: fuzz corpus passed under ASan + UBSan in $(($(date +%s) - start)) s"
