@@ -21,6 +21,7 @@ option(GRASPMAP_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(GRASPMAP_LIBFUZZER "Build the libFuzzer targets of tests/fuzz/libfuzzer (clang; instruments the whole build)" OFF)
 set(GRASPMAP_LIBFUZZER_SANITIZERS "address,undefined" CACHE STRING
     "Sanitizers of a GRASPMAP_LIBFUZZER build (comma-separated; empty for none)")
+option(GRASPMAP_SANITIZE "Build the project's own targets with AddressSanitizer and UndefinedBehaviorSanitizer (docs/sanitizers.md)" OFF)
 include(CTest)  # provides BUILD_TESTING
 
 find_program(GRASPMAP_CCACHE ccache)
@@ -44,6 +45,15 @@ if(GRASPMAP_LIBFUZZER)
     add_compile_options(-fsanitize=${GRASPMAP_LIBFUZZER_SANITIZERS} -fno-sanitize-recover=all)
     add_link_options(-fsanitize=${GRASPMAP_LIBFUZZER_SANITIZERS})
   endif()
+endif()
+
+# After the dependencies are found (their try_compile checks stay unsanitized), before the project's
+# targets: every target created below (libraries, the tool, tests, benchmarks) is compiled and linked
+# with ASan + UBSan. Third-party libraries are the Debian builds, uninstrumented.
+if(GRASPMAP_SANITIZE)
+  set(GRASPMAP_SANITIZE_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_compile_options(${GRASPMAP_SANITIZE_FLAGS})
+  add_link_options(${GRASPMAP_SANITIZE_FLAGS})
 endif()
 
 configure_file(include/graspmap/version.hpp.in ${PROJECT_BINARY_DIR}/include/graspmap/version.hpp @ONLY)
