@@ -1,3 +1,5 @@
+# Per-test timeout (s); the asan preset raises it (instrumented generation tests take longer).
+set(GRASPMAP_TEST_TIMEOUT 600 CACHE STRING "Timeout of each discovered unit test, s")
 include(GoogleTest)
 find_package(GTest REQUIRED)
 
@@ -10,7 +12,7 @@ function(graspmap_test name)
   target_compile_definitions(${name} PRIVATE GRASPMAP_BIN="$<TARGET_FILE:graspmap>"
                                              GRASPMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   graspmap_set_warnings(${name})
-  set(properties TIMEOUT 600)
+  set(properties TIMEOUT ${GRASPMAP_TEST_TIMEOUT})
   if(ARG_LABELS)
     list(APPEND properties LABELS "${ARG_LABELS}")
   endif()
