@@ -71,15 +71,6 @@ bool waitFor(pid_t pid, const std::function<bool()>& ready) {
   return false;
 }
 
-/// The PID of a process that has exited and been reaped: no process has it (barring reuse).
-pid_t deadPid() {
-  const pid_t pid = ::fork();
-  if (pid == 0) ::_exit(0);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  return pid;
-}
-
 /// Names in `dir` of temporary files (".tmp-") and probes.
 std::vector<std::string> leftovers(const TempDir& dir) {
   std::vector<std::string> out;
@@ -885,7 +876,7 @@ TEST(Cli, ExportIsAllOrNothing) {
 // OUT.tmp-<pid> left by a killed run is removed by the next write of OUT, and only that.
 TEST(Cli, StaleTempFilesOfKilledRunsAreRemoved) {
   TempDir dir;
-  const std::string out = dir.file("v.csv"), dead = std::to_string(deadPid()), alive = std::to_string(::getpid());
+  const std::string out = dir.file("v.csv"), dead = std::to_string(graspmap::test::deadPid()), alive = std::to_string(::getpid());
   for (const std::string& name :
        {"v.csv.tmp-" + dead, "v.csv.tmp-" + alive, "v.csv.tmp-" + dead + "x", "w.csv.tmp-" + dead}) {
     (void)dir.write(name, "partial");
@@ -904,7 +895,7 @@ TEST(Cli, StaleTempFilesOfKilledRunsAreRemoved) {
 TEST(Cli, SignalsSaveTheCheckpointAndTheRerunResumes) {
   TempDir dir;
   const std::string out = dir.write("run.gmap", "previous map"), ckpt = out + ".ckpt";
-  const std::string dead = std::to_string(deadPid());
+  const std::string dead = std::to_string(graspmap::test::deadPid());
   (void)dir.write("run.gmap.tmp-" + dead, "partial");  // left by killed runs
   (void)dir.write("run.gmap.ckpt.tmp-" + dead, "partial");
   const std::string args = "generate --object " + sourceDir() + "/meshes/box_60mm.obj --hand " + sourceDir() +

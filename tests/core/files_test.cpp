@@ -30,15 +30,6 @@ std::vector<std::string> temps(const TempDir& dir) {
   return out;
 }
 
-/// The PID of a process that has exited and been reaped (so no process has it, barring reuse).
-pid_t deadPid() {
-  const pid_t pid = ::fork();
-  if (pid == 0) ::_exit(0);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  return pid;
-}
-
 }  // namespace
 
 TEST(AtomicFileSet, CommitReplacesEveryFile) {
@@ -130,7 +121,7 @@ TEST(Files, PrepareOutputDirectory) {
 TEST(Files, StaleTempFilesOfDeadProcessesAreRemoved) {
   TempDir dir;
   const std::string out = dir.file("m.gmap");
-  const std::string dead = std::to_string(deadPid());
+  const std::string dead = std::to_string(graspmap::test::deadPid());
   const std::string alive = std::to_string(::getppid());  // the test runner's parent: alive
   for (const std::string& name : {"m.gmap.tmp-" + dead, "m.gmap.tmp-" + alive, "m.gmap.tmp-0" + dead,
                                   "m.gmap.tmp-" + dead + "x", "other.gmap.tmp-" + dead, "m.gmap.ckpt.tmp-" + dead}) {

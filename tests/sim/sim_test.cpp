@@ -162,10 +162,10 @@ TEST(Sim, TcpDrivesDistancesAndPathLength) {
   EXPECT_EQ(r.first_contact_time, -1.0);
 }
 
-TEST(Sim, StraightThroughTheObjectStopsAtContact) {
-  // Manual, 0.05 m/s along -x from TCP (0.3, 0, 0), never triggered. A fingertip sphere 0.08 m beyond
-  // the TCP (r 10 mm): the sample (0.04, 0, 0) gets 1 mm deep (the tolerance) when the sphere centre
-  // reaches x = 0.049, i.e. the TCP x = 0.129: after 0.171 m, at t = 3.42 s.
+namespace {
+/// A map without poses: the cylinder's samples, a hand of two spheres (r 10 mm) 0 and 0.08 m beyond
+/// the TCP, which is 0.1 m along the hand's z.
+map::GraspMap poselessCylinderWithTwoSphereHand() {
   map::GraspMap m;
   m.dims = {1, 1, 1};
   m.voxel_first = {0};
@@ -175,6 +175,15 @@ TEST(Sim, StraightThroughTheObjectStopsAtContact) {
   addCylinderSamples(m);
   m.hand.tcp = {0, 0, 0.1};
   m.hand.proxy_spheres = {{0, 0, 0.1f, 0.01f}, {0, 0, 0.18f, 0.01f}};
+  return m;
+}
+}  // namespace
+
+TEST(Sim, StraightThroughTheObjectStopsAtContact) {
+  // Manual, 0.05 m/s along -x from TCP (0.3, 0, 0), never triggered. A fingertip sphere 0.08 m beyond
+  // the TCP (r 10 mm): the sample (0.04, 0, 0) gets 1 mm deep (the tolerance) when the sphere centre
+  // reaches x = 0.049, i.e. the TCP x = 0.129: after 0.171 m, at t = 3.42 s.
+  const map::GraspMap m = poselessCylinderWithTwoSphereHand();
   sim::ReplayScript s;
   s.commands = {{0.0, Eigen::Vector3d(-0.05, 0, 0)}};
   sim::SimConfig cfg;
@@ -204,15 +213,7 @@ TEST(Sim, StraightThroughTheObjectStopsAtContact) {
 TEST(Sim, AStartInsideTheObjectIsAFailureNotASuccess) {
   // The same hand and cylinder; the TCP starts at the axis, so the fingertip sphere 0.08 m beyond
   // it is inside the cylinder. Manual trials succeed at the trigger: this one must not.
-  map::GraspMap m;
-  m.dims = {1, 1, 1};
-  m.voxel_first = {0};
-  m.voxel_count = {0};
-  m.nearest = {-1};
-  m.nearest_distance = {-1};
-  addCylinderSamples(m);
-  m.hand.tcp = {0, 0, 0.1};
-  m.hand.proxy_spheres = {{0, 0, 0.1f, 0.01f}, {0, 0, 0.18f, 0.01f}};
+  const map::GraspMap m = poselessCylinderWithTwoSphereHand();
   sim::ReplayScript s;
   s.commands = {{0.0, Eigen::Vector3d(0.05, 0, 0)}};
   s.trigger = 0.0;

@@ -12,6 +12,9 @@
 #include <fstream>
 #include <string>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 /// Expects `stmt` to throw `type` whose what() contains `substring`.
 #define EXPECT_THROW_MSG(stmt, type, substring)                                                     \
   do {                                                                                              \
@@ -91,6 +94,15 @@ inline double jsonNumber(const std::string& json, const std::string& key) {
   const auto pos = json.find("\"" + key + "\": ");
   if (pos == std::string::npos) return std::nan("");
   return std::stod(json.substr(pos + key.size() + 4));
+}
+
+/// The PID of a process that has exited and been reaped: no process has it (barring reuse).
+inline pid_t deadPid() {
+  const pid_t pid = ::fork();
+  if (pid == 0) ::_exit(0);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return pid;
 }
 
 }  // namespace graspmap::test
