@@ -33,22 +33,17 @@ bool has(const std::string& hay, const std::string& needle) {
 /// Starts the tool with `args` (split at spaces: the tests' paths have none), stdout and stderr to
 /// the given files, without a shell (a shell's background job would ignore SIGINT); returns its PID.
 pid_t startTool(const std::string& args, const std::string& out, const std::string& err) {
-  std::vector<std::string> words{GRASPMAP_BIN};
+  std::vector<std::string> words;
   std::istringstream in(args);
   for (std::string w; in >> w;) words.push_back(w);
-  std::vector<char*> argv;
-  for (auto& w : words) argv.push_back(w.data());
-  argv.push_back(nullptr);
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int o = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int e = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(o, 1);
-    ::dup2(e, 2);
-    ::execv(argv[0], argv.data());
-    ::_exit(127);
-  }
-  return pid;
+  return graspmap::test::spawnTool(std::move(words), out, err);
+}
+
+/// A 48-segment cylinder (r 3 cm, h 10 cm) written by the tool into `dir`: the CLI tests' small object.
+std::string smallCylinder(const TempDir& dir) {
+  const std::string cyl = dir.file("c.obj");
+  EXPECT_EQ(runTool("object primitive cylinder --radius 0.03 --height 0.1 --segments 48 -q -o " + cyl).exit_code, 0);
+  return cyl;
 }
 
 /// Reaps the child: its exit code, or -1 when a signal killed it.
@@ -273,8 +268,7 @@ TEST(Cli, GraspIcrOutputsAndErrors) {
 
 TEST(Cli, GenerateAndInfo) {
   TempDir dir;
-  const std::string cyl = dir.file("c.obj");
-  ASSERT_EQ(runTool("object primitive cylinder --radius 0.03 --height 0.1 --segments 48 -q -o " + cyl).exit_code, 0);
+  const std::string cyl = smallCylinder(dir);
   const std::string hand = sourceDir() + "/config/hands/dlr_hit_ii.yaml";
   const std::string cfg = sourceDir() + "/config/generate.yaml";
   const auto g = runTool("generate --object " + cyl + " --hand " + hand + " --config " + cfg +
@@ -471,8 +465,7 @@ TEST(Cli, DiffSeesEveryFieldAndImpossibleMapsAreErrors) {
 
 TEST(Cli, KilledGenerateResumesToTheSameMap) {
   TempDir dir;
-  const std::string cyl = dir.file("c.obj");
-  ASSERT_EQ(runTool("object primitive cylinder --radius 0.03 --height 0.1 --segments 48 -q -o " + cyl).exit_code, 0);
+  const std::string cyl = smallCylinder(dir);
   const std::string args = "generate --object " + cyl + " --hand " + sourceDir() +
                            "/config/hands/dlr_hit_ii.yaml --sigma 0.02 --orientations 24 --checkpoint-interval 0 -q";
   const auto full = runTool(args + " -o " + dir.file("full.gmap") + " --json");
@@ -731,8 +724,7 @@ TEST(Cli, BatchManifestValuesAreCheckedAndEveryFailureNamesItsLine) {
 // reason, and writes nothing.
 TEST(Cli, OutputProblemsAreRefusedBeforeTheWork) {
   TempDir dir;
-  const std::string cyl = dir.file("c.obj");
-  ASSERT_EQ(runTool("object primitive cylinder --radius 0.03 --height 0.1 --segments 48 -q -o " + cyl).exit_code, 0);
+  const std::string cyl = smallCylinder(dir);
   const std::string gen = "generate --object " + cyl + " --hand " + sourceDir() +
                           "/config/hands/dlr_hit_ii.yaml --sigma 0.02 --orientations 100 --checkpoint-interval 0";
   const std::string sub = dir.file("sub");

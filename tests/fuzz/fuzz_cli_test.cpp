@@ -40,22 +40,8 @@ struct ToolRun {
 
 /// Runs graspmap with `args` (no shell), stdout discarded, stderr captured, killed after the timeout.
 ToolRun runGraspmap(const std::vector<std::string>& args, const std::string& err_path) {
-  std::vector<std::string> words{GRASPMAP_BIN};
-  words.insert(words.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& w : words) argv.push_back(w.data());
-  argv.push_back(nullptr);
-  std::fflush(stdout);
   const auto t0 = std::chrono::steady_clock::now();
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int o = ::open("/dev/null", O_WRONLY);
-    const int e = ::open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(o, 1);
-    ::dup2(e, 2);
-    ::execv(argv[0], argv.data());
-    ::_exit(127);
-  }
+  const pid_t pid = graspmap::test::spawnTool(args, "/dev/null", err_path);
   ToolRun r;
   int status = 0;
   r.timed_out = !fuzz::waitWithTimeout(pid, kCliTimeout, t0);

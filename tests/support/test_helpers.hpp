@@ -12,8 +12,11 @@
 #include <fstream>
 #include <string>
 
+#include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
+
+#include <vector>
 
 /// Expects `stmt` to throw `type` whose what() contains `substring`.
 #define EXPECT_THROW_MSG(stmt, type, substring)                                                     \
@@ -94,6 +97,26 @@ inline double jsonNumber(const std::string& json, const std::string& key) {
   const auto pos = json.find("\"" + key + "\": ");
   if (pos == std::string::npos) return std::nan("");
   return std::stod(json.substr(pos + key.size() + 4));
+}
+
+/// Starts graspmap with `args` (no shell: a shell's background job would ignore SIGINT), stdout
+/// and stderr to the given files; returns its PID.
+inline pid_t spawnTool(std::vector<std::string> words, const std::string& out, const std::string& err) {
+  words.insert(words.begin(), GRASPMAP_BIN);
+  std::vector<char*> argv;
+  for (auto& w : words) argv.push_back(w.data());
+  argv.push_back(nullptr);
+  std::fflush(stdout);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int o = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int e = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(o, 1);
+    ::dup2(e, 2);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  return pid;
 }
 
 /// The PID of a process that has exited and been reaped: no process has it (barring reuse).
