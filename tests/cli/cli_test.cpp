@@ -113,6 +113,8 @@ TEST(Cli, ObjectErrorsExitNonZeroWithOneLine) {
       {"object info " + mug + " --scale 0", "scale = 0: must be"},
       {"object info " + mug + " --gravity 0,0", "--gravity = '0,0': expected three"},
       {"object info " + mug + " --gravity 0,0,nan", "values must be finite"},
+      {"object info " + mug + " --scale 1e-30", "m across (below the 1 mm limit): are the units right? (--scale 1e-30)"},
+      {"object info " + mug + " --scale 1e30", "samples (limit 200000): increase the spacing or check the units (--scale)"},
       {"object info " + mug + " --spacing -1", "spacing = -1"},
       {"object info " + dir.write("junk.obj", std::string(100, '\x01')), "not a text obj file"},
       {"object primitive cone -o " + dir.file("c.obj"), "must be box, cylinder or sphere"},
@@ -212,6 +214,11 @@ TEST(Cli, GraspQualityClosedFormAndErrors) {
        "non-finite"},
       {"grasp quality --contacts " + dir.write("zero.csv", "h\n1,2,3,0,0,0\n") + " --center 0,0,0 --torque-scale 1",
        "zero normal"},
+      {"grasp icr --object " + sourceDir() + "/meshes/cylinder_study.obj --contacts " + dir.write("c17.csv", "x,y,z,nx,ny,nz\n0.04,0,0,1,0,0\n0.04,0,0,1,0,0\n0.04,0,0,1,0,0\n0.04,0,0,1,0,0\n0.04,0,0,1,0,0\n0.04,0,0,1,0,0\n0.04,0,0,1,0,0\n0.04,0,0,1,0,0\n0.04,0,0,1,0,0\n0.04,0,0,1,0,0\n0.04,0,0,1,0,0\n0.04,0,0,1,0,0\n0.04,0,0,1,0,0\n0.04,0,0,1,0,0\n0.04,0,0,1,0,0\n0.04,0,0,1,0,0\n0.04,0,0,1,0,0\n"),
+       "c17.csv: 17 contacts (limit 16: one per finger)"},
+      {"grasp icr --object " + sourceDir() + "/meshes/cylinder_study.obj --contacts " + dir.write("c3.csv", "x,y,z,nx,ny,nz\n0.04,0,0,1,0,0\n-0.04,0,0,-1,0,0\n0,0.04,0,0,1,0\n") +
+           " --fingers a,b,c",
+       "--fingers names the fingers of --hand"},
   };
   for (const auto& c : cases) {
     const auto r = runTool(c.args);

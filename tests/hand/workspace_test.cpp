@@ -63,6 +63,9 @@ TEST(Workspace, RejectsBadResolution) {
   const Finger f = graspmap::test::planarFinger(0.05, 0.03);
   EXPECT_THROW_MSG((void)computeWorkspace(f, {0.0, 0.5}), graspmap::InputError, "workspace.resolution");
   EXPECT_THROW_MSG((void)computeWorkspace(f, {0.003, 0.0}), graspmap::InputError, "workspace.step_fraction");
+  // A joint grid beyond the limit is refused before sampling, its size counted without wrapping.
+  EXPECT_THROW_MSG((void)computeWorkspace(f, {1e-4, 1e-9}), graspmap::InputError,
+                   "a joint grid of about 1.000000002e+18 samples (limit 50000000) at resolution 1e-04 m is too fine");
 }
 
 // The IK seed of a voxel is a joint sample within the limits whose fingertip lies in that very
