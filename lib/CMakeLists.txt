@@ -84,9 +84,24 @@ graspmap_library(generate
 # The light map tools: map export/diff and replay scripts (the light `graspmap` commands: info,
 # diff, export, replay, study). Map reader, runtime and yaml-cpp only (checked below).
 graspmap_library(maptools LIGHT
-  SOURCES io/map_export.cpp io/replay_io.cpp
+  SOURCES io/map_export.cpp io/replay_io.cpp io/map_view.cpp ${CMAKE_CURRENT_BINARY_DIR}/generated/view_assets.hpp
   PUBLIC graspmap::map graspmap::sim
   PRIVATE yaml-cpp)
+
+# The viewer's page (lib/io/viewer/) is compiled into maptools; three.js is copied at run time
+# from Debian's libjs-three (or --three-js DIR).
+set(GRASPMAP_THREE_JS_DIR "/usr/share/javascript/three" CACHE PATH "three.js directory graspmap view copies from")
+set(_view_inputs "kViewIndexHtml=${CMAKE_CURRENT_SOURCE_DIR}/io/viewer/index.html|kViewViewerJs=${CMAKE_CURRENT_SOURCE_DIR}/io/viewer/viewer.js")
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/view_assets.hpp
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/generated/view_assets.hpp
+          "-DINPUTS=${_view_inputs}" -P ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/io/viewer/index.html ${CMAKE_CURRENT_SOURCE_DIR}/io/viewer/viewer.js
+          ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
+  COMMENT "Embedding the viewer page"
+  VERBATIM)
+target_include_directories(graspmap_maptools PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_compile_definitions(graspmap_maptools PRIVATE GRASPMAP_THREE_JS_DIR="${GRASPMAP_THREE_JS_DIR}")
 
 graspmap_library(io
   SOURCES io/object_io.cpp io/mesh_assimp.cpp io/mesh_formats.cpp io/cloud_pcl.cpp io/hand_yaml.cpp io/contacts_csv.cpp io/regions_io.cpp io/generate_config.cpp io/map_hdf5.cpp

@@ -2,7 +2,8 @@
 # One command from a fresh Debian 12 machine to the main job on the bundled default object:
 # installs what is missing, configures, builds, then runs the pipeline on the YCB mug.
 # The demo shows the object and hand models, writes the fingertip workspaces, generates the mug's
-# graspability map with config/generate.yaml and prints its statistics.
+# graspability map with config/generate.yaml, prints its statistics and writes the map's page for
+# the browser (demo-output/view/index.html).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${GRASPMAP_BUILD_DIR:-$root/build}"
@@ -24,3 +25,6 @@ echo "== graspability map of the mug (config/generate.yaml)"
   --config "$root/config/generate.yaml" -o "$out/025_mug.gmap"
 echo
 "$gm" info "$out/025_mug.gmap"
+echo
+echo "== the map in the browser (open the file:// address below)"
+"$gm" view "$out/025_mug.gmap" --object "$root/meshes/025_mug.ply" -o "$out/view"

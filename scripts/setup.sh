@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs graspmap's build dependencies (Debian 12 packages) when missing, then configures and
 # builds into ${GRASPMAP_BUILD_DIR:-build} with Ninja (and ccache when present).
+# GRASPMAP_WITH_BROWSER=1 adds Chromium (headless, for the viewer's test).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${GRASPMAP_BUILD_DIR:-$root/build}"
@@ -9,7 +10,11 @@ packages=(build-essential cmake ninja-build ccache pkg-config
   libeigen3-dev libpcl-dev libcgal-dev libassimp-dev libnlopt-cxx-dev liboctomap-dev libqhull-dev
   libtbb-dev libyaml-cpp-dev libcli11-dev libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev
   libxxhash-dev libfcl-dev openmpi-bin libopenmpi-dev
-  libhdf5-dev python3-h5py python3-numpy python3-pytest pybind11-dev python3-dev)
+  libhdf5-dev python3-h5py python3-numpy python3-pytest pybind11-dev python3-dev libjs-three)
+# The viewer's browser test (tests/python/test_viewer.py) needs Chromium: scripts/test.sh asks for it.
+if [ "${GRASPMAP_WITH_BROWSER:-0}" = 1 ]; then
+  packages+=(chromium)
+fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -4,6 +4,6 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${GRASPMAP_BUILD_DIR:-$root/build}"
-"$root/scripts/setup.sh"
+GRASPMAP_WITH_BROWSER=1 "$root/scripts/setup.sh"
 cd "$build"
 ctest --output-on-failure -j "$(nproc)" "$@"

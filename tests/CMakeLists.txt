@@ -37,7 +37,7 @@ graspmap_set_warnings(fixture_test)
 gtest_discover_tests(fixture_test DISCOVERY_TIMEOUT 60)
 graspmap_test(sim_test sim/sim_test.cpp)
 graspmap_test(io_test io/object_io_test.cpp io/hand_yaml_test.cpp io/contacts_csv_test.cpp io/mesh_formats_test.cpp
-  io/map_export_test.cpp)
+  io/map_export_test.cpp io/map_view_test.cpp)
 graspmap_test(cli_test cli/cli_test.cpp)
 add_dependencies(cli_test graspmap)
 
@@ -68,6 +68,13 @@ add_test(NAME Cli.LightExecutableLoadsNoHeavyLibrary
 # The HDF5 export read back with h5py (python3-h5py, python3-pytest: scripts/setup.sh).
 add_test(NAME Python.Hdf5Export COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_hdf5_export.py)
 set_tests_properties(Python.Hdf5Export PROPERTIES ENVIRONMENT "GRASPMAP_BIN=$<TARGET_FILE:graspmap>;GRASPMAP_SOURCE_DIR=${PROJECT_SOURCE_DIR}" TIMEOUT 300)
+
+# The viewer in headless Chromium (chromium, libjs-three: scripts/setup.sh); the screenshot is left
+# in the build's tests/ directory (viewer.png).
+add_test(NAME Python.Viewer COMMAND /usr/bin/python3 -m pytest -q -rs -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_viewer.py)
+set_tests_properties(Python.Viewer PROPERTIES
+  ENVIRONMENT "GRASPMAP_BIN=$<TARGET_FILE:graspmap>;GRASPMAP_SOURCE_DIR=${PROJECT_SOURCE_DIR};GRASPMAP_SHOT_DIR=${CMAKE_CURRENT_BINARY_DIR}"
+  TIMEOUT 600)
 
 
 # The Python module (python/, docs/python.md) with pytest, against the CLI's CSV and JSON output.

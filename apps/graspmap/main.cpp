@@ -27,5 +27,6 @@ int main(int argc, char** argv) {
   addMapInfoCommands(app, runners);
   addRuntimeCommands(app, runners);
   addPoseCommands(app, runners);
+  addViewCommands(app, runners);
   return runCommandLine(app, runners, argc, argv);
 }

@@ -973,3 +973,59 @@ TEST(Cli, InfoShowsTheObjectRecord) {
   EXPECT_TRUE(has(t.out, "torque scale 0.0721 m")) << t.out;
   EXPECT_TRUE(has(t.out, std::to_string(map.object.sample_points.size()) + " samples")) << t.out;
 }
+
+// graspmap view: every bad input is one line on stderr with exit 2, and the previous page stays as
+// it was (all files or none). The page itself is tested in Chromium (tests/python/test_viewer.py).
+TEST(Cli, ViewRefusesBadInputAndKeepsThePreviousPage) {
+  TempDir dir;
+  const std::string golden = sourceDir() + "/maps/cylinder_study_coarse.gmap";
+  const std::string mesh = sourceDir() + "/meshes/cylinder_study.obj";
+  const std::string page = dir.file("page");
+  const auto ok = runTool("view " + golden + " --object " + mesh + " -o " + page + " --json");
+  if (ok.exit_code == 2 && has(ok.err, "libjs-three")) GTEST_SKIP() << ok.err;
+  ASSERT_EQ(ok.exit_code, 0) << ok.err;
+  EXPECT_TRUE(has(ok.out, "\"valid_voxels\": ")) << ok.out;
+  const std::string data = graspmap::readFile(page + "/data.js");
+  const std::string index = graspmap::readFile(page + "/index.html");
+
+  std::string newer = graspmap::readFile(golden);
+  graspmap::test::gmap::writeAt<std::uint32_t>(newer, 8, 7);
+  graspmap::test::gmap::rehash(newer);
+  std::string truncated = graspmap::readFile(golden);
+  truncated.resize(truncated.size() / 2);
+  const std::string bad_csv = dir.write("t.csv", "t,x,y,z,zone,target\n0,0.1,0.2,0.3,outer,-1\n0.1,0.1,0.2,0.3x,outer,-1\n");
+  const std::string cloud = dir.write("cloud.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                                                   "property float y\nproperty float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n");
+  const std::string a_file = dir.write("file.txt", "x");
+  struct Case {
+    std::string args, message;
+  };
+  const Case cases[] = {
+      {"view " + dir.file("missing.gmap") + " -o " + page, dir.file("missing.gmap") + ": No such file or directory"},
+      {"view " + dir.write("newer.gmap", newer) + " -o " + page, "format version 7 is newer than this tool's 2"},
+      {"view " + dir.write("half.gmap", truncated) + " -o " + page, "truncated"},
+      {"view " + golden + " --trajectory " + bad_csv + " -o " + page,
+       bad_csv + ": line 3, column z: '0.3x' is not a number"},
+      {"view " + golden + " --trajectory " + dir.file("nowhere") + " -o " + page, dir.file("nowhere")},
+      {"view " + golden + " --three-js " + dir.file("no-three") + " -o " + page,
+       dir.file("no-three") + "/build/three.min.js: three.js file not found (install Debian's libjs-three"},
+      {"view " + golden + " --object " + cloud + " -o " + page, cloud + ": a point cloud, not a mesh"},
+      {"view " + golden + " --object " + mesh + " --scale -1 -o " + page, "--scale: -1 (must be a finite number > 0)"},
+      {"view " + golden + " -o " + a_file, a_file},
+      {"view " + golden + " -o ''", "error: "},
+  };
+  for (const auto& c : cases) {
+    const auto r = runTool(c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.err;
+    EXPECT_TRUE(has(r.err, c.message)) << c.args << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(graspmap::readFile(page + "/data.js"), data) << c.args;
+    EXPECT_EQ(graspmap::readFile(page + "/index.html"), index) << c.args;
+  }
+  EXPECT_TRUE(leftovers(dir).empty()) << joined(leftovers(dir));
+  // A different mesh is drawn, with a warning that it is not the map's object.
+  const std::string other = sourceDir() + "/meshes/box_60mm.obj";
+  const auto warned = runTool("view " + golden + " --object " + other + " -o " + dir.file("other"));
+  EXPECT_EQ(warned.exit_code, 0) << warned.err;
+  EXPECT_TRUE(has(warned.err, "warning: " + other + ": not the file the map was generated from")) << warned.err;
+}

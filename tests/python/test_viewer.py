@@ -1,0 +1,246 @@
+"""graspmap view in a real browser: headless Chromium (WebGL through SwiftShader) opens the page from
+file://, and what the page reports (its DOM after the first frame) is compared with the map's own
+numbers from an independent path (`graspmap info --json`, the poses CSV of `graspmap export`). A
+screenshot is decoded and checked for drawn content, and saved for docs/viewer.md.
+Run by ctest (Python.Viewer) with GRASPMAP_BIN, GRASPMAP_SOURCE_DIR and GRASPMAP_SHOT_DIR set;
+skips with a message where Chromium is not installed (scripts/setup.sh installs it)."""
+import csv
+import html.parser
+import json
+import os
+import shutil
+import struct
+import subprocess
+import zlib
+from collections import defaultdict
+
+import numpy as np
+import pytest
+
+BIN = os.environ["GRASPMAP_BIN"]
+SRC = os.environ["GRASPMAP_SOURCE_DIR"]
+SHOT_DIR = os.environ.get("GRASPMAP_SHOT_DIR", "")
+MAP = os.path.join(SRC, "maps", "cylinder_study.gmap")
+MESH = os.path.join(SRC, "meshes", "cylinder_study.obj")
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+WIDTH, HEIGHT = 1280, 800
+
+needs_chromium = pytest.mark.skipif(
+    CHROMIUM is None, reason="chromium is not installed (apt-get install chromium; scripts/setup.sh installs it)")
+
+
+def run(*args):
+    return subprocess.run([BIN, *args], capture_output=True, text=True)
+
+
+def chromium(tmp_path, url, *extra):
+    """Headless Chromium on `url`; returns its stdout (the DOM with --dump-dom)."""
+    cmd = [CHROMIUM, "--headless", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+           "--user-data-dir=" + str(tmp_path / "chromium-profile"), "--window-size=%d,%d" % (WIDTH, HEIGHT),
+           "--hide-scrollbars", "--virtual-time-budget=30000", *extra, url]
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=180)
+    assert r.returncode == 0, r.stderr[-2000:]
+    return r.stdout
+
+
+class Dom(html.parser.HTMLParser):
+    """The attributes of elements with an id, and of every table row with data-pose."""
+
+    def __init__(self, text):
+        super().__init__()
+        self.by_id, self.rows = {}, []
+        self.feed(text)
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        if "id" in a:
+            self.by_id[a["id"]] = a
+        if tag == "tr" and "data-pose" in a:
+            self.rows.append(a)
+
+
+def page_dom(tmp_path, page, query=""):
+    return Dom(chromium(tmp_path, "file://" + str(page / "index.html") + query, "--dump-dom"))
+
+
+@pytest.fixture(scope="module")
+def oracle(tmp_path_factory):
+    """The map's numbers from the CLI: info --json and the poses CSV, per voxel."""
+    d = tmp_path_factory.mktemp("oracle")
+    poses = str(d / "poses.csv")
+    r = run("export", MAP, "--poses-csv", poses)
+    assert r.returncode == 0, r.stderr
+    info = json.loads(run("info", MAP, "--json").stdout)
+    with open(poses) as f:
+        rows = list(csv.DictReader(f))
+    by_voxel = defaultdict(list)
+    for n, row in enumerate(rows):
+        by_voxel[(int(row["i"]), int(row["j"]), int(row["k"]))].append((n, float(np.float32(row["epsilon"]))))
+    return info, rows, by_voxel
+
+
+@pytest.fixture(scope="module")
+def page(tmp_path_factory):
+    """The page of the study cylinder's map with its mesh and one replayed approach."""
+    d = tmp_path_factory.mktemp("view")
+    replay = d / "replay"
+    r = run("replay", "--map", MAP, "--script", os.path.join(SRC, "config", "replay", "side_approach.yaml"),
+            "-o", str(replay), "--json")
+    assert r.returncode == 0, r.stderr
+    out = d / "page"
+    r = run("view", MAP, "--object", MESH, "--trajectory", str(replay), "-o", str(out), "--json")
+    assert r.returncode == 0, r.stderr
+    summary = json.loads(r.stdout)
+    with open(replay / "trajectory.csv") as f:
+        steps = sum(1 for _ in f) - 1
+    return out, summary, steps
+
+
+def test_view_json_summary_names_every_file(page, oracle):
+    out, summary, _ = page
+    info = oracle[0]
+    assert summary["valid_voxels"] == info["valid_voxels"]
+    assert summary["poses"] == info["poses"]
+    assert summary["mesh"] is True and summary["trajectories"] == 1
+    assert sorted(summary["files"]) == sorted(os.listdir(out))
+    assert summary["index"] == str(out / "index.html")
+
+
+@needs_chromium
+def test_page_draws_and_reports_the_maps_counts(page, oracle, tmp_path):
+    out, _, steps = page
+    info = oracle[0]
+    dom = page_dom(tmp_path, out, "?section=none")
+    status = dom.by_id["status"]
+    assert "data-error" not in status, status.get("data-error")
+    assert status["data-ready"] == "1"
+    assert int(status["data-voxels"]) == info["valid_voxels"]
+    assert int(status["data-shown"]) == info["valid_voxels"]
+    assert int(status["data-poses"]) == info["poses"]
+    assert int(status["data-drawn"]) > 0.02 * WIDTH * HEIGHT  # WebGL drew the scene
+    zones = chromium(tmp_path, "file://" + str(out / "index.html"), "--dump-dom")
+    assert "trajectory.csv (%d steps" % steps in zones
+
+
+@needs_chromium
+def test_threshold_and_section_hide_exactly_the_voxels_they_name(page, oracle, tmp_path):
+    out, _, _ = page
+    _, rows, by_voxel = oracle
+    best = {v: max(e for _, e in ps) for v, ps in by_voxel.items()}
+    median = float(np.median(list(best.values())))
+    status = page_dom(tmp_path, out, "?section=none&threshold=%r" % median).by_id["status"]
+    thr = float(status["data-threshold"])
+    assert abs(thr - median) <= 0.002 * max(best.values())  # the slider's step is 1/1000 of the range
+    assert int(status["data-shown"]) == sum(1 for e in best.values() if e >= thr)
+    # The default section hides the voxels whose centre has y below a plane near the centre of mass.
+    status = page_dom(tmp_path, out).by_id["status"]
+    axis, at = status["data-section"].split(":")
+    assert axis == "y"
+    info = oracle[0]
+    origin, sigma = info["origin"], info["sigma"]
+    ys = [origin[1] + sigma * (j + 0.5) for (_, j, _) in best]
+    lo = sum(1 for y in ys if y >= float(at) + 1e-9)
+    hi = sum(1 for y in ys if y >= float(at) - 1e-9)
+    assert lo <= int(status["data-shown"]) <= hi
+    assert 0 < int(status["data-shown"]) < len(best)
+
+
+@needs_chromium
+def test_selected_voxel_lists_its_poses_with_their_epsilon(page, oracle, tmp_path):
+    out, _, _ = page
+    _, rows, by_voxel = oracle
+    voxel = max(by_voxel, key=lambda v: (len(by_voxel[v]), v))
+    dom = page_dom(tmp_path, out, "?voxel=%d,%d,%d" % voxel)
+    sel = dom.by_id["selection"]
+    assert sel["data-voxel"] == "%d,%d,%d" % voxel
+    assert int(sel["data-poses"]) == len(by_voxel[voxel])
+    assert [int(r["data-pose"]) for r in dom.rows] == [n for n, _ in by_voxel[voxel]]
+    for r, (_, eps) in zip(dom.rows, by_voxel[voxel]):
+        assert float(r["data-epsilon"]) == pytest.approx(eps, rel=1e-7)
+    best = max(by_voxel[voxel], key=lambda p: p[1])[0]
+    assert int(sel["data-pose"]) == best  # the voxel's best pose is shown with its contacts
+
+
+@needs_chromium
+def test_pose_parameter_selects_the_poses_voxel(page, oracle, tmp_path):
+    out, _, _ = page
+    _, rows, _ = oracle
+    n = len(rows) // 3
+    sel = page_dom(tmp_path, out, "?pose=%d" % n).by_id["selection"]
+    assert sel["data-pose"] == str(n)
+    assert sel["data-voxel"] == "%s,%s,%s" % (rows[n]["i"], rows[n]["j"], rows[n]["k"])
+
+
+@needs_chromium
+def test_page_reports_what_it_cannot_show(page, tmp_path):
+    out, _, _ = page
+    status = page_dom(tmp_path, out, "?voxel=999,0,0").by_id["status"]
+    assert "is not a valid voxel of this map" in status["data-error"]
+    broken = tmp_path / "broken"
+    shutil.copytree(out, broken)
+    os.remove(broken / "data.js")
+    status = page_dom(tmp_path, broken).by_id["status"]
+    assert status["data-error"] == "data.js did not load"
+
+
+def read_png(path):
+    """8-bit RGB or RGBA, non-interlaced PNG -> (width, height, rows of pixel tuples)."""
+    with open(path, "rb") as f:
+        data = f.read()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    pos, idat, width = 8, b"", None
+    while pos < len(data):
+        (length,), kind = struct.unpack(">I", data[pos:pos + 4]), data[pos + 4:pos + 8]
+        body = data[pos + 8:pos + 8 + length]
+        if kind == b"IHDR":
+            width, height, depth, color, _, _, interlace = struct.unpack(">IIBBBBB", body)
+            assert depth == 8 and color in (2, 6) and interlace == 0
+            channels = 3 if color == 2 else 4
+        elif kind == b"IDAT":
+            idat += body
+        pos += 12 + length
+    raw, stride = zlib.decompress(idat), width * channels
+    prev, out = bytearray(stride), []
+    for y in range(height):
+        line = raw[y * (stride + 1):(y + 1) * (stride + 1)]
+        ftype, cur = line[0], bytearray(line[1:])
+        for x in range(stride):
+            a = cur[x - channels] if x >= channels else 0
+            b, c = prev[x], prev[x - channels] if x >= channels else 0
+            if ftype == 1:
+                cur[x] = (cur[x] + a) & 255
+            elif ftype == 2:
+                cur[x] = (cur[x] + b) & 255
+            elif ftype == 3:
+                cur[x] = (cur[x] + (a + b) // 2) & 255
+            elif ftype == 4:
+                p = a + b - c
+                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+                cur[x] = (cur[x] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
+        out.append(bytes(cur))
+        prev = cur
+    return width, height, channels, out
+
+
+@needs_chromium
+def test_screenshot_shows_voxels_object_and_selection(page, oracle, tmp_path):
+    out, _, _ = page
+    _, _, by_voxel = oracle
+    voxel = max(by_voxel, key=lambda v: (len(by_voxel[v]), v))
+    shot = tmp_path / "viewer.png"
+    chromium(tmp_path, "file://" + str(out / "index.html") + "?voxel=%d,%d,%d" % voxel, "--screenshot=" + str(shot))
+    width, height, channels, rows = read_png(shot)
+    assert (width, height) == (WIDTH, HEIGHT)
+    # The 3-D view (right of the 330-pixel panel): many pixels drawn, in many colours (the ramp).
+    colours, drawn = set(), 0
+    for row in rows[::4]:
+        for x in range(340, width, 4):
+            px = row[x * channels:x * channels + 3]
+            if px != b"\xff\xff\xff":
+                drawn += 1
+                colours.add(bytes(v >> 4 for v in px))
+    sampled = (len(rows[::4])) * len(range(340, width, 4))
+    assert drawn > 0.05 * sampled
+    assert len(colours) > 40
+    if SHOT_DIR:
+        shutil.copy(shot, os.path.join(SHOT_DIR, "viewer.png"))
