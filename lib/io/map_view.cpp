@@ -322,7 +322,7 @@ std::vector<std::pair<std::string, std::string>> viewFiles(const ViewInput& inpu
       "copied by graspmap view from " +
       three_dir + ".\n";
   std::error_code ec;
-  for (const std::filesystem::path notice :
+  for (const std::filesystem::path& notice :
        {dir / "LICENSE", std::filesystem::path("/usr/share/doc/libjs-three/copyright")})
     if (std::filesystem::is_regular_file(notice, ec)) {
       licence += "\n" + notice.string() + ":\n\n" + readFile(notice.string(), std::size_t{1} << 20);
