@@ -325,7 +325,8 @@ std::vector<std::pair<std::string, std::string>> viewFiles(const ViewInput& inpu
   for (const std::filesystem::path& notice :
        {dir / "LICENSE", std::filesystem::path("/usr/share/doc/libjs-three/copyright")})
     if (std::filesystem::is_regular_file(notice, ec)) {
-      licence += "\n" + notice.string() + ":\n\n" + readFile(notice.string(), std::size_t{1} << 20);
+      licence.append("\n").append(notice.string()).append(":\n\n");  // append: GCC 12's -Wrestrict misfires on "\n" + s
+      licence.append(readFile(notice.string(), std::size_t{1} << 20));
       break;
     }
   files.emplace_back("LICENSE-three.txt", licence);
