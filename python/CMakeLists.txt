@@ -16,6 +16,17 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   # pybind11 links with -flto (Release); =auto runs the LTRANS jobs in parallel (and quiets lto-wrapper).
   target_link_options(graspmap_python PRIVATE -flto=auto)
 endif()
+# graspmap._models: object and hand models from files. It links the heavy libraries (graspmap::io and
+# below), so graspmap/__init__.py imports it only when load_object or load_hand is first called.
+pybind11_add_module(graspmap_python_models MODULE graspmap_models.cpp)
+set_target_properties(graspmap_python_models PROPERTIES OUTPUT_NAME _models
+                      LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/graspmap)
+target_link_libraries(graspmap_python_models PRIVATE graspmap::io graspmap::object graspmap::hand graspmap::base)
+graspmap_set_warnings(graspmap_python_models)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_link_options(graspmap_python_models PRIVATE -flto=auto)
+endif()
+
 configure_file(graspmap/__init__.py ${CMAKE_CURRENT_BINARY_DIR}/graspmap/__init__.py COPYONLY)
 
 # Only graspmap's light targets (lib/CMakeLists.txt checks their own closures), pybind11 and Python.
@@ -35,5 +46,5 @@ execute_process(COMMAND ${Python3_EXECUTABLE} -c
   OUTPUT_VARIABLE _py_site OUTPUT_STRIP_TRAILING_WHITESPACE COMMAND_ERROR_IS_FATAL ANY)
 set(GRASPMAP_PYTHON_INSTALL_DIR "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/${_py_site}"
     CACHE STRING "Where `cmake --install` puts the graspmap Python package, relative to the prefix")
-install(TARGETS graspmap_python LIBRARY DESTINATION ${GRASPMAP_PYTHON_INSTALL_DIR}/graspmap)
+install(TARGETS graspmap_python graspmap_python_models LIBRARY DESTINATION ${GRASPMAP_PYTHON_INSTALL_DIR}/graspmap)
 install(FILES graspmap/__init__.py DESTINATION ${GRASPMAP_PYTHON_INSTALL_DIR}/graspmap)

@@ -85,6 +85,12 @@ if(GRASPMAP_BUILD_PYTHON)
   set_tests_properties(Python.Bindings PROPERTIES
     ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;GRASPMAP_BIN=$<TARGET_FILE:graspmap>;GRASPMAP_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
     TIMEOUT 300)
+  # Object and hand models from files (graspmap._models, imported on first use) against the CLI.
+  add_test(NAME Python.Models
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_models.py)
+  set_tests_properties(Python.Models PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;GRASPMAP_BIN=$<TARGET_FILE:graspmap>;GRASPMAP_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+    TIMEOUT 300)
   # Like Cli.LightExecutableLoadsNoHeavyLibrary: `import graspmap` must not pull in the heavy libraries.
   add_test(NAME Python.ModuleLoadsNoHeavyLibrary
            COMMAND sh -c "! ldd \"$1\" | grep -E -i 'pcl|vtk|cgal|gmp|mpfr|assimp|octomap|nlopt|qhull|tbb|fcl|mpi|hdf5|yaml|Qt'"

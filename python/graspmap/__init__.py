@@ -3,6 +3,10 @@
 The compiled part is graspmap._graspmap (pybind11; links the light C++ libraries only: the map
 reader and the fixture runtime). Object frame of the map; metres, seconds, radians; quaternions
 are (w, x, y, z) numpy arrays. Arrays returned by Map are read-only.
+
+Object and hand models from files (load_object, load_hand) come from graspmap._models, which links
+the heavy libraries (CGAL, PCL, assimp, ...): it is imported on the first call, not by
+`import graspmap`.
 """
 from ._graspmap import (
     FORMAT_VERSION,
@@ -23,6 +27,23 @@ from ._graspmap import (
     zone_of,
 )
 
+
+
+def load_object(path, scale=1.0, spacing=0.003, gravity=None):
+    """Loads a mesh or point cloud file and builds its object model (as `graspmap object info`):
+    graspmap.Object with vertices, faces, samples, normals (numpy), centre of mass, volume,
+    inscribed cylinder, torque scale, inside() and signed_distance(). Imports graspmap._models."""
+    from ._models import load_object as _load_object
+    return _load_object(path, scale, spacing, gravity)
+
+
+def load_hand(path):
+    """Reads a hand YAML (docs/hand-format.md): graspmap.Hand with its fingers, joint limits, TCP,
+    fingertip(finger, q) and fingertip_jacobian(finger, q). Imports graspmap._models."""
+    from ._models import load_hand as _load_hand
+    return _load_hand(path)
+
+
 __all__ = [
     "FORMAT_VERSION",
     "FixtureConfig",
@@ -38,6 +59,8 @@ __all__ = [
     "__version__",
     "blend_alpha",
     "defaults_from_map",
+    "load_hand",
+    "load_object",
     "slerp_parameter",
     "zone_of",
 ]
