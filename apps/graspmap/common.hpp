@@ -47,6 +47,7 @@ void addMapInfoCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>
 void addRuntimeCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);
 void addGraspCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);
 void addPoseCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);
+void addLookupCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);  ///< lookup (light)
 void addViewCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);  ///< view (graspmap-full)
 
 /// Global flags, parsing, dispatch and the error contract (one line on stderr, exit 2) of both

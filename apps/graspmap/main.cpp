@@ -28,5 +28,6 @@ int main(int argc, char** argv) {
   addRuntimeCommands(app, runners);
   addPoseCommands(app, runners);
   addViewCommands(app, runners);
+  addLookupCommands(app, runners);
   return runCommandLine(app, runners, argc, argv);
 }

@@ -1,4 +1,4 @@
-// graspmap: the command users call. The light commands (info, diff, export, replay, study) run
+// graspmap: the command users call. The light commands (info, lookup, diff, export, replay, study) run
 // here, in an executable that links the map reader, the map tools and the runtime only (no PCL,
 // VTK, CGAL, assimp, OctoMap, NLopt, qhull, TBB, FCL or MPI: checked by CMake and by a test), so
 // that they start in milliseconds. Every other command, and the help, is handed to graspmap-full
@@ -18,7 +18,7 @@
 namespace {
 
 bool isLight(const std::string& command) {
-  return command == "info" || command == "diff" || command == "export" || command == "replay" || command == "study";
+  return command == "info" || command == "lookup" || command == "diff" || command == "export" || command == "replay" || command == "study";
 }
 
 /// The subcommand: the first argument that is not a global flag; "" when there is none.
@@ -65,6 +65,7 @@ int main(int argc, char** argv) {
                ": graspability maps and dynamic virtual fixtures for semi-autonomous grasping"};
   std::vector<std::pair<CLI::App*, Runner>> runners;
   addMapInfoCommands(app, runners);
+  addLookupCommands(app, runners);
   addRuntimeCommands(app, runners);
   return runCommandLine(app, runners, argc, argv);
 }

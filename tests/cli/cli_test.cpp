@@ -7,9 +7,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <sstream>
 #include <thread>
 #include <vector>
@@ -1028,4 +1030,93 @@ TEST(Cli, ViewRefusesBadInputAndKeepsThePreviousPage) {
   const auto warned = runTool("view " + golden + " --object " + other + " -o " + dir.file("other"));
   EXPECT_EQ(warned.exit_code, 0) << warned.err;
   EXPECT_TRUE(has(warned.err, "warning: " + other + ": not the file the map was generated from")) << warned.err;
+}
+
+// graspmap lookup against the poses and voxels CSV of export (another path through the map).
+TEST(Cli, LookupGivesTheStoredPosesOfAVoxelAPoseAndAPoint) {
+  TempDir dir;
+  const std::string golden = sourceDir() + "/maps/cylinder_study_coarse.gmap";
+  ASSERT_EQ(runTool("export " + golden + " -q --poses-csv " + dir.file("p.csv") + " --voxels-csv " + dir.file("v.csv"))
+                .exit_code,
+            0);
+  std::istringstream poses(graspmap::readFile(dir.file("p.csv")));
+  std::string line;
+  std::getline(poses, line);                                                 // header
+  std::map<std::string, std::vector<std::pair<int, std::string>>> by_voxel;  // "i, j, k" -> (pose, epsilon)
+  for (int n = 0; std::getline(poses, line); ++n) {
+    std::vector<std::string> c;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) c.push_back(cell);
+    by_voxel[c[0] + ", " + c[1] + ", " + c[2]].emplace_back(n, c[10]);
+  }
+  ASSERT_FALSE(by_voxel.empty());
+  const auto& [key, list] = *by_voxel.rbegin();
+  std::string ijk = key;
+  ijk.erase(std::remove(ijk.begin(), ijk.end(), ' '), ijk.end());
+  const auto r = runTool("lookup " + golden + " --voxel " + ijk + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(has(r.out, "\"voxel\": [" + key + "]")) << r.out;
+  for (const auto& [n, eps] : list) {
+    EXPECT_TRUE(has(r.out, "\"pose\": " + std::to_string(n) + ",")) << n;
+    EXPECT_NEAR(
+        std::stod(r.out.substr(r.out.find("\"epsilon\": ", r.out.find("\"pose\": " + std::to_string(n) + ",")) + 11)),
+        std::stod(eps), 1e-8 * std::stod(eps));
+  }
+  const int n = list.back().first;
+  const auto one = runTool("lookup " + golden + " --pose " + std::to_string(n));
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  EXPECT_TRUE(has(one.out, "voxel (" + key + ")\n  pose " + std::to_string(n) + ": epsilon")) << one.out;
+  // An empty voxel names its nearest valid voxel as the voxels CSV does.
+  std::istringstream voxels(graspmap::readFile(dir.file("v.csv")));
+  std::getline(voxels, line);
+  std::string empty_row;
+  while (std::getline(voxels, line))
+    if (line.find(",0,") != std::string::npos &&
+        line.find(",0,") == line.find(',', line.find(',', line.find(',') + 1) + 1)) {
+      empty_row = line;
+      break;
+    }
+  ASSERT_FALSE(empty_row.empty());
+  std::vector<std::string> c;
+  std::stringstream ss(empty_row);
+  for (std::string cell; std::getline(ss, cell, ',');) c.push_back(cell);
+  const auto e = runTool("lookup " + golden + " --voxel " + c[0] + "," + c[1] + "," + c[2]);
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  EXPECT_TRUE(has(e.out, ": 0 poses\n  nearest valid voxel (" + c[4] + ", " + c[5] + ", " + c[6] + ") at")) << e.out;
+  const auto bad = [&](const std::string& args, const std::string& message) {
+    const auto b = runTool("lookup " + golden + " " + args);
+    EXPECT_EQ(b.exit_code, 2) << args;
+    EXPECT_TRUE(has(b.err, message)) << args << "\n" << b.err;
+  };
+  bad("--voxel 1,2", "--voxel = '1,2': expected three integers i,j,k");
+  bad("--voxel 1,2,3x", "'3x' is not a number");
+  bad("--voxel 1.5,2,3", "i must be an integer in [0, ");
+  bad("--voxel 0,0,999", "k must be an integer in [0, ");
+  bad("--pose -1", "--pose = -1: not a pose index of the map");
+  bad("--pose 99999999", "--pose = 99999999: not a pose index of the map");
+  bad("--point 9,9,9", "--point = '9,9,9': outside the map's grid");
+  bad("", "give exactly one of --voxel i,j,k, --pose N and --point x,y,z");
+  bad("--pose 1 --voxel 0,0,0", "give exactly one of");
+  const auto missing = runTool("lookup " + dir.file("none.gmap") + " --pose 0");
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_TRUE(has(missing.err, dir.file("none.gmap") + ": No such file or directory")) << missing.err;
+}
+
+// The light commands run in the light executable itself: copied alone to a directory without
+// graspmap-full, they still work, and a heavy command says what it cannot find.
+TEST(Cli, LightCommandsRunWithoutTheFullExecutable) {
+  TempDir dir;
+  const std::string alone = dir.file("graspmap");
+  std::filesystem::copy_file(GRASPMAP_BIN, alone);
+  std::filesystem::permissions(alone, std::filesystem::perms::owner_exec, std::filesystem::perm_options::add);
+  const std::string golden = sourceDir() + "/maps/cylinder_study_coarse.gmap";
+  auto run = [&](const std::string& args) { return graspmap::test::runCommand(alone + " " + args); };
+  for (const std::string args : {"info " + golden, "lookup " + golden + " --pose 0", "diff " + golden + " " + golden,
+                                 "export " + golden + " -q --voxels-csv " + dir.file("v.csv")}) {
+    const auto r = run(args);
+    EXPECT_EQ(r.exit_code, 0) << args << "\n" << r.err;
+  }
+  const auto heavy = run("object info " + sourceDir() + "/meshes/cylinder_study.obj");
+  EXPECT_EQ(heavy.exit_code, 2);
+  EXPECT_TRUE(has(heavy.err, "cannot run " + dir.file("graspmap-full") + " for 'object'")) << heavy.err;
 }

@@ -74,10 +74,11 @@ struct RunResult {
 };
 
 /// Runs the graspmap tool with `args` (shell-quoted by the caller), capturing stdout and stderr.
-inline RunResult runTool(const std::string& args) {
+/// Runs `command` through the shell, capturing stdout, stderr and the exit code.
+inline RunResult runCommand(const std::string& command) {
   TempDir tmp;
   const std::string out = tmp.file("stdout"), err = tmp.file("stderr");
-  const std::string cmd = std::string(GRASPMAP_BIN) + " " + args + " >" + out + " 2>" + err;
+  const std::string cmd = command + " >" + out + " 2>" + err;
   const int status = std::system(cmd.c_str());
   RunResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -89,6 +90,9 @@ inline RunResult runTool(const std::string& args) {
   r.err = slurp(err);
   return r;
 }
+
+/// The graspmap tool with `args`.
+inline RunResult runTool(const std::string& args) { return runCommand(std::string(GRASPMAP_BIN) + " " + args); }
 
 inline std::string sourceDir() { return GRASPMAP_SOURCE_DIR; }
 

@@ -1,0 +1,196 @@
+// graspmap lookup: the stored poses of a voxel, a pose by index, or the nearest valid voxel to a
+// point, read from the map alone (a light command: map reader only, milliseconds).
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common.hpp"
+#include "graspmap/core/error.hpp"
+#include "graspmap/core/format.hpp"
+#include "graspmap/map/map_file.hpp"
+
+namespace graspmap::app {
+
+namespace {
+
+struct LookupArgs {
+  std::string file;
+  std::optional<std::string> voxel, point;
+  std::optional<long long> pose;
+  bool json = false;
+};
+
+std::array<std::int32_t, 3> parseVoxel(const std::string& text, const map::GridDims& d) {
+  const std::vector<double> v = parseNumbers(text, "--voxel", 3, "expected three integers i,j,k");
+  std::array<std::int32_t, 3> ijk{};
+  const std::int32_t n[3] = {d.nx, d.ny, d.nz};
+  for (int a = 0; a < 3; ++a) {
+    if (v[static_cast<std::size_t>(a)] != std::floor(v[static_cast<std::size_t>(a)]) ||
+        v[static_cast<std::size_t>(a)] < 0 || v[static_cast<std::size_t>(a)] >= n[a])
+      throw InputError("--voxel = '" + text + "': " + "ijk"[a] + " must be an integer in [0, " + std::to_string(n[a]) +
+                       ") (grid " + std::to_string(d.nx) + " x " + std::to_string(d.ny) + " x " + std::to_string(d.nz) +
+                       ")");
+    ijk[static_cast<std::size_t>(a)] = static_cast<std::int32_t>(v[static_cast<std::size_t>(a)]);
+  }
+  return ijk;
+}
+
+json::Value floats(const std::vector<float>& v) {
+  json::Array a;
+  for (float x : v) a.emplace_back(static_cast<double>(x));
+  return a;
+}
+
+json::Value poseJson(const map::GraspMap& m, std::size_t i) {
+  const map::PoseRecord& r = m.poses[i];
+  json::Array contacts, ricr;
+  for (std::size_t f = 0; f < r.contacts.size(); ++f) {
+    const Eigen::Vector3f& p = m.object.sample_points[r.contacts[f]];
+    contacts.emplace_back(json::Object{{"finger", m.fingers[f]},
+                                       {"sample", r.contacts[f]},
+                                       {"point", toJson(p.cast<double>())},
+                                       {"normal", toJson(m.object.sample_normals[r.contacts[f]].cast<double>())}});
+  }
+  for (auto s : r.ricr_samples) ricr.emplace_back(s);
+  return json::Object{
+      {"pose", i},
+      {"position", toJson(r.position.cast<double>())},
+      {"orientation", json::Array{static_cast<double>(r.orientation.w()), static_cast<double>(r.orientation.x()),
+                                  static_cast<double>(r.orientation.y()), static_cast<double>(r.orientation.z())}},
+      {"tcp", toJson(m.poseTcp(i))},
+      {"epsilon", static_cast<double>(r.epsilon)},
+      {"s_ricr", ricr},
+      {"ricr_area", floats(r.ricr_area)},
+      {"q_goal", floats(r.q_goal)},
+      {"contacts", contacts}};
+}
+
+json::Value voxelJson(const map::GraspMap& m, std::size_t v) {
+  const auto ijk = m.dims.ijk(v);
+  json::Array poses;
+  for (std::uint32_t p = m.voxel_first[v]; p < m.voxel_first[v] + m.voxel_count[v]; ++p)
+    poses.push_back(poseJson(m, p));
+  json::Value nearest = nullptr;
+  if (m.nearest[v] >= 0) {
+    const auto n = m.dims.ijk(static_cast<std::size_t>(m.nearest[v]));
+    nearest = json::Object{{"voxel", json::Array{n[0], n[1], n[2]}},
+                           {"distance", static_cast<double>(m.nearest_distance[v])}};
+  }
+  return json::Object{{"voxel", json::Array{ijk[0], ijk[1], ijk[2]}},
+                      {"center", toJson(m.voxelCenter(v))},
+                      {"poses", poses},
+                      {"nearest_valid", nearest}};
+}
+
+void printPose(const map::GraspMap& m, std::size_t i) {
+  const map::PoseRecord& r = m.poses[i];
+  const Eigen::Vector3d tcp = m.poseTcp(i);
+  std::printf(
+      "  pose %zu: epsilon %.6g, hand (%.5f, %.5f, %.5f) m, q (%.5f, %.5f, %.5f, %.5f), TCP (%.4f, %.4f, %.4f)\n", i,
+      static_cast<double>(r.epsilon), static_cast<double>(r.position.x()), static_cast<double>(r.position.y()),
+      static_cast<double>(r.position.z()), static_cast<double>(r.orientation.w()),
+      static_cast<double>(r.orientation.x()), static_cast<double>(r.orientation.y()),
+      static_cast<double>(r.orientation.z()), tcp.x(), tcp.y(), tcp.z());
+  for (std::size_t f = 0; f < r.contacts.size(); ++f) {
+    const Eigen::Vector3f& p = m.object.sample_points[r.contacts[f]];
+    std::printf("    %-8s contact (%.4f, %.4f, %.4f) m, ICR %u samples, %.3g cm^2\n", m.fingers[f].c_str(),
+                static_cast<double>(p.x()), static_cast<double>(p.y()), static_cast<double>(p.z()), r.ricr_samples[f],
+                static_cast<double>(r.ricr_area[f]) * 1e4);
+  }
+  std::printf("    q_goal");
+  for (float q : r.q_goal) std::printf(" %.4f", static_cast<double>(q));
+  std::printf(" rad\n");
+}
+
+void printVoxel(const map::GraspMap& m, std::size_t v) {
+  const auto ijk = m.dims.ijk(v);
+  const Eigen::Vector3d c = m.voxelCenter(v);
+  std::printf("voxel (%d, %d, %d), centre (%.5f, %.5f, %.5f) m: %u poses\n", ijk[0], ijk[1], ijk[2], c.x(), c.y(),
+              c.z(), m.voxel_count[v]);
+  for (std::uint32_t p = m.voxel_first[v]; p < m.voxel_first[v] + m.voxel_count[v]; ++p) printPose(m, p);
+  if (m.voxel_count[v] == 0) {
+    if (m.nearest[v] < 0) {
+      std::printf("  the map has no valid voxel\n");
+    } else {
+      const auto n = m.dims.ijk(static_cast<std::size_t>(m.nearest[v]));
+      std::printf("  nearest valid voxel (%d, %d, %d) at %.4f m\n", n[0], n[1], n[2],
+                  static_cast<double>(m.nearest_distance[v]));
+    }
+  }
+}
+
+int runLookup(const LookupArgs& a) {
+  const int given = (a.voxel ? 1 : 0) + (a.pose ? 1 : 0) + (a.point ? 1 : 0);
+  if (given != 1) throw InputError("give exactly one of --voxel i,j,k, --pose N and --point x,y,z");
+  const map::GraspMap m = map::loadMap(a.file);
+  json::Value out;
+  if (a.voxel) {
+    const auto ijk = parseVoxel(*a.voxel, m.dims);
+    const std::size_t v = m.dims.index(ijk[0], ijk[1], ijk[2]);
+    if (a.json) {
+      out = voxelJson(m, v);
+    } else {
+      printVoxel(m, v);
+    }
+  } else if (a.pose) {
+    if (*a.pose < 0 || static_cast<std::size_t>(*a.pose) >= m.poses.size())
+      throw InputError("--pose = " + std::to_string(*a.pose) + ": not a pose index of the map (0 .. " +
+                       std::to_string(static_cast<long long>(m.poses.size()) - 1) + ")");
+    const auto i = static_cast<std::size_t>(*a.pose);
+    std::size_t v = 0;  // the voxel holding pose i (poses of a voxel are contiguous)
+    for (std::size_t k = 0; k < m.dims.size(); ++k)
+      if (m.voxel_count[k] > 0 && i >= m.voxel_first[k] && i < m.voxel_first[k] + m.voxel_count[k]) v = k;
+    const auto ijk = m.dims.ijk(v);
+    if (a.json) {
+      out = json::Object{{"voxel", json::Array{ijk[0], ijk[1], ijk[2]}}, {"record", poseJson(m, i)}};
+    } else {
+      std::printf("voxel (%d, %d, %d)\n", ijk[0], ijk[1], ijk[2]);
+      printPose(m, i);
+    }
+  } else {
+    const Eigen::Vector3d p = parseVec3(*a.point, "--point");
+    const Eigen::Vector3d g = (p - m.origin) / m.sigma;
+    const bool inside =
+        g.x() >= 0 && g.y() >= 0 && g.z() >= 0 && g.x() < m.dims.nx && g.y() < m.dims.ny && g.z() < m.dims.nz;
+    if (!inside)
+      throw InputError("--point = '" + *a.point + "': outside the map's grid (" + numberText(m.origin.x()) + ", " +
+                       numberText(m.origin.y()) + ", " + numberText(m.origin.z()) + ") + " + std::to_string(m.dims.nx) +
+                       " x " + std::to_string(m.dims.ny) + " x " + std::to_string(m.dims.nz) + " voxels of " +
+                       numberText(m.sigma) + " m");
+    const std::size_t v = m.dims.index(static_cast<std::int32_t>(g.x()), static_cast<std::int32_t>(g.y()),
+                                       static_cast<std::int32_t>(g.z()));
+    const std::int32_t nv = m.nearest[v];
+    if (a.json) {
+      out = json::Object{{"point", toJson(p)},
+                         {"voxel", voxelJson(m, v)},
+                         {"nearest_valid", nv < 0 ? json::Value(nullptr) : voxelJson(m, static_cast<std::size_t>(nv))}};
+    } else {
+      std::printf("point (%.5f, %.5f, %.5f) m is in ", p.x(), p.y(), p.z());
+      printVoxel(m, v);
+      if (nv >= 0 && static_cast<std::size_t>(nv) != v) {
+        std::printf("nearest valid: ");
+        printVoxel(m, static_cast<std::size_t>(nv));
+      }
+    }
+  }
+  if (a.json) printJson(out);
+  return kExitOk;
+}
+
+}  // namespace
+
+void addLookupCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners) {
+  static LookupArgs l;
+  CLI::App* lc = app.add_subcommand(
+      "lookup", "Stored poses of a map: a voxel's, one pose by index, or those of the nearest valid voxel to a point");
+  lc->add_option("file", l.file, "Map file (.gmap)")->required();
+  lc->add_option("--voxel", l.voxel, "Voxel i,j,k: its poses (or its nearest valid voxel when it has none)");
+  lc->add_option("--pose", l.pose, "Global pose index");
+  lc->add_option("--point", l.point, "Point x,y,z (m, object frame): its voxel and the nearest valid voxel's poses");
+  lc->add_flag("--json", l.json, "Machine-readable output");
+  runners.emplace_back(lc, [] { return runLookup(l); });
+}
+
+}  // namespace graspmap::app
