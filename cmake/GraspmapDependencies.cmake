@@ -15,6 +15,7 @@ find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(fcl 0.7 REQUIRED)  # target fcl (links ccd, octomap)
 find_package(HDF5 REQUIRED COMPONENTS C)  # target HDF5::HDF5: graspmap export --hdf5 (io, private)
+find_package(urdfdom REQUIRED)  # targets urdfdom::urdfdom_model: arms from URDF files (io, private)
 
 # OctoMap has no imported target: wrap it so that targets can link it like the others.
 if(NOT TARGET graspmap_octomap)

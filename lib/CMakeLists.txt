@@ -61,6 +61,11 @@ graspmap_library(map LIGHT
   PRIVATE ${GRASPMAP_XXHASH_LIBRARY})
 target_include_directories(graspmap_map SYSTEM PRIVATE ${GRASPMAP_XXHASH_INCLUDE_DIR})
 
+# Serial arms: kinematics, Jacobian, IK with limits (Eigen only; URDF files are read by io).
+graspmap_library(arm LIGHT
+  SOURCES arm/arm.cpp
+  PUBLIC graspmap::base)
+
 # The embeddable runtime: Eigen and the map reader only (checked below).
 graspmap_library(fixture LIGHT
   SOURCES fixture/fixture.cpp
@@ -105,18 +110,19 @@ target_compile_definitions(graspmap_maptools PRIVATE GRASPMAP_THREE_JS_DIR="${GR
 
 graspmap_library(io
   SOURCES io/object_io.cpp io/mesh_assimp.cpp io/mesh_formats.cpp io/cloud_pcl.cpp io/hand_yaml.cpp io/contacts_csv.cpp io/regions_io.cpp io/generate_config.cpp io/map_hdf5.cpp
-  PUBLIC graspmap::object graspmap::hand graspmap::grasp graspmap::generate graspmap::sim graspmap::maptools
-  PRIVATE assimp::assimp graspmap_pcl yaml-cpp HDF5::HDF5)
+          io/urdf.cpp
+  PUBLIC graspmap::object graspmap::hand graspmap::grasp graspmap::generate graspmap::sim graspmap::maptools graspmap::arm
+  PRIVATE assimp::assimp graspmap_pcl yaml-cpp HDF5::HDF5 urdfdom::urdfdom_model)
 
 add_library(graspmap_core INTERFACE)
 add_library(graspmap::core ALIAS graspmap_core)
 set_target_properties(graspmap_core PROPERTIES EXPORT_NAME core)
-target_link_libraries(graspmap_core INTERFACE graspmap::base graspmap::object graspmap::hand graspmap::grasp graspmap::collision graspmap::map graspmap::generate graspmap::fixture graspmap::sim graspmap::maptools graspmap::io)
+target_link_libraries(graspmap_core INTERFACE graspmap::base graspmap::object graspmap::hand graspmap::grasp graspmap::collision graspmap::map graspmap::generate graspmap::fixture graspmap::sim graspmap::maptools graspmap::arm graspmap::io)
 install(TARGETS graspmap_core graspmap_pcl EXPORT graspmapTargets)
 
 # The fixture and the map reader must stay light enough for a robot controller: no PCL, CGAL,
 # assimp, OctoMap, NLopt, qhull or TBB anywhere in their link closure.
-foreach(light graspmap_fixture graspmap_sim graspmap_map graspmap_base graspmap_maptools)
+foreach(light graspmap_fixture graspmap_sim graspmap_map graspmap_base graspmap_maptools graspmap_arm)
   get_target_property(_libs ${light} LINK_LIBRARIES)
   foreach(_l IN LISTS _libs)
     if(_l MATCHES "pcl|PCL|CGAL|assimp|octomap|nlopt|NLopt|qhull|Qhull|TBB|tbb|fcl|grasp$|object$|hand$|collision$|generate$|io$")

@@ -48,6 +48,7 @@ void addRuntimeCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>
 void addGraspCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);
 void addPoseCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);
 void addLookupCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);  ///< lookup (light)
+void addArmCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);  ///< arm info, arm query
 void addViewCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);  ///< view (graspmap-full)
 
 /// Global flags, parsing, dispatch and the error contract (one line on stderr, exit 2) of both

@@ -29,5 +29,6 @@ int main(int argc, char** argv) {
   addPoseCommands(app, runners);
   addViewCommands(app, runners);
   addLookupCommands(app, runners);
+  addArmCommands(app, runners);
   return runCommandLine(app, runners, argc, argv);
 }

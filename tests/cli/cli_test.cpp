@@ -1120,3 +1120,63 @@ TEST(Cli, LightCommandsRunWithoutTheFullExecutable) {
   EXPECT_EQ(heavy.exit_code, 2);
   EXPECT_TRUE(has(heavy.err, "cannot run " + dir.file("graspmap-full") + " for 'object'")) << heavy.err;
 }
+
+// graspmap arm: FK of the joint values, the IK of that pose maps back to it (FK again),
+// and the refusals.
+TEST(Cli, ArmQueryForwardThenInverseKinematicsRoundTrips) {
+  const std::string urdf = sourceDir() + "/config/arms/kinova_gen3.urdf";
+  const auto info = runTool("arm info " + urdf + " --json");
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  EXPECT_EQ(graspmap::test::jsonNumber(info.out, "dofs"), 7);
+  const auto fk = runTool("arm query " + urdf + " --q 0,0.26,3.14,-2.27,0,0.96,1.57 --json");
+  ASSERT_EQ(fk.exit_code, 0) << fk.err;
+  const std::size_t at = fk.out.find("\"position\": [");
+  ASSERT_NE(at, std::string::npos) << fk.out;
+  double x = 0, y = 0, z = 0, qw = 0, qx = 0, qy = 0, qz = 0;
+  ASSERT_EQ(std::sscanf(fk.out.c_str() + at, "\"position\": [%lf, %lf, %lf]", &x, &y, &z), 3);
+  const std::size_t ot = fk.out.find("\"orientation\": [");
+  ASSERT_EQ(std::sscanf(fk.out.c_str() + ot, "\"orientation\": [%lf, %lf, %lf, %lf]", &qw, &qx, &qy, &qz), 4);
+  EXPECT_NEAR(x, 0.456, 1.5e-3);
+  EXPECT_NEAR(y, 0.002, 1.5e-3);
+  EXPECT_NEAR(z, 0.434, 1.5e-3);
+  char pose[256];
+  std::snprintf(pose, sizeof pose, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g", x, y, z, qw, qx, qy, qz);
+  const auto ik = runTool("arm query " + urdf + " --pose " + pose + " --json");
+  ASSERT_EQ(ik.exit_code, 0) << ik.err;
+  EXPECT_TRUE(has(ik.out, "\"reachable\": true")) << ik.out;
+  const std::size_t qt = ik.out.find("\"q\": [");
+  std::string q = ik.out.substr(qt + 6, ik.out.find(']', qt) - qt - 6);
+  q.erase(std::remove(q.begin(), q.end(), ' '), q.end());
+  q.erase(std::remove(q.begin(), q.end(), '\n'), q.end());
+  const auto back = runTool("arm query " + urdf + " --q " + q + " --json");
+  ASSERT_EQ(back.exit_code, 0) << back.err;
+  double bx = 0, by = 0, bz = 0;
+  ASSERT_EQ(std::sscanf(back.out.c_str() + back.out.find("\"position\": ["), "\"position\": [%lf, %lf, %lf]", &bx, &by,
+                        &bz),
+            3);
+  EXPECT_NEAR(bx, x, 1e-6);
+  EXPECT_NEAR(by, y, 1e-6);
+  EXPECT_NEAR(bz, z, 1e-6);
+  const auto far = runTool("arm query " + urdf + " --pose 2,0,0.4,1,0,0,0 --restarts 3");
+  EXPECT_EQ(far.exit_code, 1) << far.err;
+  EXPECT_TRUE(has(far.out, "not reachable")) << far.out;
+  TempDir dir;
+  struct Case {
+    std::string args, message;
+  };
+  const Case cases[] = {
+      {"arm info " + dir.file("none.urdf"), dir.file("none.urdf") + ": No such file or directory"},
+      {"arm info " + dir.write("bad.urdf", "<robot"), dir.file("bad.urdf") + ": not a valid URDF"},
+      {"arm info " + urdf + " --flange nowhere", "no link 'nowhere' (flange_link)"},
+      {"arm query " + urdf, "give exactly one of --pose (IK) and --q (FK)"},
+      {"arm query " + urdf + " --q 0,0,0", "--q = '0,0,0': expected 7 joint values (rad)"},
+      {"arm query " + urdf + " --pose 0.4,0,0.4,2,0,0,0", "the quaternion's norm is 2"},
+      {"arm query " + urdf + " --pose 0.4,0,0.4,1,0,0,0 --restarts -1", "--restarts = -1: must be in [0, 10000]"},
+      {"arm query " + urdf + " --q 0,0,0,0,0,0,x", "'x' is not a number"},
+  };
+  for (const auto& c : cases) {
+    const auto r = runTool(c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.err;
+    EXPECT_TRUE(has(r.err, c.message)) << c.args << "\n" << r.err;
+  }
+}

@@ -1,0 +1,183 @@
+// graspmap arm info | query: an arm read from a URDF, its joints and limits; forward kinematics
+// of joint values, or inverse kinematics of a hand pose (docs/arm.md).
+#include <cstdio>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common.hpp"
+#include "graspmap/arm/arm.hpp"
+#include "graspmap/core/error.hpp"
+#include "graspmap/io/urdf.hpp"
+
+namespace graspmap::app {
+
+namespace {
+
+struct ArmArgs {
+  std::string urdf;
+  std::string base, flange;
+  std::optional<std::string> mount;
+  bool json = false;
+};
+
+struct QueryArgs : ArmArgs {
+  std::optional<std::string> pose, q, seed;
+  int restarts = 40;
+  unsigned long long rng_seed = 1;
+};
+
+Eigen::Isometry3d parseIsometry(const std::string& text, const std::string& option) {
+  const std::vector<double> v =
+      parseNumbers(text, option, 7, "expected seven comma-separated numbers x,y,z,qw,qx,qy,qz");
+  const Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
+  if (std::abs(q.norm() - 1.0) > 1e-6)
+    throw InputError(option + " = '" + text + "': the quaternion's norm is " + std::to_string(q.norm()) +
+                     " (must be 1 within 1e-6)");
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = q.normalized().toRotationMatrix();
+  t.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+  return t;
+}
+
+Eigen::VectorXd parseJoints(const std::string& text, const std::string& option, int dofs) {
+  const std::vector<double> v = parseNumbers(text, option, static_cast<std::size_t>(dofs),
+                                             "expected " + std::to_string(dofs) + " joint values (rad)");
+  return Eigen::Map<const Eigen::VectorXd>(v.data(), dofs);
+}
+
+arm::Arm loadArm(const ArmArgs& a) {
+  arm::Arm arm = io::loadArmUrdf(a.urdf, {a.base, a.flange});
+  if (a.mount) arm.mount = parseIsometry(*a.mount, "--mount");
+  return arm;
+}
+
+json::Value poseJson(const Eigen::Isometry3d& t) {
+  const Eigen::Quaterniond q(t.linear());
+  const Eigen::Quaterniond p = q.w() < 0 ? Eigen::Quaterniond(-q.w(), -q.x(), -q.y(), -q.z()) : q;
+  return json::Object{{"position", toJson(t.translation())}, {"orientation", json::Array{p.w(), p.x(), p.y(), p.z()}}};
+}
+
+json::Value jointsJson(const Eigen::VectorXd& q) {
+  json::Array a;
+  for (Eigen::Index i = 0; i < q.size(); ++i) a.emplace_back(q[i]);
+  return a;
+}
+
+int runArmInfo(const ArmArgs& a) {
+  const arm::Arm arm = loadArm(a);
+  const Eigen::Isometry3d zero = arm::forwardKinematics(arm, Eigen::VectorXd::Zero(arm.dofs()));
+  json::Array joints;
+  for (const auto& j : arm.joints) {
+    json::Object o{{"name", j.name}, {"type", arm::toString(j.type)}};
+    if (j.moves()) {
+      o.emplace_back("axis", toJson(j.axis));
+      if (j.type != arm::JointType::Continuous) {
+        o.emplace_back("lower", j.lower);
+        o.emplace_back("upper", j.upper);
+      }
+    }
+    joints.emplace_back(o);
+  }
+  if (a.json) {
+    printJson(json::Object{{"file", a.urdf},
+                           {"name", arm.name},
+                           {"base_link", arm.base_link},
+                           {"flange_link", arm.flange_link},
+                           {"dofs", arm.dofs()},
+                           {"joints", joints},
+                           {"hand_at_zero", poseJson(zero)}});
+    return kExitOk;
+  }
+  std::printf("arm             %s (%s)\n", arm.name.c_str(), a.urdf.c_str());
+  std::printf("chain           %s -> %s, %d moving joints\n", arm.base_link.c_str(), arm.flange_link.c_str(),
+              arm.dofs());
+  for (const auto& j : arm.joints) {
+    if (!j.moves()) {
+      std::printf("  %-14s fixed\n", j.name.c_str());
+    } else if (j.type == arm::JointType::Continuous) {
+      std::printf("  %-14s continuous\n", j.name.c_str());
+    } else {
+      std::printf("  %-14s %s [%.4f, %.4f]\n", j.name.c_str(), arm::toString(j.type), j.lower, j.upper);
+    }
+  }
+  std::printf("hand at q = 0   (%.5f, %.5f, %.5f) m in %s\n", zero.translation().x(), zero.translation().y(),
+              zero.translation().z(), arm.base_link.c_str());
+  return kExitOk;
+}
+
+int runArmQuery(const QueryArgs& a) {
+  if (a.pose.has_value() == a.q.has_value()) throw InputError("give exactly one of --pose (IK) and --q (FK)");
+  if (a.restarts < 0 || a.restarts > 10000)
+    throw InputError("--restarts = " + std::to_string(a.restarts) + ": must be in [0, 10000]");
+  const arm::Arm arm = loadArm(a);
+  if (a.q) {
+    const Eigen::VectorXd q = parseJoints(*a.q, "--q", arm.dofs());
+    if (!arm.withinLimits(q)) warn("--q is outside the joint limits");
+    const Eigen::Isometry3d t = arm::forwardKinematics(arm, q);
+    if (a.json) {
+      printJson(json::Object{{"q", jointsJson(q)}, {"hand", poseJson(t)}, {"within_limits", arm.withinLimits(q)}});
+    } else {
+      const Eigen::Quaterniond r(t.linear());
+      std::printf("hand at (%.6f, %.6f, %.6f) m, q (%.6f, %.6f, %.6f, %.6f) in %s\n", t.translation().x(),
+                  t.translation().y(), t.translation().z(), r.w(), r.x(), r.y(), r.z(), arm.base_link.c_str());
+    }
+    return kExitOk;
+  }
+  const Eigen::Isometry3d target = parseIsometry(*a.pose, "--pose");
+  const Eigen::VectorXd seed = a.seed ? parseJoints(*a.seed, "--seed-q", arm.dofs()) : Eigen::VectorXd();
+  arm::IkOptions o;
+  o.restarts = a.restarts;
+  o.seed = a.rng_seed;
+  const arm::IkResult r = arm::solveIk(arm, target, seed, o);
+  const bool ok = r.status == arm::IkStatus::Converged;
+  if (a.json) {
+    printJson(json::Object{{"reachable", ok},
+                           {"status", arm::toString(r.status)},
+                           {"q", jointsJson(r.q)},
+                           {"position_error", r.position_error},
+                           {"rotation_error", r.rotation_error},
+                           {"starts", r.starts},
+                           {"iterations", r.iterations}});
+  } else if (ok) {
+    std::printf("reachable: q =");
+    for (Eigen::Index i = 0; i < r.q.size(); ++i) std::printf(" %.6f", r.q[i]);
+    std::printf(" rad (error %.2g m, %.2g rad; start %d of %d)\n", r.position_error, r.rotation_error, r.starts,
+                a.restarts + 1);
+  } else {
+    std::printf("not reachable: the closest of %d starts is %.4f m and %.4f rad away\n", r.starts, r.position_error,
+                r.rotation_error);
+  }
+  return ok ? kExitOk : 1;
+}
+
+void addChainOptions(CLI::App* c, ArmArgs& a) {
+  c->add_option("urdf", a.urdf, "Arm description (URDF), e.g. config/arms/kinova_gen3.urdf")->required();
+  c->add_option("--base", a.base, "Base link (default: the URDF's root)");
+  c->add_option("--flange", a.flange, "Flange link (default: the end of the unbranched chain)");
+  c->add_option("--mount", a.mount, "Hand frame on the flange x,y,z,qw,qx,qy,qz (default: identity)");
+  c->add_flag("--json", a.json, "Machine-readable output");
+}
+
+}  // namespace
+
+void addArmCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners) {
+  CLI::App* ac = app.add_subcommand("arm", "Arms from URDF files: joints and limits, forward and inverse kinematics");
+  ac->require_subcommand(1);
+  static ArmArgs info;
+  CLI::App* ic = ac->add_subcommand("info", "The chain from base to flange: joints, types, limits");
+  addChainOptions(ic, info);
+  runners.emplace_back(ic, [] { return runArmInfo(info); });
+  static QueryArgs query;
+  CLI::App* qc = ac->add_subcommand(
+      "query", "IK of one hand pose (exit 0 reachable, 1 not reachable, 2 error) or FK of joint values");
+  addChainOptions(qc, query);
+  qc->add_option("--pose", query.pose, "Hand pose in the base frame x,y,z,qw,qx,qy,qz (m): inverse kinematics");
+  qc->add_option("--q", query.q, "Joint values q1,...,qn (rad): forward kinematics");
+  qc->add_option("--seed-q", query.seed, "IK start q1,...,qn (default: the middle of the limits)");
+  qc->add_option("--restarts", query.restarts, "Random IK restarts after the first start")->capture_default_str();
+  qc->add_option("--seed", query.rng_seed, "Seed of the random restarts")->capture_default_str();
+  runners.emplace_back(qc, [] { return runArmQuery(query); });
+}
+
+}  // namespace graspmap::app

@@ -1,0 +1,80 @@
+<?xml version="1.0"?>
+<!--
+  Kinova Gen3, 7 degrees of freedom: the kinematic chain only (no meshes, inertias or
+  transmissions), written for graspmap from the joint table of Kinova's public description:
+  Kinovarobotics/ros_kortex, kortex_description/arms/gen3/7dof/urdf/gen3_macro.xacro
+  (BSD-3-Clause, Copyright (c) Kinova inc.). Only the numbers (joint origins, axes, limits) are
+  taken; nothing of the file's text is copied. Every joint turns about its local z axis.
+  Lengths in metres, angles in radians. Checks (tests/arm/arm_test.cpp): at q = 0 the end effector
+  is at (0, -0.025, 1.187) m; at (0, 0.26, 3.14, -2.27, 0, 0.96, 1.57) at about
+  (0.456, 0.002, 0.434) m.
+  The hand mounts on end_effector_link (the tool frame, z out of the flange); graspmap's mount
+  transform (docs/arm.md) is identity by default: the hand frame's z (palm towards the
+  fingertips) along the tool axis.
+-->
+<robot name="kinova_gen3_7dof">
+  <link name="base_link"/>
+  <link name="shoulder_link"/>
+  <link name="half_arm_1_link"/>
+  <link name="half_arm_2_link"/>
+  <link name="forearm_link"/>
+  <link name="spherical_wrist_1_link"/>
+  <link name="spherical_wrist_2_link"/>
+  <link name="bracelet_link"/>
+  <link name="end_effector_link"/>
+
+  <joint name="joint_1" type="continuous">
+    <origin xyz="0 0 0.15643" rpy="3.141592653589793 0 0"/>
+    <parent link="base_link"/>
+    <child link="shoulder_link"/>
+    <axis xyz="0 0 1"/>
+    <limit effort="39" velocity="1.3963"/>
+  </joint>
+  <joint name="joint_2" type="revolute">
+    <origin xyz="0 0.005375 -0.12838" rpy="1.5707963267948966 0 0"/>
+    <parent link="shoulder_link"/>
+    <child link="half_arm_1_link"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-2.24" upper="2.24" effort="39" velocity="1.3963"/>
+  </joint>
+  <joint name="joint_3" type="continuous">
+    <origin xyz="0 -0.21038 -0.006375" rpy="-1.5707963267948966 0 0"/>
+    <parent link="half_arm_1_link"/>
+    <child link="half_arm_2_link"/>
+    <axis xyz="0 0 1"/>
+    <limit effort="39" velocity="1.3963"/>
+  </joint>
+  <joint name="joint_4" type="revolute">
+    <origin xyz="0 0.006375 -0.21038" rpy="1.5707963267948966 0 0"/>
+    <parent link="half_arm_2_link"/>
+    <child link="forearm_link"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-2.57" upper="2.57" effort="39" velocity="1.3963"/>
+  </joint>
+  <joint name="joint_5" type="continuous">
+    <origin xyz="0 -0.20843 -0.006375" rpy="-1.5707963267948966 0 0"/>
+    <parent link="forearm_link"/>
+    <child link="spherical_wrist_1_link"/>
+    <axis xyz="0 0 1"/>
+    <limit effort="9" velocity="1.2218"/>
+  </joint>
+  <joint name="joint_6" type="revolute">
+    <origin xyz="0 0.00017505 -0.10593" rpy="1.5707963267948966 0 0"/>
+    <parent link="spherical_wrist_1_link"/>
+    <child link="spherical_wrist_2_link"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-2.09" upper="2.09" effort="9" velocity="1.2218"/>
+  </joint>
+  <joint name="joint_7" type="continuous">
+    <origin xyz="0 -0.10593 -0.00017505" rpy="-1.5707963267948966 0 0"/>
+    <parent link="spherical_wrist_2_link"/>
+    <child link="bracelet_link"/>
+    <axis xyz="0 0 1"/>
+    <limit effort="9" velocity="1.2218"/>
+  </joint>
+  <joint name="end_effector" type="fixed">
+    <origin xyz="0 0 -0.061525" rpy="3.141592653589793 0 0"/>
+    <parent link="bracelet_link"/>
+    <child link="end_effector_link"/>
+  </joint>
+</robot>

@@ -1,0 +1,208 @@
+// The arm: forward kinematics against the published Kinova Gen3 checks, the Jacobian against
+// central differences, FK(IK(FK(q))) = FK(q) on random reachable poses with the limits respected,
+// and the URDF reader's refusals.
+#include "graspmap/arm/arm.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "graspmap/core/error.hpp"
+#include "graspmap/core/random.hpp"
+#include "graspmap/io/urdf.hpp"
+#include "test_helpers.hpp"
+
+namespace {
+
+using graspmap::InputError;
+using graspmap::arm::Arm;
+
+Arm gen3() {
+  return graspmap::io::loadArmUrdf(graspmap::test::sourceDir() + "/config/arms/kinova_gen3.urdf");
+}
+
+Eigen::VectorXd vec(std::initializer_list<double> v) {
+  Eigen::VectorXd q(static_cast<Eigen::Index>(v.size()));
+  Eigen::Index i = 0;
+  for (double x : v) q[i++] = x;
+  return q;
+}
+
+Eigen::VectorXd randomWithinLimits(const Arm& a, graspmap::SplitMix64& rng) {
+  const Eigen::VectorXd lo = a.lowerLimits(), hi = a.upperLimits();
+  Eigen::VectorXd q(a.dofs());
+  for (int i = 0; i < a.dofs(); ++i) q[i] = lo[i] + (hi[i] - lo[i]) * rng.uniform();
+  return q;
+}
+
+TEST(Arm, Gen3UrdfHasSevenJointsWithThePublishedLimits) {
+  const Arm a = gen3();
+  EXPECT_EQ(a.name, "kinova_gen3_7dof");
+  EXPECT_EQ(a.base_link, "base_link");
+  EXPECT_EQ(a.flange_link, "end_effector_link");  // the end of the unbranched chain
+  ASSERT_EQ(a.dofs(), 7);
+  EXPECT_EQ(a.joints.size(), 8u);  // and the fixed end-effector joint
+  EXPECT_EQ(a.jointNames(),
+            (std::vector<std::string>{"joint_1", "joint_2", "joint_3", "joint_4", "joint_5", "joint_6", "joint_7"}));
+  const Eigen::VectorXd hi = a.upperLimits();
+  EXPECT_EQ(hi[1], 2.24);
+  EXPECT_EQ(hi[3], 2.57);
+  EXPECT_EQ(hi[5], 2.09);
+  EXPECT_EQ(hi[0], std::numbers::pi);  // continuous: [-pi, pi] for sampling
+  EXPECT_EQ(a.joints[0].type, graspmap::arm::JointType::Continuous);
+}
+
+TEST(Arm, Gen3ForwardKinematicsMatchesThePublishedPoses) {
+  const Arm a = gen3();
+  const Eigen::Vector3d zero = graspmap::arm::forwardKinematics(a, Eigen::VectorXd::Zero(7)).translation();
+  // At q = 0 the arm stands upright: the link lengths along the vertical add up (0.15643 + 0.12838 +
+  // 0.21038 + 0.21038 + 0.20843 + 0.10593 + 0.10593 + 0.061525 = 1.187385 m), the small lateral
+  // offsets to y = -(0.005375 + 3 x 0.006375 + 2 x 0.00017505) = -0.0248501 m;
+  // published: (0, -0.025, 1.187).
+  EXPECT_NEAR(zero.x(), 0.0, 1e-12);
+  EXPECT_NEAR(zero.y(), -0.0248501, 1e-9);
+  EXPECT_NEAR(zero.z(), 1.187385, 1e-9);
+  EXPECT_NEAR(zero.y(), -0.025, 5e-4);
+  EXPECT_NEAR(zero.z(), 1.187, 5e-4);
+  const Eigen::Vector3d p =
+      graspmap::arm::forwardKinematics(a, vec({0, 0.26, 3.14, -2.27, 0, 0.96, 1.57})).translation();
+  EXPECT_NEAR(p.x(), 0.456, 1.5e-3);
+  EXPECT_NEAR(p.y(), 0.002, 1.5e-3);
+  EXPECT_NEAR(p.z(), 0.434, 1.5e-3);
+}
+
+TEST(Arm, JacobianIsTheDerivativeOfForwardKinematics) {
+  Arm a = gen3();
+  a.mount.translation() = Eigen::Vector3d(0.01, -0.02, 0.12);  // a hand frame off the flange
+  graspmap::SplitMix64 rng(5);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Eigen::VectorXd q = randomWithinLimits(a, rng);
+    const auto J = graspmap::arm::jacobian(a, q);
+    const double h = 1e-6;
+    for (int k = 0; k < 7; ++k) {
+      Eigen::VectorXd qp = q, qm = q;
+      qp[k] += h;
+      qm[k] -= h;
+      const Eigen::Isometry3d tp = graspmap::arm::forwardKinematics(a, qp),
+                              tm = graspmap::arm::forwardKinematics(a, qm);
+      const Eigen::Vector3d v = (tp.translation() - tm.translation()) / (2 * h);
+      const Eigen::AngleAxisd w(tp.linear() * tm.linear().transpose());
+      const Eigen::Vector3d omega = w.angle() * w.axis() / (2 * h);
+      EXPECT_LT((J.col(k).head<3>() - v).norm(), 1e-7) << "joint " << k;
+      EXPECT_LT((J.col(k).tail<3>() - omega).norm(), 1e-7) << "joint " << k;
+    }
+  }
+}
+
+TEST(Arm, IkReturnsToRandomReachablePosesWithinTheLimits) {
+  const Arm a = gen3();
+  graspmap::SplitMix64 rng(7);
+  int converged = 0, total = 200;
+  for (int trial = 0; trial < total; ++trial) {
+    const Eigen::VectorXd q = randomWithinLimits(a, rng);
+    const Eigen::Isometry3d target = graspmap::arm::forwardKinematics(a, q);
+    const auto r = graspmap::arm::solveIk(a, target, Eigen::VectorXd());
+    if (r.status != graspmap::arm::IkStatus::Converged) continue;
+    ++converged;
+    EXPECT_TRUE(a.withinLimits(r.q)) << r.q.transpose();
+    const Eigen::Isometry3d back = graspmap::arm::forwardKinematics(a, r.q);
+    EXPECT_LT((back.translation() - target.translation()).norm(), 1e-6);
+    EXPECT_LT(Eigen::AngleAxisd(back.linear() * target.linear().transpose()).angle(), 1e-6);
+  }
+  EXPECT_GE(converged, total * 99 / 100) << converged << " of " << total;
+}
+
+TEST(Arm, IkIsDeterministicAndStartsFromTheSeed) {
+  const Arm a = gen3();
+  const Eigen::VectorXd q = vec({0.3, 0.5, -0.2, 1.4, 0.1, 0.9, -0.4});
+  const Eigen::Isometry3d target = graspmap::arm::forwardKinematics(a, q);
+  const auto r1 = graspmap::arm::solveIk(a, target, Eigen::VectorXd());
+  const auto r2 = graspmap::arm::solveIk(a, target, Eigen::VectorXd());
+  ASSERT_EQ(r1.status, graspmap::arm::IkStatus::Converged);
+  EXPECT_EQ(r1.q, r2.q);
+  EXPECT_EQ(r1.iterations, r2.iterations);
+  // From a seed next to a solution the first start converges, near it (the arm is redundant: along
+  // its self-motion the solution need not be q itself).
+  const auto near = graspmap::arm::solveIk(a, target, q + Eigen::VectorXd::Constant(7, 0.01));
+  ASSERT_EQ(near.status, graspmap::arm::IkStatus::Converged);
+  EXPECT_EQ(near.starts, 1);
+  EXPECT_LT((near.q - q).norm(), 0.05);
+}
+
+TEST(Arm, IkReportsUnreachableAndInvalidTargets) {
+  const Arm a = gen3();
+  Eigen::Isometry3d far = Eigen::Isometry3d::Identity();
+  far.translation() = Eigen::Vector3d(2.0, 0.0, 0.5);  // beyond the 1.19 m reach
+  graspmap::arm::IkOptions o;
+  o.restarts = 5;
+  const auto r = graspmap::arm::solveIk(a, far, Eigen::VectorXd(), o);
+  EXPECT_EQ(r.status, graspmap::arm::IkStatus::NotReached);
+  EXPECT_GT(r.position_error, 0.7);
+  EXPECT_TRUE(a.withinLimits(r.q));
+  Eigen::Isometry3d nan = Eigen::Isometry3d::Identity();
+  nan.translation().x() = std::nan("");
+  EXPECT_EQ(graspmap::arm::solveIk(a, nan, Eigen::VectorXd()).status, graspmap::arm::IkStatus::InvalidInput);
+  EXPECT_EQ(graspmap::arm::solveIk(a, far, Eigen::VectorXd::Zero(3)).status, graspmap::arm::IkStatus::InvalidInput);
+  EXPECT_THROW_MSG((void)graspmap::arm::forwardKinematics(a, Eigen::VectorXd::Zero(6)), InputError,
+                   "6 joint values for 7 joints");
+}
+
+TEST(Arm, MountPlacesTheHandFrameOnTheFlange) {
+  Arm a = gen3();
+  const Eigen::VectorXd q = vec({0.1, -0.3, 0.2, 1.0, -0.5, 0.7, 0.3});
+  const Eigen::Isometry3d flange = graspmap::arm::flangePose(a, q);
+  a.mount = Eigen::Translation3d(0, 0, 0.1) * Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ());
+  const Eigen::Isometry3d hand = graspmap::arm::forwardKinematics(a, q);
+  EXPECT_LT((hand.translation() - (flange.translation() + 0.1 * flange.linear().col(2))).norm(), 1e-12);
+}
+
+std::string urdf(const std::string& joints,
+                 const std::string& links = "<link name='a'/><link name='b'/><link name='c'/>") {
+  return "<?xml version='1.0'?><robot name='r'>" + links + joints + "</robot>";
+}
+
+TEST(Arm, UrdfRefusalsNameTheFileAndTheJoint) {
+  using graspmap::io::parseArmUrdf;
+  const std::string j1 =
+      "<joint name='j1' type='revolute'><parent link='a'/><child link='b'/><axis xyz='0 0 1'/>"
+      "<limit lower='-1' upper='1' effort='1' velocity='1'/></joint>";
+  const std::string j2 =
+      "<joint name='j2' type='revolute'><parent link='b'/><child link='c'/><axis xyz='0 0 2'/>"
+      "<limit lower='-1' upper='1' effort='1' velocity='1'/></joint>";
+  const Arm ok = parseArmUrdf(urdf(j1 + j2), "ok.urdf");
+  EXPECT_EQ(ok.dofs(), 2);
+  EXPECT_EQ(ok.joints[1].axis, Eigen::Vector3d::UnitZ());  // normalised
+  EXPECT_THROW_MSG((void)parseArmUrdf("<robot name='r'><link", "x.urdf"), InputError, "x.urdf: not a valid URDF");
+  EXPECT_THROW_MSG((void)parseArmUrdf("", "e.urdf"), InputError, "e.urdf: not a valid URDF");
+  EXPECT_THROW_MSG((void)parseArmUrdf(urdf(j1 + j2), "b.urdf", {"nowhere", ""}), InputError,
+                   "b.urdf: no link 'nowhere' (base_link)");
+  EXPECT_THROW_MSG((void)parseArmUrdf(urdf(j1 + j2), "f.urdf", {"c", "a"}), InputError,
+                   "f.urdf: link 'a' is not below link 'c'");
+  const std::string branch = "<joint name='j3' type='fixed'><parent link='a'/><child link='d'/></joint>";
+  EXPECT_THROW_MSG(
+      (void)parseArmUrdf(urdf(j1 + j2 + branch, "<link name='a'/><link name='b'/><link name='c'/><link name='d'/>"),
+                         "t.urdf"),
+      InputError, "t.urdf: the tree branches at link 'a' (b, d): give the flange link (--flange)");
+  const std::string nolimit =
+      "<joint name='j1' type='prismatic'><parent link='a'/><child link='b'/><axis xyz='1 0 0'/></joint>";
+  EXPECT_THROW((void)parseArmUrdf(urdf(nolimit + j2), "l.urdf"), InputError);  // urdfdom or ours: a limit is required
+  const std::string zero =
+      "<joint name='jz' type='revolute'><parent link='a'/><child link='b'/><axis xyz='0 0 0'/>"
+      "<limit lower='-1' upper='1' effort='1' velocity='1'/></joint>";
+  EXPECT_THROW_MSG((void)parseArmUrdf(urdf(zero + j2), "z.urdf"), InputError, "z.urdf: joint 'jz': zero axis");
+  const std::string floating = "<joint name='jf' type='floating'><parent link='a'/><child link='b'/></joint>";
+  EXPECT_THROW_MSG((void)parseArmUrdf(urdf(floating + j2), "fl.urdf"), InputError,
+                   "fl.urdf: joint 'jf': floating and planar joints are not supported");
+  const std::string inverted =
+      "<joint name='ji' type='revolute'><parent link='a'/><child link='b'/><axis xyz='0 0 1'/>"
+      "<limit lower='1' upper='-1' effort='1' velocity='1'/></joint>";
+  EXPECT_THROW_MSG((void)parseArmUrdf(urdf(inverted + j2), "i.urdf"), InputError,
+                   "i.urdf: joint 'ji': limits [1, -1] must be finite and ordered");
+  const std::string fixed_only = "<joint name='j0' type='fixed'><parent link='a'/><child link='b'/></joint>";
+  EXPECT_THROW_MSG((void)parseArmUrdf(urdf(fixed_only, "<link name='a'/><link name='b'/>"), "n.urdf"), InputError,
+                   "n.urdf: the chain a -> b has no moving joint");
+  EXPECT_THROW_MSG((void)graspmap::io::loadArmUrdf("/nonexistent/arm.urdf"), InputError, "/nonexistent/arm.urdf");
+}
+
+}  // namespace
