@@ -203,7 +203,7 @@ TEST(Collision, PlacedHandAndFingerAgainstFinger) {
     return p.kind == collision::PartKind::Fingertip && p.finger == 1;
   });
   ASSERT_NE(tip, parts.end());
-  EXPECT_TRUE(test::near(tip->a, hand::fingertipPosition(h.fingers[1], q[1]), 1e-12));
+  EXPECT_EIGEN_NEAR(tip->a, hand::fingertipPosition(h.fingers[1], q[1]), 1e-12);
   EXPECT_EQ(tip->name(h), "index.tip");
   EXPECT_EQ(collision::checkFingers(parts).verdict, collision::Verdict::Clear);
   // Index abducted fully towards the middle finger, middle abducted towards the index.

@@ -26,8 +26,8 @@ TEST(Wrench, TangentBasisFollowsDesign) {
   // n = -x: |n_y| = |n_z| = 0, lowest index -> a = y; t1 = n x y = -z; t2 = n x t1 = -y.
   Eigen::Vector3d t1, t2;
   tangentBasis(-Eigen::Vector3d::UnitX(), t1, t2);
-  EXPECT_TRUE(graspmap::test::near(t1, -Eigen::Vector3d::UnitZ(), 1e-15));
-  EXPECT_TRUE(graspmap::test::near(t2, -Eigen::Vector3d::UnitY(), 1e-15));
+  EXPECT_EIGEN_NEAR(t1, -Eigen::Vector3d::UnitZ(), 1e-15);
+  EXPECT_EIGEN_NEAR(t2, -Eigen::Vector3d::UnitY(), 1e-15);
 }
 
 TEST(Wrench, PrimitiveWrenchesFollowDesign) {

@@ -10,7 +10,6 @@
 #include "test_helpers.hpp"
 
 using namespace graspmap::hand;
-using graspmap::test::near;
 
 namespace {
 Eigen::VectorXd randomJoints(const Finger& f, graspmap::SplitMix64& rng) {
@@ -28,7 +27,7 @@ TEST(Kinematics, PlanarTwoLinkClosedForm) {
     Eigen::VectorXd q(2);
     q << a, b;
     const Eigen::Vector3d expected(L1 * std::cos(a) + L2 * std::cos(a + b), L1 * std::sin(a) + L2 * std::sin(a + b), 0.0);
-    EXPECT_TRUE(near(fingertipPosition(f, q), expected, 1e-15));
+    EXPECT_EIGEN_NEAR(fingertipPosition(f, q), expected, 1e-15);
   }
 }
 
@@ -38,7 +37,7 @@ TEST(Kinematics, DlrIndexStraightAndCoupled) {
   // At q = 0 the finger is straight along its base x axis, which rpy (3.054326, -pi/2, 0) turns
   // into the hand's +z: tip = base + (0.055 + 0.025 + 0.025) z_hand.
   const Eigen::Vector3d base(-0.002529881, 0.03680013, 0.107783545);
-  EXPECT_TRUE(near(fingertipPosition(index, Eigen::Vector3d::Zero()), base + Eigen::Vector3d(0, 0, 0.105), 1e-7));  // the file's angles have 10 digits
+  EXPECT_EIGEN_NEAR(fingertipPosition(index, Eigen::Vector3d::Zero()), base + Eigen::Vector3d(0, 0, 0.105), 1e-7);  // the file's angles have 10 digits
   // Distal coupled 1:1 to middle.
   Eigen::VectorXd q(3);
   q << 0.1, 0.5, 0.7;
@@ -69,7 +68,7 @@ TEST(Kinematics, JacobianMatchesFiniteDifferences) {
         qp[k] += e;
         qm[k] -= e;
         const Eigen::Vector3d fd = (fingertipPosition(f, qp) - fingertipPosition(f, qm)) / (2 * e);
-        EXPECT_TRUE(near(J.col(k), fd, 1e-8)) << f.name << " joint " << k;
+        EXPECT_EIGEN_NEAR(J.col(k), fd, 1e-8) << f.name << " joint " << k;
       }
     }
   }
@@ -84,7 +83,7 @@ TEST(Kinematics, IkRoundTripOnEveryFinger) {
       const Eigen::Vector3d p = fingertipPosition(f, q);
       const IkResult r = solvePositionIk(f, p);
       ASSERT_EQ(r.status, IkStatus::Converged) << f.name << " trial " << trial << " residual " << r.residual;
-      EXPECT_TRUE(near(fingertipPosition(f, r.q), p, 1e-6)) << f.name << " trial " << trial;
+      EXPECT_EIGEN_NEAR(fingertipPosition(f, r.q), p, 1e-6) << f.name << " trial " << trial;
       EXPECT_LE(r.residual, 1e-6);
       for (int k = 0; k < f.dofs(); ++k) {
         EXPECT_GE(r.q[k], f.lowerLimits()[k]);

@@ -53,9 +53,9 @@ TEST(HandYaml, ShippedDlrHandLoads) {
 TEST(HandYaml, RpyIsUrdfConvention) {
   // Rz(yaw) Ry(pitch) Rx(roll): roll pi/2 maps y to z.
   const Eigen::Matrix3d R = graspmap::io::rpyToMatrix(M_PI / 2, 0, 0);
-  EXPECT_TRUE(graspmap::test::near(R * Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ(), 1e-15));
+  EXPECT_EIGEN_NEAR(R * Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ(), 1e-15);
   const Eigen::Matrix3d P = graspmap::io::rpyToMatrix(0, -M_PI / 2, 0);
-  EXPECT_TRUE(graspmap::test::near(P * Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitZ(), 1e-15));
+  EXPECT_EIGEN_NEAR(P * Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitZ(), 1e-15);
 }
 
 TEST(HandYaml, BadInputNamesFileFieldAndLine) {
@@ -92,12 +92,12 @@ TEST(HandYaml, BadInputNamesFileFieldAndLine) {
 // configuration of fingers that take no part, and their errors.
 TEST(HandYaml, TcpAndRestConfiguration) {
   const auto h = parseHandYaml(kMinimal, "mini.yaml");
-  EXPECT_TRUE(graspmap::test::near(h.tcp, Eigen::Vector3d(0, 0, 0.1), 1e-15));  // the one finger base
+  EXPECT_EIGEN_NEAR(h.tcp, Eigen::Vector3d(0, 0, 0.1), 1e-15);  // the one finger base
   EXPECT_EQ(h.fingers[0].restConfiguration(), Eigen::VectorXd::Zero(2));
   const auto g = parseHandYaml(replace(replace(kMinimal, "fingertip_radius: 0.01\n", "fingertip_radius: 0.01\ntcp: [0.01, 0.02, 0.03]\n"),
                                        "    tip: [0.02, 0, 0]\n", "    tip: [0.02, 0, 0]\n    rest: [0.1, 0.9]\n"),
                                "t.yaml");
-  EXPECT_TRUE(graspmap::test::near(g.tcp, Eigen::Vector3d(0.01, 0.02, 0.03), 1e-15));
+  EXPECT_EIGEN_NEAR(g.tcp, Eigen::Vector3d(0.01, 0.02, 0.03), 1e-15);
   EXPECT_DOUBLE_EQ(g.fingers[0].restConfiguration()[1], 0.9);
   EXPECT_THROW_MSG((void)parseHandYaml(replace(kMinimal, "    tip: [0.02, 0, 0]\n", "    tip: [0.02, 0, 0]\n    rest: [0.1]\n"), "r.yaml"),
                    InputError, "rest: must list one value per actuated joint (2)");
@@ -107,7 +107,7 @@ TEST(HandYaml, TcpAndRestConfiguration) {
                    InputError, "hand.tcp: more than 1 m from the hand origin");
   // The shipped hand: the documented TCP, ring and little curled at rest, a distal capsule per finger.
   const auto d = graspmap::io::loadHandYaml(std::string(GRASPMAP_SOURCE_DIR) + "/config/hands/dlr_hit_ii.yaml");
-  EXPECT_TRUE(graspmap::test::near(d.tcp, Eigen::Vector3d(0.011, 0.006, 0.102), 1e-15));
+  EXPECT_EIGEN_NEAR(d.tcp, Eigen::Vector3d(0.011, 0.006, 0.102), 1e-15);
   EXPECT_NEAR(d.fingers[static_cast<std::size_t>(d.fingerIndex("ring"))].restConfiguration()[1], 1.4835298642, 1e-12);
   for (const auto& f : d.fingers) {
     ASSERT_EQ(f.links.size(), 4u) << f.name;

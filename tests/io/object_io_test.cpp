@@ -30,7 +30,7 @@ TEST(ObjectIo, WriteAndReadBackEveryMeshFormat) {
     const object::ObjectModel m = io::loadObject(path, {});
     EXPECT_TRUE(m.watertight) << ext;
     EXPECT_NEAR(*m.volume, v, 1e-7 * v) << ext;  // stl stores floats
-    EXPECT_TRUE(test::near(m.center_of_mass, Eigen::Vector3d::Zero(), 1e-7)) << ext;
+    EXPECT_EIGEN_NEAR(m.center_of_mass, Eigen::Vector3d::Zero(), 1e-7) << ext;
   }
 }
 
@@ -42,7 +42,7 @@ TEST(ObjectIo, ReadsOff) {
   const object::ObjectModel m = io::loadObject(path, opt);
   EXPECT_TRUE(m.watertight);
   EXPECT_NEAR(*m.volume, 1.0 / 6.0, 1e-12);
-  EXPECT_TRUE(test::near(m.center_of_mass, Eigen::Vector3d(0.25, 0.25, 0.25), 1e-12));
+  EXPECT_EIGEN_NEAR(m.center_of_mass, Eigen::Vector3d(0.25, 0.25, 0.25), 1e-12);
 }
 
 TEST(ObjectIo, BundledMugIsWatertight) {

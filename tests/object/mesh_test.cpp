@@ -11,13 +11,12 @@
 
 using namespace graspmap::object;
 using graspmap::InputError;
-using graspmap::test::near;
 
 TEST(MassProperties, UnitCube) {
   const TriangleMesh cube = transformed(makeBox({1, 1, 1}), Eigen::Matrix3d::Identity(), {0.5, 0.5, 0.5});
   const MassProperties mp = massProperties(cube);
   EXPECT_NEAR(mp.signed_volume, 1.0, 1e-12);
-  EXPECT_TRUE(near(mp.center_of_mass, {0.5, 0.5, 0.5}, 1e-12));
+  EXPECT_EIGEN_NEAR(mp.center_of_mass, Eigen::Vector3d(0.5, 0.5, 0.5), 1e-12);
   EXPECT_NEAR(mp.area, 6.0, 1e-12);
 }
 
@@ -27,7 +26,7 @@ TEST(MassProperties, TranslatedRotatedBox) {
   const TriangleMesh box = transformed(makeBox({0.2, 0.05, 0.11}), R, t);
   const MassProperties mp = massProperties(box);
   EXPECT_NEAR(mp.signed_volume, 0.2 * 0.05 * 0.11, 1e-15);
-  EXPECT_TRUE(near(mp.center_of_mass, t, 1e-12));
+  EXPECT_EIGEN_NEAR(mp.center_of_mass, t, 1e-12);
   EXPECT_NEAR(mp.area, 2 * (0.2 * 0.05 + 0.2 * 0.11 + 0.05 * 0.11), 1e-14);
 }
 
@@ -46,7 +45,7 @@ TEST(MassProperties, SphereWithinPolyhedralBounds) {
   EXPECT_LT(mp.signed_volume, 4.0 / 3.0 * M_PI * r * r * r);
   EXPECT_GT(mp.signed_volume, 4.0 / 3.0 * M_PI * rin * rin * rin);
   EXPECT_NEAR(mp.signed_volume / (4.0 / 3.0 * M_PI * r * r * r), 1.0, 5e-3);
-  EXPECT_TRUE(near(mp.center_of_mass, c, 1e-12));
+  EXPECT_EIGEN_NEAR(mp.center_of_mass, c, 1e-12);
 }
 
 TEST(MassProperties, InvertedOrientationGivesNegativeVolume) {

@@ -11,7 +11,6 @@
 
 using namespace graspmap::object;
 using graspmap::InputError;
-using graspmap::test::near;
 
 TEST(ObjectModel, BoxModel) {
   const Eigen::Matrix3d R = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
@@ -20,7 +19,7 @@ TEST(ObjectModel, BoxModel) {
   EXPECT_TRUE(m.watertight);
   ASSERT_TRUE(m.volume.has_value());
   EXPECT_NEAR(*m.volume, 0.06 * 0.04 * 0.1, 1e-15);
-  EXPECT_TRUE(near(m.center_of_mass, t, 1e-12));
+  EXPECT_EIGEN_NEAR(m.center_of_mass, t, 1e-12);
   EXPECT_EQ(m.center_of_mass_method, "solid");
   EXPECT_EQ(m.self_intersections, 0u);
   // Torque scale: the farthest sample is at most the half-diagonal away.
@@ -88,7 +87,7 @@ TEST(ObjectModel, TorusInsideOutside) {
   EXPECT_TRUE(m.watertight);
   EXPECT_TRUE(m.inside({0.05, 0, 0}));
   EXPECT_FALSE(m.inside({0, 0, 0}));  // the hole
-  EXPECT_TRUE(near(m.center_of_mass, Eigen::Vector3d::Zero(), 1e-12));
+  EXPECT_EIGEN_NEAR(m.center_of_mass, Eigen::Vector3d::Zero(), 1e-12);
   // The inscribed cylinder lives in the *filled* slices (a mug's cavity counts as inside, see
   // docs/object-model.md), so the hole is filled: R < r_c <= R + r.
   EXPECT_GT(m.cylinder.radius, 0.05);

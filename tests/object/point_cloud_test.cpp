@@ -36,7 +36,7 @@ TEST(PointCloud, ModelFromCloudWithoutNormals) {
   EXPECT_EQ(m.kind, ObjectKind::PointCloud);
   EXPECT_FALSE(m.watertight);
   EXPECT_FALSE(m.volume.has_value());
-  EXPECT_TRUE(graspmap::test::near(m.center_of_mass, Eigen::Vector3d::Zero(), 0.002));
+  EXPECT_EIGEN_NEAR(m.center_of_mass, Eigen::Vector3d::Zero(), 0.002);
   EXPECT_NEAR(m.surface_area, 6 * 0.06 * 0.06, 0.25 * 6 * 0.06 * 0.06);
   std::size_t outward = 0;
   for (std::size_t i = 0; i < m.samples.size(); ++i) outward += m.samples.normals[i].dot(m.samples.points[i]) > 0 ? 1 : 0;

@@ -157,7 +157,7 @@ TEST(Sim, TcpDrivesDistancesAndPathLength) {
   EXPECT_NEAR(r.path_length, 0.21, 0.0006);
   ASSERT_FALSE(trace.empty());
   // Wrist = TCP - R tcp = (0.3, 0, 0) - (-0.102, 0.006, 0.011).
-  EXPECT_TRUE(graspmap::test::near(trace.front().wrist, {0.402, -0.006, -0.011}, 1e-12));
+  EXPECT_EIGEN_NEAR(trace.front().wrist, Eigen::Vector3d(0.402, -0.006, -0.011), 1e-12);
   EXPECT_EQ(r.collisions, 0);
   EXPECT_EQ(r.first_contact_time, -1.0);
 }
@@ -248,8 +248,8 @@ TEST(Sim, GraspMotionReachesATargetWhoseOpenFingersTouchTheObject) {
   EXPECT_EQ(r.first_contact_time, -1.0);
   EXPECT_NEAR(r.triggered_at, 3.0, 0.011);
   // The TCP ends on the target's TCP (0.05, 0.01, 0.01), the wrist on the pose.
-  EXPECT_TRUE(graspmap::test::near(trace.back().p, m.poseTcp(0), 1e-6));
-  EXPECT_TRUE(graspmap::test::near(trace.back().wrist, m.poses[0].position.cast<double>(), 1e-6));
+  EXPECT_EIGEN_NEAR(trace.back().p, m.poseTcp(0), 1e-6);
+  EXPECT_EIGEN_NEAR(trace.back().wrist, m.poses[0].position.cast<double>(), 1e-6);
   // TTC: trigger at 3.0 s with the TCP at x = 0.15, then 0.1 m/s to within sigma/2 of x = 0.05: 0.09 m.
   EXPECT_NEAR(r.time_to_complete, 3.0 + 0.09 / 0.1, 0.012);
   EXPECT_NEAR(r.path_length, 0.24, 0.001);

@@ -1,5 +1,5 @@
 #pragma once
-// Shared test helpers: Eigen comparisons with tolerance, "throws with this message", temporary
+// Shared test helpers: Eigen comparisons with tolerance (eigen_testing.hpp), "throws with this message", temporary
 // directories and running the graspmap binary.
 
 #include <gtest/gtest.h>
@@ -17,6 +17,8 @@
 #include <unistd.h>
 
 #include <vector>
+
+#include "eigen_testing.hpp"
 
 /// Expects `stmt` to throw `type` whose what() contains `substring`.
 #define EXPECT_THROW_MSG(stmt, type, substring)                                                     \
@@ -36,12 +38,6 @@
   } while (0)
 
 namespace graspmap::test {
-
-inline ::testing::AssertionResult near(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double tol) {
-  if ((a - b).norm() <= tol) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << "(" << a.transpose() << ") vs (" << b.transpose() << "), |diff| = "
-                                       << (a - b).norm() << " > " << tol;
-}
 
 /// A fresh directory under the test temp dir, removed at destruction.
 class TempDir {

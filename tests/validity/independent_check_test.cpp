@@ -285,7 +285,7 @@ TEST(ValidityGeometry, ForwardKinematicsAgreesWithOwnChain) {
       const hand::FingerPose fp = hand::forwardKinematics(f, q);
       ASSERT_EQ(fp.frames.size(), frames.size());
       for (std::size_t k = 0; k < frames.size(); ++k) EXPECT_LT((fp.frames[k].matrix() - frames[k].matrix()).norm(), 1e-12);
-      EXPECT_TRUE(test::near(fp.tip, tip, 1e-12)) << f.name;
+      EXPECT_EIGEN_NEAR(fp.tip, tip, 1e-12) << f.name;
     }
   }
 }
