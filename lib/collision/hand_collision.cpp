@@ -17,6 +17,7 @@
 
 #include "distance_field.hpp"
 #include "graspmap/core/error.hpp"
+#include "graspmap/core/geometry.hpp"
 #include "graspmap/hand/kinematics.hpp"
 
 namespace graspmap::collision {
@@ -211,9 +212,7 @@ bool ObjectCollider::boxHitsExact(const Eigen::Isometry3d& pose, const Eigen::Ve
     return m.fclCollide(fcl::Boxd(2.0 * half), tf) || m.inside(pose.translation());
   }
   Eigen::AlignedBox3d ab;
-  for (int c = 0; c < 8; ++c) {
-    ab.extend(pose * Eigen::Vector3d((c & 1) ? half.x() : -half.x(), (c & 2) ? half.y() : -half.y(), (c & 4) ? half.z() : -half.z()));
-  }
+  for (const Eigen::Vector3d& corner : boxCorners(-half, half)) ab.extend(pose * corner);
   const auto& pts = m.object->samples.points;
   return m.anySample(ab.min(), ab.max(), [&](std::uint32_t i) { return pointBoxDistance(pts[i], pose, half) <= 0.0; }) ||
          m.inside(pose.translation());

@@ -8,6 +8,7 @@
 
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/format.hpp"
+#include "graspmap/core/geometry.hpp"
 #include "graspmap/grasp/icr.hpp"
 #include "graspmap/grasp/prototype.hpp"
 #include "graspmap/grasp/quality.hpp"
@@ -55,9 +56,7 @@ std::uint64_t mix(std::uint64_t a, std::uint64_t b) {
 
 Eigen::AlignedBox3d transformedBox(const Eigen::Isometry3d& T, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
   Eigen::AlignedBox3d out;
-  for (int c = 0; c < 8; ++c) {
-    out.extend(T * Eigen::Vector3d((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(), (c & 4) ? hi.z() : lo.z()));
-  }
+  for (const Eigen::Vector3d& corner : boxCorners(lo, hi)) out.extend(T * corner);
   return out;
 }
 
@@ -227,11 +226,8 @@ PoseEvaluator::PoseEvaluator(const object::ObjectModel& obj, const hand::HandMod
                                      {opt.workspace_resolution, 0.5});
   });
   for (std::size_t f = 0; f < F; ++f) {
-    for (int c = 0; c < 8; ++c) {
-      const Eigen::Vector3d a = s.ws[f].boundsMin(), b = s.ws[f].boundsMax();
-      s.reach = std::max(
-          s.reach, Eigen::Vector3d((c & 1) ? b.x() : a.x(), (c & 2) ? b.y() : a.y(), (c & 4) ? b.z() : a.z()).norm());
-    }
+    for (const Eigen::Vector3d& corner : boxCorners(s.ws[f].boundsMin(), s.ws[f].boundsMax()))
+      s.reach = std::max(s.reach, corner.norm());
   }
   s.reach += hand.fingertip_radius;
 

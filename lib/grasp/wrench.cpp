@@ -8,6 +8,7 @@
 
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/format.hpp"
+#include "graspmap/core/geometry.hpp"
 
 namespace graspmap::grasp {
 
@@ -17,10 +18,7 @@ void ContactModel::validate() const {
 }
 
 void tangentBasis(const Eigen::Vector3d& n, Eigen::Vector3d& t1, Eigen::Vector3d& t2) {
-  int k = 0;
-  for (int i = 1; i < 3; ++i)
-    if (std::abs(n[i]) < std::abs(n[k])) k = i;
-  t1 = n.cross(Eigen::Vector3d::Unit(k)).normalized();
+  t1 = leastAlignedPerpendicular(n, CrossOrder::VectorThenAxis);  // n x a
   t2 = n.cross(t1);
 }
 

@@ -6,17 +6,15 @@
 #include <limits>
 
 #include "graspmap/core/error.hpp"
+#include "graspmap/core/geometry.hpp"
 
 namespace graspmap::object {
 
 void horizontalBasis(const Eigen::Vector3d& g, Eigen::Vector3d& e1, Eigen::Vector3d& e2) {
   const Eigen::Vector3d up = -g.normalized();
-  // Same rule as the contact tangent basis: the coordinate axis least aligned with `up`.
-  int k = 0;
-  for (int i = 1; i < 3; ++i)
-    if (std::abs(up[i]) < std::abs(up[k])) k = i;
-  const Eigen::Vector3d a = Eigen::Vector3d::Unit(k);
-  e1 = a.cross(up).normalized();
+  // The coordinate axis a least aligned with `up`, as the contact tangent basis, but e1 = a x up:
+  // the opposite of the tangent basis's n x a (the fixture's on-axis direction uses this order too).
+  e1 = leastAlignedPerpendicular(up, CrossOrder::AxisThenVector);
   e2 = up.cross(e1);
 }
 

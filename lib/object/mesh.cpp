@@ -9,6 +9,7 @@
 #include <unordered_map>
 
 #include "graspmap/core/error.hpp"
+#include "graspmap/core/geometry.hpp"
 
 namespace graspmap::object {
 
@@ -160,9 +161,7 @@ FaceGeometry faceGeometry(const TriangleMesh& mesh, std::size_t f) {
 TriangleMesh makeBox(const Eigen::Vector3d& size) {
   TriangleMesh m;
   const Eigen::Vector3d h = 0.5 * size;
-  for (int i = 0; i < 8; ++i) {
-    m.vertices.emplace_back((i & 1) ? h.x() : -h.x(), (i & 2) ? h.y() : -h.y(), (i & 4) ? h.z() : -h.z());
-  }
+  for (const Eigen::Vector3d& corner : boxCorners(-h, h)) m.vertices.push_back(corner);
   // Quads (outward CCW), split into triangles.
   const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
   for (const auto& q : quads) {
