@@ -1,6 +1,7 @@
 #include "graspmap/hand/hand_model.hpp"
 
 #include <cmath>
+#include <numbers>
 #include <set>
 #include <sstream>
 
@@ -37,12 +38,6 @@ double HandModel::reach() const {
   return r;
 }
 
-namespace {
-std::string num(double v) {
-  return numberText(v);
-}
-}  // namespace
-
 Eigen::VectorXd Finger::restConfiguration() const {
   return rest.size() == dofs() ? rest : Eigen::VectorXd::Zero(dofs());
 }
@@ -50,7 +45,7 @@ Eigen::VectorXd Finger::restConfiguration() const {
 void HandModel::validate(const std::string& src) const {
   if (fingers.empty()) throw InputError(src + ": fingers: at least one finger is required");
   if (!(fingertip_radius >= 0.0) || !std::isfinite(fingertip_radius)) {
-    throw InputError(src + ": fingertip_radius = " + num(fingertip_radius) + ": must be >= 0");
+    throw InputError(src + ": fingertip_radius = " + numberText(fingertip_radius) + ": must be >= 0");
   }
   std::set<std::string> names;
   for (std::size_t fi = 0; fi < fingers.size(); ++fi) {
@@ -66,9 +61,9 @@ void HandModel::validate(const std::string& src) const {
       const std::string jat = at + ".joints[" + std::to_string(ji) + "]";
       if (std::abs(j.axis.norm() - 1.0) > 1e-9) throw InputError(jat + ".axis: must be a unit vector");
       if (!std::isfinite(j.lower) || !std::isfinite(j.upper) || j.lower > j.upper) {
-        throw InputError(jat + ".limits: [" + num(j.lower) + ", " + num(j.upper) + "]: need lower <= upper, finite");
+        throw InputError(jat + ".limits: [" + numberText(j.lower) + ", " + numberText(j.upper) + "]: need lower <= upper, finite");
       }
-      if (j.upper - j.lower > 2.0 * M_PI + 1e-12) throw InputError(jat + ".limits: range exceeds 2 pi");
+      if (j.upper - j.lower > 2.0 * std::numbers::pi + 1e-12) throw InputError(jat + ".limits: range exceeds 2 pi");
       if (!j.actuated()) {
         if (j.coupled_to >= static_cast<int>(ji) || !f.joints[j.coupled_to].actuated()) {
           throw InputError(jat + ".coupling: must refer to an earlier actuated joint");
@@ -76,8 +71,8 @@ void HandModel::validate(const std::string& src) const {
         const Joint& m = f.joints[j.coupled_to];
         const double a = j.ratio * m.lower + j.offset, b = j.ratio * m.upper + j.offset;
         if (std::min(a, b) < j.lower - 1e-12 || std::max(a, b) > j.upper + 1e-12) {
-          throw InputError(jat + ".limits: [" + num(j.lower) + ", " + num(j.upper) + "] do not contain the coupled range [" +
-                           num(std::min(a, b)) + ", " + num(std::max(a, b)) + "]");
+          throw InputError(jat + ".limits: [" + numberText(j.lower) + ", " + numberText(j.upper) + "] do not contain the coupled range [" +
+                           numberText(std::min(a, b)) + ", " + numberText(std::max(a, b)) + "]");
         }
       } else {
         ++n_act;

@@ -9,23 +9,17 @@
 
 namespace graspmap::object {
 
-namespace {
-std::string num(double v) {
-  return numberText(v);
-}
-}  // namespace
-
 void ObjectOptions::validate() const {
-  if (!(scale > 0.0) || !std::isfinite(scale)) throw InputError("scale = " + num(scale) + ": must be a finite number > 0");
+  if (!(scale > 0.0) || !std::isfinite(scale)) throw InputError("scale = " + numberText(scale) + ": must be a finite number > 0");
   if (!gravity.allFinite() || gravity.norm() < 1e-9) {
-    throw InputError("gravity = (" + num(gravity.x()) + "," + num(gravity.y()) + "," + num(gravity.z()) +
+    throw InputError("gravity = (" + numberText(gravity.x()) + "," + numberText(gravity.y()) + "," + numberText(gravity.z()) +
                      "): must be a finite non-zero vector");
   }
   if (!(sampling.spacing > 0.0) || !std::isfinite(sampling.spacing)) {
-    throw InputError("spacing = " + num(sampling.spacing) + ": must be a finite number > 0");
+    throw InputError("spacing = " + numberText(sampling.spacing) + ": must be a finite number > 0");
   }
   if (torque_scale && (!(*torque_scale > 0.0) || !std::isfinite(*torque_scale))) {
-    throw InputError("torque_scale = " + num(*torque_scale) + ": must be a finite number > 0");
+    throw InputError("torque_scale = " + numberText(*torque_scale) + ": must be a finite number > 0");
   }
   if (normals.k_neighbours < 3) throw InputError("normals.k_neighbours = " + std::to_string(normals.k_neighbours) + ": must be >= 3");
 }
@@ -41,7 +35,7 @@ namespace {
 void sizeWarning(ObjectModel& m) {
   const double diag = m.bbox.sizes().maxCoeff();
   if (diag > 2.0) {
-    m.warnings.push_back(m.name + ": object is " + num(diag) +
+    m.warnings.push_back(m.name + ": object is " + numberText(diag) +
                          " m across (> 2 m): are the units right? (millimetre files need --scale 0.001)");
   }
 }
@@ -49,8 +43,8 @@ void sizeWarning(ObjectModel& m) {
 void finish(ObjectModel& m, const ObjectOptions& opt) {
   const double across = m.bbox.sizes().maxCoeff();
   if (!(across >= 1e-3)) {
-    throw InputError(m.name + ": object is " + num(across) +
-                     " m across (below the 1 mm limit): are the units right? (--scale " + num(opt.scale) + ")");
+    throw InputError(m.name + ": object is " + numberText(across) +
+                     " m across (below the 1 mm limit): are the units right? (--scale " + numberText(opt.scale) + ")");
   }
   m.torque_scale = opt.torque_scale ? *opt.torque_scale : maxDistance(m.samples.points, m.center_of_mass);
   if (!(m.torque_scale > 0.0)) throw InputError(m.name + ": torque scale is zero (all samples at the centre of mass)");
