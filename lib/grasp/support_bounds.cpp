@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include "graspmap/grasp/quality.hpp"
 
@@ -12,7 +13,7 @@ namespace {
 /// n points on the unit sphere, the golden-angle spiral.
 std::vector<Eigen::Vector3d> sphere(int n) {
   std::vector<Eigen::Vector3d> out;
-  const double golden = M_PI * (3.0 - std::sqrt(5.0));
+  const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
   for (int i = 0; i < n; ++i) {
     const double z = 1.0 - (2.0 * i + 1.0) / n, r = std::sqrt(1.0 - z * z), a = golden * i;
     out.emplace_back(r * std::cos(a), r * std::sin(a), z);

@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <numbers>
 #include <string>
 #include <utility>
 #include <vector>
@@ -35,7 +36,7 @@ void contactWrenches(const Contact& c, const ContactModel& model, const Eigen::V
   if (table_edges != model.edges) {
     table.resize(static_cast<std::size_t>(model.edges));
     for (int k = 0; k < model.edges; ++k) {
-      const double a = 2.0 * M_PI * k / model.edges;
+      const double a = 2.0 * std::numbers::pi * k / model.edges;
       table[static_cast<std::size_t>(k)] = {std::cos(a), std::sin(a)};
     }
     table_edges = model.edges;

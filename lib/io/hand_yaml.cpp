@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <numbers>
 #include <set>
 
 #include "graspmap/core/error.hpp"
@@ -81,7 +82,7 @@ hand::Finger parseFinger(const Ctx& c, const YAML::Node& n, const std::string& p
       if (jt.lower > jt.upper) {
         c.fail(ln, jp + ".limits", "lower " + numberText(jt.lower) + " > upper " + numberText(jt.upper));
       }
-      if (jt.upper - jt.lower > 2.0 * M_PI) c.fail(ln, jp + ".limits", "range exceeds 2 pi (radians expected)");
+      if (jt.upper - jt.lower > 2.0 * std::numbers::pi) c.fail(ln, jp + ".limits", "range exceeds 2 pi (radians expected)");
       f.actuated.push_back(static_cast<int>(f.joints.size()));
     }
     f.joints.push_back(jt);

@@ -1,6 +1,7 @@
 #include "graspmap/map/orientations.hpp"
 
 #include <cmath>
+#include <numbers>
 #include <string>
 
 #include "graspmap/core/error.hpp"
@@ -17,7 +18,7 @@ std::vector<Eigen::Quaterniond> superFibonacci(int n) {
   for (int i = 0; i < n; ++i) {
     const double s = i + 0.5;
     const double r = std::sqrt(s / n), R = std::sqrt(1.0 - s / n);
-    const double alpha = 2.0 * M_PI * s / phi, beta = 2.0 * M_PI * s / psi;
+    const double alpha = 2.0 * std::numbers::pi * s / phi, beta = 2.0 * std::numbers::pi * s / psi;
     Eigen::Quaterniond q(R * std::cos(beta), r * std::sin(alpha), r * std::cos(alpha), R * std::sin(beta));
     q.normalize();
     if (q.w() < 0) q.coeffs() = -q.coeffs();
@@ -38,7 +39,7 @@ double maxNearestNeighbourAngle(const std::vector<Eigen::Quaterniond>& q) {
 }
 
 int orientationsForSpacing(double angle) {
-  if (!(angle >= 5.0 * M_PI / 180.0) || !std::isfinite(angle)) {
+  if (!(angle >= 5.0 * std::numbers::pi / 180.0) || !std::isfinite(angle)) {
     throw InputError("orientation spacing = " + numberText(angle) + " rad: must be >= 5 degrees");
   }
   for (int n = 8;; n = std::max(n + 1, static_cast<int>(n * 1.05))) {

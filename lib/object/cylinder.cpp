@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/geometry.hpp"
@@ -73,7 +74,7 @@ InscribedCylinder inscribedCylinder(const TriangleMesh& mesh, const Eigen::Vecto
     hi = std::max(hi, local[i].z());
   }
   const double dz = (hi - lo) / slices;
-  const double dphi = 2.0 * M_PI / azimuths;
+  const double dphi = 2.0 * std::numbers::pi / azimuths;
   // outer[k * azimuths + a]: outermost crossing of the ray at azimuth a in slice k.
   std::vector<double> outer(static_cast<std::size_t>(slices) * azimuths, 0.0);
   for (const auto& f : mesh.faces) {
@@ -102,9 +103,9 @@ InscribedCylinder inscribedCylinder(const TriangleMesh& mesh, const Eigen::Vecto
       if (ta > tb) std::swap(ta, tb);
       // The segment, seen from the axis, covers the shorter arc between its end angles.
       double start = ta, span = tb - ta;
-      if (span > M_PI) {
+      if (span > std::numbers::pi) {
         start = tb;
-        span = 2.0 * M_PI - span;
+        span = 2.0 * std::numbers::pi - span;
       }
       const int a0 = static_cast<int>(std::ceil(start / dphi - 0.5));
       const int a1 = static_cast<int>(std::floor((start + span) / dphi - 0.5));
@@ -145,14 +146,14 @@ InscribedCylinder inscribedCylinder(const std::vector<Eigen::Vector3d>& points, 
   }
   if (!(hi > lo)) return {};
   const double dz = (hi - lo) / slices;
-  const double dphi = 2.0 * M_PI / azimuths;
+  const double dphi = 2.0 * std::numbers::pi / azimuths;
   std::vector<double> outer(static_cast<std::size_t>(slices) * azimuths, -1.0);
   for (const auto& p : points) {
     const Eigen::Vector3d q = p - p_cm;
     const double z = q.dot(up), x = q.dot(e1), y = q.dot(e2);
     const int k = std::clamp(static_cast<int>((z - lo) / dz), 0, slices - 1);
     double phi = std::atan2(y, x);
-    if (phi < 0) phi += 2.0 * M_PI;
+    if (phi < 0) phi += 2.0 * std::numbers::pi;
     const int a = std::clamp(static_cast<int>(phi / dphi), 0, azimuths - 1);
     double& o = outer[static_cast<std::size_t>(k) * azimuths + a];
     o = std::max(o, std::hypot(x, y));

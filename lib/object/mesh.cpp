@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <numbers>
 #include <numeric>
 #include <string>
 #include <unordered_map>
@@ -176,11 +177,11 @@ TriangleMesh makeCylinder(double radius, double height, int segments) {
   const double h = 0.5 * height;
   const auto n = static_cast<std::uint32_t>(segments);
   for (std::uint32_t i = 0; i < n; ++i) {
-    const double a = 2.0 * M_PI * i / n;
+    const double a = 2.0 * std::numbers::pi * i / n;
     m.vertices.emplace_back(radius * std::cos(a), radius * std::sin(a), -h);
   }
   for (std::uint32_t i = 0; i < n; ++i) {
-    const double a = 2.0 * M_PI * i / n;
+    const double a = 2.0 * std::numbers::pi * i / n;
     m.vertices.emplace_back(radius * std::cos(a), radius * std::sin(a), h);
   }
   const std::uint32_t cb = 2 * n, ct = 2 * n + 1;

@@ -8,6 +8,7 @@
 #include <pcl/search/kdtree.h>
 
 #include <cmath>
+#include <numbers>
 #include <queue>
 #include <string>
 
@@ -149,7 +150,7 @@ SurfaceSamples cloudSamples(const PointCloud& cloud, const NormalEstimationOptio
   for (std::size_t i = 0; i < s.points.size(); ++i) {
     const double rk2 = g.sqr[i].empty() ? 0.0 : static_cast<double>(g.sqr[i].back());
     const double k = std::max<double>(1.0, static_cast<double>(g.idx[i].size()) - 1.0);
-    s.areas[i] = M_PI * rk2 / k;
+    s.areas[i] = std::numbers::pi * rk2 / k;
   }
   return s;
 }

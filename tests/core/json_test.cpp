@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 using graspmap::json::Array;
 using graspmap::json::Object;
@@ -19,7 +20,7 @@ TEST(Json, ScalarsAndEscapes) {
 }
 
 TEST(Json, DoublesRoundTrip) {
-  for (double d : {1.0 / 3.0, 1e-300, 6.02214076e23, -0.000138120949, M_PI}) {
+  for (double d : {1.0 / 3.0, 1e-300, 6.02214076e23, -0.000138120949, std::numbers::pi}) {
     EXPECT_EQ(std::strtod(Value(d).dump().c_str(), nullptr), d);
   }
 }

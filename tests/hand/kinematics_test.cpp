@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "graspmap/core/random.hpp"
 #include "graspmap/io/hand_yaml.hpp"
@@ -47,7 +48,7 @@ TEST(Kinematics, DlrIndexStraightAndCoupled) {
   // Flexing the proximal joint by 90 deg with the rest straight puts the finger horizontal: the tip
   // drops 0.105 m to the base height and moves 0.105 m away from the axis.
   Eigen::VectorXd q90(3);
-  q90 << 0.0, M_PI / 2, 0.0;
+  q90 << 0.0, std::numbers::pi / 2, 0.0;
   const Eigen::Vector3d t90 = fingertipPosition(index, q90);
   EXPECT_NEAR(t90.z(), base.z(), 1e-7);
   EXPECT_NEAR((t90 - base).norm(), 0.105, 1e-7);

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <numbers>
+
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/random.hpp"
 #include "graspmap/hand/kinematics.hpp"
@@ -33,7 +35,7 @@ TEST(Workspace, ContainsForwardKinematicsSamplesAndExcludesFarPoints) {
     EXPECT_FALSE(ws.contains(Eigen::Vector3d(0.0, 0.0, 0.0)));  // the palm origin
     EXPECT_FALSE(ws.containsWithin(Eigen::Vector3d(0.0, 0.0, -0.2), 0.01));
     // Volume: a shell segment, far smaller than the ball of the finger's reach.
-    EXPECT_LT(ws.volume(), 4.0 / 3.0 * M_PI * std::pow(0.105, 3));
+    EXPECT_LT(ws.volume(), 4.0 / 3.0 * std::numbers::pi * std::pow(0.105, 3));
   }
 }
 

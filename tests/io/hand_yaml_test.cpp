@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <numbers>
+
 #include "graspmap/core/error.hpp"
 #include "test_helpers.hpp"
 
@@ -44,17 +46,17 @@ TEST(HandYaml, ShippedDlrHandLoads) {
   for (const auto& f : h.fingers) {
     EXPECT_EQ(f.dofs(), 3);
     EXPECT_EQ(f.joints.size(), 4u);
-    EXPECT_NEAR(f.joints[0].upper, 15.0 * M_PI / 180.0, 1e-9);
-    EXPECT_NEAR(f.joints[1].upper, 85.0 * M_PI / 180.0, 1e-9);
-    EXPECT_NEAR(f.joints[2].upper, 65.0 * M_PI / 180.0, 1e-9);
+    EXPECT_NEAR(f.joints[0].upper, 15.0 * std::numbers::pi / 180.0, 1e-9);
+    EXPECT_NEAR(f.joints[1].upper, 85.0 * std::numbers::pi / 180.0, 1e-9);
+    EXPECT_NEAR(f.joints[2].upper, 65.0 * std::numbers::pi / 180.0, 1e-9);
   }
 }
 
 TEST(HandYaml, RpyIsUrdfConvention) {
   // Rz(yaw) Ry(pitch) Rx(roll): roll pi/2 maps y to z.
-  const Eigen::Matrix3d R = graspmap::io::rpyToMatrix(M_PI / 2, 0, 0);
+  const Eigen::Matrix3d R = graspmap::io::rpyToMatrix(std::numbers::pi / 2, 0, 0);
   EXPECT_EIGEN_NEAR(R * Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ(), 1e-15);
-  const Eigen::Matrix3d P = graspmap::io::rpyToMatrix(0, -M_PI / 2, 0);
+  const Eigen::Matrix3d P = graspmap::io::rpyToMatrix(0, -std::numbers::pi / 2, 0);
   EXPECT_EIGEN_NEAR(P * Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitZ(), 1e-15);
 }
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "graspmap/core/error.hpp"
 #include "test_helpers.hpp"
@@ -36,8 +37,8 @@ TEST(Orientations, UniformOnSO3) {
 }
 
 TEST(Orientations, SpacingSearch) {
-  const int n = orientationsForSpacing(20.0 * M_PI / 180.0);
-  EXPECT_LE(maxNearestNeighbourAngle(superFibonacci(n)), 20.0 * M_PI / 180.0);
+  const int n = orientationsForSpacing(20.0 * std::numbers::pi / 180.0);
+  EXPECT_LE(maxNearestNeighbourAngle(superFibonacci(n)), 20.0 * std::numbers::pi / 180.0);
   // Volume argument: balls of radius 10 deg cannot pack more than 1 / fraction of SO(3); the set
   // covers within ~20 deg with a few hundred orientations.
   EXPECT_GT(n, 100);

@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <numbers>
 
 #include "graspmap/object/sampling.hpp"
 
@@ -15,7 +16,7 @@ TEST(InscribedCylinder, OfACylinderMeshIsTheCylinder) {
   const double R = 0.04, H = 0.12;
   const TriangleMesh m = makeCylinder(R, H, 64);
   const InscribedCylinder c = inscribedCylinder(m, Eigen::Vector3d::Zero(), {0, 0, -1});
-  EXPECT_GE(c.radius, R * std::cos(M_PI / 64) - 1e-12);
+  EXPECT_GE(c.radius, R * std::cos(std::numbers::pi / 64) - 1e-12);
   EXPECT_LE(c.radius, R + 1e-12);
   EXPECT_NEAR(c.h_top, H / 2, 1e-12);
   EXPECT_NEAR(c.h_bottom, H / 2, 1e-12);
@@ -25,12 +26,12 @@ TEST(InscribedCylinder, OffCentreMassAndTiltedGravity) {
   // The same cylinder lying along x, gravity along +x, centre of mass 0.02 m towards -x:
   // top (towards -g = -x) is 0.04 away, bottom 0.08.
   const double R = 0.03, H = 0.12;
-  const Eigen::Matrix3d Rot = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const Eigen::Matrix3d Rot = Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
   const TriangleMesh m = transformed(makeCylinder(R, H, 128), Rot, {0.5, 0.2, 0.1});
   const InscribedCylinder c = inscribedCylinder(m, Eigen::Vector3d(0.48, 0.2, 0.1), {1, 0, 0});
   EXPECT_NEAR(c.h_top, 0.04, 1e-12);
   EXPECT_NEAR(c.h_bottom, 0.08, 1e-12);
-  EXPECT_GE(c.radius, R * std::cos(M_PI / 128) - 1e-12);
+  EXPECT_GE(c.radius, R * std::cos(std::numbers::pi / 128) - 1e-12);
   EXPECT_LE(c.radius, R + 1e-12);
 }
 

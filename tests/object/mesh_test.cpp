@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <numbers>
 
 #include "graspmap/core/error.hpp"
 #include "graspmap/object/mass_properties.hpp"
@@ -42,9 +43,9 @@ TEST(MassProperties, SphereWithinPolyhedralBounds) {
     const Eigen::Vector3d m = (s.vertices[s.faces[f][0]] + s.vertices[s.faces[f][1]] + s.vertices[s.faces[f][2]]) / 3.0;
     rin = std::min(rin, (m - c).norm());
   }
-  EXPECT_LT(mp.signed_volume, 4.0 / 3.0 * M_PI * r * r * r);
-  EXPECT_GT(mp.signed_volume, 4.0 / 3.0 * M_PI * rin * rin * rin);
-  EXPECT_NEAR(mp.signed_volume / (4.0 / 3.0 * M_PI * r * r * r), 1.0, 5e-3);
+  EXPECT_LT(mp.signed_volume, 4.0 / 3.0 * std::numbers::pi * r * r * r);
+  EXPECT_GT(mp.signed_volume, 4.0 / 3.0 * std::numbers::pi * rin * rin * rin);
+  EXPECT_NEAR(mp.signed_volume / (4.0 / 3.0 * std::numbers::pi * r * r * r), 1.0, 5e-3);
   EXPECT_EIGEN_NEAR(mp.center_of_mass, c, 1e-12);
 }
 

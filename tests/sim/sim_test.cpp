@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "graspmap/core/random.hpp"
 #include "graspmap/sim/script.hpp"
@@ -38,7 +39,7 @@ TEST(Sim, ManualStraightLineHasClosedFormTimeAndPath) {
   m.nearest_distance = {-1};
   m.object.cylinder_radius = 0.04;
   for (int i = 0; i < 360; ++i) {
-    const float a = static_cast<float>(i * M_PI / 180.0);
+    const float a = static_cast<float>(i * std::numbers::pi / 180.0);
     for (float z : {-0.02f, 0.0f, 0.02f}) {
       m.object.sample_points.emplace_back(0.04f * std::cos(a), 0.04f * std::sin(a), z);
       m.object.sample_normals.emplace_back(std::cos(a), std::sin(a), 0.0f);
@@ -71,7 +72,7 @@ void addCylinderSamples(map::GraspMap& m) {
   m.object.bbox_max = {0.04, 0.04, 0.02};
   m.object.torque_scale = std::sqrt(0.04 * 0.04 + 0.02 * 0.02);  // centre to the rim
   for (int i = 0; i < 360; ++i) {
-    const float a = static_cast<float>(i * M_PI / 180.0);
+    const float a = static_cast<float>(i * std::numbers::pi / 180.0);
     for (float z : {-0.02f, -0.01f, 0.0f, 0.01f, 0.02f}) {
       m.object.sample_points.emplace_back(0.04f * std::cos(a), 0.04f * std::sin(a), z);
       m.object.sample_normals.emplace_back(std::cos(a), std::sin(a), 0.0f);
@@ -80,7 +81,7 @@ void addCylinderSamples(map::GraspMap& m) {
 }
 
 // z_hand -> -x: rotation of -90 deg about y (hand z -> object -x, hand x -> object z).
-const Eigen::Quaterniond kTowardsMinusX(Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitY()));
+const Eigen::Quaterniond kTowardsMinusX(Eigen::AngleAxisd(-std::numbers::pi / 2, Eigen::Vector3d::UnitY()));
 
 // One valid voxel (centre (0.15, 0.01, 0.01)) with one pose, z_hand -> -x; TCP 0.1 m along z_hand,
 // so the target TCP is (0.05, 0.01, 0.01), 1 cm off the surface. Proxy spheres: the palm (at the

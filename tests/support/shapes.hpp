@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <numbers>
 
 #include "graspmap/object/mesh.hpp"
 
@@ -12,9 +13,9 @@ namespace graspmap::test {
 inline object::TriangleMesh makeTorus(double R, double r, int nu = 96, int nv = 48) {
   object::TriangleMesh m;
   for (int i = 0; i < nu; ++i) {
-    const double u = 2.0 * M_PI * i / nu;
+    const double u = 2.0 * std::numbers::pi * i / nu;
     for (int j = 0; j < nv; ++j) {
-      const double v = 2.0 * M_PI * j / nv;
+      const double v = 2.0 * std::numbers::pi * j / nv;
       m.vertices.emplace_back((R + r * std::cos(v)) * std::cos(u), (R + r * std::cos(v)) * std::sin(u), r * std::sin(v));
     }
   }
