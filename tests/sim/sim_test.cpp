@@ -12,7 +12,7 @@
 
 using namespace graspmap;
 
-TEST(Sim, DistortionKeepsMagnitudeAndPushesAway) {
+TEST(Sim, Eq12DistortionKeepsTheMagnitudeAndPushesAwayFromTheGoal) {
   SplitMix64 rng(3);
   for (int k = 0; k < 1000; ++k) {
     const Eigen::Vector3d v(rng.normal(), rng.normal(), rng.normal());
