@@ -60,11 +60,11 @@ PrototypeResult findPrototype(const IcrProblem& P, const std::vector<std::vector
   Eigen::Matrix<double, 6, 1> sep;
   auto rate = [&](const std::vector<std::uint32_t>& contacts) {
     const WrenchSet W = sampleWrenches(P, contacts, opt.contact);
-    if (boundedByMemory(W) || epsilonUpperBound(W) <= best.epsilon) {
+    if (opt.prune && (boundedByMemory(W) || epsilonUpperBound(W) <= best.epsilon)) {
       ++best.bounded;
       return 0.0;
     }
-    if (separatedFromOrigin(W, 32, &sep)) {
+    if (opt.prune && separatedFromOrigin(W, 32, &sep)) {
       ++best.separated;
       remember(sep);
       return 0.0;
@@ -72,6 +72,10 @@ PrototypeResult findPrototype(const IcrProblem& P, const std::vector<std::vector
     ++best.fc_tests;
     if (forceClosure(W) != FcStatus::ForceClosure) return 0.0;
     ++best.evaluations;
+    if (!opt.prune) {
+      const QualityResult q = epsilonFastFullRank(W);
+      return q.forceClosure() ? q.epsilon : 0.0;
+    }
     const QualityResult q = epsilonFastAbove(W, best.epsilon);  // forceClosure() checked the rank
     remember(q.direction);
     return !q.below_threshold && q.forceClosure() ? q.epsilon : 0.0;

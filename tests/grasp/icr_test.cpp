@@ -144,62 +144,9 @@ TEST(Prototype, DeterministicAndForceClosure) {
   EXPECT_FALSE(findPrototype(s.problem, {all, {}, all}, po).found);
 }
 
-namespace {
-/// The prototype search without any pruning: every draw is rated by the exact pre-test and the
-/// full expansion (the same draws as findPrototype(), from the same seed).
-PrototypeResult unprunedPrototype(const IcrProblem& P, const std::vector<std::vector<std::uint32_t>>& cand,
-                                  const PrototypeOptions& opt) {
-  PrototypeResult best;
-  SplitMix64 rng(opt.seed);
-  auto pick = [&](const std::vector<std::uint32_t>& c) { return c[static_cast<std::size_t>(rng.next() % c.size())]; };
-  auto rate = [&](const std::vector<std::uint32_t>& c) {
-    const WrenchSet W = sampleWrenches(P, c, opt.contact);
-    if (forceClosure(W) != FcStatus::ForceClosure) return 0.0;
-    const QualityResult q = epsilonFastFullRank(W);
-    return q.forceClosure() ? q.epsilon : 0.0;
-  };
-  std::vector<std::uint32_t> cur(cand.size());
-  for (int t = 0; t < opt.initial_tries; ++t) {
-    cur[0] = pick(cand[0]);
-    const Eigen::Vector3d& n0 = P.samples->normals[cur[0]];
-    for (std::size_t f = 1; f < cand.size(); ++f) {
-      cur[f] = pick(cand[f]);
-      for (int d = 1; d < opt.opposition_draws; ++d) {
-        const std::uint32_t c = pick(cand[f]);
-        if (P.samples->normals[c].dot(n0) < P.samples->normals[cur[f]].dot(n0)) cur[f] = c;
-      }
-    }
-    const double e = rate(cur);
-    if (e > best.epsilon) {
-      best.epsilon = e;
-      best.contacts = cur;
-      best.found = true;
-    }
-  }
-  if (!best.found) return best;
-  for (int round = 0; round < opt.improve_rounds; ++round) {
-    bool improved = false;
-    for (std::size_t f = 0; f < cand.size(); ++f) {
-      cur = best.contacts;
-      for (int k = 0; k < opt.candidates_per_round; ++k) {
-        cur[f] = pick(cand[f]);
-        if (cur[f] == best.contacts[f]) continue;
-        const double e = rate(cur);
-        if (e > best.epsilon) {
-          best.epsilon = e;
-          best.contacts = cur;
-          improved = true;
-        }
-      }
-    }
-    if (!improved) break;
-  }
-  return best;
-}
-}  // namespace
-
 // The bounds that cut draws early (remembered directions, fixed-direction bound, Frank-Wolfe
-// separation, the expansion's threshold) never change the search's result.
+// separation, the expansion's threshold) never change the search's result: the real search with
+// and without them (PrototypeOptions::prune), from the same seeds.
 TEST(Prototype, PruningGivesTheUnprunedResult) {
   const Scene& s = scene();
   SplitMix64 rng(9);
@@ -217,7 +164,10 @@ TEST(Prototype, PruningGivesTheUnprunedResult) {
     po.improve_rounds = 1;
     po.candidates_per_round = 8;
     const PrototypeResult fast = findPrototype(s.problem, cand, po);
-    const PrototypeResult ref = unprunedPrototype(s.problem, cand, po);
+    PrototypeOptions unpruned = po;
+    unpruned.prune = false;
+    const PrototypeResult ref = findPrototype(s.problem, cand, unpruned);
+    EXPECT_EQ(ref.bounded + ref.separated, 0) << t;  // the switch turns every cut off
     ASSERT_EQ(fast.found, ref.found) << t;
     EXPECT_EQ(fast.contacts, ref.contacts) << t;
     EXPECT_EQ(fast.epsilon, ref.epsilon) << t;
@@ -226,4 +176,36 @@ TEST(Prototype, PruningGivesTheUnprunedResult) {
   }
   EXPECT_GT(found, 10);
   EXPECT_GT(pruned, 100);  // the pruning is exercised
+}
+
+// The same with the generator's settings (opposition sweep, every candidate in the improvement
+// sweeps) and an acceptance test, which the old test-private unpruned copy could not follow.
+TEST(Prototype, PruningGivesTheUnprunedResultWithTheGeneratorsSweepsAndAnAcceptTest) {
+  const Scene& s = scene();
+  SplitMix64 rng(19);
+  int found = 0;
+  for (int t = 0; t < 6; ++t) {
+    std::vector<std::vector<std::uint32_t>> cand(3);
+    for (auto& c : cand) {
+      for (std::uint32_t i = 0; i < s.model.samples.size(); ++i)
+        if (rng.uniform() < 0.1) c.push_back(i);
+    }
+    PrototypeOptions po;
+    po.seed = 300 + static_cast<std::uint64_t>(t);
+    po.initial_tries = 8;
+    po.opposition_sweep = true;
+    po.sweep_all = true;
+    po.accept = [](const std::vector<std::uint32_t>& contacts) { return contacts[1] % 3 != 0; };
+    const PrototypeResult fast = findPrototype(s.problem, cand, po);
+    PrototypeOptions unpruned = po;
+    unpruned.prune = false;
+    const PrototypeResult ref = findPrototype(s.problem, cand, unpruned);
+    ASSERT_EQ(fast.found, ref.found) << t;
+    EXPECT_EQ(fast.contacts, ref.contacts) << t;
+    EXPECT_EQ(fast.epsilon, ref.epsilon) << t;
+    EXPECT_LT(fast.evaluations, ref.evaluations) << t;  // the cuts do save work
+    if (fast.found) EXPECT_NE(fast.contacts[1] % 3, 0u) << t;
+    found += fast.found ? 1 : 0;
+  }
+  EXPECT_GE(found, 3);
 }

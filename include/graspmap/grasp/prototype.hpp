@@ -32,6 +32,12 @@ struct PrototypeOptions {
   /// Improvement sweeps try every candidate of the finger (in order) instead of
   /// `candidates_per_round` random ones (map generation; off by default).
   bool sweep_all = false;
+  /// Cut draws that cannot beat the best so far before rating them: the last directions that
+  /// bounded or separated earlier draws, the fixed-direction bound (epsilonUpperBound), Frank-Wolfe
+  /// separation (separatedFromOrigin), and the expansion stopping at the best epsilon
+  /// (epsilonFastAbove). The result is the same either way; off, every draw gets the exact
+  /// pre-test and the full expansion (epsilonFastFullRank): the reference the tests compare with.
+  bool prune = true;
   std::uint64_t seed = 1;        ///< the search is a pure function of its inputs and this seed
   /// Optional: asked before a draw becomes the best so far; a draw it refuses is passed over (map
   /// generation: can every finger take its contact, with the hand clear of the object?). Must be
