@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
+#include <ostream>
+#include <string>
 
 #include "graspmap/core/error.hpp"
 #include "grasp_fixtures.hpp"
@@ -22,7 +25,7 @@ std::vector<Contact> sixAxisContacts() {
 }
 }  // namespace
 
-TEST(Wrench, TangentBasisFollowsDesign) {
+TEST(Wrench, TangentBasisIsNCrossTheLeastAlignedAxis) {
   // n = -x: |n_y| = |n_z| = 0, lowest index -> a = y; t1 = n x y = -z; t2 = n x t1 = -y.
   Eigen::Vector3d t1, t2;
   tangentBasis(-Eigen::Vector3d::UnitX(), t1, t2);
@@ -30,7 +33,7 @@ TEST(Wrench, TangentBasisFollowsDesign) {
   EXPECT_EIGEN_NEAR(t2, -Eigen::Vector3d::UnitY(), 1e-15);
 }
 
-TEST(Wrench, PrimitiveWrenchesFollowDesign) {
+TEST(Wrench, PrimitiveWrenchIsTheConeEdgeAndItsTorqueOverL) {
   // Contact at (0.1, 0, 0) with outward normal +x, c = 0, L = 0.2, mu = 0.5, m = 4:
   // f_0 = -x + 0.5 t1 = (-1, 0, -0.5), torque = (0.1,0,0) x f_0 / 0.2 = (0, 0.25, 0).
   const WrenchSet W = primitiveWrenches({{Eigen::Vector3d(0.1, 0, 0), Eigen::Vector3d::UnitX()}}, {0.5, 4},
@@ -42,7 +45,7 @@ TEST(Wrench, PrimitiveWrenchesFollowDesign) {
   for (int k = 0; k < 4; ++k) EXPECT_DOUBLE_EQ(W(0, k), -1.0);  // normal component 1 (L1 metric)
 }
 
-TEST(Wrench, RejectsBadInput) {
+TEST(Wrench, ZeroFrictionTooFewEdgesZeroTorqueScaleAndZeroNormalsAreRefused) {
   const std::vector<Contact> one{{Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ()}};
   EXPECT_THROW_MSG(primitiveWrenches(one, {0.0, 8}, Eigen::Vector3d::Zero(), 1.0), graspmap::InputError, "mu = 0");
   EXPECT_THROW_MSG(primitiveWrenches(one, {0.5, 2}, Eigen::Vector3d::Zero(), 1.0), graspmap::InputError, "edges = 2");
@@ -68,7 +71,7 @@ TEST(Quality, CrossPolytopeIsOneOverSqrtSix) {
   EXPECT_EQ(forceClosure(X), FcStatus::ForceClosure);
 }
 
-TEST(Quality, SphereWithSixAxisContacts) {
+TEST(Quality, SphereWithSixAxisContactsHasEpsilonMuOverSqrtThree) {
   // Unit sphere, contacts at +-e_i, L = R = 1, m = 4. On a sphere the torque of f = n + mu t is
   // mu (n_out x t): every primitive wrench has one force coordinate -s (normal), one mu (friction)
   // and one torque coordinate of magnitude mu. In the pure-torque direction d = (0, b),
@@ -207,7 +210,7 @@ TEST(Quality, NonDecreasingInFriction) {
   }
 }
 
-TEST(Quality, LinfBoundsL1) {
+TEST(Quality, LinfLiesBetweenL1AndContactsTimesL1) {
   // conv(U_i W_i) is inside the Minkowski sum of conv({0} U W_i) (choose zero for all contacts but
   // one), which is inside k conv(U_i W_i) for k contacts: eps_L1 <= eps_Linf <= k eps_L1.
   // Fast and hull agree on the Minkowski sum too.
@@ -273,3 +276,159 @@ TEST(Quality, PruningBoundsAreSoundOnRandomGrasps) {
   EXPECT_GT(bounded_out, 10);
   EXPECT_GT(stopped_early, 100);  // thresholds above epsilon stop the expansion early
 }
+
+// ---- One invariant battery, run on every grasp metric (manif's common_tester.h style) ------------
+//
+// Each metric is a function of the primitive wrenches; each invariant below is a property every
+// metric must have, checked on random grasps (contacts on an ellipsoid, exact normals):
+//   rigid motion  object and contacts moved together (the 24 axis rotations, under which the
+//                 linearised cones rotate with the contacts, and a random translation): same epsilon
+//   scaling       object, contacts and torque scale L scaled together: same epsilon (torques / L)
+//   friction      epsilon non-decreasing in mu (each cone grows)
+//   cone edges    epsilon non-decreasing from m to 2m edges (the 2m edge directions include the m)
+//   reference     equal to an independent algorithm for the same quantity (fast vs qhull, qhull vs
+//                 brute force) in value and verdict
+//   two contacts  never force closure (no moment about the line through them)
+namespace {
+
+struct Metric {
+  const char* name;
+  /// The metric of primitive wrenches with `edges` columns per contact.
+  std::function<QualityResult(const WrenchSet&, int edges)> eval;
+  /// An independent algorithm for the same quantity.
+  std::function<QualityResult(const WrenchSet&, int edges)> reference;
+  int edges;   ///< base edge count (the edge invariant doubles it)
+  int trials;  ///< random grasps per invariant
+};
+
+std::ostream& operator<<(std::ostream& os, const Metric& m) { return os << m.name; }
+
+const Metric kMetrics[] = {
+    {"L1Fast", [](const WrenchSet& W, int) { return epsilon(W, QualityMethod::Fast); },
+     [](const WrenchSet& W, int) { return epsilonHull(W); }, 8, 40},
+    {"L1Hull", [](const WrenchSet& W, int) { return epsilon(W, QualityMethod::Hull); },
+     [](const WrenchSet& W, int) { return epsilon(W, QualityMethod::Fast); }, 8, 40},
+    {"L1BruteForce", [](const WrenchSet& W, int) { return epsilonBruteForce(W); },
+     [](const WrenchSet& W, int) { return epsilonHull(W); }, 4, 12},
+    {"LinfFast", [](const WrenchSet& W, int e) { return epsilonLinf(W, e, QualityMethod::Fast); },
+     [](const WrenchSet& W, int e) { return epsilonLinf(W, e, QualityMethod::Hull); }, 4, 16},
+    {"LinfHull", [](const WrenchSet& W, int e) { return epsilonLinf(W, e, QualityMethod::Hull); },
+     [](const WrenchSet& W, int e) { return epsilonLinf(W, e, QualityMethod::Fast); }, 4, 10},
+};
+
+constexpr double kBatteryTol = 1e-10;
+constexpr double kTorqueScale = 0.05;
+
+class MetricInvariants : public ::testing::TestWithParam<Metric> {
+ protected:
+  [[nodiscard]] QualityResult rate(const std::vector<Contact>& cs, double mu, int edges, const Eigen::Vector3d& c,
+                                   double L) const {
+    return GetParam().eval(primitiveWrenches(cs, {mu, edges}, c, L), edges);
+  }
+  /// The next random 3-contact grasp that is force closure for the reference at (mu, edges).
+  std::vector<Contact> forceClosureGrasp(SplitMix64& rng, double mu, int edges) const {
+    for (int k = 0; k < 1000; ++k) {
+      auto cs = graspmap::test::randomEllipsoidContacts(rng, 3);
+      if (epsilonHull(primitiveWrenches(cs, {mu, edges}, Eigen::Vector3d::Zero(), kTorqueScale)).forceClosure()) return cs;
+    }
+    ADD_FAILURE() << "no force-closure grasp in 1000 draws";
+    return {};
+  }
+};
+
+}  // namespace
+
+TEST_P(MetricInvariants, RigidMotionOfObjectAndContactsLeavesEpsilonUnchanged) {
+  const Metric& m = GetParam();
+  SplitMix64 rng(5);
+  const auto rotations = graspmap::test::axisRotations();
+  for (int t = 0; t < m.trials; ++t) {
+    const auto cs = forceClosureGrasp(rng, 0.5, m.edges);
+    const Eigen::Vector3d c(0.003, -0.002, 0.001);
+    const QualityResult ref = rate(cs, 0.5, m.edges, c, kTorqueScale);
+    ASSERT_TRUE(ref.forceClosure()) << m.name << " grasp " << t;
+    const Eigen::Matrix3d& R = rotations[static_cast<std::size_t>(t) % rotations.size()];
+    const Eigen::Vector3d shift(rng.normal(), rng.normal(), rng.normal());
+    std::vector<Contact> moved;
+    for (const auto& k : cs) moved.push_back({R * k.position + shift, R * k.normal});
+    EXPECT_NEAR(rate(moved, 0.5, m.edges, R * c + shift, kTorqueScale).epsilon, ref.epsilon, kBatteryTol)
+        << m.name << " grasp " << t;
+  }
+}
+
+TEST_P(MetricInvariants, ScalingObjectContactsAndTorqueScaleLeavesEpsilonUnchanged) {
+  const Metric& m = GetParam();
+  SplitMix64 rng(15);
+  for (int t = 0; t < m.trials; ++t) {
+    const auto cs = forceClosureGrasp(rng, 0.5, m.edges);
+    const Eigen::Vector3d c(0.002, 0.001, -0.003);
+    const double ref = rate(cs, 0.5, m.edges, c, kTorqueScale).epsilon;
+    for (double s : {0.01, 7.0}) {
+      std::vector<Contact> scaled;
+      for (const auto& k : cs) scaled.push_back({s * k.position, k.normal});
+      EXPECT_NEAR(rate(scaled, 0.5, m.edges, s * c, s * kTorqueScale).epsilon, ref, kBatteryTol)
+          << m.name << " grasp " << t << " scale " << s;
+    }
+  }
+}
+
+TEST_P(MetricInvariants, EpsilonIsNonDecreasingInFriction) {
+  const Metric& m = GetParam();
+  SplitMix64 rng(6);
+  int fc = 0;
+  for (int t = 0; t < m.trials; ++t) {
+    const auto cs = graspmap::test::randomEllipsoidContacts(rng, 3);
+    double prev = 0.0;
+    for (double mu : {0.2, 0.4, 0.6, 0.8, 1.2}) {
+      const QualityResult r = rate(cs, mu, m.edges, Eigen::Vector3d::Zero(), kTorqueScale);
+      EXPECT_GE(r.epsilon, prev - kBatteryTol) << m.name << " grasp " << t << " mu " << mu;
+      prev = r.epsilon;
+      fc += r.forceClosure() ? 1 : 0;
+    }
+  }
+  EXPECT_GT(fc, m.trials / 2) << m.name;  // the sample exercises force-closure grasps
+}
+
+TEST_P(MetricInvariants, EpsilonIsNonDecreasingFromMToTwoMConeEdges) {
+  const Metric& m = GetParam();
+  SplitMix64 rng(16);
+  int fc = 0;
+  for (int t = 0; t < m.trials; ++t) {
+    const auto cs = graspmap::test::randomEllipsoidContacts(rng, 3);
+    const QualityResult coarse = rate(cs, 0.6, m.edges, Eigen::Vector3d::Zero(), kTorqueScale);
+    const QualityResult fine = rate(cs, 0.6, 2 * m.edges, Eigen::Vector3d::Zero(), kTorqueScale);
+    EXPECT_GE(fine.epsilon, coarse.epsilon - kBatteryTol) << m.name << " grasp " << t;
+    if (coarse.forceClosure()) EXPECT_TRUE(fine.forceClosure()) << m.name << " grasp " << t;
+    fc += coarse.forceClosure() ? 1 : 0;
+  }
+  EXPECT_GT(fc, 0) << m.name;
+}
+
+TEST_P(MetricInvariants, EpsilonEqualsAnIndependentReference) {
+  const Metric& m = GetParam();
+  SplitMix64 rng(26);
+  int fc = 0;
+  for (int t = 0; t < 2 * m.trials; ++t) {
+    const WrenchSet W = primitiveWrenches(graspmap::test::randomEllipsoidContacts(rng, 3), {0.5, m.edges},
+                                          Eigen::Vector3d::Zero(), kTorqueScale);
+    const QualityResult a = m.eval(W, m.edges), b = m.reference(W, m.edges);
+    ASSERT_EQ(a.forceClosure(), b.forceClosure()) << m.name << " grasp " << t;
+    EXPECT_NEAR(a.epsilon, b.epsilon, 1e-9) << m.name << " grasp " << t;
+    fc += a.forceClosure() ? 1 : 0;
+  }
+  EXPECT_GT(fc, 0) << m.name;
+}
+
+TEST_P(MetricInvariants, TwoContactsAreNeverForceClosure) {
+  const Metric& m = GetParam();
+  SplitMix64 rng(36);
+  for (int t = 0; t < m.trials; ++t) {
+    const QualityResult r = rate(graspmap::test::randomEllipsoidContacts(rng, 2), 1.0, m.edges, Eigen::Vector3d::Zero(),
+                                 kTorqueScale);
+    EXPECT_FALSE(r.forceClosure()) << m.name << " grasp " << t;
+    EXPECT_EQ(r.epsilon, 0.0) << m.name << " grasp " << t;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryMetric, MetricInvariants, ::testing::ValuesIn(kMetrics),
+                         [](const ::testing::TestParamInfo<Metric>& info) { return std::string(info.param.name); });
