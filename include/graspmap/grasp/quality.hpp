@@ -1,9 +1,17 @@
 #pragma once
 /// Force closure and the Ferrari-Canny quality epsilon of a set of primitive wrenches.
 ///
+/// C. Ferrari and J. Canny, "Planning optimal grasps", Proc. IEEE ICRA 1992, pp. 2290-2295: the
+/// quality of a grasp is the radius of the largest wrench-space ball centred at the origin inside the
+/// set of wrenches the contacts can resist with bounded contact forces. With the sum of the normal
+/// forces bounded by 1 that set is conv(W) of the primitive wrenches (their "L1" metric, epsilonFast,
+/// epsilonHull, epsilonBruteForce); with each normal force bounded by 1 it is the Minkowski sum of the
+/// contacts' conv({0} U W_i) (their "L-infinity" metric, epsilonLinf).
+///
 /// epsilon_L1 = radius of the largest origin-centred ball inside conv(W) (DESIGN.md section 2);
 /// 0 and "not force closure" when the origin is not strictly inside. Rank-deficient and
 /// degenerate sets are "not force closure" - a result, never an exception or stderr output.
+/// docs/grasp-analysis.md has the table formula -> function -> test.
 
 #include <string>
 
@@ -86,9 +94,10 @@ struct QualityResult {
 /// Most primitive wrenches epsilon() accepts (InputError above it).
 inline constexpr long kMaxQualityWrenches = 2048;
 
+/// Ferrari & Canny's epsilon_L1 of W by `method` (InputError beyond kMaxQualityWrenches columns).
 [[nodiscard]] QualityResult epsilon(const WrenchSet& W, QualityMethod method);
 
-/// epsilon_Linf: the same ball in the Minkowski sum over contacts of conv({0} U the contact's
+/// epsilon_Linf (Ferrari & Canny 1992's L-infinity metric): the same ball in the Minkowski sum over contacts of conv({0} U the contact's
 /// primitive wrenches) (each normal force bounded by 1 instead of their sum). `edges` columns per
 /// contact; (edges + 1)^contacts candidate points, at most 200000.
 [[nodiscard]] QualityResult epsilonLinf(const WrenchSet& W, int edges, QualityMethod method);

@@ -24,11 +24,13 @@ struct ContactModel {
 /// Primitive wrenches, one column per (contact, edge): column c * edges + k.
 using WrenchSet = Eigen::Matrix<double, 6, Eigen::Dynamic>;
 
-/// Tangent basis of the inward normal n = -n_out: a = coordinate axis with the smallest |n_k|
-/// (lowest index on ties), t1 = normalize(n x a), t2 = n x t1.
+/// DESIGN.md section 2, tangent basis of the inward normal n = -n_out: a = coordinate axis with the
+/// smallest |n_k| (lowest index on ties, graspmap::leastAlignedAxis), t1 = normalize(n x a) (this
+/// order: CrossOrder::VectorThenAxis), t2 = n x t1.
 void tangentBasis(const Eigen::Vector3d& n_inward, Eigen::Vector3d& t1, Eigen::Vector3d& t2);
 
-/// f_k = n + mu (cos(2 pi k/m) t1 + sin(2 pi k/m) t2), w_k = [f_k ; (p - c) x f_k / L].
+/// DESIGN.md section 2, linearised friction cone and primitive wrenches (Ferrari & Canny 1992):
+/// f_k = n + mu (cos(2 pi k/m) t1 + sin(2 pi k/m) t2) (normal component 1), w_k = [f_k ; (p - c) x f_k / L].
 /// Normals are normalised here; a zero or non-finite normal or position throws InputError.
 [[nodiscard]] WrenchSet primitiveWrenches(const std::vector<Contact>& contacts, const ContactModel& model,
                                           const Eigen::Vector3d& center, double torque_scale);
