@@ -113,7 +113,7 @@ TEST(Icr, ReachableRegionsAreSubsetsOfUnrestrictedOnes) {
   EXPECT_NE(none.failure.find("not reachable"), std::string::npos);
 }
 
-TEST(Icr, NotForceClosurePrototypeAndBadOptions) {
+TEST(Icr, NotForceClosurePrototypeGivesNoRegionsAndFractionsOutsideZeroOneAreRefused) {
   const Scene& s = scene();
   const std::vector<std::uint32_t> same{s.prototype[0], s.prototype[0], s.prototype[0]};
   const IcrResult r = computeIcr(s.problem, same, {0.5, {0.5, 8}});
