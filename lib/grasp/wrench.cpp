@@ -2,12 +2,14 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <numbers>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/format.hpp"
+#include "graspmap/core/geometry.hpp"
 
 namespace graspmap::grasp {
 
@@ -17,10 +19,7 @@ void ContactModel::validate() const {
 }
 
 void tangentBasis(const Eigen::Vector3d& n, Eigen::Vector3d& t1, Eigen::Vector3d& t2) {
-  int k = 0;
-  for (int i = 1; i < 3; ++i)
-    if (std::abs(n[i]) < std::abs(n[k])) k = i;
-  t1 = n.cross(Eigen::Vector3d::Unit(k)).normalized();
+  t1 = leastAlignedPerpendicular(n, CrossOrder::VectorThenAxis);  // n x a
   t2 = n.cross(t1);
 }
 
@@ -37,7 +36,7 @@ void contactWrenches(const Contact& c, const ContactModel& model, const Eigen::V
   if (table_edges != model.edges) {
     table.resize(static_cast<std::size_t>(model.edges));
     for (int k = 0; k < model.edges; ++k) {
-      const double a = 2.0 * M_PI * k / model.edges;
+      const double a = 2.0 * std::numbers::pi * k / model.edges;
       table[static_cast<std::size_t>(k)] = {std::cos(a), std::sin(a)};
     }
     table_edges = model.edges;

@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <numbers>
 
 #include "graspmap/core/error.hpp"
 #include "graspmap/object/mass_properties.hpp"
@@ -11,13 +12,12 @@
 
 using namespace graspmap::object;
 using graspmap::InputError;
-using graspmap::test::near;
 
 TEST(MassProperties, UnitCube) {
   const TriangleMesh cube = transformed(makeBox({1, 1, 1}), Eigen::Matrix3d::Identity(), {0.5, 0.5, 0.5});
   const MassProperties mp = massProperties(cube);
   EXPECT_NEAR(mp.signed_volume, 1.0, 1e-12);
-  EXPECT_TRUE(near(mp.center_of_mass, {0.5, 0.5, 0.5}, 1e-12));
+  EXPECT_EIGEN_NEAR(mp.center_of_mass, Eigen::Vector3d(0.5, 0.5, 0.5), 1e-12);
   EXPECT_NEAR(mp.area, 6.0, 1e-12);
 }
 
@@ -27,7 +27,7 @@ TEST(MassProperties, TranslatedRotatedBox) {
   const TriangleMesh box = transformed(makeBox({0.2, 0.05, 0.11}), R, t);
   const MassProperties mp = massProperties(box);
   EXPECT_NEAR(mp.signed_volume, 0.2 * 0.05 * 0.11, 1e-15);
-  EXPECT_TRUE(near(mp.center_of_mass, t, 1e-12));
+  EXPECT_EIGEN_NEAR(mp.center_of_mass, t, 1e-12);
   EXPECT_NEAR(mp.area, 2 * (0.2 * 0.05 + 0.2 * 0.11 + 0.05 * 0.11), 1e-14);
 }
 
@@ -43,10 +43,10 @@ TEST(MassProperties, SphereWithinPolyhedralBounds) {
     const Eigen::Vector3d m = (s.vertices[s.faces[f][0]] + s.vertices[s.faces[f][1]] + s.vertices[s.faces[f][2]]) / 3.0;
     rin = std::min(rin, (m - c).norm());
   }
-  EXPECT_LT(mp.signed_volume, 4.0 / 3.0 * M_PI * r * r * r);
-  EXPECT_GT(mp.signed_volume, 4.0 / 3.0 * M_PI * rin * rin * rin);
-  EXPECT_NEAR(mp.signed_volume / (4.0 / 3.0 * M_PI * r * r * r), 1.0, 5e-3);
-  EXPECT_TRUE(near(mp.center_of_mass, c, 1e-12));
+  EXPECT_LT(mp.signed_volume, 4.0 / 3.0 * std::numbers::pi * r * r * r);
+  EXPECT_GT(mp.signed_volume, 4.0 / 3.0 * std::numbers::pi * rin * rin * rin);
+  EXPECT_NEAR(mp.signed_volume / (4.0 / 3.0 * std::numbers::pi * r * r * r), 1.0, 5e-3);
+  EXPECT_EIGEN_NEAR(mp.center_of_mass, c, 1e-12);
 }
 
 TEST(MassProperties, InvertedOrientationGivesNegativeVolume) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "graspmap/core/random.hpp"
 #include "graspmap/sim/script.hpp"
@@ -11,7 +12,7 @@
 
 using namespace graspmap;
 
-TEST(Sim, DistortionKeepsMagnitudeAndPushesAway) {
+TEST(Sim, Eq12DistortionKeepsTheMagnitudeAndPushesAwayFromTheGoal) {
   SplitMix64 rng(3);
   for (int k = 0; k < 1000; ++k) {
     const Eigen::Vector3d v(rng.normal(), rng.normal(), rng.normal());
@@ -38,7 +39,7 @@ TEST(Sim, ManualStraightLineHasClosedFormTimeAndPath) {
   m.nearest_distance = {-1};
   m.object.cylinder_radius = 0.04;
   for (int i = 0; i < 360; ++i) {
-    const float a = static_cast<float>(i * M_PI / 180.0);
+    const float a = static_cast<float>(i * std::numbers::pi / 180.0);
     for (float z : {-0.02f, 0.0f, 0.02f}) {
       m.object.sample_points.emplace_back(0.04f * std::cos(a), 0.04f * std::sin(a), z);
       m.object.sample_normals.emplace_back(std::cos(a), std::sin(a), 0.0f);
@@ -71,7 +72,7 @@ void addCylinderSamples(map::GraspMap& m) {
   m.object.bbox_max = {0.04, 0.04, 0.02};
   m.object.torque_scale = std::sqrt(0.04 * 0.04 + 0.02 * 0.02);  // centre to the rim
   for (int i = 0; i < 360; ++i) {
-    const float a = static_cast<float>(i * M_PI / 180.0);
+    const float a = static_cast<float>(i * std::numbers::pi / 180.0);
     for (float z : {-0.02f, -0.01f, 0.0f, 0.01f, 0.02f}) {
       m.object.sample_points.emplace_back(0.04f * std::cos(a), 0.04f * std::sin(a), z);
       m.object.sample_normals.emplace_back(std::cos(a), std::sin(a), 0.0f);
@@ -80,7 +81,7 @@ void addCylinderSamples(map::GraspMap& m) {
 }
 
 // z_hand -> -x: rotation of -90 deg about y (hand z -> object -x, hand x -> object z).
-const Eigen::Quaterniond kTowardsMinusX(Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitY()));
+const Eigen::Quaterniond kTowardsMinusX(Eigen::AngleAxisd(-std::numbers::pi / 2, Eigen::Vector3d::UnitY()));
 
 // One valid voxel (centre (0.15, 0.01, 0.01)) with one pose, z_hand -> -x; TCP 0.1 m along z_hand,
 // so the target TCP is (0.05, 0.01, 0.01), 1 cm off the surface. Proxy spheres: the palm (at the
@@ -157,7 +158,7 @@ TEST(Sim, TcpDrivesDistancesAndPathLength) {
   EXPECT_NEAR(r.path_length, 0.21, 0.0006);
   ASSERT_FALSE(trace.empty());
   // Wrist = TCP - R tcp = (0.3, 0, 0) - (-0.102, 0.006, 0.011).
-  EXPECT_TRUE(graspmap::test::near(trace.front().wrist, {0.402, -0.006, -0.011}, 1e-12));
+  EXPECT_EIGEN_NEAR(trace.front().wrist, Eigen::Vector3d(0.402, -0.006, -0.011), 1e-12);
   EXPECT_EQ(r.collisions, 0);
   EXPECT_EQ(r.first_contact_time, -1.0);
 }
@@ -248,8 +249,8 @@ TEST(Sim, GraspMotionReachesATargetWhoseOpenFingersTouchTheObject) {
   EXPECT_EQ(r.first_contact_time, -1.0);
   EXPECT_NEAR(r.triggered_at, 3.0, 0.011);
   // The TCP ends on the target's TCP (0.05, 0.01, 0.01), the wrist on the pose.
-  EXPECT_TRUE(graspmap::test::near(trace.back().p, m.poseTcp(0), 1e-6));
-  EXPECT_TRUE(graspmap::test::near(trace.back().wrist, m.poses[0].position.cast<double>(), 1e-6));
+  EXPECT_EIGEN_NEAR(trace.back().p, m.poseTcp(0), 1e-6);
+  EXPECT_EIGEN_NEAR(trace.back().wrist, m.poses[0].position.cast<double>(), 1e-6);
   // TTC: trigger at 3.0 s with the TCP at x = 0.15, then 0.1 m/s to within sigma/2 of x = 0.05: 0.09 m.
   EXPECT_NEAR(r.time_to_complete, 3.0 + 0.09 / 0.1, 0.012);
   EXPECT_NEAR(r.path_length, 0.24, 0.001);
