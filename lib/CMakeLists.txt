@@ -61,10 +61,12 @@ graspmap_library(map LIGHT
   PRIVATE ${GRASPMAP_XXHASH_LIBRARY})
 target_include_directories(graspmap_map SYSTEM PRIVATE ${GRASPMAP_XXHASH_INCLUDE_DIR})
 
-# Serial arms: kinematics, Jacobian, IK with limits (Eigen only; URDF files are read by io).
+# Serial arms: kinematics, Jacobian, IK with limits, reachability maps (Eigen and the map library;
+# URDF files are read by io).
 graspmap_library(arm LIGHT
-  SOURCES arm/arm.cpp
-  PUBLIC graspmap::base)
+  SOURCES arm/arm.cpp arm/reach.cpp
+  PUBLIC graspmap::map
+  PRIVATE Threads::Threads)
 
 # The embeddable runtime: Eigen and the map reader only (checked below).
 graspmap_library(fixture LIGHT

@@ -1,5 +1,8 @@
-// graspmap arm info | query: an arm read from a URDF, its joints and limits; forward kinematics
-// of joint values, or inverse kinematics of a hand pose (docs/arm.md).
+// graspmap arm info | query | reach: an arm read from a URDF, its joints and limits; forward
+// kinematics of joint values, inverse kinematics of a hand pose; its reachability map (docs/arm.md).
+#include <unistd.h>
+
+#include <chrono>
 #include <cstdio>
 #include <optional>
 #include <string>
@@ -7,8 +10,12 @@
 
 #include "common.hpp"
 #include "graspmap/arm/arm.hpp"
+#include "graspmap/arm/reach.hpp"
 #include "graspmap/core/error.hpp"
+#include "graspmap/core/files.hpp"
+#include "graspmap/core/format.hpp"
 #include "graspmap/io/urdf.hpp"
+#include "graspmap/map/map_file.hpp"
 
 namespace graspmap::app {
 
@@ -19,6 +26,11 @@ struct ArmArgs {
   std::string base, flange;
   std::optional<std::string> mount;
   bool json = false;
+};
+
+struct ReachArgs : ArmArgs {
+  std::string out;
+  arm::ReachOptions options;
 };
 
 struct QueryArgs : ArmArgs {
@@ -46,7 +58,21 @@ Eigen::VectorXd parseJoints(const std::string& text, const std::string& option, 
   return Eigen::Map<const Eigen::VectorXd>(v.data(), dofs);
 }
 
-arm::Arm loadArm(const ArmArgs& a) {
+bool isReachFile(const std::string& path) {
+  return extension(path) == "reach";
+}
+
+/// The arm of a URDF, or the one a reachability map was built for (then --base, --flange and
+/// --mount are the map's and cannot be changed).
+arm::Arm loadArm(const ArmArgs& a, std::optional<arm::ReachMap>* reach = nullptr) {
+  if (isReachFile(a.urdf)) {
+    if (!a.base.empty() || !a.flange.empty() || a.mount)
+      throw InputError(a.urdf + ": a reachability map fixes the chain and the mount (--base, --flange, --mount)");
+    arm::ReachMap m = arm::loadReachMap(a.urdf);
+    arm::Arm arm = m.arm;
+    if (reach) *reach = std::move(m);
+    return arm;
+  }
   arm::Arm arm = io::loadArmUrdf(a.urdf, {a.base, a.flange});
   if (a.mount) arm.mount = parseIsometry(*a.mount, "--mount");
   return arm;
@@ -64,8 +90,21 @@ json::Value jointsJson(const Eigen::VectorXd& q) {
   return a;
 }
 
+json::Value reachJson(const arm::ReachMap& m) {
+  json::Object prov;
+  for (const auto& [k, v] : m.provenance) prov.emplace_back(k, v);
+  return json::Object{{"origin", toJson(m.origin)},
+                      {"resolution", m.resolution},
+                      {"grid", json::Array{m.dims.nx, m.dims.ny, m.dims.nz}},
+                      {"orientation_bins", m.bins.size()},
+                      {"cells", m.value.size()},
+                      {"reached_cells", m.reachedCells()},
+                      {"provenance", prov}};
+}
+
 int runArmInfo(const ArmArgs& a) {
-  const arm::Arm arm = loadArm(a);
+  std::optional<arm::ReachMap> reach;
+  const arm::Arm arm = loadArm(a, &reach);
   const Eigen::Isometry3d zero = arm::forwardKinematics(arm, Eigen::VectorXd::Zero(arm.dofs()));
   json::Array joints;
   for (const auto& j : arm.joints) {
@@ -86,7 +125,8 @@ int runArmInfo(const ArmArgs& a) {
                            {"flange_link", arm.flange_link},
                            {"dofs", arm.dofs()},
                            {"joints", joints},
-                           {"hand_at_zero", poseJson(zero)}});
+                           {"hand_at_zero", poseJson(zero)},
+                           {"reach", reach ? reachJson(*reach) : json::Value(nullptr)}});
     return kExitOk;
   }
   std::printf("arm             %s (%s)\n", arm.name.c_str(), a.urdf.c_str());
@@ -103,6 +143,52 @@ int runArmInfo(const ArmArgs& a) {
   }
   std::printf("hand at q = 0   (%.5f, %.5f, %.5f) m in %s\n", zero.translation().x(), zero.translation().y(),
               zero.translation().z(), arm.base_link.c_str());
+  if (reach) {
+    std::printf("reach map       %d x %d x %d voxels of %.4g m at (%.3f, %.3f, %.3f), %zu orientation bins\n",
+                reach->dims.nx, reach->dims.ny, reach->dims.nz, reach->resolution, reach->origin.x(), reach->origin.y(),
+                reach->origin.z(), reach->bins.size());
+    std::printf("                %zu of %zu cells reached (%.2f %%)\n", reach->reachedCells(), reach->value.size(),
+                100.0 * static_cast<double>(reach->reachedCells()) / static_cast<double>(reach->value.size()));
+    for (const auto& [k, v] : reach->provenance) std::printf("  %s = %s\n", k.c_str(), v.c_str());
+  }
+  return kExitOk;
+}
+
+int runArmReach(const ReachArgs& a) {
+  if (isReachFile(a.urdf)) throw InputError(a.urdf + ": give the arm's URDF, not a reachability map");
+  a.options.validate();
+  checkOutputFile(a.out);
+  const arm::Arm arm = loadArm(a);
+  const bool show = !globals().quiet && !a.json && ::isatty(2);
+  const auto start = std::chrono::steady_clock::now();
+  auto progress = [&](std::size_t done, std::size_t total) {
+    if (!show) return;
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double rate = s > 0 ? static_cast<double>(done) / s : 0.0;
+    const double eta = rate > 0 ? static_cast<double>(total - std::min(done, total)) / rate : 0.0;
+    std::fprintf(stderr, "\r%zu / %zu (%.0f /s, ETA %.0f s)   ", done, total, rate, eta);
+  };
+  arm::ReachStats stats;
+  arm::ReachMap m = arm::buildReachMap(arm, a.options, &stats, progress);
+  if (show) std::fprintf(stderr, "\n");
+  m.provenance.insert(m.provenance.begin(), {"arm.file", a.urdf});
+  m.provenance.insert(m.provenance.begin() + 1, {"arm.xxh3", map::xxh3Hex(readFile(a.urdf, std::size_t{16} << 20))});
+  writeFileAtomic(a.out, arm::serializeReachMap(m));
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (a.json) {
+    printJson(json::Object{{"file", a.out},
+                           {"samples", stats.samples},
+                           {"cells", stats.cells},
+                           {"sampled_cells", stats.sampled_cells},
+                           {"reached_cells", stats.reached_cells},
+                           {"checks", stats.checks},
+                           {"solved_checks", stats.solved},
+                           {"seconds", seconds}});
+  } else if (!globals().quiet) {
+    std::printf("wrote %s: %zu of %zu cells reached (%zu sampled; %zu of %zu IK checks solved) in %.1f s\n",
+                a.out.c_str(), stats.reached_cells, stats.cells, stats.sampled_cells, stats.solved, stats.checks,
+                seconds);
+  }
   return kExitOk;
 }
 
@@ -110,7 +196,8 @@ int runArmQuery(const QueryArgs& a) {
   if (a.pose.has_value() == a.q.has_value()) throw InputError("give exactly one of --pose (IK) and --q (FK)");
   if (a.restarts < 0 || a.restarts > 10000)
     throw InputError("--restarts = " + std::to_string(a.restarts) + ": must be in [0, 10000]");
-  const arm::Arm arm = loadArm(a);
+  std::optional<arm::ReachMap> reach;
+  const arm::Arm arm = loadArm(a, &reach);
   if (a.q) {
     const Eigen::VectorXd q = parseJoints(*a.q, "--q", arm.dofs());
     if (!arm.withinLimits(q)) warn("--q is outside the joint limits");
@@ -138,7 +225,8 @@ int runArmQuery(const QueryArgs& a) {
                            {"position_error", r.position_error},
                            {"rotation_error", r.rotation_error},
                            {"starts", r.starts},
-                           {"iterations", r.iterations}});
+                           {"iterations", r.iterations},
+                           {"reach_map", reach ? json::Value(reach->lookup(target)) : json::Value(nullptr)}});
   } else if (ok) {
     std::printf("reachable: q =");
     for (Eigen::Index i = 0; i < r.q.size(); ++i) std::printf(" %.6f", r.q[i]);
@@ -148,11 +236,14 @@ int runArmQuery(const QueryArgs& a) {
     std::printf("not reachable: the closest of %d starts is %.4f m and %.4f rad away\n", r.starts, r.position_error,
                 r.rotation_error);
   }
+  if (reach && !a.json) std::printf("reachability map: %.2f of the cell's test poses solved\n", reach->lookup(target));
   return ok ? kExitOk : 1;
 }
 
 void addChainOptions(CLI::App* c, ArmArgs& a) {
-  c->add_option("urdf", a.urdf, "Arm description (URDF), e.g. config/arms/kinova_gen3.urdf")->required();
+  c->add_option("urdf", a.urdf,
+                "Arm description (URDF, e.g. config/arms/kinova_gen3.urdf) or a reachability map (.reach) built for it")
+      ->required();
   c->add_option("--base", a.base, "Base link (default: the URDF's root)");
   c->add_option("--flange", a.flange, "Flange link (default: the end of the unbranched chain)");
   c->add_option("--mount", a.mount, "Hand frame on the flange x,y,z,qw,qx,qy,qz (default: identity)");
@@ -178,6 +269,21 @@ void addArmCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& ru
   qc->add_option("--restarts", query.restarts, "Random IK restarts after the first start")->capture_default_str();
   qc->add_option("--seed", query.rng_seed, "Seed of the random restarts")->capture_default_str();
   runners.emplace_back(qc, [] { return runArmQuery(query); });
+  static ReachArgs reach;
+  CLI::App* rc = ac->add_subcommand(
+      "reach",
+      "Build the arm's reachability map: voxels x orientation bins, the fraction of IK-solved test poses per cell");
+  addChainOptions(rc, reach);
+  rc->add_option("-o,--output", reach.out, "Reachability map file (.reach)")->required();
+  rc->add_option("--resolution", reach.options.resolution, "Voxel edge, m")->capture_default_str();
+  rc->add_option("--orientations", reach.options.orientations, "Orientation bins (super-Fibonacci)")
+      ->capture_default_str();
+  rc->add_option("--samples", reach.options.samples, "Forward-kinematics samples")->capture_default_str();
+  rc->add_option("--checks", reach.options.checks, "IK test poses per reached cell")->capture_default_str();
+  rc->add_option("--seed", reach.options.seed, "Seed of the samples")->capture_default_str();
+  rc->add_option("--threads", reach.options.threads, "Threads (0: all cores; the map does not depend on it)")
+      ->capture_default_str();
+  runners.emplace_back(rc, [] { return runArmReach(reach); });
 }
 
 }  // namespace graspmap::app

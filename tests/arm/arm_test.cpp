@@ -206,3 +206,113 @@ TEST(Arm, UrdfRefusalsNameTheFileAndTheJoint) {
 }
 
 }  // namespace
+
+// ---- The reachability map ----
+
+#include "graspmap/arm/reach.hpp"
+
+namespace {
+
+graspmap::arm::ReachMap smallGen3Map(int threads) {
+  graspmap::arm::ReachOptions o;
+  o.resolution = 0.1;
+  o.orientations = 64;
+  o.samples = 60000;
+  o.checks = 2;
+  o.threads = threads;
+  return graspmap::arm::buildReachMap(gen3(), o);
+}
+
+const graspmap::arm::ReachMap& smallMap() {
+  static const graspmap::arm::ReachMap m = smallGen3Map(2);
+  return m;
+}
+
+TEST(Reach, Gen3IsAxialAndAnArmWithAFixedTurnIsNot) {
+  EXPECT_TRUE(graspmap::arm::isAxial(gen3()));
+  Arm tilted = gen3();
+  tilted.joints[0].origin.translation().x() = 0.05;  // joint 1 off the base z axis
+  EXPECT_FALSE(graspmap::arm::isAxial(tilted));
+  Arm limited = gen3();
+  limited.joints[0].type = graspmap::arm::JointType::Revolute;
+  limited.joints[0].lower = -1.0;
+  limited.joints[0].upper = 1.0;
+  EXPECT_FALSE(graspmap::arm::isAxial(limited));
+  EXPECT_TRUE(smallMap().axial);
+  EXPECT_EQ(smallMap().dims.ny, 1);
+}
+
+TEST(Reach, OneThreadGivesTheSameBytesAsTwo) {
+  EXPECT_EQ(graspmap::arm::serializeReachMap(smallGen3Map(1)), graspmap::arm::serializeReachMap(smallMap()));
+}
+
+TEST(Reach, LookupIsInvariantUnderTurnsAboutTheBaseAxis) {
+  const auto& m = smallMap();
+  graspmap::SplitMix64 rng(21);
+  const Arm a = gen3();
+  for (int i = 0; i < 200; ++i) {
+    const Eigen::Isometry3d t = graspmap::arm::forwardKinematics(a, randomWithinLimits(a, rng));
+    const Eigen::Isometry3d turned = Eigen::Isometry3d(Eigen::AngleAxisd(2.0 * i, Eigen::Vector3d::UnitZ())) * t;
+    EXPECT_EQ(m.lookup(t), m.lookup(turned)) << i;
+  }
+}
+
+// Every pose the map calls reachable in all its cell's checks is reachable for IK from scratch at
+// the cell's centre; poses beyond the arm's reach are never called reachable; and most poses the
+// arm reaches (forward kinematics of independent random configurations) are found.
+TEST(Reach, ReachedCellsAreReachableAndMostReachablePosesAreFound) {
+  const auto& m = smallMap();
+  const Arm a = gen3();
+  std::size_t full = 0, confirmed = 0;
+  for (std::size_t c = 0; c < m.value.size(); c += 7) {
+    if (m.value[c] != 255) continue;
+    ++full;
+    const std::size_t B = m.bins.size();
+    Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
+    target.linear() = m.bins[c % B].toRotationMatrix();
+    target.translation() = m.voxelCenter(c / B);
+    if (graspmap::arm::solveIk(a, target, Eigen::VectorXd()).status == graspmap::arm::IkStatus::Converged) ++confirmed;
+  }
+  ASSERT_GT(full, 50u);
+  EXPECT_EQ(confirmed, full);
+  graspmap::SplitMix64 rng(99);
+  int found = 0, total = 2000;
+  for (int i = 0; i < total; ++i)
+    if (m.lookup(graspmap::arm::forwardKinematics(a, randomWithinLimits(a, rng))) > 0) ++found;
+  EXPECT_GT(found, total * 80 / 100) << found << " of " << total;
+  for (double r : {1.3, 1.6, 3.0}) {
+    Eigen::Isometry3d far = Eigen::Isometry3d::Identity();
+    far.translation() = Eigen::Vector3d(r, 0.0, 0.2);
+    EXPECT_EQ(m.lookup(far), 0.0);
+  }
+}
+
+TEST(Reach, FileRoundTripsAndRefusesDamage) {
+  const auto& m = smallMap();
+  const std::string bytes = graspmap::arm::serializeReachMap(m);
+  const auto back = graspmap::arm::parseReachMap(bytes, "g.reach");
+  EXPECT_TRUE(back == m);
+  EXPECT_EQ(back.value, m.value);
+  EXPECT_EQ(back.arm.dofs(), 7);
+  std::string flipped = bytes;
+  flipped[bytes.size() / 2] ^= 0x10;
+  EXPECT_THROW_MSG((void)graspmap::arm::parseReachMap(flipped, "f.reach"), InputError,
+                   "f.reach: corrupted: payload checksum mismatch");
+  EXPECT_THROW_MSG((void)graspmap::arm::parseReachMap(bytes.substr(0, bytes.size() - 10), "t.reach"), InputError,
+                   "t.reach: truncated");
+  EXPECT_THROW_MSG((void)graspmap::arm::parseReachMap(bytes.substr(0, 12), "h.reach"), InputError, "h.reach: truncated");
+  std::string magic = bytes;
+  magic[0] = 'X';
+  EXPECT_THROW_MSG((void)graspmap::arm::parseReachMap(magic, "m.reach"), InputError,
+                   "m.reach: not a graspmap reachability file (bad magic)");
+  std::string newer = bytes;
+  newer[8] = 9;
+  EXPECT_THROW_MSG((void)graspmap::arm::parseReachMap(newer, "n.reach"), InputError,
+                   "n.reach: format version 9 is newer than this tool's 1");
+  graspmap::arm::ReachOptions bad;
+  bad.resolution = 0.0;
+  EXPECT_THROW_MSG((void)graspmap::arm::buildReachMap(gen3(), bad), InputError,
+                   "reach.resolution = 0: must be in [0.005, 1] m");
+}
+
+}  // namespace
