@@ -7,20 +7,24 @@
 #include <algorithm>
 #include <chrono>
 
+#include "graspmap/arm/reach.hpp"
 #include "graspmap/fixture/fixture.hpp"
+#include "graspmap/io/urdf.hpp"
 #include "graspmap/map/map_file.hpp"
 
 namespace {
 using namespace graspmap;
 using Clock = std::chrono::steady_clock;
 
-void BM_RuntimeReplaySteps(benchmark::State& state) {
+/// `filter`: the selector drops candidates the arm cannot reach and verifies the best by IK.
+void replaySteps(benchmark::State& state, const fixture::ReachFilter* filter) {
   const map::GraspMap m = map::loadMap(std::string(GRASPMAP_SOURCE_DIR) + "/maps/cylinder_study.gmap");
   const fixture::FixtureConfig cfg{0.10, 0.03, 0.12};
   const Eigen::Quaterniond q0(0.70710678, 0.0, -0.70710678, 0.0);
   std::vector<double> sel_us, map_us;
   for (auto _ : state) {
     fixture::TargetSelector selector(m, cfg);
+    if (filter) selector.setReachFilter(*filter);
     fixture::VelocityMapper mapper(cfg);
     fixture::Target target;
     Eigen::Vector3d p(0.3, 0.0, 0.0);
@@ -47,5 +51,21 @@ void BM_RuntimeReplaySteps(benchmark::State& state) {
   state.counters["selector_median_us"] = median(sel_us);
   state.counters["selector_worst_us"] = *std::max_element(sel_us.begin(), sel_us.end());
 }
+
+void BM_RuntimeReplaySteps(benchmark::State& state) {
+  replaySteps(state, nullptr);
+}
 BENCHMARK(BM_RuntimeReplaySteps)->Unit(benchmark::kMillisecond)->Iterations(5);
+
+/// The same with the Kinova Gen3's reach filter (default reachability map settings; the object
+/// 0.6 m from the arm's base, the hand coming from the far side).
+void BM_RuntimeReplayStepsWithReachFilter(benchmark::State& state) {
+  static const arm::ReachMap reach = arm::buildReachMap(
+      io::loadArmUrdf(std::string(GRASPMAP_SOURCE_DIR) + "/config/arms/kinova_gen3.urdf"), arm::ReachOptions{});
+  fixture::ReachFilter f;
+  f.reach = &reach;
+  f.object_in_base = Eigen::Isometry3d(Eigen::Translation3d(-0.6, 0.0, 0.25));
+  replaySteps(state, &f);
+}
+BENCHMARK(BM_RuntimeReplayStepsWithReachFilter)->Unit(benchmark::kMillisecond)->Iterations(5);
 }  // namespace

@@ -71,7 +71,7 @@ graspmap_library(arm LIGHT
 # The embeddable runtime: Eigen and the map reader only (checked below).
 graspmap_library(fixture LIGHT
   SOURCES fixture/fixture.cpp
-  PUBLIC graspmap::map)
+  PUBLIC graspmap::map graspmap::arm)
 
 graspmap_library(sim LIGHT
   SOURCES sim/sim.cpp

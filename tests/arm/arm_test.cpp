@@ -316,3 +316,87 @@ TEST(Reach, FileRoundTripsAndRefusesDamage) {
 }
 
 }  // namespace
+
+// ---- The selector's reach filter ----
+
+#include "graspmap/fixture/fixture.hpp"
+#include "graspmap/map/map_file.hpp"
+
+namespace {
+
+struct FilterCase {
+  graspmap::map::GraspMap map = graspmap::map::loadMap(graspmap::test::sourceDir() + "/maps/cylinder_study.gmap");
+  graspmap::fixture::FixtureConfig config;
+  Eigen::Vector3d p_msr{0.3, 0.0, 0.05}, v_user{-0.1, 0.0, 0.0};
+  Eigen::Quaterniond q{Eigen::AngleAxisd(-std::numbers::pi / 2, Eigen::Vector3d::UnitY())};
+  Eigen::Isometry3d placed(double x, double y, double z) const {
+    return Eigen::Isometry3d(Eigen::Translation3d(x, y, z));
+  }
+};
+
+TEST(ReachFilter, OffOrPermissiveGivesThePlainSelectorsTarget) {
+  FilterCase c;
+  graspmap::fixture::TargetSelector plain(c.map, c.config), filtered(c.map, c.config);
+  const auto t0 = plain.select(c.p_msr, c.q, c.v_user, c.q);
+  ASSERT_TRUE(t0.valid);
+  graspmap::fixture::ReachFilter f;
+  f.reach = &smallMap();
+  f.object_in_base = c.placed(0.55, 0.0, 0.25);
+  f.min_fraction = 0.0;  // drops nothing
+  f.verify_ik = false;
+  filtered.setReachFilter(f);
+  const auto t1 = filtered.select(c.p_msr, c.q, c.v_user, c.q);
+  EXPECT_EQ(t1.pose, t0.pose);
+  EXPECT_EQ(t1.lambda, t0.lambda);
+  EXPECT_EQ(filtered.filterStats().dropped, 0u);
+  EXPECT_GT(filtered.filterStats().rated, 0u);
+}
+
+TEST(ReachFilter, AnObjectOutOfReachLeavesNoTarget) {
+  FilterCase c;
+  graspmap::fixture::TargetSelector s(c.map, c.config);
+  graspmap::fixture::ReachFilter f;
+  f.reach = &smallMap();
+  f.object_in_base = c.placed(3.0, 0.0, 0.2);  // 3 m away: beyond the Gen3's 1.2 m
+  s.setReachFilter(f);
+  const auto t = s.select(c.p_msr, c.q, c.v_user, c.q);
+  EXPECT_FALSE(t.valid);
+  EXPECT_EQ(s.filterStats().dropped, s.filterStats().rated);
+}
+
+// The verified target is one the arm reaches: FK of its joint values is the target hand pose, and
+// it is the best-rated candidate that IK confirms (every better one was refused by IK or the map).
+TEST(ReachFilter, TheVerifiedTargetIsReachedByItsJointValues) {
+  FilterCase c;
+  const Arm a = gen3();
+  int valid = 0;
+  // The hand comes from the object's +x side pointing along -x: from behind an object at -x of the
+  // base the arm reaches it; past an object at +x (reaching round it, pointing back) it does not.
+  for (const Eigen::Vector3d at : {Eigen::Vector3d(-0.6, 0.0, 0.25), Eigen::Vector3d(-0.5, 0.3, 0.0),
+                                   Eigen::Vector3d(-0.7, -0.2, 0.5), Eigen::Vector3d(0.55, 0.0, 0.25)}) {
+    graspmap::fixture::TargetSelector s(c.map, c.config);
+    graspmap::fixture::ReachFilter f;
+    f.reach = &smallMap();
+    f.object_in_base = c.placed(at.x(), at.y(), at.z());
+    s.setReachFilter(f);
+    const auto t = s.select(c.p_msr, c.q, c.v_user, c.q);
+    const auto& st = s.filterStats();
+    EXPECT_LE(st.verified, 4u);
+    if (!t.valid) {
+      EXPECT_EQ(st.rejected_by_ik, st.verified) << at.transpose();
+      continue;
+    }
+    ASSERT_EQ(t.arm_q.size(), 7);
+    EXPECT_TRUE(a.withinLimits(t.arm_q));
+    const Eigen::Isometry3d hand = f.object_in_base * (Eigen::Translation3d(t.position) * t.orientation);
+    const Eigen::Isometry3d fk = graspmap::arm::forwardKinematics(a, t.arm_q);
+    EXPECT_LT((fk.translation() - hand.translation()).norm(), 1e-6) << at.transpose();
+    EXPECT_LT(Eigen::AngleAxisd(fk.linear() * hand.linear().transpose()).angle(), 1e-6);
+    EXPECT_GE(smallMap().lookup(hand), f.min_fraction);
+    EXPECT_EQ(st.verified, st.rejected_by_ik + 1);
+    ++valid;
+  }
+  EXPECT_GE(valid, 3);  // the placements within reach give targets
+}
+
+}  // namespace
