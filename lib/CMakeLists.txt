@@ -34,7 +34,7 @@ endfunction()
 
 include(GNUInstallDirs)
 
-graspmap_library(base LIGHT SOURCES core/json.cpp core/files.cpp core/format.cpp PUBLIC Eigen3::Eigen)
+graspmap_library(base LIGHT SOURCES core/json.cpp core/files.cpp core/format.cpp core/number_list.cpp PUBLIC Eigen3::Eigen)
 
 graspmap_library(object
   SOURCES object/mesh.cpp object/mass_properties.cpp object/sampling.cpp object/cylinder.cpp

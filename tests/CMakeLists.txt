@@ -19,7 +19,7 @@ function(graspmap_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
 endfunction()
 
-graspmap_test(core_test core/json_test.cpp core/random_test.cpp core/format_test.cpp core/files_test.cpp)
+graspmap_test(core_test core/json_test.cpp core/random_test.cpp core/format_test.cpp core/files_test.cpp core/number_list_test.cpp)
 graspmap_test(object_test object/mesh_test.cpp object/sampling_test.cpp object/cylinder_test.cpp
                           object/object_model_test.cpp object/point_cloud_test.cpp)
 graspmap_test(hand_test hand/kinematics_test.cpp hand/workspace_test.cpp)

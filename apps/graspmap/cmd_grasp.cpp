@@ -115,29 +115,6 @@ struct IcrArgs {
   std::optional<std::string> ply;
 };
 
-Eigen::Isometry3d parsePose(const std::string& text) {
-  std::stringstream ss(text);
-  std::string part;
-  std::vector<double> v;
-  while (std::getline(ss, part, ',')) {
-    try {
-      v.push_back(std::stod(part));
-    } catch (const std::exception&) {
-      throw InputError("--pose = '" + text + "': '" + part + "' is not a number");
-    }
-  }
-  if (v.size() != 7) throw InputError("--pose = '" + text + "': expected x,y,z,qw,qx,qy,qz");
-  for (double d : v)
-    if (!std::isfinite(d)) throw InputError("--pose = '" + text + "': values must be finite");
-  Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
-  if (q.norm() < 1e-9) throw InputError("--pose = '" + text + "': the quaternion is zero");
-  q.normalize();
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = q.toRotationMatrix();
-  T.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
-  return T;
-}
-
 int runIcr(const IcrArgs& a) {
   const grasp::IcrOptions iopt{a.quality_fraction, {a.mu, a.edges}};
   iopt.validate();
@@ -190,7 +167,7 @@ int runIcr(const IcrArgs& a) {
     snaps.emplace_back(d);
   }
   if (!a.hand.empty()) {
-    const Eigen::Isometry3d T = parsePose(a.pose);
+    const Eigen::Isometry3d T = parsePose(a.pose, "--pose");
     hand::WorkspaceOptions wopt;
     wopt.resolution = a.resolution;
     for (const auto& n : names) {

@@ -27,13 +27,6 @@ struct PoseArgs {
   bool json = false;
 };
 
-Eigen::Quaterniond parseQuat(const std::string& text, const std::string& option) {
-  const std::vector<double> v = parseNumbers(text, option, 4, "expected four numbers qw,qx,qy,qz");
-  Eigen::Quaterniond q(v[0], v[1], v[2], v[3]);
-  if (std::abs(q.norm() - 1.0) > 1e-3) throw InputError(option + " = '" + text + "': not a unit quaternion (norm " + std::to_string(q.norm()) + ")");
-  return q.normalized();
-}
-
 std::string vec(const Eigen::Vector3d& v) {
   char b[96];
   std::snprintf(b, sizeof b, "(%.6f, %.6f, %.6f)", v.x(), v.y(), v.z());
@@ -99,7 +92,7 @@ int runPose(const PoseArgs& a) {
     orientation = stored->orientation.cast<double>();
   } else {
     position = parseVec3(a.position, "--position");
-    orientation = parseQuat(a.orientation, "--orientation");
+    orientation = parseUnitQuaternion(a.orientation, "--orientation");
   }
   const Eigen::Vector3d g = (position - grid.origin) / grid.sigma;
   const Eigen::Vector3d cell = g.array().floor();

@@ -1,5 +1,4 @@
 // Shared helpers of both executables (common.hpp).
-#include <cmath>
 #include <functional>
 #include <cstdio>
 #include <iostream>
@@ -14,32 +13,6 @@ namespace graspmap::app {
 GlobalOptions& globals() {
   static GlobalOptions g;
   return g;
-}
-
-std::vector<double> parseNumbers(const std::string& text, const std::string& option, std::size_t count,
-                                 const std::string& expected) {
-  std::stringstream ss(text);
-  std::string part;
-  std::vector<double> v;
-  while (std::getline(ss, part, ',')) {
-    try {
-      std::size_t used = 0;
-      const double d = std::stod(part, &used);
-      if (part.find_first_not_of(" \t", used) != std::string::npos) throw std::invalid_argument(part);
-      v.push_back(d);
-    } catch (const std::exception&) {
-      throw InputError(option + " = '" + text + "': '" + part + "' is not a number");
-    }
-  }
-  if (v.size() != count) throw InputError(option + " = '" + text + "': " + expected);
-  for (double d : v)
-    if (!std::isfinite(d)) throw InputError(option + " = '" + text + "': values must be finite");
-  return v;
-}
-
-Eigen::Vector3d parseVec3(const std::string& text, const std::string& option) {
-  const std::vector<double> v = parseNumbers(text, option, 3, "expected three comma-separated numbers x,y,z");
-  return {v[0], v[1], v[2]};
 }
 
 std::vector<std::string> splitList(const std::string& text) {

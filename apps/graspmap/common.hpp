@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "graspmap/core/json.hpp"
+#include "graspmap/core/number_list.hpp"  // parseVec3, parsePose, ... for the options
 
 namespace graspmap::app {
 
@@ -19,14 +20,6 @@ struct GlobalOptions {
   bool quiet = false;
 };
 GlobalOptions& globals();
-
-/// "a,b,..." -> exactly `count` finite numbers; otherwise InputError naming the option, with
-/// `expected` describing the form.
-std::vector<double> parseNumbers(const std::string& text, const std::string& option, std::size_t count,
-                                 const std::string& expected);
-
-/// "x,y,z" -> vector; throws InputError naming the option.
-Eigen::Vector3d parseVec3(const std::string& text, const std::string& option);
 
 json::Value toJson(const Eigen::Vector3d& v);
 
