@@ -67,7 +67,7 @@ graspmap_library(fixture LIGHT
   PUBLIC graspmap::map)
 
 graspmap_library(sim LIGHT
-  SOURCES sim/sim.cpp
+  SOURCES sim/sim.cpp sim/study.cpp
   PUBLIC graspmap::fixture)
 
 # Exact hand-object collision (FCL, private) with a signed-distance pre-filter.
