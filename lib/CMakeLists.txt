@@ -77,9 +77,10 @@ graspmap_library(collision
   PRIVATE fcl TBB::tbb)
 
 graspmap_library(generate
-  SOURCES generate/generate.cpp generate/pose_evaluator.cpp
+  SOURCES generate/generate.cpp generate/pose_evaluator.cpp generate/job.cpp
   PUBLIC graspmap::map graspmap::grasp graspmap::object graspmap::hand graspmap::collision
   PRIVATE TBB::tbb)
+target_include_directories(graspmap_generate PRIVATE ${PROJECT_BINARY_DIR}/include)  # version.hpp (job provenance)
 
 # The light map tools: map export/diff and replay scripts (the light `graspmap` commands: info,
 # diff, export, replay, study). Map reader, runtime and yaml-cpp only (checked below).

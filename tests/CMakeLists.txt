@@ -27,7 +27,7 @@ graspmap_test(grasp_test grasp/quality_test.cpp grasp/icr_test.cpp grasp/support
 graspmap_test(map_test map/nearest_test.cpp map/orientations_test.cpp map/map_file_test.cpp)
 target_link_libraries(map_test PRIVATE ${GRASPMAP_XXHASH_LIBRARY})
 graspmap_test(collision_test collision/hand_collision_test.cpp)
-graspmap_test(generate_test generate/generate_test.cpp)
+graspmap_test(generate_test generate/generate_test.cpp generate/job_test.cpp)
 # Links graspmap::fixture only: proves the runtime target builds without the heavy libraries.
 add_executable(fixture_test fixture/fixture_test.cpp)
 target_link_libraries(fixture_test PRIVATE graspmap::fixture GTest::gtest GTest::gtest_main)

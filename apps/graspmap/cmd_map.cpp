@@ -17,11 +17,11 @@
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/files.hpp"
 #include "graspmap/generate/generate.hpp"
+#include "graspmap/generate/job.hpp"
 #include "graspmap/io/generate_config.hpp"
 #include "graspmap/io/hand_yaml.hpp"
 #include "graspmap/io/object_io.hpp"
 #include "graspmap/map/map_file.hpp"
-#include "graspmap/version.hpp"
 #include "mpi_support.hpp"
 
 namespace graspmap::app {
@@ -116,149 +116,45 @@ int reportInterrupted(const std::string& out, const Interrupted& e) {
   return 128 + sig;
 }
 
-/// Before any work: the map and its checkpoint (and their temporary files) can be created, and no
-/// other run writes this output (the lock, held until the job ends). Stale temporary files of
-/// killed runs are removed. Under MPI, rank 0 owns the map and the lock, every rank its checkpoint,
-/// and all ranks stop together when one of them cannot write.
-std::unique_ptr<OutputLock> takeOutputs(const std::string& out, const std::string& checkpoint) {
-  const Mpi& mpi = Mpi::instance();
-  std::unique_ptr<OutputLock> lock;
-  std::string error;
-  try {
-    if (mpi.rank() == 0) checkOutputFile(out);
-    checkOutputFile(checkpoint);
-    if (mpi.rank() == 0) lock = std::make_unique<OutputLock>(out);
-  } catch (const InputError& e) {
-    error = e.what();
+/// MPI ranks for the library's generate job (one rank of one without MPI).
+class MpiRanks final : public generate::Ranks {
+ public:
+  [[nodiscard]] int rank() const override { return Mpi::instance().rank(); }
+  [[nodiscard]] int size() const override { return Mpi::instance().size(); }
+  [[nodiscard]] std::vector<std::string> gather(const std::string& bytes) const override {
+    return Mpi::instance().gather(bytes);
   }
-  if (!mpi.allTrue(error.empty())) {
-    if (!error.empty()) throw InputError(error);
-    throw InputError("rank " + std::to_string(mpi.rank()) +
-                     ": stopped: another rank cannot write its output (see its message)");
-  }
-  if (mpi.rank() == 0) removeStaleTemps(out);
-  removeStaleTemps(checkpoint);
-  return lock;
+  [[nodiscard]] std::size_t sum(std::size_t value) const override { return Mpi::instance().sum(value); }
+  [[nodiscard]] bool allTrue(bool ok) const override { return Mpi::instance().allTrue(ok); }
+};
+
+/// Progress on stderr: voxels done, rate and ETA (from *start: when the generation began), at most
+/// every 200 ms.
+generate::Progress progressLine(std::shared_ptr<const std::chrono::steady_clock::time_point> start) {
+  return [start, last = std::chrono::steady_clock::time_point{}](std::size_t done, std::size_t total) mutable {
+    const auto now = std::chrono::steady_clock::now();
+    if (done != total && now - last < std::chrono::milliseconds(200)) return;
+    last = now;
+    const double s = std::chrono::duration<double>(now - *start).count();
+    const double rate = s > 0 ? done / s : 0.0;
+    const double eta = rate > 0 ? (total - done) / rate : 0.0;
+    std::fprintf(stderr, "\rvoxels %zu/%zu (%.0f%%)  %.1f voxels/s  ETA %.0f s   ", done, total,
+                 total ? 100.0 * done / total : 100.0, rate, eta);
+    if (done == total) std::fprintf(stderr, "\n");
+  };
 }
 
-/// One generate job; returns its JSON summary. `skip_complete`: when the output already holds a
-/// complete map of the same inputs, nothing is generated and the summary says "skipped".
-json::Object generateJob(const GenerateArgs& a, bool show_progress, bool skip_complete) {
-  io::GenerateConfig cfg;
-  std::string config_bytes;
-  if (!a.config.empty()) {
-    config_bytes = readFile(a.config, 1 << 20);
-    io::parseGenerateConfig(config_bytes, a.config, cfg);
+json::Object summaryJson(const GenerateArgs& a, const generate::JobResult& r) {
+  if (r.status == generate::JobStatus::Skipped) {
+    return json::Object{{"map", a.out}, {"status", "skipped"}, {"reason", "complete map of the same inputs exists"}};
   }
-  auto& o = cfg.options;
-  if (a.sigma) o.sigma = *a.sigma;
-  if (a.mu) o.mu = *a.mu;
-  if (a.orientations) o.orientations = *a.orientations;
-  if (a.threads) o.threads = *a.threads;
-  if (!a.fingers.empty()) o.fingers = splitList(a.fingers);
-  if (!a.search.empty()) o.search = generate::parseSearchMode(a.search, "--search");
-  o.validate();
-  generate::RunControl rc = parseShard(a.shard);
-  const Mpi& mpi = Mpi::instance();
-  if (mpi.size() > 1) {
-    if (!a.shard.empty()) throw InputError("--shard and mpirun do not combine: MPI ranks already split the work");
-    rc.shard_index = mpi.rank();
-    rc.shard_count = mpi.size();
-  }
-  rc.checkpoint_path = mpi.size() > 1 ? a.out + ".ckpt-rank" + std::to_string(mpi.rank()) : a.out + ".ckpt";
-  if (a.checkpoint_seconds) rc.checkpoint_seconds = *a.checkpoint_seconds;
-  if (a.nearest != "edt" && a.nearest != "brute")
-    throw InputError("--nearest = '" + a.nearest + "': must be edt or brute");
-  rc.nearest_brute = a.nearest == "brute";
-  rc.validate();
-  rc.stop = &g_stop;
-  const std::unique_ptr<OutputLock> lock = takeOutputs(a.out, rc.checkpoint_path);
-  const std::string object_bytes = readFile(a.object);
-  const std::string hand_bytes = readFile(a.hand, 16 << 20);
-  const hand::HandModel hand = io::parseHandYaml(hand_bytes, a.hand);
-  std::ostringstream scale;
-  scale << a.scale;
-  const std::vector<std::pair<std::string, std::string>> extra{
-      {"object.file", std::filesystem::path(a.object).filename().string()},
-      {"object.xxh3", map::xxh3Hex(object_bytes)},
-      {"object.scale", scale.str()},
-      {"object.sample_spacing", std::to_string(cfg.sample_spacing)},  // provenance text kept as in format 2 maps
-      {"hand.file", std::filesystem::path(a.hand).filename().string()},
-      {"hand.xxh3", map::xxh3Hex(hand_bytes)},
-      {"config.file", std::filesystem::path(a.config).filename().string()},
-      {"config.xxh3", map::xxh3Hex(config_bytes)},
-      {"tool.version", GRASPMAP_VERSION_STRING},
-      {"format.version", std::to_string(map::kFormatVersion)}};
-  if (skip_complete && std::filesystem::exists(a.out)) {
-    try {
-      const map::GraspMap old = map::loadMap(a.out);
-      if (old.provenance == generate::generationProvenance(o, hand, extra, rc)) {
-        return json::Object{
-            {"map", a.out}, {"status", "skipped"}, {"reason", "complete map of the same inputs exists"}};
-      }
-    } catch (const InputError&) {
-      // damaged or foreign: regenerate
-    }
-  }
-  object::ObjectOptions oo;
-  oo.scale = a.scale;
-  oo.sampling.spacing = cfg.sample_spacing;
-  const object::ObjectModel obj = io::loadObject(a.object, oo);
-  if (mpi.rank() == 0)
-    for (const auto& w : obj.warnings) warn(w);
-  const auto t0 = std::chrono::steady_clock::now();
-  generate::Progress progress;
-  if (show_progress && mpi.rank() == 0) {
-    progress = [t0, last = std::chrono::steady_clock::time_point{}](std::size_t done, std::size_t total) mutable {
-      const auto now = std::chrono::steady_clock::now();
-      if (done != total && now - last < std::chrono::milliseconds(200)) return;
-      last = now;
-      const double s = std::chrono::duration<double>(now - t0).count();
-      const double rate = s > 0 ? done / s : 0.0;
-      const double eta = rate > 0 ? (total - done) / rate : 0.0;
-      std::fprintf(stderr, "\rvoxels %zu/%zu (%.0f%%)  %.1f voxels/s  ETA %.0f s   ", done, total,
-                   total ? 100.0 * done / total : 100.0, rate, eta);
-      if (done == total) std::fprintf(stderr, "\n");
-    };
-  }
-  generate::GenerateStats st;
-  map::GraspMap m = generate::generateMap(obj, hand, o, st, progress, extra, rc);
-  if (mpi.size() > 1) {
-    // Every rank computed its shard; rank 0 gathers them, merges and writes the one map.
-    const std::vector<std::string> parts = mpi.gather(map::serializeMap(m));
-    std::size_t evaluated = mpi.sum(st.poses_evaluated);
-    if (mpi.rank() != 0) {
-      // Rank 0 reports whether it stored the map; only then is this rank's checkpoint redundant.
-      if (mpi.sum(0) == 0) std::filesystem::remove(rc.checkpoint_path);
-      return json::Object{{"map", a.out}, {"status", "rank"}};
-    }
-    std::vector<map::GraspMap> shards;
-    std::vector<std::string> names;
-    for (std::size_t r = 0; r < parts.size(); ++r) {
-      names.push_back("rank " + std::to_string(r));
-      shards.push_back(map::parseMap(parts[r], names.back()));
-    }
-    m = generate::mergeShards(shards, names);
-    st.poses_evaluated = evaluated;
-    st.valid_voxels = m.validVoxels();
-    st.poses_valid = m.poses.size();
-    st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  }
-  // Only once the map is stored are the checkpoints redundant: a write that fails (disk full)
-  // leaves them for the rerun. Under MPI every rank waits for rank 0's answer.
-  try {
-    map::writeMap(m, a.out);
-  } catch (...) {
-    if (mpi.size() > 1) (void)mpi.sum(1);
-    throw;
-  }
-  if (mpi.size() > 1) (void)mpi.sum(0);
-  std::filesystem::remove(rc.checkpoint_path);
+  if (r.status == generate::JobStatus::Rank) return json::Object{{"map", a.out}, {"status", "rank"}};
+  const generate::GenerateStats& st = r.stats;
   const double per_s = st.seconds > 0 ? st.poses_evaluated / st.seconds : 0.0;
   return json::Object{{"map", a.out},
                       {"status", "done"},
                       {"shard", a.shard.empty() ? json::Value(nullptr) : json::Value(a.shard)},
-                      {"mpi_ranks", mpi.size()},
+                      {"mpi_ranks", r.ranks},
                       {"voxels", st.voxels},
                       {"voxels_near", st.voxels_near},
                       {"voxels_out_of_reach", st.voxels_out_of_reach},
@@ -278,6 +174,57 @@ json::Object generateJob(const GenerateArgs& a, bool show_progress, bool skip_co
                       {"search_tested", st.search_tested},
                       {"seconds", st.seconds},
                       {"poses_evaluated_per_second", per_s}};
+}
+
+/// One generate job (generate::runGenerateJob); returns its JSON summary. `skip_complete`: when the
+/// output already holds a complete map of the same inputs, nothing is generated and the summary
+/// says "skipped".
+json::Object generateJob(const GenerateArgs& a, bool show_progress, bool skip_complete) {
+  generate::GenerateJob job;
+  io::GenerateConfig cfg;
+  if (!a.config.empty()) {
+    job.config = {a.config, readFile(a.config, 1 << 20)};
+    io::parseGenerateConfig(job.config.bytes, a.config, cfg);
+  }
+  auto& o = cfg.options;
+  if (a.sigma) o.sigma = *a.sigma;
+  if (a.mu) o.mu = *a.mu;
+  if (a.orientations) o.orientations = *a.orientations;
+  if (a.threads) o.threads = *a.threads;
+  if (!a.fingers.empty()) o.fingers = splitList(a.fingers);
+  if (!a.search.empty()) o.search = generate::parseSearchMode(a.search, "--search");
+  o.validate();
+  job.options = o;
+  job.control = parseShard(a.shard);
+  const Mpi& mpi = Mpi::instance();
+  if (mpi.size() > 1 && !a.shard.empty())
+    throw InputError("--shard and mpirun do not combine: MPI ranks already split the work");
+  if (a.checkpoint_seconds) job.control.checkpoint_seconds = *a.checkpoint_seconds;
+  if (a.nearest != "edt" && a.nearest != "brute")
+    throw InputError("--nearest = '" + a.nearest + "': must be edt or brute");
+  job.control.nearest_brute = a.nearest == "brute";
+  job.control.validate();
+  job.control.stop = &g_stop;
+  job.output = a.out;
+  job.skip_complete = skip_complete;
+  job.scale = a.scale;
+  job.sample_spacing = cfg.sample_spacing;
+  job.object = {a.object, readFile(a.object)};
+  job.hand = {a.hand, readFile(a.hand, 16 << 20)};
+  const hand::HandModel hand = io::parseHandYaml(job.hand.bytes, a.hand);
+  const auto start = std::make_shared<std::chrono::steady_clock::time_point>();
+  const auto load = [&] {
+    object::ObjectOptions oo;
+    oo.scale = a.scale;
+    oo.sampling.spacing = cfg.sample_spacing;
+    object::ObjectModel obj = io::loadObject(a.object, oo);
+    if (mpi.rank() == 0)
+      for (const auto& w : obj.warnings) warn(w);
+    *start = std::chrono::steady_clock::now();  // the generation starts now
+    return obj;
+  };
+  const generate::Progress progress = show_progress && mpi.rank() == 0 ? progressLine(start) : generate::Progress{};
+  return summaryJson(a, generate::runGenerateJob(job, hand, load, progress, MpiRanks()));
 }
 
 int runGenerate(const GenerateArgs& a) {
