@@ -10,14 +10,12 @@
 #include "graspmap/core/format.hpp"
 #include "graspmap/core/files.hpp"
 #include "graspmap/grasp/icr.hpp"
-#include "graspmap/grasp/prototype.hpp"
+#include "graspmap/grasp/icr_contacts.hpp"
 #include "graspmap/grasp/quality.hpp"
-#include "graspmap/hand/workspace.hpp"
 #include "graspmap/io/contacts_csv.hpp"
 #include "graspmap/io/hand_yaml.hpp"
 #include "graspmap/io/object_io.hpp"
 #include "graspmap/io/regions_io.hpp"
-#include "graspmap/object/neighbours.hpp"
 
 namespace graspmap::app {
 
@@ -126,17 +124,13 @@ int runIcr(const IcrArgs& a) {
   if (a.regions_csv && a.ply && sameOutputPath(*a.regions_csv, *a.ply)) {
     throw InputError(*a.ply + ": given to both --regions-csv and --ply");
   }
-  object::ObjectOptions oopt;
-  oopt.scale = a.scale;
-  oopt.sampling.spacing = a.spacing;
   const auto contacts = io::readContactsCsv(a.contacts);
-  // One contact per finger; the map format and the region search are sized for at most 16.
-  if (contacts.size() > 16) {
+  if (contacts.size() > grasp::kMaxIcrContacts) {
     throw InputError(a.contacts + ": " + std::to_string(contacts.size()) + " contacts (limit 16: one per finger)");
   }
-  std::vector<std::vector<char>> allowed;
   std::vector<std::string> names;
   hand::HandModel hm;
+  grasp::IcrHand reach;
   if (!a.hand.empty()) {
     hm = io::loadHandYaml(a.hand);
     names = splitList(a.fingers.empty() ? std::string("thumb,index,middle") : a.fingers);
@@ -146,36 +140,27 @@ int runIcr(const IcrArgs& a) {
     }
     for (const auto& n : names)
       if (hm.fingerIndex(n) < 0) throw InputError("--fingers: the hand has no finger '" + n + "'");
+    reach = {&hm, names, parsePose(a.pose, "--pose"), a.resolution};
   } else {
     for (std::size_t i = 0; i < contacts.size(); ++i) names.push_back("finger" + std::to_string(i));
   }
+  object::ObjectOptions oopt;
+  oopt.scale = a.scale;
+  oopt.sampling.spacing = a.spacing;
   const object::ObjectModel m = io::loadObject(a.object, oopt);
   for (const auto& w : m.warnings) warn(w);
-  const object::NeighbourGraph graph =
-      object::buildNeighbourGraph(m.samples.points, object::defaultNeighbourRadius(m.samples.points));
-  const grasp::IcrProblem problem{&m.samples, &graph, m.center_of_mass, m.torque_scale};
-  std::vector<std::uint32_t> prototype;
+  const grasp::ContactIcr ci = grasp::computeContactIcr(m, contacts, iopt, a.hand.empty() ? nullptr : &reach);
   json::Array snaps;
-  for (const auto& c : contacts) {
-    const std::uint32_t s = object::nearestPoint(m.samples.points, c.position);
-    const double d = (m.samples.points[s] - c.position).norm();
+  for (std::size_t i = 0; i < contacts.size(); ++i) {
+    const double d = ci.snap_distances[i];
     if (d > 2.0 * a.spacing) {
-      warn("contact (" + std::to_string(c.position.x()) + ", " + std::to_string(c.position.y()) + ", " +
-           std::to_string(c.position.z()) + ") is " + std::to_string(d) + " m from the nearest surface sample");
+      const Eigen::Vector3d& p = contacts[i].position;
+      warn("contact (" + numberText(p.x()) + ", " + numberText(p.y()) + ", " + numberText(p.z()) + ") is " +
+           numberText(d) + " m from the nearest surface sample");
     }
-    prototype.push_back(s);
     snaps.emplace_back(d);
   }
-  if (!a.hand.empty()) {
-    const Eigen::Isometry3d T = parsePose(a.pose, "--pose");
-    hand::WorkspaceOptions wopt;
-    wopt.resolution = a.resolution;
-    for (const auto& n : names) {
-      const hand::FingertipWorkspace ws = hand::computeWorkspace(hm.fingers[hm.fingerIndex(n)], wopt);
-      allowed.push_back(grasp::reachableSamples(m.samples, ws, T, hm.fingertip_radius));
-    }
-  }
-  const grasp::IcrResult r = grasp::computeIcr(problem, prototype, iopt, allowed.empty() ? nullptr : &allowed);
+  const grasp::IcrResult& r = ci.icr;
   if (!r.ok) throw InputError("no contact regions: " + r.failure);
   AtomicFileSet files;  // both or neither
   if (a.regions_csv) files.add(*a.regions_csv, io::regionsCsv(m.samples, r.regions, names));
