@@ -38,7 +38,6 @@ int runQuality(const QualityArgs& a) {
   const grasp::ContactModel model{a.mu, a.edges};
   model.validate();
   const grasp::QualityMethod method = grasp::parseQualityMethod(a.method);
-  if (a.metric != "l1" && a.metric != "linf") throw InputError("--metric = '" + a.metric + "': must be l1 or linf");
   Eigen::Vector3d center;
   double L = 0.0;
   if (!a.object.empty()) {
@@ -201,14 +200,15 @@ void addGraspCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& 
   qc->add_option("--contacts", q.contacts, "CSV: header, then x,y,z,nx,ny,nz per contact (outward normals)")
       ->required();
   qc->add_option("--object", q.object, "Object file: centre of mass and torque scale from its model");
-  qc->add_option("--scale", q.scale, "Scale of the object file's coordinates");
+  addScale(qc, q.scale);
   qc->add_option("--center", q.center, "Centre x,y,z (instead of --object)");
   qc->add_option("--torque-scale", q.torque_scale, "Torque scale L in metres (instead of --object)");
   qc->add_option("--mu", q.mu, "Coulomb friction coefficient");
   qc->add_option("--edges", q.edges, "Friction cone edges");
   qc->add_option("--method", q.method, "fast (expanding polytope) or hull (qhull reference)");
-  qc->add_option("--metric", q.metric, "l1 (default) or linf (also report epsilon_Linf)");
-  qc->add_flag("--json", q.json, "Machine-readable output");
+  qc->add_option("--metric", q.metric, "l1 (default) or linf (also report epsilon_Linf)")
+      ->check(oneOf("--metric", {"l1", "linf"}));
+  addJsonFlag(qc, q.json);
   runners.emplace_back(qc, [] { return runQuality(q); });
 
   static IcrArgs ic;
@@ -217,7 +217,7 @@ void addGraspCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& 
   icr->add_option("--object", ic.object, "Object mesh or cloud")->required();
   icr->add_option("--contacts", ic.contacts, "Prototype contacts CSV (snapped to the nearest surface samples)")
       ->required();
-  icr->add_option("--scale", ic.scale, "Scale of the object file's coordinates");
+  addScale(icr, ic.scale);
   icr->add_option("--spacing", ic.spacing, "Surface sample spacing (m)");
   icr->add_option("--quality-fraction", ic.quality_fraction, "q: guaranteed fraction of the prototype's epsilon");
   icr->add_option("--mu", ic.mu, "Coulomb friction coefficient");
@@ -229,7 +229,7 @@ void addGraspCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& 
   icr->add_option("--resolution", ic.resolution, "Fingertip workspace resolution (m)");
   icr->add_option("--regions-csv", ic.regions_csv, "Write finger,x,y,z,nx,ny,nz for every region sample");
   icr->add_option("--ply", ic.ply, "Write the samples coloured by region (PLY)");
-  icr->add_flag("--json", ic.json, "Machine-readable output");
+  addJsonFlag(icr, ic.json);
   runners.emplace_back(icr, [] { return runIcr(ic); });
 }
 

@@ -110,15 +110,15 @@ void addHandCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& r
   CLI::App* ic = hc->add_subcommand("info", "Fingers, joints, limits and workspace volume per finger");
   ic->add_option("file", info.file, "Hand description (YAML)")->required();
   ic->add_option("--resolution", info.resolution, "Workspace voxel edge (m)");
-  ic->add_flag("--json", info.json, "Machine-readable output");
+  addJsonFlag(ic, info.json);
   runners.emplace_back(ic, [] { return runInfo(info); });
 
   static HandArgs ws;
   CLI::App* wc = hc->add_subcommand("workspace", "Write each finger's fingertip workspace as an OctoMap .bt file");
   wc->add_option("file", ws.file, "Hand description (YAML)")->required();
-  wc->add_option("-o,--output", ws.out_dir, "Output directory")->required();
+  addOutput(wc, ws.out_dir, "Output directory")->required();
   wc->add_option("--resolution", ws.resolution, "Workspace voxel edge (m)");
-  wc->add_flag("--json", ws.json, "Machine-readable output");
+  addJsonFlag(wc, ws.json);
   runners.emplace_back(wc, [] { return runWorkspace(ws); });
 }
 

@@ -200,8 +200,6 @@ json::Object generateJob(const GenerateArgs& a, bool show_progress, bool skip_co
   if (mpi.size() > 1 && !a.shard.empty())
     throw InputError("--shard and mpirun do not combine: MPI ranks already split the work");
   if (a.checkpoint_seconds) job.control.checkpoint_seconds = *a.checkpoint_seconds;
-  if (a.nearest != "edt" && a.nearest != "brute")
-    throw InputError("--nearest = '" + a.nearest + "': must be edt or brute");
   job.control.nearest_brute = a.nearest == "brute";
   job.control.validate();
   job.control.stop = &g_stop;
@@ -457,7 +455,7 @@ void addMapCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& ru
   gc->add_option("--object", g.object, "Object mesh or point cloud")->required();
   gc->add_option("--hand", g.hand, "Hand description (YAML)")->required();
   gc->add_option("--config", g.config, "Generation defaults (YAML, e.g. config/generate.yaml)");
-  gc->add_option("--scale", g.scale, "Scale of the object file's coordinates");
+  addScale(gc, g.scale);
   gc->add_option("--sigma", g.sigma, "Voxel edge (m)");
   gc->add_option("--orientations", g.orientations, "Hand orientations per voxel");
   gc->add_option("--mu", g.mu, "Coulomb friction coefficient");
@@ -470,9 +468,10 @@ void addMapCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& ru
   gc->add_option(
       "--search", g.search,
       "Prototype search: fast (default) or exhaustive (every combination of takeable candidates: the oracle, slow)");
-  gc->add_option("--nearest", g.nearest, "Nearest-valid-voxel table: edt (exact, linear time; default) or brute");
-  gc->add_option("-o,--output", g.out, "Output map file (.gmap)")->required();
-  gc->add_flag("--json", g.json, "Machine-readable summary");
+  gc->add_option("--nearest", g.nearest, "Nearest-valid-voxel table: edt (exact, linear time; default) or brute")
+      ->check(oneOf("--nearest", {"edt", "brute"}));
+  addOutput(gc, g.out, "Output map file (.gmap)")->required();
+  addJsonFlag(gc, g.json, "Machine-readable summary");
   runners.emplace_back(gc, [] { return runGenerate(g); });
 
 
@@ -484,15 +483,15 @@ void addMapCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& ru
   bc->add_option("--config", ba.config, "Generation defaults (YAML)");
   bc->add_option("--shard", ba.shard,
                  "Only manifest entries e with e % N == I (Slurm arrays, indexed jobs, GNU parallel)");
-  bc->add_option("-o,--output", ba.out_dir, "Output directory")->required();
-  bc->add_flag("--json", ba.json, "Print the summary as JSON");
+  addOutput(bc, ba.out_dir, "Output directory")->required();
+  addJsonFlag(bc, ba.json, "Print the summary as JSON");
   runners.emplace_back(bc, [] { return runBatch(ba); });
 
   static MergeArgs mg;
   CLI::App* mc =
       app.add_subcommand("merge", "Merge the shards of one generate run into its map (byte-identical to a single run)");
   mc->add_option("shards", mg.shards, "Shard files (any order)")->required();
-  mc->add_option("-o,--output", mg.out, "Output map file")->required();
+  addOutput(mc, mg.out, "Output map file")->required();
   runners.emplace_back(mc, [] { return runMerge(mg); });
 
 

@@ -122,8 +122,6 @@ struct ExportArgs {
 /// All or nothing: every output is checked before the map is loaded, written to its temporary file,
 /// and only when all are complete renamed into place (AtomicFileSet).
 int runExport(const ExportArgs& a) {
-  if (a.color != "ricr" && a.color != "epsilon")
-    throw InputError("--color = '" + a.color + "': must be ricr or epsilon");
   std::vector<std::pair<std::string, std::string>> outputs;  // option, path
   if (a.ply) outputs.emplace_back("--ply", *a.ply);
   if (a.poses_csv) outputs.emplace_back("--poses-csv", *a.poses_csv);
@@ -187,7 +185,7 @@ void addMapInfoCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>
   static InfoArgs i;
   CLI::App* ic = app.add_subcommand("info", "Statistics and provenance of a map file");
   ic->add_option("file", i.file, "Map file (.gmap)")->required();
-  ic->add_flag("--json", i.json, "Machine-readable output");
+  addJsonFlag(ic, i.json);
   runners.emplace_back(ic, [] { return runInfo(i); });
 
   static ExportArgs e;
@@ -195,7 +193,7 @@ void addMapInfoCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>
       app.add_subcommand("export", "Export a map: valid voxels as PLY (paper Fig. 1), poses and voxels as CSV");
   ec->add_option("file", e.file, "Map file (.gmap)")->required();
   ec->add_option("--ply", e.ply, "Valid voxel centres coloured by region size or quality");
-  ec->add_option("--color", e.color, "ricr (default) or epsilon");
+  ec->add_option("--color", e.color, "ricr (default) or epsilon")->check(oneOf("--color", {"ricr", "epsilon"}));
   ec->add_option("--poses-csv", e.poses_csv, "One line per pose");
   ec->add_option("--voxels-csv", e.voxels_csv, "One line per voxel with its nearest valid voxel");
   ec->add_option("--hdf5", e.hdf5, "The whole map as HDF5 (layout: docs/hdf5.md; grasps/transforms N x 4 x 4, ...)");
@@ -209,7 +207,7 @@ void addMapInfoCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>
   dc->add_option("--tolerance-value", d.tol_value,
                  "Allowed difference of every other float (positions, q_goal, areas, ...)");
   dc->add_flag("--ignore-provenance", d.ignore_provenance, "Do not compare provenance (tool.version never is)");
-  dc->add_flag("--json", d.json, "Machine-readable output");
+  addJsonFlag(dc, d.json);
   runners.emplace_back(dc, [] { return runDiff(d); });
 }
 

@@ -114,14 +114,10 @@ int runPrimitive(const PrimitiveArgs& a) {
   } else if (a.shape == "cylinder") {
     if (!(a.radius > 0.0)) throw InputError("--radius = " + numberText(a.radius) + ": must be > 0");
     if (!(a.height > 0.0)) throw InputError("--height = " + numberText(a.height) + ": must be > 0");
-    if (a.segments < 3 || a.segments > 4096) throw InputError("--segments = " + std::to_string(a.segments) + ": must be in [3, 4096]");
     mesh = object::makeCylinder(a.radius, a.height, a.segments);
-  } else if (a.shape == "sphere") {
+  } else {  // sphere (the shape option admits these three)
     if (!(a.radius > 0.0)) throw InputError("--radius = " + numberText(a.radius) + ": must be > 0");
-    if (a.subdivisions < 0 || a.subdivisions > 7) throw InputError("--subdivisions = " + std::to_string(a.subdivisions) + ": must be in [0, 7]");
     mesh = object::makeSphere(a.radius, a.subdivisions);
-  } else {
-    throw InputError("shape '" + a.shape + "': must be box, cylinder or sphere");
   }
   io::writeMesh(mesh, a.out);
   if (!globals().quiet)
@@ -138,22 +134,22 @@ void addObjectCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>&
   static InfoArgs info;
   CLI::App* ic = obj->add_subcommand("info", "Object model: volume, centre of mass, bounding box, samples, cylinder");
   ic->add_option("file", info.file, "Mesh (obj, stl, ply, off) or point cloud (pcd, ply)")->required();
-  ic->add_option("--scale", info.scale, "Scale applied to the file's coordinates (0.001 for millimetres)");
+  addScale(ic, info.scale, "Scale applied to the file's coordinates (0.001 for millimetres)");
   ic->add_option("--gravity", info.gravity, "Gravity direction x,y,z in the object frame");
   ic->add_option("--spacing", info.spacing, "Surface sample spacing in metres");
   ic->add_flag("--no-self-intersection", info.no_self_intersection, "Skip the self-intersection check");
-  ic->add_flag("--json", info.json, "Machine-readable output");
+  addJsonFlag(ic, info.json);
   runners.emplace_back(ic, [] { return runInfo(info); });
 
   static PrimitiveArgs prim;
   CLI::App* pc = obj->add_subcommand("primitive", "Write a closed primitive mesh (centred at the origin, z up)");
-  pc->add_option("shape", prim.shape, "box, cylinder or sphere")->required();
-  pc->add_option("-o,--output", prim.out, "Output mesh (obj, ply or stl)")->required();
+  pc->add_option("shape", prim.shape, "box, cylinder or sphere")->required()->check(oneOf("shape", {"box", "cylinder", "sphere"}));
+  addOutput(pc, prim.out, "Output mesh (obj, ply or stl)")->required();
   pc->add_option("--radius", prim.radius, "Cylinder or sphere radius (m)");
   pc->add_option("--height", prim.height, "Cylinder height (m)");
   pc->add_option("--size", prim.size, "Box size x,y,z (m)");
-  pc->add_option("--segments", prim.segments, "Cylinder segments around the axis");
-  pc->add_option("--subdivisions", prim.subdivisions, "Icosphere subdivisions");
+  pc->add_option("--segments", prim.segments, "Cylinder segments around the axis")->check(inRange("--segments", 3, 4096));
+  pc->add_option("--subdivisions", prim.subdivisions, "Icosphere subdivisions")->check(inRange("--subdivisions", 0, 7));
   runners.emplace_back(pc, [] { return runPrimitive(prim); });
 }
 

@@ -242,7 +242,7 @@ void addPoseCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& r
   pc->add_option("--object", p.object, "Object mesh or point cloud")->required();
   pc->add_option("--hand", p.hand, "Hand description (YAML)")->required();
   pc->add_option("--config", p.config, "Generation configuration (YAML) the map was made with");
-  pc->add_option("--scale", p.scale, "Scale of the object file's coordinates");
+  addScale(pc, p.scale);
   pc->add_option("--sigma", p.sigma, "Voxel edge (m), as given to generate");
   pc->add_option("--orientations", p.orientations, "Hand orientations per voxel, as given to generate");
   pc->add_option("--mu", p.mu, "Coulomb friction coefficient, as given to generate");
@@ -254,7 +254,7 @@ void addPoseCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& r
   pc->add_option("--voxel", p.voxel, "With --map: voxel i,j,k");
   pc->add_option("--index", p.index, "With --map --voxel: pose index within the voxel (default 0)");
   pc->add_option("--pose", p.pose, "With --map: global pose index");
-  pc->add_flag("--json", p.json, "Machine-readable output");
+  addJsonFlag(pc, p.json);
   runners.emplace_back(pc, [] { return runPose(p); });
 }
 

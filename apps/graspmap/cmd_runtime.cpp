@@ -93,11 +93,7 @@ struct StudyArgs {
 };
 
 int runStudy(const StudyArgs& a) {
-  const sim::StudyOptions& o = a.options;
-  if (o.participants < 1 || o.participants > 1000)
-    throw InputError("--participants = " + std::to_string(o.participants) + ": must be in [1, 1000]");
-  if (o.repetitions < 1 || o.repetitions > 100)
-    throw InputError("--repetitions = " + std::to_string(o.repetitions) + ": must be in [1, 100]");
+  a.options.validate();  // --participants and --repetitions are checked by their options already
   const std::string csv_path = (std::filesystem::path(a.out.value_or("")) / "study.csv").string(),
                     json_path = (std::filesystem::path(a.out.value_or("")) / "study.json").string();
   if (a.out) {
@@ -128,18 +124,20 @@ void addRuntimeCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>
       app.add_subcommand("replay", "Replay a scripted approach through the virtual fixture and the hand simulation");
   rc->add_option("--map", r.map, "Map file")->required();
   rc->add_option("--script", r.script, "Replay script (YAML, docs/runtime.md)")->required();
-  rc->add_option("-o,--output", r.out, "Output directory (trajectory.csv, metrics.json, trajectory.svg)")->required();
-  rc->add_flag("--json", r.json, "Print the metrics as JSON");
+  addOutput(rc, r.out, "Output directory (trajectory.csv, metrics.json, trajectory.svg)")->required();
+  addJsonFlag(rc, r.json, "Print the metrics as JSON");
   runners.emplace_back(rc, [] { return runReplay(r); });
 
   static StudyArgs s;
   CLI::App* sc = app.add_subcommand("study", "Simulated user study in the layout of the paper's Table I");
   sc->add_option("--map", s.map, "Map of the study object")->required();
-  sc->add_option("--participants", s.options.participants, "Simulated participants (paper: 18)");
-  sc->add_option("--repetitions", s.options.repetitions, "Trials per placement and condition (paper: 4)");
+  sc->add_option("--participants", s.options.participants, "Simulated participants (paper: 18)")
+      ->check(inRange("--participants", 1, 1000));
+  sc->add_option("--repetitions", s.options.repetitions, "Trials per placement and condition (paper: 4)")
+      ->check(inRange("--repetitions", 1, 100));
   sc->add_option("--seed", s.options.seed, "Seed of the simulated participants");
-  sc->add_option("-o,--output", s.out, "Directory for study.csv and study.json");
-  sc->add_flag("--json", s.json, "Print the table as JSON too");
+  addOutput(sc, s.out, "Directory for study.csv and study.json");
+  addJsonFlag(sc, s.json, "Print the table as JSON too");
   runners.emplace_back(sc, [] { return runStudy(s); });
 }
 

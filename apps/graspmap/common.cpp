@@ -1,4 +1,6 @@
 // Shared helpers of both executables (common.hpp).
+#include <cerrno>
+#include <cstdlib>
 #include <functional>
 #include <cstdio>
 #include <iostream>
@@ -21,6 +23,46 @@ std::vector<std::string> splitList(const std::string& text) {
   std::string part;
   while (std::getline(ss, part, ',')) out.push_back(part);
   return out;
+}
+
+CLI::Option* addJsonFlag(CLI::App* command, bool& flag, const std::string& description) {
+  return command->add_flag("--json", flag, description);
+}
+
+CLI::Option* addScale(CLI::App* command, double& scale, const std::string& description) {
+  return command->add_option("--scale", scale, description);
+}
+
+CLI::Validator inRange(const std::string& name, long long lo, long long hi) {
+  const std::string rule = "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  return CLI::Validator(
+      [name, lo, hi, rule](std::string& text) -> std::string {
+        // The integer CLI11 will read (strtoll with base 0, the whole text); other text is refused
+        // by CLI11's conversion.
+        errno = 0;
+        char* end = nullptr;
+        const long long v = std::strtoll(text.c_str(), &end, 0);
+        if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE) return {};
+        if (v < lo || v > hi) throw InputError(name + " = " + text + ": " + rule);
+        return {};
+      },
+      "INT in [" + std::to_string(lo) + " - " + std::to_string(hi) + "]");
+}
+
+CLI::Validator oneOf(const std::string& name, const std::vector<std::string>& choices) {
+  std::string rule = "must be ";
+  for (std::size_t i = 0; i < choices.size(); ++i) {
+    rule += (i == 0 ? "" : i + 1 == choices.size() ? " or " : ", ") + choices[i];
+  }
+  std::string description;
+  for (const auto& c : choices) description += (description.empty() ? "" : ",") + c;
+  return CLI::Validator(
+      [name, choices, rule](std::string& text) -> std::string {
+        for (const auto& c : choices)
+          if (text == c) return {};
+        throw InputError(name + " = '" + text + "': " + rule);
+      },
+      "{" + description + "}");
 }
 
 json::Value toJson(const Eigen::Vector3d& v) { return json::Array{v.x(), v.y(), v.z()}; }
@@ -46,12 +88,12 @@ int runCommandLine(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& run
   };
   fall(&app);
   try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : kExitError;
-  }
-  try {
+    try {
+      app.parse(argc, argv);  // the inRange/oneOf checks throw InputError from here
+    } catch (const CLI::ParseError& e) {
+      const int code = app.exit(e);
+      return code == 0 ? 0 : kExitError;
+    }
     for (auto& [cmd, run] : runners) {
       if (cmd->parsed()) return run();
     }

@@ -26,6 +26,29 @@ json::Value toJson(const Eigen::Vector3d& v);
 /// "a,b,c" -> {"a", "b", "c"}.
 std::vector<std::string> splitList(const std::string& text);
 
+// ---- Option registration shared by the subcommands -------------------------------------------------
+
+/// --json: the command's output as one JSON document on stdout.
+CLI::Option* addJsonFlag(CLI::App* command, bool& flag, const std::string& description = "Machine-readable output");
+
+/// -o,--output: the command's output file or directory.
+template <class T>
+CLI::Option* addOutput(CLI::App* command, T& path, const std::string& description) {
+  return command->add_option("-o,--output", path, description);
+}
+
+/// --scale: of the object file's coordinates (checked by the object loader: object.scale).
+CLI::Option* addScale(CLI::App* command, double& scale,
+                      const std::string& description = "Scale of the object file's coordinates");
+
+/// CLI11 checks whose refusal is an InputError, like every other input error of the tools: one line
+/// "error: NAME = VALUE: RULE" on stderr, exit 2 (runCommandLine). A value CLI11 cannot convert
+/// passes the check and is refused by CLI11's own conversion.
+/// An integer option in [lo, hi] ("--participants = 0: must be in [1, 1000]").
+CLI::Validator inRange(const std::string& name, long long lo, long long hi);
+/// One of the given words ("--nearest = 'x': must be edt or brute").
+CLI::Validator oneOf(const std::string& name, const std::vector<std::string>& choices);
+
 /// Warnings go to stderr as "warning: ..." unless --quiet.
 void warn(const std::string& message);
 

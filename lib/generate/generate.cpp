@@ -67,7 +67,9 @@ void RunControl::validate() const {
     throw InputError("shard " + std::to_string(shard_index) + "/" + std::to_string(shard_count) +
                      ": need 0 <= I < N, N >= 1");
   }
-  if (!(checkpoint_seconds >= 0.0)) throw InputError("checkpoint interval must be >= 0 s");
+  if (!(checkpoint_seconds >= 0.0)) {
+    throw InputError("run.checkpoint_seconds = " + numberText(checkpoint_seconds) + ": checkpoint interval must be >= 0 s");
+  }
 }
 
 map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel& hand, const GenerateOptions& opt,

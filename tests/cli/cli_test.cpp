@@ -973,3 +973,28 @@ TEST(Cli, InfoShowsTheObjectRecord) {
   EXPECT_TRUE(has(t.out, "torque scale 0.0721 m")) << t.out;
   EXPECT_TRUE(has(t.out, std::to_string(map.object.sample_points.size()) + " samples")) << t.out;
 }
+
+// Range and choice options are refused while parsing (CLI11 checks), as every input error: one
+// line naming the option, the value as given and the rule, exit 2, nothing written.
+TEST(Cli, RangeAndChoiceOptionsAreRefusedWithOneLineNamingOptionValueAndRule) {
+  TempDir dir;
+  const std::string golden = sourceDir() + "/maps/box_60mm_coarse.gmap";
+  struct Case {
+    std::string args, message;
+  };
+  const Case cases[] = {
+      {"study --map " + golden + " --participants 1001", "error: --participants = 1001: must be in [1, 1000]"},
+      {"study --map " + golden + " --repetitions 0x65", "error: --repetitions = 0x65: must be in [1, 100]"},
+      {"object primitive box --segments 2 -o " + dir.file("b.obj"), "error: --segments = 2: must be in [3, 4096]"},
+      {"object primitive sphere --subdivisions 8 -o " + dir.file("s.obj"), "error: --subdivisions = 8: must be in [0, 7]"},
+      {"object primitive cone -o " + dir.file("c.obj"), "error: shape = 'cone': must be box, cylinder or sphere"},
+      {"export " + golden + " --color red --ply " + dir.file("x.ply"), "error: --color = 'red': must be ricr or epsilon"},
+      {"grasp quality --contacts " + dir.file("none.csv") + " --metric l2", "error: --metric = 'l2': must be l1 or linf"},
+  };
+  for (const auto& c : cases) {
+    const auto r = runTool(c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.args;
+    EXPECT_EQ(r.err, c.message + "\n") << c.args;
+  }
+  EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
+}
