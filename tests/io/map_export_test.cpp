@@ -2,10 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "map_fixtures.hpp"
 
@@ -197,4 +200,107 @@ TEST(MapDiff, DetailsAreCappedAndNanIsNull) {
   EXPECT_EQ(r.differences, a.poses.size());
   EXPECT_EQ(r.details.size(), 20u);
   EXPECT_NE(graspmap::json::Value(r.details).dump(-1).find("\"b\":null"), std::string::npos);
+}
+
+// ---- Exports (posesCsv, voxelsCsv, mapPly) -------------------------------------------------------
+
+namespace {
+
+std::vector<std::vector<std::string>> csvRows(const std::string& text) {
+  std::vector<std::vector<std::string>> rows;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    const std::size_t end = text.find('\n', start);
+    const std::string line = text.substr(start, end - start);
+    std::vector<std::string> cells;
+    std::size_t a = 0;
+    while (true) {
+      const std::size_t comma = line.find(',', a);
+      cells.push_back(line.substr(a, comma == std::string::npos ? std::string::npos : comma - a));
+      if (comma == std::string::npos) break;
+      a = comma + 1;
+    }
+    rows.push_back(cells);
+    start = end == std::string::npos ? text.size() : end + 1;
+  }
+  return rows;
+}
+
+template <typename T>
+T at(const std::string& bytes, std::size_t pos) {
+  T v;
+  std::memcpy(&v, bytes.data() + pos, sizeof v);
+  return v;
+}
+
+}  // namespace
+
+TEST(MapExport, PosesCsvHasOneRowPerPoseWithEveryColumnOfItsHeader) {
+  const GraspMap m = makeTestMap(3);
+  const auto rows = csvRows(graspmap::io::posesCsv(m));
+  ASSERT_EQ(rows.size(), m.poses.size() + 1);
+  const auto& header = rows[0];
+  EXPECT_EQ(header[0], "i");
+  EXPECT_EQ(header[10], "epsilon");
+  EXPECT_EQ(header[11], "ricr_thumb");
+  // 11 + ricr, area per finger + 9 joints + 7 contact columns per finger + pose and TCP.
+  EXPECT_EQ(header.size(), 11u + 3 + 3 + 9 + 3 * 7 + 4);
+  for (std::size_t p = 0; p < m.poses.size(); ++p) {
+    const auto& row = rows[p + 1];
+    ASSERT_EQ(row.size(), header.size()) << "pose " << p;
+    EXPECT_EQ(std::stoul(row[header.size() - 4]), p);  // the pose column
+    EXPECT_FLOAT_EQ(std::stof(row[10]), m.poses[p].epsilon);
+    EXPECT_FLOAT_EQ(std::stof(row[3]), m.poses[p].position.x());
+    EXPECT_EQ(std::stoul(row[11]), m.poses[p].ricr_samples[0]);
+  }
+  // The voxel of a pose: its ijk and its position (the voxel centre in the test map).
+  const auto ijk = m.dims.ijk(m.dims.index(std::stoi(rows[1][0]), std::stoi(rows[1][1]), std::stoi(rows[1][2])));
+  EXPECT_NEAR(m.voxelCenter(m.dims.index(ijk[0], ijk[1], ijk[2])).x(), std::stod(rows[1][3]), 1e-7);
+}
+
+TEST(MapExport, VoxelsCsvGivesEveryVoxelItsNearestValidVoxelAndTheDistanceBetweenCentres) {
+  const GraspMap m = makeTestMap(4);
+  const auto rows = csvRows(graspmap::io::voxelsCsv(m));
+  ASSERT_EQ(rows.size(), m.dims.size() + 1);
+  EXPECT_EQ(rows[0], (std::vector<std::string>{"i", "j", "k", "valid", "ni", "nj", "nk", "distance"}));
+  for (std::size_t v = 0; v < m.dims.size(); ++v) {
+    const auto& r = rows[v + 1];
+    const std::size_t self = m.dims.index(std::stoi(r[0]), std::stoi(r[1]), std::stoi(r[2]));
+    EXPECT_EQ(self, v);
+    EXPECT_EQ(r[3], m.voxel_count[v] > 0 ? "1" : "0");
+    const std::size_t nearest = m.dims.index(std::stoi(r[4]), std::stoi(r[5]), std::stoi(r[6]));
+    EXPECT_GT(m.voxel_count[nearest], 0u);
+    EXPECT_NEAR(std::stod(r[7]), (m.voxelCenter(v) - m.voxelCenter(nearest)).norm(), 1e-7);
+    if (m.voxel_count[v] > 0) EXPECT_EQ(std::stod(r[7]), 0.0);
+  }
+}
+
+TEST(MapExport, PlyHoldsTheValidVoxelCentresWithTheirBestPosesValues) {
+  const GraspMap m = makeTestMap(5);
+  for (const auto color : {graspmap::io::ExportColor::Ricr, graspmap::io::ExportColor::Epsilon}) {
+    const std::string ply = graspmap::io::mapPly(m, color);
+    const std::string end = "end_header\n";
+    const std::size_t body = ply.find(end) + end.size();
+    ASSERT_NE(body, std::string::npos + end.size());
+    EXPECT_NE(ply.find("element vertex " + std::to_string(m.validVoxels()) + "\n"), std::string::npos);
+    constexpr std::size_t kVertex = 3 * 4 + 3 + 3 * 4;  // xyz, rgb, quality, scalar_ricr, scalar_epsilon
+    ASSERT_EQ(ply.size() - body, m.validVoxels() * kVertex);
+    std::size_t i = 0;
+    for (std::size_t v = 0; v < m.dims.size(); ++v) {
+      if (m.voxel_count[v] == 0) continue;
+      const std::size_t at0 = body + i++ * kVertex;
+      EXPECT_FLOAT_EQ(at<float>(ply, at0), static_cast<float>(m.voxelCenter(v).x()));
+      double best_ricr = 0, best_eps = 0;
+      for (std::uint32_t p = m.voxel_first[v]; p < m.voxel_first[v] + m.voxel_count[v]; ++p) {
+        double s = 0;
+        for (auto x : m.poses[p].ricr_samples) s += x;
+        best_ricr = std::max(best_ricr, s);
+        best_eps = std::max(best_eps, static_cast<double>(m.poses[p].epsilon));
+      }
+      const float quality = at<float>(ply, at0 + 15), ricr = at<float>(ply, at0 + 19), eps = at<float>(ply, at0 + 23);
+      EXPECT_FLOAT_EQ(ricr, static_cast<float>(best_ricr));
+      EXPECT_FLOAT_EQ(eps, static_cast<float>(best_eps));
+      EXPECT_EQ(quality, color == graspmap::io::ExportColor::Ricr ? ricr : eps);
+    }
+  }
 }
