@@ -17,7 +17,7 @@ void parseGenerateConfig(const std::string& text, const std::string& source, Gen
   } catch (const YAML::Exception& e) {
     throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
   }
-  if (!root) return;  // empty file: defaults
+  if (!root || root.IsNull()) return;  // empty, or comments only: the defaults
   if (!root.IsMap()) throw InputError(source + ": the configuration must be a YAML mapping");
   const std::set<std::string> keys{"sigma", "orientations", "mu", "edges", "quality_fraction", "fingers",
                                    "sample_spacing", "workspace_resolution", "sdf_resolution", "prototype_tries",
