@@ -83,7 +83,7 @@ std::string joined(const std::vector<std::string>& v) {
 }
 }  // namespace
 
-TEST(Cli, ObjectInfoJsonOnBundledMug) {
+TEST(Cli, ObjectInfoJsonHasTheModelsMeasures) {
   const auto r = runTool("object info " + sourceDir() + "/meshes/025_mug.ply --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* key :
@@ -131,7 +131,7 @@ TEST(Cli, ObjectErrorsExitNonZeroWithOneLine) {
   EXPECT_FALSE(std::filesystem::exists(dir.file("b.xyz")));
 }
 
-TEST(Cli, PrimitiveRoundTrip) {
+TEST(Cli, PrimitiveMeshReadsBackWatertightWithItsSize) {
   TempDir dir;
   const auto w = runTool("object primitive cylinder --radius 0.04 --height 0.12 -o " + dir.file("c.ply"));
   ASSERT_EQ(w.exit_code, 0) << w.err;
@@ -142,7 +142,7 @@ TEST(Cli, PrimitiveRoundTrip) {
   EXPECT_NEAR(graspmap::test::jsonNumber(r.out, "h_top"), 0.06, 1e-7);
 }
 
-TEST(Cli, HandInfoAndWorkspace) {
+TEST(Cli, HandInfoListsFingersAndWorkspaceWritesOneOctreePerFinger) {
   const std::string hand = sourceDir() + "/config/hands/dlr_hit_ii.yaml";
   const auto info = runTool("hand info " + hand + " --json");
   ASSERT_EQ(info.exit_code, 0) << info.err;
@@ -161,7 +161,7 @@ TEST(Cli, HandInfoAndWorkspace) {
   }
 }
 
-TEST(Cli, HandErrors) {
+TEST(Cli, HandErrorsNameTheFileOrFieldAndWriteNothing) {
   TempDir dir;
   const auto missing = runTool("hand info " + dir.file("none.yaml"));
   EXPECT_EQ(missing.exit_code, 2);
@@ -178,7 +178,7 @@ TEST(Cli, HandErrors) {
   EXPECT_NE(usage.exit_code, 0);
 }
 
-TEST(Cli, GraspQualityClosedFormAndErrors) {
+TEST(Cli, GraspQualityMatchesTheClosedFormAndRefusesBadInput) {
   TempDir dir;
   const std::string six =
       dir.write("six.csv",
@@ -227,7 +227,7 @@ TEST(Cli, GraspQualityClosedFormAndErrors) {
   }
 }
 
-TEST(Cli, GraspIcrOutputsAndErrors) {
+TEST(Cli, GraspIcrWritesRegionsMatchingItsCountsAndRefusesBadInput) {
   TempDir dir;
   const std::string tri = dir.write(
       "tri.csv", "x,y,z,nx,ny,nz\n0.04,0,0,1,0,0\n-0.02,0.0346,0,-0.5,0.866,0\n-0.02,-0.0346,0,-0.5,-0.866,0\n");
@@ -273,7 +273,7 @@ TEST(Cli, GraspIcrOutputsAndErrors) {
   EXPECT_FALSE(std::filesystem::exists(dir.file("none.ply")));
 }
 
-TEST(Cli, GenerateAndInfo) {
+TEST(Cli, GenerateSummaryAgreesWithInfoAndOneThreadGivesTheSameMap) {
   TempDir dir;
   const std::string cyl = smallCylinder(dir);
   const std::string hand = sourceDir() + "/config/hands/dlr_hit_ii.yaml";
@@ -494,7 +494,7 @@ TEST(Cli, KilledGenerateResumesToTheSameMap) {
   EXPECT_FALSE(std::filesystem::exists(out + ".ckpt"));  // removed on completion
 }
 
-TEST(Cli, ShardsAndMerge) {
+TEST(Cli, MergedShardsEqualTheSingleRunMapAndMissingShardsAreRefused) {
   TempDir dir;
   const std::string base = "generate --object " + sourceDir() + "/meshes/box_60mm.obj --hand " + sourceDir() +
                            "/config/hands/dlr_hit_ii.yaml --config " + sourceDir() +
