@@ -165,9 +165,10 @@ struct DiffArgs {
 };
 
 int runDiff(const DiffArgs& d) {
-  if (!(d.tol_eps >= 0.0) || !(d.tol_value >= 0.0)) throw InputError("tolerances must be >= 0");
+  const io::DiffOptions options{d.tol_eps, d.tol_value, d.ignore_provenance};
+  options.validate();  // before the maps are loaded
   const map::GraspMap a = map::loadMap(d.a), b = map::loadMap(d.b);
-  const io::DiffResult r = io::diffMaps(a, b, {d.tol_eps, d.tol_value, d.ignore_provenance});
+  const io::DiffResult r = io::diffMaps(a, b, options);
   if (d.json) {
     printJson(json::Object{{"equal", r.equal}, {"differences", r.differences}, {"details", r.details}});
   } else if (r.equal) {

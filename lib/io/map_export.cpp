@@ -7,7 +7,9 @@
 #include <map>
 #include <type_traits>
 
+#include "graspmap/core/error.hpp"
 #include "graspmap/core/files.hpp"
+#include "graspmap/core/format.hpp"
 
 namespace graspmap::io {
 
@@ -162,7 +164,17 @@ void writeVoxelsCsv(const map::GraspMap& m, const std::string& path) {
   writeFileAtomic(path, voxelsCsv(m));
 }
 
+void DiffOptions::validate() const {
+  if (!(tolerance_epsilon >= 0.0)) {
+    throw InputError("diff.tolerance_epsilon = " + numberText(tolerance_epsilon) + ": must be >= 0");
+  }
+  if (!(tolerance_value >= 0.0)) {
+    throw InputError("diff.tolerance_value = " + numberText(tolerance_value) + ": must be >= 0");
+  }
+}
+
 DiffResult diffMaps(const map::GraspMap& a, const map::GraspMap& b, const DiffOptions& opt) {
+  opt.validate();
   DiffResult r;
   auto add = [&](const std::string& what, const std::string& where, json::Value va, json::Value vb) {
     r.equal = false;

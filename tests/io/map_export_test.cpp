@@ -10,7 +10,9 @@
 #include <string>
 #include <vector>
 
+#include "graspmap/core/error.hpp"
 #include "map_fixtures.hpp"
+#include "test_helpers.hpp"
 
 using graspmap::io::diffMaps;
 using graspmap::io::DiffOptions;
@@ -303,4 +305,15 @@ TEST(MapExport, PlyHoldsTheValidVoxelCentresWithTheirBestPosesValues) {
       EXPECT_EQ(quality, color == graspmap::io::ExportColor::Ricr ? ricr : eps);
     }
   }
+}
+
+TEST(MapDiff, NegativeOrNanTolerancesAreRefusedNamingFieldAndValue) {
+  const GraspMap m = makeTestMap(1);
+  DiffOptions o;
+  o.tolerance_epsilon = -1e-9;
+  EXPECT_THROW_MSG((void)diffMaps(m, m, o), graspmap::InputError, "diff.tolerance_epsilon = -1e-09: must be >= 0");
+  o = DiffOptions{};
+  o.tolerance_value = kNan;
+  EXPECT_THROW_MSG(o.validate(), graspmap::InputError, "diff.tolerance_value = nan: must be >= 0");
+  EXPECT_NO_THROW(DiffOptions{}.validate());
 }

@@ -32,6 +32,8 @@ struct DiffOptions {
   /// the object and hand records); the grid (origin, sigma), indices, counts and names are exact.
   double tolerance_value = 0.0;
   bool ignore_provenance = false;   ///< otherwise only tool.version may differ
+  /// Throws InputError naming the field, the value and the rule (both tolerances >= 0).
+  void validate() const;
 };
 
 struct DiffResult {
