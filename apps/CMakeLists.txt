@@ -1,7 +1,7 @@
 # graspmap-full: every command (object, hand, grasp, generate, batch, merge, pose and the light ones).
 add_executable(graspmap_full graspmap/main.cpp graspmap/common.cpp graspmap/cmd_object.cpp graspmap/cmd_hand.cpp
                graspmap/cmd_grasp.cpp graspmap/cmd_map.cpp graspmap/cmd_mapinfo.cpp graspmap/mpi_support.cpp
-               graspmap/cmd_runtime.cpp graspmap/cmd_pose.cpp)
+               graspmap/cmd_runtime.cpp graspmap/cmd_pose.cpp graspmap/generate_options.cpp)
 set_target_properties(graspmap_full PROPERTIES OUTPUT_NAME graspmap-full)
 target_link_libraries(graspmap_full PRIVATE graspmap::core CLI11::CLI11 spdlog::spdlog)
 target_include_directories(graspmap_full PRIVATE ${PROJECT_BINARY_DIR}/include)

@@ -22,6 +22,7 @@
 #include "graspmap/io/hand_yaml.hpp"
 #include "graspmap/io/object_io.hpp"
 #include "graspmap/map/map_file.hpp"
+#include "generate_options.hpp"
 #include "mpi_support.hpp"
 
 namespace graspmap::app {
@@ -31,13 +32,10 @@ namespace {
 struct GenerateArgs {
   std::string object, hand, config, out;
   double scale = 1.0;
-  std::optional<double> sigma, mu;
-  std::optional<int> orientations, threads;
-  std::string fingers;
+  GenerateOverrides generation;  ///< --sigma, --mu, --orientations, --threads, --fingers, --search
   std::string shard;
   std::optional<double> checkpoint_seconds;
   std::string nearest = "edt";
-  std::string search;
   bool json = false;
 };
 
@@ -187,12 +185,7 @@ json::Object generateJob(const GenerateArgs& a, bool show_progress, bool skip_co
     io::parseGenerateConfig(job.config.bytes, a.config, cfg);
   }
   auto& o = cfg.options;
-  if (a.sigma) o.sigma = *a.sigma;
-  if (a.mu) o.mu = *a.mu;
-  if (a.orientations) o.orientations = *a.orientations;
-  if (a.threads) o.threads = *a.threads;
-  if (!a.fingers.empty()) o.fingers = splitList(a.fingers);
-  if (!a.search.empty()) o.search = generate::parseSearchMode(a.search, "--search");
+  a.generation.applyTo(o);
   o.validate();
   job.options = o;
   job.control = parseShard(a.shard);
@@ -318,13 +311,13 @@ std::vector<BatchEntry> parseManifest(const BatchArgs& b) {
         if (opt == "--scale")
           g.scale = number();
         else if (opt == "--sigma")
-          g.sigma = number();
+          g.generation.sigma = number();
         else if (opt == "--mu")
-          g.mu = number();
+          g.generation.mu = number();
         else if (opt == "--orientations")
-          g.orientations = integer();
+          g.generation.orientations = integer();
         else if (opt == "--fingers")
-          g.fingers = val;
+          g.generation.fingers = val;
         else if (opt == "--name") {
           if (val == "." || val == ".." || val.find('/') != std::string::npos) {
             throw InputError(entry.where + ": --name = '" + val + "': must be a file name without '/'");
@@ -456,18 +449,11 @@ void addMapCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& ru
   gc->add_option("--hand", g.hand, "Hand description (YAML)")->required();
   gc->add_option("--config", g.config, "Generation defaults (YAML, e.g. config/generate.yaml)");
   addScale(gc, g.scale);
-  gc->add_option("--sigma", g.sigma, "Voxel edge (m)");
-  gc->add_option("--orientations", g.orientations, "Hand orientations per voxel");
-  gc->add_option("--mu", g.mu, "Coulomb friction coefficient");
-  gc->add_option("--fingers", g.fingers, "Participating fingers, e.g. thumb,index,middle");
-  gc->add_option("--threads", g.threads, "Worker threads (0: all cores)");
+  addGenerateOverrides(gc, g.generation, true);
   gc->add_option("--shard", g.shard,
                  "Evaluate only slice I of N (voxels v with v % N == I) into a shard file; see merge");
   gc->add_option("--checkpoint-interval", g.checkpoint_seconds,
                  "Seconds between checkpoints (OUTPUT.ckpt; a rerun resumes from it), default 30");
-  gc->add_option(
-      "--search", g.search,
-      "Prototype search: fast (default) or exhaustive (every combination of takeable candidates: the oracle, slow)");
   gc->add_option("--nearest", g.nearest, "Nearest-valid-voxel table: edt (exact, linear time; default) or brute")
       ->check(oneOf("--nearest", {"edt", "brute"}));
   addOutput(gc, g.out, "Output map file (.gmap)")->required();

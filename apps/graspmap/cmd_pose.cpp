@@ -4,6 +4,7 @@
 #include <optional>
 
 #include "common.hpp"
+#include "generate_options.hpp"
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/files.hpp"
 #include "graspmap/generate/pose_evaluator.hpp"
@@ -19,9 +20,7 @@ namespace {
 struct PoseArgs {
   std::string object, hand, config, map;
   double scale = 1.0;
-  std::optional<double> sigma, mu;
-  std::optional<int> orientations;
-  std::string fingers, search;
+  GenerateOverrides generation;  ///< as given to generate
   std::string position, orientation, voxel;
   std::optional<long long> index, pose;
   bool json = false;
@@ -43,11 +42,7 @@ int runPose(const PoseArgs& a) {
 
   io::GenerateConfig cfg;
   if (!a.config.empty()) io::parseGenerateConfig(readFile(a.config, 1 << 20), a.config, cfg);
-  if (a.sigma) cfg.options.sigma = *a.sigma;
-  if (a.mu) cfg.options.mu = *a.mu;
-  if (a.orientations) cfg.options.orientations = *a.orientations;
-  if (!a.fingers.empty()) cfg.options.fingers = splitList(a.fingers);
-  if (!a.search.empty()) cfg.options.search = generate::parseSearchMode(a.search, "--search");
+  a.generation.applyTo(cfg.options);
   const hand::HandModel hand = io::loadHandYaml(a.hand);
   object::ObjectOptions oo;
   oo.scale = a.scale;
@@ -243,11 +238,7 @@ void addPoseCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& r
   pc->add_option("--hand", p.hand, "Hand description (YAML)")->required();
   pc->add_option("--config", p.config, "Generation configuration (YAML) the map was made with");
   addScale(pc, p.scale);
-  pc->add_option("--sigma", p.sigma, "Voxel edge (m), as given to generate");
-  pc->add_option("--orientations", p.orientations, "Hand orientations per voxel, as given to generate");
-  pc->add_option("--mu", p.mu, "Coulomb friction coefficient, as given to generate");
-  pc->add_option("--fingers", p.fingers, "Participating fingers, as given to generate");
-  pc->add_option("--search", p.search, "Prototype search: fast (default) or exhaustive");
+  addGenerateOverrides(pc, p.generation, false, ", as given to generate");
   pc->add_option("--position", p.position, "Hand frame position x,y,z (m, a voxel centre of the grid)");
   pc->add_option("--orientation", p.orientation, "Hand orientation qw,qx,qy,qz (one of the configured set)");
   pc->add_option("--map", p.map, "Take the pose from this map (exit 1 when the stored record differs from the evaluation)");
