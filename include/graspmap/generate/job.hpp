@@ -5,6 +5,7 @@
 /// `graspmap generate` and every entry of `graspmap batch` run.
 
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <utility>
