@@ -34,7 +34,7 @@ endfunction()
 
 include(GNUInstallDirs)
 
-graspmap_library(base LIGHT SOURCES core/json.cpp core/files.cpp core/format.cpp PUBLIC Eigen3::Eigen)
+graspmap_library(base LIGHT SOURCES core/json.cpp core/files.cpp core/format.cpp core/number_list.cpp PUBLIC Eigen3::Eigen)
 
 graspmap_library(object
   SOURCES object/mesh.cpp object/mass_properties.cpp object/sampling.cpp object/cylinder.cpp
@@ -48,7 +48,7 @@ graspmap_library(hand
   PRIVATE NLopt::nlopt graspmap_octomap)
 
 graspmap_library(grasp
-  SOURCES grasp/wrench.cpp grasp/quality.cpp grasp/qhull_epsilon.cpp grasp/icr.cpp grasp/prototype.cpp grasp/support_bounds.cpp
+  SOURCES grasp/wrench.cpp grasp/quality.cpp grasp/qhull_epsilon.cpp grasp/icr.cpp grasp/prototype.cpp grasp/support_bounds.cpp grasp/icr_contacts.cpp
   PUBLIC graspmap::object graspmap::hand
   PRIVATE Qhull::qhull_r)
 
@@ -74,7 +74,7 @@ graspmap_library(fixture LIGHT
   PUBLIC graspmap::map graspmap::arm)
 
 graspmap_library(sim LIGHT
-  SOURCES sim/sim.cpp
+  SOURCES sim/sim.cpp sim/study.cpp
   PUBLIC graspmap::fixture)
 
 # Exact hand-object collision (FCL, private) with a signed-distance pre-filter.
@@ -84,9 +84,10 @@ graspmap_library(collision
   PRIVATE fcl TBB::tbb)
 
 graspmap_library(generate
-  SOURCES generate/generate.cpp generate/pose_evaluator.cpp
+  SOURCES generate/generate.cpp generate/pose_evaluator.cpp generate/job.cpp
   PUBLIC graspmap::map graspmap::grasp graspmap::object graspmap::hand graspmap::collision
   PRIVATE TBB::tbb)
+target_include_directories(graspmap_generate PRIVATE ${PROJECT_BINARY_DIR}/include)  # version.hpp (job provenance)
 
 # The light map tools: map export/diff and replay scripts (the light `graspmap` commands: info,
 # diff, export, replay, study). Map reader, runtime and yaml-cpp only (checked below).

@@ -41,7 +41,7 @@ struct QueryArgs : ArmArgs {
 
 Eigen::Isometry3d parseIsometry(const std::string& text, const std::string& option) {
   const std::vector<double> v =
-      parseNumbers(text, option, 7, "expected seven comma-separated numbers x,y,z,qw,qx,qy,qz");
+      parseNumberList(text, option, 7, "expected seven comma-separated numbers x,y,z,qw,qx,qy,qz");
   const Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
   if (std::abs(q.norm() - 1.0) > 1e-6)
     throw InputError(option + " = '" + text + "': the quaternion's norm is " + std::to_string(q.norm()) +
@@ -53,7 +53,7 @@ Eigen::Isometry3d parseIsometry(const std::string& text, const std::string& opti
 }
 
 Eigen::VectorXd parseJoints(const std::string& text, const std::string& option, int dofs) {
-  const std::vector<double> v = parseNumbers(text, option, static_cast<std::size_t>(dofs),
+  const std::vector<double> v = parseNumberList(text, option, static_cast<std::size_t>(dofs),
                                              "expected " + std::to_string(dofs) + " joint values (rad)");
   return Eigen::Map<const Eigen::VectorXd>(v.data(), dofs);
 }
@@ -194,8 +194,6 @@ int runArmReach(const ReachArgs& a) {
 
 int runArmQuery(const QueryArgs& a) {
   if (a.pose.has_value() == a.q.has_value()) throw InputError("give exactly one of --pose (IK) and --q (FK)");
-  if (a.restarts < 0 || a.restarts > 10000)
-    throw InputError("--restarts = " + std::to_string(a.restarts) + ": must be in [0, 10000]");
   std::optional<arm::ReachMap> reach;
   const arm::Arm arm = loadArm(a, &reach);
   if (a.q) {
@@ -247,7 +245,7 @@ void addChainOptions(CLI::App* c, ArmArgs& a) {
   c->add_option("--base", a.base, "Base link (default: the URDF's root)");
   c->add_option("--flange", a.flange, "Flange link (default: the end of the unbranched chain)");
   c->add_option("--mount", a.mount, "Hand frame on the flange x,y,z,qw,qx,qy,qz (default: identity)");
-  c->add_flag("--json", a.json, "Machine-readable output");
+  addJsonFlag(c, a.json);
 }
 
 }  // namespace
@@ -266,7 +264,9 @@ void addArmCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& ru
   qc->add_option("--pose", query.pose, "Hand pose in the base frame x,y,z,qw,qx,qy,qz (m): inverse kinematics");
   qc->add_option("--q", query.q, "Joint values q1,...,qn (rad): forward kinematics");
   qc->add_option("--seed-q", query.seed, "IK start q1,...,qn (default: the middle of the limits)");
-  qc->add_option("--restarts", query.restarts, "Random IK restarts after the first start")->capture_default_str();
+  qc->add_option("--restarts", query.restarts, "Random IK restarts after the first start")
+      ->check(inRange("--restarts", 0, 10000))
+      ->capture_default_str();
   qc->add_option("--seed", query.rng_seed, "Seed of the random restarts")->capture_default_str();
   runners.emplace_back(qc, [] { return runArmQuery(query); });
   static ReachArgs reach;
@@ -274,7 +274,7 @@ void addArmCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& ru
       "reach",
       "Build the arm's reachability map: voxels x orientation bins, the fraction of IK-solved test poses per cell");
   addChainOptions(rc, reach);
-  rc->add_option("-o,--output", reach.out, "Reachability map file (.reach)")->required();
+  addOutput(rc, reach.out, "Reachability map file (.reach)")->required();
   rc->add_option("--resolution", reach.options.resolution, "Voxel edge, m")->capture_default_str();
   rc->add_option("--orientations", reach.options.orientations, "Orientation bins (super-Fibonacci)")
       ->capture_default_str();

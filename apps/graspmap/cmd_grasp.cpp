@@ -10,14 +10,12 @@
 #include "graspmap/core/format.hpp"
 #include "graspmap/core/files.hpp"
 #include "graspmap/grasp/icr.hpp"
-#include "graspmap/grasp/prototype.hpp"
+#include "graspmap/grasp/icr_contacts.hpp"
 #include "graspmap/grasp/quality.hpp"
-#include "graspmap/hand/workspace.hpp"
 #include "graspmap/io/contacts_csv.hpp"
 #include "graspmap/io/hand_yaml.hpp"
 #include "graspmap/io/object_io.hpp"
 #include "graspmap/io/regions_io.hpp"
-#include "graspmap/object/neighbours.hpp"
 
 namespace graspmap::app {
 
@@ -40,7 +38,6 @@ int runQuality(const QualityArgs& a) {
   const grasp::ContactModel model{a.mu, a.edges};
   model.validate();
   const grasp::QualityMethod method = grasp::parseQualityMethod(a.method);
-  if (a.metric != "l1" && a.metric != "linf") throw InputError("--metric = '" + a.metric + "': must be l1 or linf");
   Eigen::Vector3d center;
   double L = 0.0;
   if (!a.object.empty()) {
@@ -115,29 +112,6 @@ struct IcrArgs {
   std::optional<std::string> ply;
 };
 
-Eigen::Isometry3d parsePose(const std::string& text) {
-  std::stringstream ss(text);
-  std::string part;
-  std::vector<double> v;
-  while (std::getline(ss, part, ',')) {
-    try {
-      v.push_back(std::stod(part));
-    } catch (const std::exception&) {
-      throw InputError("--pose = '" + text + "': '" + part + "' is not a number");
-    }
-  }
-  if (v.size() != 7) throw InputError("--pose = '" + text + "': expected x,y,z,qw,qx,qy,qz");
-  for (double d : v)
-    if (!std::isfinite(d)) throw InputError("--pose = '" + text + "': values must be finite");
-  Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
-  if (q.norm() < 1e-9) throw InputError("--pose = '" + text + "': the quaternion is zero");
-  q.normalize();
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = q.toRotationMatrix();
-  T.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
-  return T;
-}
-
 int runIcr(const IcrArgs& a) {
   const grasp::IcrOptions iopt{a.quality_fraction, {a.mu, a.edges}};
   iopt.validate();
@@ -149,17 +123,13 @@ int runIcr(const IcrArgs& a) {
   if (a.regions_csv && a.ply && sameOutputPath(*a.regions_csv, *a.ply)) {
     throw InputError(*a.ply + ": given to both --regions-csv and --ply");
   }
-  object::ObjectOptions oopt;
-  oopt.scale = a.scale;
-  oopt.sampling.spacing = a.spacing;
   const auto contacts = io::readContactsCsv(a.contacts);
-  // One contact per finger; the map format and the region search are sized for at most 16.
-  if (contacts.size() > 16) {
+  if (contacts.size() > grasp::kMaxIcrContacts) {
     throw InputError(a.contacts + ": " + std::to_string(contacts.size()) + " contacts (limit 16: one per finger)");
   }
-  std::vector<std::vector<char>> allowed;
   std::vector<std::string> names;
   hand::HandModel hm;
+  grasp::IcrHand reach;
   if (!a.hand.empty()) {
     hm = io::loadHandYaml(a.hand);
     names = splitList(a.fingers.empty() ? std::string("thumb,index,middle") : a.fingers);
@@ -169,36 +139,27 @@ int runIcr(const IcrArgs& a) {
     }
     for (const auto& n : names)
       if (hm.fingerIndex(n) < 0) throw InputError("--fingers: the hand has no finger '" + n + "'");
+    reach = {&hm, names, parsePose(a.pose, "--pose"), a.resolution};
   } else {
     for (std::size_t i = 0; i < contacts.size(); ++i) names.push_back("finger" + std::to_string(i));
   }
+  object::ObjectOptions oopt;
+  oopt.scale = a.scale;
+  oopt.sampling.spacing = a.spacing;
   const object::ObjectModel m = io::loadObject(a.object, oopt);
   for (const auto& w : m.warnings) warn(w);
-  const object::NeighbourGraph graph =
-      object::buildNeighbourGraph(m.samples.points, object::defaultNeighbourRadius(m.samples.points));
-  const grasp::IcrProblem problem{&m.samples, &graph, m.center_of_mass, m.torque_scale};
-  std::vector<std::uint32_t> prototype;
+  const grasp::ContactIcr ci = grasp::computeContactIcr(m, contacts, iopt, a.hand.empty() ? nullptr : &reach);
   json::Array snaps;
-  for (const auto& c : contacts) {
-    const std::uint32_t s = object::nearestPoint(m.samples.points, c.position);
-    const double d = (m.samples.points[s] - c.position).norm();
+  for (std::size_t i = 0; i < contacts.size(); ++i) {
+    const double d = ci.snap_distances[i];
     if (d > 2.0 * a.spacing) {
-      warn("contact (" + std::to_string(c.position.x()) + ", " + std::to_string(c.position.y()) + ", " +
-           std::to_string(c.position.z()) + ") is " + std::to_string(d) + " m from the nearest surface sample");
+      const Eigen::Vector3d& p = contacts[i].position;
+      warn("contact (" + numberText(p.x()) + ", " + numberText(p.y()) + ", " + numberText(p.z()) + ") is " +
+           numberText(d) + " m from the nearest surface sample");
     }
-    prototype.push_back(s);
     snaps.emplace_back(d);
   }
-  if (!a.hand.empty()) {
-    const Eigen::Isometry3d T = parsePose(a.pose);
-    hand::WorkspaceOptions wopt;
-    wopt.resolution = a.resolution;
-    for (const auto& n : names) {
-      const hand::FingertipWorkspace ws = hand::computeWorkspace(hm.fingers[hm.fingerIndex(n)], wopt);
-      allowed.push_back(grasp::reachableSamples(m.samples, ws, T, hm.fingertip_radius));
-    }
-  }
-  const grasp::IcrResult r = grasp::computeIcr(problem, prototype, iopt, allowed.empty() ? nullptr : &allowed);
+  const grasp::IcrResult& r = ci.icr;
   if (!r.ok) throw InputError("no contact regions: " + r.failure);
   AtomicFileSet files;  // both or neither
   if (a.regions_csv) files.add(*a.regions_csv, io::regionsCsv(m.samples, r.regions, names));
@@ -239,14 +200,15 @@ void addGraspCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& 
   qc->add_option("--contacts", q.contacts, "CSV: header, then x,y,z,nx,ny,nz per contact (outward normals)")
       ->required();
   qc->add_option("--object", q.object, "Object file: centre of mass and torque scale from its model");
-  qc->add_option("--scale", q.scale, "Scale of the object file's coordinates");
+  addScale(qc, q.scale);
   qc->add_option("--center", q.center, "Centre x,y,z (instead of --object)");
   qc->add_option("--torque-scale", q.torque_scale, "Torque scale L in metres (instead of --object)");
   qc->add_option("--mu", q.mu, "Coulomb friction coefficient");
   qc->add_option("--edges", q.edges, "Friction cone edges");
   qc->add_option("--method", q.method, "fast (expanding polytope) or hull (qhull reference)");
-  qc->add_option("--metric", q.metric, "l1 (default) or linf (also report epsilon_Linf)");
-  qc->add_flag("--json", q.json, "Machine-readable output");
+  qc->add_option("--metric", q.metric, "l1 (default) or linf (also report epsilon_Linf)")
+      ->check(oneOf("--metric", {"l1", "linf"}));
+  addJsonFlag(qc, q.json);
   runners.emplace_back(qc, [] { return runQuality(q); });
 
   static IcrArgs ic;
@@ -255,7 +217,7 @@ void addGraspCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& 
   icr->add_option("--object", ic.object, "Object mesh or cloud")->required();
   icr->add_option("--contacts", ic.contacts, "Prototype contacts CSV (snapped to the nearest surface samples)")
       ->required();
-  icr->add_option("--scale", ic.scale, "Scale of the object file's coordinates");
+  addScale(icr, ic.scale);
   icr->add_option("--spacing", ic.spacing, "Surface sample spacing (m)");
   icr->add_option("--quality-fraction", ic.quality_fraction, "q: guaranteed fraction of the prototype's epsilon");
   icr->add_option("--mu", ic.mu, "Coulomb friction coefficient");
@@ -267,7 +229,7 @@ void addGraspCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& 
   icr->add_option("--resolution", ic.resolution, "Fingertip workspace resolution (m)");
   icr->add_option("--regions-csv", ic.regions_csv, "Write finger,x,y,z,nx,ny,nz for every region sample");
   icr->add_option("--ply", ic.ply, "Write the samples coloured by region (PLY)");
-  icr->add_flag("--json", ic.json, "Machine-readable output");
+  addJsonFlag(icr, ic.json);
   runners.emplace_back(icr, [] { return runIcr(ic); });
 }
 

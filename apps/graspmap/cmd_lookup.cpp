@@ -23,7 +23,7 @@ struct LookupArgs {
 };
 
 std::array<std::int32_t, 3> parseVoxel(const std::string& text, const map::GridDims& d) {
-  const std::vector<double> v = parseNumbers(text, "--voxel", 3, "expected three integers i,j,k");
+  const std::vector<double> v = parseNumberList(text, "--voxel", 3, "expected three integers i,j,k");
   std::array<std::int32_t, 3> ijk{};
   const std::int32_t n[3] = {d.nx, d.ny, d.nz};
   for (int a = 0; a < 3; ++a) {
@@ -189,7 +189,7 @@ void addLookupCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>&
   lc->add_option("--voxel", l.voxel, "Voxel i,j,k: its poses (or its nearest valid voxel when it has none)");
   lc->add_option("--pose", l.pose, "Global pose index");
   lc->add_option("--point", l.point, "Point x,y,z (m, object frame): its voxel and the nearest valid voxel's poses");
-  lc->add_flag("--json", l.json, "Machine-readable output");
+  addJsonFlag(lc, l.json);
   runners.emplace_back(lc, [] { return runLookup(l); });
 }
 

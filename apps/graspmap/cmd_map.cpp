@@ -17,11 +17,12 @@
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/files.hpp"
 #include "graspmap/generate/generate.hpp"
+#include "graspmap/generate/job.hpp"
 #include "graspmap/io/generate_config.hpp"
 #include "graspmap/io/hand_yaml.hpp"
 #include "graspmap/io/object_io.hpp"
 #include "graspmap/map/map_file.hpp"
-#include "graspmap/version.hpp"
+#include "generate_options.hpp"
 #include "mpi_support.hpp"
 
 namespace graspmap::app {
@@ -31,13 +32,10 @@ namespace {
 struct GenerateArgs {
   std::string object, hand, config, out;
   double scale = 1.0;
-  std::optional<double> sigma, mu;
-  std::optional<int> orientations, threads;
-  std::string fingers;
+  GenerateOverrides generation;  ///< --sigma, --mu, --orientations, --threads, --fingers, --search
   std::string shard;
   std::optional<double> checkpoint_seconds;
   std::string nearest = "edt";
-  std::string search;
   bool json = false;
 };
 
@@ -116,149 +114,45 @@ int reportInterrupted(const std::string& out, const Interrupted& e) {
   return 128 + sig;
 }
 
-/// Before any work: the map and its checkpoint (and their temporary files) can be created, and no
-/// other run writes this output (the lock, held until the job ends). Stale temporary files of
-/// killed runs are removed. Under MPI, rank 0 owns the map and the lock, every rank its checkpoint,
-/// and all ranks stop together when one of them cannot write.
-std::unique_ptr<OutputLock> takeOutputs(const std::string& out, const std::string& checkpoint) {
-  const Mpi& mpi = Mpi::instance();
-  std::unique_ptr<OutputLock> lock;
-  std::string error;
-  try {
-    if (mpi.rank() == 0) checkOutputFile(out);
-    checkOutputFile(checkpoint);
-    if (mpi.rank() == 0) lock = std::make_unique<OutputLock>(out);
-  } catch (const InputError& e) {
-    error = e.what();
+/// MPI ranks for the library's generate job (one rank of one without MPI).
+class MpiRanks final : public generate::Ranks {
+ public:
+  [[nodiscard]] int rank() const override { return Mpi::instance().rank(); }
+  [[nodiscard]] int size() const override { return Mpi::instance().size(); }
+  [[nodiscard]] std::vector<std::string> gather(const std::string& bytes) const override {
+    return Mpi::instance().gather(bytes);
   }
-  if (!mpi.allTrue(error.empty())) {
-    if (!error.empty()) throw InputError(error);
-    throw InputError("rank " + std::to_string(mpi.rank()) +
-                     ": stopped: another rank cannot write its output (see its message)");
-  }
-  if (mpi.rank() == 0) removeStaleTemps(out);
-  removeStaleTemps(checkpoint);
-  return lock;
+  [[nodiscard]] std::size_t sum(std::size_t value) const override { return Mpi::instance().sum(value); }
+  [[nodiscard]] bool allTrue(bool ok) const override { return Mpi::instance().allTrue(ok); }
+};
+
+/// Progress on stderr: voxels done, rate and ETA (from *start: when the generation began), at most
+/// every 200 ms.
+generate::Progress progressLine(std::shared_ptr<const std::chrono::steady_clock::time_point> start) {
+  return [start, last = std::chrono::steady_clock::time_point{}](std::size_t done, std::size_t total) mutable {
+    const auto now = std::chrono::steady_clock::now();
+    if (done != total && now - last < std::chrono::milliseconds(200)) return;
+    last = now;
+    const double s = std::chrono::duration<double>(now - *start).count();
+    const double rate = s > 0 ? done / s : 0.0;
+    const double eta = rate > 0 ? (total - done) / rate : 0.0;
+    std::fprintf(stderr, "\rvoxels %zu/%zu (%.0f%%)  %.1f voxels/s  ETA %.0f s   ", done, total,
+                 total ? 100.0 * done / total : 100.0, rate, eta);
+    if (done == total) std::fprintf(stderr, "\n");
+  };
 }
 
-/// One generate job; returns its JSON summary. `skip_complete`: when the output already holds a
-/// complete map of the same inputs, nothing is generated and the summary says "skipped".
-json::Object generateJob(const GenerateArgs& a, bool show_progress, bool skip_complete) {
-  io::GenerateConfig cfg;
-  std::string config_bytes;
-  if (!a.config.empty()) {
-    config_bytes = readFile(a.config, 1 << 20);
-    io::parseGenerateConfig(config_bytes, a.config, cfg);
+json::Object summaryJson(const GenerateArgs& a, const generate::JobResult& r) {
+  if (r.status == generate::JobStatus::Skipped) {
+    return json::Object{{"map", a.out}, {"status", "skipped"}, {"reason", "complete map of the same inputs exists"}};
   }
-  auto& o = cfg.options;
-  if (a.sigma) o.sigma = *a.sigma;
-  if (a.mu) o.mu = *a.mu;
-  if (a.orientations) o.orientations = *a.orientations;
-  if (a.threads) o.threads = *a.threads;
-  if (!a.fingers.empty()) o.fingers = splitList(a.fingers);
-  if (!a.search.empty()) o.search = generate::parseSearchMode(a.search, "--search");
-  o.validate();
-  generate::RunControl rc = parseShard(a.shard);
-  const Mpi& mpi = Mpi::instance();
-  if (mpi.size() > 1) {
-    if (!a.shard.empty()) throw InputError("--shard and mpirun do not combine: MPI ranks already split the work");
-    rc.shard_index = mpi.rank();
-    rc.shard_count = mpi.size();
-  }
-  rc.checkpoint_path = mpi.size() > 1 ? a.out + ".ckpt-rank" + std::to_string(mpi.rank()) : a.out + ".ckpt";
-  if (a.checkpoint_seconds) rc.checkpoint_seconds = *a.checkpoint_seconds;
-  if (a.nearest != "edt" && a.nearest != "brute")
-    throw InputError("--nearest = '" + a.nearest + "': must be edt or brute");
-  rc.nearest_brute = a.nearest == "brute";
-  rc.validate();
-  rc.stop = &g_stop;
-  const std::unique_ptr<OutputLock> lock = takeOutputs(a.out, rc.checkpoint_path);
-  const std::string object_bytes = readFile(a.object);
-  const std::string hand_bytes = readFile(a.hand, 16 << 20);
-  const hand::HandModel hand = io::parseHandYaml(hand_bytes, a.hand);
-  std::ostringstream scale;
-  scale << a.scale;
-  const std::vector<std::pair<std::string, std::string>> extra{
-      {"object.file", std::filesystem::path(a.object).filename().string()},
-      {"object.xxh3", map::xxh3Hex(object_bytes)},
-      {"object.scale", scale.str()},
-      {"object.sample_spacing", std::to_string(cfg.sample_spacing)},  // provenance text kept as in format 2 maps
-      {"hand.file", std::filesystem::path(a.hand).filename().string()},
-      {"hand.xxh3", map::xxh3Hex(hand_bytes)},
-      {"config.file", std::filesystem::path(a.config).filename().string()},
-      {"config.xxh3", map::xxh3Hex(config_bytes)},
-      {"tool.version", GRASPMAP_VERSION_STRING},
-      {"format.version", std::to_string(map::kFormatVersion)}};
-  if (skip_complete && std::filesystem::exists(a.out)) {
-    try {
-      const map::GraspMap old = map::loadMap(a.out);
-      if (old.provenance == generate::generationProvenance(o, hand, extra, rc)) {
-        return json::Object{
-            {"map", a.out}, {"status", "skipped"}, {"reason", "complete map of the same inputs exists"}};
-      }
-    } catch (const InputError&) {
-      // damaged or foreign: regenerate
-    }
-  }
-  object::ObjectOptions oo;
-  oo.scale = a.scale;
-  oo.sampling.spacing = cfg.sample_spacing;
-  const object::ObjectModel obj = io::loadObject(a.object, oo);
-  if (mpi.rank() == 0)
-    for (const auto& w : obj.warnings) warn(w);
-  const auto t0 = std::chrono::steady_clock::now();
-  generate::Progress progress;
-  if (show_progress && mpi.rank() == 0) {
-    progress = [t0, last = std::chrono::steady_clock::time_point{}](std::size_t done, std::size_t total) mutable {
-      const auto now = std::chrono::steady_clock::now();
-      if (done != total && now - last < std::chrono::milliseconds(200)) return;
-      last = now;
-      const double s = std::chrono::duration<double>(now - t0).count();
-      const double rate = s > 0 ? done / s : 0.0;
-      const double eta = rate > 0 ? (total - done) / rate : 0.0;
-      std::fprintf(stderr, "\rvoxels %zu/%zu (%.0f%%)  %.1f voxels/s  ETA %.0f s   ", done, total,
-                   total ? 100.0 * done / total : 100.0, rate, eta);
-      if (done == total) std::fprintf(stderr, "\n");
-    };
-  }
-  generate::GenerateStats st;
-  map::GraspMap m = generate::generateMap(obj, hand, o, st, progress, extra, rc);
-  if (mpi.size() > 1) {
-    // Every rank computed its shard; rank 0 gathers them, merges and writes the one map.
-    const std::vector<std::string> parts = mpi.gather(map::serializeMap(m));
-    std::size_t evaluated = mpi.sum(st.poses_evaluated);
-    if (mpi.rank() != 0) {
-      // Rank 0 reports whether it stored the map; only then is this rank's checkpoint redundant.
-      if (mpi.sum(0) == 0) std::filesystem::remove(rc.checkpoint_path);
-      return json::Object{{"map", a.out}, {"status", "rank"}};
-    }
-    std::vector<map::GraspMap> shards;
-    std::vector<std::string> names;
-    for (std::size_t r = 0; r < parts.size(); ++r) {
-      names.push_back("rank " + std::to_string(r));
-      shards.push_back(map::parseMap(parts[r], names.back()));
-    }
-    m = generate::mergeShards(shards, names);
-    st.poses_evaluated = evaluated;
-    st.valid_voxels = m.validVoxels();
-    st.poses_valid = m.poses.size();
-    st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  }
-  // Only once the map is stored are the checkpoints redundant: a write that fails (disk full)
-  // leaves them for the rerun. Under MPI every rank waits for rank 0's answer.
-  try {
-    map::writeMap(m, a.out);
-  } catch (...) {
-    if (mpi.size() > 1) (void)mpi.sum(1);
-    throw;
-  }
-  if (mpi.size() > 1) (void)mpi.sum(0);
-  std::filesystem::remove(rc.checkpoint_path);
+  if (r.status == generate::JobStatus::Rank) return json::Object{{"map", a.out}, {"status", "rank"}};
+  const generate::GenerateStats& st = r.stats;
   const double per_s = st.seconds > 0 ? st.poses_evaluated / st.seconds : 0.0;
   return json::Object{{"map", a.out},
                       {"status", "done"},
                       {"shard", a.shard.empty() ? json::Value(nullptr) : json::Value(a.shard)},
-                      {"mpi_ranks", mpi.size()},
+                      {"mpi_ranks", r.ranks},
                       {"voxels", st.voxels},
                       {"voxels_near", st.voxels_near},
                       {"voxels_out_of_reach", st.voxels_out_of_reach},
@@ -278,6 +172,50 @@ json::Object generateJob(const GenerateArgs& a, bool show_progress, bool skip_co
                       {"search_tested", st.search_tested},
                       {"seconds", st.seconds},
                       {"poses_evaluated_per_second", per_s}};
+}
+
+/// One generate job (generate::runGenerateJob); returns its JSON summary. `skip_complete`: when the
+/// output already holds a complete map of the same inputs, nothing is generated and the summary
+/// says "skipped".
+json::Object generateJob(const GenerateArgs& a, bool show_progress, bool skip_complete) {
+  generate::GenerateJob job;
+  io::GenerateConfig cfg;
+  if (!a.config.empty()) {
+    job.config = {a.config, readFile(a.config, 1 << 20)};
+    io::parseGenerateConfig(job.config.bytes, a.config, cfg);
+  }
+  auto& o = cfg.options;
+  a.generation.applyTo(o);
+  o.validate();
+  job.options = o;
+  job.control = parseShard(a.shard);
+  const Mpi& mpi = Mpi::instance();
+  if (mpi.size() > 1 && !a.shard.empty())
+    throw InputError("--shard and mpirun do not combine: MPI ranks already split the work");
+  if (a.checkpoint_seconds) job.control.checkpoint_seconds = *a.checkpoint_seconds;
+  job.control.nearest_brute = a.nearest == "brute";
+  job.control.validate();
+  job.control.stop = &g_stop;
+  job.output = a.out;
+  job.skip_complete = skip_complete;
+  job.scale = a.scale;
+  job.sample_spacing = cfg.sample_spacing;
+  job.object = {a.object, readFile(a.object)};
+  job.hand = {a.hand, readFile(a.hand, 16 << 20)};
+  const hand::HandModel hand = io::parseHandYaml(job.hand.bytes, a.hand);
+  const auto start = std::make_shared<std::chrono::steady_clock::time_point>();
+  const auto load = [&] {
+    object::ObjectOptions oo;
+    oo.scale = a.scale;
+    oo.sampling.spacing = cfg.sample_spacing;
+    object::ObjectModel obj = io::loadObject(a.object, oo);
+    if (mpi.rank() == 0)
+      for (const auto& w : obj.warnings) warn(w);
+    *start = std::chrono::steady_clock::now();  // the generation starts now
+    return obj;
+  };
+  const generate::Progress progress = show_progress && mpi.rank() == 0 ? progressLine(start) : generate::Progress{};
+  return summaryJson(a, generate::runGenerateJob(job, hand, load, progress, MpiRanks()));
 }
 
 int runGenerate(const GenerateArgs& a) {
@@ -373,13 +311,13 @@ std::vector<BatchEntry> parseManifest(const BatchArgs& b) {
         if (opt == "--scale")
           g.scale = number();
         else if (opt == "--sigma")
-          g.sigma = number();
+          g.generation.sigma = number();
         else if (opt == "--mu")
-          g.mu = number();
+          g.generation.mu = number();
         else if (opt == "--orientations")
-          g.orientations = integer();
+          g.generation.orientations = integer();
         else if (opt == "--fingers")
-          g.fingers = val;
+          g.generation.fingers = val;
         else if (opt == "--name") {
           if (val == "." || val == ".." || val.find('/') != std::string::npos) {
             throw InputError(entry.where + ": --name = '" + val + "': must be a file name without '/'");
@@ -510,22 +448,16 @@ void addMapCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& ru
   gc->add_option("--object", g.object, "Object mesh or point cloud")->required();
   gc->add_option("--hand", g.hand, "Hand description (YAML)")->required();
   gc->add_option("--config", g.config, "Generation defaults (YAML, e.g. config/generate.yaml)");
-  gc->add_option("--scale", g.scale, "Scale of the object file's coordinates");
-  gc->add_option("--sigma", g.sigma, "Voxel edge (m)");
-  gc->add_option("--orientations", g.orientations, "Hand orientations per voxel");
-  gc->add_option("--mu", g.mu, "Coulomb friction coefficient");
-  gc->add_option("--fingers", g.fingers, "Participating fingers, e.g. thumb,index,middle");
-  gc->add_option("--threads", g.threads, "Worker threads (0: all cores)");
+  addScale(gc, g.scale);
+  addGenerateOverrides(gc, g.generation, true);
   gc->add_option("--shard", g.shard,
                  "Evaluate only slice I of N (voxels v with v % N == I) into a shard file; see merge");
   gc->add_option("--checkpoint-interval", g.checkpoint_seconds,
                  "Seconds between checkpoints (OUTPUT.ckpt; a rerun resumes from it), default 30");
-  gc->add_option(
-      "--search", g.search,
-      "Prototype search: fast (default) or exhaustive (every combination of takeable candidates: the oracle, slow)");
-  gc->add_option("--nearest", g.nearest, "Nearest-valid-voxel table: edt (exact, linear time; default) or brute");
-  gc->add_option("-o,--output", g.out, "Output map file (.gmap)")->required();
-  gc->add_flag("--json", g.json, "Machine-readable summary");
+  gc->add_option("--nearest", g.nearest, "Nearest-valid-voxel table: edt (exact, linear time; default) or brute")
+      ->check(oneOf("--nearest", {"edt", "brute"}));
+  addOutput(gc, g.out, "Output map file (.gmap)")->required();
+  addJsonFlag(gc, g.json, "Machine-readable summary");
   runners.emplace_back(gc, [] { return runGenerate(g); });
 
 
@@ -537,15 +469,15 @@ void addMapCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& ru
   bc->add_option("--config", ba.config, "Generation defaults (YAML)");
   bc->add_option("--shard", ba.shard,
                  "Only manifest entries e with e % N == I (Slurm arrays, indexed jobs, GNU parallel)");
-  bc->add_option("-o,--output", ba.out_dir, "Output directory")->required();
-  bc->add_flag("--json", ba.json, "Print the summary as JSON");
+  addOutput(bc, ba.out_dir, "Output directory")->required();
+  addJsonFlag(bc, ba.json, "Print the summary as JSON");
   runners.emplace_back(bc, [] { return runBatch(ba); });
 
   static MergeArgs mg;
   CLI::App* mc =
       app.add_subcommand("merge", "Merge the shards of one generate run into its map (byte-identical to a single run)");
   mc->add_option("shards", mg.shards, "Shard files (any order)")->required();
-  mc->add_option("-o,--output", mg.out, "Output map file")->required();
+  addOutput(mc, mg.out, "Output map file")->required();
   runners.emplace_back(mc, [] { return runMerge(mg); });
 
 

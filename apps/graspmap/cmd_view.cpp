@@ -117,7 +117,7 @@ void addViewCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& r
                          "A map in the browser: a static page (object, voxels coloured by epsilon or s_ricr, poses, "
                          "trajectories) that opens from file:// (docs/viewer.md)");
   vc->add_option("map", v.map, "Map file (.gmap)")->required();
-  vc->add_option("-o,--output", v.out, "Directory for index.html, viewer.js, data.js and three.js")->required();
+  addOutput(vc, v.out, "Directory for index.html, viewer.js, data.js and three.js")->required();
   vc->add_option("--object", v.object,
                  "The object's mesh (the map's file: its xxh3 is checked); without it the page shows the map's "
                  "surface samples");
@@ -127,7 +127,7 @@ void addViewCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& r
   vc->add_option("--three-js", v.three_js,
                  "three.js directory with build/three.min.js and examples/js/controls/OrbitControls.js")
       ->capture_default_str();
-  vc->add_flag("--json", v.json, "Machine-readable summary");
+  addJsonFlag(vc, v.json, "Machine-readable summary");
   runners.emplace_back(vc, [] { return runView(v); });
 }
 

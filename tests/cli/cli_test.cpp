@@ -85,7 +85,7 @@ std::string joined(const std::vector<std::string>& v) {
 }
 }  // namespace
 
-TEST(Cli, ObjectInfoJsonOnBundledMug) {
+TEST(Cli, ObjectInfoJsonHasTheModelsMeasures) {
   const auto r = runTool("object info " + sourceDir() + "/meshes/025_mug.ply --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* key :
@@ -133,7 +133,7 @@ TEST(Cli, ObjectErrorsExitNonZeroWithOneLine) {
   EXPECT_FALSE(std::filesystem::exists(dir.file("b.xyz")));
 }
 
-TEST(Cli, PrimitiveRoundTrip) {
+TEST(Cli, PrimitiveMeshReadsBackWatertightWithItsSize) {
   TempDir dir;
   const auto w = runTool("object primitive cylinder --radius 0.04 --height 0.12 -o " + dir.file("c.ply"));
   ASSERT_EQ(w.exit_code, 0) << w.err;
@@ -144,7 +144,7 @@ TEST(Cli, PrimitiveRoundTrip) {
   EXPECT_NEAR(graspmap::test::jsonNumber(r.out, "h_top"), 0.06, 1e-7);
 }
 
-TEST(Cli, HandInfoAndWorkspace) {
+TEST(Cli, HandInfoListsFingersAndWorkspaceWritesOneOctreePerFinger) {
   const std::string hand = sourceDir() + "/config/hands/dlr_hit_ii.yaml";
   const auto info = runTool("hand info " + hand + " --json");
   ASSERT_EQ(info.exit_code, 0) << info.err;
@@ -163,7 +163,7 @@ TEST(Cli, HandInfoAndWorkspace) {
   }
 }
 
-TEST(Cli, HandErrors) {
+TEST(Cli, HandErrorsNameTheFileOrFieldAndWriteNothing) {
   TempDir dir;
   const auto missing = runTool("hand info " + dir.file("none.yaml"));
   EXPECT_EQ(missing.exit_code, 2);
@@ -180,7 +180,7 @@ TEST(Cli, HandErrors) {
   EXPECT_NE(usage.exit_code, 0);
 }
 
-TEST(Cli, GraspQualityClosedFormAndErrors) {
+TEST(Cli, GraspQualityMatchesTheClosedFormAndRefusesBadInput) {
   TempDir dir;
   const std::string six =
       dir.write("six.csv",
@@ -229,7 +229,7 @@ TEST(Cli, GraspQualityClosedFormAndErrors) {
   }
 }
 
-TEST(Cli, GraspIcrOutputsAndErrors) {
+TEST(Cli, GraspIcrWritesRegionsMatchingItsCountsAndRefusesBadInput) {
   TempDir dir;
   const std::string tri = dir.write(
       "tri.csv", "x,y,z,nx,ny,nz\n0.04,0,0,1,0,0\n-0.02,0.0346,0,-0.5,0.866,0\n-0.02,-0.0346,0,-0.5,-0.866,0\n");
@@ -275,7 +275,7 @@ TEST(Cli, GraspIcrOutputsAndErrors) {
   EXPECT_FALSE(std::filesystem::exists(dir.file("none.ply")));
 }
 
-TEST(Cli, GenerateAndInfo) {
+TEST(Cli, GenerateSummaryAgreesWithInfoAndOneThreadGivesTheSameMap) {
   TempDir dir;
   const std::string cyl = smallCylinder(dir);
   const std::string hand = sourceDir() + "/config/hands/dlr_hit_ii.yaml";
@@ -496,7 +496,7 @@ TEST(Cli, KilledGenerateResumesToTheSameMap) {
   EXPECT_FALSE(std::filesystem::exists(out + ".ckpt"));  // removed on completion
 }
 
-TEST(Cli, ShardsAndMerge) {
+TEST(Cli, MergedShardsEqualTheSingleRunMapAndMissingShardsAreRefused) {
   TempDir dir;
   const std::string base = "generate --object " + sourceDir() + "/meshes/box_60mm.obj --hand " + sourceDir() +
                            "/config/hands/dlr_hit_ii.yaml --config " + sourceDir() +
@@ -974,6 +974,31 @@ TEST(Cli, InfoShowsTheObjectRecord) {
   const auto t = runTool("info " + m);
   EXPECT_TRUE(has(t.out, "torque scale 0.0721 m")) << t.out;
   EXPECT_TRUE(has(t.out, std::to_string(map.object.sample_points.size()) + " samples")) << t.out;
+}
+
+// Range and choice options are refused while parsing (CLI11 checks), as every input error: one
+// line naming the option, the value as given and the rule, exit 2, nothing written.
+TEST(Cli, RangeAndChoiceOptionsAreRefusedWithOneLineNamingOptionValueAndRule) {
+  TempDir dir;
+  const std::string golden = sourceDir() + "/maps/box_60mm_coarse.gmap";
+  struct Case {
+    std::string args, message;
+  };
+  const Case cases[] = {
+      {"study --map " + golden + " --participants 1001", "error: --participants = 1001: must be in [1, 1000]"},
+      {"study --map " + golden + " --repetitions 0x65", "error: --repetitions = 0x65: must be in [1, 100]"},
+      {"object primitive box --segments 2 -o " + dir.file("b.obj"), "error: --segments = 2: must be in [3, 4096]"},
+      {"object primitive sphere --subdivisions 8 -o " + dir.file("s.obj"), "error: --subdivisions = 8: must be in [0, 7]"},
+      {"object primitive cone -o " + dir.file("c.obj"), "error: shape = 'cone': must be box, cylinder or sphere"},
+      {"export " + golden + " --color red --ply " + dir.file("x.ply"), "error: --color = 'red': must be ricr or epsilon"},
+      {"grasp quality --contacts " + dir.file("none.csv") + " --metric l2", "error: --metric = 'l2': must be l1 or linf"},
+  };
+  for (const auto& c : cases) {
+    const auto r = runTool(c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.args;
+    EXPECT_EQ(r.err, c.message + "\n") << c.args;
+  }
+  EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
 }
 
 // graspmap view: every bad input is one line on stderr with exit 2, and the previous page stays as
