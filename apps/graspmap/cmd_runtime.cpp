@@ -10,6 +10,7 @@
 #include "graspmap/map/map_file.hpp"
 #include "graspmap/sim/script.hpp"
 #include "graspmap/sim/study.hpp"
+#include "graspmap/arm/reach.hpp"
 
 namespace graspmap::app {
 
@@ -87,7 +88,8 @@ int runReplay(const ReplayArgs& a) {
 
 struct StudyArgs {
   std::string map;
-  std::optional<std::string> out;
+  std::optional<std::string> out, arm, scene;
+  bool no_reach_filter = false;
   sim::StudyOptions options;
   bool json = false;
 };
@@ -101,8 +103,24 @@ int runStudy(const StudyArgs& a) {
     checkOutputFile(csv_path);
     checkOutputFile(json_path);
   }
+  if (a.arm.has_value() != a.scene.has_value()) throw InputError("--arm and --scene go together");
+  if (a.no_reach_filter && !a.arm) throw InputError("--no-reach-filter needs --arm and --scene");
   const map::GraspMap m = map::loadMap(a.map);
-  const sim::StudyResult result = sim::runStudy(m, a.options);
+  sim::StudyOptions options = a.options;
+  std::optional<arm::ReachMap> reach;
+  if (a.arm) {
+    if (extension(*a.arm) != "reach")
+      throw InputError("--arm " + *a.arm + ": give the arm's reachability map (graspmap arm reach ARM.urdf -o ARM.reach)");
+    reach = arm::loadReachMap(*a.arm);
+    const io::Scene scene = io::parseScene(readFile(*a.scene, 1 << 20), *a.scene);
+    sim::ArmSetup setup;
+    setup.reach = &*reach;
+    setup.object_in_base = scene.object_in_base;
+    setup.min_fraction = scene.min_fraction;
+    setup.reach_filter = !a.no_reach_filter;
+    options.arm = setup;
+  }
+  const sim::StudyResult result = sim::runStudy(m, options);
   // With --json, stdout is the JSON document alone: the human table goes to stderr.
   std::fputs(sim::studyTable(result).c_str(), a.json ? stderr : stdout);
   const json::Value summary = sim::studyJson(result, a.map);
@@ -136,6 +154,10 @@ void addRuntimeCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>
   sc->add_option("--repetitions", s.options.repetitions, "Trials per placement and condition (paper: 4)")
       ->check(inRange("--repetitions", 1, 100));
   sc->add_option("--seed", s.options.seed, "Seed of the simulated participants");
+  sc->add_option("--arm", s.arm, "The arm's reachability map (graspmap arm reach): the hand moves through the arm");
+  sc->add_option("--scene", s.scene, "Scene YAML: where the object stands in the arm's base frame (docs/arm.md)");
+  sc->add_flag("--no-reach-filter", s.no_reach_filter,
+               "With --arm: the selector does not drop the targets the arm cannot reach (the paper's failure mode)");
   addOutput(sc, s.out, "Directory for study.csv and study.json");
   addJsonFlag(sc, s.json, "Print the table as JSON too");
   runners.emplace_back(sc, [] { return runStudy(s); });

@@ -1,5 +1,7 @@
 #include "graspmap/io/replay_io.hpp"
 
+#include "graspmap/core/format.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -97,6 +99,34 @@ sim::ReplayScript parseReplayScript(const std::string& text, const std::string& 
     }
     s.op = m;
     if (root["trigger"]) y.fail(root["trigger"], "script.trigger", "the operator triggers by itself");
+  }
+  return s;
+}
+
+Scene parseScene(const std::string& text, const std::string& source) {
+  detail::YamlFields y;
+  y.source = source;
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
+  }
+  y.keys(root, "scene", {"description", "object_in_base", "reach_min_fraction"});
+  Scene s;
+  if (root["description"]) s.description = y.text(root["description"], "scene.description");
+  const YAML::Node o = y.required(root, "object_in_base", "scene");
+  y.keys(o, "scene.object_in_base", {"position", "orientation"});
+  const Eigen::Vector3d p = y.vec3(y.required(o, "position", "scene.object_in_base"), "scene.object_in_base.position");
+  const YAML::Node qn = y.required(o, "orientation", "scene.object_in_base");
+  const Eigen::VectorXd q = y.vector(qn, "scene.object_in_base.orientation", 4);
+  if (std::abs(q.norm() - 1.0) > 1e-6)
+    y.fail(qn, "scene.object_in_base.orientation", "norm " + numberText(q.norm()) + " (must be a unit quaternion w, x, y, z)");
+  s.object_in_base = Eigen::Translation3d(p) * Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized();
+  if (root["reach_min_fraction"]) {
+    s.min_fraction = y.number(root["reach_min_fraction"], "scene.reach_min_fraction");
+    if (!(s.min_fraction >= 0.0 && s.min_fraction <= 1.0))
+      y.fail(root["reach_min_fraction"], "scene.reach_min_fraction", numberText(s.min_fraction) + " (must be in [0, 1])");
   }
   return s;
 }

@@ -13,13 +13,18 @@ namespace graspmap::sim {
 
 const char* toString(Condition c) {
   switch (c) {
-    case Condition::Manual: return "manual";
-    case Condition::TriggerWhenNear: return "trigger-when-near";
-    case Condition::TriggerWhenFar: return "trigger-when-far";
+    case Condition::Manual:
+      return "manual";
+    case Condition::TriggerWhenNear:
+      return "trigger-when-near";
+    case Condition::TriggerWhenFar:
+      return "trigger-when-far";
   }
   return "unknown";
 }
-const char* toString(Mapping m) { return m == Mapping::Undistorted ? "undistorted" : "distorted"; }
+const char* toString(Mapping m) {
+  return m == Mapping::Undistorted ? "undistorted" : "distorted";
+}
 
 Eigen::Vector3d distort(const Eigen::Vector3d& v, const Eigen::Vector3d& to_goal, double gamma) noexcept {
   const double n = v.norm();
@@ -52,7 +57,8 @@ Eigen::Vector3d wristFromTcp(const map::GraspMap& m, const Eigen::Vector3d& tcp,
 // ---- Hand-object contact ------------------------------------------------------------------------
 
 HandObjectCollision::HandObjectCollision(const map::GraspMap& m, double tolerance) : map_(m), tol_(tolerance) {
-  if (!(tolerance >= 0.0) || !std::isfinite(tolerance)) throw InputError("collision tolerance must be a finite value >= 0 m");
+  if (!(tolerance >= 0.0) || !std::isfinite(tolerance))
+    throw InputError("collision tolerance must be a finite value >= 0 m");
   for (const auto& sp : m.hand.proxy_spheres) spheres_.push_back(sp.cast<double>());
   const auto& pts = m.object.sample_points;
   if (pts.empty()) return;
@@ -86,7 +92,8 @@ double HandObjectCollision::nearestSample(const Eigen::Vector3d& p, double max_d
   if (cell_samples_.empty()) return best2;
   const Eigen::Vector3f pf = p.cast<float>();
   const Eigen::Vector3d g = (p - origin_) / h_;
-  const int ci = static_cast<int>(std::floor(g.x())), cj = static_cast<int>(std::floor(g.y())), ck = static_cast<int>(std::floor(g.z()));
+  const int ci = static_cast<int>(std::floor(g.x())), cj = static_cast<int>(std::floor(g.y())),
+            ck = static_cast<int>(std::floor(g.z()));
   const int kmax = std::max({std::abs(ci), std::abs(nx_ - 1 - ci), std::abs(cj), std::abs(ny_ - 1 - cj), std::abs(ck),
                              std::abs(nz_ - 1 - ck)});
   const auto& pts = map_.object.sample_points;
@@ -130,11 +137,13 @@ bool HandObjectCollision::sphereCollides(const Eigen::Vector3d& c, double r) con
   if (!std::isfinite(d)) return false;
   if (d < r - tol_) return true;
   if (!in_box) return false;
-  const Eigen::Vector3d s = map_.object.sample_points[i].cast<double>(), n = map_.object.sample_normals[i].cast<double>();
+  const Eigen::Vector3d s = map_.object.sample_points[i].cast<double>(),
+                        n = map_.object.sample_normals[i].cast<double>();
   return n.dot(c - s) < 0.0;  // the centre is on the inner side of the nearest sample's tangent plane
 }
 
-bool HandObjectCollision::collides(const Eigen::Vector3d& wrist, const Eigen::Quaterniond& q, const std::vector<std::uint8_t>* ignore) const {
+bool HandObjectCollision::collides(const Eigen::Vector3d& wrist, const Eigen::Quaterniond& q,
+                                   const std::vector<std::uint8_t>* ignore) const {
   if (spheres_.empty() || cell_samples_.empty()) return false;
   const Eigen::Matrix3d R = q.normalized().toRotationMatrix();
   for (std::size_t k = 0; k < spheres_.size(); ++k) {
@@ -144,17 +153,20 @@ bool HandObjectCollision::collides(const Eigen::Vector3d& wrist, const Eigen::Qu
   return false;
 }
 
-std::vector<std::uint8_t> HandObjectCollision::collidingSpheres(const Eigen::Vector3d& wrist, const Eigen::Quaterniond& q) const {
+std::vector<std::uint8_t> HandObjectCollision::collidingSpheres(const Eigen::Vector3d& wrist,
+                                                                const Eigen::Quaterniond& q) const {
   std::vector<std::uint8_t> out(spheres_.size(), 0);
   const Eigen::Matrix3d R = q.normalized().toRotationMatrix();
-  for (std::size_t k = 0; k < spheres_.size(); ++k) out[k] = sphereCollides(wrist + R * spheres_[k].head<3>(), spheres_[k].w()) ? 1 : 0;
+  for (std::size_t k = 0; k < spheres_.size(); ++k)
+    out[k] = sphereCollides(wrist + R * spheres_[k].head<3>(), spheres_[k].w()) ? 1 : 0;
   return out;
 }
 
 // ---- Simulation -----------------------------------------------------------------------------------
 
-Metrics simulate(const map::GraspMap& map, const SimConfig& cfg, const Eigen::Vector3d& p0, const Eigen::Quaterniond& q0,
-                 const Operator& op, std::vector<StepRecord>* trace, const HandObjectCollision* collision) {
+Metrics simulate(const map::GraspMap& map, const SimConfig& cfg, const Eigen::Vector3d& p0,
+                 const Eigen::Quaterniond& q0, const Operator& op, std::vector<StepRecord>* trace,
+                 const HandObjectCollision* collision) {
   Metrics out;
   fixture::FixtureConfig fcfg = cfg.fixture;
   fcfg.period = cfg.dt;  // the mapper runs every simulation step
@@ -168,11 +180,42 @@ Metrics simulate(const map::GraspMap& map, const SimConfig& cfg, const Eigen::Ve
   fixture::TargetSelector selector(map, fcfg);
   fixture::VelocityMapper mapper(fcfg);
   const bool assisted = cfg.condition != Condition::Manual;
+  // The arm: the hand pose in its base frame, the configuration tracked by IK at 100 Hz.
+  const ArmSetup* arm = cfg.arm ? &*cfg.arm : nullptr;
+  if (arm && arm->reach == nullptr) throw InputError("sim: an arm set-up without its reachability map");
+  auto handInBase = [&](const Eigen::Vector3d& wrist, const Eigen::Quaterniond& rot) {
+    return arm->object_in_base * (Eigen::Translation3d(wrist) * rot);
+  };
+  arm::IkOptions track;  // small steps from the last configuration: one start
+  track.restarts = 0;
+  track.max_iterations = 40;
+  arm::IkOptions reach_ik;  // a pose far from the current configuration: restarts
+  reach_ik.restarts = 40;
+  Eigen::VectorXd arm_q;
+  if (arm) {
+    fixture::ReachFilter f;
+    f.reach = arm->reach;
+    f.object_in_base = arm->object_in_base;
+    f.min_fraction = arm->min_fraction;
+    if (arm->reach_filter) selector.setReachFilter(f);
+    const arm::IkResult r = arm::solveIk(
+        arm->reach->arm, handInBase(wristFromTcp(map, p0, q0.normalized()), q0.normalized()), {}, reach_ik);
+    if (r.status != arm::IkStatus::Converged) {
+      out.failure = "the arm cannot reach the start pose";
+      out.arm_unreachable = true;
+      out.time_to_complete = cfg.time_limit;
+      return out;
+    }
+    arm_q = r.q;
+    selector.setArmConfiguration(arm_q);
+  }
   const double max_turn = fcfg.max_angular_rate * cfg.dt;
   Eigen::Vector3d p = p0;  // the TCP
   Eigen::Quaterniond q = q0.normalized();
   const Eigen::Vector3d p_cm = map.object.center_of_mass;
   fixture::Target target;
+  Eigen::Vector3d p_arm = p;  // the last hand pose the arm reached
+  Eigen::Quaterniond q_arm = q;
   std::vector<std::uint8_t> exempt;  // proxy spheres in contact at the target pose (autonomous motion)
   const int steps = static_cast<int>(std::llround(cfg.time_limit / cfg.dt));
   const int sel_every = std::max(1, static_cast<int>(std::llround(cfg.selector_period / cfg.dt)));
@@ -202,13 +245,29 @@ Metrics simulate(const map::GraspMap& map, const SimConfig& cfg, const Eigen::Ve
         out.time_to_complete = t;
         break;
       }
+      if (arm && target.arm_q.size() == 0) {  // not verified by the reach filter: the paper's failure
+        const arm::IkResult r =
+            arm::solveIk(arm->reach->arm, handInBase(target.position, target.orientation), arm_q, reach_ik);
+        if (r.status != arm::IkStatus::Converged) {
+          out.failure = "the arm cannot reach the target grasp";
+          out.arm_unreachable = true;
+          out.time_to_complete = cfg.time_limit;
+          out.epsilon = map.poses[target.pose].epsilon;
+          out.target_pose = target.pose;
+          out.q_goal = map.poses[target.pose].q_goal;
+          return out;
+        }
+      }
       // The open hand's spheres that touch the object at the target pose are the ones the grasp
       // closes around (the map checked the closed hand at q_goal): exempt during the grasp motion.
       if (collision) exempt = collision->collidingSpheres(target.position, target.orientation);
     }
     if (!triggered) {
       if (assisted) {
-        if (k % sel_every == 0) target = selector.select(p, q, v_user, q0);
+        if (k % sel_every == 0) {
+          if (arm) selector.setArmConfiguration(arm_q);
+          target = selector.select(p, q, v_user, q0);
+        }
         mo = mapper.step(p, q, v_user, p_cm, target, q0);
       } else {
         mo.v_res = v_user;
@@ -232,7 +291,8 @@ Metrics simulate(const map::GraspMap& map, const SimConfig& cfg, const Eigen::Ve
                          collision->collides(wristFromTcp(map, p_next, q_next), q_next, triggered ? &exempt : nullptr);
     if (trace) {
       trace->push_back({t, p, q, wristFromTcp(map, p, q), blocked, mo.zone, mo.alpha, v_user, mo.v_res,
-                        target.valid ? static_cast<std::int64_t>(target.pose) : -1, target.valid ? target.lambda : 0.0});
+                        target.valid ? static_cast<std::int64_t>(target.pose) : -1,
+                        target.valid ? target.lambda : 0.0});
     }
     if (blocked) {  // stop at contact: the step is not taken
       ++out.collisions;
@@ -241,6 +301,18 @@ Metrics simulate(const map::GraspMap& map, const SimConfig& cfg, const Eigen::Ve
       if (!triggered || out.time_to_complete == 0.0) out.path_length += (p_next - p).norm();
       p = p_next;
       q = q_next;
+    }
+    if (arm && k % sel_every == sel_every - 1) {  // the arm follows the hand, 100 Hz
+      const arm::IkResult r = arm::solveIk(arm->reach->arm, handInBase(wristFromTcp(map, p, q), q), arm_q, track);
+      if (r.status == arm::IkStatus::Converged) {
+        arm_q = r.q;
+        p_arm = p;
+        q_arm = q;
+      } else {  // the arm cannot follow: the hand stays where the arm last held it
+        ++out.arm_blocked;
+        p = p_arm;
+        q = q_arm;
+      }
     }
     if (triggered && out.time_to_complete == 0.0 && (p - target.tcp).cwiseAbs().maxCoeff() <= map.sigma / 2) {
       out.time_to_complete = t + cfg.dt;  // the TCP reached the target's voxel
@@ -257,6 +329,7 @@ Metrics simulate(const map::GraspMap& map, const SimConfig& cfg, const Eigen::Ve
   if (!out.success) {
     out.failure = triggered ? "grasp not completed within the time limit" : "not triggered within the time limit";
     if (out.collisions > 0) out.failure += " (the hand was stopped at contact with the object)";
+    if (out.arm_blocked > 0) out.failure += " (the arm could not follow the hand)";
     out.time_to_complete = cfg.time_limit;
   }
   if (assisted && target.valid) {

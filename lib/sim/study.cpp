@@ -131,6 +131,31 @@ void render(const StudyResult& result, std::string* table, std::string* csv, jso
     }
     *table += line + "\n";
   }
+  if (!result.options.arm) return;
+  // With an arm: the trials that failed because it cannot reach the target grasp (the paper's only
+  // failures), and the 100 Hz checks at which it could not follow the hand.
+  for (int r = 0; r < 2; ++r) {
+    std::string line = rowStart(r == 0 ? "Arm cannot reach (trials)" : "Arm could not follow (checks)");
+    for (int mi = 0; mi < kStudyMappings; ++mi) {
+      for (int ci = 0; ci < kStudyConditions; ++ci) {
+        const StudyCell& c = result.cells[mi][ci];
+        const double v = r == 0 ? c.arm_failures : static_cast<double>(c.arm_blocked);
+        cell(line, ci, r == 0 ? format("%.0f of %.0f", v, static_cast<double>(c.trials)) : format("%.0f", v, 0.0));
+        char b[256];
+        std::snprintf(b, sizeof b, "%s,%s,%s,%.6g,,\n", r == 0 ? "arm_unreachable_trials" : "arm_blocked_checks",
+                      toString(mappings[mi]), kConditionNames[ci], v);
+        *csv += b;
+        rows->emplace_back(json::Object{{"measure", r == 0 ? "arm_unreachable_trials" : "arm_blocked_checks"},
+                                        {"mapping", toString(mappings[mi])},
+                                        {"condition", kConditionNames[ci]},
+                                        {"mean", v},
+                                        {"sd", nullptr},
+                                        {"paper_mean", nullptr}});
+      }
+      if (mi == 0) line += " |";
+    }
+    *table += line + "\n";
+  }
 }
 
 }  // namespace
@@ -142,6 +167,9 @@ void StudyOptions::validate() const {
   if (repetitions < 1 || repetitions > 100) {
     throw InputError("study.repetitions = " + std::to_string(repetitions) + ": must be in [1, 100]");
   }
+  if (arm && arm->reach == nullptr) throw InputError("study.arm: no reachability map");
+  if (arm && !(arm->min_fraction >= 0.0 && arm->min_fraction <= 1.0))
+    throw InputError("study.arm.min_fraction = " + std::to_string(arm->min_fraction) + ": must be in [0, 1]");
 }
 
 const std::array<Eigen::Vector3d, kStudyPlacements>& studyPlacementDirections() {
@@ -212,6 +240,7 @@ StudyResult runStudy(const map::GraspMap& map, const StudyOptions& options, cons
             cfg.condition = studyConditions()[ci];
             cfg.mapping = studyMappings()[mi];
             cfg.fixture = studyZones(map);
+            cfg.arm = options.arm;
             trial.placement = placement;
             trial.repetition = rep;
             trial.mapping = cfg.mapping;
@@ -229,6 +258,9 @@ StudyResult runStudy(const map::GraspMap& map, const StudyOptions& options, cons
             ttc += r.time_to_complete;
             path += r.path_length;
             succ += r.success ? 1 : 0;
+            ++cell.trials;
+            cell.arm_failures += r.arm_unreachable ? 1 : 0;
+            cell.arm_blocked += r.arm_blocked;
             ++n;
             ++result.trials;
             if (observer) observer(trial);

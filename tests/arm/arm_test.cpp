@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "graspmap/core/error.hpp"
+#include "graspmap/core/files.hpp"
 #include "graspmap/core/random.hpp"
 #include "graspmap/io/urdf.hpp"
 #include "test_helpers.hpp"
@@ -397,6 +398,70 @@ TEST(ReachFilter, TheVerifiedTargetIsReachedByItsJointValues) {
     ++valid;
   }
   EXPECT_GE(valid, 3);  // the placements within reach give targets
+}
+
+}  // namespace
+
+// ---- The study with the arm (the paper's failure mode and its cure) ----
+
+#include "graspmap/io/replay_io.hpp"
+#include "graspmap/sim/study.hpp"
+
+namespace {
+
+TEST(ArmStudy, TheReachFilterRemovesTheFailuresOfUnreachableTargets) {
+  const auto map = graspmap::map::loadMap(graspmap::test::sourceDir() + "/maps/cylinder_study.gmap");
+  const graspmap::io::Scene scene = graspmap::io::parseScene(
+      graspmap::readFile(graspmap::test::sourceDir() + "/config/scenes/gen3_table.yaml"), "gen3_table.yaml");
+  graspmap::sim::StudyOptions o;
+  o.participants = 1;
+  o.repetitions = 1;
+  graspmap::sim::ArmSetup arm;
+  arm.reach = &smallMap();
+  arm.object_in_base = scene.object_in_base;
+  arm.min_fraction = scene.min_fraction;
+  auto failures = [&](bool filter, int* arm_unreachable) {
+    arm.reach_filter = filter;
+    o.arm = arm;
+    int failed = 0;
+    *arm_unreachable = 0;
+    (void)graspmap::sim::runStudy(map, o, [&](const graspmap::sim::StudyTrial& t) {
+      if (!t.metrics.success) ++failed;
+      if (t.metrics.arm_unreachable) {
+        ++*arm_unreachable;
+        EXPECT_EQ(t.metrics.failure, "the arm cannot reach the target grasp");
+        EXPECT_NE(t.condition, graspmap::sim::Condition::Manual);  // only assisted trials have targets
+      }
+    });
+    return failed;
+  };
+  int unreachable_with = 0, unreachable_without = 0;
+  const int with_filter = failures(true, &unreachable_with);
+  const int without_filter = failures(false, &unreachable_without);
+  EXPECT_EQ(unreachable_with, 0);  // every target the filtered selector gives is verified by IK
+  EXPECT_GT(unreachable_without, 0);
+  EXPECT_LT(with_filter, without_filter);
+}
+
+TEST(ArmStudy, SceneFilesAreChecked) {
+  using graspmap::io::parseScene;
+  const auto s = parseScene("object_in_base: {position: [1, 2, 3], orientation: [0, 0, 0, 1]}\n", "s.yaml");
+  EXPECT_EQ(s.object_in_base.translation(), Eigen::Vector3d(1, 2, 3));
+  EXPECT_LT((s.object_in_base.linear() - Eigen::Matrix3d(Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitZ())))
+                .norm(),
+            1e-12);
+  EXPECT_EQ(s.min_fraction, 0.5);
+  EXPECT_THROW_MSG((void)parseScene("description: x\n", "a.yaml"), InputError, "scene.object_in_base: missing (required)");
+  EXPECT_THROW_MSG((void)parseScene("object_in_base: {position: [1, 2], orientation: [1, 0, 0, 0]}\n", "b.yaml"),
+                   InputError, "scene.object_in_base.position: must be a list of 3 numbers");
+  EXPECT_THROW_MSG((void)parseScene("object_in_base: {position: [1, 2, 3], orientation: [2, 0, 0, 0]}\n", "c.yaml"),
+                   InputError, "scene.object_in_base.orientation: norm 2");
+  EXPECT_THROW_MSG(
+      (void)parseScene("object_in_base: {position: [1, 2, 3], orientation: [1, 0, 0, 0]}\nreach_min_fraction: 2\n", "d.yaml"),
+      InputError, "scene.reach_min_fraction: 2 (must be in [0, 1])");
+  EXPECT_THROW_MSG((void)parseScene("object_in_base: {position: [1, 2, 3], orientation: [1, 0, 0, 0]}\nextra: 1\n", "e.yaml"),
+                   InputError, "e.yaml");
+  EXPECT_THROW_MSG((void)parseScene("object_in_base: [unclosed\n", "f.yaml"), InputError, "f.yaml");
 }
 
 }  // namespace

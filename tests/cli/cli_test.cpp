@@ -1205,3 +1205,47 @@ TEST(Cli, ArmQueryForwardThenInverseKinematicsRoundTrips) {
     EXPECT_TRUE(has(r.err, c.message)) << c.args << "\n" << r.err;
   }
 }
+
+// graspmap arm reach writes a map that arm info and arm query read, and the study takes it with a
+// scene; the refusals name the option.
+TEST(Cli, ArmReachMapFeedsInfoQueryAndTheStudy) {
+  TempDir dir;
+  const std::string urdf = sourceDir() + "/config/arms/kinova_gen3.urdf";
+  const std::string reach = dir.file("gen3.reach");
+  const auto built = runTool("arm reach " + urdf + " -o " + reach +
+                             " --samples 20000 --resolution 0.2 --orientations 16 --checks 1 --json");
+  ASSERT_EQ(built.exit_code, 0) << built.err;
+  EXPECT_GT(graspmap::test::jsonNumber(built.out, "reached_cells"), 0);
+  const auto info = runTool("arm info " + reach + " --json");
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  EXPECT_EQ(graspmap::test::jsonNumber(info.out, "orientation_bins"), 16);
+  const auto q = runTool("arm query " + reach + " --pose 0.456,0.002,0.434,0,1,0,0 --json");
+  ASSERT_EQ(q.exit_code, 0) << q.err;
+  EXPECT_TRUE(has(q.out, "\"reach_map\": ")) << q.out;
+  const std::string scene = sourceDir() + "/config/scenes/gen3_table.yaml";
+  const std::string golden = sourceDir() + "/maps/cylinder_study_coarse.gmap";
+  const auto study =
+      runTool("study --map " + golden + " --participants 1 --repetitions 1 --arm " + reach + " --scene " + scene);
+  ASSERT_EQ(study.exit_code, 0) << study.err;
+  EXPECT_TRUE(has(study.out, "Arm cannot reach (trials)")) << study.out;
+  struct Case {
+    std::string args, message;
+  };
+  const Case cases[] = {
+      {"arm reach " + urdf + " -o " + dir.file("x.reach") + " --resolution 0", "reach.resolution = 0: must be in [0.005, 1] m"},
+      {"arm reach " + urdf + " -o " + dir.path().string(), dir.path().string()},
+      {"arm reach " + reach + " -o " + dir.file("y.reach"), "give the arm's URDF, not a reachability map"},
+      {"arm info " + dir.write("bad.reach", "GMREACH"), "truncated"},
+      {"study --map " + golden + " --arm " + reach, "--arm and --scene go together"},
+      {"study --map " + golden + " --no-reach-filter", "--no-reach-filter needs --arm and --scene"},
+      {"study --map " + golden + " --arm " + urdf + " --scene " + scene, "give the arm's reachability map"},
+      {"study --map " + golden + " --arm " + reach + " --scene " + dir.write("s.yaml", "object_in_base: 1\n"),
+       "scene.object_in_base: must be a mapping"},
+  };
+  for (const auto& c : cases) {
+    const auto r = runTool(c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.err;
+    EXPECT_TRUE(has(r.err, c.message)) << c.args << "\n" << r.err;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir.file("x.reach")));
+}

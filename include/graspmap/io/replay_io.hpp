@@ -4,9 +4,24 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Geometry>
+
 #include "graspmap/sim/script.hpp"
 
 namespace graspmap::io {
+
+/// Where the object stands for the arm (docs/arm.md, "Scenes"): the object frame in the arm's base
+/// frame, and the reach filter's threshold.
+struct Scene {
+  std::string description;
+  Eigen::Isometry3d object_in_base = Eigen::Isometry3d::Identity();
+  double min_fraction = 0.5;
+};
+
+/// Scene YAML: `description` (optional), `object_in_base: {position: [x, y, z], orientation: [qw,
+/// qx, qy, qz]}` (required; the quaternion of unit norm within 1e-6), `reach_min_fraction` (optional,
+/// [0, 1]). Strict keys; errors name the file, the line and the field.
+[[nodiscard]] Scene parseScene(const std::string& text, const std::string& source);
 
 /// Strict keys; errors name the file, the line and the field.
 [[nodiscard]] sim::ReplayScript parseReplayScript(const std::string& text, const std::string& source);

@@ -10,9 +10,11 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "graspmap/arm/reach.hpp"
 #include "graspmap/fixture/fixture.hpp"
 #include "graspmap/map/map_file.hpp"
 
@@ -25,24 +27,40 @@ enum class Mapping { Undistorted, Distorted };
 
 /// Eq. 12: v' = M v with diagonal 1 and off-diagonal +-gamma, each sign chosen so that its term
 /// pushes away from the goal along its axis, then rescaled to |v| (magnitude kept).
-[[nodiscard]] Eigen::Vector3d distort(const Eigen::Vector3d& v, const Eigen::Vector3d& to_goal, double gamma = 0.3) noexcept;
+[[nodiscard]] Eigen::Vector3d distort(const Eigen::Vector3d& v, const Eigen::Vector3d& to_goal,
+                                      double gamma = 0.3) noexcept;
+
+/// The arm that carries the hand (docs/arm.md): its reachability map (which holds the chain and the
+/// mount), where the object stands in the arm's base frame, and whether the selector filters its
+/// candidates by the arm's reach (paper Sec. V). The arm tracks the hand by IK at the selector's
+/// rate (100 Hz) from its previous configuration within the joint limits; a hand motion the arm
+/// cannot follow is not taken (counted in Metrics::arm_blocked). The trial fails when the arm
+/// cannot reach the start pose, or, after the trigger, the target grasp (the paper's failure).
+struct ArmSetup {
+  const arm::ReachMap* reach = nullptr;  ///< not owned
+  Eigen::Isometry3d object_in_base = Eigen::Isometry3d::Identity();
+  bool reach_filter = true;
+  double min_fraction = 0.5;  ///< the filter's threshold on the map's cell fraction
+};
 
 struct SimConfig {
   Condition condition = Condition::TriggerWhenFar;
   Mapping mapping = Mapping::Undistorted;
   fixture::FixtureConfig fixture;
-  double dt = 0.001;             ///< s (1 kHz)
-  double selector_period = 0.01; ///< s (100 Hz)
-  double time_limit = 20.0;      ///< s
-  double near_distance = 0.05;   ///< trigger-when-near / manual: surface distance (m)
-  double far_distance = 0.13;    ///< trigger-when-far: surface distance (m)
-  double auto_speed = 0.1;       ///< m/s of the autonomous motion after the trigger
-  double finger_speed = 1.0;     ///< rad/s of the fingers closing to q_goal
+  double dt = 0.001;              ///< s (1 kHz)
+  double selector_period = 0.01;  ///< s (100 Hz)
+  double time_limit = 20.0;       ///< s
+  double near_distance = 0.05;    ///< trigger-when-near / manual: surface distance (m)
+  double far_distance = 0.13;     ///< trigger-when-far: surface distance (m)
+  double auto_speed = 0.1;        ///< m/s of the autonomous motion after the trigger
+  double finger_speed = 1.0;      ///< rad/s of the fingers closing to q_goal
   /// Hand-object contact (map.hand.proxy_spheres against map.object samples): a motion step that
   /// would make a sphere penetrate deeper than this tolerance (m) is not taken (the hand stops at
   /// contact). Off: the hand passes through the object.
   bool check_collisions = true;
   double collision_tolerance = 0.001;
+  /// The arm that carries the hand; none: the hand moves freely (the paper's tables without an arm).
+  std::optional<ArmSetup> arm;
 };
 
 /// The open hand's proxy spheres against the map's object surface samples (no mesh at runtime).
@@ -57,7 +75,8 @@ class HandObjectCollision {
   [[nodiscard]] bool collides(const Eigen::Vector3d& wrist, const Eigen::Quaterniond& q,
                               const std::vector<std::uint8_t>* ignore = nullptr) const;
   /// Per sphere: 1 when it collides at this hand pose.
-  [[nodiscard]] std::vector<std::uint8_t> collidingSpheres(const Eigen::Vector3d& wrist, const Eigen::Quaterniond& q) const;
+  [[nodiscard]] std::vector<std::uint8_t> collidingSpheres(const Eigen::Vector3d& wrist,
+                                                           const Eigen::Quaterniond& q) const;
   [[nodiscard]] bool sphereCollides(const Eigen::Vector3d& c, double r) const;
   /// Distance from p to the nearest surface sample (infinity without samples); its index in *index.
   [[nodiscard]] double nearestSample(const Eigen::Vector3d& p, double max_distance, std::size_t* index) const;
@@ -89,22 +108,27 @@ struct StepRecord {
 
 struct Metrics {
   bool success = false;
-  double time_to_complete = 0.0;  ///< s: manual: until the trigger; assisted: until the TCP reaches the target TCP's voxel
-  double path_length = 0.0;       ///< m of TCP translation until then
-  double triggered_at = -1.0;     ///< s, -1 when never
-  double epsilon = 0.0;           ///< target pose's quality (assisted)
+  double time_to_complete =
+      0.0;                     ///< s: manual: until the trigger; assisted: until the TCP reaches the target TCP's voxel
+  double path_length = 0.0;    ///< m of TCP translation until then
+  double triggered_at = -1.0;  ///< s, -1 when never
+  double epsilon = 0.0;        ///< target pose's quality (assisted)
   std::int64_t target_pose = -1;
   double grasp_closed_at = -1.0;  ///< s: the fingers reached q_goal (assisted), -1 when never
   std::vector<float> q_goal;      ///< the target pose's finger configuration
   std::string failure;
-  std::int64_t collisions = 0;      ///< motion steps blocked at contact with the object
-  double first_contact_time = -1.0; ///< s of the first blocked step, -1 when never
+  std::int64_t collisions = 0;       ///< motion steps blocked at contact with the object
+  double first_contact_time = -1.0;  ///< s of the first blocked step, -1 when never
+  /// With an arm: 100 Hz checks at which the arm could not follow the hand (the motion was undone).
+  std::int64_t arm_blocked = 0;
+  /// With an arm: the trial failed because the arm cannot reach the target grasp (or the start).
+  bool arm_unreachable = false;
 };
 
 /// What drives the user command: returns (v_user, trigger pressed) for time t and the state seen.
 struct OperatorInput {
   double t;
-  Eigen::Vector3d p;  ///< the TCP
+  Eigen::Vector3d p;     ///< the TCP
   bool trigger_allowed;  ///< the object "turns green"
 };
 using Operator = std::function<std::pair<Eigen::Vector3d, bool>(const OperatorInput&)>;
@@ -113,11 +137,13 @@ using Operator = std::function<std::pair<Eigen::Vector3d, bool>(const OperatorIn
 /// step in `trace` when given. Contact is checked with `collision` (built from the map when null;
 /// pass one to share it between trials).
 [[nodiscard]] Metrics simulate(const map::GraspMap& map, const SimConfig& config, const Eigen::Vector3d& p0,
-                               const Eigen::Quaterniond& q0, const Operator& op, std::vector<StepRecord>* trace = nullptr,
+                               const Eigen::Quaterniond& q0, const Operator& op,
+                               std::vector<StepRecord>* trace = nullptr,
                                const HandObjectCollision* collision = nullptr);
 
 /// The hand base (wrist) position whose TCP is at `tcp` with orientation q.
-[[nodiscard]] Eigen::Vector3d wristFromTcp(const map::GraspMap& map, const Eigen::Vector3d& tcp, const Eigen::Quaterniond& q);
+[[nodiscard]] Eigen::Vector3d wristFromTcp(const map::GraspMap& map, const Eigen::Vector3d& tcp,
+                                           const Eigen::Quaterniond& q);
 
 /// Distance from p to the object's surface samples stored in the map (m).
 [[nodiscard]] double surfaceDistance(const map::GraspMap& map, const Eigen::Vector3d& p);

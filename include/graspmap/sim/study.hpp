@@ -23,6 +23,9 @@ struct StudyOptions {
   int participants = 18;  ///< simulated participants (paper: 18), in [1, 1000]
   int repetitions = 4;    ///< trials per placement, mapping and condition (paper: 4), in [1, 100]
   std::uint64_t seed = 1; ///< of the participants' parameters and their operators' noise
+  /// The arm that carries the hand in every trial (sim::ArmSetup; the paper's failure mode: targets
+  /// the arm cannot reach); none: the hand moves freely.
+  std::optional<ArmSetup> arm;
   /// Throws InputError naming the field (study.participants, study.repetitions), the value and the rule.
   void validate() const;
 };
@@ -75,6 +78,9 @@ struct StudyCell {
   std::vector<double> collisions, contact;  ///< per participant: blocked steps per trial; % of trials with contact
   double first_contact_sum = 0.0;           ///< s, over all trials with contact
   int first_contact_n = 0;
+  int trials = 0;
+  int arm_failures = 0;            ///< trials that failed because the arm cannot reach the target (or start)
+  std::int64_t arm_blocked = 0;    ///< 100 Hz checks at which the arm could not follow the hand
 };
 
 struct StudyResult {
