@@ -37,7 +37,7 @@ Recorded record(const sim::StudyOptions& o) {
 }  // namespace
 
 TEST(Study, RunsOneTrialPerParticipantMappingConditionPlacementAndRepetition) {
-  const sim::StudyOptions o{3, 2, 7};
+  const sim::StudyOptions o{3, 2, 7, {}};
   const Recorded r = record(o);
   const std::size_t expected = 3u * 2u * 3u * 3u * 2u;
   EXPECT_EQ(r.trials.size(), expected);
@@ -61,7 +61,7 @@ TEST(Study, RunsOneTrialPerParticipantMappingConditionPlacementAndRepetition) {
 }
 
 TEST(Study, TrialsStartAtThreeTenthsOfAMetreInTheThreePlacements) {
-  const Recorded r = record({1, 1, 1});
+  const Recorded r = record({1, 1, 1, {}});
   const Eigen::Vector3d c = studyMap().object.center_of_mass;
   for (const auto& t : r.trials) {
     EXPECT_NEAR((t.start - c).norm(), 0.3, 1e-12);
@@ -82,7 +82,7 @@ TEST(Study, TrialsStartAtThreeTenthsOfAMetreInTheThreePlacements) {
 }
 
 TEST(Study, EveryTrialHasItsOwnOperatorSeedDrawnFromTheStudySeed) {
-  const Recorded a = record({2, 2, 11});
+  const Recorded a = record({2, 2, 11, {}});
   std::set<std::uint64_t> seeds;
   for (const auto& t : a.trials) seeds.insert(t.operator_seed);
   EXPECT_EQ(seeds.size(), a.trials.size());
@@ -97,7 +97,7 @@ TEST(Study, EveryTrialHasItsOwnOperatorSeedDrawnFromTheStudySeed) {
       EXPECT_EQ(a.trials[k].operator_seed, prng.next()) << "trial " << k;
     }
   }
-  const Recorded b = record({2, 2, 12});
+  const Recorded b = record({2, 2, 12, {}});
   EXPECT_NE(a.trials.front().operator_seed, b.trials.front().operator_seed);
 }
 
