@@ -102,9 +102,9 @@ TEST(Study, EveryTrialHasItsOwnOperatorSeedDrawnFromTheStudySeed) {
 }
 
 TEST(Study, TheSameSeedGivesTheSameTableCsvAndJson) {
-  const sim::StudyResult a = sim::runStudy(studyMap(), {2, 1, 5});
-  const sim::StudyResult b = sim::runStudy(studyMap(), {2, 1, 5});
-  const sim::StudyResult c = sim::runStudy(studyMap(), {2, 1, 6});
+  const sim::StudyResult a = sim::runStudy(studyMap(), {2, 1, 5, {}});
+  const sim::StudyResult b = sim::runStudy(studyMap(), {2, 1, 5, {}});
+  const sim::StudyResult c = sim::runStudy(studyMap(), {2, 1, 6, {}});
   EXPECT_EQ(sim::studyTable(a), sim::studyTable(b));
   EXPECT_EQ(sim::studyCsv(a), sim::studyCsv(b));
   EXPECT_EQ(sim::studyJson(a, "m").dump(2), sim::studyJson(b, "m").dump(2));
@@ -138,7 +138,7 @@ TEST(Study, TableIHoldsThePapersMeans) {
   EXPECT_EQ(sim::paperTableI(M::SuccessRate, Mapping::Undistorted, Condition::Manual), 99.1);
   EXPECT_EQ(sim::paperTableI(M::SuccessRate, Mapping::Distorted, Condition::TriggerWhenNear), 94.4);
   // The CSV's paper_mean column carries them for the paper's measures and is empty for the others.
-  const std::string csv = sim::studyCsv(sim::runStudy(studyMap(), {1, 1, 1}));
+  const std::string csv = sim::studyCsv(sim::runStudy(studyMap(), {1, 1, 1, {}}));
   std::istringstream in(csv);
   std::string line;
   std::getline(in, line);
@@ -154,7 +154,7 @@ TEST(Study, TableIHoldsThePapersMeans) {
 }
 
 TEST(Study, TableHasThePapersLayoutAndTheContactMeasures) {
-  const std::string t = sim::studyTable(sim::runStudy(studyMap(), {1, 1, 1}));
+  const std::string t = sim::studyTable(sim::runStudy(studyMap(), {1, 1, 1, {}}));
   EXPECT_EQ(std::count(t.begin(), t.end(), '\n'), 8);
   for (const char* s : {"| Undistorted", "| Distorted", "Trigger-when-near", "Time to Complete, TTC [s]",
                         "Translational Movement [m]", "Task Success Rate [%]", "Blocked steps per trial",
@@ -164,11 +164,11 @@ TEST(Study, TableHasThePapersLayoutAndTheContactMeasures) {
 }
 
 TEST(Study, OptionsOutsideTheirRangeNameTheFieldValueAndRule) {
-  EXPECT_THROW_MSG((sim::StudyOptions{0, 4, 1}.validate()), InputError, "study.participants = 0: must be in [1, 1000]");
-  EXPECT_THROW_MSG((sim::StudyOptions{1001, 4, 1}.validate()), InputError, "study.participants = 1001");
-  EXPECT_THROW_MSG((sim::StudyOptions{18, 0, 1}.validate()), InputError, "study.repetitions = 0: must be in [1, 100]");
-  EXPECT_THROW_MSG((sim::StudyOptions{18, 101, 1}.validate()), InputError, "study.repetitions = 101");
-  EXPECT_THROW_MSG((void)sim::runStudy(studyMap(), {0, 1, 1}), InputError, "study.participants = 0");
+  EXPECT_THROW_MSG((sim::StudyOptions{0, 4, 1, {}}.validate()), InputError, "study.participants = 0: must be in [1, 1000]");
+  EXPECT_THROW_MSG((sim::StudyOptions{1001, 4, 1, {}}.validate()), InputError, "study.participants = 1001");
+  EXPECT_THROW_MSG((sim::StudyOptions{18, 0, 1, {}}.validate()), InputError, "study.repetitions = 0: must be in [1, 100]");
+  EXPECT_THROW_MSG((sim::StudyOptions{18, 101, 1, {}}.validate()), InputError, "study.repetitions = 101");
+  EXPECT_THROW_MSG((void)sim::runStudy(studyMap(), {0, 1, 1, {}}), InputError, "study.participants = 0");
   EXPECT_NO_THROW(sim::StudyOptions{}.validate());
   EXPECT_EQ(sim::StudyOptions{}.participants, 18);  // the paper's protocol
   EXPECT_EQ(sim::StudyOptions{}.repetitions, 4);
