@@ -151,7 +151,7 @@ void addRuntimeCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>
   sc->add_option("--map", s.map, "Map of the study object")->required();
   sc->add_option("--participants", s.options.participants, "Simulated participants (paper: 18)")
       ->check(inRange("--participants", 1, 1000));
-  sc->add_option("--repetitions", s.options.repetitions, "Trials per placement and condition (paper: 4)")
+  sc->add_option("--repetitions", s.options.repetitions, "Trials per placement and condition (paper: 2, 18 x 3 x 2 = 108 per cell)")
       ->check(inRange("--repetitions", 1, 100));
   sc->add_option("--seed", s.options.seed, "Seed of the simulated participants");
   sc->add_option("--arm", s.arm, "The arm's reachability map (graspmap arm reach): the hand moves through the arm");

@@ -21,7 +21,7 @@ namespace graspmap::sim {
 
 struct StudyOptions {
   int participants = 18;  ///< simulated participants (paper: 18), in [1, 1000]
-  int repetitions = 4;    ///< trials per placement, mapping and condition (paper: 4), in [1, 100]
+  int repetitions = 2;    ///< trials per placement, mapping and condition (the paper's protocol: 2), in [1, 100]
   std::uint64_t seed = 1; ///< of the participants' parameters and their operators' noise
   /// The arm that carries the hand in every trial (sim::ArmSetup; the paper's failure mode: targets
   /// the arm cannot reach); none: the hand moves freely.
