@@ -171,5 +171,5 @@ TEST(Study, OptionsOutsideTheirRangeNameTheFieldValueAndRule) {
   EXPECT_THROW_MSG((void)sim::runStudy(studyMap(), {0, 1, 1, {}}), InputError, "study.participants = 0");
   EXPECT_NO_THROW(sim::StudyOptions{}.validate());
   EXPECT_EQ(sim::StudyOptions{}.participants, 18);  // the paper's protocol
-  EXPECT_EQ(sim::StudyOptions{}.repetitions, 4);
+  EXPECT_EQ(sim::StudyOptions{}.repetitions, 2);  // 18 x 3 x 2 = 108 trials per cell (99.1 % = 107/108)
 }
