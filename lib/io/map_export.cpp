@@ -59,6 +59,23 @@ json::Array toJson(const A& x) {
 
 }  // namespace
 
+std::vector<VoxelBest> bestPerValidVoxel(const map::GraspMap& m) {
+  std::vector<VoxelBest> out;
+  for (std::size_t v = 0; v < m.dims.size(); ++v) {
+    if (m.voxel_count[v] == 0) continue;
+    VoxelBest b;
+    b.voxel = v;
+    for (std::uint32_t p = m.voxel_first[v]; p < m.voxel_first[v] + m.voxel_count[v]; ++p) {
+      double s = 0;
+      for (auto x : m.poses[p].ricr_samples) s += x;
+      b.ricr = std::max(b.ricr, s);
+      b.epsilon = std::max(b.epsilon, static_cast<double>(m.poses[p].epsilon));
+    }
+    out.push_back(b);
+  }
+  return out;
+}
+
 std::string mapPly(const map::GraspMap& m, ExportColor color) {
   struct V {
     Eigen::Vector3d c;
@@ -66,18 +83,10 @@ std::string mapPly(const map::GraspMap& m, ExportColor color) {
   };
   std::vector<V> vs;
   double max_ricr = 0.0, max_eps = 0.0;
-  for (std::size_t v = 0; v < m.dims.size(); ++v) {
-    if (m.voxel_count[v] == 0) continue;
-    double r = 0.0, e = 0.0;
-    for (std::uint32_t p = m.voxel_first[v]; p < m.voxel_first[v] + m.voxel_count[v]; ++p) {
-      double s = 0;
-      for (auto x : m.poses[p].ricr_samples) s += x;
-      r = std::max(r, s);
-      e = std::max(e, static_cast<double>(m.poses[p].epsilon));
-    }
-    vs.push_back({m.voxelCenter(v), r, e});
-    max_ricr = std::max(max_ricr, r);
-    max_eps = std::max(max_eps, e);
+  for (const VoxelBest& b : bestPerValidVoxel(m)) {
+    vs.push_back({m.voxelCenter(b.voxel), b.ricr, b.epsilon});
+    max_ricr = std::max(max_ricr, b.ricr);
+    max_eps = std::max(max_eps, b.epsilon);
   }
   std::string out =
       "ply\nformat binary_little_endian 1.0\ncomment graspmap valid voxels coloured by " +

@@ -12,6 +12,7 @@
 #include "graspmap/core/format.hpp"
 #include "graspmap/core/json.hpp"
 #include "graspmap/fixture/fixture.hpp"
+#include "graspmap/io/map_export.hpp"
 #include "view_assets.hpp"
 
 namespace graspmap::io {
@@ -160,15 +161,9 @@ std::string viewData(const ViewInput& input) {
   std::vector<std::uint32_t> v_ijk, v_first, v_count;
   std::vector<float> v_center, v_eps, v_ricr;
   double eps_min = INFINITY, eps_max = 0.0, ricr_min = INFINITY, ricr_max = 0.0;
-  for (std::size_t v = 0; v < m.dims.size(); ++v) {
-    if (m.voxel_count[v] == 0) continue;
-    double e = 0.0, r = 0.0;
-    for (std::uint32_t p = m.voxel_first[v]; p < m.voxel_first[v] + m.voxel_count[v]; ++p) {
-      double s = 0.0;
-      for (auto x : m.poses[p].ricr_samples) s += x;
-      r = std::max(r, s);
-      e = std::max(e, static_cast<double>(m.poses[p].epsilon));
-    }
+  for (const VoxelBest& b : bestPerValidVoxel(m)) {
+    const std::size_t v = b.voxel;
+    const double e = b.epsilon, r = b.ricr;
     for (auto c : m.dims.ijk(v)) v_ijk.push_back(static_cast<std::uint32_t>(c));
     const Eigen::Vector3d c = m.voxelCenter(v);
     for (int a = 0; a < 3; ++a) v_center.push_back(static_cast<float>(c[a]));

@@ -15,15 +15,23 @@
 
 namespace graspmap::io {
 
-sim::ReplayScript parseReplayScript(const std::string& text, const std::string& source) {
-  detail::YamlFields y;
-  y.source = source;
-  YAML::Node root;
+namespace {
+
+/// The document's root; InputError "source:line: malformed YAML: ..." for a syntax error.
+YAML::Node loadYaml(const std::string& text, const std::string& source) {
   try {
-    root = YAML::Load(text);
+    return YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
   }
+}
+
+}  // namespace
+
+sim::ReplayScript parseReplayScript(const std::string& text, const std::string& source) {
+  detail::YamlFields y;
+  y.source = source;
+  const YAML::Node root = loadYaml(text, source);
   if (!root || !root.IsMap()) throw InputError(source + ": a replay script must be a YAML mapping");
   y.keys(root, "script", {"start", "condition", "mapping", "zones", "commands", "trigger", "operator", "time_limit"});
   sim::ReplayScript s;
@@ -106,12 +114,7 @@ sim::ReplayScript parseReplayScript(const std::string& text, const std::string& 
 Scene parseScene(const std::string& text, const std::string& source) {
   detail::YamlFields y;
   y.source = source;
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
-  }
+  const YAML::Node root = loadYaml(text, source);
   y.keys(root, "scene", {"description", "object_in_base", "reach_min_fraction"});
   Scene s;
   if (root["description"]) s.description = y.text(root["description"], "scene.description");

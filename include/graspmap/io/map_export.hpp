@@ -11,6 +11,15 @@ namespace graspmap::io {
 
 enum class ExportColor { Ricr, Epsilon };
 
+/// A valid voxel with its best pose's quality and total region size (the sum over the fingers of
+/// the reachable ICR sizes, in samples), the values of the paper's Fig. 1.
+struct VoxelBest {
+  std::size_t voxel = 0;
+  double epsilon = 0.0, ricr = 0.0;
+};
+/// Every valid voxel, in linear index order.
+[[nodiscard]] std::vector<VoxelBest> bestPerValidVoxel(const map::GraspMap& m);
+
 /// Valid voxel centres coloured by the best pose's total region size (ricr) or quality (epsilon):
 /// binary PLY with red/green/blue, `quality` (MeshLab) and `scalar_ricr`, `scalar_epsilon`
 /// (CloudCompare).
