@@ -128,8 +128,11 @@ install(TARGETS graspmap_core graspmap_pcl EXPORT graspmapTargets)
 foreach(light graspmap_fixture graspmap_sim graspmap_map graspmap_base graspmap_maptools graspmap_arm)
   get_target_property(_libs ${light} LINK_LIBRARIES)
   foreach(_l IN LISTS _libs)
-    if(_l MATCHES "pcl|PCL|CGAL|assimp|octomap|nlopt|NLopt|qhull|Qhull|TBB|tbb|fcl|grasp$|object$|hand$|collision$|generate$|io$")
+    if(_l MATCHES "pcl|PCL|CGAL|assimp|octomap|nlopt|NLopt|qhull|Qhull|TBB|tbb|fcl|mujoco|physics$|grasp$|object$|hand$|collision$|generate$|io$")
       message(FATAL_ERROR "${light} must stay light (Eigen + map reader), but links ${_l}")
     endif()
   endforeach()
 endforeach()
+
+# graspmap::physics (MuJoCo): heavy, graspmap-full only (lib/physics/CMakeLists.txt).
+add_subdirectory(physics)
