@@ -2,9 +2,9 @@
 add_executable(graspmap_full graspmap/main.cpp graspmap/common.cpp graspmap/cmd_object.cpp graspmap/cmd_hand.cpp
                graspmap/cmd_grasp.cpp graspmap/cmd_map.cpp graspmap/cmd_mapinfo.cpp graspmap/mpi_support.cpp
                graspmap/cmd_runtime.cpp graspmap/cmd_pose.cpp graspmap/generate_options.cpp graspmap/cmd_view.cpp
-               graspmap/cmd_lookup.cpp graspmap/cmd_arm.cpp)
+               graspmap/cmd_lookup.cpp graspmap/cmd_arm.cpp graspmap/cmd_physics.cpp)
 set_target_properties(graspmap_full PROPERTIES OUTPUT_NAME graspmap-full)
-target_link_libraries(graspmap_full PRIVATE graspmap::core CLI11::CLI11 spdlog::spdlog)
+target_link_libraries(graspmap_full PRIVATE graspmap::core graspmap::physics CLI11::CLI11 spdlog::spdlog)
 target_include_directories(graspmap_full PRIVATE ${PROJECT_BINARY_DIR}/include)
 target_compile_definitions(graspmap_full PRIVATE GRASPMAP_FULL=1)
 graspmap_set_warnings(graspmap_full)
@@ -23,7 +23,7 @@ graspmap_set_warnings(graspmap)
 add_dependencies(graspmap graspmap_full)  # `graspmap` alone is useless without it
 get_target_property(_light_libs graspmap LINK_LIBRARIES)
 foreach(_l IN LISTS _light_libs)
-  if(_l MATCHES "pcl|PCL|CGAL|assimp|octomap|nlopt|NLopt|qhull|Qhull|TBB|tbb|fcl|MPI|HDF5|hdf5|core$|io$|generate$|object$|hand$|grasp$")
+  if(_l MATCHES "pcl|PCL|CGAL|assimp|octomap|nlopt|NLopt|qhull|Qhull|TBB|tbb|fcl|MPI|HDF5|hdf5|mujoco|physics$|core$|io$|generate$|object$|hand$|grasp$")
     message(FATAL_ERROR "the light graspmap executable must not link ${_l}")
   endif()
 endforeach()

@@ -41,8 +41,9 @@ graspmap_test(arm_test arm/arm_test.cpp)
 graspmap_test(io_test io/object_io_test.cpp io/hand_yaml_test.cpp io/contacts_csv_test.cpp io/mesh_formats_test.cpp
   io/map_export_test.cpp io/replay_io_test.cpp io/regions_io_test.cpp io/generate_config_test.cpp io/map_view_test.cpp)
 # The physics check (MuJoCo, lib/physics): its own binary, the only test that links graspmap::physics.
-graspmap_test(physics_test physics/decomposition_test.cpp physics/grasp_check_test.cpp)
+graspmap_test(physics_test physics/decomposition_test.cpp physics/grasp_check_test.cpp physics/physics_cli_test.cpp)
 target_link_libraries(physics_test PRIVATE graspmap::physics)
+add_dependencies(physics_test graspmap)
 graspmap_test(cli_test cli/cli_test.cpp)
 add_dependencies(cli_test graspmap)
 
@@ -67,7 +68,7 @@ graspmap_test(validity_test validity/independent_check_test.cpp)
 # The light commands must not load the heavy libraries (issue: `graspmap info` in milliseconds):
 # the user-facing executable's dynamic dependencies hold none of them.
 add_test(NAME Cli.LightExecutableLoadsNoHeavyLibrary
-         COMMAND sh -c "! ldd \"$1\" | grep -E -i 'pcl|vtk|cgal|gmp|mpfr|assimp|octomap|nlopt|qhull|tbb|fcl|mpi|Qt' && ldd \"$1\" | grep -q yaml-cpp"
+         COMMAND sh -c "! ldd \"$1\" | grep -E -i 'pcl|vtk|cgal|gmp|mpfr|assimp|octomap|nlopt|qhull|tbb|fcl|mpi|mujoco|Qt' && ldd \"$1\" | grep -q yaml-cpp"
                  sh $<TARGET_FILE:graspmap>)
 
 # The HDF5 export read back with h5py (python3-h5py, python3-pytest: scripts/setup.sh).

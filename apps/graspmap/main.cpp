@@ -30,5 +30,6 @@ int main(int argc, char** argv) {
   addViewCommands(app, runners);
   addLookupCommands(app, runners);
   addArmCommands(app, runners);
+  addPhysicsCommands(app, runners);
   return runCommandLine(app, runners, argc, argv);
 }
