@@ -2,6 +2,7 @@
 #include <benchmark/benchmark.h>
 
 #include "graspmap/arm/arm.hpp"
+#include "graspmap/arm/reach.hpp"
 #include "graspmap/core/random.hpp"
 #include "graspmap/io/urdf.hpp"
 
@@ -56,5 +57,44 @@ void BM_ArmIkReachableGen3(benchmark::State& state) {
   state.counters["solved"] = benchmark::Counter(static_cast<double>(solved), benchmark::Counter::kAvgIterations);
 }
 BENCHMARK(BM_ArmIkReachableGen3)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+namespace {
+
+/// The reachability map's figures in docs/arm.md: build time of the default Gen3 map, recall (the
+/// share of 20,000 poses the arm reaches, FK of independent random configurations, whose cell
+/// value is > 0), precision (fully reached cells, every 13th, confirmed by IK from scratch at the
+/// cell centre) and the lookup time.
+void BM_ReachMapGen3Default(benchmark::State& state) {
+  for (auto _ : state) {
+    const graspmap::arm::ReachMap m = graspmap::arm::buildReachMap(gen3(), graspmap::arm::ReachOptions{});
+    graspmap::SplitMix64 rng(12345);
+    const Eigen::VectorXd lo = gen3().lowerLimits(), hi = gen3().upperLimits();
+    int found = 0;
+    const int total = 20000;
+    for (int i = 0; i < total; ++i) {
+      Eigen::VectorXd q(7);
+      for (int k = 0; k < 7; ++k) q[k] = lo[k] + (hi[k] - lo[k]) * rng.uniform();
+      if (m.lookup(graspmap::arm::forwardKinematics(gen3(), q)) > 0) ++found;
+    }
+    int full = 0, confirmed = 0;
+    const std::size_t B = m.bins.size();
+    for (std::size_t c = 0; c < m.value.size(); c += 13) {
+      if (m.value[c] != 255) continue;
+      ++full;
+      Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+      t.linear() = m.bins[c % B].toRotationMatrix();
+      t.translation() = m.voxelCenter(c / B);
+      if (graspmap::arm::solveIk(gen3(), t, Eigen::VectorXd()).status == graspmap::arm::IkStatus::Converged)
+        ++confirmed;
+    }
+    state.counters["recall"] = static_cast<double>(found) / total;
+    state.counters["full_cells_checked"] = full;
+    state.counters["full_cells_confirmed"] = confirmed;
+    state.counters["reached_cells"] = static_cast<double>(m.reachedCells());
+  }
+}
+BENCHMARK(BM_ReachMapGen3Default)->Unit(benchmark::kSecond)->Iterations(1);
 
 }  // namespace
