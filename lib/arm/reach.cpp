@@ -143,17 +143,28 @@ std::size_t ReachMap::binOf(const Eigen::Quaterniond& q) const {
   return best;
 }
 
-bool isAxial(const Arm& arm) {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+namespace {
+
+/// The first moving joint, with its frame (before its motion) in the base frame; nullptr when none.
+const ArmJoint* firstMovingJoint(const Arm& arm, Eigen::Isometry3d& frame) {
+  frame = Eigen::Isometry3d::Identity();
   for (const ArmJoint& j : arm.joints) {
-    t = t * j.origin;
-    if (!j.moves()) continue;
-    const Eigen::Vector3d axis = t.linear() * j.axis;
-    const bool unlimited = j.type == JointType::Continuous ||
-                           (j.type == JointType::Revolute && j.upper - j.lower >= 2.0 * std::numbers::pi);
-    return unlimited && std::abs(std::abs(axis.z()) - 1.0) < 1e-12 && t.translation().head<2>().norm() < 1e-12;
+    frame = frame * j.origin;
+    if (j.moves()) return &j;
   }
-  return false;
+  return nullptr;
+}
+
+}  // namespace
+
+bool isAxial(const Arm& arm) {
+  Eigen::Isometry3d t;
+  const ArmJoint* j = firstMovingJoint(arm, t);
+  if (j == nullptr) return false;
+  const Eigen::Vector3d axis = t.linear() * j->axis;
+  const bool unlimited = j->type == JointType::Continuous ||
+                         (j->type == JointType::Revolute && j->upper - j->lower >= 2.0 * std::numbers::pi);
+  return unlimited && std::abs(std::abs(axis.z()) - 1.0) < 1e-12 && t.translation().head<2>().norm() < 1e-12;
 }
 
 Eigen::Isometry3d ReachMap::cellFrame(const Eigen::Isometry3d& hand, double* angle) const {
@@ -212,14 +223,8 @@ ReachMap buildReachMap(const Arm& arm, const ReachOptions& options, ReachStats* 
   // onto the radial half-plane.
   double first_sign = 1.0;
   {
-    Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-    for (const ArmJoint& j : arm.joints) {
-      t = t * j.origin;
-      if (j.moves()) {
-        first_sign = (t.linear() * j.axis).z() < 0 ? -1.0 : 1.0;
-        break;
-      }
-    }
+    Eigen::Isometry3d t;
+    if (const ArmJoint* j = firstMovingJoint(arm, t)) first_sign = (t.linear() * j->axis).z() < 0 ? -1.0 : 1.0;
   }
   for (const auto& q : map::superFibonacci(options.orientations))
     m.bins.push_back(q.w() < 0 ? Eigen::Quaterniond(-q.coeffs()) : q);
