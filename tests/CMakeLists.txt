@@ -25,7 +25,7 @@ graspmap_test(object_test object/mesh_test.cpp object/sampling_test.cpp object/c
                           object/object_model_test.cpp object/point_cloud_test.cpp)
 graspmap_test(hand_test hand/kinematics_test.cpp hand/workspace_test.cpp)
 graspmap_test(grasp_test grasp/quality_test.cpp grasp/icr_test.cpp grasp/support_bounds_test.cpp grasp/icr_contacts_test.cpp)
-graspmap_test(map_test map/nearest_test.cpp map/orientations_test.cpp map/map_file_test.cpp)
+graspmap_test(map_test map/nearest_test.cpp map/orientations_test.cpp map/map_file_test.cpp map/physics_results_test.cpp)
 target_link_libraries(map_test PRIVATE ${GRASPMAP_XXHASH_LIBRARY})
 graspmap_test(collision_test collision/hand_collision_test.cpp)
 graspmap_test(generate_test generate/generate_test.cpp generate/job_test.cpp)

@@ -1,9 +1,15 @@
-// MJCF generation for the physics check (MuJoCo 2.2 has no model-editing API: the scene is XML).
+// MJCF generation for the physics check (MuJoCo 2.2 has no model-editing API: the scene is XML),
+// the options' validation, the object body and the closing path.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <vector>
 
 #include "graspmap/core/error.hpp"
+#include "graspmap/core/format.hpp"
+#include "graspmap/hand/kinematics.hpp"
+#include "graspmap/map/map_file.hpp"
 #include "graspmap/physics/grasp_check.hpp"
 
 namespace graspmap::physics {
@@ -34,24 +40,55 @@ std::string frame(const Eigen::Isometry3d& T) {
   return "pos=\"" + vec(T.translation()) + "\" quat=\"" + quat(T.linear()) + "\"";
 }
 
+void checkPoseFits(const hand::HandModel& hand, const GraspPose& pose) {
+  const std::size_t n = hand.fingers.size();
+  if (pose.q_goal.size() != n || pose.closes.size() != n || (!pose.contact_normal.empty() && pose.contact_normal.size() != n)) {
+    throw InputError("physics: the grasp pose has " + std::to_string(pose.q_goal.size()) + " fingers, hand " + hand.name + " " +
+                     std::to_string(n));
+  }
+  for (std::size_t f = 0; f < n; ++f) {
+    if (pose.q_goal[f].size() != hand.fingers[f].dofs()) {
+      throw InputError("physics: q_goal of finger " + hand.fingers[f].name + " has " + std::to_string(pose.q_goal[f].size()) +
+                       " values, the finger " + std::to_string(hand.fingers[f].dofs()) + " actuated joints");
+    }
+  }
+}
+
 }  // namespace
 
 void PhysicsOptions::validate() const {
   checkPositive("mu", mu);
   checkNonNegative("torsional_friction", torsional_friction);
   checkPositive("density", density);
-  checkNonNegative("squeeze", squeeze);
+  checkNonNegative("approach", approach);
+  checkNonNegative("squeeze_force", squeeze_force);
   checkPositive("kp", kp);
   checkNonNegative("joint_damping", joint_damping);
+  checkNonNegative("armature", armature);
   checkPositive("timestep", timestep);
+  checkPositive("contact_timeconst", contact_timeconst);
+  checkPositive("contact_dampratio", contact_dampratio);
+  if (contact_timeconst < 2.0 * timestep) {
+    throw InputError("physics.contact_timeconst = " + numberText(contact_timeconst) + ": must be >= 2 * physics.timestep = " +
+                     numberText(2.0 * timestep) + " (MuJoCo's stability limit)");
+  }
+  if (!(solimp[0] > 0.0 && solimp[0] <= solimp[1] && solimp[1] < 1.0 && solimp[2] > 0.0)) {
+    throw InputError("physics.solimp = " + numberText(solimp[0]) + " " + numberText(solimp[1]) + " " + numberText(solimp[2]) +
+                     ": must be 0 < dmin <= dmax < 1 and width > 0");
+  }
   checkPositive("close_time", close_time);
   checkNonNegative("squeeze_time", squeeze_time);
   checkNonNegative("settle_time", settle_time);
   checkPositive("push_time", push_time);
   checkPositive("force_per_kg", force_per_kg);
+  checkPositive("torque_per_kg", torque_per_kg);
+  checkNonNegative("torque_lever", torque_lever);
   checkPositive("max_displacement", max_displacement);
   checkPositive("max_rotation", max_rotation);
   checkPositive("max_penetration", max_penetration);
+  checkPositive("settle_speed", settle_speed);
+  checkPositive("settle_angular_speed", settle_angular_speed);
+  checkPositive("settle_window", settle_window);
   if (noslip_iterations < 0) throw InputError("physics.noslip_iterations = " + std::to_string(noslip_iterations) + ": must be >= 0");
   decomposition.validate();
 }
@@ -68,49 +105,88 @@ ObjectBody makeObjectBody(const object::ObjectModel& object, const PhysicsOption
   body.mass = options.density * si.volume;
   body.center_of_mass = si.center_of_mass;
   body.inertia = options.density * si.inertia_per_density;
+  body.torque_scale = object.torque_scale;
   body.decomposition = decomposeIntoBoxes(object, options.decomposition);
   return body;
 }
 
-GraspPose graspPoseFromRecord(const hand::HandModel& hand, const std::vector<std::string>& fingers,
-                              const Eigen::Quaterniond& orientation, const Eigen::Vector3d& position,
-                              const std::vector<float>& q_goal) {
+GraspPose graspPoseFromMap(const hand::HandModel& hand, const map::GraspMap& map, std::size_t index) {
+  if (index >= map.poses.size()) {
+    throw InputError("pose " + std::to_string(index) + ": out of range (the map has " + std::to_string(map.poses.size()) + " poses)");
+  }
+  const map::PoseRecord& r = map.poses[index];
   GraspPose pose;
   pose.hand_pose = Eigen::Isometry3d::Identity();
-  pose.hand_pose.linear() = orientation.normalized().toRotationMatrix();
-  pose.hand_pose.translation() = position;
+  pose.hand_pose.linear() = r.orientation.cast<double>().normalized().toRotationMatrix();
+  pose.hand_pose.translation() = r.position.cast<double>();
   pose.q_goal.resize(hand.fingers.size());
   pose.closes.assign(hand.fingers.size(), false);
+  pose.contact_normal.assign(hand.fingers.size(), Eigen::Vector3d::Zero());
   for (std::size_t f = 0; f < hand.fingers.size(); ++f) pose.q_goal[f] = hand.fingers[f].restConfiguration();
   std::size_t at = 0;
-  for (const std::string& name : fingers) {
-    const int f = hand.fingerIndex(name);
-    if (f < 0) throw InputError("map finger '" + name + "': not a finger of hand " + hand.name);
+  for (std::size_t mf = 0; mf < map.fingers.size(); ++mf) {
+    const int f = hand.fingerIndex(map.fingers[mf]);
+    if (f < 0) throw InputError("map finger '" + map.fingers[mf] + "': not a finger of hand " + hand.name);
     const auto fi = static_cast<std::size_t>(f);
     const int dofs = hand.fingers[fi].dofs();
-    if (at + static_cast<std::size_t>(dofs) > q_goal.size()) {
-      throw InputError("q_goal holds " + std::to_string(q_goal.size()) + " values, fewer than the fingers' " +
-                       "actuated joints need");
+    if (at + static_cast<std::size_t>(dofs) > r.q_goal.size()) {
+      throw InputError("pose " + std::to_string(index) + ": q_goal holds " + std::to_string(r.q_goal.size()) +
+                       " values, fewer than the fingers' actuated joints need");
     }
     Eigen::VectorXd q(dofs);
-    for (int k = 0; k < dofs; ++k) q[k] = q_goal[at + static_cast<std::size_t>(k)];
+    for (int k = 0; k < dofs; ++k) q[k] = r.q_goal[at + static_cast<std::size_t>(k)];
     at += static_cast<std::size_t>(dofs);
     pose.q_goal[fi] = q;
     pose.closes[fi] = true;
+    if (mf < r.contacts.size() && r.contacts[mf] < map.object.sample_normals.size()) {
+      pose.contact_normal[fi] = map.object.sample_normals[r.contacts[mf]].cast<double>().normalized();
+    }
   }
-  if (at != q_goal.size()) {
-    throw InputError("q_goal holds " + std::to_string(q_goal.size()) + " values, the fingers' actuated joints " + std::to_string(at));
+  if (at != r.q_goal.size()) {
+    throw InputError("pose " + std::to_string(index) + ": q_goal holds " + std::to_string(r.q_goal.size()) +
+                     " values, the fingers' actuated joints " + std::to_string(at));
   }
   return pose;
+}
+
+ClosingPath closingPath(const hand::HandModel& hand, const GraspPose& pose, const PhysicsOptions& options) {
+  checkPoseFits(hand, pose);
+  ClosingPath p;
+  const std::size_t n = hand.fingers.size();
+  p.start.resize(n);
+  p.goal = pose.q_goal;
+  p.squeezed.resize(n);
+  const Eigen::Matrix3d R = pose.hand_pose.linear();
+  for (std::size_t f = 0; f < n; ++f) {
+    const hand::Finger& finger = hand.fingers[f];
+    const Eigen::VectorXd lo = finger.lowerLimits(), hi = finger.upperLimits();
+    const Eigen::VectorXd& goal = pose.q_goal[f];
+    p.start[f] = goal;
+    p.squeezed[f] = goal;
+    if (!pose.closes[f]) continue;
+    const Eigen::Vector3d n_obj = pose.contact_normal.empty() ? Eigen::Vector3d::Zero() : pose.contact_normal[f];
+    const bool has_normal = n_obj.squaredNorm() > 0.25;
+    const Eigen::Vector3d n_hand = has_normal ? Eigen::Vector3d(R.transpose() * n_obj.normalized()) : Eigen::Vector3d::Zero();
+    if (options.open_start) {
+      p.start[f] = Eigen::VectorXd::Zero(finger.dofs()).cwiseMax(lo).cwiseMin(hi);
+    } else if (has_normal && options.approach > 0.0) {
+      // Pre-grasp: the fingertip centre `approach` metres out along the contact normal.
+      const Eigen::Vector3d target = hand::fingertipPosition(finger, goal) + options.approach * n_hand;
+      p.start[f] = hand::refinePositionIk(finger, target, goal, 1e-6, 60).q.cwiseMax(lo).cwiseMin(hi);
+    }
+    if (has_normal && options.squeeze_force > 0.0) {
+      const Eigen::Matrix3Xd J = hand::fingertipJacobian(finger, goal);
+      const Eigen::VectorXd dq = (options.squeeze_force / options.kp) * (J.transpose() * (-n_hand));
+      p.squeezed[f] = (goal + dq).cwiseMax(lo).cwiseMin(hi);
+    }
+  }
+  return p;
 }
 
 std::string buildMjcf(const hand::HandModel& hand, const ObjectBody& object, const GraspPose& pose,
                       const PhysicsOptions& options) {
   options.validate();
-  if (pose.q_goal.size() != hand.fingers.size() || pose.closes.size() != hand.fingers.size()) {
-    throw InputError("physics: the grasp pose has " + std::to_string(pose.q_goal.size()) + " fingers, hand " + hand.name + " " +
-                     std::to_string(hand.fingers.size()));
-  }
+  checkPoseFits(hand, pose);
   std::ostringstream x;
   const std::string friction = num(options.mu) + " " + num(options.torsional_friction) + " 0.0001";
   x << "<!-- graspmap physics check: hand " << hand.name << ", object " << object.name << " ("
@@ -121,10 +197,15 @@ std::string buildMjcf(const hand::HandModel& hand, const ObjectBody& object, con
   x << "  <option timestep=\"" << num(options.timestep) << "\" gravity=\"0 0 0\" cone=\"elliptic\" noslip_iterations=\""
     << options.noslip_iterations << "\"/>\n";
   // MuJoCo 2.2 allocates fixed contact and constraint buffers (dense njmax^2 matrices among them):
-  // room for 500 contacts of 4 rows each; running out is reported (grasp_check.cpp).
-  x << "  <size nconmax=\"500\" njmax=\"2000\"/>\n";
-  x << "  <default>\n    <geom condim=\"4\" friction=\"" << friction << "\"/>\n"
-    << "    <joint type=\"hinge\" limited=\"true\" damping=\"" << num(options.joint_damping) << "\" armature=\"0.001\"/>\n"
+  // room for 500 contacts and 1000 constraint rows; running out is reported (grasp_check.cpp).
+  x << "  <size nconmax=\"500\" njmax=\"1000\"/>\n";
+  // Read by the contact filter (grasp_check.cpp): 1 = the mid-phase separation test is on.
+  x << "  <custom>\n    <numeric name=\"graspmap_midphase\" data=\"" << (options.midphase_filter ? 1 : 0) << "\"/>\n  </custom>\n";
+  x << "  <default>\n    <geom condim=\"4\" friction=\"" << friction << "\" solref=\"" << num(options.contact_timeconst) << " "
+    << num(options.contact_dampratio) << "\" solimp=\"" << num(options.solimp[0]) << " " << num(options.solimp[1]) << " "
+    << num(options.solimp[2]) << "\"/>\n"
+    << "    <joint type=\"hinge\" limited=\"true\" damping=\"" << num(options.joint_damping) << "\" armature=\""
+    << num(options.armature) << "\"/>\n"
     << "  </default>\n";
   x << "  <worldbody>\n";
   // The object: contype 0 / conaffinity 1 (collides with the hand only, never with itself).
@@ -137,11 +218,20 @@ std::string buildMjcf(const hand::HandModel& hand, const ObjectBody& object, con
   // One welded child body per merging block (no joint, no mass: the inertial above is the whole
   // solid's), so that the broad phase prunes by block.
   const auto& boxes = object.decomposition.boxes;
+  struct Block {
+    std::size_t id;
+    Eigen::Vector3d centre;
+    double radius;
+  };
+  std::vector<Block> blocks;
   for (std::size_t first = 0; first < boxes.size();) {
     std::size_t end = first;
     Eigen::Vector3d centre = Eigen::Vector3d::Zero();
     while (end < boxes.size() && boxes[end].block == boxes[first].block) centre += boxes[end++].center;
     centre /= static_cast<double>(end - first);
+    double radius = 0.0;
+    for (std::size_t i = first; i < end; ++i) radius = std::max(radius, (boxes[i].center - centre).norm() + boxes[i].half_extents.norm());
+    blocks.push_back({boxes[first].block, centre, radius});
     x << "      <body name=\"object_block_" << boxes[first].block << "\" pos=\"" << vec(centre) << "\">\n";
     for (std::size_t i = first; i < end; ++i) {
       x << "        <geom type=\"box\" pos=\"" << vec(boxes[i].center - centre) << "\" size=\"" << vec(boxes[i].half_extents)
@@ -151,9 +241,10 @@ std::string buildMjcf(const hand::HandModel& hand, const ObjectBody& object, con
     first = end;
   }
   x << "    </body>\n";
-  // The hand, welded (no joint): contype 1 / conaffinity 0 (no self-collision).
+  // The hand on a mocap body (fixed in the world at pose.hand_pose; the run moves it per pose
+  // through mocap_pos / mocap_quat): contype 1 / conaffinity 0 (no self-collision).
   const std::string hand_geom = "contype=\"1\" conaffinity=\"0\" rgba=\"0.5 0.5 0.6 1\"";
-  x << "    <body name=\"hand\" " << frame(pose.hand_pose) << ">\n";
+  x << "    <body name=\"hand\" mocap=\"true\" " << frame(pose.hand_pose) << ">\n";
   for (std::size_t p = 0; p < hand.palm.size(); ++p) {
     x << "      <geom name=\"palm_" << p << "\" type=\"box\" " << frame(hand.palm[p].pose) << " size=\""
       << vec(hand.palm[p].half_extents) << "\" " << hand_geom << "/>\n";
@@ -206,6 +297,20 @@ std::string buildMjcf(const hand::HandModel& hand, const ObjectBody& object, con
     }
   }
   if (!eq.str().empty()) x << "  <equality>\n" << eq.str() << "  </equality>\n";
+  // MuJoCo 2.2's broad phase pairs bodies whose bounding boxes (in a rotated frame) overlap and then
+  // calls the contact filter for every geom of one with every geom of the other, even when no pair
+  // can collide: neighbouring blocks of the object would cost (boxes per block)^2 calls per step.
+  // Excluded body pairs are skipped before that. A block lies in a sphere (centre, radius), so its
+  // box in any frame lies in the cube of side 2 radius around the centre: two blocks farther apart
+  // than sqrt(3) (r1 + r2) are never paired, the others are excluded.
+  std::ostringstream ex;
+  for (std::size_t i = 0; i < blocks.size(); ++i) {
+    for (std::size_t j = i + 1; j < blocks.size(); ++j) {
+      if ((blocks[i].centre - blocks[j].centre).norm() > std::sqrt(3.0) * (blocks[i].radius + blocks[j].radius) + 1e-9) continue;
+      ex << "    <exclude body1=\"object_block_" << blocks[i].id << "\" body2=\"object_block_" << blocks[j].id << "\"/>\n";
+    }
+  }
+  if (!ex.str().empty()) x << "  <contact>\n" << ex.str() << "  </contact>\n";
   x << "  <actuator>\n";
   for (const hand::Finger& finger : hand.fingers) {
     for (const int a : finger.actuated) {
@@ -215,7 +320,25 @@ std::string buildMjcf(const hand::HandModel& hand, const ObjectBody& object, con
         << "\" ctrllimited=\"true\" ctrlrange=\"" << num(jt.lower) << " " << num(jt.upper) << "\"/>\n";
     }
   }
-  x << "  </actuator>\n</mujoco>\n";
+  x << "  </actuator>\n";
+  // The start of the closing as a keyframe (MuJoCo's viewer: load key "start"): the object at rest
+  // at the origin, the fingers and their servo targets at the start configuration.
+  const ClosingPath path = closingPath(hand, pose, options);
+  std::string qpos = "0 0 0 1 0 0 0", ctrl;
+  for (std::size_t f = 0; f < hand.fingers.size(); ++f) {
+    const Eigen::VectorXd q = hand::expandJoints(hand.fingers[f], path.start[f]);
+    for (Eigen::Index j = 0; j < q.size(); ++j) {
+      qpos += ' ';
+      qpos += num(q[j]);
+    }
+    for (Eigen::Index k = 0; k < path.start[f].size(); ++k) {
+      if (!ctrl.empty()) ctrl += ' ';
+      ctrl += num(path.start[f][k]);
+    }
+  }
+  x << "  <keyframe>\n    <key name=\"start\" qpos=\"" << qpos << "\" ctrl=\"" << ctrl << "\" mpos=\""
+    << vec(pose.hand_pose.translation()) << "\" mquat=\"" << quat(pose.hand_pose.linear()) << "\"/>\n  </keyframe>\n";
+  x << "</mujoco>\n";
   return x.str();
 }
 

@@ -5,16 +5,20 @@
 #include <filesystem>
 
 #include "graspmap/core/files.hpp"
+#include "graspmap/map/map_file.hpp"
+#include "graspmap/map/physics_results.hpp"
 #include "graspmap/physics/grasp_check.hpp"
 #include "test_helpers.hpp"
 
 namespace graspmap {
 namespace {
 
+std::string mapPath() { return test::sourceDir() + "/maps/cylinder_study.gmap"; }
+
 std::string args(const std::string& extra) {
   const std::string s = test::sourceDir();
-  return "physics " + s + "/maps/cylinder_study.gmap --object " + s + "/meshes/cylinder_study.obj --hand " + s +
-         "/config/hands/dlr_hit_ii.yaml " + extra;
+  return "physics " + mapPath() + " --object " + s + "/meshes/cylinder_study.obj --hand " + s + "/config/hands/dlr_hit_ii.yaml " +
+         extra;
 }
 
 std::size_t lines(const std::string& text) { return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')); }
@@ -23,46 +27,86 @@ void expectRefused(const test::RunResult& r, const std::string& message, const t
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_EQ(lines(r.err), 1u) << r.err;
   EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
-  EXPECT_FALSE(std::filesystem::exists(dir.file("r.csv")));
-  EXPECT_FALSE(std::filesystem::exists(dir.file("s.xml")));
+  for (const char* f : {"r.gphys", "r.csv", "s.xml", "t.csv"}) EXPECT_FALSE(std::filesystem::exists(dir.file(f))) << f;
 }
 
-TEST(PhysicsCli, OnePoseWritesTheCsvAndALoadableMjcf) {
+TEST(PhysicsCli, OnePoseWritesResultsCsvMjcfAndTrajectory) {
   test::TempDir dir;
-  const auto r = test::runTool(args("--pose 17 -o " + dir.file("r.csv") + " --mjcf " + dir.file("s.xml")));
+  const std::string out = " -o " + dir.file("r.gphys") + " --csv " + dir.file("r.csv");
+  const auto r = test::runTool(args("--pose 17" + out + " --mjcf " + dir.file("s.xml") + " --trajectory " + dir.file("t.csv")));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("pose 17 (voxel "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("mu 0.5"), std::string::npos) << r.out;  // from the map's generate.mu
   const std::string csv = readFile(dir.file("r.csv"));
   EXPECT_EQ(lines(csv), 2u);
-  EXPECT_EQ(csv.rfind("pose,voxel,epsilon,pass,failure,", 0), 0u);
+  EXPECT_EQ(csv.rfind("pose,voxel,epsilon,ricr_samples,mu,pass,failure,", 0), 0u);
   EXPECT_EQ(csv.substr(csv.find('\n') + 1).rfind("17,", 0), 0u);
   const physics::MjcfSummary s = physics::inspectMjcf(readFile(dir.file("s.xml")));
   EXPECT_EQ(s.error, "");
   EXPECT_EQ(s.actuators, 15);
+  EXPECT_EQ(s.keyframes, 1);
+  const std::string traj = readFile(dir.file("t.csv"));
+  EXPECT_EQ(traj.rfind("phase,time,object_x,", 0), 0u);
+  EXPECT_GT(lines(traj), 100u);
+  EXPECT_NE(traj.find("\npush-z,"), std::string::npos);
+  // The results file: of this map, pose 17 only.
+  const map::PhysicsResults res = map::loadPhysicsResults(dir.file("r.gphys"));
+  map::checkResultsMatchMap(res, "r", map::xxh3Hex(readFile(mapPath())), map::loadMap(mapPath()).poses.size(), "map");
+  EXPECT_EQ(res.poses, std::vector<std::uint32_t>{17});
+  EXPECT_EQ(res.mu, std::vector<double>{0.5});
   // Deterministic: the same pose again gives the same bytes.
-  const auto again = test::runTool(args("--pose 17 -o " + dir.file("r2.csv")));
+  const auto again = test::runTool(args("--pose 17 -o " + dir.file("r2.gphys") + " --csv " + dir.file("r2.csv")));
   ASSERT_EQ(again.exit_code, 0) << again.err;
   EXPECT_EQ(readFile(dir.file("r2.csv")), csv);
+  EXPECT_EQ(readFile(dir.file("r2.gphys")), readFile(dir.file("r.gphys")));
+}
+
+TEST(PhysicsCli, ThreadCountDoesNotChangeTheBytes) {
+  test::TempDir dir;
+  const std::string poses = "--poses 17,4957,835,1434,5320,6032 --mu 0.3,0.8";
+  const auto one = test::runTool(args(poses + " --threads 1 -o " + dir.file("1.gphys") + " --csv " + dir.file("1.csv") + " --json"));
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  const auto two = test::runTool(args(poses + " --threads 2 -o " + dir.file("2.gphys") + " --csv " + dir.file("2.csv") + " --json"));
+  ASSERT_EQ(two.exit_code, 0) << two.err;
+  EXPECT_EQ(readFile(dir.file("1.gphys")), readFile(dir.file("2.gphys")));
+  EXPECT_EQ(readFile(dir.file("1.csv")), readFile(dir.file("2.csv")));
+  EXPECT_EQ(lines(readFile(dir.file("1.csv"))), 1u + 2u * 6u);
+  EXPECT_EQ(one.err, "");  // --json: no progress
+  const map::PhysicsResults res = map::loadPhysicsResults(dir.file("1.gphys"));
+  EXPECT_EQ(res.mu, (std::vector<double>{0.3, 0.8}));
+  // More friction never makes a pose of this set fail that held with less.
+  for (std::size_t k = 0; k < res.poses.size(); ++k) EXPECT_LE(res.results[0][k].pass, res.results[1][k].pass) << res.poses[k];
 }
 
 TEST(PhysicsCli, BadInputIsRefusedAndNothingWritten) {
   test::TempDir dir;
-  const std::string out = " -o " + dir.file("r.csv") + " --mjcf " + dir.file("s.xml");
+  const std::string out = " -o " + dir.file("r.gphys") + " --csv " + dir.file("r.csv");
+  const std::string one = " --mjcf " + dir.file("s.xml") + " --trajectory " + dir.file("t.csv");
   const std::string s = test::sourceDir();
-  expectRefused(test::runTool(args("--pose 9553" + out)), "--pose = 9553: must be a pose index in [0, 9553)", dir);
+  expectRefused(test::runTool(args("--pose 9553" + out + one)), "--pose = 9553: must be a pose index in [0, 9553)", dir);
   expectRefused(test::runTool(args("--poses 1,x" + out)), "--poses", dir);
   expectRefused(test::runTool(args("--pose 1 --density -1" + out)), "physics.density = -1", dir);
   expectRefused(test::runTool(args("--pose 1 --density 0" + out)), "physics.density = 0", dir);
   expectRefused(test::runTool(args("--pose 1 --top 2" + out)), "exactly one of", dir);
-  expectRefused(test::runTool(args("--top 2" + out)), "--mjcf", dir);
+  expectRefused(test::runTool(args("--all --top 2" + out)), "exactly one of", dir);
+  expectRefused(test::runTool(args("--top 0" + out)), "--top = 0: must be in [1, ", dir);
+  expectRefused(test::runTool(args("--top 2" + out + one)), "--mjcf: writes the scene of one pose: give --pose N", dir);
+  expectRefused(test::runTool(args("--poses 1,2 --trajectory " + dir.file("t.csv"))), "--trajectory", dir);
+  expectRefused(test::runTool(args("--pose 1 --mu 0.5,x" + out)), "--mu", dir);
+  expectRefused(test::runTool(args("--pose 1 --mu 0.5,-1" + out)), "--mu = 0.5,-1: every value must be > 0", dir);
+  expectRefused(test::runTool(args("--pose 1 --mu 0.5,0.5" + out)), "is given twice", dir);
+  expectRefused(test::runTool(args("--pose 1 --threads -1" + out)), "--threads = -1", dir);
+  expectRefused(test::runTool(args("--pose 1 --squeeze-force -2" + out)), "physics.squeeze_force = -2", dir);
+  expectRefused(test::runTool(args("--pose 1 -o " + dir.file("r.gphys") + " --csv " + dir.file("r.gphys"))), "given as two outputs",
+                dir);
+  expectRefused(test::runTool(args("--pose 1 -o " + dir.file("no/such/dir/r.gphys"))), "no/such/dir", dir);
   expectRefused(test::runTool("physics " + dir.file("missing.gmap") + " --object " + s + "/meshes/cylinder_study.obj --hand " + s +
                               "/config/hands/dlr_hit_ii.yaml --pose 1" + out),
                 "missing.gmap", dir);
-  expectRefused(test::runTool("physics " + s + "/maps/cylinder_study.gmap --object " + dir.file("missing.obj") + " --hand " + s +
+  expectRefused(test::runTool("physics " + mapPath() + " --object " + dir.file("missing.obj") + " --hand " + s +
                               "/config/hands/dlr_hit_ii.yaml --pose 1" + out),
                 "missing.obj", dir);
-  expectRefused(test::runTool("physics " + s + "/maps/cylinder_study.gmap --object " + s + "/meshes/025_mug.ply --hand " + s +
+  expectRefused(test::runTool("physics " + mapPath() + " --object " + s + "/meshes/025_mug.ply --hand " + s +
                               "/config/hands/dlr_hit_ii.yaml --pose 1" + out),
                 "not the object of", dir);
 }

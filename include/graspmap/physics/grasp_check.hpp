@@ -1,14 +1,22 @@
 #pragma once
 /// Physics check of a stored grasp with MuJoCo (docs/physics.md), after DexGraspBench's protocol:
-/// gravity off, the hand welded at the stored pose, position actuators close the fingers along the
-/// straight joint path from open to q_goal and squeeze a little further; then, each from the same
-/// closed state, a force of force_per_kg * m newtons along +x, -x, +y, -y, +z, -z of the object
-/// frame for push_time seconds. Pass: in every direction the object moves less than
-/// max_displacement and turns less than max_rotation. Deterministic (single-threaded MuJoCo, fixed
-/// step). MuJoCo's headers stay in lib/physics.
+/// gravity off, the hand fixed at the stored pose, position actuators close the fingers along the
+/// straight joint path from a pre-grasp to q_goal and squeeze on; then, each from the same closed
+/// state, a force of force_per_kg * m newtons along +x, -x, +y, -y, +z, -z of the object frame for
+/// up to push_time seconds (optionally also torques about those axes). Pass: in every direction the
+/// object stays within max_displacement and max_rotation of where it was before the fingers closed.
+///
+/// Model / data split (Pinocchio style): a Scene is the compiled MuJoCo model of one hand and one
+/// object (compiled once per run, read-only, shared by threads); a Workspace holds one thread's
+/// MuJoCo data. checkGrasp(scene, workspace, pose) resets the workspace and places the hand (a mocap
+/// body), so a result depends on the pose only: the same for any thread count and any order.
+/// MuJoCo's headers stay in lib/physics.
 
 #include <Eigen/Geometry>
 #include <array>
+#include <cstdint>
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -16,26 +24,62 @@
 #include "graspmap/object/object_model.hpp"
 #include "graspmap/physics/decomposition.hpp"
 
+namespace graspmap::map {
+struct GraspMap;
+}
+
 namespace graspmap::physics {
 
+/// The settings of the protocol and of the engine; every value has a physical argument in
+/// docs/physics.md ("Parameters").
 struct PhysicsOptions {
   double mu = 0.5;                    ///< Coulomb friction (sliding), hand and object geoms
   double torsional_friction = 0.005;  ///< condim 4 torsional coefficient (m: torque = it * normal force)
   double density = 500.0;             ///< object, kg/m^3
-  double squeeze = 0.0872664626;      ///< rad (5 deg): the largest joint's travel past q_goal
-  double kp = 5.0;                    ///< position actuator gain, N m / rad
-  double joint_damping = 0.1;         ///< N m s / rad
+  /// Start of the closing: each closing fingertip backed off from its contact along the contact's
+  /// outward normal by this distance (m; IK from q_goal within the joint limits), the pre-grasp.
+  double approach = 0.01;
+  /// Close from the open hand (actuated joints at 0 clamped into the limits) instead of the pre-grasp.
+  bool open_start = false;
+  /// Squeeze: each closing finger's targets move past q_goal by dq = (F / kp) J^T (-n) (J the
+  /// fingertip Jacobian at q_goal, n the contact's outward normal in the hand frame), so that its
+  /// servo pushes the fingertip along -n with F newtons while the tip stays at the contact.
+  double squeeze_force = 10.0;        ///< N per finger
+  double kp = 20.0;                   ///< position actuator gain, N m / rad
+  double joint_damping = 0.22;        ///< N m s / rad
+  double armature = 0.001;            ///< kg m^2, reflected motor inertia per joint
   double timestep = 0.002;            ///< s
-  double close_time = 0.5;            ///< s, open -> q_goal
-  double squeeze_time = 0.25;         ///< s, q_goal -> squeezed
-  double settle_time = 0.25;          ///< s, held at the squeezed targets
-  double push_time = 2.0;             ///< s per direction
-  double force_per_kg = 10.0;         ///< N per kg of object mass
+  double contact_timeconst = 0.005;   ///< s, solref[0] of every geom (>= 2 timestep)
+  double contact_dampratio = 1.0;     ///< solref[1]
+  std::array<double, 3> solimp{0.95, 0.99, 0.001};  ///< dmin, dmax, width (m)
+  double close_time = 0.2;            ///< s, start -> q_goal
+  double squeeze_time = 0.2;          ///< s, q_goal -> squeezed targets
+  double settle_time = 0.2;           ///< s, at most, held at the squeezed targets (ends when settled)
+  double push_time = 2.0;             ///< s per direction, at most (ends when settled or failed)
+  double force_per_kg = 10.0;         ///< push: N per kg of object mass
+  /// Torque test: also six torques about +-x, +-y, +-z of torque_per_kg * m * torque_lever N m.
+  bool torque_test = false;
+  double torque_per_kg = 10.0;        ///< N per kg: the torque is that force at the lever below
+  double torque_lever = 0.0;          ///< m; 0: the object's torque scale L (DESIGN.md section 2)
   double max_displacement = 0.05;     ///< m
   double max_rotation = 0.2617993878;  ///< rad (15 deg)
-  double max_penetration = 0.01;      ///< m, at the start (open hand) or at q_goal
+  double max_penetration = 0.01;      ///< m, at the start (pre-grasp or open hand) or at q_goal
+  /// Settled: the object's speed below settle_speed and its angular speed below
+  /// settle_angular_speed for settle_window seconds; a push stops then (the remaining motion is
+  /// bounded by the speeds times the remaining time, documented).
+  double settle_speed = 0.001;          ///< m/s
+  double settle_angular_speed = 0.01;   ///< rad/s
+  double settle_window = 0.05;          ///< s
   int noslip_iterations = 10;
-  DecompositionOptions decomposition;
+  /// The mid-phase test in the contact filter (grasp_check.cpp): rejects geom pairs that are
+  /// provably apart before MuJoCo's narrow phase. Changes nothing but the time (tested); false runs
+  /// MuJoCo's own filter only.
+  bool midphase_filter = true;
+  DecompositionOptions decomposition = [] {
+    DecompositionOptions d;
+    d.block_cells = 32;
+    return d;
+  }();
   /// Throws InputError naming the option, its value and the rule (physics.density = -1: must be > 0).
   void validate() const;
 };
@@ -47,6 +91,7 @@ struct ObjectBody {
   double mass = 0.0;                                       ///< kg = density * mesh volume
   Eigen::Vector3d center_of_mass = Eigen::Vector3d::Zero();  ///< m, object frame
   Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();         ///< kg m^2 about the centre of mass
+  double torque_scale = 0.0;  ///< m: largest distance from the centre of mass to a mesh vertex
 };
 /// Needs a watertight mesh (InputError naming the object otherwise).
 [[nodiscard]] ObjectBody makeObjectBody(const object::ObjectModel& object, const PhysicsOptions& options);
@@ -57,53 +102,164 @@ struct GraspPose {
   /// Per finger of the hand model, its actuated joint values at the grasp (rad); fingers that take
   /// no part hold their rest configuration here.
   std::vector<Eigen::VectorXd> q_goal;
-  /// Per finger of the hand model: closes from open (true) or stays at q_goal throughout (false).
+  /// Per finger of the hand model: closes (true) or stays at q_goal throughout (false).
   std::vector<bool> closes;
+  /// Per finger: the outward surface normal at its contact (object frame, unit); zero when unknown
+  /// (then no approach and no squeeze for that finger).
+  std::vector<Eigen::Vector3d> contact_normal;
 };
 
-/// Builds the pose from a map's pose record: `fingers` are the map's finger names, `q_goal` their
-/// actuated joints in that order (map::PoseRecord). Throws InputError for unknown fingers or sizes.
-[[nodiscard]] GraspPose graspPoseFromRecord(const hand::HandModel& hand, const std::vector<std::string>& fingers,
-                                            const Eigen::Quaterniond& orientation, const Eigen::Vector3d& position,
-                                            const std::vector<float>& q_goal);
+/// Builds the pose from a map's pose record `pose`: its fingers and q_goal, its contacts' stored
+/// normals. Throws InputError for unknown fingers, sizes or an index out of range.
+[[nodiscard]] GraspPose graspPoseFromMap(const hand::HandModel& hand, const map::GraspMap& map, std::size_t pose);
+
+/// The joint targets of the protocol per finger (actuated joints, rad): start (pre-grasp or open),
+/// q_goal, squeezed.
+struct ClosingPath {
+  std::vector<Eigen::VectorXd> start, goal, squeezed;
+};
+[[nodiscard]] ClosingPath closingPath(const hand::HandModel& hand, const GraspPose& pose, const PhysicsOptions& options);
 
 /// MJCF (MuJoCo 2.2 XML) of the scene: the object as a free body at the origin of the world (= the
-/// object frame), the hand welded at pose.hand_pose with hinge joints, joint equality constraints for
-/// the couplings, position actuators on the actuated joints. Names: body "object", joint
-/// "<finger>_<joint>", actuator "<finger>_<joint>".
+/// object frame), the hand on a mocap body at pose.hand_pose with hinge joints, joint equality
+/// constraints for the couplings, position actuators on the actuated joints, and a keyframe "start"
+/// (the fingers at the start of the closing) for MuJoCo's viewer. Names: body "object", mocap body
+/// "hand", joint and actuator "<finger>_<joint>".
 [[nodiscard]] std::string buildMjcf(const hand::HandModel& hand, const ObjectBody& object, const GraspPose& pose,
                                     const PhysicsOptions& options);
 
 enum class Direction { PlusX, MinusX, PlusY, MinusY, PlusZ, MinusZ };
 inline constexpr std::array<const char*, 6> kDirectionNames{"+x", "-x", "+y", "-y", "+z", "-z"};
 
+/// Why a grasp failed (stored in the results file: the values are part of its format).
+enum class Failure : std::uint8_t {
+  None = 0,
+  PenetrationStart = 1,  ///< the hand penetrates deeper than max_penetration at the start
+  PenetrationGoal = 2,   ///< ... at q_goal
+  Unstable = 3,          ///< MuJoCo reset the state (bad acceleration, velocity or position)
+  BuffersFull = 4,       ///< more contacts than MuJoCo's buffers hold
+  Moved = 5,             ///< moved max_displacement or more under a push
+  Turned = 6,            ///< turned max_rotation or more under a push
+  MovedByTorque = 7,     ///< ... under a torque (torque test)
+  TurnedByTorque = 8,
+};
+[[nodiscard]] const char* toString(Failure f) noexcept;
+
 struct PushResult {
-  double max_displacement = 0.0;  ///< m, of the object origin from the closed state
-  double max_rotation = 0.0;      ///< rad, from the closed state
+  double max_displacement = 0.0;  ///< m, of the object origin from its pose before the closing
+  double max_rotation = 0.0;      ///< rad, likewise
+  double settle_time = 0.0;       ///< s: when the object was settled, or when the push ended
+  bool settled = false;           ///< stopped because settled (else failed or ran push_time)
+  bool failed = false;
 };
 
 struct GraspCheckResult {
   bool pass = false;
-  /// Empty when passed; otherwise "penetration ...", "slipped along +x ...", "simulation unstable".
-  std::string failure;
-  double penetration_open = 0.0;  ///< m, deepest hand-object penetration with the hand open
-  double penetration_goal = 0.0;  ///< m, at q_goal
+  Failure failure = Failure::None;
+  int failure_direction = -1;  ///< Direction of the first failing push (or torque), -1 otherwise
+  /// Empty when passed; otherwise e.g. "penetration 12.3 mm at the start (limit 10.0 mm)",
+  /// "moved 0.0502 m under the push along +x (limit 0.050 m)".
+  std::string reason;
+  double penetration_start = 0.0;  ///< m, deepest hand-object penetration at the start configuration
+  double penetration_goal = 0.0;   ///< m, at q_goal
   double closing_displacement = 0.0;  ///< m, object origin moved by the closing fingers
   double closing_rotation = 0.0;      ///< rad
+  double closing_settle_time = 0.0;   ///< s after the squeeze until settled (settle_time if never)
   int contacts_closed = 0;            ///< hand-object contacts in the closed state
   bool simulated = false;             ///< false when refused before simulating (penetration)
-  std::array<PushResult, 6> pushes{};  ///< in Direction order
+  std::array<PushResult, 6> pushes{};   ///< in Direction order
+  std::array<PushResult, 6> torques{};  ///< torque test (when run), about +x, -x, ...
+  bool torque_tested = false;
+  bool torque_pass = false;  ///< the torque test alone (not part of `pass`)
+  Failure torque_failure = Failure::None;  ///< MovedByTorque, TurnedByTorque, Unstable, BuffersFull
+  int torque_failure_direction = -1;
+  std::string torque_reason;
+  long steps = 0;            ///< MuJoCo steps taken (cost)
+  /// Worst over the pushes: max displacement / max_displacement and max rotation / max_rotation
+  /// (>= 1 for a failed push).
+  [[nodiscard]] double worstDisplacement() const;
+  [[nodiscard]] double worstRotation() const;
 };
 
-/// Loads `mjcf` (from buildMjcf with the same hand and pose) and runs the protocol. Throws
-/// InputError when MuJoCo refuses the XML (its message included).
-[[nodiscard]] GraspCheckResult checkGrasp(const std::string& mjcf, const hand::HandModel& hand, const GraspPose& pose,
-                                          const PhysicsOptions& options);
+/// One recorded state of the simulation (for replay).
+struct TrajectorySample {
+  std::string phase;  ///< "close", "squeeze", "settle", "push+x", ..., "torque+x", ...
+  double time = 0.0;  ///< s, MuJoCo's time (each push restarts from the closed state's time)
+  Eigen::Vector3d object_position = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond object_orientation = Eigen::Quaterniond::Identity();
+  Eigen::VectorXd q;  ///< every hand joint, in MJCF order (finger by finger, chain order)
+  int contacts = 0;   ///< hand-object contacts
+};
+struct Trajectory {
+  std::vector<std::string> joint_names;  ///< "<finger>_<joint>", the order of TrajectorySample::q
+  std::vector<TrajectorySample> samples;
+};
+/// CSV: phase,time,object_x,object_y,object_z,object_qw,object_qx,object_qy,object_qz,contacts, then
+/// one column per joint (rad). %.9g, deterministic.
+[[nodiscard]] std::string trajectoryCsv(const Trajectory& t);
+
+/// The compiled MuJoCo model of one hand and one object with the options (friction, contacts,
+/// actuators): immutable after construction and safe to share between threads.
+class Scene {
+ public:
+  /// Compiles buildMjcf(hand, object, a neutral pose, options). Throws InputError when MuJoCo
+  /// refuses it (its message included).
+  Scene(const hand::HandModel& hand, const ObjectBody& object, const PhysicsOptions& options);
+  /// From MJCF text (from buildMjcf for this hand): throws InputError "physics: MuJoCo refused the
+  /// scene: ..." with MuJoCo's message.
+  [[nodiscard]] static Scene fromMjcf(const std::string& mjcf, const hand::HandModel& hand, const PhysicsOptions& options,
+                                      double torque_scale = 0.0);
+  Scene(Scene&&) noexcept;
+  Scene& operator=(Scene&&) noexcept;
+  ~Scene();
+  [[nodiscard]] const hand::HandModel& hand() const;
+  [[nodiscard]] const PhysicsOptions& options() const;
+  [[nodiscard]] double objectMass() const;  ///< kg, as MuJoCo compiled it
+  [[nodiscard]] int geoms() const;
+  [[nodiscard]] int bodies() const;
+  /// Seconds spent in mj_loadXML (parsing and compiling).
+  [[nodiscard]] double compileSeconds() const;
+
+  struct Impl;
+  [[nodiscard]] const Impl& impl() const { return *impl_; }
+
+ private:
+  explicit Scene(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+/// One thread's MuJoCo data for a Scene (not shareable; the Scene must outlive it).
+class Workspace {
+ public:
+  explicit Workspace(const Scene& scene);
+  Workspace(Workspace&&) noexcept;
+  Workspace& operator=(Workspace&&) noexcept;
+  ~Workspace();
+
+  struct Impl;
+  [[nodiscard]] Impl& impl() { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Runs the protocol for one pose (docs/physics.md "Protocol"). `trajectory`: when given, every
+/// step's state is recorded. Throws InputError when the pose does not fit the scene's hand.
+[[nodiscard]] GraspCheckResult checkGrasp(const Scene& scene, Workspace& workspace, const GraspPose& pose,
+                                          Trajectory* trajectory = nullptr);
+/// The same with a workspace of its own.
+[[nodiscard]] GraspCheckResult checkGrasp(const Scene& scene, const GraspPose& pose, Trajectory* trajectory = nullptr);
+
+/// Checks poses[i] for every i with `threads` threads (>= 1), each with its own Workspace; the
+/// results are in the order of `poses` and the same for any thread count. `progress(done, total)` is
+/// called from the workers (serialised) after each pose.
+[[nodiscard]] std::vector<GraspCheckResult> checkGrasps(const Scene& scene, const std::vector<GraspPose>& poses, int threads,
+                                                        const std::function<void(std::size_t, std::size_t)>& progress = {});
 
 /// Loads the XML in MuJoCo and returns its error text, empty when it loads; with the counts.
 struct MjcfSummary {
   std::string error;
-  int bodies = 0, joints = 0, geoms = 0, actuators = 0, equalities = 0;
+  int bodies = 0, joints = 0, geoms = 0, actuators = 0, equalities = 0, excludes = 0, keyframes = 0, mocap = 0;
   double object_mass = 0.0;  ///< kg, of body "object" as MuJoCo compiled it
 };
 [[nodiscard]] MjcfSummary inspectMjcf(const std::string& mjcf);
