@@ -9,6 +9,7 @@
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/files.hpp"
 #include "graspmap/io/map_export.hpp"
+#include "graspmap/io/physics_report.hpp"
 #ifdef GRASPMAP_FULL
 #include "graspmap/io/map_hdf5.hpp"
 #endif
@@ -20,6 +21,7 @@ namespace {
 
 struct InfoArgs {
   std::string file;
+  std::optional<std::string> physics;
   bool json = false;
 };
 
@@ -43,6 +45,8 @@ json::Value stats(const std::vector<double>& v, int bins) {
 
 int runInfo(const InfoArgs& a) {
   const map::GraspMap m = map::loadMap(a.file);
+  std::optional<map::PhysicsResults> physics;
+  if (a.physics) physics = loadPhysicsForMap(*a.physics, a.file, m);
   std::vector<double> eps, ricr;
   for (const auto& p : m.poses) {
     eps.push_back(p.epsilon);
@@ -54,7 +58,7 @@ int runInfo(const InfoArgs& a) {
   for (const auto& [k, v] : m.provenance) prov.emplace_back(k, v);
   json::Array fingers;
   for (const auto& f : m.fingers) fingers.emplace_back(f);
-  const json::Value out = json::Object{{"file", a.file},
+  json::Object out{{"file", a.file},
                                        {"format_version", map::kFormatVersion},
                                        {"sigma", m.sigma},
                                        {"origin", toJson(m.origin)},
@@ -81,6 +85,19 @@ int runInfo(const InfoArgs& a) {
                                                              {"tcp", toJson(m.hand.tcp)},
                                                              {"proxy_spheres", m.hand.proxy_spheres.size()}}},
                                        {"provenance", prov}};
+  json::Array physics_json;
+  std::string physics_text;
+  if (physics) {
+    for (std::size_t k = 0; k < physics->mu.size(); ++k) {
+      const io::PhysicsSummary ps = io::summarizePhysics(m, *physics, k);
+      physics_json.push_back(io::physicsSummaryJson(ps));
+      physics_text += io::physicsSummaryText(ps);
+    }
+  }
+  if (physics) {
+    out.emplace_back("physics_file", *a.physics);
+    out.emplace_back("physics", physics_json);
+  }
   if (a.json) {
     printJson(out);
   } else {
@@ -110,13 +127,14 @@ int runInfo(const InfoArgs& a) {
     std::printf("hand            %s, TCP (%.4f, %.4f, %.4f) m in the hand frame, %zu proxy spheres\n",
                 m.hand.name.c_str(), m.hand.tcp.x(), m.hand.tcp.y(), m.hand.tcp.z(), m.hand.proxy_spheres.size());
     for (const auto& [k, v] : m.provenance) std::printf("  %s = %s\n", k.c_str(), v.c_str());
+    if (physics) std::printf("physics file    %s\n%s", a.physics->c_str(), physics_text.c_str());
   }
   return kExitOk;
 }
 
 struct ExportArgs {
   std::string file, color = "ricr";
-  std::optional<std::string> ply, poses_csv, voxels_csv, hdf5;
+  std::optional<std::string> ply, poses_csv, voxels_csv, hdf5, physics;
 };
 
 /// All or nothing: every output is checked before the map is loaded, written to its temporary file,
@@ -128,6 +146,7 @@ int runExport(const ExportArgs& a) {
   if (a.voxels_csv) outputs.emplace_back("--voxels-csv", *a.voxels_csv);
   if (a.hdf5) outputs.emplace_back("--hdf5", *a.hdf5);
   if (outputs.empty()) throw InputError("nothing to export: give --ply, --poses-csv, --voxels-csv and/or --hdf5");
+  if (a.physics && !a.poses_csv) throw InputError("--physics: adds columns to --poses-csv; give --poses-csv");
 #ifndef GRASPMAP_FULL
   // The light executable hands --hdf5 to graspmap-full (main_light.cpp); reaching here is a bug.
   if (a.hdf5) throw NotImplementedError("--hdf5 is written by graspmap-full");
@@ -141,9 +160,11 @@ int runExport(const ExportArgs& a) {
     }
   }
   const map::GraspMap m = map::loadMap(a.file);
+  std::optional<map::PhysicsResults> physics;
+  if (a.physics) physics = loadPhysicsForMap(*a.physics, a.file, m);
   AtomicFileSet files;
   if (a.ply) files.add(*a.ply, io::mapPly(m, a.color == "ricr" ? io::ExportColor::Ricr : io::ExportColor::Epsilon));
-  if (a.poses_csv) files.add(*a.poses_csv, io::posesCsv(m));
+  if (a.poses_csv) files.add(*a.poses_csv, io::posesCsv(m, physics ? &*physics : nullptr));
   if (a.voxels_csv) files.add(*a.voxels_csv, io::voxelsCsv(m));
 #ifdef GRASPMAP_FULL
   if (a.hdf5) files.add(*a.hdf5, io::mapHdf5(m));
@@ -186,6 +207,7 @@ void addMapInfoCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>
   static InfoArgs i;
   CLI::App* ic = app.add_subcommand("info", "Statistics and provenance of a map file");
   ic->add_option("file", i.file, "Map file (.gmap)")->required();
+  ic->add_option("--physics", i.physics, "Physics results of this map (graspmap physics -o): pass rates, by epsilon decile, rank correlations");
   addJsonFlag(ic, i.json);
   runners.emplace_back(ic, [] { return runInfo(i); });
 
@@ -197,6 +219,7 @@ void addMapInfoCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>
   ec->add_option("--color", e.color, "ricr (default) or epsilon")->check(oneOf("--color", {"ricr", "epsilon"}));
   ec->add_option("--poses-csv", e.poses_csv, "One line per pose");
   ec->add_option("--voxels-csv", e.voxels_csv, "One line per voxel with its nearest valid voxel");
+  ec->add_option("--physics", e.physics, "With --poses-csv: physics results of this map as columns (pass, failure, worst motion per mu)");
   ec->add_option("--hdf5", e.hdf5, "The whole map as HDF5 (layout: docs/hdf5.md; grasps/transforms N x 4 x 4, ...)");
   runners.emplace_back(ec, [] { return runExport(e); });
 

@@ -18,6 +18,8 @@ namespace {
 
 struct ReplayArgs {
   std::string map, script, out;
+  std::optional<std::string> physics;
+  std::optional<double> physics_mu;
   bool json = false;
 };
 
@@ -51,13 +53,20 @@ json::Value metricsJson(const sim::Metrics& m) {
 }
 
 int runReplay(const ReplayArgs& a) {
+  if (a.physics_mu && !a.physics) throw InputError("--physics-mu needs --physics");
   const map::GraspMap m = map::loadMap(a.map);
+  std::vector<std::uint8_t> mask;
+  if (a.physics) {
+    const map::PhysicsResults pr = loadPhysicsForMap(*a.physics, a.map, m);
+    mask = map::passMask(pr, physicsMuIndex(pr, a.physics_mu, *a.physics));
+  }
   const sim::ReplayScript s = io::parseReplayScript(readFile(a.script, 1 << 20), a.script);
   sim::SimConfig cfg;
   cfg.condition = s.condition;
   cfg.mapping = s.mapping;
   cfg.time_limit = s.time_limit;
   cfg.fixture = zonesFor(m, s.d1, s.d2, s.d3);
+  if (a.physics) cfg.pose_mask = &mask;
   const std::filesystem::path dir(a.out);
   const std::string csv_path = (dir / "trajectory.csv").string(), svg_path = (dir / "trajectory.svg").string(),
                     metrics_path = (dir / "metrics.json").string();
@@ -88,7 +97,8 @@ int runReplay(const ReplayArgs& a) {
 
 struct StudyArgs {
   std::string map;
-  std::optional<std::string> out, arm, scene;
+  std::optional<std::string> out, arm, scene, physics;
+  std::optional<double> physics_mu;
   bool no_reach_filter = false;
   sim::StudyOptions options;
   bool json = false;
@@ -105,8 +115,15 @@ int runStudy(const StudyArgs& a) {
   }
   if (a.arm.has_value() != a.scene.has_value()) throw InputError("--arm and --scene go together");
   if (a.no_reach_filter && !a.arm) throw InputError("--no-reach-filter needs --arm and --scene");
+  if (a.physics_mu && !a.physics) throw InputError("--physics-mu needs --physics");
   const map::GraspMap m = map::loadMap(a.map);
   sim::StudyOptions options = a.options;
+  std::vector<std::uint8_t> mask;
+  if (a.physics) {
+    const map::PhysicsResults pr = loadPhysicsForMap(*a.physics, a.map, m);
+    mask = map::passMask(pr, physicsMuIndex(pr, a.physics_mu, *a.physics));
+    options.pose_mask = &mask;
+  }
   std::optional<arm::ReachMap> reach;
   if (a.arm) {
     if (extension(*a.arm) != "reach")
@@ -143,6 +160,8 @@ void addRuntimeCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>
   rc->add_option("--map", r.map, "Map file")->required();
   rc->add_option("--script", r.script, "Replay script (YAML, docs/runtime.md)")->required();
   addOutput(rc, r.out, "Output directory (trajectory.csv, metrics.json, trajectory.svg)")->required();
+  rc->add_option("--physics", r.physics, "Physics results of the map (graspmap physics -o): the selector skips the poses that failed");
+  rc->add_option("--physics-mu", r.physics_mu, "With --physics: the friction value's results (default: the file's first)");
   addJsonFlag(rc, r.json, "Print the metrics as JSON");
   runners.emplace_back(rc, [] { return runReplay(r); });
 
@@ -158,6 +177,8 @@ void addRuntimeCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>
   sc->add_option("--scene", s.scene, "Scene YAML: where the object stands in the arm's base frame (docs/arm.md)");
   sc->add_flag("--no-reach-filter", s.no_reach_filter,
                "With --arm: the selector does not drop the targets the arm cannot reach (the paper's failure mode)");
+  sc->add_option("--physics", s.physics, "Physics results of the map (graspmap physics -o): the selector skips the poses that failed");
+  sc->add_option("--physics-mu", s.physics_mu, "With --physics: the friction value's results (default: the file's first)");
   addOutput(sc, s.out, "Directory for study.csv and study.json");
   addJsonFlag(sc, s.json, "Print the table as JSON too");
   runners.emplace_back(sc, [] { return runStudy(s); });

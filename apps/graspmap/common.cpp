@@ -8,6 +8,8 @@
 
 #include "common.hpp"
 #include "graspmap/core/error.hpp"
+#include "graspmap/core/files.hpp"
+#include "graspmap/core/format.hpp"
 #include "graspmap/version.hpp"
 
 namespace graspmap::app {
@@ -74,6 +76,26 @@ void warn(const std::string& message) {
 }
 
 void printJson(const json::Value& v) { std::cout << v.dump(2) << '\n'; }
+
+map::PhysicsResults loadPhysicsForMap(const std::string& path, const std::string& map_path, const map::GraspMap& map) {
+  map::PhysicsResults r = map::loadPhysicsResults(path);
+  map::checkResultsMatchMap(r, path, map::xxh3Hex(readFile(map_path)), map.poses.size(), map_path);
+  return r;
+}
+
+std::size_t physicsMuIndex(const map::PhysicsResults& r, const std::optional<double>& mu, const std::string& path) {
+  if (!mu) return 0;
+  const int m = r.muIndex(*mu);
+  if (m < 0) {
+    std::string have;
+    for (const double v : r.mu) {
+      if (!have.empty()) have += ',';
+      have += numberText(v);
+    }
+    throw InputError("--physics-mu = " + numberText(*mu) + ": " + path + " holds results for mu " + have + " only");
+  }
+  return static_cast<std::size_t>(m);
+}
 
 int runCommandLine(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners, int argc, char** argv) {
   app.require_subcommand(1);

@@ -4,11 +4,14 @@
 #include <CLI/CLI.hpp>
 #include <Eigen/Core>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "graspmap/core/json.hpp"
 #include "graspmap/core/number_list.hpp"  // parseVec3, parsePose, ... for the options
+#include "graspmap/map/map_file.hpp"
+#include "graspmap/map/physics_results.hpp"
 
 namespace graspmap::app {
 
@@ -53,6 +56,13 @@ CLI::Validator oneOf(const std::string& name, const std::vector<std::string>& ch
 void warn(const std::string& message);
 
 void printJson(const json::Value& v);
+
+/// Reads the physics results file `path` (graspmap physics -o) and checks that it belongs to the map
+/// file `map_path` (already loaded as `map`): InputError naming both otherwise.
+[[nodiscard]] map::PhysicsResults loadPhysicsForMap(const std::string& path, const std::string& map_path, const map::GraspMap& map);
+/// The index of friction `mu` in the results (the first one when not given); InputError naming the
+/// file's values when it holds no such result set.
+[[nodiscard]] std::size_t physicsMuIndex(const map::PhysicsResults& r, const std::optional<double>& mu, const std::string& path);
 
 /// Registers one subcommand; `run` returns the exit code.
 using Runner = std::function<int()>;

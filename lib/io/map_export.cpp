@@ -1,4 +1,5 @@
 #include "graspmap/io/map_export.hpp"
+#include "graspmap/io/physics_report.hpp"
 
 #include <algorithm>
 #include <array>
@@ -109,7 +110,7 @@ std::string mapPly(const map::GraspMap& m, ExportColor color) {
   return out;
 }
 
-std::string posesCsv(const map::GraspMap& m) {
+std::string posesCsv(const map::GraspMap& m, const map::PhysicsResults* physics) {
   std::string out = "i,j,k,x,y,z,qw,qx,qy,qz,epsilon";
   for (const auto& f : m.fingers) out += ",ricr_" + f;
   for (const auto& f : m.fingers) out += ",area_" + f;
@@ -117,7 +118,9 @@ std::string posesCsv(const map::GraspMap& m) {
     for (std::uint32_t k = 0; k < m.finger_dofs[f]; ++k) out += ",q_" + m.fingers[f] + "_" + std::to_string(k);
   for (const auto& f : m.fingers)
     out += ",contact_" + f + ",cx_" + f + ",cy_" + f + ",cz_" + f + ",cnx_" + f + ",cny_" + f + ",cnz_" + f;
-  out += ",pose,tcp_x,tcp_y,tcp_z\n";
+  out += ",pose,tcp_x,tcp_y,tcp_z";
+  if (physics) out += physicsCsvColumns(*physics, 0, true);
+  out += "\n";
   for (std::size_t v = 0; v < m.dims.size(); ++v) {
     const auto ijk = m.dims.ijk(v);
     for (std::uint32_t p = m.voxel_first[v]; p < m.voxel_first[v] + m.voxel_count[v]; ++p) {
@@ -137,6 +140,7 @@ std::string posesCsv(const map::GraspMap& m) {
       }
       const Eigen::Vector3d tcp = m.poseTcp(p);
       out += "," + std::to_string(p) + fmt(",%.9g", tcp.x()) + fmt(",%.9g", tcp.y()) + fmt(",%.9g", tcp.z());
+      if (physics) out += physicsCsvColumns(*physics, p, false);
       out += "\n";
     }
   }

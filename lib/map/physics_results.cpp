@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <iterator>
 #include <type_traits>
 
 #include "graspmap/core/error.hpp"
@@ -76,6 +77,19 @@ class Reader {
 };
 
 }  // namespace
+
+const char* failureName(std::uint8_t code) noexcept {
+  static constexpr const char* kNames[] = {"none",
+                                           "penetration at the start",
+                                           "penetration at q_goal",
+                                           "simulation unstable",
+                                           "contact buffers full",
+                                           "moved under a push",
+                                           "turned under a push",
+                                           "moved under a torque",
+                                           "turned under a torque"};
+  return code < std::size(kNames) ? kNames[code] : "unknown";
+}
 
 float PhysicsPoseResult::worstDisplacement() const { return *std::max_element(displacement.begin(), displacement.end()); }
 float PhysicsPoseResult::worstRotation() const { return *std::max_element(rotation.begin(), rotation.end()); }

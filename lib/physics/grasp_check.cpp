@@ -18,6 +18,7 @@
 
 #include "graspmap/core/error.hpp"
 #include "graspmap/hand/kinematics.hpp"
+#include "graspmap/map/physics_results.hpp"
 
 namespace graspmap::physics {
 
@@ -172,20 +173,7 @@ GraspPose neutralPose(const hand::HandModel& hand) {
 
 }  // namespace
 
-const char* toString(Failure f) noexcept {
-  switch (f) {
-    case Failure::None: return "none";
-    case Failure::PenetrationStart: return "penetration at the start";
-    case Failure::PenetrationGoal: return "penetration at q_goal";
-    case Failure::Unstable: return "simulation unstable";
-    case Failure::BuffersFull: return "contact buffers full";
-    case Failure::Moved: return "moved under a push";
-    case Failure::Turned: return "turned under a push";
-    case Failure::MovedByTorque: return "moved under a torque";
-    case Failure::TurnedByTorque: return "turned under a torque";
-  }
-  return "unknown";
-}
+const char* toString(Failure f) noexcept { return map::failureName(static_cast<std::uint8_t>(f)); }
 
 double GraspCheckResult::worstDisplacement() const {
   double w = 0.0;

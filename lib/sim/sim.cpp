@@ -178,6 +178,7 @@ Metrics simulate(const map::GraspMap& map, const SimConfig& cfg, const Eigen::Ve
   }
   if (!cfg.check_collisions) collision = nullptr;
   fixture::TargetSelector selector(map, fcfg);
+  selector.setPoseMask(cfg.pose_mask);
   fixture::VelocityMapper mapper(fcfg);
   const bool assisted = cfg.condition != Condition::Manual;
   // The arm: the hand pose in its base frame, the configuration tracked by IK at 100 Hz.

@@ -241,6 +241,7 @@ StudyResult runStudy(const map::GraspMap& map, const StudyOptions& options, cons
             cfg.mapping = studyMappings()[mi];
             cfg.fixture = studyZones(map);
             cfg.arm = options.arm;
+            cfg.pose_mask = options.pose_mask;
             trial.placement = placement;
             trial.repetition = rep;
             trial.mapping = cfg.mapping;

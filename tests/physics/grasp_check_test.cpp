@@ -352,6 +352,15 @@ TEST(Physics, TorqueTestIsReportedApartFromThePassVerdict) {
   EXPECT_NE(r.torque_reason.find("under the torque about"), std::string::npos) << r.torque_reason;
 }
 
+TEST(Physics, FailureNamesAreTheResultsFileCodes) {
+  EXPECT_STREQ(toString(Failure::None), "none");
+  EXPECT_STREQ(toString(Failure::PenetrationStart), "penetration at the start");
+  EXPECT_STREQ(toString(Failure::BuffersFull), "contact buffers full");
+  EXPECT_STREQ(toString(Failure::Moved), "moved under a push");
+  EXPECT_STREQ(toString(Failure::TurnedByTorque), "turned under a torque");
+  EXPECT_EQ(static_cast<int>(Failure::TurnedByTorque), 8);
+}
+
 TEST(Physics, PoseRecordSizesAreChecked) {
   map::GraspMap m = cylinderMap();
   m.poses[0].q_goal.pop_back();

@@ -6,6 +6,7 @@
 
 #include "graspmap/core/json.hpp"
 #include "graspmap/map/map_file.hpp"
+#include "graspmap/map/physics_results.hpp"
 
 namespace graspmap::io {
 
@@ -25,7 +26,9 @@ struct VoxelBest {
 /// (CloudCompare).
 [[nodiscard]] std::string mapPly(const map::GraspMap& m, ExportColor color);
 /// `i,j,k,x,y,z,qw,qx,qy,qz,epsilon,ricr_<finger>...,area_<finger>...,q_<finger>_<n>...`, one line per pose.
-[[nodiscard]] std::string posesCsv(const map::GraspMap& m);
+/// `physics`: results of the physics check of this map (checked by the caller to belong to it): its
+/// columns are appended (physicsCsvColumns, include/graspmap/io/physics_report.hpp).
+[[nodiscard]] std::string posesCsv(const map::GraspMap& m, const map::PhysicsResults* physics = nullptr);
 /// `i,j,k,valid,ni,nj,nk,distance`, one line per voxel (nearest valid voxel and its distance, m).
 [[nodiscard]] std::string voxelsCsv(const map::GraspMap& m);
 

@@ -69,6 +69,10 @@ struct PhysicsResults {
 void checkResultsMatchMap(const PhysicsResults& r, const std::string& source, const std::string& map_xxh3,
                           std::size_t map_poses, const std::string& map_name);
 
+/// Name of a failure code ("none", "penetration at the start", ..., "turned under a torque"),
+/// "unknown" above 8.
+[[nodiscard]] const char* failureName(std::uint8_t code) noexcept;
+
 /// Per map pose: 0 when it was checked with friction index m and failed, 1 otherwise (passed or not
 /// checked): the runtime selector's mask for skipping failed poses.
 [[nodiscard]] std::vector<std::uint8_t> passMask(const PhysicsResults& r, std::size_t m);

@@ -61,6 +61,9 @@ struct SimConfig {
   double collision_tolerance = 0.001;
   /// The arm that carries the hand; none: the hand moves freely (the paper's tables without an arm).
   std::optional<ArmSetup> arm;
+  /// Poses the selector may choose (fixture::TargetSelector::setPoseMask: 0 = skip, e.g. the poses
+  /// that failed the physics check); not owned; nullptr: all.
+  const std::vector<std::uint8_t>* pose_mask = nullptr;
 };
 
 /// The open hand's proxy spheres against the map's object surface samples (no mesh at runtime).

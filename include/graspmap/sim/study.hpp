@@ -26,6 +26,8 @@ struct StudyOptions {
   /// The arm that carries the hand in every trial (sim::ArmSetup; the paper's failure mode: targets
   /// the arm cannot reach); none: the hand moves freely.
   std::optional<ArmSetup> arm;
+  /// SimConfig::pose_mask of every trial (not owned; nullptr: every pose).
+  const std::vector<std::uint8_t>* pose_mask = nullptr;
   /// Throws InputError naming the field (study.participants, study.repetitions), the value and the rule.
   void validate() const;
 };
