@@ -88,6 +88,14 @@ int contactFilter(const mjModel* m, mjData* d, int g1, int g2) {
   if (!(m->opt.disableflags & mjDSBL_FILTERPARENT) && w1 && w2 && (w1 == p2 || w2 == p1)) return 1;
   if (m->nnumeric < 1 || m->numeric_data[0] == 0) return 0;  // custom numeric "graspmap_midphase" (buildMjcf)
   const mjtNum gap = std::max(m->geom_margin[g1], m->geom_margin[g2]) + 1e-9;
+  // Bounding spheres first (MuJoCo's own next test; cheap and rejects most pairs).
+  if (m->geom_rbound[g1] > 0 && m->geom_rbound[g2] > 0) {
+    const mjtNum* a = d->geom_xpos + 3 * g1;
+    const mjtNum* b = d->geom_xpos + 3 * g2;
+    const mjtNum dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+    const mjtNum r = m->geom_rbound[g1] + m->geom_rbound[g2] + gap;
+    if (dx * dx + dy * dy + dz * dz > r * r) return 1;
+  }
   if (m->geom_type[g1] == mjGEOM_BOX && separatedFromBox(m, d, g1, g2, gap)) return 1;
   if (m->geom_type[g2] == mjGEOM_BOX && separatedFromBox(m, d, g2, g1, gap)) return 1;
   return 0;
@@ -249,6 +257,13 @@ Scene Scene::fromMjcf(const std::string& mjcf, const hand::HandModel& hand, cons
     for (const int k : f.actuated) a.push_back(id(m, mjOBJ_ACTUATOR, f.name + "_" + f.joints[static_cast<std::size_t>(k)].name));
     impl->qpos.push_back(q);
     impl->actuator.push_back(a);
+  }
+  // The trajectory CSV's columns are the qpos layout (docs/physics.md "Replay"): the object's free
+  // joint (7 values), then the hand joints finger by finger in chain order.
+  for (std::size_t j = 0; j < impl->hand_qpos.size(); ++j) {
+    if (impl->object_qpos != 0 || impl->hand_qpos[j] != static_cast<int>(7 + j) || m->nq != static_cast<int>(7 + impl->hand_qpos.size())) {
+      throw InputError("physics: the MJCF's joints are not in buildMjcf's order (object free joint, then the hand's)");
+    }
   }
   return Scene(std::move(impl));
 }
