@@ -102,6 +102,10 @@ json::Value reachJson(const arm::ReachMap& m) {
                       {"provenance", prov}};
 }
 
+// GCC 12 false positive: -Wstringop-overflow in std::variant's move constructor (json::Value), inlined
+// from the vector's emplace_back, claims a write into a region of size 0.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wstringop-overflow"
 int runArmInfo(const ArmArgs& a) {
   std::optional<arm::ReachMap> reach;
   const arm::Arm arm = loadArm(a, &reach);
@@ -153,6 +157,7 @@ int runArmInfo(const ArmArgs& a) {
   }
   return kExitOk;
 }
+#pragma GCC diagnostic pop
 
 int runArmReach(const ReachArgs& a) {
   if (isReachFile(a.urdf)) throw InputError(a.urdf + ": give the arm's URDF, not a reachability map");

@@ -21,6 +21,10 @@ struct InfoArgs {
   bool no_self_intersection = false;
 };
 
+// GCC 12 false positive: -Warray-bounds in std::pair's constructor, inlined from the vector's
+// emplace_back/_M_realloc_insert, claims a write into a zero-sized array.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Warray-bounds"
 json::Value objectJson(const object::ObjectModel& m) {
   json::Object o;
   o.emplace_back("file", m.name);
@@ -53,6 +57,7 @@ json::Value objectJson(const object::ObjectModel& m) {
   o.emplace_back("warnings", w);
   return o;
 }
+#pragma GCC diagnostic pop
 
 int runInfo(const InfoArgs& a) {
   object::ObjectOptions opt;

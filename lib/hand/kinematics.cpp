@@ -177,6 +177,10 @@ void tipAndJacobian(const Finger& finger, const double* q_act, Eigen::Vector3d& 
 
 }  // namespace
 
+// GCC 12 false positive: -Wmaybe-uninitialized on A.diagonal().maxCoeff() for the fixed-capacity
+// dynamic matrix A = J^T J below, which is fully assigned by the product.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 IkResult refinePositionIk(const Finger& finger, const Eigen::Vector3d& target, const Eigen::VectorXd& initial,
                           double tolerance, int max_iterations) {
   const int n = finger.dofs();
@@ -259,5 +263,6 @@ IkResult refinePositionIk(const Finger& finger, const Eigen::Vector3d& target, c
   out.status = r <= tolerance ? IkStatus::Converged : IkStatus::Unreachable;
   return out;
 }
+#pragma GCC diagnostic pop
 
 }  // namespace graspmap::hand

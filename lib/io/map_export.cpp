@@ -117,17 +117,18 @@ std::string posesCsv(const map::GraspMap& m) {
       for (float x : {r.position.x(), r.position.y(), r.position.z(), r.orientation.w(), r.orientation.x(),
                       r.orientation.y(), r.orientation.z(), r.epsilon})
         out += fmt(",%.9g", x);
-      for (auto s : r.ricr_samples) out += "," + std::to_string(s);
+      for (auto s : r.ricr_samples) out.append(",").append(std::to_string(s));  // append: GCC 12 -Wrestrict
       for (auto a : r.ricr_area) out += fmt(",%.9g", a);
       for (auto q : r.q_goal) out += fmt(",%.9g", q);
       for (auto c : r.contacts) {
-        out += "," + std::to_string(c);
+        out.append(",").append(std::to_string(c));
         const Eigen::Vector3f& cp = m.object.sample_points[c];
         const Eigen::Vector3f& cn = m.object.sample_normals[c];
         for (float x : {cp.x(), cp.y(), cp.z(), cn.x(), cn.y(), cn.z()}) out += fmt(",%.9g", x);
       }
       const Eigen::Vector3d tcp = m.poseTcp(p);
-      out += "," + std::to_string(p) + fmt(",%.9g", tcp.x()) + fmt(",%.9g", tcp.y()) + fmt(",%.9g", tcp.z());
+      out.append(",").append(std::to_string(p));
+      out += fmt(",%.9g", tcp.x()) + fmt(",%.9g", tcp.y()) + fmt(",%.9g", tcp.z());
       out += "\n";
     }
   }
@@ -142,8 +143,8 @@ std::string voxelsCsv(const map::GraspMap& m) {
            (m.voxel_count[v] > 0 ? "1" : "0");
     if (m.nearest[v] >= 0) {
       const auto b = m.dims.ijk(static_cast<std::size_t>(m.nearest[v]));
-      out += "," + std::to_string(b[0]) + "," + std::to_string(b[1]) + "," + std::to_string(b[2]) +
-             fmt(",%.9g", m.nearest_distance[v]);
+      for (int k = 0; k < 3; ++k) out.append(",").append(std::to_string(b[k]));  // append: GCC 12 -Wrestrict
+      out += fmt(",%.9g", m.nearest_distance[v]);
     } else {
       out += ",-1,-1,-1,-1";
     }

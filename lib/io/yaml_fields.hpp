@@ -18,7 +18,7 @@ struct YamlFields {
 
   [[noreturn]] void fail(const YAML::Node& n, const std::string& path, const std::string& what) const {
     std::string where = source;
-    if (n && n.Mark().line >= 0) where += ":" + std::to_string(n.Mark().line + 1);
+    if (n && n.Mark().line >= 0) where.append(":").append(std::to_string(n.Mark().line + 1));  // GCC 12 -Wrestrict
     throw InputError(where + ": " + path + ": " + what);
   }
   /// n must be a mapping whose keys are all in `allowed`, each once (yaml-cpp would keep the

@@ -372,8 +372,8 @@ TEST(ReachFilter, TheVerifiedTargetIsReachedByItsJointValues) {
   int valid = 0;
   // The hand comes from the object's +x side pointing along -x: from behind an object at -x of the
   // base the arm reaches it; past an object at +x (reaching round it, pointing back) it does not.
-  for (const Eigen::Vector3d at : {Eigen::Vector3d(-0.6, 0.0, 0.25), Eigen::Vector3d(-0.5, 0.3, 0.0),
-                                   Eigen::Vector3d(-0.7, -0.2, 0.5), Eigen::Vector3d(0.55, 0.0, 0.25)}) {
+  for (const Eigen::Vector3d& at : {Eigen::Vector3d(-0.6, 0.0, 0.25), Eigen::Vector3d(-0.5, 0.3, 0.0),
+                                    Eigen::Vector3d(-0.7, -0.2, 0.5), Eigen::Vector3d(0.55, 0.0, 0.25)}) {
     graspmap::fixture::TargetSelector s(c.map, c.config);
     graspmap::fixture::ReachFilter f;
     f.reach = &smallMap();

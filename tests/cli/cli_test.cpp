@@ -1136,8 +1136,8 @@ TEST(Cli, LightCommandsRunWithoutTheFullExecutable) {
   std::filesystem::permissions(alone, std::filesystem::perms::owner_exec, std::filesystem::perm_options::add);
   const std::string golden = sourceDir() + "/maps/cylinder_study_coarse.gmap";
   auto run = [&](const std::string& args) { return graspmap::test::runCommand(alone + " " + args); };
-  for (const std::string args : {"info " + golden, "lookup " + golden + " --pose 0", "diff " + golden + " " + golden,
-                                 "export " + golden + " -q --voxels-csv " + dir.file("v.csv")}) {
+  for (const std::string& args : {"info " + golden, "lookup " + golden + " --pose 0", "diff " + golden + " " + golden,
+                                  "export " + golden + " -q --voxels-csv " + dir.file("v.csv")}) {
     const auto r = run(args);
     EXPECT_EQ(r.exit_code, 0) << args << "\n" << r.err;
   }

@@ -204,7 +204,9 @@ TEST(Prototype, PruningGivesTheUnprunedResultWithTheGeneratorsSweepsAndAnAcceptT
     EXPECT_EQ(fast.contacts, ref.contacts) << t;
     EXPECT_EQ(fast.epsilon, ref.epsilon) << t;
     EXPECT_LT(fast.evaluations, ref.evaluations) << t;  // the cuts do save work
-    if (fast.found) EXPECT_NE(fast.contacts[1] % 3, 0u) << t;
+    if (fast.found) {
+      EXPECT_NE(fast.contacts[1] % 3, 0u) << t;
+    }
     found += fast.found ? 1 : 0;
   }
   EXPECT_GE(found, 3);

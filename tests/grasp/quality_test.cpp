@@ -398,7 +398,9 @@ TEST_P(MetricInvariants, EpsilonIsNonDecreasingFromMToTwoMConeEdges) {
     const QualityResult coarse = rate(cs, 0.6, m.edges, Eigen::Vector3d::Zero(), kTorqueScale);
     const QualityResult fine = rate(cs, 0.6, 2 * m.edges, Eigen::Vector3d::Zero(), kTorqueScale);
     EXPECT_GE(fine.epsilon, coarse.epsilon - kBatteryTol) << m.name << " grasp " << t;
-    if (coarse.forceClosure()) EXPECT_TRUE(fine.forceClosure()) << m.name << " grasp " << t;
+    if (coarse.forceClosure()) {
+      EXPECT_TRUE(fine.forceClosure()) << m.name << " grasp " << t;
+    }
     fc += coarse.forceClosure() ? 1 : 0;
   }
   EXPECT_GT(fc, 0) << m.name;
@@ -431,4 +433,4 @@ TEST_P(MetricInvariants, TwoContactsAreNeverForceClosure) {
 }
 
 INSTANTIATE_TEST_SUITE_P(EveryMetric, MetricInvariants, ::testing::ValuesIn(kMetrics),
-                         [](const ::testing::TestParamInfo<Metric>& info) { return std::string(info.param.name); });
+                         [](const ::testing::TestParamInfo<Metric>& p) { return std::string(p.param.name); });

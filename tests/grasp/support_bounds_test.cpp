@@ -91,7 +91,9 @@ TEST(SupportBounds, SupportValuesBoundEpsilon) {
     const double threshold = 0.02;
     for (int i = 0; i < 3; ++i) s.bounds.mask(c[static_cast<std::size_t>(i)], threshold, m[i]);
     for (int w = 0; w < SupportBounds::kWords; ++w)
-      if ((m[0][w] & m[1][w] & m[2][w]) != 0) EXPECT_LT(q.epsilon, threshold);
+      if ((m[0][w] & m[1][w] & m[2][w]) != 0) {
+        EXPECT_LT(q.epsilon, threshold);
+      }
     ++fc;
   }
   EXPECT_GT(fc, 20);  // the sample holds force-closure grasps to bound
@@ -129,7 +131,9 @@ TEST(SupportBounds, EnumerationEqualsBruteForce) {
     const auto accept = [banned](const std::vector<std::uint32_t>& c) { return c[0] != banned; };
     const PrototypeResult a = enumerateBest(s.problem, s.bounds, lists, s.contact, accept, {});
     EXPECT_NEAR(a.epsilon, bruteBest(s, lists, accept), 1e-9);
-    if (a.found) EXPECT_NE(a.contacts[0], banned);
+    if (a.found) {
+      EXPECT_NE(a.contacts[0], banned);
+    }
   }
   EXPECT_GE(found, 4);
 }

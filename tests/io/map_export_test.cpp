@@ -148,7 +148,9 @@ TEST(MapDiff, EveryFieldIsCompared) {
       const auto under = diffMaps(a, c, tolerant());
       EXPECT_TRUE(under.equal) << graspmap::json::Value(under.details).dump(-1);
       // With the default tolerances (0 for values) the smallest change differs.
-      if (std::string(mut.what) != "epsilon") EXPECT_FALSE(diffMaps(a, c, DiffOptions{}).equal);
+      if (std::string(mut.what) != "epsilon") {
+        EXPECT_FALSE(diffMaps(a, c, DiffOptions{}).equal);
+      }
     }
   }
 }
@@ -273,7 +275,9 @@ TEST(MapExport, VoxelsCsvGivesEveryVoxelItsNearestValidVoxelAndTheDistanceBetwee
     const std::size_t nearest = m.dims.index(std::stoi(r[4]), std::stoi(r[5]), std::stoi(r[6]));
     EXPECT_GT(m.voxel_count[nearest], 0u);
     EXPECT_NEAR(std::stod(r[7]), (m.voxelCenter(v) - m.voxelCenter(nearest)).norm(), 1e-7);
-    if (m.voxel_count[v] > 0) EXPECT_EQ(std::stod(r[7]), 0.0);
+    if (m.voxel_count[v] > 0) {
+      EXPECT_EQ(std::stod(r[7]), 0.0);
+    }
   }
 }
 

@@ -86,7 +86,7 @@ std::string obj() {
   s += "vt 0 0\nvn 0 0 1\ns off\n";
   for (const auto& q : kQuads) {
     s += "f";
-    for (int i : q) s += " " + std::to_string(i + 1) + "/1/1";
+    for (int i : q) s.append(" ").append(std::to_string(i + 1)).append("/1/1");  // append: GCC 12 -Wrestrict
     s += "\n";
   }
   return s;
@@ -141,13 +141,17 @@ TEST(MeshFormats, EveryTruncationIsRefusedWithAMessage) {
         // A cut of a text format in its last line's optional tail (a colour, the newline) leaves
         // the whole mesh; no cut may lose a face silently.
         ++read;
-        if (ext != "obj") EXPECT_EQ(m.faces.size(), 12u) << name << " cut at " << cut;
+        if (ext != "obj") {
+          EXPECT_EQ(m.faces.size(), 12u) << name << " cut at " << cut;
+        }
       } catch (const InputError& e) {
         ++refused;
         EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
       }
     }
-    if (name != "ascii.ply" && name != "a.off" && ext != "obj") EXPECT_EQ(read, 0) << name;  // binary: every cut
+    if (name != "ascii.ply" && name != "a.off" && ext != "obj") {  // binary: every cut
+      EXPECT_EQ(read, 0) << name;
+    }
     EXPECT_GT(refused, 0) << name;
   }
 }
@@ -248,11 +252,11 @@ TEST(MeshFormats, TwoCubesSharingAnEdgeHaveOneTopologyInEveryFormat) {
   for (int c = 0; c < 2; ++c)
     for (const auto& q : kQuads) {
       std::string l;
-      for (int i : q) l += " " + std::to_string(i + 8 * c);
+      for (int i : q) l.append(" ").append(std::to_string(i + 8 * c));
       p += "4" + l + "\n";
       fo += "4" + l + "\n";
       o += "f";
-      for (int i : q) o += " " + std::to_string(i + 8 * c + 1);
+      for (int i : q) o.append(" ").append(std::to_string(i + 8 * c + 1));
       o += "\n";
     }
   std::vector<object::ObjectModel> models;

@@ -20,21 +20,23 @@
 
 #include "eigen_testing.hpp"
 
-/// Expects `stmt` to throw `type` whose what() contains `substring`.
-#define EXPECT_THROW_MSG(stmt, type, substring)                                                     \
-  do {                                                                                              \
-    bool thrown_ = false;                                                                           \
-    try {                                                                                           \
-      stmt;                                                                                         \
-    } catch (const type& e_) {                                                                      \
-      thrown_ = true;                                                                               \
-      EXPECT_NE(std::string(e_.what()).find(substring), std::string::npos)                          \
-          << "message: " << e_.what() << "\n  expected to contain: " << (substring);               \
-    } catch (const std::exception& e_) {                                                            \
-      ADD_FAILURE() << "threw another exception: " << e_.what();                                    \
-      thrown_ = true;                                                                               \
-    }                                                                                               \
-    if (!thrown_) ADD_FAILURE() << "expected " #type " from: " #stmt;                               \
+/// Expects `stmt` to throw `type` whose what() contains `substring`. The value of `stmt` is discarded
+/// on purpose: -Wunused-result ([[nodiscard]]) is off for it alone.
+#define EXPECT_THROW_MSG(stmt, type, substring)                                                  \
+  do {                                                                                           \
+    bool thrown_ = false;                                                                        \
+    try {                                                                                        \
+      _Pragma("GCC diagnostic push") _Pragma("GCC diagnostic ignored \"-Wunused-result\"") stmt; \
+      _Pragma("GCC diagnostic pop")                                                              \
+    } catch (const type& e_) {                                                                   \
+      thrown_ = true;                                                                            \
+      EXPECT_NE(std::string(e_.what()).find(substring), std::string::npos)                       \
+          << "message: " << e_.what() << "\n  expected to contain: " << (substring);             \
+    } catch (const std::exception& e_) {                                                         \
+      ADD_FAILURE() << "threw another exception: " << e_.what();                                 \
+      thrown_ = true;                                                                            \
+    }                                                                                            \
+    if (!thrown_) ADD_FAILURE() << "expected " #type " from: " #stmt;                            \
   } while (0)
 
 namespace graspmap::test {
