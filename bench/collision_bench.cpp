@@ -3,12 +3,12 @@
 #include <benchmark/benchmark.h>
 
 #include "graspmap/collision/hand_collision.hpp"
+#include "graspmap/core/files.hpp"
 #include "graspmap/core/random.hpp"
+#include "graspmap/generate/config.hpp"
 #include "graspmap/generate/pose_evaluator.hpp"
-#include "graspmap/io/generate_config.hpp"
 #include "graspmap/io/hand_yaml.hpp"
 #include "graspmap/io/object_io.hpp"
-#include "graspmap/core/files.hpp"
 
 using namespace graspmap;
 
@@ -95,9 +95,9 @@ BENCHMARK(BM_CollisionPalmFiltered)->Unit(benchmark::kMicrosecond);
 
 /// One valid pose of the mug's default map evaluated from its voxel (IK, collision, ICR included).
 void BM_PoseEvaluateValidMugPose(benchmark::State& state) {
-  io::GenerateConfig cfg;
+  generate::GenerateConfig cfg;
   const std::string cfg_path = std::string(GRASPMAP_SOURCE_DIR) + "/config/generate.yaml";
-  io::parseGenerateConfig(readFile(cfg_path, 1 << 20), cfg_path, cfg);
+  generate::parseGenerateConfig(readFile(cfg_path, 1 << 20), cfg_path, cfg);
   const hand::HandModel hand = io::loadHandYaml(std::string(GRASPMAP_SOURCE_DIR) + "/config/hands/dlr_hit_ii.yaml");
   const generate::PoseEvaluator ev(mug(), hand, cfg.options);
   auto scratch = ev.makeScratch();

@@ -8,8 +8,8 @@
 #include <algorithm>
 
 #include "graspmap/core/files.hpp"
+#include "graspmap/generate/config.hpp"
 #include "graspmap/generate/pose_evaluator.hpp"
-#include "graspmap/io/generate_config.hpp"
 #include "graspmap/io/hand_yaml.hpp"
 #include "graspmap/io/object_io.hpp"
 
@@ -19,8 +19,8 @@ namespace {
 
 void searchRecall(benchmark::State& state, const std::string& mesh, std::size_t sample) {
   const std::string src = GRASPMAP_SOURCE_DIR;
-  io::GenerateConfig cfg;
-  io::parseGenerateConfig(readFile(src + "/config/generate.yaml", 1 << 20), "config/generate.yaml", cfg);
+  generate::GenerateConfig cfg;
+  generate::parseGenerateConfig(readFile(src + "/config/generate.yaml", 1 << 20), "config/generate.yaml", cfg);
   object::ObjectOptions oo;
   oo.sampling.spacing = cfg.sample_spacing;
   const object::ObjectModel obj = io::loadObject(src + "/meshes/" + mesh, oo);

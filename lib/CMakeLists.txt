@@ -5,7 +5,9 @@
 # graspmap::grasp  - contacts, wrenches, force closure, epsilon (qhull, private), ICR
 # graspmap::collision - whole-hand collision with the object (FCL, private)
 # graspmap::map    - voxel grid, orientation sets, nearest-valid-voxel table, map file
-# graspmap::io     - files, assimp/PCL loaders, YAML parsers
+# graspmap::generate - map generation, generate jobs and their configuration text (yaml-cpp, private)
+# graspmap::io     - the models' files: meshes and clouds (assimp, PCL I/O), hand YAML, contact CSV,
+#                    regions, URDF arms; the HDF5 map export (libhdf5)
 # graspmap::core   - all of the above
 function(graspmap_library name)
   # LIGHT: in the export set of the light components (find_package(graspmap COMPONENTS ...) needs
@@ -84,9 +86,9 @@ graspmap_library(collision
   PRIVATE fcl TBB::tbb)
 
 graspmap_library(generate
-  SOURCES generate/generate.cpp generate/pose_evaluator.cpp generate/job.cpp
+  SOURCES generate/generate.cpp generate/pose_evaluator.cpp generate/job.cpp generate/config.cpp
   PUBLIC graspmap::map graspmap::grasp graspmap::object graspmap::hand graspmap::collision
-  PRIVATE TBB::tbb)
+  PRIVATE TBB::tbb yaml-cpp)
 target_include_directories(graspmap_generate PRIVATE ${PROJECT_BINARY_DIR}/include)  # version.hpp (job provenance)
 
 # The light map tools: map export/diff and replay scripts (the light `graspmap` commands: info,
@@ -111,10 +113,12 @@ add_custom_command(
 target_include_directories(graspmap_maptools PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_compile_definitions(graspmap_maptools PRIVATE GRASPMAP_THREE_JS_DIR="${GRASPMAP_THREE_JS_DIR}")
 
+# The models' files (and the HDF5 export). Not the generator's or the runtime's formats: those live
+# with their modules (generate/config, maptools), so io needs neither (checked below).
 graspmap_library(io
-  SOURCES io/object_io.cpp io/mesh_assimp.cpp io/mesh_formats.cpp io/cloud_pcl.cpp io/hand_yaml.cpp io/contacts_csv.cpp io/regions_io.cpp io/generate_config.cpp io/map_hdf5.cpp
+  SOURCES io/object_io.cpp io/mesh_assimp.cpp io/mesh_formats.cpp io/cloud_pcl.cpp io/hand_yaml.cpp io/contacts_csv.cpp io/regions_io.cpp io/map_hdf5.cpp
           io/urdf.cpp
-  PUBLIC graspmap::object graspmap::hand graspmap::grasp graspmap::generate graspmap::sim graspmap::maptools graspmap::arm
+  PUBLIC graspmap::object graspmap::hand graspmap::grasp graspmap::arm graspmap::map
   PRIVATE assimp::assimp graspmap_pcl yaml-cpp HDF5::HDF5 urdfdom::urdfdom_model)
 
 add_library(graspmap_core INTERFACE)
@@ -132,4 +136,48 @@ foreach(light graspmap_fixture graspmap_sim graspmap_map graspmap_base graspmap_
       message(FATAL_ERROR "${light} must stay light (Eigen + map reader), but links ${_l}")
     endif()
   endforeach()
+endforeach()
+
+# graspmap_link_closure(target out): every graspmap library in `target`'s link closure (direct and
+# transitive, private links included), as graspmap_<name> target names.
+function(graspmap_link_closure target out)
+  set(_todo ${target})
+  set(_seen)
+  while(_todo)
+    list(POP_FRONT _todo _t)
+    get_target_property(_libs ${_t} LINK_LIBRARIES)
+    get_target_property(_ilibs ${_t} INTERFACE_LINK_LIBRARIES)
+    foreach(_l IN LISTS _libs _ilibs)
+      if(NOT TARGET "${_l}")
+        continue()
+      endif()
+      get_target_property(_real ${_l} ALIASED_TARGET)
+      if(_real)
+        set(_l ${_real})
+      endif()
+      if(_l MATCHES "^graspmap_" AND NOT _l IN_LIST _seen)
+        list(APPEND _seen ${_l})
+        list(APPEND _todo ${_l})
+      endif()
+    endforeach()
+  endwhile()
+  set(${out} ${_seen} PARENT_SCOPE)
+endfunction()
+
+# The edges docs/ARCHITECTURE.md forbids beyond the light rule above, on the whole link closure:
+# - io reads the models' inputs: it must not reach the generator or the runtime (their formats live
+#   with them: generate/config, maptools).
+# - Algorithms never see a file path: no library but the umbrella reaches io.
+graspmap_link_closure(graspmap_io _io_closure)
+foreach(_forbidden graspmap_generate graspmap_collision graspmap_sim graspmap_fixture graspmap_maptools graspmap_core)
+  if(_forbidden IN_LIST _io_closure)
+    string(REPLACE "graspmap_" "graspmap::" _name ${_forbidden})
+    message(FATAL_ERROR "graspmap::io must not depend on ${_name} (docs/ARCHITECTURE.md), but reaches it")
+  endif()
+endforeach()
+foreach(_module base object hand grasp collision generate map arm fixture sim maptools)
+  graspmap_link_closure(graspmap_${_module} _closure)
+  if(graspmap_io IN_LIST _closure OR graspmap_core IN_LIST _closure)
+    message(FATAL_ERROR "graspmap::${_module} must not depend on graspmap::io or the umbrella (docs/ARCHITECTURE.md)")
+  endif()
 endforeach()

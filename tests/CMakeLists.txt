@@ -28,7 +28,7 @@ graspmap_test(grasp_test grasp/quality_test.cpp grasp/icr_test.cpp grasp/support
 graspmap_test(map_test map/nearest_test.cpp map/orientations_test.cpp map/map_file_test.cpp)
 target_link_libraries(map_test PRIVATE ${GRASPMAP_XXHASH_LIBRARY})
 graspmap_test(collision_test collision/hand_collision_test.cpp)
-graspmap_test(generate_test generate/generate_test.cpp generate/job_test.cpp)
+graspmap_test(generate_test generate/generate_test.cpp generate/job_test.cpp generate/config_test.cpp)
 # Links graspmap::fixture only: proves the runtime target builds without the heavy libraries.
 add_executable(fixture_test fixture/fixture_test.cpp)
 target_link_libraries(fixture_test PRIVATE graspmap::fixture GTest::gtest GTest::gtest_main)
@@ -39,7 +39,7 @@ gtest_discover_tests(fixture_test DISCOVERY_TIMEOUT 60)
 graspmap_test(sim_test sim/sim_test.cpp sim/study_test.cpp)
 graspmap_test(arm_test arm/arm_test.cpp)
 graspmap_test(io_test io/object_io_test.cpp io/hand_yaml_test.cpp io/contacts_csv_test.cpp io/mesh_formats_test.cpp
-  io/map_export_test.cpp io/replay_io_test.cpp io/regions_io_test.cpp io/generate_config_test.cpp io/map_view_test.cpp)
+  io/map_export_test.cpp io/replay_io_test.cpp io/regions_io_test.cpp io/map_view_test.cpp)
 graspmap_test(cli_test cli/cli_test.cpp)
 add_dependencies(cli_test graspmap)
 

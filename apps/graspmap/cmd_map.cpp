@@ -14,15 +14,15 @@
 #include <sstream>
 
 #include "common.hpp"
+#include "generate_options.hpp"
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/files.hpp"
+#include "graspmap/generate/config.hpp"
 #include "graspmap/generate/generate.hpp"
 #include "graspmap/generate/job.hpp"
-#include "graspmap/io/generate_config.hpp"
 #include "graspmap/io/hand_yaml.hpp"
 #include "graspmap/io/object_io.hpp"
 #include "graspmap/map/map_file.hpp"
-#include "generate_options.hpp"
 #include "mpi_support.hpp"
 
 namespace graspmap::app {
@@ -179,10 +179,10 @@ json::Object summaryJson(const GenerateArgs& a, const generate::JobResult& r) {
 /// says "skipped".
 json::Object generateJob(const GenerateArgs& a, bool show_progress, bool skip_complete) {
   generate::GenerateJob job;
-  io::GenerateConfig cfg;
+  generate::GenerateConfig cfg;
   if (!a.config.empty()) {
     job.config = {a.config, readFile(a.config, 1 << 20)};
-    io::parseGenerateConfig(job.config.bytes, a.config, cfg);
+    generate::parseGenerateConfig(job.config.bytes, a.config, cfg);
   }
   auto& o = cfg.options;
   a.generation.applyTo(o);

@@ -7,8 +7,8 @@
 #include "generate_options.hpp"
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/files.hpp"
+#include "graspmap/generate/config.hpp"
 #include "graspmap/generate/pose_evaluator.hpp"
-#include "graspmap/io/generate_config.hpp"
 #include "graspmap/io/hand_yaml.hpp"
 #include "graspmap/io/object_io.hpp"
 #include "graspmap/map/map_file.hpp"
@@ -40,8 +40,8 @@ int runPose(const PoseArgs& a) {
   if (by_map && a.voxel.empty() == !a.pose.has_value()) throw InputError("pose: with --map give --voxel i,j,k [--index n] or --pose N");
   if (!by_map && (!a.voxel.empty() || a.pose || a.index)) throw InputError("pose: --voxel, --index and --pose need --map");
 
-  io::GenerateConfig cfg;
-  if (!a.config.empty()) io::parseGenerateConfig(readFile(a.config, 1 << 20), a.config, cfg);
+  generate::GenerateConfig cfg;
+  if (!a.config.empty()) generate::parseGenerateConfig(readFile(a.config, 1 << 20), a.config, cfg);
   a.generation.applyTo(cfg.options);
   const hand::HandModel hand = io::loadHandYaml(a.hand);
   object::ObjectOptions oo;

@@ -10,10 +10,10 @@
 
 #include "fuzz_harness.hpp"
 #include "graspmap/core/files.hpp"
+#include "graspmap/generate/config.hpp"
 #include "graspmap/grasp/quality.hpp"
 #include "graspmap/grasp/wrench.hpp"
 #include "graspmap/io/contacts_csv.hpp"
-#include "graspmap/io/generate_config.hpp"
 #include "graspmap/io/hand_yaml.hpp"
 #include "graspmap/io/object_io.hpp"
 #include "graspmap/io/replay_io.hpp"
@@ -47,8 +47,8 @@ std::function<void()> targetFor(const std::string& path) {
     };
   if (ext == "yaml" && startsWith(name, "generate_"))
     return [path] {
-      io::GenerateConfig config;
-      io::parseGenerateConfig(readFile(path), path, config);
+      generate::GenerateConfig config;
+      generate::parseGenerateConfig(readFile(path), path, config);
     };
   if (ext == "yaml" && startsWith(name, "hand_")) return [path] { (void)io::loadHandYaml(path); };
   if (ext == "yaml" && startsWith(name, "replay_"))

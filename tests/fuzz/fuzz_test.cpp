@@ -9,10 +9,10 @@
 #include "fuzz_harness.hpp"
 #include "fuzz_seeds.hpp"
 #include "graspmap/core/files.hpp"
+#include "graspmap/generate/config.hpp"
 #include "graspmap/grasp/quality.hpp"
 #include "graspmap/grasp/wrench.hpp"
 #include "graspmap/io/contacts_csv.hpp"
-#include "graspmap/io/generate_config.hpp"
 #include "graspmap/io/hand_yaml.hpp"
 #include "graspmap/io/object_io.hpp"
 #include "graspmap/io/replay_io.hpp"
@@ -167,8 +167,8 @@ TEST(Fuzz, GenerateConfig) {
   c.seed = 402;
   c.cases = 400;
   c.parse = [](const std::string& text) {
-    io::GenerateConfig config;
-    io::parseGenerateConfig(text, "fuzz_generate.yaml", config);
+    generate::GenerateConfig config;
+    generate::parseGenerateConfig(text, "fuzz_generate.yaml", config);
   };
   runCampaign(c);
 }

@@ -12,10 +12,10 @@
 #include <string_view>
 
 #include "graspmap/core/error.hpp"
+#include "graspmap/generate/config.hpp"
 #include "graspmap/grasp/quality.hpp"
 #include "graspmap/grasp/wrench.hpp"
 #include "graspmap/io/contacts_csv.hpp"
-#include "graspmap/io/generate_config.hpp"
 #include "graspmap/io/hand_yaml.hpp"
 #include "graspmap/io/object_io.hpp"
 #include "graspmap/io/replay_io.hpp"
@@ -56,8 +56,8 @@ void run(std::string_view target, const std::string& bytes) {
   } else if (target == "hand_yaml") {
     (void)io::parseHandYaml(bytes, "fuzz_hand.yaml");
   } else if (target == "generate_config") {
-    io::GenerateConfig config;
-    io::parseGenerateConfig(bytes, "fuzz_generate.yaml", config);
+    generate::GenerateConfig config;
+    generate::parseGenerateConfig(bytes, "fuzz_generate.yaml", config);
   } else if (target == "replay_script") {
     (void)io::parseReplayScript(bytes, "fuzz_replay.yaml");
   } else if (target == "contacts_csv") {

@@ -1,4 +1,4 @@
-#include "graspmap/io/generate_config.hpp"
+#include "graspmap/generate/config.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,9 +9,9 @@
 using namespace graspmap;
 
 TEST(GenerateConfig, KeysPresentOverrideTheGivenConfigurationAndTheOthersStay) {
-  io::GenerateConfig c;
+  generate::GenerateConfig c;
   c.options.mu = 0.7;  // not in the text: kept
-  io::parseGenerateConfig(
+  generate::parseGenerateConfig(
       "sigma: 0.03\norientations: 200\nfingers: [thumb, index]\nsample_spacing: 0.005\nsearch: exhaustive\n"
       "seed: 42\nprototype_tries: 3\n",
       "g.yaml", c);
@@ -27,23 +27,23 @@ TEST(GenerateConfig, KeysPresentOverrideTheGivenConfigurationAndTheOthersStay) {
 }
 
 TEST(GenerateConfig, AnEmptyOrCommentOnlyTextKeepsTheDefaults) {
-  io::GenerateConfig c;
-  io::parseGenerateConfig("", "empty.yaml", c);
-  io::parseGenerateConfig("# only a comment\n", "comment.yaml", c);
+  generate::GenerateConfig c;
+  generate::parseGenerateConfig("", "empty.yaml", c);
+  generate::parseGenerateConfig("# only a comment\n", "comment.yaml", c);
   EXPECT_EQ(c.options.sigma, generate::GenerateOptions{}.sigma);
-  EXPECT_EQ(c.sample_spacing, io::GenerateConfig{}.sample_spacing);
+  EXPECT_EQ(c.sample_spacing, generate::GenerateConfig{}.sample_spacing);
 }
 
 TEST(GenerateConfig, TheBundledConfigurationIsValid) {
-  io::GenerateConfig c;
-  io::parseGenerateConfig(readFile(test::sourceDir() + "/config/generate.yaml"), "config/generate.yaml", c);
+  generate::GenerateConfig c;
+  generate::parseGenerateConfig(readFile(test::sourceDir() + "/config/generate.yaml"), "config/generate.yaml", c);
   EXPECT_NO_THROW(c.options.validate());
 }
 
 TEST(GenerateConfig, RefusalsNameTheFileTheLineAndTheKey) {
   auto refuse = [](const std::string& text) {
-    io::GenerateConfig c;
-    io::parseGenerateConfig(text, "g.yaml", c);
+    generate::GenerateConfig c;
+    generate::parseGenerateConfig(text, "g.yaml", c);
   };
   EXPECT_THROW_MSG(refuse("sigma: 0.02\ncolour: red\n"), InputError, "g.yaml:2: generate.colour: unknown key");
   EXPECT_THROW_MSG(refuse("sigma: 0.02\nsigma: 0.03\n"), InputError, "g.yaml:2: generate.sigma: duplicate key");

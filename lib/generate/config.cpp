@@ -1,4 +1,4 @@
-#include "graspmap/io/generate_config.hpp"
+#include "graspmap/generate/config.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -8,7 +8,7 @@
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/format.hpp"
 
-namespace graspmap::io {
+namespace graspmap::generate {
 
 void parseGenerateConfig(const std::string& text, const std::string& source, GenerateConfig& c) {
   YAML::Node root;
@@ -84,4 +84,4 @@ void parseGenerateConfig(const std::string& text, const std::string& source, Gen
   }
 }
 
-}  // namespace graspmap::io
+}  // namespace graspmap::generate
