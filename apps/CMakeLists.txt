@@ -4,7 +4,7 @@ add_executable(graspmap_full graspmap/main.cpp graspmap/common.cpp graspmap/cmd_
                graspmap/cmd_runtime.cpp graspmap/cmd_pose.cpp graspmap/generate_options.cpp graspmap/cmd_view.cpp
                graspmap/cmd_lookup.cpp graspmap/cmd_arm.cpp)
 set_target_properties(graspmap_full PROPERTIES OUTPUT_NAME graspmap-full)
-target_link_libraries(graspmap_full PRIVATE graspmap::core CLI11::CLI11 spdlog::spdlog)
+target_link_libraries(graspmap_full PRIVATE graspmap::all CLI11::CLI11 spdlog::spdlog)
 target_include_directories(graspmap_full PRIVATE ${PROJECT_BINARY_DIR}/include)
 target_compile_definitions(graspmap_full PRIVATE GRASPMAP_FULL=1)
 graspmap_set_warnings(graspmap_full)
@@ -17,13 +17,13 @@ endif()
 # itself, linking the map reader, map tools and runtime only, and execs graspmap-full for the rest.
 add_executable(graspmap graspmap/main_light.cpp graspmap/common.cpp graspmap/cmd_mapinfo.cpp graspmap/cmd_runtime.cpp
                graspmap/cmd_lookup.cpp)
-target_link_libraries(graspmap PRIVATE graspmap::maptools graspmap::fixture graspmap::sim graspmap::base CLI11::CLI11)
+target_link_libraries(graspmap PRIVATE graspmap::maptools graspmap::fixture graspmap::sim graspmap::core CLI11::CLI11)
 target_include_directories(graspmap PRIVATE ${PROJECT_BINARY_DIR}/include)
 graspmap_set_warnings(graspmap)
 add_dependencies(graspmap graspmap_full)  # `graspmap` alone is useless without it
 get_target_property(_light_libs graspmap LINK_LIBRARIES)
 foreach(_l IN LISTS _light_libs)
-  if(_l MATCHES "pcl|PCL|CGAL|assimp|octomap|nlopt|NLopt|qhull|Qhull|TBB|tbb|fcl|MPI|HDF5|hdf5|core$|io$|generate$|object$|hand$|grasp$")
+  if(_l MATCHES "pcl|PCL|CGAL|assimp|octomap|nlopt|NLopt|qhull|Qhull|TBB|tbb|fcl|MPI|HDF5|hdf5|all$|io$|generate$|object$|hand$|grasp$")
     message(FATAL_ERROR "the light graspmap executable must not link ${_l}")
   endif()
 endforeach()

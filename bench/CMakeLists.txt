@@ -1,5 +1,5 @@
 find_package(benchmark REQUIRED)
 add_executable(graspmap_bench foundation_bench.cpp grasp_bench.cpp map_bench.cpp runtime_bench.cpp collision_bench.cpp search_bench.cpp arm_bench.cpp)
-target_link_libraries(graspmap_bench PRIVATE graspmap::core benchmark::benchmark benchmark::benchmark_main)
+target_link_libraries(graspmap_bench PRIVATE graspmap::all benchmark::benchmark benchmark::benchmark_main)
 target_compile_definitions(graspmap_bench PRIVATE GRASPMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 graspmap_set_warnings(graspmap_bench)

@@ -1,14 +1,19 @@
-# graspmap::base   - errors, JSON, random numbers (Eigen only)
+# The modules and the arrows between them: docs/ARCHITECTURE.md. The checks at the end of this file
+# keep the light modules light and io off the generator and the runtime.
+# graspmap::core   - errors, JSON, files, number formats and lists, geometry (Eigen only)
 # graspmap::object - object model: mesh, sampling, mass properties, inscribed cylinder,
 #                    distance queries (CGAL, private) and cloud normals (PCL, private)
 # graspmap::hand   - hand model, kinematics, IK (NLopt, private), workspaces (OctoMap, private)
 # graspmap::grasp  - contacts, wrenches, force closure, epsilon (qhull, private), ICR
 # graspmap::collision - whole-hand collision with the object (FCL, private)
-# graspmap::map    - voxel grid, orientation sets, nearest-valid-voxel table, map file
 # graspmap::generate - map generation, generate jobs and their configuration text (yaml-cpp, private)
+# graspmap::map    - voxel grid, orientation sets, nearest-valid-voxel table, map file
+# graspmap::arm    - serial arms: kinematics, IK, reachability maps
+# graspmap::fixture, graspmap::sim - the runtime: virtual fixture, simulated operator, study
+# graspmap::maptools - light map exports, diff, viewer page and replay scripts
 # graspmap::io     - the models' files: meshes and clouds (assimp, PCL I/O), hand YAML, contact CSV,
 #                    regions, URDF arms; the HDF5 map export (libhdf5)
-# graspmap::core   - all of the above
+# graspmap::all    - all of the above (graspmap::base: the old name of graspmap::core, kept as an alias)
 function(graspmap_library name)
   # LIGHT: in the export set of the light components (find_package(graspmap COMPONENTS ...) needs
   # only Eigen and yaml-cpp for them, cmake/graspmapConfig.cmake.in).
@@ -36,17 +41,17 @@ endfunction()
 
 include(GNUInstallDirs)
 
-graspmap_library(base LIGHT SOURCES core/json.cpp core/files.cpp core/format.cpp core/number_list.cpp PUBLIC Eigen3::Eigen)
+graspmap_library(core LIGHT SOURCES core/json.cpp core/files.cpp core/format.cpp core/number_list.cpp PUBLIC Eigen3::Eigen)
 
 graspmap_library(object
   SOURCES object/mesh.cpp object/mass_properties.cpp object/sampling.cpp object/cylinder.cpp
           object/object_model.cpp object/signed_distance.cpp object/point_cloud.cpp object/neighbours.cpp
-  PUBLIC graspmap::base
+  PUBLIC graspmap::core
   PRIVATE CGAL::CGAL graspmap_pcl)
 
 graspmap_library(hand
   SOURCES hand/hand_model.cpp hand/kinematics.cpp hand/workspace.cpp
-  PUBLIC graspmap::base
+  PUBLIC graspmap::core
   PRIVATE NLopt::nlopt graspmap_octomap)
 
 graspmap_library(grasp
@@ -59,7 +64,7 @@ find_library(GRASPMAP_XXHASH_LIBRARY NAMES xxhash REQUIRED)
 find_path(GRASPMAP_XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
 graspmap_library(map LIGHT
   SOURCES map/nearest.cpp map/orientations.cpp map/map_file.cpp
-  PUBLIC graspmap::base
+  PUBLIC graspmap::core
   PRIVATE ${GRASPMAP_XXHASH_LIBRARY})
 target_include_directories(graspmap_map SYSTEM PRIVATE ${GRASPMAP_XXHASH_INCLUDE_DIR})
 
@@ -121,18 +126,26 @@ graspmap_library(io
   PUBLIC graspmap::object graspmap::hand graspmap::grasp graspmap::arm graspmap::map
   PRIVATE assimp::assimp graspmap_pcl yaml-cpp HDF5::HDF5 urdfdom::urdfdom_model)
 
-add_library(graspmap_core INTERFACE)
-add_library(graspmap::core ALIAS graspmap_core)
-set_target_properties(graspmap_core PROPERTIES EXPORT_NAME core)
-target_link_libraries(graspmap_core INTERFACE graspmap::base graspmap::object graspmap::hand graspmap::grasp graspmap::collision graspmap::map graspmap::generate graspmap::fixture graspmap::sim graspmap::maptools graspmap::arm graspmap::io)
-install(TARGETS graspmap_core graspmap_pcl EXPORT graspmapTargets)
+# The umbrella: every module.
+add_library(graspmap_all INTERFACE)
+add_library(graspmap::all ALIAS graspmap_all)
+set_target_properties(graspmap_all PROPERTIES EXPORT_NAME all)
+target_link_libraries(graspmap_all INTERFACE graspmap::core graspmap::object graspmap::hand graspmap::grasp graspmap::collision graspmap::map graspmap::generate graspmap::fixture graspmap::sim graspmap::maptools graspmap::arm graspmap::io)
+install(TARGETS graspmap_all graspmap_pcl EXPORT graspmapTargets)
+
+# graspmap::base: the name graspmap::core had until the umbrella became graspmap::all (same library).
+add_library(graspmap_base INTERFACE)
+add_library(graspmap::base ALIAS graspmap_base)
+set_target_properties(graspmap_base PROPERTIES EXPORT_NAME base)
+target_link_libraries(graspmap_base INTERFACE graspmap::core)
+install(TARGETS graspmap_base EXPORT graspmapLightTargets)
 
 # The fixture and the map reader must stay light enough for a robot controller: no PCL, CGAL,
 # assimp, OctoMap, NLopt, qhull or TBB anywhere in their link closure.
-foreach(light graspmap_fixture graspmap_sim graspmap_map graspmap_base graspmap_maptools graspmap_arm)
+foreach(light graspmap_fixture graspmap_sim graspmap_map graspmap_core graspmap_maptools graspmap_arm)
   get_target_property(_libs ${light} LINK_LIBRARIES)
   foreach(_l IN LISTS _libs)
-    if(_l MATCHES "pcl|PCL|CGAL|assimp|octomap|nlopt|NLopt|qhull|Qhull|TBB|tbb|fcl|grasp$|object$|hand$|collision$|generate$|io$")
+    if(_l MATCHES "pcl|PCL|CGAL|assimp|octomap|nlopt|NLopt|qhull|Qhull|TBB|tbb|fcl|grasp$|object$|hand$|collision$|generate$|io$|all$")
       message(FATAL_ERROR "${light} must stay light (Eigen + map reader), but links ${_l}")
     endif()
   endforeach()
@@ -169,15 +182,15 @@ endfunction()
 #   with them: generate/config, maptools).
 # - Algorithms never see a file path: no library but the umbrella reaches io.
 graspmap_link_closure(graspmap_io _io_closure)
-foreach(_forbidden graspmap_generate graspmap_collision graspmap_sim graspmap_fixture graspmap_maptools graspmap_core)
+foreach(_forbidden graspmap_generate graspmap_collision graspmap_sim graspmap_fixture graspmap_maptools graspmap_all)
   if(_forbidden IN_LIST _io_closure)
     string(REPLACE "graspmap_" "graspmap::" _name ${_forbidden})
     message(FATAL_ERROR "graspmap::io must not depend on ${_name} (docs/ARCHITECTURE.md), but reaches it")
   endif()
 endforeach()
-foreach(_module base object hand grasp collision generate map arm fixture sim maptools)
+foreach(_module core object hand grasp collision generate map arm fixture sim maptools)
   graspmap_link_closure(graspmap_${_module} _closure)
-  if(graspmap_io IN_LIST _closure OR graspmap_core IN_LIST _closure)
+  if(graspmap_io IN_LIST _closure OR graspmap_all IN_LIST _closure)
     message(FATAL_ERROR "graspmap::${_module} must not depend on graspmap::io or the umbrella (docs/ARCHITECTURE.md)")
   endif()
 endforeach()

@@ -9,7 +9,7 @@ pybind11_add_module(graspmap_python MODULE graspmap_module.cpp)
 set_target_properties(graspmap_python PROPERTIES OUTPUT_NAME _graspmap
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/graspmap)
 # Light libraries only: the module is what a Python controller or notebook imports.
-target_link_libraries(graspmap_python PRIVATE graspmap::fixture graspmap::map graspmap::base)
+target_link_libraries(graspmap_python PRIVATE graspmap::fixture graspmap::map graspmap::core)
 target_include_directories(graspmap_python PRIVATE ${PROJECT_BINARY_DIR}/include)  # version.hpp
 graspmap_set_warnings(graspmap_python)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
@@ -21,7 +21,7 @@ endif()
 pybind11_add_module(graspmap_python_models MODULE graspmap_models.cpp)
 set_target_properties(graspmap_python_models PROPERTIES OUTPUT_NAME _models
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/graspmap)
-target_link_libraries(graspmap_python_models PRIVATE graspmap::io graspmap::object graspmap::hand graspmap::base)
+target_link_libraries(graspmap_python_models PRIVATE graspmap::io graspmap::object graspmap::hand graspmap::core)
 graspmap_set_warnings(graspmap_python_models)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_link_options(graspmap_python_models PRIVATE -flto=auto)
@@ -32,7 +32,7 @@ configure_file(graspmap/__init__.py ${CMAKE_CURRENT_BINARY_DIR}/graspmap/__init_
 # Only graspmap's light targets (lib/CMakeLists.txt checks their own closures), pybind11 and Python.
 get_target_property(_py_libs graspmap_python LINK_LIBRARIES)
 foreach(_l IN LISTS _py_libs)
-  if(NOT _l MATCHES "^(graspmap::(fixture|map|base|sim|maptools)|pybind11::.*|Python3?::.*)$")
+  if(NOT _l MATCHES "^(graspmap::(fixture|map|core|sim|maptools)|pybind11::.*|Python3?::.*)$")
     message(FATAL_ERROR "the Python module must link the light graspmap libraries only, but links ${_l}")
   endif()
 endforeach()

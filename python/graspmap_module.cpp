@@ -1,5 +1,5 @@
 /// Python bindings (docs/python.md): the map reader and the virtual fixture, with numpy arrays.
-/// Links the light libraries only (graspmap::fixture -> graspmap::map -> graspmap::base; checked in
+/// Links the light libraries only (graspmap::fixture -> graspmap::map -> graspmap::core; checked in
 /// python/CMakeLists.txt), so `import graspmap` loads neither PCL nor CGAL nor any other heavy
 /// dependency. Frames and units are those of the C++ API: object frame of the map, metres,
 /// seconds, radians. Quaternions cross the boundary as (w, x, y, z).

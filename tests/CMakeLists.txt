@@ -7,7 +7,7 @@ find_package(GTest REQUIRED)
 function(graspmap_test name)
   cmake_parse_arguments(ARG "" "" "LABELS" ${ARGN})
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
-  target_link_libraries(${name} PRIVATE graspmap::core GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE graspmap::all GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(${name} PRIVATE GRASPMAP_BIN="$<TARGET_FILE:graspmap>"
                                              GRASPMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

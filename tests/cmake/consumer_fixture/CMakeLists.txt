@@ -2,6 +2,7 @@ cmake_minimum_required(VERSION 3.25)
 project(consumer_fixture CXX)
 # A controller that embeds the runtime: the fixture component must not need PCL, CGAL, assimp,
 # OctoMap, NLopt, qhull, TBB, FCL or MPI (package_test.sh disables finding them).
-find_package(graspmap REQUIRED COMPONENTS fixture sim)
+# graspmap::base is graspmap::core's old name (docs/ARCHITECTURE.md): consumers that link it still build.
+find_package(graspmap REQUIRED COMPONENTS fixture sim base)
 add_executable(c main.cpp)
-target_link_libraries(c PRIVATE graspmap::fixture graspmap::sim)
+target_link_libraries(c PRIVATE graspmap::fixture graspmap::sim graspmap::base)
