@@ -43,6 +43,14 @@ graspmap_test(io_test io/object_io_test.cpp io/hand_yaml_test.cpp io/contacts_cs
 graspmap_test(cli_test cli/cli_test.cpp)
 add_dependencies(cli_test graspmap)
 
+# CI keeps the style (docs/ARCHITECTURE.md, "Style kept by the build"): clang-format on the C++ lines
+# changed since .ci/format-baseline (skipped, exit 77, without git history or clang-format), and no
+# function body in lib/ or apps/ over 150 lines but the allowlisted debt.
+add_test(NAME Style.Format COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_format.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(Style.Format PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+add_test(NAME Style.FunctionSize COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_function_size.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(Style.FunctionSize PROPERTIES TIMEOUT 120)
+
 add_test(NAME PackageConfig.FindPackageFromInstallTree
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cmake/package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(PackageConfig.FindPackageFromInstallTree PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
