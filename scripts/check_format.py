@@ -64,7 +64,7 @@ def main(argv):
     fix = "--fix" in argv
     args = [a for a in argv if a != "--fix"]
     root = pathlib.Path(args[0] if args else pathlib.Path(__file__).resolve().parent.parent).resolve()
-    clang_format = os.environ.get("CLANG_FORMAT") or shutil.which("clang-format")
+    clang_format = shutil.which(os.environ.get("CLANG_FORMAT") or "clang-format")
     if not clang_format:
         print("format check skipped: no clang-format (install clang-format, or set CLANG_FORMAT)")
         return SKIP
