@@ -17,7 +17,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(GRASPMAP_WITH_MPI "Build MPI support into graspmap generate" ON)
 option(GRASPMAP_BUILD_BENCHMARKS "Build the Google Benchmark programs in bench/" ON)
-option(GRASPMAP_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+option(GRASPMAP_WARNINGS_AS_ERRORS "Treat compiler warnings in the project's own targets as errors (-Werror)" ON)
 option(GRASPMAP_LIBFUZZER "Build the libFuzzer targets of tests/fuzz/libfuzzer (clang; instruments the whole build)" OFF)
 set(GRASPMAP_LIBFUZZER_SANITIZERS "address,undefined" CACHE STRING
     "Sanitizers of a GRASPMAP_LIBFUZZER build (comma-separated; empty for none)")
