@@ -49,8 +49,8 @@ std::vector<std::size_t> selectPoses(const PhysicsArgs& a, const map::GraspMap& 
   std::vector<std::size_t> out;
   auto check = [&](double v, const std::string& field) {
     if (v != std::floor(v) || v < 0 || v >= static_cast<double>(n)) {
-      throw InputError(field + " = " + numberText(v) + ": must be a pose index in [0, " + std::to_string(n) + ") (the map has " +
-                       std::to_string(n) + " poses)");
+      throw InputError(field + " = " + numberText(v) + ": must be a pose index in [0, " + std::to_string(n) +
+                       ") (the map has " + std::to_string(n) + " poses)");
     }
     return static_cast<std::size_t>(v);
   };
@@ -65,7 +65,8 @@ std::vector<std::size_t> selectPoses(const PhysicsArgs& a, const map::GraspMap& 
     // The K poses of highest epsilon (ties: lower index first).
     out.resize(n);
     std::iota(out.begin(), out.end(), std::size_t{0});
-    std::stable_sort(out.begin(), out.end(), [&](std::size_t x, std::size_t y) { return m.poses[x].epsilon > m.poses[y].epsilon; });
+    std::stable_sort(out.begin(), out.end(),
+                     [&](std::size_t x, std::size_t y) { return m.poses[x].epsilon > m.poses[y].epsilon; });
     out.resize(std::min<std::size_t>(n, static_cast<std::size_t>(*a.top)));
   }
   return out;
@@ -85,7 +86,8 @@ int runPhysics(const PhysicsArgs& a) {
   const map::GraspMap m = map::loadMap(a.map);
   const std::vector<std::size_t> selected = selectPoses(a, m);
   if (!a.mjcf.empty() && selected.size() != 1) {
-    throw InputError("--mjcf: writes the scene of one pose; " + std::to_string(selected.size()) + " poses are selected");
+    throw InputError("--mjcf: writes the scene of one pose; " + std::to_string(selected.size()) +
+                     " poses are selected");
   }
   if (!a.mu) {
     const std::string mu = provenanceValue(m, "generate.mu");
@@ -96,8 +98,8 @@ int runPhysics(const PhysicsArgs& a) {
   const std::string object_bytes = readFile(a.object, io::LoadLimits{}.max_file_bytes);
   const std::string object_hash = provenanceValue(m, "object.xxh3");
   if (!object_hash.empty() && map::xxh3Hex(object_bytes) != object_hash) {
-    throw InputError(a.object + ": not the object of " + a.map + " (xxh3 " + map::xxh3Hex(object_bytes) + ", the map's " +
-                     provenanceValue(m, "object.file") + " has " + object_hash + ")");
+    throw InputError(a.object + ": not the object of " + a.map + " (xxh3 " + map::xxh3Hex(object_bytes) +
+                     ", the map's " + provenanceValue(m, "object.file") + " has " + object_hash + ")");
   }
   const std::string hand_bytes = readFile(a.hand, std::size_t{1} << 24);
   const std::string hand_hash = provenanceValue(m, "hand.xxh3");
@@ -119,16 +121,19 @@ int runPhysics(const PhysicsArgs& a) {
     for (std::uint32_t k = 0; k < m.voxel_count[v]; ++k) voxel_of[m.voxel_first[v] + k] = v;
   }
 
-  std::string csv = "pose,voxel,epsilon,pass,failure,penetration_open_m,penetration_goal_m,closing_displacement_m,closing_rotation_rad,contacts";
+  std::string csv =
+      "pose,voxel,epsilon,pass,failure,penetration_open_m,penetration_goal_m,closing_displacement_m,closing_rotation_"
+      "rad,contacts";
   for (const char* d : physics::kDirectionNames) csv += std::string(",displacement") + d + "_m,rotation" + d + "_rad";
   csv += "\n";
   json::Array results;
   std::size_t passed = 0;
   std::string mjcf_text;
   if (!a.json && !globals().quiet) {
-    std::printf("physics: %zu pose(s) of %s, object %s (%zu boxes of %s m, mass %.4g kg), mu %s, push %.4g N\n", selected.size(),
-                a.map.c_str(), a.object.c_str(), body.decomposition.boxes.size(), numberText(opt.decomposition.resolution).c_str(),
-                body.mass, numberText(opt.mu).c_str(), opt.force_per_kg * body.mass);
+    std::printf("physics: %zu pose(s) of %s, object %s (%zu boxes of %s m, mass %.4g kg), mu %s, push %.4g N\n",
+                selected.size(), a.map.c_str(), a.object.c_str(), body.decomposition.boxes.size(),
+                numberText(opt.decomposition.resolution).c_str(), body.mass, numberText(opt.mu).c_str(),
+                opt.force_per_kg * body.mass);
   }
   for (const std::size_t i : selected) {
     const map::PoseRecord& p = m.poses[i];
@@ -138,9 +143,10 @@ int runPhysics(const PhysicsArgs& a) {
     if (!a.mjcf.empty()) mjcf_text = xml;
     const physics::GraspCheckResult r = physics::checkGrasp(xml, hand, gp, opt);
     passed += r.pass ? 1 : 0;
-    std::string line = std::to_string(i) + "," + std::to_string(voxel_of[i]) + "," + g6(p.epsilon) + "," + (r.pass ? "1" : "0") +
-                       ",\"" + r.failure + "\"," + g6(r.penetration_open) + "," + g6(r.penetration_goal) + "," +
-                       g6(r.closing_displacement) + "," + g6(r.closing_rotation) + "," + std::to_string(r.contacts_closed);
+    std::string line = std::to_string(i) + "," + std::to_string(voxel_of[i]) + "," + g6(p.epsilon) + "," +
+                       (r.pass ? "1" : "0") + ",\"" + r.failure + "\"," + g6(r.penetration_open) + "," +
+                       g6(r.penetration_goal) + "," + g6(r.closing_displacement) + "," + g6(r.closing_rotation) + "," +
+                       std::to_string(r.contacts_closed);
     json::Array pushes;
     double worst_d = 0.0, worst_r = 0.0;
     for (std::size_t d = 0; d < 6; ++d) {
@@ -167,8 +173,8 @@ int runPhysics(const PhysicsArgs& a) {
                                      {"pushes", pushes}});
     } else if (!globals().quiet) {
       std::printf("pose %zu (voxel %zu, epsilon %.4g): %s  worst %.4f m, %.2f deg  contacts %d%s%s\n", i, voxel_of[i],
-                  static_cast<double>(p.epsilon), r.pass ? "PASS" : "FAIL", worst_d, worst_r * 180.0 / M_PI, r.contacts_closed,
-                  r.failure.empty() ? "" : "  ", r.failure.c_str());
+                  static_cast<double>(p.epsilon), r.pass ? "PASS" : "FAIL", worst_d, worst_r * 180.0 / M_PI,
+                  r.contacts_closed, r.failure.empty() ? "" : "  ", r.failure.c_str());
     }
   }
   if (!a.output.empty()) writeFileAtomic(a.output, csv);
@@ -196,17 +202,18 @@ int runPhysics(const PhysicsArgs& a) {
 void addPhysicsCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners) {
   static PhysicsArgs p;
   CLI::App* pc = app.add_subcommand(
-      "physics", "Stored grasps in MuJoCo: close the fingers to q_goal, push the object along +-x, +-y, +-z (docs/physics.md)");
+      "physics",
+      "Stored grasps in MuJoCo: close the fingers to q_goal, push the object along +-x, +-y, +-z (docs/physics.md)");
   pc->add_option("map", p.map, "Map file (.gmap)")->required();
   pc->add_option("--object", p.object, "The object's mesh the map was generated from (xxh3 checked)")->required();
   pc->add_option("--hand", p.hand, "The hand file the map was generated from (xxh3 checked)")->required();
   pc->add_option("--pose", p.pose, "One pose index");
   pc->add_option("--poses", p.poses, "Pose indices i,j,..");
-  pc->add_option("--top", p.top, "The K poses of highest epsilon in the map")
-      ->check(inRange("--top", 1, 1000000000));
+  pc->add_option("--top", p.top, "The K poses of highest epsilon in the map")->check(inRange("--top", 1, 1000000000));
   pc->add_option("--mu", p.mu, "Friction coefficient (default: the map's generate.mu)");
   pc->add_option("--density", p.density, "Object density, kg/m^3")->capture_default_str();
-  pc->add_option("--resolution", p.resolution, "Voxel edge of the object's box decomposition, m")->capture_default_str();
+  pc->add_option("--resolution", p.resolution, "Voxel edge of the object's box decomposition, m")
+      ->capture_default_str();
   addOutput(pc, p.output, "CSV with one line per pose");
   pc->add_option("--mjcf", p.mjcf, "Write the MuJoCo scene (MJCF) of the one selected pose");
   addJsonFlag(pc, p.json);

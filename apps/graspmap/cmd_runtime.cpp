@@ -4,13 +4,13 @@
 #include <optional>
 
 #include "common.hpp"
+#include "graspmap/arm/reach.hpp"
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/files.hpp"
 #include "graspmap/io/replay_io.hpp"
 #include "graspmap/map/map_file.hpp"
 #include "graspmap/sim/script.hpp"
 #include "graspmap/sim/study.hpp"
-#include "graspmap/arm/reach.hpp"
 
 namespace graspmap::app {
 
@@ -110,7 +110,8 @@ int runStudy(const StudyArgs& a) {
   std::optional<arm::ReachMap> reach;
   if (a.arm) {
     if (extension(*a.arm) != "reach")
-      throw InputError("--arm " + *a.arm + ": give the arm's reachability map (graspmap arm reach ARM.urdf -o ARM.reach)");
+      throw InputError("--arm " + *a.arm +
+                       ": give the arm's reachability map (graspmap arm reach ARM.urdf -o ARM.reach)");
     reach = arm::loadReachMap(*a.arm);
     const io::Scene scene = io::parseScene(readFile(*a.scene, 1 << 20), *a.scene);
     sim::ArmSetup setup;
@@ -151,7 +152,8 @@ void addRuntimeCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>
   sc->add_option("--map", s.map, "Map of the study object")->required();
   sc->add_option("--participants", s.options.participants, "Simulated participants (paper: 18)")
       ->check(inRange("--participants", 1, 1000));
-  sc->add_option("--repetitions", s.options.repetitions, "Trials per placement and condition (paper: 2, 18 x 3 x 2 = 108 per cell)")
+  sc->add_option("--repetitions", s.options.repetitions,
+                 "Trials per placement and condition (paper: 2, 18 x 3 x 2 = 108 per cell)")
       ->check(inRange("--repetitions", 1, 100));
   sc->add_option("--seed", s.options.seed, "Seed of the simulated participants");
   sc->add_option("--arm", s.arm, "The arm's reachability map (graspmap arm reach): the hand moves through the arm");

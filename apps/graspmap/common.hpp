@@ -66,7 +66,8 @@ void addPoseCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& r
 void addLookupCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);  ///< lookup (light)
 void addArmCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);  ///< arm info, arm query
 void addViewCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);  ///< view (graspmap-full)
-void addPhysicsCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);  ///< physics (graspmap-full, MuJoCo)
+void addPhysicsCommands(CLI::App& app,
+                        std::vector<std::pair<CLI::App*, Runner>>& runners);  ///< physics (graspmap-full, MuJoCo)
 
 /// Global flags, parsing, dispatch and the error contract (one line on stderr, exit 2) of both
 /// executables.

@@ -1,7 +1,5 @@
 #include "graspmap/io/replay_io.hpp"
 
-#include "graspmap/core/format.hpp"
-
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -11,6 +9,7 @@
 
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/files.hpp"
+#include "graspmap/core/format.hpp"
 #include "yaml_fields.hpp"
 
 namespace graspmap::io {
@@ -124,12 +123,14 @@ Scene parseScene(const std::string& text, const std::string& source) {
   const YAML::Node qn = y.required(o, "orientation", "scene.object_in_base");
   const Eigen::VectorXd q = y.vector(qn, "scene.object_in_base.orientation", 4);
   if (std::abs(q.norm() - 1.0) > 1e-6)
-    y.fail(qn, "scene.object_in_base.orientation", "norm " + numberText(q.norm()) + " (must be a unit quaternion w, x, y, z)");
+    y.fail(qn, "scene.object_in_base.orientation",
+           "norm " + numberText(q.norm()) + " (must be a unit quaternion w, x, y, z)");
   s.object_in_base = Eigen::Translation3d(p) * Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized();
   if (root["reach_min_fraction"]) {
     s.min_fraction = y.number(root["reach_min_fraction"], "scene.reach_min_fraction");
     if (!(s.min_fraction >= 0.0 && s.min_fraction <= 1.0))
-      y.fail(root["reach_min_fraction"], "scene.reach_min_fraction", numberText(s.min_fraction) + " (must be in [0, 1])");
+      y.fail(root["reach_min_fraction"], "scene.reach_min_fraction",
+             numberText(s.min_fraction) + " (must be in [0, 1])");
   }
   return s;
 }

@@ -21,9 +21,13 @@ void DecompositionOptions::validate() const {
   if (block_cells < 1) throw InputError("physics.block_cells = " + std::to_string(block_cells) + ": must be >= 1");
 }
 
-double Decomposition::bound() const { return resolution * std::sqrt(3.0) / 2.0; }
+double Decomposition::bound() const {
+  return resolution * std::sqrt(3.0) / 2.0;
+}
 
-double Decomposition::volume() const { return static_cast<double>(solid_cells) * resolution * resolution * resolution; }
+double Decomposition::volume() const {
+  return static_cast<double>(solid_cells) * resolution * resolution * resolution;
+}
 
 bool Decomposition::contains(const Eigen::Vector3d& p) const {
   return std::any_of(boxes.begin(), boxes.end(), [&](const AlignedBox& b) {
@@ -44,7 +48,8 @@ struct Grid {
 };
 
 /// Classifies the cells [lo, hi) of the grid (octree descent, see the header).
-void classify(const object::ObjectModel& object, Grid& g, const std::array<long, 3>& lo, const std::array<long, 3>& hi) {
+void classify(const object::ObjectModel& object, Grid& g, const std::array<long, 3>& lo,
+              const std::array<long, 3>& hi) {
   const std::array<long, 3> size{hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]};
   if (size[0] <= 0 || size[1] <= 0 || size[2] <= 0) return;
   Eigen::Vector3d centre;
@@ -108,7 +113,7 @@ Decomposition decomposeIntoBoxes(const object::ObjectModel& object, const Decomp
   struct Open {
     long start = 0, last = 0;
   };
-  std::map<Rect, Open> open_boxes;  // per rectangle: first and last layer
+  std::map<Rect, Open> open_boxes;          // per rectangle: first and last layer
   std::vector<std::array<long, 6>> closed;  // i0, i1, j0, j1, k0, k1 (half-open)
   auto close_box = [&](const Rect& r, const Open& o) {
     closed.push_back({std::get<0>(r), std::get<1>(r), std::get<2>(r), std::get<3>(r), o.start, o.last + 1});
@@ -123,64 +128,64 @@ Decomposition decomposeIntoBoxes(const object::ObjectModel& object, const Decomp
   std::vector<std::size_t> closed_block;  // block of each closed box
   std::size_t block_id = 0;
   for (long bz = 0; bz < nb[2]; ++bz)
-  for (long by = 0; by < nb[1]; ++by)
-  for (long bx = 0; bx < nb[0]; ++bx, ++block_id) {
-  const long x0 = bx * B, x1 = std::min(g.n[0], x0 + B), y0 = by * B, y1 = std::min(g.n[1], y0 + B);
-  const long z0 = bz * B, z1 = std::min(g.n[2], z0 + B);
-  const std::size_t before = closed.size();
-  open_boxes.clear();
-  for (long k = z0; k < z1; ++k) {
-    // Rectangles of layer k.
-    std::map<std::pair<long, long>, Open> open_rects;  // per x-run: first and last row
-    std::vector<Rect> rects;
-    for (long j = y0; j < y1; ++j) {
-      long i = x0;
-      while (i < x1) {
-        if (!g.solid[g.index(i, j, k)]) {
-          ++i;
-          continue;
-        }
-        const long i0 = i;
-        while (i < x1 && g.solid[g.index(i, j, k)]) ++i;
-        auto [it, fresh] = open_rects.try_emplace({i0, i}, Open{j, j});
-        if (!fresh) {
-          if (it->second.last == j - 1) {
-            it->second.last = j;
-          } else {
-            rects.emplace_back(i0, i, it->second.start, it->second.last + 1);
-            it->second = Open{j, j};
+    for (long by = 0; by < nb[1]; ++by)
+      for (long bx = 0; bx < nb[0]; ++bx, ++block_id) {
+        const long x0 = bx * B, x1 = std::min(g.n[0], x0 + B), y0 = by * B, y1 = std::min(g.n[1], y0 + B);
+        const long z0 = bz * B, z1 = std::min(g.n[2], z0 + B);
+        const std::size_t before = closed.size();
+        open_boxes.clear();
+        for (long k = z0; k < z1; ++k) {
+          // Rectangles of layer k.
+          std::map<std::pair<long, long>, Open> open_rects;  // per x-run: first and last row
+          std::vector<Rect> rects;
+          for (long j = y0; j < y1; ++j) {
+            long i = x0;
+            while (i < x1) {
+              if (!g.solid[g.index(i, j, k)]) {
+                ++i;
+                continue;
+              }
+              const long i0 = i;
+              while (i < x1 && g.solid[g.index(i, j, k)]) ++i;
+              auto [it, fresh] = open_rects.try_emplace({i0, i}, Open{j, j});
+              if (!fresh) {
+                if (it->second.last == j - 1) {
+                  it->second.last = j;
+                } else {
+                  rects.emplace_back(i0, i, it->second.start, it->second.last + 1);
+                  it->second = Open{j, j};
+                }
+              }
+            }
+          }
+          for (const auto& [run, o] : open_rects) rects.emplace_back(run.first, run.second, o.start, o.last + 1);
+          for (const Rect& r : rects) {
+            auto [it, fresh] = open_boxes.try_emplace(r, Open{k, k});
+            if (!fresh) {
+              if (it->second.last == k - 1) {
+                it->second.last = k;
+              } else {
+                close_box(r, it->second);
+                it->second = Open{k, k};
+              }
+            }
+          }
+          // Boxes not continued in this layer are finished.
+          for (auto it = open_boxes.begin(); it != open_boxes.end();) {
+            if (it->second.last < k) {
+              close_box(it->first, it->second);
+              it = open_boxes.erase(it);
+            } else {
+              ++it;
+            }
           }
         }
+        for (const auto& [r, o] : open_boxes) close_box(r, o);
+        std::sort(closed.begin() + static_cast<std::ptrdiff_t>(before), closed.end(), [](const auto& a, const auto& b) {
+          return std::tie(a[4], a[2], a[0], a[5], a[3], a[1]) < std::tie(b[4], b[2], b[0], b[5], b[3], b[1]);
+        });
+        closed_block.resize(closed.size(), block_id);
       }
-    }
-    for (const auto& [run, o] : open_rects) rects.emplace_back(run.first, run.second, o.start, o.last + 1);
-    for (const Rect& r : rects) {
-      auto [it, fresh] = open_boxes.try_emplace(r, Open{k, k});
-      if (!fresh) {
-        if (it->second.last == k - 1) {
-          it->second.last = k;
-        } else {
-          close_box(r, it->second);
-          it->second = Open{k, k};
-        }
-      }
-    }
-    // Boxes not continued in this layer are finished.
-    for (auto it = open_boxes.begin(); it != open_boxes.end();) {
-      if (it->second.last < k) {
-        close_box(it->first, it->second);
-        it = open_boxes.erase(it);
-      } else {
-        ++it;
-      }
-    }
-  }
-  for (const auto& [r, o] : open_boxes) close_box(r, o);
-  std::sort(closed.begin() + static_cast<std::ptrdiff_t>(before), closed.end(), [](const auto& a, const auto& b) {
-    return std::tie(a[4], a[2], a[0], a[5], a[3], a[1]) < std::tie(b[4], b[2], b[0], b[5], b[3], b[1]);
-  });
-  closed_block.resize(closed.size(), block_id);
-  }
   d.boxes.reserve(closed.size());
   std::size_t last_block = static_cast<std::size_t>(-1);
   for (std::size_t c_i = 0; c_i < closed.size(); ++c_i) {

@@ -20,7 +20,9 @@ namespace {
 
 // MuJoCo reports fatal errors through a global hook (default: print and exit) and warnings through
 // another (default: print). Errors become exceptions; warnings are read from mjData's counters.
-void throwError(const char* msg) { throw std::runtime_error(std::string("MuJoCo: ") + msg); }
+void throwError(const char* msg) {
+  throw std::runtime_error(std::string("MuJoCo: ") + msg);
+}
 void ignoreWarning(const char*) {}
 void installHandlers() {
   static std::once_flag once;
@@ -60,7 +62,8 @@ ModelPtr loadXml(const std::string& xml, std::string& error) {
 
 int id(const mjModel* m, int type, const std::string& name) {
   const int i = mj_name2id(m, type, name.c_str());
-  if (i < 0) throw InputError("physics: the MJCF has no element '" + name + "' (not built by buildMjcf for this hand?)");
+  if (i < 0)
+    throw InputError("physics: the MJCF has no element '" + name + "' (not built by buildMjcf for this hand?)");
   return i;
 }
 
@@ -104,33 +107,38 @@ HandIndex indexHand(const mjModel* m, const hand::HandModel& hand) {
   for (const hand::Finger& f : hand.fingers) {
     std::vector<int> q, a;
     for (const hand::Joint& jt : f.joints) q.push_back(m->jnt_qposadr[id(m, mjOBJ_JOINT, f.name + "_" + jt.name)]);
-    for (const int k : f.actuated) a.push_back(id(m, mjOBJ_ACTUATOR, f.name + "_" + f.joints[static_cast<std::size_t>(k)].name));
+    for (const int k : f.actuated)
+      a.push_back(id(m, mjOBJ_ACTUATOR, f.name + "_" + f.joints[static_cast<std::size_t>(k)].name));
     h.qpos.push_back(q);
     h.actuator.push_back(a);
   }
   return h;
 }
 
-void setHand(const hand::HandModel& hand, const HandIndex& h, const std::vector<Eigen::VectorXd>& q_act, mjData* d, bool qpos,
-             bool ctrl) {
+void setHand(const hand::HandModel& hand, const HandIndex& h, const std::vector<Eigen::VectorXd>& q_act, mjData* d,
+             bool qpos, bool ctrl) {
   for (std::size_t f = 0; f < hand.fingers.size(); ++f) {
     if (qpos) {
       const Eigen::VectorXd q = hand::expandJoints(hand.fingers[f], q_act[f]);
       for (std::size_t j = 0; j < h.qpos[f].size(); ++j) d->qpos[h.qpos[f][j]] = q[static_cast<Eigen::Index>(j)];
     }
     if (ctrl) {
-      for (std::size_t k = 0; k < h.actuator[f].size(); ++k) d->ctrl[h.actuator[f][k]] = q_act[f][static_cast<Eigen::Index>(k)];
+      for (std::size_t k = 0; k < h.actuator[f].size(); ++k)
+        d->ctrl[h.actuator[f][k]] = q_act[f][static_cast<Eigen::Index>(k)];
     }
   }
 }
 
-std::vector<Eigen::VectorXd> blend(const std::vector<Eigen::VectorXd>& a, const std::vector<Eigen::VectorXd>& b, double t) {
+std::vector<Eigen::VectorXd> blend(const std::vector<Eigen::VectorXd>& a, const std::vector<Eigen::VectorXd>& b,
+                                   double t) {
   std::vector<Eigen::VectorXd> r(a.size());
   for (std::size_t f = 0; f < a.size(); ++f) r[f] = a[f] + t * (b[f] - a[f]);
   return r;
 }
 
-Eigen::Vector3d bodyPos(const mjData* d, int b) { return {d->xpos[3 * b], d->xpos[3 * b + 1], d->xpos[3 * b + 2]}; }
+Eigen::Vector3d bodyPos(const mjData* d, int b) {
+  return {d->xpos[3 * b], d->xpos[3 * b + 1], d->xpos[3 * b + 2]};
+}
 Eigen::Quaterniond bodyQuat(const mjData* d, int b) {
   return {d->xquat[4 * b], d->xquat[4 * b + 1], d->xquat[4 * b + 2], d->xquat[4 * b + 3]};
 }
@@ -172,12 +180,15 @@ GraspCheckResult checkGrasp(const std::string& mjcf, const hand::HandModel& hand
   std::vector<Eigen::VectorXd> q_open(hand.fingers.size()), q_squeezed(hand.fingers.size());
   for (std::size_t f = 0; f < hand.fingers.size(); ++f) {
     const hand::Finger& finger = hand.fingers[f];
-    if (pose.q_goal[f].size() != finger.dofs()) throw InputError("physics: q_goal of finger " + finger.name + " has the wrong size");
+    if (pose.q_goal[f].size() != finger.dofs())
+      throw InputError("physics: q_goal of finger " + finger.name + " has the wrong size");
     const Eigen::VectorXd lo = finger.lowerLimits(), hi_l = finger.upperLimits();
-    q_open[f] = pose.closes[f] ? Eigen::VectorXd(Eigen::VectorXd::Zero(finger.dofs()).cwiseMax(lo).cwiseMin(hi_l)) : pose.q_goal[f];
+    q_open[f] = pose.closes[f] ? Eigen::VectorXd(Eigen::VectorXd::Zero(finger.dofs()).cwiseMax(lo).cwiseMin(hi_l))
+                               : pose.q_goal[f];
     const Eigen::VectorXd dir = pose.q_goal[f] - q_open[f];
     const double n = dir.size() > 0 ? dir.cwiseAbs().maxCoeff() : 0.0;
-    q_squeezed[f] = n > 1e-9 ? Eigen::VectorXd((pose.q_goal[f] + options.squeeze / n * dir).cwiseMax(lo).cwiseMin(hi_l)) : pose.q_goal[f];
+    q_squeezed[f] = n > 1e-9 ? Eigen::VectorXd((pose.q_goal[f] + options.squeeze / n * dir).cwiseMax(lo).cwiseMin(hi_l))
+                             : pose.q_goal[f];
   }
 
   GraspCheckResult r;
@@ -191,11 +202,13 @@ GraspCheckResult checkGrasp(const std::string& mjcf, const hand::HandModel& hand
   mj_forward(m, d);
   r.penetration_open = handObjectContacts(m, d, object_body).first;
   if (r.penetration_open > options.max_penetration) {
-    r.failure = fmt("penetration %.1f mm with the hand open (limit %.1f mm)", 1e3 * r.penetration_open, 1e3 * options.max_penetration);
+    r.failure = fmt("penetration %.1f mm with the hand open (limit %.1f mm)", 1e3 * r.penetration_open,
+                    1e3 * options.max_penetration);
     return r;
   }
   if (r.penetration_goal > options.max_penetration) {
-    r.failure = fmt("penetration %.1f mm at q_goal (limit %.1f mm)", 1e3 * r.penetration_goal, 1e3 * options.max_penetration);
+    r.failure =
+        fmt("penetration %.1f mm at q_goal (limit %.1f mm)", 1e3 * r.penetration_goal, 1e3 * options.max_penetration);
     return r;
   }
   r.simulated = true;
@@ -212,12 +225,14 @@ GraspCheckResult checkGrasp(const std::string& mjcf, const hand::HandModel& hand
     r.closing_rotation = std::max(r.closing_rotation, bodyQuat(d, object_body).angularDistance(r0));
   };
   for (long s = 0; s < n_close; ++s) {
-    setHand(hand, hi, blend(q_open, pose.q_goal, static_cast<double>(s + 1) / static_cast<double>(n_close)), d, false, true);
+    setHand(hand, hi, blend(q_open, pose.q_goal, static_cast<double>(s + 1) / static_cast<double>(n_close)), d, false,
+            true);
     mj_step(m, d);
     track_closing();
   }
   for (long s = 0; s < n_squeeze; ++s) {
-    setHand(hand, hi, blend(pose.q_goal, q_squeezed, static_cast<double>(s + 1) / static_cast<double>(n_squeeze)), d, false, true);
+    setHand(hand, hi, blend(pose.q_goal, q_squeezed, static_cast<double>(s + 1) / static_cast<double>(n_squeeze)), d,
+            false, true);
     mj_step(m, d);
     track_closing();
   }

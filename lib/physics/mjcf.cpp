@@ -11,10 +11,12 @@ namespace graspmap::physics {
 namespace {
 
 void checkPositive(const char* name, double v) {
-  if (!(v > 0.0) || !std::isfinite(v)) throw InputError(std::string("physics.") + name + " = " + std::to_string(v) + ": must be > 0");
+  if (!(v > 0.0) || !std::isfinite(v))
+    throw InputError(std::string("physics.") + name + " = " + std::to_string(v) + ": must be > 0");
 }
 void checkNonNegative(const char* name, double v) {
-  if (!(v >= 0.0) || !std::isfinite(v)) throw InputError(std::string("physics.") + name + " = " + std::to_string(v) + ": must be >= 0");
+  if (!(v >= 0.0) || !std::isfinite(v))
+    throw InputError(std::string("physics.") + name + " = " + std::to_string(v) + ": must be >= 0");
 }
 
 /// Shortest round-trip text of a double (locale-independent for the C locale the tools run in).
@@ -23,7 +25,9 @@ std::string num(double v) {
   std::snprintf(b, sizeof b, "%.17g", v == 0.0 ? 0.0 : v);  // no "-0"
   return b;
 }
-std::string vec(const Eigen::Vector3d& v) { return num(v.x()) + " " + num(v.y()) + " " + num(v.z()); }
+std::string vec(const Eigen::Vector3d& v) {
+  return num(v.x()) + " " + num(v.y()) + " " + num(v.z());
+}
 std::string quat(const Eigen::Matrix3d& R) {
   Eigen::Quaterniond q(R);
   q.normalize();
@@ -52,19 +56,22 @@ void PhysicsOptions::validate() const {
   checkPositive("max_displacement", max_displacement);
   checkPositive("max_rotation", max_rotation);
   checkPositive("max_penetration", max_penetration);
-  if (noslip_iterations < 0) throw InputError("physics.noslip_iterations = " + std::to_string(noslip_iterations) + ": must be >= 0");
+  if (noslip_iterations < 0)
+    throw InputError("physics.noslip_iterations = " + std::to_string(noslip_iterations) + ": must be >= 0");
   decomposition.validate();
 }
 
 ObjectBody makeObjectBody(const object::ObjectModel& object, const PhysicsOptions& options) {
   options.validate();
   if (!object.mesh || !object.watertight) {
-    throw InputError(object.name + ": the physics check needs a closed (watertight) mesh (mass and inertia of the solid)");
+    throw InputError(object.name +
+                     ": the physics check needs a closed (watertight) mesh (mass and inertia of the solid)");
   }
   ObjectBody body;
   body.name = object.name;
   const SolidInertia si = solidInertia(*object.mesh);
-  if (!(si.volume > 0.0)) throw InputError(object.name + ": solid volume " + std::to_string(si.volume) + " m^3: must be > 0");
+  if (!(si.volume > 0.0))
+    throw InputError(object.name + ": solid volume " + std::to_string(si.volume) + " m^3: must be > 0");
   body.mass = options.density * si.volume;
   body.center_of_mass = si.center_of_mass;
   body.inertia = options.density * si.inertia_per_density;
@@ -99,7 +106,8 @@ GraspPose graspPoseFromRecord(const hand::HandModel& hand, const std::vector<std
     pose.closes[fi] = true;
   }
   if (at != q_goal.size()) {
-    throw InputError("q_goal holds " + std::to_string(q_goal.size()) + " values, the fingers' actuated joints " + std::to_string(at));
+    throw InputError("q_goal holds " + std::to_string(q_goal.size()) + " values, the fingers' actuated joints " +
+                     std::to_string(at));
   }
   return pose;
 }
@@ -108,8 +116,8 @@ std::string buildMjcf(const hand::HandModel& hand, const ObjectBody& object, con
                       const PhysicsOptions& options) {
   options.validate();
   if (pose.q_goal.size() != hand.fingers.size() || pose.closes.size() != hand.fingers.size()) {
-    throw InputError("physics: the grasp pose has " + std::to_string(pose.q_goal.size()) + " fingers, hand " + hand.name + " " +
-                     std::to_string(hand.fingers.size()));
+    throw InputError("physics: the grasp pose has " + std::to_string(pose.q_goal.size()) + " fingers, hand " +
+                     hand.name + " " + std::to_string(hand.fingers.size()));
   }
   std::ostringstream x;
   const std::string friction = num(options.mu) + " " + num(options.torsional_friction) + " 0.0001";
@@ -124,7 +132,8 @@ std::string buildMjcf(const hand::HandModel& hand, const ObjectBody& object, con
   // room for 500 contacts of 4 rows each; running out is reported (grasp_check.cpp).
   x << "  <size nconmax=\"500\" njmax=\"2000\"/>\n";
   x << "  <default>\n    <geom condim=\"4\" friction=\"" << friction << "\"/>\n"
-    << "    <joint type=\"hinge\" limited=\"true\" damping=\"" << num(options.joint_damping) << "\" armature=\"0.001\"/>\n"
+    << "    <joint type=\"hinge\" limited=\"true\" damping=\"" << num(options.joint_damping)
+    << "\" armature=\"0.001\"/>\n"
     << "  </default>\n";
   x << "  <worldbody>\n";
   // The object: contype 0 / conaffinity 1 (collides with the hand only, never with itself).
@@ -144,8 +153,8 @@ std::string buildMjcf(const hand::HandModel& hand, const ObjectBody& object, con
     centre /= static_cast<double>(end - first);
     x << "      <body name=\"object_block_" << boxes[first].block << "\" pos=\"" << vec(centre) << "\">\n";
     for (std::size_t i = first; i < end; ++i) {
-      x << "        <geom type=\"box\" pos=\"" << vec(boxes[i].center - centre) << "\" size=\"" << vec(boxes[i].half_extents)
-        << "\" contype=\"0\" conaffinity=\"1\" rgba=\"0.8 0.6 0.3 1\"/>\n";
+      x << "        <geom type=\"box\" pos=\"" << vec(boxes[i].center - centre) << "\" size=\""
+        << vec(boxes[i].half_extents) << "\" contype=\"0\" conaffinity=\"1\" rgba=\"0.8 0.6 0.3 1\"/>\n";
     }
     x << "      </body>\n";
     first = end;
@@ -163,10 +172,11 @@ std::string buildMjcf(const hand::HandModel& hand, const ObjectBody& object, con
       const hand::Capsule& cap = finger.links[c];
       if (cap.frame != frame_index) continue;
       if ((cap.b - cap.a).norm() < 1e-9) {
-        x << indent << "<geom type=\"sphere\" pos=\"" << vec(cap.a) << "\" size=\"" << num(cap.radius) << "\" " << hand_geom << "/>\n";
+        x << indent << "<geom type=\"sphere\" pos=\"" << vec(cap.a) << "\" size=\"" << num(cap.radius) << "\" "
+          << hand_geom << "/>\n";
       } else {
-        x << indent << "<geom type=\"capsule\" fromto=\"" << vec(cap.a) << " " << vec(cap.b) << "\" size=\"" << num(cap.radius)
-          << "\" " << hand_geom << "/>\n";
+        x << indent << "<geom type=\"capsule\" fromto=\"" << vec(cap.a) << " " << vec(cap.b) << "\" size=\""
+          << num(cap.radius) << "\" " << hand_geom << "/>\n";
       }
     }
   };
@@ -184,8 +194,8 @@ std::string buildMjcf(const hand::HandModel& hand, const ObjectBody& object, con
         << num(jt.upper) << "\"/>\n";
       capsules(finger, static_cast<int>(j), indent);
       if (j + 1 == finger.joints.size()) {
-        x << indent << "<geom name=\"" << finger.name << "_tip\" type=\"sphere\" pos=\"" << vec(finger.tip) << "\" size=\""
-          << num(hand.fingertip_radius) << "\" " << hand_geom << "/>\n";
+        x << indent << "<geom name=\"" << finger.name << "_tip\" type=\"sphere\" pos=\"" << vec(finger.tip)
+          << "\" size=\"" << num(hand.fingertip_radius) << "\" " << hand_geom << "/>\n";
       }
     }
     for (std::size_t j = finger.joints.size(); j-- > 0;) {

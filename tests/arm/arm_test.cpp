@@ -451,16 +451,19 @@ TEST(ArmStudy, SceneFilesAreChecked) {
                 .norm(),
             1e-12);
   EXPECT_EQ(s.min_fraction, 0.5);
-  EXPECT_THROW_MSG((void)parseScene("description: x\n", "a.yaml"), InputError, "scene.object_in_base: missing (required)");
+  EXPECT_THROW_MSG((void)parseScene("description: x\n", "a.yaml"), InputError,
+                   "scene.object_in_base: missing (required)");
   EXPECT_THROW_MSG((void)parseScene("object_in_base: {position: [1, 2], orientation: [1, 0, 0, 0]}\n", "b.yaml"),
                    InputError, "scene.object_in_base.position: must be a list of 3 numbers");
   EXPECT_THROW_MSG((void)parseScene("object_in_base: {position: [1, 2, 3], orientation: [2, 0, 0, 0]}\n", "c.yaml"),
                    InputError, "scene.object_in_base.orientation: norm 2");
   EXPECT_THROW_MSG(
-      (void)parseScene("object_in_base: {position: [1, 2, 3], orientation: [1, 0, 0, 0]}\nreach_min_fraction: 2\n", "d.yaml"),
+      (void)parseScene("object_in_base: {position: [1, 2, 3], orientation: [1, 0, 0, 0]}\nreach_min_fraction: 2\n",
+                       "d.yaml"),
       InputError, "scene.reach_min_fraction: 2 (must be in [0, 1])");
-  EXPECT_THROW_MSG((void)parseScene("object_in_base: {position: [1, 2, 3], orientation: [1, 0, 0, 0]}\nextra: 1\n", "e.yaml"),
-                   InputError, "e.yaml");
+  EXPECT_THROW_MSG(
+      (void)parseScene("object_in_base: {position: [1, 2, 3], orientation: [1, 0, 0, 0]}\nextra: 1\n", "e.yaml"),
+      InputError, "e.yaml");
   EXPECT_THROW_MSG((void)parseScene("object_in_base: [unclosed\n", "f.yaml"), InputError, "f.yaml");
 }
 

@@ -1232,7 +1232,8 @@ TEST(Cli, ArmReachMapFeedsInfoQueryAndTheStudy) {
     std::string args, message;
   };
   const Case cases[] = {
-      {"arm reach " + urdf + " -o " + dir.file("x.reach") + " --resolution 0", "reach.resolution = 0: must be in [0.005, 1] m"},
+      {"arm reach " + urdf + " -o " + dir.file("x.reach") + " --resolution 0",
+       "reach.resolution = 0: must be in [0.005, 1] m"},
       {"arm reach " + urdf + " -o " + dir.path().string(), dir.path().string()},
       {"arm reach " + reach + " -o " + dir.file("y.reach"), "give the arm's URDF, not a reachability map"},
       {"arm info " + dir.write("bad.reach", "GMREACH"), "truncated"},

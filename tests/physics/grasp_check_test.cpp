@@ -41,7 +41,8 @@ GraspPose openHandAt(const Eigen::Vector3d& position) {
 
 GraspPose storedPose(std::size_t i) {
   const map::PoseRecord& r = cylinderMap().poses[i];
-  return graspPoseFromRecord(hand(), cylinderMap().fingers, r.orientation.cast<double>(), r.position.cast<double>(), r.q_goal);
+  return graspPoseFromRecord(hand(), cylinderMap().fingers, r.orientation.cast<double>(), r.position.cast<double>(),
+                             r.q_goal);
 }
 
 TEST(Mjcf, LoadsInMuJoCoWithTheExpectedCounts) {
@@ -50,9 +51,9 @@ TEST(Mjcf, LoadsInMuJoCoWithTheExpectedCounts) {
   ASSERT_EQ(s.error, "");
   // world, object, its blocks, hand, and per finger its base and one body per joint (5 x 4 joints).
   EXPECT_EQ(s.bodies, 3 + static_cast<int>(cylinderBody().decomposition.blocks) + 5 * (1 + 4));
-  EXPECT_EQ(s.joints, 1 + 5 * 4);     // free joint + hinges
-  EXPECT_EQ(s.actuators, 5 * 3);      // abduction, proximal, middle per finger
-  EXPECT_EQ(s.equalities, 5);         // distal = middle
+  EXPECT_EQ(s.joints, 1 + 5 * 4);  // free joint + hinges
+  EXPECT_EQ(s.actuators, 5 * 3);   // abduction, proximal, middle per finger
+  EXPECT_EQ(s.equalities, 5);      // distal = middle
   // geoms: the boxes, the palm box, per finger four capsules and the tip sphere.
   EXPECT_EQ(s.geoms, static_cast<int>(cylinderBody().decomposition.boxes.size()) + 1 + 5 * 5);
   // Mass: density * volume of the mesh (a cylinder of radius 40 mm, height 120 mm, 500 kg/m^3).
@@ -135,10 +136,12 @@ TEST(Physics, PoseRecordSizesAreChecked) {
   const map::PoseRecord& r = cylinderMap().poses[0];
   std::vector<float> q = r.q_goal;
   q.pop_back();
-  EXPECT_THROW_MSG((void)graspPoseFromRecord(hand(), cylinderMap().fingers, r.orientation.cast<double>(), r.position.cast<double>(), q),
+  EXPECT_THROW_MSG((void)graspPoseFromRecord(hand(), cylinderMap().fingers, r.orientation.cast<double>(),
+                                             r.position.cast<double>(), q),
                    InputError, "q_goal holds");
-  EXPECT_THROW_MSG((void)graspPoseFromRecord(hand(), {"pinky"}, r.orientation.cast<double>(), r.position.cast<double>(), r.q_goal),
-                   InputError, "not a finger");
+  EXPECT_THROW_MSG(
+      (void)graspPoseFromRecord(hand(), {"pinky"}, r.orientation.cast<double>(), r.position.cast<double>(), r.q_goal),
+      InputError, "not a finger");
 }
 
 }  // namespace

@@ -17,7 +17,9 @@ std::string args(const std::string& extra) {
          "/config/hands/dlr_hit_ii.yaml " + extra;
 }
 
-std::size_t lines(const std::string& text) { return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')); }
+std::size_t lines(const std::string& text) {
+  return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
+}
 
 void expectRefused(const test::RunResult& r, const std::string& message, const test::TempDir& dir) {
   EXPECT_EQ(r.exit_code, 2) << r.err;
@@ -56,14 +58,15 @@ TEST(PhysicsCli, BadInputIsRefusedAndNothingWritten) {
   expectRefused(test::runTool(args("--pose 1 --density 0" + out)), "physics.density = 0", dir);
   expectRefused(test::runTool(args("--pose 1 --top 2" + out)), "exactly one of", dir);
   expectRefused(test::runTool(args("--top 2" + out)), "--mjcf", dir);
-  expectRefused(test::runTool("physics " + dir.file("missing.gmap") + " --object " + s + "/meshes/cylinder_study.obj --hand " + s +
-                              "/config/hands/dlr_hit_ii.yaml --pose 1" + out),
-                "missing.gmap", dir);
-  expectRefused(test::runTool("physics " + s + "/maps/cylinder_study.gmap --object " + dir.file("missing.obj") + " --hand " + s +
-                              "/config/hands/dlr_hit_ii.yaml --pose 1" + out),
+  expectRefused(
+      test::runTool("physics " + dir.file("missing.gmap") + " --object " + s + "/meshes/cylinder_study.obj --hand " +
+                    s + "/config/hands/dlr_hit_ii.yaml --pose 1" + out),
+      "missing.gmap", dir);
+  expectRefused(test::runTool("physics " + s + "/maps/cylinder_study.gmap --object " + dir.file("missing.obj") +
+                              " --hand " + s + "/config/hands/dlr_hit_ii.yaml --pose 1" + out),
                 "missing.obj", dir);
-  expectRefused(test::runTool("physics " + s + "/maps/cylinder_study.gmap --object " + s + "/meshes/025_mug.ply --hand " + s +
-                              "/config/hands/dlr_hit_ii.yaml --pose 1" + out),
+  expectRefused(test::runTool("physics " + s + "/maps/cylinder_study.gmap --object " + s +
+                              "/meshes/025_mug.ply --hand " + s + "/config/hands/dlr_hit_ii.yaml --pose 1" + out),
                 "not the object of", dir);
 }
 

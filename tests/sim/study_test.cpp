@@ -164,12 +164,14 @@ TEST(Study, TableHasThePapersLayoutAndTheContactMeasures) {
 }
 
 TEST(Study, OptionsOutsideTheirRangeNameTheFieldValueAndRule) {
-  EXPECT_THROW_MSG((sim::StudyOptions{0, 4, 1, {}}.validate()), InputError, "study.participants = 0: must be in [1, 1000]");
+  EXPECT_THROW_MSG((sim::StudyOptions{0, 4, 1, {}}.validate()), InputError,
+                   "study.participants = 0: must be in [1, 1000]");
   EXPECT_THROW_MSG((sim::StudyOptions{1001, 4, 1, {}}.validate()), InputError, "study.participants = 1001");
-  EXPECT_THROW_MSG((sim::StudyOptions{18, 0, 1, {}}.validate()), InputError, "study.repetitions = 0: must be in [1, 100]");
+  EXPECT_THROW_MSG((sim::StudyOptions{18, 0, 1, {}}.validate()), InputError,
+                   "study.repetitions = 0: must be in [1, 100]");
   EXPECT_THROW_MSG((sim::StudyOptions{18, 101, 1, {}}.validate()), InputError, "study.repetitions = 101");
   EXPECT_THROW_MSG((void)sim::runStudy(studyMap(), {0, 1, 1, {}}), InputError, "study.participants = 0");
   EXPECT_NO_THROW(sim::StudyOptions{}.validate());
   EXPECT_EQ(sim::StudyOptions{}.participants, 18);  // the paper's protocol
-  EXPECT_EQ(sim::StudyOptions{}.repetitions, 2);  // 18 x 3 x 2 = 108 trials per cell (99.1 % = 107/108)
+  EXPECT_EQ(sim::StudyOptions{}.repetitions, 2);    // 18 x 3 x 2 = 108 trials per cell (99.1 % = 107/108)
 }

@@ -1,10 +1,9 @@
 #pragma once
 /// Replay scripts (YAML) and replay outputs: trajectory CSV and an SVG plot.
 
+#include <Eigen/Geometry>
 #include <string>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 #include "graspmap/sim/script.hpp"
 

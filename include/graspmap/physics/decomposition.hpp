@@ -27,7 +27,7 @@
 namespace graspmap::physics {
 
 struct DecompositionOptions {
-  double resolution = 0.001;     ///< cell edge h, m
+  double resolution = 0.001;      ///< cell edge h, m
   std::size_t max_boxes = 50000;  ///< refused above this (a coarser resolution is needed)
   int block_cells = 16;           ///< edge of the merging blocks, in cells
   /// Throws InputError naming the option and the rule.
@@ -43,7 +43,7 @@ struct AlignedBox {
 
 struct Decomposition {
   std::vector<AlignedBox> boxes;
-  double resolution = 0.0;     ///< h, m
+  double resolution = 0.0;      ///< h, m
   std::size_t solid_cells = 0;  ///< cells whose centre is inside
   std::size_t blocks = 0;       ///< merging blocks holding at least one box
   /// The bound above: h * sqrt(3) / 2 (m).
@@ -61,7 +61,7 @@ struct Decomposition {
 /// Mass properties of the uniform-density solid bounded by a closed, outward-oriented mesh
 /// (divergence theorem over signed tetrahedra from the origin).
 struct SolidInertia {
-  double volume = 0.0;                                   ///< m^3
+  double volume = 0.0;                                       ///< m^3
   Eigen::Vector3d center_of_mass = Eigen::Vector3d::Zero();  ///< m, object frame
   /// Inertia tensor per unit density about the centre of mass, object-frame axes (m^5); multiply
   /// by the density (kg/m^3) for kg m^2.

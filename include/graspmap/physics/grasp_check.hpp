@@ -19,21 +19,21 @@
 namespace graspmap::physics {
 
 struct PhysicsOptions {
-  double mu = 0.5;                    ///< Coulomb friction (sliding), hand and object geoms
-  double torsional_friction = 0.005;  ///< condim 4 torsional coefficient (m: torque = it * normal force)
-  double density = 500.0;             ///< object, kg/m^3
-  double squeeze = 0.0872664626;      ///< rad (5 deg): the largest joint's travel past q_goal
-  double kp = 5.0;                    ///< position actuator gain, N m / rad
-  double joint_damping = 0.1;         ///< N m s / rad
-  double timestep = 0.002;            ///< s
-  double close_time = 0.5;            ///< s, open -> q_goal
-  double squeeze_time = 0.25;         ///< s, q_goal -> squeezed
-  double settle_time = 0.25;          ///< s, held at the squeezed targets
-  double push_time = 2.0;             ///< s per direction
-  double force_per_kg = 10.0;         ///< N per kg of object mass
-  double max_displacement = 0.05;     ///< m
+  double mu = 0.5;                     ///< Coulomb friction (sliding), hand and object geoms
+  double torsional_friction = 0.005;   ///< condim 4 torsional coefficient (m: torque = it * normal force)
+  double density = 500.0;              ///< object, kg/m^3
+  double squeeze = 0.0872664626;       ///< rad (5 deg): the largest joint's travel past q_goal
+  double kp = 5.0;                     ///< position actuator gain, N m / rad
+  double joint_damping = 0.1;          ///< N m s / rad
+  double timestep = 0.002;             ///< s
+  double close_time = 0.5;             ///< s, open -> q_goal
+  double squeeze_time = 0.25;          ///< s, q_goal -> squeezed
+  double settle_time = 0.25;           ///< s, held at the squeezed targets
+  double push_time = 2.0;              ///< s per direction
+  double force_per_kg = 10.0;          ///< N per kg of object mass
+  double max_displacement = 0.05;      ///< m
   double max_rotation = 0.2617993878;  ///< rad (15 deg)
-  double max_penetration = 0.01;      ///< m, at the start (open hand) or at q_goal
+  double max_penetration = 0.01;       ///< m, at the start (open hand) or at q_goal
   int noslip_iterations = 10;
   DecompositionOptions decomposition;
   /// Throws InputError naming the option, its value and the rule (physics.density = -1: must be > 0).
@@ -44,7 +44,7 @@ struct PhysicsOptions {
 struct ObjectBody {
   std::string name;
   Decomposition decomposition;
-  double mass = 0.0;                                       ///< kg = density * mesh volume
+  double mass = 0.0;                                         ///< kg = density * mesh volume
   Eigen::Vector3d center_of_mass = Eigen::Vector3d::Zero();  ///< m, object frame
   Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();         ///< kg m^2 about the centre of mass
 };
@@ -86,12 +86,12 @@ struct GraspCheckResult {
   bool pass = false;
   /// Empty when passed; otherwise "penetration ...", "slipped along +x ...", "simulation unstable".
   std::string failure;
-  double penetration_open = 0.0;  ///< m, deepest hand-object penetration with the hand open
-  double penetration_goal = 0.0;  ///< m, at q_goal
-  double closing_displacement = 0.0;  ///< m, object origin moved by the closing fingers
-  double closing_rotation = 0.0;      ///< rad
-  int contacts_closed = 0;            ///< hand-object contacts in the closed state
-  bool simulated = false;             ///< false when refused before simulating (penetration)
+  double penetration_open = 0.0;       ///< m, deepest hand-object penetration with the hand open
+  double penetration_goal = 0.0;       ///< m, at q_goal
+  double closing_displacement = 0.0;   ///< m, object origin moved by the closing fingers
+  double closing_rotation = 0.0;       ///< rad
+  int contacts_closed = 0;             ///< hand-object contacts in the closed state
+  bool simulated = false;              ///< false when refused before simulating (penetration)
   std::array<PushResult, 6> pushes{};  ///< in Direction order
 };
 
