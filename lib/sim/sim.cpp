@@ -5,6 +5,7 @@
 #include <deque>
 #include <limits>
 #include <memory>
+#include <optional>
 
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/random.hpp"
@@ -164,6 +165,69 @@ std::vector<std::uint8_t> HandObjectCollision::collidingSpheres(const Eigen::Vec
 
 // ---- Simulation -----------------------------------------------------------------------------------
 
+namespace {
+
+/// The arm that carries the hand in a trial (SimConfig::arm): hand poses taken to its base frame, its
+/// configuration tracked by IK.
+class ArmCarrier {
+ public:
+  explicit ArmCarrier(const ArmSetup& setup) : setup_(setup) {
+    track_.restarts = 0;  // small steps from the last configuration: one start
+    track_.max_iterations = 40;
+    reach_.restarts = 40;  // a pose far from the current configuration: restarts
+  }
+
+  /// The selector's reach filter (when the set-up asks for it), then IK of the start pose with
+  /// restarts. False when the arm cannot reach the start; otherwise the selector gets the configuration.
+  bool start(fixture::TargetSelector& selector, const Eigen::Vector3d& wrist, const Eigen::Quaterniond& q) {
+    fixture::ReachFilter f;
+    f.reach = setup_.reach;
+    f.object_in_base = setup_.object_in_base;
+    f.min_fraction = setup_.min_fraction;
+    if (setup_.reach_filter) selector.setReachFilter(f);
+    const arm::IkResult r = arm::solveIk(setup_.reach->arm, handInBase(wrist, q), {}, reach_);
+    if (r.status != arm::IkStatus::Converged) return false;
+    q_ = r.q;
+    selector.setArmConfiguration(q_);
+    return true;
+  }
+
+  /// Whether IK with restarts from the current configuration reaches the hand pose (which it leaves).
+  [[nodiscard]] bool reaches(const Eigen::Vector3d& wrist, const Eigen::Quaterniond& q) const {
+    return arm::solveIk(setup_.reach->arm, handInBase(wrist, q), q_, reach_).status == arm::IkStatus::Converged;
+  }
+
+  /// One tracking step (one IK start from the current configuration): true, with the configuration
+  /// moved, when the arm follows the hand there.
+  bool follow(const Eigen::Vector3d& wrist, const Eigen::Quaterniond& q) {
+    const arm::IkResult r = arm::solveIk(setup_.reach->arm, handInBase(wrist, q), q_, track_);
+    if (r.status != arm::IkStatus::Converged) return false;
+    q_ = r.q;
+    return true;
+  }
+
+  [[nodiscard]] const Eigen::VectorXd& configuration() const { return q_; }
+
+ private:
+  [[nodiscard]] Eigen::Isometry3d handInBase(const Eigen::Vector3d& wrist, const Eigen::Quaterniond& rot) const {
+    return setup_.object_in_base * (Eigen::Translation3d(wrist) * rot);
+  }
+
+  const ArmSetup& setup_;
+  arm::IkOptions track_;
+  arm::IkOptions reach_;
+  Eigen::VectorXd q_;
+};
+
+/// The trial's target in its outcome: the stored pose's index, epsilon and q_goal.
+void recordTarget(Metrics& out, const map::GraspMap& map, const fixture::Target& target) {
+  out.epsilon = map.poses[target.pose].epsilon;
+  out.target_pose = target.pose;
+  out.q_goal = map.poses[target.pose].q_goal;
+}
+
+}  // namespace
+
 Metrics simulate(const map::GraspMap& map, const SimConfig& cfg, const Eigen::Vector3d& p0,
                  const Eigen::Quaterniond& q0, const Operator& op, std::vector<StepRecord>* trace,
                  const HandObjectCollision* collision) {
@@ -181,33 +245,16 @@ Metrics simulate(const map::GraspMap& map, const SimConfig& cfg, const Eigen::Ve
   fixture::VelocityMapper mapper(fcfg);
   const bool assisted = cfg.condition != Condition::Manual;
   // The arm: the hand pose in its base frame, the configuration tracked by IK at 100 Hz.
-  const ArmSetup* arm = cfg.arm ? &*cfg.arm : nullptr;
-  if (arm && arm->reach == nullptr) throw InputError("sim: an arm set-up without its reachability map");
-  auto handInBase = [&](const Eigen::Vector3d& wrist, const Eigen::Quaterniond& rot) {
-    return arm->object_in_base * (Eigen::Translation3d(wrist) * rot);
-  };
-  arm::IkOptions track;  // small steps from the last configuration: one start
-  track.restarts = 0;
-  track.max_iterations = 40;
-  arm::IkOptions reach_ik;  // a pose far from the current configuration: restarts
-  reach_ik.restarts = 40;
-  Eigen::VectorXd arm_q;
-  if (arm) {
-    fixture::ReachFilter f;
-    f.reach = arm->reach;
-    f.object_in_base = arm->object_in_base;
-    f.min_fraction = arm->min_fraction;
-    if (arm->reach_filter) selector.setReachFilter(f);
-    const arm::IkResult r = arm::solveIk(
-        arm->reach->arm, handInBase(wristFromTcp(map, p0, q0.normalized()), q0.normalized()), {}, reach_ik);
-    if (r.status != arm::IkStatus::Converged) {
+  if (cfg.arm && cfg.arm->reach == nullptr) throw InputError("sim: an arm set-up without its reachability map");
+  std::optional<ArmCarrier> arm;
+  if (cfg.arm) {
+    arm.emplace(*cfg.arm);
+    if (!arm->start(selector, wristFromTcp(map, p0, q0.normalized()), q0.normalized())) {
       out.failure = "the arm cannot reach the start pose";
       out.arm_unreachable = true;
       out.time_to_complete = cfg.time_limit;
       return out;
     }
-    arm_q = r.q;
-    selector.setArmConfiguration(arm_q);
   }
   const double max_turn = fcfg.max_angular_rate * cfg.dt;
   Eigen::Vector3d p = p0;  // the TCP
@@ -245,18 +292,13 @@ Metrics simulate(const map::GraspMap& map, const SimConfig& cfg, const Eigen::Ve
         out.time_to_complete = t;
         break;
       }
-      if (arm && target.arm_q.size() == 0) {  // not verified by the reach filter: the paper's failure
-        const arm::IkResult r =
-            arm::solveIk(arm->reach->arm, handInBase(target.position, target.orientation), arm_q, reach_ik);
-        if (r.status != arm::IkStatus::Converged) {
-          out.failure = "the arm cannot reach the target grasp";
-          out.arm_unreachable = true;
-          out.time_to_complete = cfg.time_limit;
-          out.epsilon = map.poses[target.pose].epsilon;
-          out.target_pose = target.pose;
-          out.q_goal = map.poses[target.pose].q_goal;
-          return out;
-        }
+      // Not verified by the reach filter: the paper's failure when the arm cannot reach it.
+      if (arm && target.arm_q.size() == 0 && !arm->reaches(target.position, target.orientation)) {
+        out.failure = "the arm cannot reach the target grasp";
+        out.arm_unreachable = true;
+        out.time_to_complete = cfg.time_limit;
+        recordTarget(out, map, target);
+        return out;
       }
       // The open hand's spheres that touch the object at the target pose are the ones the grasp
       // closes around (the map checked the closed hand at q_goal): exempt during the grasp motion.
@@ -265,7 +307,7 @@ Metrics simulate(const map::GraspMap& map, const SimConfig& cfg, const Eigen::Ve
     if (!triggered) {
       if (assisted) {
         if (k % sel_every == 0) {
-          if (arm) selector.setArmConfiguration(arm_q);
+          if (arm) selector.setArmConfiguration(arm->configuration());
           target = selector.select(p, q, v_user, q0);
         }
         mo = mapper.step(p, q, v_user, p_cm, target, q0);
@@ -303,9 +345,7 @@ Metrics simulate(const map::GraspMap& map, const SimConfig& cfg, const Eigen::Ve
       q = q_next;
     }
     if (arm && k % sel_every == sel_every - 1) {  // the arm follows the hand, 100 Hz
-      const arm::IkResult r = arm::solveIk(arm->reach->arm, handInBase(wristFromTcp(map, p, q), q), arm_q, track);
-      if (r.status == arm::IkStatus::Converged) {
-        arm_q = r.q;
+      if (arm->follow(wristFromTcp(map, p, q), q)) {
         p_arm = p;
         q_arm = q;
       } else {  // the arm cannot follow: the hand stays where the arm last held it
@@ -332,11 +372,7 @@ Metrics simulate(const map::GraspMap& map, const SimConfig& cfg, const Eigen::Ve
     if (out.arm_blocked > 0) out.failure += " (the arm could not follow the hand)";
     out.time_to_complete = cfg.time_limit;
   }
-  if (assisted && target.valid) {
-    out.epsilon = map.poses[target.pose].epsilon;
-    out.target_pose = target.pose;
-    out.q_goal = map.poses[target.pose].q_goal;
-  }
+  if (assisted && target.valid) recordTarget(out, map, target);
   return out;
 }
 
