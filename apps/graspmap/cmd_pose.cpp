@@ -21,7 +21,7 @@ struct PoseArgs {
   std::string object, hand, config, map;
   double scale = 1.0;
   GenerateOverrides generation;  ///< as given to generate
-  std::string position, orientation, voxel;
+  std::string position, orientation, voxel, contacts;
   std::optional<long long> index, pose;
   bool json = false;
 };
@@ -108,9 +108,21 @@ int runPose(const PoseArgs& a) {
   generate::PoseTrace tr;
   map::PoseRecord rec;
   generate::PoseStatus st = generate::PoseStatus::Unreachable;
+  std::vector<std::uint32_t> given;  // --contacts: the caller's grasp instead of the search's
+  if (!a.contacts.empty()) {
+    const std::size_t F = ev.fingers().size();
+    const std::vector<double> c = parseNumberList(a.contacts, "--contacts", F,
+                                                  "expected " + std::to_string(F) + " comma-separated sample indices, one per finger");
+    for (const double x : c) {
+      if (x != std::floor(x) || x < 0 || x >= static_cast<double>(obj.samples.size())) {
+        throw InputError("--contacts = '" + a.contacts + "': sample indices are integers in [0, " + std::to_string(obj.samples.size()) + ")");
+      }
+      given.push_back(static_cast<std::uint32_t>(x));
+    }
+  }
   const bool voxel_ok = ev.prepareVoxel(*scratch, v);
-  if (voxel_ok) st = ev.evaluate(*scratch, *oi, &rec, &tr, false, true);
-  const bool agrees = stored && st == generate::PoseStatus::Valid && rec == *stored;
+  if (voxel_ok) st = given.empty() ? ev.evaluate(*scratch, *oi, &rec, &tr, false, true) : ev.evaluateGrasp(*scratch, *oi, given, &rec, &tr);
+  const bool agrees = stored && given.empty() && st == generate::PoseStatus::Valid && rec == *stored;
 
   const auto ijk = grid.dims.ijk(v);
   const Eigen::Quaterniond qs = ev.orientation(*oi);
@@ -190,9 +202,10 @@ int runPose(const PoseArgs& a) {
       constexpr std::size_t kShown = 12;
       for (std::size_t r = 0; r < tr.rejections.size() && r < kShown; ++r) std::printf("      %s\n", tr.rejections[r].c_str());
       if (tr.rejections.size() > kShown) std::printf("      ... %zu more (all of them in --json)\n", tr.rejections.size() - kShown);
-      if (tr.palm_clear) std::printf("  4 prototype: %s", tr.prototype_found ? "found" : "no force-closure grasp found\n");
-      if (tr.prototype_found) {
-        std::printf(", epsilon %.6g\n", tr.epsilon);
+      if (tr.palm_clear && given.empty()) std::printf("  4 prototype: %s", tr.prototype_found ? "found" : "no force-closure grasp found\n");
+      if (tr.palm_clear && !given.empty()) std::printf("  4 the given grasp: %s", tr.prototype_found ? "force closure" : "not valid (above)\n");
+      if (tr.prototype_found || (tr.palm_clear && !given.empty())) {
+        if (tr.prototype_found) std::printf(", epsilon %.6g\n", tr.epsilon);
         for (std::size_t f = 0; f < tr.contacts.size(); ++f) {
           const auto s = tr.contacts[f];
           std::printf("      %-8s sample %u at %s normal %s\n", hand.fingers[static_cast<std::size_t>(fingers[f])].name.c_str(), s,
@@ -245,6 +258,9 @@ void addPoseCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& r
   pc->add_option("--voxel", p.voxel, "With --map: voxel i,j,k");
   pc->add_option("--index", p.index, "With --map --voxel: pose index within the voxel (default 0)");
   pc->add_option("--pose", p.pose, "With --map: global pose index");
+  pc->add_option("--contacts", p.contacts,
+                 "Check this grasp instead of searching: one surface sample index per participating finger, i,j,k "
+                 "(why is a grasp not in the map?)");
   addJsonFlag(pc, p.json);
   runners.emplace_back(pc, [] { return runPose(p); });
 }

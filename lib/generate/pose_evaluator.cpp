@@ -160,6 +160,7 @@ struct PoseEvaluator::Impl {
   bool reachStage(Scratch& sc, Pose& P, bool brute) const;
   bool bodyStage(Scratch& sc, Pose& P) const;
   bool takeable(Scratch& sc, Pose& P, std::size_t f, std::uint32_t smp) const;
+  hand::IkResult fingerIk(const Pose& P, std::size_t f, std::uint32_t smp) const;
   bool accept(Scratch& sc, Pose& P, const std::vector<std::uint32_t>& contacts) const;
   bool filterTakeable(Scratch& sc, Pose& P) const;
   bool exhaustiveSearch(Scratch& sc, Pose& P, grasp::PrototypeResult& proto) const;
@@ -664,20 +665,12 @@ bool PoseEvaluator::Impl::takeable(Scratch& sc, Pose& P, std::size_t f, std::uin
   const Impl& s = *this;
   const hand::HandModel& hand = *s.hand_model;
   const Eigen::Isometry3d& T = P.T;
-  const Eigen::Matrix3d& Rt = P.Rt;
-  const Eigen::Vector3d& centre = P.centre;
   std::int8_t& st = sc.take_state[f][smp];
   if (st != 0) return st > 0;
   sc.touched[f].push_back(smp);
   const std::size_t hf = static_cast<std::size_t>(s.finger_idx[f]);
   const auto& finger = hand.fingers[hf];
-  const Eigen::Vector3d target = Rt * (s.tips[smp] - centre);
-  // Start from the joint sample that marked the target's workspace voxel (then the joint box
-  // centre and one corner).
-  Eigen::VectorXd seed;
-  const hand::IkResult ik = s.ws[f].seed(target, seed)
-                                ? hand::refinePositionIk(finger, target, seed, kIkTolerance)
-                                : hand::solvePositionIk(finger, target, {kIkTolerance, 200, 3});
+  const hand::IkResult ik = fingerIk(P, f, smp);
   if (ik.status != hand::IkStatus::Converged) {
     if (P.trace) {
       P.trace->rejections.push_back(finger.name + " sample " + std::to_string(smp) + ": IK " +
@@ -712,6 +705,16 @@ bool PoseEvaluator::Impl::takeable(Scratch& sc, Pose& P, std::size_t f, std::uin
   sc.take_q[f][smp] = ik.q;
   st = 1;
   return true;
+}
+
+/// The finger's IK for the sample: from the joint sample that marked the target's workspace voxel
+/// (then the joint box centre and one corner).
+hand::IkResult PoseEvaluator::Impl::fingerIk(const Pose& P, std::size_t f, std::uint32_t smp) const {
+  const auto& finger = hand_model->fingers[static_cast<std::size_t>(finger_idx[f])];
+  const Eigen::Vector3d target = P.Rt * (tips[smp] - P.centre);
+  Eigen::VectorXd seed;
+  return ws[f].seed(target, seed) ? hand::refinePositionIk(finger, target, seed, kIkTolerance)
+                                  : hand::solvePositionIk(finger, target, {kIkTolerance, 200, 3});
 }
 
 /// Stage 6, the combination: every finger takes its contact and no two fingers (grasping at
@@ -877,6 +880,87 @@ PoseStatus PoseEvaluator::Impl::finish(Scratch& sc, Pose& P, const grasp::Protot
     }
   }
   return PoseStatus::Valid;
+}
+
+PoseStatus PoseEvaluator::evaluateGrasp(Scratch& sc, std::size_t oi, const std::vector<std::uint32_t>& contacts,
+                                        map::PoseRecord* record, PoseTrace* trace) const {
+  const Impl& s = *impl_;
+  if (!sc.prepared) throw std::logic_error("PoseEvaluator::evaluateGrasp: prepareVoxel first");
+  if (oi >= s.orientations.size())
+    throw InputError("orientation " + std::to_string(oi) + " is outside the set of " +
+                     std::to_string(s.orientations.size()));
+  if (contacts.size() != s.F)
+    throw InputError("the grasp has " + std::to_string(contacts.size()) + " contacts; " + std::to_string(s.F) +
+                     " fingers take part");
+  for (const std::uint32_t c : contacts)
+    if (c >= s.tips.size())
+      throw InputError("contact sample " + std::to_string(c) + " is outside the object's " +
+                       std::to_string(s.tips.size()) + " samples");
+  PoseTrace local;
+  if (trace == nullptr) trace = &local;
+  Impl::Pose P;
+  P.oi = oi;
+  P.centre = sc.centre;
+  P.Rt = s.rot[oi].transpose();
+  P.T.linear() = s.rot[oi];
+  P.T.translation() = sc.centre;
+  P.trace = trace;
+  *trace = {};
+  trace->position = sc.centre;
+  trace->orientation = s.orientations[oi];
+  trace->contacts = contacts;
+  if (!s.reachStage(sc, P, false)) return PoseStatus::Unreachable;
+  if (!s.bodyStage(sc, P)) return PoseStatus::PalmCollision;
+  for (std::size_t f = 0; f < s.F; ++f) {
+    for (const std::uint32_t smp : sc.touched[f]) sc.take_state[f][smp] = 0;
+    sc.touched[f].clear();
+  }
+  const hand::HandModel& hand = *s.hand_model;
+  PoseStatus status = PoseStatus::Valid;
+  // Every finger's contact: reachable, then takeable; the parts at the IK solutions found.
+  for (auto& q : sc.q_all) q.resize(0);
+  for (std::size_t f = 0; f < s.F; ++f) {
+    const std::uint32_t smp = contacts[f];
+    const std::size_t hf = static_cast<std::size_t>(s.finger_idx[f]);
+    const std::string& name = hand.fingers[hf].name;
+    const hand::IkResult ik = s.fingerIk(P, f, smp);
+    trace->ik.push_back(ik.status);
+    trace->ik_residual.push_back(ik.residual);
+    trace->q.push_back(ik.q);
+    if (ik.status == hand::IkStatus::Converged) sc.q_all[hf] = ik.q;
+    if (!s.tip_clear[smp]) {
+      trace->rejections.push_back(name + " sample " + std::to_string(smp) +
+                                  ": the fingertip sphere in contact there penetrates the object elsewhere");
+      if (status == PoseStatus::Valid) status = PoseStatus::Unreachable;
+      continue;
+    }
+    if (!std::binary_search(sc.cand[f].begin(), sc.cand[f].end(), smp)) {
+      trace->rejections.push_back(name + " sample " + std::to_string(smp) + ": outside the finger's workspace Phi");
+      if (status == PoseStatus::Valid) status = PoseStatus::Unreachable;
+      continue;
+    }
+    if (!s.takeable(sc, P, f, smp) && status == PoseStatus::Valid) status = P.last;
+  }
+  trace->collision_checked = true;
+  trace->parts = collision::reportHand(*s.collider, hand, collision::placeHand(hand, P.T, sc.q_all, sc.in_contact), s.check);
+  if (status != PoseStatus::Valid) return status;
+  if (!s.accept(sc, P, contacts)) return P.last;
+  const grasp::WrenchSet W = grasp::sampleWrenches(s.problem, contacts, s.contact);
+  const grasp::QualityResult q = grasp::epsilonFast(W);
+  trace->epsilon = q.epsilon;
+  if (!q.forceClosure()) {
+    trace->rejections.push_back(std::string("the grasp is not force closure (") + grasp::toString(q.status) + ")");
+    return PoseStatus::NoForceClosure;
+  }
+  trace->prototype_found = true;
+  grasp::PrototypeResult proto;
+  proto.found = true;
+  proto.epsilon = q.epsilon;
+  proto.contacts = contacts;
+  trace->ik.clear();
+  trace->ik_residual.clear();
+  trace->q.clear();
+  return s.finish(sc, P, proto, record, false);
 }
 
 PoseStatus PoseEvaluator::evaluate(Scratch& sc, std::size_t oi, map::PoseRecord* record, PoseTrace* trace, bool brute,

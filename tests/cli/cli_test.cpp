@@ -407,6 +407,31 @@ TEST(Cli, PoseExplainsStoredAndRejectedPoses) {
   EXPECT_TRUE(has(foreign.err, "generated with another object")) << foreign.err;
 }
 
+// Issue 10's example of a grasp "missing" from the mug map (voxel (14, 8, 22), orientation 1301,
+// contacts on samples 431, 1466, 1091): checked as given, the thumb's distal phalanx is 9 mm inside
+// the mug at the thumb's only IK solution, so the map is right to hold nothing there.
+TEST(Cli, PoseContactsExplainsWhyTheIssuesExampleGraspIsRefused) {
+  const std::string base = "pose --object " + sourceDir() + "/meshes/025_mug.ply --hand " + sourceDir() +
+                           "/config/hands/dlr_hit_ii.yaml --config " + sourceDir() +
+                           "/config/generate.yaml --position -0.036395,-0.118272,0.190422 --orientation "
+                           "0.408645,-0.847368,0.272244,0.202140";
+  const auto r = runTool(base + " --contacts 431,1466,1091 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(has(r.out, "\"status\": \"link_collision\"")) << r.out;
+  EXPECT_TRUE(has(r.out, "thumb sample 431: thumb.link[3] link_hits_object")) << r.out;
+  const auto at = r.out.find("\"part\": \"thumb.link[3]\"");
+  ASSERT_NE(at, std::string::npos);
+  const double clearance = graspmap::test::jsonNumber(r.out.substr(at), "clearance");
+  EXPECT_LT(clearance, -0.008);  // 9.1 mm deep (the exact test), not a graze
+  EXPECT_GT(clearance, -0.010);
+  const auto count = runTool(base + " --contacts 431,1466");
+  EXPECT_EQ(count.exit_code, 2);
+  EXPECT_TRUE(has(count.err, "expected 3 comma-separated sample indices")) << count.err;
+  const auto range = runTool(base + " --contacts 431,1466,99999");
+  EXPECT_EQ(range.exit_code, 2);
+  EXPECT_TRUE(has(range.err, "sample indices are integers in [0, 1515)")) << range.err;
+}
+
 TEST(Cli, ExportRowsMatchInfoCounts) {
   TempDir dir;
   const std::string golden = sourceDir() + "/maps/cylinder_study_coarse.gmap";

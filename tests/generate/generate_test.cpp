@@ -194,6 +194,14 @@ TEST(Generate, PoseEvaluatorAgreesWithTheGeneratorOnEveryPose) {
       EXPECT_EQ(trace.contacts, rec.contacts);
       EXPECT_TRUE(trace.palm_clear);
       EXPECT_EQ(trace.collision.verdict, collision::Verdict::Clear);
+      // The same grasp given by the caller passes the same checks to the same record.
+      map::PoseRecord given;
+      generate::PoseTrace gt;
+      EXPECT_EQ(ev.evaluateGrasp(*scratch, oi, rec.contacts, &given, &gt), generate::PoseStatus::Valid);
+      EXPECT_TRUE(given == rec) << "voxel " << v << " orientation " << oi;
+      EXPECT_EQ(gt.epsilon, trace.epsilon);
+      EXPECT_FALSE(gt.parts.empty());
+      for (const auto& part : gt.parts) EXPECT_FALSE(part.collides) << part.name;
       ++k;
       ++valid;
     }
@@ -201,6 +209,40 @@ TEST(Generate, PoseEvaluatorAgreesWithTheGeneratorOnEveryPose) {
   }
   EXPECT_EQ(valid, m.poses.size());
   EXPECT_GT(valid, 0u);
+}
+
+TEST(Generate, EvaluateGraspNamesWhyAGivenGraspIsRefused) {
+  const map::GraspMap& m = coarseMap();
+  ASSERT_FALSE(m.poses.empty());
+  const generate::PoseEvaluator ev(cylinder(), test::dlrHand(), coarse(1));
+  auto scratch = ev.makeScratch();
+  // The first stored pose, with its thumb contact moved to a sample the thumb cannot reach there.
+  std::size_t v = 0;
+  while (m.voxel_count[v] == 0) ++v;
+  const map::PoseRecord& rec = m.poses[m.voxel_first[v]];
+  const auto oi = ev.findOrientation(rec.orientation.cast<double>(), 1e-4);
+  ASSERT_TRUE(oi.has_value());
+  ASSERT_TRUE(ev.prepareVoxel(*scratch, v));
+  generate::PoseTrace trace;
+  ASSERT_EQ(ev.evaluate(*scratch, *oi, nullptr, &trace), generate::PoseStatus::Valid);
+  std::vector<std::uint32_t> contacts = rec.contacts;
+  const std::size_t samples = cylinder().samples.size();
+  std::uint32_t far = 0;  // the sample farthest from the stored thumb contact
+  for (std::uint32_t s = 0; s < samples; ++s)
+    if ((cylinder().samples.points[s] - cylinder().samples.points[rec.contacts[0]]).norm() >
+        (cylinder().samples.points[far] - cylinder().samples.points[rec.contacts[0]]).norm())
+      far = s;
+  contacts[0] = far;
+  generate::PoseTrace gt;
+  const generate::PoseStatus st = ev.evaluateGrasp(*scratch, *oi, contacts, nullptr, &gt);
+  EXPECT_NE(st, generate::PoseStatus::Valid);
+  ASSERT_FALSE(gt.rejections.empty());
+  EXPECT_NE(gt.rejections[0].find("thumb sample " + std::to_string(far)), std::string::npos) << gt.rejections[0];
+  EXPECT_FALSE(gt.parts.empty());  // every part's clearance, also for a refused grasp
+  // Bad calls are refused.
+  EXPECT_THROW((void)ev.evaluateGrasp(*scratch, *oi, {rec.contacts[0], rec.contacts[1]}, nullptr, nullptr), InputError);
+  EXPECT_THROW((void)ev.evaluateGrasp(*scratch, *oi, {0, 0, static_cast<std::uint32_t>(samples)}, nullptr, nullptr),
+               InputError);
 }
 
 // Zone radii come from the box of the stored poses' TCPs (the end-effector point).

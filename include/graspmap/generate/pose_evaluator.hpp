@@ -100,6 +100,14 @@ class PoseEvaluator {
   /// `report_parts`: fill trace->parts with every part's clearance (slow: for diagnostics).
   PoseStatus evaluate(Scratch& scratch, std::size_t orientation, map::PoseRecord* record, PoseTrace* trace = nullptr,
                       bool brute_candidates = false, bool report_parts = false) const;
+  /// The same checks for a grasp given by the caller (one sample index per participating finger)
+  /// instead of the search's: is each contact reachable (in Phi, fingertip clear), can its finger
+  /// take it (IK, phalanges clear), do the fingers meet, is it force closure (epsilon), and its
+  /// reachable ICR. trace->parts holds every part's clearance at the IK solutions found (also when
+  /// a finger cannot take its contact, so that the reason is visible). Answers "why is this grasp
+  /// not in the map?" (`graspmap pose --contacts`).
+  PoseStatus evaluateGrasp(Scratch& scratch, std::size_t orientation, const std::vector<std::uint32_t>& contacts,
+                           map::PoseRecord* record, PoseTrace* trace) const;
   /// The fast search's enumeration counters summed over every evaluate() on this scratch.
   [[nodiscard]] grasp::EnumerateCounters searchCounters(const Scratch& scratch) const;
   /// Surface samples whose fingertip sphere, in contact there, penetrates the object elsewhere:
