@@ -32,6 +32,173 @@ std::string vec(const Eigen::Vector3d& v) {
   return b;
 }
 
+/// What runPose found, for its two outputs (JSON, text).
+struct PoseReport {
+  const hand::HandModel& hand;
+  const object::ObjectModel& obj;
+  const std::vector<int>& fingers;  ///< the participating fingers
+  const generate::PoseTrace& tr;
+  generate::PoseStatus st;
+  std::size_t v;  ///< the voxel
+  std::array<std::int32_t, 3> ijk;
+  Eigen::Vector3d centre;
+  std::optional<std::size_t> oi;  ///< the orientation's index in the set
+  Eigen::Quaterniond qs;
+  bool voxel_ok;                                 ///< in reach (PoseEvaluator::prepareVoxel)
+  const std::vector<std::uint32_t>& given;       ///< --contacts (empty: the search's grasp)
+  const std::optional<map::PoseRecord>& stored;  ///< with --map: the map's record of the pose
+  long long stored_index;
+  bool agrees;  ///< the stored record equals this evaluation
+};
+
+void printPoseJson(const PoseReport& report) {
+  const auto& [hand, obj, fingers, tr, st, v, ijk, centre, oi, qs, voxel_ok, given, stored, stored_index, agrees] =
+      report;
+  json::Array reach, contacts, ik, parts, icr;
+  for (std::size_t f = 0; f < tr.reachable.size(); ++f) {
+    reach.push_back(json::Object{{"finger", hand.fingers[static_cast<std::size_t>(fingers[f])].name},
+                                 {"samples", tr.reachable[f]}});
+  }
+  for (std::size_t f = 0; f < tr.contacts.size(); ++f) {
+    const auto s = tr.contacts[f];
+    contacts.push_back(json::Object{{"finger", hand.fingers[static_cast<std::size_t>(fingers[f])].name},
+                                    {"sample", s},
+                                    {"point", toJson(obj.samples.points[s])},
+                                    {"normal", toJson(obj.samples.normals[s])}});
+  }
+  for (std::size_t f = 0; f < tr.ik.size(); ++f) {
+    json::Array q;
+    for (int k = 0; k < tr.q[f].size(); ++k) q.push_back(tr.q[f][k]);
+    ik.push_back(json::Object{{"finger", hand.fingers[static_cast<std::size_t>(fingers[f])].name},
+                              {"status", hand::toString(tr.ik[f])},
+                              {"residual", tr.ik_residual[f]},
+                              {"q", q}});
+  }
+  for (const auto& p : tr.parts) {
+    parts.push_back(json::Object{
+        {"part", p.name}, {"kind", collision::toString(p.kind)}, {"collides", p.collides}, {"clearance", p.clearance}});
+  }
+  for (std::size_t f = 0; f < tr.icr_samples.size(); ++f) {
+    icr.push_back(json::Object{{"finger", hand.fingers[static_cast<std::size_t>(fingers[f])].name},
+                               {"samples", tr.icr_samples[f]},
+                               {"area", tr.icr_area[f]}});
+  }
+  json::Object out{{"status", generate::toString(st)},
+                   {"voxel", json::Object{{"index", v}, {"ijk", json::Array{ijk[0], ijk[1], ijk[2]}}, {"centre", toJson(centre)}}},
+                   {"orientation", json::Object{{"index", *oi}, {"q", json::Array{qs.w(), qs.x(), qs.y(), qs.z()}}}},
+                   {"voxel_in_reach", voxel_ok},
+                   {"workspaces_reach_object", tr.workspaces_reach_object},
+                   {"reachable", reach},
+                   {"palm", !tr.palm_checked ? json::Value(nullptr) : json::Value(tr.palm_clear ? "clear" : "collides")},
+                   {"prototype", json::Object{{"found", tr.prototype_found}, {"epsilon", tr.epsilon}, {"contacts", contacts}}},
+                   {"ik", ik},
+                   {"collision", !tr.collision_checked ? json::Value(nullptr)
+                                                       : json::Value(json::Object{{"verdict", collision::toString(tr.collision.verdict)},
+                                                                                  {"part", tr.collision_part},
+                                                                                  {"other", tr.collision_other}})},
+                   {"parts", parts},
+                   {"takeable", [&] {
+                      json::Array r;
+                      for (const auto x : tr.takeable) r.push_back(x);
+                      return r;
+                    }()},
+                   {"rejections", [&] {
+                      json::Array r;
+                      for (const auto& x : tr.rejections) r.push_back(x);
+                      return r;
+                    }()},
+                   {"icr", icr}};
+  if (stored) {
+    out.emplace_back("stored_pose", stored_index);
+    out.emplace_back("stored_epsilon", static_cast<double>(stored->epsilon));
+    out.emplace_back("agrees_with_map", agrees);
+  }
+  printJson(out);
+}
+
+void printPoseText(const PoseReport& report) {
+  const auto& [hand, obj, fingers, tr, st, v, ijk, centre, oi, qs, voxel_ok, given, stored, stored_index, agrees] =
+      report;
+  std::printf("pose: voxel (%ld, %ld, %ld) centre %s, orientation %zu q = (%.6f, %.6f, %.6f, %.6f)\n",
+              static_cast<long>(ijk[0]), static_cast<long>(ijk[1]), static_cast<long>(ijk[2]), vec(centre).c_str(), *oi,
+              qs.w(), qs.x(), qs.y(), qs.z());
+  if (!voxel_ok) std::printf("  voxel: out of reach (some finger reaches no sample from it at any orientation)\n");
+  if (voxel_ok) {
+    std::printf("  1 workspaces reach the object's box: %s\n", tr.workspaces_reach_object ? "yes" : "no");
+    for (std::size_t f = 0; f < tr.reachable.size(); ++f) {
+      std::printf("  2 reachable samples, %-8s %zu\n", hand.fingers[static_cast<std::size_t>(fingers[f])].name.c_str(),
+                  tr.reachable[f]);
+    }
+    if (tr.palm_checked)
+      std::printf("  3 palm and resting fingers: %s\n", tr.palm_clear ? "clear" : "collide with the object");
+    for (std::size_t f = 0; f < tr.takeable.size(); ++f) {
+      std::printf("  5-6 takeable (IK, phalanges clear), %-8s %zu of %zu\n",
+                  hand.fingers[static_cast<std::size_t>(fingers[f])].name.c_str(), tr.takeable[f], tr.reachable[f]);
+    }
+    constexpr std::size_t kShown = 12;
+    for (std::size_t r = 0; r < tr.rejections.size() && r < kShown; ++r)
+      std::printf("      %s\n", tr.rejections[r].c_str());
+    if (tr.rejections.size() > kShown)
+      std::printf("      ... %zu more (all of them in --json)\n", tr.rejections.size() - kShown);
+    if (tr.palm_clear && given.empty())
+      std::printf("  4 prototype: %s", tr.prototype_found ? "found" : "no force-closure grasp found\n");
+    if (tr.palm_clear && !given.empty())
+      std::printf("  4 the given grasp: %s", tr.prototype_found ? "force closure" : "not valid (above)\n");
+    if (tr.prototype_found || (tr.palm_clear && !given.empty())) {
+      if (tr.prototype_found) std::printf(", epsilon %.6g\n", tr.epsilon);
+      for (std::size_t f = 0; f < tr.contacts.size(); ++f) {
+        const auto s = tr.contacts[f];
+        std::printf("      %-8s sample %u at %s normal %s\n",
+                    hand.fingers[static_cast<std::size_t>(fingers[f])].name.c_str(), s,
+                    vec(obj.samples.points[s]).c_str(), vec(obj.samples.normals[s]).c_str());
+      }
+    }
+    for (std::size_t f = 0; f < tr.ik.size(); ++f) {
+      std::printf(
+          "  5 IK %-8s %s, residual %.2e m, q =", hand.fingers[static_cast<std::size_t>(fingers[f])].name.c_str(),
+          hand::toString(tr.ik[f]), tr.ik_residual[f]);
+      for (int k = 0; k < tr.q[f].size(); ++k) std::printf(" %.4f", tr.q[f][k]);
+      std::printf("\n");
+    }
+    if (tr.collision_checked) {
+      std::printf("  6 whole hand at q_goal: %s", collision::toString(tr.collision.verdict));
+      if (!tr.collision_part.empty())
+        std::printf(" (%s%s%s)", tr.collision_part.c_str(), tr.collision_other.empty() ? "" : " and ",
+                    tr.collision_other.c_str());
+      std::printf("\n");
+      for (const auto& p : tr.parts) {
+        std::printf("      %-18s %-9s %s clearance %+.4f m\n", p.name.c_str(), collision::toString(p.kind),
+                    p.collides ? "COLLIDES" : "clear   ", p.clearance);
+      }
+    }
+    for (std::size_t f = 0; f < tr.icr_samples.size(); ++f) {
+      std::printf("  7 reachable ICR %-8s %zu samples, %.3g m^2\n",
+                  hand.fingers[static_cast<std::size_t>(fingers[f])].name.c_str(), tr.icr_samples[f], tr.icr_area[f]);
+    }
+  }
+  std::printf("verdict: %s\n", generate::toString(st));
+  if (stored) {
+    std::printf("map: pose %lld (epsilon %.6g): %s\n", stored_index, static_cast<double>(stored->epsilon),
+                agrees ? "the stored record equals this evaluation" : "the stored record differs from this evaluation");
+  }
+}
+
+/// --contacts: one surface sample index per participating finger.
+std::vector<std::uint32_t> parseContacts(const std::string& text, std::size_t fingers, std::size_t samples) {
+  const std::vector<double> c =
+      parseNumberList(text, "--contacts", fingers,
+                      "expected " + std::to_string(fingers) + " comma-separated sample indices, one per finger");
+  std::vector<std::uint32_t> given;
+  for (const double x : c) {
+    if (x != std::floor(x) || x < 0 || x >= static_cast<double>(samples)) {
+      throw InputError("--contacts = '" + text + "': sample indices are integers in [0, " + std::to_string(samples) +
+                       ")");
+    }
+    given.push_back(static_cast<std::uint32_t>(x));
+  }
+  return given;
+}
+
 int runPose(const PoseArgs& a) {
   const bool by_pose = !a.position.empty() || !a.orientation.empty();
   const bool by_map = !a.map.empty();
@@ -109,141 +276,34 @@ int runPose(const PoseArgs& a) {
   map::PoseRecord rec;
   generate::PoseStatus st = generate::PoseStatus::Unreachable;
   std::vector<std::uint32_t> given;  // --contacts: the caller's grasp instead of the search's
-  if (!a.contacts.empty()) {
-    const std::size_t F = ev.fingers().size();
-    const std::vector<double> c =
-        parseNumberList(a.contacts, "--contacts", F,
-                        "expected " + std::to_string(F) + " comma-separated sample indices, one per finger");
-    for (const double x : c) {
-      if (x != std::floor(x) || x < 0 || x >= static_cast<double>(obj.samples.size())) {
-        throw InputError("--contacts = '" + a.contacts + "': sample indices are integers in [0, " +
-                         std::to_string(obj.samples.size()) + ")");
-      }
-      given.push_back(static_cast<std::uint32_t>(x));
-    }
-  }
+  if (!a.contacts.empty()) given = parseContacts(a.contacts, ev.fingers().size(), obj.samples.size());
   const bool voxel_ok = ev.prepareVoxel(*scratch, v);
   if (voxel_ok)
     st = given.empty() ? ev.evaluate(*scratch, *oi, &rec, &tr, false, true)
                        : ev.evaluateGrasp(*scratch, *oi, given, &rec, &tr);
   const bool agrees = stored && given.empty() && st == generate::PoseStatus::Valid && rec == *stored;
 
-  const auto ijk = grid.dims.ijk(v);
-  const Eigen::Quaterniond qs = ev.orientation(*oi);
-  const std::vector<int>& fingers = ev.fingers();
+  const PoseReport report{
+      .hand = hand,
+      .obj = obj,
+      .fingers = ev.fingers(),
+      .tr = tr,
+      .st = st,
+      .v = v,
+      .ijk = grid.dims.ijk(v),
+      .centre = centre,
+      .oi = oi,
+      .qs = ev.orientation(*oi),
+      .voxel_ok = voxel_ok,
+      .given = given,
+      .stored = stored,
+      .stored_index = stored_index,
+      .agrees = agrees,
+  };
   if (a.json) {
-    json::Array reach, contacts, ik, parts, icr;
-    for (std::size_t f = 0; f < tr.reachable.size(); ++f) {
-      reach.push_back(json::Object{{"finger", hand.fingers[static_cast<std::size_t>(fingers[f])].name}, {"samples", tr.reachable[f]}});
-    }
-    for (std::size_t f = 0; f < tr.contacts.size(); ++f) {
-      const auto s = tr.contacts[f];
-      contacts.push_back(json::Object{{"finger", hand.fingers[static_cast<std::size_t>(fingers[f])].name},
-                                      {"sample", s},
-                                      {"point", toJson(obj.samples.points[s])},
-                                      {"normal", toJson(obj.samples.normals[s])}});
-    }
-    for (std::size_t f = 0; f < tr.ik.size(); ++f) {
-      json::Array q;
-      for (int k = 0; k < tr.q[f].size(); ++k) q.push_back(tr.q[f][k]);
-      ik.push_back(json::Object{{"finger", hand.fingers[static_cast<std::size_t>(fingers[f])].name},
-                                {"status", hand::toString(tr.ik[f])},
-                                {"residual", tr.ik_residual[f]},
-                                {"q", q}});
-    }
-    for (const auto& p : tr.parts) {
-      parts.push_back(json::Object{{"part", p.name}, {"kind", collision::toString(p.kind)}, {"collides", p.collides}, {"clearance", p.clearance}});
-    }
-    for (std::size_t f = 0; f < tr.icr_samples.size(); ++f) {
-      icr.push_back(json::Object{{"finger", hand.fingers[static_cast<std::size_t>(fingers[f])].name}, {"samples", tr.icr_samples[f]}, {"area", tr.icr_area[f]}});
-    }
-    json::Object out{{"status", generate::toString(st)},
-                     {"voxel", json::Object{{"index", v}, {"ijk", json::Array{ijk[0], ijk[1], ijk[2]}}, {"centre", toJson(centre)}}},
-                     {"orientation", json::Object{{"index", *oi}, {"q", json::Array{qs.w(), qs.x(), qs.y(), qs.z()}}}},
-                     {"voxel_in_reach", voxel_ok},
-                     {"workspaces_reach_object", tr.workspaces_reach_object},
-                     {"reachable", reach},
-                     {"palm", !tr.palm_checked ? json::Value(nullptr) : json::Value(tr.palm_clear ? "clear" : "collides")},
-                     {"prototype", json::Object{{"found", tr.prototype_found}, {"epsilon", tr.epsilon}, {"contacts", contacts}}},
-                     {"ik", ik},
-                     {"collision", !tr.collision_checked ? json::Value(nullptr)
-                                                         : json::Value(json::Object{{"verdict", collision::toString(tr.collision.verdict)},
-                                                                                    {"part", tr.collision_part},
-                                                                                    {"other", tr.collision_other}})},
-                     {"parts", parts},
-                     {"takeable", [&] {
-                        json::Array r;
-                        for (const auto x : tr.takeable) r.push_back(x);
-                        return r;
-                      }()},
-                     {"rejections", [&] {
-                        json::Array r;
-                        for (const auto& x : tr.rejections) r.push_back(x);
-                        return r;
-                      }()},
-                     {"icr", icr}};
-    if (stored) {
-      out.emplace_back("stored_pose", stored_index);
-      out.emplace_back("stored_epsilon", static_cast<double>(stored->epsilon));
-      out.emplace_back("agrees_with_map", agrees);
-    }
-    printJson(out);
+    printPoseJson(report);
   } else {
-    std::printf("pose: voxel (%ld, %ld, %ld) centre %s, orientation %zu q = (%.6f, %.6f, %.6f, %.6f)\n", static_cast<long>(ijk[0]),
-                static_cast<long>(ijk[1]), static_cast<long>(ijk[2]),
-                vec(centre).c_str(), *oi, qs.w(), qs.x(), qs.y(), qs.z());
-    if (!voxel_ok) std::printf("  voxel: out of reach (some finger reaches no sample from it at any orientation)\n");
-    if (voxel_ok) {
-      std::printf("  1 workspaces reach the object's box: %s\n", tr.workspaces_reach_object ? "yes" : "no");
-      for (std::size_t f = 0; f < tr.reachable.size(); ++f) {
-        std::printf("  2 reachable samples, %-8s %zu\n", hand.fingers[static_cast<std::size_t>(fingers[f])].name.c_str(), tr.reachable[f]);
-      }
-      if (tr.palm_checked) std::printf("  3 palm and resting fingers: %s\n", tr.palm_clear ? "clear" : "collide with the object");
-      for (std::size_t f = 0; f < tr.takeable.size(); ++f) {
-        std::printf("  5-6 takeable (IK, phalanges clear), %-8s %zu of %zu\n", hand.fingers[static_cast<std::size_t>(fingers[f])].name.c_str(),
-                    tr.takeable[f], tr.reachable[f]);
-      }
-      constexpr std::size_t kShown = 12;
-      for (std::size_t r = 0; r < tr.rejections.size() && r < kShown; ++r) std::printf("      %s\n", tr.rejections[r].c_str());
-      if (tr.rejections.size() > kShown) std::printf("      ... %zu more (all of them in --json)\n", tr.rejections.size() - kShown);
-      if (tr.palm_clear && given.empty())
-        std::printf("  4 prototype: %s", tr.prototype_found ? "found" : "no force-closure grasp found\n");
-      if (tr.palm_clear && !given.empty())
-        std::printf("  4 the given grasp: %s", tr.prototype_found ? "force closure" : "not valid (above)\n");
-      if (tr.prototype_found || (tr.palm_clear && !given.empty())) {
-        if (tr.prototype_found) std::printf(", epsilon %.6g\n", tr.epsilon);
-        for (std::size_t f = 0; f < tr.contacts.size(); ++f) {
-          const auto s = tr.contacts[f];
-          std::printf("      %-8s sample %u at %s normal %s\n", hand.fingers[static_cast<std::size_t>(fingers[f])].name.c_str(), s,
-                      vec(obj.samples.points[s]).c_str(), vec(obj.samples.normals[s]).c_str());
-        }
-      }
-      for (std::size_t f = 0; f < tr.ik.size(); ++f) {
-        std::printf("  5 IK %-8s %s, residual %.2e m, q =", hand.fingers[static_cast<std::size_t>(fingers[f])].name.c_str(),
-                    hand::toString(tr.ik[f]), tr.ik_residual[f]);
-        for (int k = 0; k < tr.q[f].size(); ++k) std::printf(" %.4f", tr.q[f][k]);
-        std::printf("\n");
-      }
-      if (tr.collision_checked) {
-        std::printf("  6 whole hand at q_goal: %s", collision::toString(tr.collision.verdict));
-        if (!tr.collision_part.empty()) std::printf(" (%s%s%s)", tr.collision_part.c_str(), tr.collision_other.empty() ? "" : " and ",
-                                                    tr.collision_other.c_str());
-        std::printf("\n");
-        for (const auto& p : tr.parts) {
-          std::printf("      %-18s %-9s %s clearance %+.4f m\n", p.name.c_str(), collision::toString(p.kind),
-                      p.collides ? "COLLIDES" : "clear   ", p.clearance);
-        }
-      }
-      for (std::size_t f = 0; f < tr.icr_samples.size(); ++f) {
-        std::printf("  7 reachable ICR %-8s %zu samples, %.3g m^2\n", hand.fingers[static_cast<std::size_t>(fingers[f])].name.c_str(),
-                    tr.icr_samples[f], tr.icr_area[f]);
-      }
-    }
-    std::printf("verdict: %s\n", generate::toString(st));
-    if (stored) {
-      std::printf("map: pose %lld (epsilon %.6g): %s\n", stored_index, static_cast<double>(stored->epsilon),
-                  agrees ? "the stored record equals this evaluation" : "the stored record differs from this evaluation");
-    }
+    printPoseText(report);
   }
   return stored && !agrees ? 1 : kExitOk;
 }
