@@ -2,6 +2,9 @@
 // Run: build/bench/graspmap_bench --benchmark_filter=Grasp  (figures in docs/PERFORMANCE.md)
 #include <benchmark/benchmark.h>
 
+#include <cmath>
+#include <numbers>
+
 #include "graspmap/core/random.hpp"
 #include "graspmap/grasp/icr.hpp"
 #include "graspmap/grasp/prototype.hpp"
@@ -72,4 +75,41 @@ void BM_GraspIcrMug3mm(benchmark::State& state) {
   state.counters["region_samples"] = static_cast<double>(total) / static_cast<double>(state.iterations());
 }
 BENCHMARK(BM_GraspIcrMug3mm)->Unit(benchmark::kMillisecond);
+
+/// Issue 10's ICR case: the study cylinder (r 4 cm, h 12 cm) sampled at 2.5 mm, three contacts at
+/// 120 degrees around its middle, mu 0.5, 8 edges, q 0.5. Arg 0: the own hull (default), 1: qhull.
+void BM_GraspIcrCylinder120(benchmark::State& state) {
+  object::ObjectOptions oo;
+  oo.sampling.spacing = 0.0025;
+  const object::ObjectModel m = io::loadObject(std::string(GRASPMAP_SOURCE_DIR) + "/meshes/cylinder_study.obj", oo);
+  const object::NeighbourGraph g = object::buildNeighbourGraph(m.samples.points, object::defaultNeighbourRadius(m.samples.points));
+  const grasp::IcrProblem P{&m.samples, &g, m.center_of_mass, m.torque_scale};
+  std::vector<std::uint32_t> proto;
+  for (int k = 0; k < 3; ++k) {
+    const double a = 2.0 * std::numbers::pi * k / 3.0;
+    const Eigen::Vector3d target(0.04 * std::cos(a), 0.04 * std::sin(a), 0.0);
+    std::uint32_t best = 0;
+    for (std::uint32_t i = 1; i < m.samples.size(); ++i)
+      if ((m.samples.points[i] - target).norm() < (m.samples.points[best] - target).norm()) best = i;
+    proto.push_back(best);
+  }
+  grasp::IcrOptions opt{0.5, {0.5, 8}};
+  opt.qhull_reference = state.range(0) == 1;
+  std::vector<std::size_t> sizes(3, 0);
+  int facets = 0;
+  for (auto _ : state) {
+    const grasp::IcrResult r = grasp::computeIcr(P, proto, opt);
+    if (!r.ok) {
+      state.SkipWithError(r.failure.c_str());
+      return;
+    }
+    for (std::size_t f = 0; f < 3; ++f) sizes[f] = r.regions[f].size();
+    facets = r.hull_facets;
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["samples"] = static_cast<double>(m.samples.size());
+  for (std::size_t f = 0; f < 3; ++f) state.counters["region" + std::to_string(f)] = static_cast<double>(sizes[f]);
+  state.counters["hull_facets"] = facets;
+}
+BENCHMARK(BM_GraspIcrCylinder120)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 }  // namespace

@@ -25,7 +25,10 @@ struct HullFacet {
 /// The full hull (facets with their vertices); empty when qhull fails.
 [[nodiscard]] std::vector<HullFacet> qhullFacets(const WrenchSet& W);
 
-/// epsilonHull() and the hull's facets from one qhull run (for the ICR, which needs both).
-[[nodiscard]] QualityResult epsilonHullFacets(const WrenchSet& W, std::vector<HullFacet>& facets);
+/// epsilonHull() and the hull's facets from one hull (for the ICR, which needs both): the own
+/// beneath-beyond hull (hull6.hpp), qhull "Qt" where it gives up or when `qhull` is set (the
+/// reference). `used_qhull` (optional) tells which one answered.
+[[nodiscard]] QualityResult epsilonHullFacets(const WrenchSet& W, std::vector<HullFacet>& facets, bool qhull = false,
+                                              bool* used_qhull = nullptr);
 
 }  // namespace graspmap::grasp::detail

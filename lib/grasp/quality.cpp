@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "graspmap/core/error.hpp"
+#include "hull6.hpp"
 #include "qhull_epsilon.hpp"
 
 namespace graspmap::grasp {
@@ -201,15 +202,19 @@ QualityResult epsilonHull(const WrenchSet& W) {
 }
 
 namespace detail {
-QualityResult epsilonHullFacets(const WrenchSet& W, std::vector<HullFacet>& facets) {
+QualityResult epsilonHullFacets(const WrenchSet& W, std::vector<HullFacet>& facets, bool qhull, bool* used_qhull) {
   QualityResult r;
   r.method = QualityMethod::Hull;
-  facets.clear();
+  if (used_qhull) *used_qhull = false;
   if (!hasFullRank(W)) {
+    facets.clear();
     r.status = FcStatus::RankDeficient;
     return r;
   }
-  facets = qhullFacets(W);
+  if (qhull || !hull6(W, facets)) {
+    facets = qhullFacets(W);
+    if (used_qhull) *used_qhull = true;
+  }
   r.facets = static_cast<int>(facets.size());
   if (facets.empty()) {  // qhull refused (precision): degenerate, as in epsilonHull()
     r.status = FcStatus::RankDeficient;

@@ -209,3 +209,29 @@ TEST(Prototype, PruningGivesTheUnprunedResultWithTheGeneratorsSweepsAndAnAcceptT
   }
   EXPECT_GE(found, 3);
 }
+
+// The search zones from the own hull give exactly qhull's regions (the reference), over many
+// force-closure prototypes, quality fractions and cone discretisations; the own hull answers
+// every one of them (no fallback to qhull).
+TEST(Icr, OwnHullGivesQhullsRegions) {
+  const Scene& s = scene();
+  SplitMix64 rng(5);
+  const auto n = static_cast<std::uint32_t>(s.model.samples.size());
+  int compared = 0;
+  for (int t = 0; t < 3000 && compared < 120; ++t) {
+    const std::vector<std::uint32_t> proto{static_cast<std::uint32_t>(rng.next() % n), static_cast<std::uint32_t>(rng.next() % n),
+                                           static_cast<std::uint32_t>(rng.next() % n)};
+    IcrOptions opt{t % 3 == 0 ? 0.3 : (t % 3 == 1 ? 0.5 : 0.9), {0.5, t % 4 == 0 ? 4 : 8}};
+    const IcrResult own = computeIcr(s.problem, proto, opt);
+    opt.qhull_reference = true;
+    const IcrResult ref = computeIcr(s.problem, proto, opt);
+    ASSERT_EQ(own.ok, ref.ok) << t << " " << own.failure << " / " << ref.failure;
+    if (!own.ok) continue;
+    EXPECT_FALSE(own.used_qhull) << t;
+    EXPECT_TRUE(ref.used_qhull);
+    EXPECT_NEAR(own.epsilon_prototype, ref.epsilon_prototype, 1e-12 * ref.epsilon_prototype) << t;
+    EXPECT_EQ(own.regions, ref.regions) << t;
+    ++compared;
+  }
+  EXPECT_EQ(compared, 120);
+}

@@ -25,6 +25,9 @@ struct IcrProblem {
 struct IcrOptions {
   double quality_fraction = 0.5;  ///< q: guaranteed fraction of the prototype's quality, rho = q eps0
   ContactModel contact;
+  /// The search zones from qhull's hull (the reference) instead of the own beneath-beyond hull
+  /// (docs/grasp-analysis.md); the regions are the same (tested).
+  bool qhull_reference = false;
   void validate() const;  ///< q in (0, 1]
 };
 
@@ -33,6 +36,8 @@ struct IcrResult {
   std::string failure;      ///< why, when !ok
   double epsilon_prototype = 0.0;
   double rho = 0.0;
+  bool used_qhull = false;  ///< the zones came from qhull (asked for, or the own hull gave up)
+  int hull_facets = 0;      ///< simplicial facets of the prototype's hull
   std::vector<std::vector<std::uint32_t>> regions;  ///< per finger: sample indices, ascending
   std::vector<double> areas;                        ///< per finger: sum of sample areas (m^2)
 };
