@@ -216,6 +216,7 @@ Metrics simulate(const map::GraspMap& map, const SimConfig& cfg, const Eigen::Ve
   fixture::Target target;
   Eigen::Vector3d p_arm = p;  // the last hand pose the arm reached
   Eigen::Quaterniond q_arm = q;
+  double path_arm = 0.0;  // the path length when the arm last followed
   std::vector<std::uint8_t> exempt;  // proxy spheres in contact at the target pose (autonomous motion)
   const int steps = static_cast<int>(std::llround(cfg.time_limit / cfg.dt));
   const int sel_every = std::max(1, static_cast<int>(std::llround(cfg.selector_period / cfg.dt)));
@@ -308,10 +309,12 @@ Metrics simulate(const map::GraspMap& map, const SimConfig& cfg, const Eigen::Ve
         arm_q = r.q;
         p_arm = p;
         q_arm = q;
+        path_arm = out.path_length;
       } else {  // the arm cannot follow: the hand stays where the arm last held it
         ++out.arm_blocked;
         p = p_arm;
         q = q_arm;
+        out.path_length = path_arm;  // the undone steps were not travelled
       }
     }
     if (triggered && out.time_to_complete == 0.0 && (p - target.tcp).cwiseAbs().maxCoeff() <= map.sigma / 2) {

@@ -465,3 +465,53 @@ TEST(ArmStudy, SceneFilesAreChecked) {
 }
 
 }  // namespace
+
+namespace {
+
+// A hand the arm cannot carry any further: the steps it takes between two 100 Hz arm checks are
+// undone at the failing check, so they are not travelled. The path length counts only the motion
+// the arm followed: at most 10 steps of the command per successful check.
+TEST(ArmStudy, UndoneStepsAreNotCountedInThePathLength) {
+  const auto map = graspmap::map::loadMap(graspmap::test::sourceDir() + "/maps/cylinder_study.gmap");
+  const graspmap::io::Scene scene = graspmap::io::parseScene(
+      graspmap::readFile(graspmap::test::sourceDir() + "/config/scenes/gen3_table.yaml"), "gen3_table.yaml");
+  graspmap::sim::ArmSetup arm;
+  arm.reach = &smallMap();
+  arm.reach_filter = false;
+  arm.object_in_base = scene.object_in_base;
+  const Eigen::Quaterniond q0 = graspmap::sim::studyStartOrientation();
+  const Eigen::Vector3d start = map.object.center_of_mass + graspmap::sim::kStudyDistance * Eigen::Vector3d::UnitX();
+  // The highest start above the study's easy start that the arm still reaches, by bisection.
+  auto reachable = [&](double z) {
+    const Eigen::Vector3d tcp = start + Eigen::Vector3d(0, 0, z);
+    const Eigen::Isometry3d hand =
+        arm.object_in_base * (Eigen::Translation3d(graspmap::sim::wristFromTcp(map, tcp, q0)) * q0);
+    graspmap::arm::IkOptions o;
+    o.restarts = 40;
+    return graspmap::arm::solveIk(smallMap().arm, hand, {}, o).status == graspmap::arm::IkStatus::Converged;
+  };
+  double lo = 0.0, hi = 2.0;
+  ASSERT_TRUE(reachable(lo));
+  ASSERT_FALSE(reachable(hi));
+  for (int i = 0; i < 30; ++i) (reachable(0.5 * (lo + hi)) ? lo : hi) = 0.5 * (lo + hi);
+  graspmap::sim::SimConfig cfg;
+  cfg.condition = graspmap::sim::Condition::Manual;
+  cfg.fixture = graspmap::sim::studyZones(map);
+  cfg.arm = arm;
+  cfg.check_collisions = false;
+  cfg.time_limit = 2.0;
+  const double speed = 0.05;
+  const graspmap::sim::Operator upward = [&](const graspmap::sim::OperatorInput&) {
+    return std::make_pair(Eigen::Vector3d(0, 0, speed), false);
+  };
+  const graspmap::sim::Metrics m = graspmap::sim::simulate(map, cfg, start + Eigen::Vector3d(0, 0, lo), q0, upward);
+  ASSERT_FALSE(m.arm_unreachable) << m.failure;
+  const auto checks = static_cast<std::int64_t>(std::llround(cfg.time_limit / cfg.selector_period));
+  ASSERT_GT(m.arm_blocked, checks / 2) << "the arm should fail to follow most of the time";
+  // At most 10 steps of the command per check the arm passed (the undone ones count nothing).
+  const double followed = static_cast<double>(checks + 1 - m.arm_blocked) * 10 * speed * cfg.dt;
+  EXPECT_LE(m.path_length, followed + 1e-9);
+  EXPECT_GE(m.path_length, 0.0);
+}
+
+}  // namespace
