@@ -82,7 +82,8 @@ void BM_GraspIcrCylinder120(benchmark::State& state) {
   object::ObjectOptions oo;
   oo.sampling.spacing = 0.0025;
   const object::ObjectModel m = io::loadObject(std::string(GRASPMAP_SOURCE_DIR) + "/meshes/cylinder_study.obj", oo);
-  const object::NeighbourGraph g = object::buildNeighbourGraph(m.samples.points, object::defaultNeighbourRadius(m.samples.points));
+  const object::NeighbourGraph g =
+      object::buildNeighbourGraph(m.samples.points, object::defaultNeighbourRadius(m.samples.points));
   const grasp::IcrProblem P{&m.samples, &g, m.center_of_mass, m.torque_scale};
   std::vector<std::uint32_t> proto;
   for (int k = 0; k < 3; ++k) {

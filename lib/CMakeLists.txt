@@ -1,12 +1,21 @@
-# graspmap::base   - errors, JSON, random numbers (Eigen only)
+# The modules and the arrows between them: docs/ARCHITECTURE.md. The checks at the end of this file
+# keep the light modules light and io off the generator and the runtime.
+# graspmap::core   - errors, JSON, files, number formats and lists, geometry (Eigen only)
 # graspmap::object - object model: mesh, sampling, mass properties, inscribed cylinder,
 #                    distance queries (CGAL, private) and cloud normals (PCL, private)
 # graspmap::hand   - hand model, kinematics, IK (NLopt, private), workspaces (OctoMap, private)
 # graspmap::grasp  - contacts, wrenches, force closure, epsilon (qhull, private), ICR
 # graspmap::collision - whole-hand collision with the object (FCL, private)
+# graspmap::generate - map generation, generate jobs and their configuration text (yaml-cpp, private)
 # graspmap::map    - voxel grid, orientation sets, nearest-valid-voxel table, map file
-# graspmap::io     - files, assimp/PCL loaders, YAML parsers
-# graspmap::core   - all of the above
+# graspmap::arm    - serial arms: kinematics, IK, reachability maps
+# graspmap::fixture, graspmap::sim - the runtime: virtual fixture, simulated operator, study
+# graspmap::maptools - light map exports, diff, viewer page and replay scripts
+# graspmap::io     - the models' files: meshes and clouds (assimp, PCL I/O), hand YAML, contact CSV,
+#                    regions, URDF arms; the HDF5 map export (libhdf5)
+# graspmap::all    - all of the above (graspmap::base: the old name of graspmap::core, kept as an alias)
+# graspmap::physics - physics check of stored grasps (MuJoCo, private; lib/physics): heavy, not in the
+#                    umbrella, not installed; graspmap-full and the tests link it by name
 function(graspmap_library name)
   # LIGHT: in the export set of the light components (find_package(graspmap COMPONENTS ...) needs
   # only Eigen and yaml-cpp for them, cmake/graspmapConfig.cmake.in).
@@ -34,17 +43,17 @@ endfunction()
 
 include(GNUInstallDirs)
 
-graspmap_library(base LIGHT SOURCES core/json.cpp core/files.cpp core/format.cpp core/number_list.cpp PUBLIC Eigen3::Eigen)
+graspmap_library(core LIGHT SOURCES core/json.cpp core/files.cpp core/format.cpp core/number_list.cpp PUBLIC Eigen3::Eigen)
 
 graspmap_library(object
   SOURCES object/mesh.cpp object/mass_properties.cpp object/sampling.cpp object/cylinder.cpp
           object/object_model.cpp object/signed_distance.cpp object/point_cloud.cpp object/neighbours.cpp
-  PUBLIC graspmap::base
+  PUBLIC graspmap::core
   PRIVATE CGAL::CGAL graspmap_pcl)
 
 graspmap_library(hand
   SOURCES hand/hand_model.cpp hand/kinematics.cpp hand/workspace.cpp
-  PUBLIC graspmap::base
+  PUBLIC graspmap::core
   PRIVATE NLopt::nlopt graspmap_octomap)
 
 graspmap_library(grasp
@@ -57,7 +66,7 @@ find_library(GRASPMAP_XXHASH_LIBRARY NAMES xxhash REQUIRED)
 find_path(GRASPMAP_XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
 graspmap_library(map LIGHT
   SOURCES map/nearest.cpp map/orientations.cpp map/map_file.cpp
-  PUBLIC graspmap::base
+  PUBLIC graspmap::core
   PRIVATE ${GRASPMAP_XXHASH_LIBRARY})
 target_include_directories(graspmap_map SYSTEM PRIVATE ${GRASPMAP_XXHASH_INCLUDE_DIR})
 
@@ -84,9 +93,9 @@ graspmap_library(collision
   PRIVATE fcl TBB::tbb)
 
 graspmap_library(generate
-  SOURCES generate/generate.cpp generate/pose_evaluator.cpp generate/job.cpp
+  SOURCES generate/generate.cpp generate/pose_evaluator.cpp generate/job.cpp generate/config.cpp
   PUBLIC graspmap::map graspmap::grasp graspmap::object graspmap::hand graspmap::collision
-  PRIVATE TBB::tbb)
+  PRIVATE TBB::tbb yaml-cpp)
 target_include_directories(graspmap_generate PRIVATE ${PROJECT_BINARY_DIR}/include)  # version.hpp (job provenance)
 
 # The light map tools: map export/diff and replay scripts (the light `graspmap` commands: info,
@@ -111,28 +120,93 @@ add_custom_command(
 target_include_directories(graspmap_maptools PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_compile_definitions(graspmap_maptools PRIVATE GRASPMAP_THREE_JS_DIR="${GRASPMAP_THREE_JS_DIR}")
 
+# The models' files (and the HDF5 export). Not the generator's or the runtime's formats: those live
+# with their modules (generate/config, maptools), so io needs neither (checked below).
 graspmap_library(io
-  SOURCES io/object_io.cpp io/mesh_assimp.cpp io/mesh_formats.cpp io/cloud_pcl.cpp io/hand_yaml.cpp io/contacts_csv.cpp io/regions_io.cpp io/generate_config.cpp io/map_hdf5.cpp
+  SOURCES io/object_io.cpp io/mesh_assimp.cpp io/mesh_formats.cpp io/cloud_pcl.cpp io/hand_yaml.cpp io/contacts_csv.cpp io/regions_io.cpp io/map_hdf5.cpp
           io/urdf.cpp
-  PUBLIC graspmap::object graspmap::hand graspmap::grasp graspmap::generate graspmap::sim graspmap::maptools graspmap::arm
+  PUBLIC graspmap::object graspmap::hand graspmap::grasp graspmap::arm graspmap::map
   PRIVATE assimp::assimp graspmap_pcl yaml-cpp HDF5::HDF5 urdfdom::urdfdom_model)
 
-add_library(graspmap_core INTERFACE)
-add_library(graspmap::core ALIAS graspmap_core)
-set_target_properties(graspmap_core PROPERTIES EXPORT_NAME core)
-target_link_libraries(graspmap_core INTERFACE graspmap::base graspmap::object graspmap::hand graspmap::grasp graspmap::collision graspmap::map graspmap::generate graspmap::fixture graspmap::sim graspmap::maptools graspmap::arm graspmap::io)
-install(TARGETS graspmap_core graspmap_pcl EXPORT graspmapTargets)
+# The umbrella: every module.
+add_library(graspmap_all INTERFACE)
+add_library(graspmap::all ALIAS graspmap_all)
+set_target_properties(graspmap_all PROPERTIES EXPORT_NAME all)
+target_link_libraries(graspmap_all INTERFACE graspmap::core graspmap::object graspmap::hand graspmap::grasp graspmap::collision graspmap::map graspmap::generate graspmap::fixture graspmap::sim graspmap::maptools graspmap::arm graspmap::io)
+install(TARGETS graspmap_all graspmap_pcl EXPORT graspmapTargets)
+
+# graspmap::base: the name graspmap::core had until the umbrella became graspmap::all (same library).
+add_library(graspmap_base INTERFACE)
+add_library(graspmap::base ALIAS graspmap_base)
+set_target_properties(graspmap_base PROPERTIES EXPORT_NAME base)
+target_link_libraries(graspmap_base INTERFACE graspmap::core)
+install(TARGETS graspmap_base EXPORT graspmapLightTargets)
 
 # The fixture and the map reader must stay light enough for a robot controller: no PCL, CGAL,
 # assimp, OctoMap, NLopt, qhull or TBB anywhere in their link closure.
-foreach(light graspmap_fixture graspmap_sim graspmap_map graspmap_base graspmap_maptools graspmap_arm)
+foreach(light graspmap_fixture graspmap_sim graspmap_map graspmap_core graspmap_maptools graspmap_arm)
   get_target_property(_libs ${light} LINK_LIBRARIES)
   foreach(_l IN LISTS _libs)
-    if(_l MATCHES "pcl|PCL|CGAL|assimp|octomap|nlopt|NLopt|qhull|Qhull|TBB|tbb|fcl|mujoco|physics$|grasp$|object$|hand$|collision$|generate$|io$")
+    if(_l MATCHES "pcl|PCL|CGAL|assimp|octomap|nlopt|NLopt|qhull|Qhull|TBB|tbb|fcl|mujoco|physics$|grasp$|object$|hand$|collision$|generate$|io$|all$")
       message(FATAL_ERROR "${light} must stay light (Eigen + map reader), but links ${_l}")
     endif()
   endforeach()
 endforeach()
 
-# graspmap::physics (MuJoCo): heavy, graspmap-full only (lib/physics/CMakeLists.txt).
+# graspmap::physics (MuJoCo): heavy, graspmap-full and the tests only (lib/physics/CMakeLists.txt).
+# Added before the closure checks below, which cover it too.
 add_subdirectory(physics)
+
+# graspmap_link_closure(target out): every graspmap library in `target`'s link closure (direct and
+# transitive, private links included), as graspmap_<name> target names.
+function(graspmap_link_closure target out)
+  set(_todo ${target})
+  set(_seen)
+  while(_todo)
+    list(POP_FRONT _todo _t)
+    get_target_property(_libs ${_t} LINK_LIBRARIES)
+    get_target_property(_ilibs ${_t} INTERFACE_LINK_LIBRARIES)
+    foreach(_l IN LISTS _libs _ilibs)
+      if(NOT TARGET "${_l}")
+        continue()
+      endif()
+      get_target_property(_real ${_l} ALIASED_TARGET)
+      if(_real)
+        set(_l ${_real})
+      endif()
+      if(_l MATCHES "^graspmap_" AND NOT _l IN_LIST _seen)
+        list(APPEND _seen ${_l})
+        list(APPEND _todo ${_l})
+      endif()
+    endforeach()
+  endwhile()
+  set(${out} ${_seen} PARENT_SCOPE)
+endfunction()
+
+# The edges docs/ARCHITECTURE.md forbids beyond the light rule above, on the whole link closure:
+# - io reads the models' inputs: it must not reach the generator, the runtime (their formats live
+#   with them: generate/config, maptools) or the physics check.
+# - Algorithms never see a file path: no library but the umbrella reaches io.
+# - The light libraries reach no heavy one, physics (MuJoCo) included, on the whole closure too (the
+#   direct-link rule above sees one level only).
+graspmap_link_closure(graspmap_io _io_closure)
+foreach(_forbidden graspmap_generate graspmap_collision graspmap_sim graspmap_fixture graspmap_maptools graspmap_physics graspmap_all)
+  if(_forbidden IN_LIST _io_closure)
+    string(REPLACE "graspmap_" "graspmap::" _name ${_forbidden})
+    message(FATAL_ERROR "graspmap::io must not depend on ${_name} (docs/ARCHITECTURE.md), but reaches it")
+  endif()
+endforeach()
+foreach(_module core object hand grasp collision generate map arm fixture sim maptools physics)
+  graspmap_link_closure(graspmap_${_module} _closure)
+  if(graspmap_io IN_LIST _closure OR graspmap_all IN_LIST _closure)
+    message(FATAL_ERROR "graspmap::${_module} must not depend on graspmap::io or the umbrella (docs/ARCHITECTURE.md)")
+  endif()
+endforeach()
+foreach(_light core base map arm fixture sim maptools)
+  graspmap_link_closure(graspmap_${_light} _closure)
+  foreach(_heavy object hand grasp collision generate io physics all)
+    if(graspmap_${_heavy} IN_LIST _closure)
+      message(FATAL_ERROR "graspmap::${_light} must stay light (docs/ARCHITECTURE.md), but reaches graspmap::${_heavy}")
+    endif()
+  endforeach()
+endforeach()

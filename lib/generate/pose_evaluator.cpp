@@ -942,7 +942,8 @@ PoseStatus PoseEvaluator::evaluateGrasp(Scratch& sc, std::size_t oi, const std::
     if (!s.takeable(sc, P, f, smp) && status == PoseStatus::Valid) status = P.last;
   }
   trace->collision_checked = true;
-  trace->parts = collision::reportHand(*s.collider, hand, collision::placeHand(hand, P.T, sc.q_all, sc.in_contact), s.check);
+  trace->parts =
+      collision::reportHand(*s.collider, hand, collision::placeHand(hand, P.T, sc.q_all, sc.in_contact), s.check);
   if (status != PoseStatus::Valid) return status;
   if (!s.accept(sc, P, contacts)) return P.last;
   const grasp::WrenchSet W = grasp::sampleWrenches(s.problem, contacts, s.contact);

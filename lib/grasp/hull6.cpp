@@ -19,14 +19,15 @@ struct Facet {
   Vec6 n = Vec6::Zero();    ///< outward unit normal
   double d = 0.0;           ///< n.x = d on the plane
   bool alive = true;
-  int seen = -1;            ///< the insertion step that found it visible
+  int seen = -1;  ///< the insertion step that found it visible
 };
 
 /// Plane through the facet's 6 vertices, oriented away from `interior`; false when the vertices
 /// are affinely dependent to within `degenerate` (smallest |R_kk| of the edge matrix's QR).
 bool setPlane(const std::vector<Vec6>& P, Facet& f, const Vec6& interior, double degenerate) {
   Eigen::Matrix<double, 6, 5> A;
-  for (int k = 1; k < 6; ++k) A.col(k - 1) = P[static_cast<std::size_t>(f.v[static_cast<std::size_t>(k)])] - P[static_cast<std::size_t>(f.v[0])];
+  for (int k = 1; k < 6; ++k)
+    A.col(k - 1) = P[static_cast<std::size_t>(f.v[static_cast<std::size_t>(k)])] - P[static_cast<std::size_t>(f.v[0])];
   const Eigen::HouseholderQR<Eigen::Matrix<double, 6, 5>> qr(A);
   for (int k = 0; k < 5; ++k)
     if (!(std::abs(qr.matrixQR()(k, k)) > degenerate)) return false;
@@ -210,7 +211,8 @@ bool build(const WrenchSet& W, std::vector<HullFacet>& out, Hull6Stats& st) {
         h.v[k] = p;
         h.nb.fill(-1);
         h.nb[k] = g;
-        if (!rotatePlane(P, F[static_cast<std::size_t>(f)], F[static_cast<std::size_t>(g)], h, k, interior, thin, eps)) {
+        if (!rotatePlane(P, F[static_cast<std::size_t>(f)], F[static_cast<std::size_t>(g)], h, k, interior, thin,
+                         eps)) {
           st.failure = "degenerate new facet";
           return false;
         }
@@ -272,7 +274,8 @@ bool build(const WrenchSet& W, std::vector<HullFacet>& out, Hull6Stats& st) {
       return false;
     }
     for (const int f : visible) F[static_cast<std::size_t>(f)].alive = false;
-    live.erase(std::remove_if(live.begin(), live.end(), [&](int f) { return !F[static_cast<std::size_t>(f)].alive; }), live.end());
+    live.erase(std::remove_if(live.begin(), live.end(), [&](int f) { return !F[static_cast<std::size_t>(f)].alive; }),
+               live.end());
     live.insert(live.end(), fresh.begin(), fresh.end());
   }
 

@@ -9,8 +9,8 @@
 namespace graspmap::grasp::detail {
 
 struct Hull6Stats {
-  int facets = 0;          ///< simplicial facets of the result
-  int points_added = 0;    ///< points that were beyond some facet when inserted
+  int facets = 0;                 ///< simplicial facets of the result
+  int points_added = 0;           ///< points that were beyond some facet when inserted
   const char* failure = nullptr;  ///< why the construction gave up (then the caller uses qhull)
 };
 

@@ -36,11 +36,11 @@ using Vec6 = Eigen::Matrix<double, 6, 1>;
 /// wrenches, the planes of the hull facets at that vertex, shifted to the floor rho; a sample's
 /// wrench lies in the zone when it is at least `floor` along every plane's normal.
 struct FingerZones {
-  std::vector<Vec6> normals;   ///< the distinct planes the zones use
-  std::vector<int> rows;       ///< zone z uses normals[rows[first[z] .. first[z + 1])]
+  std::vector<Vec6> normals;  ///< the distinct planes the zones use
+  std::vector<int> rows;      ///< zone z uses normals[rows[first[z] .. first[z + 1])]
   std::vector<int> first{0};
-  std::vector<Vec6> vertex;    ///< zone z's vertex (a prototype wrench)
-  std::vector<double> core2;   ///< squared radius of a ball around the vertex inside the zone
+  std::vector<Vec6> vertex;   ///< zone z's vertex (a prototype wrench)
+  std::vector<double> core2;  ///< squared radius of a ball around the vertex inside the zone
   double floor = 0.0;
 };
 
@@ -62,7 +62,8 @@ std::vector<FingerZones> searchZones(const WrenchSet& W0, const std::vector<deta
     for (std::size_t b = a + 1; b < F; ++b) {
       const auto fb = static_cast<std::size_t>(order[b]);
       if (facets[fb].normal[0] - facets[fa].normal[0] > 1e-12) break;
-      if (plane_of[fb] == static_cast<int>(fb) && (facets[fb].normal - facets[fa].normal).cwiseAbs().maxCoeff() <= 1e-12 &&
+      if (plane_of[fb] == static_cast<int>(fb) &&
+          (facets[fb].normal - facets[fa].normal).cwiseAbs().maxCoeff() <= 1e-12 &&
           std::abs(facets[fb].distance - facets[fa].distance) <= 1e-12)
         plane_of[fb] = static_cast<int>(fa);
     }
@@ -125,7 +126,8 @@ IcrResult computeIcr(const IcrProblem& P, const std::vector<std::uint32_t>& prot
   }
   const WrenchSet W0 = sampleWrenches(P, prototype, opt.contact);
   thread_local std::vector<detail::HullFacet> facets;  // kept per thread: its vectors are reused
-  const QualityResult q0 = detail::epsilonHullFacets(W0, facets, opt.qhull_reference, &r.used_qhull);  // one hull for both
+  const QualityResult q0 =
+      detail::epsilonHullFacets(W0, facets, opt.qhull_reference, &r.used_qhull);  // one hull for both
   if (!q0.forceClosure()) {
     r.failure = std::string("prototype grasp is not force closure (") + toString(q0.status) + ")";
     return r;

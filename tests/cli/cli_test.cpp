@@ -1161,8 +1161,8 @@ TEST(Cli, LightCommandsRunWithoutTheFullExecutable) {
   std::filesystem::permissions(alone, std::filesystem::perms::owner_exec, std::filesystem::perm_options::add);
   const std::string golden = sourceDir() + "/maps/cylinder_study_coarse.gmap";
   auto run = [&](const std::string& args) { return graspmap::test::runCommand(alone + " " + args); };
-  for (const std::string args : {"info " + golden, "lookup " + golden + " --pose 0", "diff " + golden + " " + golden,
-                                 "export " + golden + " -q --voxels-csv " + dir.file("v.csv")}) {
+  for (const std::string& args : {"info " + golden, "lookup " + golden + " --pose 0", "diff " + golden + " " + golden,
+                                  "export " + golden + " -q --voxels-csv " + dir.file("v.csv")}) {
     const auto r = run(args);
     EXPECT_EQ(r.exit_code, 0) << args << "\n" << r.err;
   }
@@ -1257,7 +1257,8 @@ TEST(Cli, ArmReachMapFeedsInfoQueryAndTheStudy) {
     std::string args, message;
   };
   const Case cases[] = {
-      {"arm reach " + urdf + " -o " + dir.file("x.reach") + " --resolution 0", "reach.resolution = 0: must be in [0.005, 1] m"},
+      {"arm reach " + urdf + " -o " + dir.file("x.reach") + " --resolution 0",
+       "reach.resolution = 0: must be in [0.005, 1] m"},
       {"arm reach " + urdf + " -o " + dir.path().string(), dir.path().string()},
       {"arm reach " + reach + " -o " + dir.file("y.reach"), "give the arm's URDF, not a reachability map"},
       {"arm info " + dir.write("bad.reach", "GMREACH"), "truncated"},

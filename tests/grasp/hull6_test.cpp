@@ -1,6 +1,8 @@
 // The ICR's own 6-D hull (lib/grasp/hull6) against qhull "Qt": the same supporting planes and the
 // same vertices, on random clouds, on grasps' primitive wrenches (8 coplanar points per contact) and
 // on a cube (32 vertices per facet); lower-dimensional input is refused.
+#include "hull6.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -8,7 +10,6 @@
 
 #include "graspmap/core/random.hpp"
 #include "graspmap/grasp/wrench.hpp"
-#include "hull6.hpp"
 #include "qhull_epsilon.hpp"
 
 using namespace graspmap;
@@ -22,7 +23,8 @@ using Vec6 = Eigen::Matrix<double, 6, 1>;
 bool planesIn(const std::vector<detail::HullFacet>& a, const std::vector<detail::HullFacet>& b, double tol) {
   for (const auto& f : a) {
     bool found = false;
-    for (const auto& g : b) found = found || ((f.normal - g.normal).norm() < tol && std::abs(f.distance - g.distance) < tol);
+    for (const auto& g : b)
+      found = found || ((f.normal - g.normal).norm() < tol && std::abs(f.distance - g.distance) < tol);
     if (!found) return false;
   }
   return true;

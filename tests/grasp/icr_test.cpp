@@ -204,7 +204,9 @@ TEST(Prototype, PruningGivesTheUnprunedResultWithTheGeneratorsSweepsAndAnAcceptT
     EXPECT_EQ(fast.contacts, ref.contacts) << t;
     EXPECT_EQ(fast.epsilon, ref.epsilon) << t;
     EXPECT_LT(fast.evaluations, ref.evaluations) << t;  // the cuts do save work
-    if (fast.found) EXPECT_NE(fast.contacts[1] % 3, 0u) << t;
+    if (fast.found) {
+      EXPECT_NE(fast.contacts[1] % 3, 0u) << t;
+    }
     found += fast.found ? 1 : 0;
   }
   EXPECT_GE(found, 3);
@@ -219,7 +221,8 @@ TEST(Icr, OwnHullGivesQhullsRegions) {
   const auto n = static_cast<std::uint32_t>(s.model.samples.size());
   int compared = 0;
   for (int t = 0; t < 3000 && compared < 120; ++t) {
-    const std::vector<std::uint32_t> proto{static_cast<std::uint32_t>(rng.next() % n), static_cast<std::uint32_t>(rng.next() % n),
+    const std::vector<std::uint32_t> proto{static_cast<std::uint32_t>(rng.next() % n),
+                                           static_cast<std::uint32_t>(rng.next() % n),
                                            static_cast<std::uint32_t>(rng.next() % n)};
     IcrOptions opt{t % 3 == 0 ? 0.3 : (t % 3 == 1 ? 0.5 : 0.9), {0.5, t % 4 == 0 ? 4 : 8}};
     const IcrResult own = computeIcr(s.problem, proto, opt);

@@ -36,8 +36,8 @@ struct IcrResult {
   std::string failure;      ///< why, when !ok
   double epsilon_prototype = 0.0;
   double rho = 0.0;
-  bool used_qhull = false;  ///< the zones came from qhull (asked for, or the own hull gave up)
-  int hull_facets = 0;      ///< simplicial facets of the prototype's hull
+  bool used_qhull = false;                          ///< the zones came from qhull (asked for, or the own hull gave up)
+  int hull_facets = 0;                              ///< simplicial facets of the prototype's hull
   std::vector<std::vector<std::uint32_t>> regions;  ///< per finger: sample indices, ascending
   std::vector<double> areas;                        ///< per finger: sum of sample areas (m^2)
 };
