@@ -161,6 +161,7 @@ struct PoseEvaluator::Impl {
   bool bodyStage(Scratch& sc, Pose& P) const;
   bool takeable(Scratch& sc, Pose& P, std::size_t f, std::uint32_t smp) const;
   hand::IkResult fingerIk(const Pose& P, std::size_t f, std::uint32_t smp) const;
+  Pose beginPose(const Scratch& sc, std::size_t oi, PoseTrace* trace, const char* caller) const;
   bool accept(Scratch& sc, Pose& P, const std::vector<std::uint32_t>& contacts) const;
   bool filterTakeable(Scratch& sc, Pose& P) const;
   bool exhaustiveSearch(Scratch& sc, Pose& P, grasp::PrototypeResult& proto) const;
@@ -707,6 +708,28 @@ bool PoseEvaluator::Impl::takeable(Scratch& sc, Pose& P, std::size_t f, std::uin
   return true;
 }
 
+/// The pose of orientation oi at the prepared voxel, and a fresh trace (when given) of it.
+PoseEvaluator::Impl::Pose PoseEvaluator::Impl::beginPose(const Scratch& sc, std::size_t oi, PoseTrace* trace,
+                                                         const char* caller) const {
+  if (!sc.prepared) throw std::logic_error(std::string("PoseEvaluator::") + caller + ": prepareVoxel first");
+  if (oi >= orientations.size())
+    throw InputError("orientation " + std::to_string(oi) + " is outside the set of " +
+                     std::to_string(orientations.size()));
+  Pose P;
+  P.oi = oi;
+  P.centre = sc.centre;
+  P.Rt = rot[oi].transpose();
+  P.T.linear() = rot[oi];
+  P.T.translation() = sc.centre;
+  P.trace = trace;
+  if (trace) {
+    *trace = {};
+    trace->position = sc.centre;
+    trace->orientation = orientations[oi];
+  }
+  return P;
+}
+
 /// The finger's IK for the sample: from the joint sample that marked the target's workspace voxel
 /// (then the joint box centre and one corner).
 hand::IkResult PoseEvaluator::Impl::fingerIk(const Pose& P, std::size_t f, std::uint32_t smp) const {
@@ -885,10 +908,6 @@ PoseStatus PoseEvaluator::Impl::finish(Scratch& sc, Pose& P, const grasp::Protot
 PoseStatus PoseEvaluator::evaluateGrasp(Scratch& sc, std::size_t oi, const std::vector<std::uint32_t>& contacts,
                                         map::PoseRecord* record, PoseTrace* trace) const {
   const Impl& s = *impl_;
-  if (!sc.prepared) throw std::logic_error("PoseEvaluator::evaluateGrasp: prepareVoxel first");
-  if (oi >= s.orientations.size())
-    throw InputError("orientation " + std::to_string(oi) + " is outside the set of " +
-                     std::to_string(s.orientations.size()));
   if (contacts.size() != s.F)
     throw InputError("the grasp has " + std::to_string(contacts.size()) + " contacts; " + std::to_string(s.F) +
                      " fingers take part");
@@ -898,16 +917,7 @@ PoseStatus PoseEvaluator::evaluateGrasp(Scratch& sc, std::size_t oi, const std::
                        std::to_string(s.tips.size()) + " samples");
   PoseTrace local;
   if (trace == nullptr) trace = &local;
-  Impl::Pose P;
-  P.oi = oi;
-  P.centre = sc.centre;
-  P.Rt = s.rot[oi].transpose();
-  P.T.linear() = s.rot[oi];
-  P.T.translation() = sc.centre;
-  P.trace = trace;
-  *trace = {};
-  trace->position = sc.centre;
-  trace->orientation = s.orientations[oi];
+  Impl::Pose P = s.beginPose(sc, oi, trace, "evaluateGrasp");
   trace->contacts = contacts;
   if (!s.reachStage(sc, P, false)) return PoseStatus::Unreachable;
   if (!s.bodyStage(sc, P)) return PoseStatus::PalmCollision;
@@ -967,22 +977,7 @@ PoseStatus PoseEvaluator::evaluateGrasp(Scratch& sc, std::size_t oi, const std::
 PoseStatus PoseEvaluator::evaluate(Scratch& sc, std::size_t oi, map::PoseRecord* record, PoseTrace* trace, bool brute,
                                    bool report_parts) const {
   const Impl& s = *impl_;
-  if (!sc.prepared) throw std::logic_error("PoseEvaluator::evaluate: prepareVoxel first");
-  if (oi >= s.orientations.size())
-    throw InputError("orientation " + std::to_string(oi) + " is outside the set of " +
-                     std::to_string(s.orientations.size()));
-  Impl::Pose P;
-  P.oi = oi;
-  P.centre = sc.centre;
-  P.Rt = s.rot[oi].transpose();
-  P.T.linear() = s.rot[oi];
-  P.T.translation() = sc.centre;
-  P.trace = trace;
-  if (trace) {
-    *trace = {};
-    trace->position = sc.centre;
-    trace->orientation = s.orientations[oi];
-  }
+  Impl::Pose P = s.beginPose(sc, oi, trace, "evaluate");
   if (!s.reachStage(sc, P, brute)) return PoseStatus::Unreachable;
   if (!s.bodyStage(sc, P)) return PoseStatus::PalmCollision;
   // 5.-6. then 4. Which candidates each finger can take — IK converges (q_goal) and its phalanges

@@ -96,6 +96,154 @@ struct Slot {
 }  // namespace
 
 namespace {
+/// Greedy initial simplex: the point farthest from the mean, then each time the point farthest
+/// from the affine hull of those chosen. Null, or why there is none.
+const char* initialSimplex(const std::vector<Vec6>& P, double thin, std::array<int, 7>& first) {
+  const auto n = static_cast<int>(P.size());
+  Vec6 mean = Vec6::Zero();
+  for (const Vec6& p : P) mean += p;
+  mean /= n;
+  int i0 = 0;
+  for (int i = 1; i < n; ++i)
+    if ((P[static_cast<std::size_t>(i)] - mean).norm() > (P[static_cast<std::size_t>(i0)] - mean).norm()) i0 = i;
+  first[0] = i0;
+  std::vector<Vec6> basis;
+  for (int t = 1; t < 7; ++t) {
+    int best = -1;
+    double best_dist = -1.0;
+    Vec6 best_r = Vec6::Zero();
+    for (int i = 0; i < n; ++i) {
+      Vec6 r = P[static_cast<std::size_t>(i)] - P[static_cast<std::size_t>(i0)];
+      for (const Vec6& b : basis) r -= b.dot(r) * b;
+      const double dist = r.norm();
+      if (dist > best_dist) {
+        best_dist = dist;
+        best = i;
+        best_r = r;
+      }
+    }
+    if (!(best_dist > thin)) return "the points span fewer than 6 dimensions";
+    first[static_cast<std::size_t>(t)] = best;
+    basis.push_back(best_r / best_dist);
+  }
+  return nullptr;
+}
+
+/// The initial simplex's 7 facets: facet j omits first[j]; across the ridge that also omits
+/// first[m] lies facet m.
+const char* simplexFacets(const std::vector<Vec6>& P, const std::array<int, 7>& first, const Vec6& interior,
+                          double thin, std::vector<Facet>& F) {
+  for (int j = 0; j < 7; ++j) {
+    Facet f;
+    int k = 0;
+    for (int m = 0; m < 7; ++m) {
+      if (m == j) continue;
+      f.v[static_cast<std::size_t>(k)] = first[static_cast<std::size_t>(m)];
+      f.nb[static_cast<std::size_t>(k)] = m;
+      ++k;
+    }
+    if (!setPlane(P, f, interior, thin)) return "degenerate initial simplex";
+    for (std::size_t a = 1; a < 6; ++a)  // insertion sort, neighbours along
+      for (std::size_t b = a; b > 0 && f.v[b - 1] > f.v[b]; --b) {
+        std::swap(f.v[b - 1], f.v[b]);
+        std::swap(f.nb[b - 1], f.nb[b]);
+      }
+    F.push_back(f);
+  }
+  return nullptr;
+}
+
+/// One new facet per horizon ridge of the facets visible from point p (a visible facet's ridge
+/// whose other facet is not visible: `seen` marks the visible ones), linked to the hidden side.
+const char* coneOverHorizon(const std::vector<Vec6>& P, int p, const std::vector<int>& visible, const Vec6& interior,
+                            double thin, double eps, std::vector<Facet>& F, std::vector<int>& fresh) {
+  fresh.clear();
+  for (const int f : visible) {
+    for (std::size_t k = 0; k < 6; ++k) {
+      const int g = F[static_cast<std::size_t>(f)].nb[k];
+      if (F[static_cast<std::size_t>(g)].seen == p) continue;
+      Facet h;
+      h.v = F[static_cast<std::size_t>(f)].v;
+      h.v[k] = p;
+      h.nb.fill(-1);
+      h.nb[k] = g;
+      if (!rotatePlane(P, F[static_cast<std::size_t>(f)], F[static_cast<std::size_t>(g)], h, k, interior, thin, eps))
+        return "degenerate new facet";
+      placeSorted(h, k);
+      const int hi = static_cast<int>(F.size());
+      if (hi >= (1 << 21)) return "too many facets";
+      Facet& gf = F[static_cast<std::size_t>(g)];
+      bool linked = false;
+      for (std::size_t s = 0; s < 6 && !linked; ++s)
+        if (gf.nb[s] == f) {
+          gf.nb[s] = hi;
+          linked = true;
+        }
+      if (!linked) return "inconsistent neighbours";
+      F.push_back(h);
+      fresh.push_back(hi);
+    }
+  }
+  return nullptr;
+}
+
+/// The new facets meet each other across the ridges that contain p: paired by the ridge's vertex
+/// set in an open-addressing table (each ridge exactly twice).
+const char* pairNewFacets(int p, const std::vector<int>& fresh, std::vector<Facet>& F, std::vector<Slot>& table,
+                          std::uint64_t& stamp) {
+  const std::size_t need = 5 * fresh.size();
+  std::size_t cap = 64;
+  while (cap < 2 * need) cap *= 2;
+  if (table.size() < cap) table.assign(cap, Slot{});
+  ++stamp;
+  const std::size_t mask = cap - 1;
+  std::size_t paired = 0;
+  for (const int h : fresh) {
+    const Facet& hf = F[static_cast<std::size_t>(h)];
+    for (std::size_t j = 0; j < 6; ++j) {
+      if (hf.v[j] == p) continue;
+      std::uint64_t key = 0;  // the other five, ascending
+      for (std::size_t k = 0; k < 6; ++k)
+        if (k != j) key = (key << 8) | static_cast<std::uint64_t>(hf.v[k]);
+      std::size_t at = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 40) & mask;
+      while (table[at].stamp == stamp && table[at].key != key) at = (at + 1) & mask;
+      Slot& e = table[at];
+      if (e.stamp != stamp) {
+        e = {key, stamp, h, static_cast<int>(j)};
+      } else if (e.facet >= 0) {
+        F[static_cast<std::size_t>(e.facet)].nb[static_cast<std::size_t>(e.slot)] = h;
+        F[static_cast<std::size_t>(h)].nb[j] = e.facet;
+        e.facet = -1;  // paired; a third sighting is an error
+        ++paired;
+      } else {
+        return "a ridge of the new facets is shared by more than two";
+      }
+    }
+  }
+  return 2 * paired == need ? nullptr : "the new facets do not pair up";
+}
+
+/// Verification — a closed surface of simplices, every point beneath every facet — and the live
+/// facets into `out` (reusing its vectors).
+const char* emitVerified(const std::vector<Vec6>& P, const std::vector<Facet>& F, double eps,
+                         std::vector<HullFacet>& out) {
+  std::size_t count = 0;
+  for (const Facet& fc : F) {
+    if (!fc.alive) continue;
+    for (const int g : fc.nb)
+      if (g < 0 || !F[static_cast<std::size_t>(g)].alive) return "open surface";
+    for (const Vec6& x : P)
+      if (fc.n.dot(x) - fc.d > eps) return "a point lies above a facet";
+    if (count == out.size()) out.emplace_back();
+    HullFacet& h = out[count++];
+    h.normal = fc.n;
+    h.distance = fc.d;
+    h.vertices.assign(fc.v.begin(), fc.v.end());
+  }
+  out.resize(count);
+  return nullptr;
+}
+
 bool build(const WrenchSet& W, std::vector<HullFacet>& out, Hull6Stats& st) {
   const int n = static_cast<int>(W.cols());
   if (W.rows() != 6 || n < 7) {
@@ -119,40 +267,8 @@ bool build(const WrenchSet& W, std::vector<HullFacet>& out, Hull6Stats& st) {
   // Distances within `eps` of a plane are coplanar (far above rounding, ~1e-15 here, far below
   // any grasp's geometry); a simplex thinner than `thin` is degenerate.
   const double eps = 1e-11 * scale, thin = 1e-9 * scale;
-
-  // Initial simplex: greedily the point farthest from the affine hull of those chosen.
   std::array<int, 7> first{};
-  {
-    Vec6 mean = Vec6::Zero();
-    for (const Vec6& p : P) mean += p;
-    mean /= n;
-    int i0 = 0;
-    for (int i = 1; i < n; ++i)
-      if ((P[static_cast<std::size_t>(i)] - mean).norm() > (P[static_cast<std::size_t>(i0)] - mean).norm()) i0 = i;
-    first[0] = i0;
-    std::vector<Vec6> basis;
-    for (int t = 1; t < 7; ++t) {
-      int best = -1;
-      double best_dist = -1.0;
-      Vec6 best_r = Vec6::Zero();
-      for (int i = 0; i < n; ++i) {
-        Vec6 r = P[static_cast<std::size_t>(i)] - P[static_cast<std::size_t>(i0)];
-        for (const Vec6& b : basis) r -= b.dot(r) * b;
-        const double dist = r.norm();
-        if (dist > best_dist) {
-          best_dist = dist;
-          best = i;
-          best_r = r;
-        }
-      }
-      if (!(best_dist > thin)) {
-        st.failure = "the points span fewer than 6 dimensions";
-        return false;
-      }
-      first[static_cast<std::size_t>(t)] = best;
-      basis.push_back(best_r / best_dist);
-    }
-  }
+  if ((st.failure = initialSimplex(P, thin, first)) != nullptr) return false;
   Vec6 interior = Vec6::Zero();
   for (const int i : first) interior += P[static_cast<std::size_t>(i)];
   interior /= 7.0;
@@ -164,30 +280,10 @@ bool build(const WrenchSet& W, std::vector<HullFacet>& out, Hull6Stats& st) {
   thread_local std::uint64_t stamp = 0;
   F.clear();
   live.assign({0, 1, 2, 3, 4, 5, 6});
-  for (int j = 0; j < 7; ++j) {  // facet j omits first[j]; across the ridge that also omits first[m] lies facet m
-    Facet f;
-    int k = 0;
-    for (int m = 0; m < 7; ++m) {
-      if (m == j) continue;
-      f.v[static_cast<std::size_t>(k)] = first[static_cast<std::size_t>(m)];
-      f.nb[static_cast<std::size_t>(k)] = m;
-      ++k;
-    }
-    if (!setPlane(P, f, interior, thin)) {
-      st.failure = "degenerate initial simplex";
-      return false;
-    }
-    for (std::size_t a = 1; a < 6; ++a)  // insertion sort, neighbours along
-      for (std::size_t b = a; b > 0 && f.v[b - 1] > f.v[b]; --b) {
-        std::swap(f.v[b - 1], f.v[b]);
-        std::swap(f.nb[b - 1], f.nb[b]);
-      }
-    F.push_back(f);
-  }
+  if ((st.failure = simplexFacets(P, first, interior, thin, F)) != nullptr) return false;
   std::vector<char> used(static_cast<std::size_t>(n), 0);
   for (const int i : first) used[static_cast<std::size_t>(i)] = 1;
-
-  for (int p = 0; p < n; ++p) {
+  for (int p = 0; p < n; ++p) {  // beneath-beyond, in index order
     if (used[static_cast<std::size_t>(p)]) continue;
     const Vec6& x = P[static_cast<std::size_t>(p)];
     visible.clear();
@@ -200,110 +296,15 @@ bool build(const WrenchSet& W, std::vector<HullFacet>& out, Hull6Stats& st) {
     }
     if (visible.empty()) continue;  // inside or coplanar: not a vertex
     ++st.points_added;
-    // One new facet per horizon ridge (a visible facet's ridge whose other facet is not visible).
-    fresh.clear();
-    for (const int f : visible) {
-      for (std::size_t k = 0; k < 6; ++k) {
-        const int g = F[static_cast<std::size_t>(f)].nb[k];
-        if (F[static_cast<std::size_t>(g)].seen == p) continue;
-        Facet h;
-        h.v = F[static_cast<std::size_t>(f)].v;
-        h.v[k] = p;
-        h.nb.fill(-1);
-        h.nb[k] = g;
-        if (!rotatePlane(P, F[static_cast<std::size_t>(f)], F[static_cast<std::size_t>(g)], h, k, interior, thin,
-                         eps)) {
-          st.failure = "degenerate new facet";
-          return false;
-        }
-        placeSorted(h, k);
-        const int hi = static_cast<int>(F.size());
-        Facet& gf = F[static_cast<std::size_t>(g)];
-        bool linked = false;
-        for (std::size_t s = 0; s < 6 && !linked; ++s)
-          if (gf.nb[s] == f) {
-            gf.nb[s] = hi;
-            linked = true;
-          }
-        if (!linked) {
-          st.failure = "inconsistent neighbours";
-          return false;
-        }
-        if (hi >= (1 << 21)) {
-          st.failure = "too many facets";
-          return false;
-        }
-        F.push_back(h);
-        fresh.push_back(hi);
-      }
-    }
-    // The new facets meet each other across the ridges that contain p: pair them by vertex set.
-    // Open addressing on the ridge's vertex set; each ridge must be seen exactly twice.
-    const std::size_t need = 5 * fresh.size();
-    std::size_t cap = 64;
-    while (cap < 2 * need) cap *= 2;
-    if (table.size() < cap) table.assign(cap, Slot{});
-    ++stamp;
-    const std::size_t mask = cap - 1;
-    std::size_t paired = 0;
-    for (const int h : fresh) {
-      const Facet& hf = F[static_cast<std::size_t>(h)];
-      for (std::size_t j = 0; j < 6; ++j) {
-        if (hf.v[j] == p) continue;
-        std::uint64_t key = 0;  // the other five, ascending
-        for (std::size_t k = 0; k < 6; ++k)
-          if (k != j) key = (key << 8) | static_cast<std::uint64_t>(hf.v[k]);
-        std::size_t at = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 40) & mask;
-        while (table[at].stamp == stamp && table[at].key != key) at = (at + 1) & mask;
-        Slot& e = table[at];
-        if (e.stamp != stamp) {
-          e = {key, stamp, h, static_cast<int>(j)};
-        } else if (e.facet >= 0) {
-          F[static_cast<std::size_t>(e.facet)].nb[static_cast<std::size_t>(e.slot)] = h;
-          F[static_cast<std::size_t>(h)].nb[j] = e.facet;
-          e.facet = -1;  // paired; a third sighting is an error
-          ++paired;
-        } else {
-          st.failure = "a ridge of the new facets is shared by more than two";
-          return false;
-        }
-      }
-    }
-    if (2 * paired != need) {
-      st.failure = "the new facets do not pair up";
-      return false;
-    }
+    if ((st.failure = coneOverHorizon(P, p, visible, interior, thin, eps, F, fresh)) != nullptr) return false;
+    if ((st.failure = pairNewFacets(p, fresh, F, table, stamp)) != nullptr) return false;
     for (const int f : visible) F[static_cast<std::size_t>(f)].alive = false;
     live.erase(std::remove_if(live.begin(), live.end(), [&](int f) { return !F[static_cast<std::size_t>(f)].alive; }),
                live.end());
     live.insert(live.end(), fresh.begin(), fresh.end());
   }
-
-  // Verification: a closed surface of simplices, and every point beneath every facet.
-  std::size_t count = 0;
-  for (std::size_t f = 0; f < F.size(); ++f) {
-    const Facet& fc = F[f];
-    if (!fc.alive) continue;
-    for (const int g : fc.nb) {
-      if (g < 0 || !F[static_cast<std::size_t>(g)].alive) {
-        st.failure = "open surface";
-        return false;
-      }
-    }
-    for (const Vec6& x : P) {
-      if (fc.n.dot(x) - fc.d > eps) {
-        st.failure = "a point lies above a facet";
-        return false;
-      }
-    }
-    if (count == out.size()) out.emplace_back();
-    HullFacet& h = out[count++];  // reuses the caller's vectors
-    h.normal = fc.n;
-    h.distance = fc.d;
-    h.vertices.assign(fc.v.begin(), fc.v.end());
-  }
-  out.resize(count);
-  st.facets = static_cast<int>(count);
+  if ((st.failure = emitVerified(P, F, eps, out)) != nullptr) return false;
+  st.facets = static_cast<int>(out.size());
   return true;
 }
 
