@@ -7,7 +7,7 @@ find_package(GTest REQUIRED)
 function(graspmap_test name)
   cmake_parse_arguments(ARG "" "" "LABELS" ${ARGN})
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
-  target_link_libraries(${name} PRIVATE graspmap::core GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE graspmap::all GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(${name} PRIVATE GRASPMAP_BIN="$<TARGET_FILE:graspmap>"
                                              GRASPMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -24,11 +24,14 @@ graspmap_test(core_test core/json_test.cpp core/random_test.cpp core/format_test
 graspmap_test(object_test object/mesh_test.cpp object/sampling_test.cpp object/cylinder_test.cpp
                           object/object_model_test.cpp object/point_cloud_test.cpp)
 graspmap_test(hand_test hand/kinematics_test.cpp hand/workspace_test.cpp)
-graspmap_test(grasp_test grasp/quality_test.cpp grasp/icr_test.cpp grasp/support_bounds_test.cpp grasp/icr_contacts_test.cpp)
+graspmap_test(grasp_test grasp/quality_test.cpp grasp/icr_test.cpp grasp/support_bounds_test.cpp grasp/icr_contacts_test.cpp
+              grasp/hull6_test.cpp)
+# The hull test reaches the private hull headers of lib/grasp (hull6, the qhull reference).
+target_include_directories(grasp_test PRIVATE ${PROJECT_SOURCE_DIR}/lib/grasp)
 graspmap_test(map_test map/nearest_test.cpp map/orientations_test.cpp map/map_file_test.cpp map/physics_results_test.cpp)
 target_link_libraries(map_test PRIVATE ${GRASPMAP_XXHASH_LIBRARY})
 graspmap_test(collision_test collision/hand_collision_test.cpp)
-graspmap_test(generate_test generate/generate_test.cpp generate/job_test.cpp)
+graspmap_test(generate_test generate/generate_test.cpp generate/job_test.cpp generate/config_test.cpp)
 # Links graspmap::fixture only: proves the runtime target builds without the heavy libraries.
 add_executable(fixture_test fixture/fixture_test.cpp)
 target_link_libraries(fixture_test PRIVATE graspmap::fixture GTest::gtest GTest::gtest_main)
@@ -39,7 +42,7 @@ gtest_discover_tests(fixture_test DISCOVERY_TIMEOUT 60)
 graspmap_test(sim_test sim/sim_test.cpp sim/study_test.cpp)
 graspmap_test(arm_test arm/arm_test.cpp)
 graspmap_test(io_test io/object_io_test.cpp io/hand_yaml_test.cpp io/contacts_csv_test.cpp io/mesh_formats_test.cpp
-  io/map_export_test.cpp io/replay_io_test.cpp io/regions_io_test.cpp io/generate_config_test.cpp io/map_view_test.cpp
+  io/map_export_test.cpp io/replay_io_test.cpp io/regions_io_test.cpp io/map_view_test.cpp
   io/physics_report_test.cpp)
 # The physics check (MuJoCo, lib/physics): its own binary, the only test that links graspmap::physics.
 graspmap_test(physics_test physics/decomposition_test.cpp physics/grasp_check_test.cpp physics/physics_cli_test.cpp)
@@ -47,6 +50,14 @@ target_link_libraries(physics_test PRIVATE graspmap::physics)
 add_dependencies(physics_test graspmap)
 graspmap_test(cli_test cli/cli_test.cpp cli/physics_results_cli_test.cpp)
 add_dependencies(cli_test graspmap)
+
+# CI keeps the style (docs/ARCHITECTURE.md, "Style kept by the build"): clang-format on the C++ lines
+# changed since .ci/format-baseline (skipped, exit 77, without git history or clang-format), and no
+# function body in lib/ or apps/ over 150 lines but the allowlisted debt.
+add_test(NAME Style.Format COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_format.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(Style.Format PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+add_test(NAME Style.FunctionSize COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_function_size.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(Style.FunctionSize PROPERTIES TIMEOUT 120)
 
 add_test(NAME PackageConfig.FindPackageFromInstallTree
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cmake/package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})

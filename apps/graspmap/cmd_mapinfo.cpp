@@ -58,33 +58,33 @@ int runInfo(const InfoArgs& a) {
   for (const auto& [k, v] : m.provenance) prov.emplace_back(k, v);
   json::Array fingers;
   for (const auto& f : m.fingers) fingers.emplace_back(f);
-  json::Object out{{"file", a.file},
-                                       {"format_version", map::kFormatVersion},
-                                       {"sigma", m.sigma},
-                                       {"origin", toJson(m.origin)},
-                                       {"grid", json::Array{m.dims.nx, m.dims.ny, m.dims.nz}},
-                                       {"voxels", m.dims.size()},
-                                       {"valid_voxels", m.validVoxels()},
-                                       {"poses", m.poses.size()},
-                                       {"fingers", fingers},
-                                       {"epsilon", stats(eps, 10)},
-                                       {"s_ricr_samples", stats(ricr, 10)},
-                                       {"zone_inscribed_radius", m.zone_inscribed},
-                                       {"zone_circumscribed_radius", m.zone_circumscribed},
-                                       {"object", json::Object{{"center_of_mass", toJson(m.object.center_of_mass)},
-                                                               {"gravity", toJson(m.object.gravity)},
-                                                               {"bbox_min", toJson(m.object.bbox_min)},
-                                                               {"bbox_max", toJson(m.object.bbox_max)},
-                                                               {"inscribed_cylinder",
-                                                                json::Object{{"radius", m.object.cylinder_radius},
-                                                                             {"h_top", m.object.cylinder_h_top},
-                                                                             {"h_bottom", m.object.cylinder_h_bottom}}},
-                                                               {"torque_scale", m.object.torque_scale},
-                                                               {"samples", m.object.sample_points.size()}}},
-                                       {"hand", json::Object{{"name", m.hand.name},
-                                                             {"tcp", toJson(m.hand.tcp)},
-                                                             {"proxy_spheres", m.hand.proxy_spheres.size()}}},
-                                       {"provenance", prov}};
+  json::Object out{
+      {"file", a.file},
+      {"format_version", map::kFormatVersion},
+      {"sigma", m.sigma},
+      {"origin", toJson(m.origin)},
+      {"grid", json::Array{m.dims.nx, m.dims.ny, m.dims.nz}},
+      {"voxels", m.dims.size()},
+      {"valid_voxels", m.validVoxels()},
+      {"poses", m.poses.size()},
+      {"fingers", fingers},
+      {"epsilon", stats(eps, 10)},
+      {"s_ricr_samples", stats(ricr, 10)},
+      {"zone_inscribed_radius", m.zone_inscribed},
+      {"zone_circumscribed_radius", m.zone_circumscribed},
+      {"object", json::Object{{"center_of_mass", toJson(m.object.center_of_mass)},
+                              {"gravity", toJson(m.object.gravity)},
+                              {"bbox_min", toJson(m.object.bbox_min)},
+                              {"bbox_max", toJson(m.object.bbox_max)},
+                              {"inscribed_cylinder", json::Object{{"radius", m.object.cylinder_radius},
+                                                                  {"h_top", m.object.cylinder_h_top},
+                                                                  {"h_bottom", m.object.cylinder_h_bottom}}},
+                              {"torque_scale", m.object.torque_scale},
+                              {"samples", m.object.sample_points.size()}}},
+      {"hand",
+       json::Object{
+           {"name", m.hand.name}, {"tcp", toJson(m.hand.tcp)}, {"proxy_spheres", m.hand.proxy_spheres.size()}}},
+      {"provenance", prov}};
   json::Array physics_json;
   std::string physics_text;
   if (physics) {
@@ -207,7 +207,8 @@ void addMapInfoCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>
   static InfoArgs i;
   CLI::App* ic = app.add_subcommand("info", "Statistics and provenance of a map file");
   ic->add_option("file", i.file, "Map file (.gmap)")->required();
-  ic->add_option("--physics", i.physics, "Physics results of this map (graspmap physics -o): pass rates, by epsilon decile, rank correlations");
+  ic->add_option("--physics", i.physics,
+                 "Physics results of this map (graspmap physics -o): pass rates, by epsilon decile, rank correlations");
   addJsonFlag(ic, i.json);
   runners.emplace_back(ic, [] { return runInfo(i); });
 
@@ -219,7 +220,8 @@ void addMapInfoCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>
   ec->add_option("--color", e.color, "ricr (default) or epsilon")->check(oneOf("--color", {"ricr", "epsilon"}));
   ec->add_option("--poses-csv", e.poses_csv, "One line per pose");
   ec->add_option("--voxels-csv", e.voxels_csv, "One line per voxel with its nearest valid voxel");
-  ec->add_option("--physics", e.physics, "With --poses-csv: physics results of this map as columns (pass, failure, worst motion per mu)");
+  ec->add_option("--physics", e.physics,
+                 "With --poses-csv: physics results of this map as columns (pass, failure, worst motion per mu)");
   ec->add_option("--hdf5", e.hdf5, "The whole map as HDF5 (layout: docs/hdf5.md; grasps/transforms N x 4 x 4, ...)");
   runners.emplace_back(ec, [] { return runExport(e); });
 

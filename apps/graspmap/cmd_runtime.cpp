@@ -4,13 +4,13 @@
 #include <optional>
 
 #include "common.hpp"
+#include "graspmap/arm/reach.hpp"
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/files.hpp"
 #include "graspmap/io/replay_io.hpp"
 #include "graspmap/map/map_file.hpp"
 #include "graspmap/sim/script.hpp"
 #include "graspmap/sim/study.hpp"
-#include "graspmap/arm/reach.hpp"
 
 namespace graspmap::app {
 
@@ -127,7 +127,8 @@ int runStudy(const StudyArgs& a) {
   std::optional<arm::ReachMap> reach;
   if (a.arm) {
     if (extension(*a.arm) != "reach")
-      throw InputError("--arm " + *a.arm + ": give the arm's reachability map (graspmap arm reach ARM.urdf -o ARM.reach)");
+      throw InputError("--arm " + *a.arm +
+                       ": give the arm's reachability map (graspmap arm reach ARM.urdf -o ARM.reach)");
     reach = arm::loadReachMap(*a.arm);
     const io::Scene scene = io::parseScene(readFile(*a.scene, 1 << 20), *a.scene);
     sim::ArmSetup setup;
@@ -160,8 +161,10 @@ void addRuntimeCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>
   rc->add_option("--map", r.map, "Map file")->required();
   rc->add_option("--script", r.script, "Replay script (YAML, docs/runtime.md)")->required();
   addOutput(rc, r.out, "Output directory (trajectory.csv, metrics.json, trajectory.svg)")->required();
-  rc->add_option("--physics", r.physics, "Physics results of the map (graspmap physics -o): the selector skips the poses that failed");
-  rc->add_option("--physics-mu", r.physics_mu, "With --physics: the friction value's results (default: the file's first)");
+  rc->add_option("--physics", r.physics,
+                 "Physics results of the map (graspmap physics -o): the selector skips the poses that failed");
+  rc->add_option("--physics-mu", r.physics_mu,
+                 "With --physics: the friction value's results (default: the file's first)");
   addJsonFlag(rc, r.json, "Print the metrics as JSON");
   runners.emplace_back(rc, [] { return runReplay(r); });
 
@@ -170,15 +173,18 @@ void addRuntimeCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>
   sc->add_option("--map", s.map, "Map of the study object")->required();
   sc->add_option("--participants", s.options.participants, "Simulated participants (paper: 18)")
       ->check(inRange("--participants", 1, 1000));
-  sc->add_option("--repetitions", s.options.repetitions, "Trials per placement and condition (paper: 2, 18 x 3 x 2 = 108 per cell)")
+  sc->add_option("--repetitions", s.options.repetitions,
+                 "Trials per placement and condition (paper: 2, 18 x 3 x 2 = 108 per cell)")
       ->check(inRange("--repetitions", 1, 100));
   sc->add_option("--seed", s.options.seed, "Seed of the simulated participants");
   sc->add_option("--arm", s.arm, "The arm's reachability map (graspmap arm reach): the hand moves through the arm");
   sc->add_option("--scene", s.scene, "Scene YAML: where the object stands in the arm's base frame (docs/arm.md)");
   sc->add_flag("--no-reach-filter", s.no_reach_filter,
                "With --arm: the selector does not drop the targets the arm cannot reach (the paper's failure mode)");
-  sc->add_option("--physics", s.physics, "Physics results of the map (graspmap physics -o): the selector skips the poses that failed");
-  sc->add_option("--physics-mu", s.physics_mu, "With --physics: the friction value's results (default: the file's first)");
+  sc->add_option("--physics", s.physics,
+                 "Physics results of the map (graspmap physics -o): the selector skips the poses that failed");
+  sc->add_option("--physics-mu", s.physics_mu,
+                 "With --physics: the friction value's results (default: the file's first)");
   addOutput(sc, s.out, "Directory for study.csv and study.json");
   addJsonFlag(sc, s.json, "Print the table as JSON too");
   runners.emplace_back(sc, [] { return runStudy(s); });

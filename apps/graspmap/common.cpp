@@ -1,12 +1,13 @@
 // Shared helpers of both executables (common.hpp).
+#include "common.hpp"
+
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <functional>
-#include <cstdio>
 #include <iostream>
 #include <sstream>
 
-#include "common.hpp"
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/files.hpp"
 #include "graspmap/core/format.hpp"

@@ -59,10 +59,12 @@ void printJson(const json::Value& v);
 
 /// Reads the physics results file `path` (graspmap physics -o) and checks that it belongs to the map
 /// file `map_path` (already loaded as `map`): InputError naming both otherwise.
-[[nodiscard]] map::PhysicsResults loadPhysicsForMap(const std::string& path, const std::string& map_path, const map::GraspMap& map);
+[[nodiscard]] map::PhysicsResults loadPhysicsForMap(const std::string& path, const std::string& map_path,
+                                                    const map::GraspMap& map);
 /// The index of friction `mu` in the results (the first one when not given); InputError naming the
 /// file's values when it holds no such result set.
-[[nodiscard]] std::size_t physicsMuIndex(const map::PhysicsResults& r, const std::optional<double>& mu, const std::string& path);
+[[nodiscard]] std::size_t physicsMuIndex(const map::PhysicsResults& r, const std::optional<double>& mu,
+                                         const std::string& path);
 
 /// Registers one subcommand; `run` returns the exit code.
 using Runner = std::function<int()>;
@@ -76,7 +78,8 @@ void addPoseCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& r
 void addLookupCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);  ///< lookup (light)
 void addArmCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);  ///< arm info, arm query
 void addViewCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);  ///< view (graspmap-full)
-void addPhysicsCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& runners);  ///< physics (graspmap-full, MuJoCo)
+void addPhysicsCommands(CLI::App& app,
+                        std::vector<std::pair<CLI::App*, Runner>>& runners);  ///< physics (graspmap-full, MuJoCo)
 
 /// Global flags, parsing, dispatch and the error contract (one line on stderr, exit 2) of both
 /// executables.

@@ -129,11 +129,12 @@ json::Value physicsSummaryJson(const PhysicsSummary& s) {
   for (std::size_t d = 0; d < 6; ++d) dirs.emplace_back(names[d], s.failed_direction[d]);
   json::Array deciles;
   for (const PhysicsDecile& d : s.deciles) {
-    deciles.push_back(json::Object{{"epsilon_min", d.epsilon_min},
-                                   {"epsilon_max", d.epsilon_max},
-                                   {"poses", d.poses},
-                                   {"passed", d.passed},
-                                   {"pass_rate", d.poses ? static_cast<double>(d.passed) / static_cast<double>(d.poses) : 0.0}});
+    deciles.push_back(
+        json::Object{{"epsilon_min", d.epsilon_min},
+                     {"epsilon_max", d.epsilon_max},
+                     {"poses", d.poses},
+                     {"passed", d.passed},
+                     {"pass_rate", d.poses ? static_cast<double>(d.passed) / static_cast<double>(d.poses) : 0.0}});
   }
   return json::Object{{"mu", s.mu},
                       {"checked", s.checked},
@@ -143,11 +144,10 @@ json::Value physicsSummaryJson(const PhysicsSummary& s) {
                       {"first_failing_direction", dirs},
                       {"epsilon_deciles", deciles},
                       {"simulated", s.simulated},
-                      {"spearman",
-                       json::Object{{"epsilon_worst_displacement", s.spearman_epsilon_displacement},
-                                    {"ricr_worst_displacement", s.spearman_ricr_displacement},
-                                    {"epsilon_worst_motion", s.spearman_epsilon_motion},
-                                    {"ricr_worst_motion", s.spearman_ricr_motion}}},
+                      {"spearman", json::Object{{"epsilon_worst_displacement", s.spearman_epsilon_displacement},
+                                                {"ricr_worst_displacement", s.spearman_ricr_displacement},
+                                                {"epsilon_worst_motion", s.spearman_epsilon_motion},
+                                                {"ricr_worst_motion", s.spearman_ricr_motion}}},
                       {"torque_tested", s.torque_tested},
                       {"torque_passed", s.torque_passed}};
 }
@@ -155,8 +155,8 @@ json::Value physicsSummaryJson(const PhysicsSummary& s) {
 std::string physicsSummaryText(const PhysicsSummary& s) {
   std::string out;
   char b[256];
-  std::snprintf(b, sizeof b, "physics mu %s  passed %zu of %zu (%.1f%%)\n", numberText(s.mu).c_str(), s.passed, s.checked,
-                s.checked ? 100.0 * static_cast<double>(s.passed) / static_cast<double>(s.checked) : 0.0);
+  std::snprintf(b, sizeof b, "physics mu %s  passed %zu of %zu (%.1f%%)\n", numberText(s.mu).c_str(), s.passed,
+                s.checked, s.checked ? 100.0 * static_cast<double>(s.passed) / static_cast<double>(s.checked) : 0.0);
   out += b;
   if (!s.failures.empty()) {
     out += "  failures     ";
@@ -173,9 +173,11 @@ std::string physicsSummaryText(const PhysicsSummary& s) {
     out += b;
   }
   out += "\n";
-  std::snprintf(b, sizeof b, "  spearman     epsilon vs worst displacement %.3f, s_ricr %.3f; vs worst motion %.3f, s_ricr %.3f (%zu poses)\n",
-                s.spearman_epsilon_displacement, s.spearman_ricr_displacement, s.spearman_epsilon_motion, s.spearman_ricr_motion,
-                s.simulated);
+  std::snprintf(
+      b, sizeof b,
+      "  spearman     epsilon vs worst displacement %.3f, s_ricr %.3f; vs worst motion %.3f, s_ricr %.3f (%zu poses)\n",
+      s.spearman_epsilon_displacement, s.spearman_ricr_displacement, s.spearman_epsilon_motion, s.spearman_ricr_motion,
+      s.simulated);
   out += b;
   if (s.torque_tested > 0) {
     std::snprintf(b, sizeof b, "  torque test  passed %zu of %zu\n", s.torque_passed, s.torque_tested);
@@ -201,8 +203,8 @@ std::string physicsCsvColumns(const map::PhysicsResults& results, std::size_t po
     }
     const map::PhysicsPoseResult& r = set[static_cast<std::size_t>(it - results.poses.begin())];
     char b[96];
-    std::snprintf(b, sizeof b, ",%d,%d,%.9g,%.9g", r.pass ? 1 : 0, static_cast<int>(r.failure), static_cast<double>(r.worstDisplacement()),
-                  static_cast<double>(r.worstRotation()));
+    std::snprintf(b, sizeof b, ",%d,%d,%.9g,%.9g", r.pass ? 1 : 0, static_cast<int>(r.failure),
+                  static_cast<double>(r.worstDisplacement()), static_cast<double>(r.worstRotation()));
     out += b;
   }
   return out;

@@ -23,7 +23,7 @@ namespace {
 constexpr char kMagic[8] = {'G', 'M', 'P', 'H', 'Y', 'S', 'I', 'C'};
 constexpr std::uint32_t kVersion = 1;
 constexpr std::size_t kRecordSize = 8 + 4 * (5 + 18 + 12);  // bytes per pose record
-constexpr std::uint32_t kMaxText = 1u << 16;                 // settings key/value length bound
+constexpr std::uint32_t kMaxText = 1u << 16;                // settings key/value length bound
 
 std::string hex(std::uint64_t v) {
   char b[24];
@@ -91,8 +91,12 @@ const char* failureName(std::uint8_t code) noexcept {
   return code < std::size(kNames) ? kNames[code] : "unknown";
 }
 
-float PhysicsPoseResult::worstDisplacement() const { return *std::max_element(displacement.begin(), displacement.end()); }
-float PhysicsPoseResult::worstRotation() const { return *std::max_element(rotation.begin(), rotation.end()); }
+float PhysicsPoseResult::worstDisplacement() const {
+  return *std::max_element(displacement.begin(), displacement.end());
+}
+float PhysicsPoseResult::worstRotation() const {
+  return *std::max_element(rotation.begin(), rotation.end());
+}
 
 int PhysicsResults::muIndex(double value) const {
   for (std::size_t m = 0; m < mu.size(); ++m) {
@@ -102,7 +106,8 @@ int PhysicsResults::muIndex(double value) const {
 }
 
 std::size_t PhysicsResults::passed(std::size_t m) const {
-  return static_cast<std::size_t>(std::count_if(results.at(m).begin(), results.at(m).end(), [](const auto& r) { return r.pass; }));
+  return static_cast<std::size_t>(
+      std::count_if(results.at(m).begin(), results.at(m).end(), [](const auto& r) { return r.pass; }));
 }
 
 void PhysicsResults::validate(const std::string& source) const {
@@ -112,24 +117,31 @@ void PhysicsResults::validate(const std::string& source) const {
     if (!(v > 0.0) || !std::isfinite(v)) throw InputError(source + ": friction " + std::to_string(v) + ": must be > 0");
   }
   if (results.size() != mu.size()) {
-    throw InputError(source + ": " + std::to_string(results.size()) + " result sets for " + std::to_string(mu.size()) + " friction values");
+    throw InputError(source + ": " + std::to_string(results.size()) + " result sets for " + std::to_string(mu.size()) +
+                     " friction values");
   }
   for (std::size_t k = 0; k < poses.size(); ++k) {
     if (poses[k] >= map_poses) {
-      throw InputError(source + ": pose " + std::to_string(poses[k]) + " out of range (the map has " + std::to_string(map_poses) +
-                       " poses)");
+      throw InputError(source + ": pose " + std::to_string(poses[k]) + " out of range (the map has " +
+                       std::to_string(map_poses) + " poses)");
     }
-    if (k > 0 && poses[k] <= poses[k - 1]) throw InputError(source + ": pose indices not ascending at " + std::to_string(poses[k]));
+    if (k > 0 && poses[k] <= poses[k - 1])
+      throw InputError(source + ": pose indices not ascending at " + std::to_string(poses[k]));
   }
   for (const auto& set : results) {
-    if (set.size() != poses.size()) throw InputError(source + ": a result set has " + std::to_string(set.size()) + " records for " +
-                                                     std::to_string(poses.size()) + " poses");
+    if (set.size() != poses.size())
+      throw InputError(source + ": a result set has " + std::to_string(set.size()) + " records for " +
+                       std::to_string(poses.size()) + " poses");
     for (std::size_t k = 0; k < set.size(); ++k) {
       const PhysicsPoseResult& r = set[k];
-      if (r.pose != poses[k]) throw InputError(source + ": record " + std::to_string(k) + " is of pose " + std::to_string(r.pose));
-      if (r.failure > 8 || r.torque_failure > 8) throw InputError(source + ": pose " + std::to_string(r.pose) + ": unknown failure code");
-      if (r.pass != (r.failure == 0)) throw InputError(source + ": pose " + std::to_string(r.pose) + ": pass and failure disagree");
-      if (r.failure_direction < -1 || r.failure_direction > 5 || r.torque_failure_direction < -1 || r.torque_failure_direction > 5) {
+      if (r.pose != poses[k])
+        throw InputError(source + ": record " + std::to_string(k) + " is of pose " + std::to_string(r.pose));
+      if (r.failure > 8 || r.torque_failure > 8)
+        throw InputError(source + ": pose " + std::to_string(r.pose) + ": unknown failure code");
+      if (r.pass != (r.failure == 0))
+        throw InputError(source + ": pose " + std::to_string(r.pose) + ": pass and failure disagree");
+      if (r.failure_direction < -1 || r.failure_direction > 5 || r.torque_failure_direction < -1 ||
+          r.torque_failure_direction > 5) {
         throw InputError(source + ": pose " + std::to_string(r.pose) + ": direction out of range");
       }
     }
@@ -159,11 +171,13 @@ std::string serializePhysicsResults(const PhysicsResults& r) {
       w.put<std::uint8_t>(p.pass ? 1 : 0);
       w.put<std::uint8_t>(p.failure);
       w.put<std::int8_t>(p.failure_direction);
-      w.put<std::uint8_t>(static_cast<std::uint8_t>((p.simulated ? 1 : 0) | (p.torque_tested ? 2 : 0) | (p.torque_pass ? 4 : 0)));
+      w.put<std::uint8_t>(
+          static_cast<std::uint8_t>((p.simulated ? 1 : 0) | (p.torque_tested ? 2 : 0) | (p.torque_pass ? 4 : 0)));
       w.put<std::uint8_t>(p.torque_failure);
       w.put<std::int8_t>(p.torque_failure_direction);
       w.put<std::uint16_t>(p.contacts);
-      for (const float v : {p.penetration_start, p.penetration_goal, p.closing_displacement, p.closing_rotation, p.closing_settle_time}) {
+      for (const float v : {p.penetration_start, p.penetration_goal, p.closing_displacement, p.closing_rotation,
+                            p.closing_settle_time}) {
         w.put<float>(v);
       }
       for (const auto* a : {&p.displacement, &p.rotation, &p.settle_time, &p.torque_displacement, &p.torque_rotation}) {
@@ -180,11 +194,13 @@ PhysicsResults parsePhysicsResults(const std::string& bytes, const std::string& 
   if (bytes.size() < sizeof kMagic || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) {
     throw InputError(source + ": not a graspmap physics results file (bad magic)");
   }
-  if (bytes.size() < sizeof kMagic + 4 + 8) throw InputError(source + ": truncated (" + std::to_string(bytes.size()) + " bytes)");
+  if (bytes.size() < sizeof kMagic + 4 + 8)
+    throw InputError(source + ": truncated (" + std::to_string(bytes.size()) + " bytes)");
   std::uint32_t version = 0;
   std::memcpy(&version, bytes.data() + sizeof kMagic, 4);
   if (version > kVersion) {
-    throw InputError(source + ": format version " + std::to_string(version) + " is newer than this tool's " + std::to_string(kVersion));
+    throw InputError(source + ": format version " + std::to_string(version) + " is newer than this tool's " +
+                     std::to_string(kVersion));
   }
   if (version < 1) throw InputError(source + ": format version 0 is not a valid version");
   const std::size_t body = bytes.size() - 8;
@@ -242,7 +258,8 @@ PhysicsResults parsePhysicsResults(const std::string& bytes, const std::string& 
       p.torque_failure = rd.get<std::uint8_t>();
       p.torque_failure_direction = rd.get<std::int8_t>();
       p.contacts = rd.get<std::uint16_t>();
-      for (float* v : {&p.penetration_start, &p.penetration_goal, &p.closing_displacement, &p.closing_rotation, &p.closing_settle_time}) {
+      for (float* v : {&p.penetration_start, &p.penetration_goal, &p.closing_displacement, &p.closing_rotation,
+                       &p.closing_settle_time}) {
         *v = rd.get<float>();
       }
       for (auto* a : {&p.displacement, &p.rotation, &p.settle_time, &p.torque_displacement, &p.torque_rotation}) {
@@ -254,13 +271,16 @@ PhysicsResults parsePhysicsResults(const std::string& bytes, const std::string& 
   return r;
 }
 
-PhysicsResults loadPhysicsResults(const std::string& path) { return parsePhysicsResults(readFile(path), path); }
+PhysicsResults loadPhysicsResults(const std::string& path) {
+  return parsePhysicsResults(readFile(path), path);
+}
 
-void checkResultsMatchMap(const PhysicsResults& r, const std::string& source, const std::string& map_xxh3, std::size_t map_poses,
-                          const std::string& map_name) {
+void checkResultsMatchMap(const PhysicsResults& r, const std::string& source, const std::string& map_xxh3,
+                          std::size_t map_poses, const std::string& map_name) {
   if (r.map_xxh3 != map_xxh3 || r.map_poses != map_poses) {
-    throw InputError(source + ": physics results of another map (map xxh3 " + r.map_xxh3 + ", " + std::to_string(r.map_poses) +
-                     " poses; " + map_name + " has xxh3 " + map_xxh3 + ", " + std::to_string(map_poses) + " poses)");
+    throw InputError(source + ": physics results of another map (map xxh3 " + r.map_xxh3 + ", " +
+                     std::to_string(r.map_poses) + " poses; " + map_name + " has xxh3 " + map_xxh3 + ", " +
+                     std::to_string(map_poses) + " poses)");
   }
 }
 

@@ -26,7 +26,9 @@ namespace {
 
 // MuJoCo reports fatal errors through a global hook (default: print and exit) and warnings through
 // another (default: print). Errors become exceptions; warnings are read from mjData's counters.
-void throwError(const char* msg) { throw std::runtime_error(std::string("MuJoCo: ") + msg); }
+void throwError(const char* msg) {
+  throw std::runtime_error(std::string("MuJoCo: ") + msg);
+}
 void ignoreWarning(const char*) {}
 
 /// Lower bound of the distance between geom `o` and box `b` is above `gap`: a conservative test
@@ -145,7 +147,8 @@ ModelPtr loadXml(const std::string& xml, std::string& error) {
 
 int id(const mjModel* m, int type, const std::string& name) {
   const int i = mj_name2id(m, type, name.c_str());
-  if (i < 0) throw InputError("physics: the MJCF has no element '" + name + "' (not built by buildMjcf for this hand?)");
+  if (i < 0)
+    throw InputError("physics: the MJCF has no element '" + name + "' (not built by buildMjcf for this hand?)");
   return i;
 }
 
@@ -163,7 +166,8 @@ std::string fmt(const char* f, double a, double b = 0.0) {
   return buf;
 }
 
-std::vector<Eigen::VectorXd> blend(const std::vector<Eigen::VectorXd>& a, const std::vector<Eigen::VectorXd>& b, double t) {
+std::vector<Eigen::VectorXd> blend(const std::vector<Eigen::VectorXd>& a, const std::vector<Eigen::VectorXd>& b,
+                                   double t) {
   std::vector<Eigen::VectorXd> r(a.size());
   for (std::size_t f = 0; f < a.size(); ++f) r[f] = a[f] + t * (b[f] - a[f]);
   return r;
@@ -181,7 +185,9 @@ GraspPose neutralPose(const hand::HandModel& hand) {
 
 }  // namespace
 
-const char* toString(Failure f) noexcept { return map::failureName(static_cast<std::uint8_t>(f)); }
+const char* toString(Failure f) noexcept {
+  return map::failureName(static_cast<std::uint8_t>(f));
+}
 
 double GraspCheckResult::worstDisplacement() const {
   double w = 0.0;
@@ -205,8 +211,8 @@ struct Scene::Impl {
   int object_body = -1, object_qpos = -1, object_dof = -1, mocap = -1;
   // Per finger: qpos address of every joint; actuator id of every actuated joint.
   std::vector<std::vector<int>> qpos, actuator;
-  std::vector<int> hand_dofs;           // dof addresses of every hand joint
-  std::vector<int> hand_qpos;           // qpos addresses of every hand joint, MJCF order
+  std::vector<int> hand_dofs;            // dof addresses of every hand joint
+  std::vector<int> hand_qpos;            // qpos addresses of every hand joint, MJCF order
   std::vector<std::string> joint_names;  // likewise
 };
 
@@ -226,7 +232,8 @@ Scene::~Scene() = default;
 Scene::Scene(const hand::HandModel& hand, const ObjectBody& object, const PhysicsOptions& options)
     : Scene(fromMjcf(buildMjcf(hand, object, neutralPose(hand), options), hand, options, object.torque_scale)) {}
 
-Scene Scene::fromMjcf(const std::string& mjcf, const hand::HandModel& hand, const PhysicsOptions& options, double torque_scale) {
+Scene Scene::fromMjcf(const std::string& mjcf, const hand::HandModel& hand, const PhysicsOptions& options,
+                      double torque_scale) {
   options.validate();
   auto impl = std::make_unique<Impl>();
   std::string error;
@@ -240,7 +247,8 @@ Scene Scene::fromMjcf(const std::string& mjcf, const hand::HandModel& hand, cons
   impl->torque_scale = torque_scale;
   impl->object_body = id(m, mjOBJ_BODY, "object");
   const int free_joint = m->body_jntadr[impl->object_body];
-  if (free_joint < 0 || m->jnt_type[free_joint] != mjJNT_FREE) throw InputError("physics: body 'object' has no free joint");
+  if (free_joint < 0 || m->jnt_type[free_joint] != mjJNT_FREE)
+    throw InputError("physics: body 'object' has no free joint");
   impl->object_qpos = m->jnt_qposadr[free_joint];
   impl->object_dof = m->jnt_dofadr[free_joint];
   impl->mocap = m->body_mocapid[id(m, mjOBJ_BODY, "hand")];
@@ -254,26 +262,40 @@ Scene Scene::fromMjcf(const std::string& mjcf, const hand::HandModel& hand, cons
       impl->hand_dofs.push_back(m->jnt_dofadr[j]);
       impl->joint_names.push_back(f.name + "_" + jt.name);
     }
-    for (const int k : f.actuated) a.push_back(id(m, mjOBJ_ACTUATOR, f.name + "_" + f.joints[static_cast<std::size_t>(k)].name));
+    for (const int k : f.actuated)
+      a.push_back(id(m, mjOBJ_ACTUATOR, f.name + "_" + f.joints[static_cast<std::size_t>(k)].name));
     impl->qpos.push_back(q);
     impl->actuator.push_back(a);
   }
   // The trajectory CSV's columns are the qpos layout (docs/physics.md "Replay"): the object's free
   // joint (7 values), then the hand joints finger by finger in chain order.
   for (std::size_t j = 0; j < impl->hand_qpos.size(); ++j) {
-    if (impl->object_qpos != 0 || impl->hand_qpos[j] != static_cast<int>(7 + j) || m->nq != static_cast<int>(7 + impl->hand_qpos.size())) {
+    if (impl->object_qpos != 0 || impl->hand_qpos[j] != static_cast<int>(7 + j) ||
+        m->nq != static_cast<int>(7 + impl->hand_qpos.size())) {
       throw InputError("physics: the MJCF's joints are not in buildMjcf's order (object free joint, then the hand's)");
     }
   }
   return Scene(std::move(impl));
 }
 
-const hand::HandModel& Scene::hand() const { return impl_->hand; }
-const PhysicsOptions& Scene::options() const { return impl_->options; }
-double Scene::objectMass() const { return impl_->model->body_subtreemass[impl_->object_body]; }
-int Scene::geoms() const { return impl_->model->ngeom; }
-int Scene::bodies() const { return impl_->model->nbody; }
-double Scene::compileSeconds() const { return impl_->compile_seconds; }
+const hand::HandModel& Scene::hand() const {
+  return impl_->hand;
+}
+const PhysicsOptions& Scene::options() const {
+  return impl_->options;
+}
+double Scene::objectMass() const {
+  return impl_->model->body_subtreemass[impl_->object_body];
+}
+int Scene::geoms() const {
+  return impl_->model->ngeom;
+}
+int Scene::bodies() const {
+  return impl_->model->nbody;
+}
+double Scene::compileSeconds() const {
+  return impl_->compile_seconds;
+}
 
 Workspace::Workspace(const Scene& scene) : impl_(std::make_unique<Impl>()) {
   impl_->scene = &scene.impl();
@@ -290,7 +312,8 @@ namespace {
 
 class Run {
  public:
-  Run(const Scene::Impl& s, Workspace::Impl& w, Trajectory* t) : s_(s), w_(w), m_(s.model.get()), d_(w.data.get()), traj_(t) {}
+  Run(const Scene::Impl& s, Workspace::Impl& w, Trajectory* t)
+      : s_(s), w_(w), m_(s.model.get()), d_(w.data.get()), traj_(t) {}
 
   void reset(const GraspPose& pose) {
     mj_resetData(m_, d_);
@@ -307,7 +330,8 @@ class Run {
         const Eigen::VectorXd q = hand::expandJoints(s_.hand.fingers[f], q_act[f]);
         for (std::size_t j = 0; j < s_.qpos[f].size(); ++j) d_->qpos[s_.qpos[f][j]] = q[static_cast<Eigen::Index>(j)];
       }
-      for (std::size_t k = 0; k < s_.actuator[f].size(); ++k) d_->ctrl[s_.actuator[f][k]] = q_act[f][static_cast<Eigen::Index>(k)];
+      for (std::size_t k = 0; k < s_.actuator[f].size(); ++k)
+        d_->ctrl[s_.actuator[f][k]] = q_act[f][static_cast<Eigen::Index>(k)];
     }
   }
   /// Deepest hand-object penetration among the current contacts (m, >= 0), and their count.
@@ -456,7 +480,8 @@ GraspCheckResult checkGrasp(const Scene& scene, Workspace& workspace, const Gras
   };
   if (r.penetration_start > o.max_penetration) {
     r.failure = Failure::PenetrationStart;
-    r.reason = fmt("penetration %.1f mm at the start (limit %.1f mm)", 1e3 * r.penetration_start, 1e3 * o.max_penetration);
+    r.reason =
+        fmt("penetration %.1f mm at the start (limit %.1f mm)", 1e3 * r.penetration_start, 1e3 * o.max_penetration);
     return finish();
   }
   if (r.penetration_goal > o.max_penetration) {
@@ -522,7 +547,8 @@ GraspCheckResult checkGrasp(const Scene& scene, Workspace& workspace, const Gras
       pr = run.push(dir, torque, magnitude, axes, phase.c_str());
       if (!pr.failed || failure != Failure::None) continue;
       direction = dir;
-      const std::string under = std::string(torque ? " under the torque about " : " under the push along ") + kDirectionNames[static_cast<std::size_t>(dir)];
+      const std::string under = std::string(torque ? " under the torque about " : " under the push along ") +
+                                kDirectionNames[static_cast<std::size_t>(dir)];
       if (unstable(run.data())) {
         failure = Failure::Unstable;
         reason = "simulation unstable" + under;
@@ -586,7 +612,8 @@ std::vector<GraspCheckResult> checkGrasps(const Scene& scene, const std::vector<
       next = poses.size();  // the others stop after their current pose
     }
   };
-  const int n = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(threads), std::max<std::size_t>(1, poses.size())));
+  const int n = static_cast<int>(
+      std::min<std::size_t>(static_cast<std::size_t>(threads), std::max<std::size_t>(1, poses.size())));
   std::vector<std::thread> pool;
   for (int t = 1; t < n; ++t) pool.emplace_back(worker);
   worker();

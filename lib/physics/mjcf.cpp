@@ -17,10 +17,12 @@ namespace graspmap::physics {
 namespace {
 
 void checkPositive(const char* name, double v) {
-  if (!(v > 0.0) || !std::isfinite(v)) throw InputError(std::string("physics.") + name + " = " + std::to_string(v) + ": must be > 0");
+  if (!(v > 0.0) || !std::isfinite(v))
+    throw InputError(std::string("physics.") + name + " = " + std::to_string(v) + ": must be > 0");
 }
 void checkNonNegative(const char* name, double v) {
-  if (!(v >= 0.0) || !std::isfinite(v)) throw InputError(std::string("physics.") + name + " = " + std::to_string(v) + ": must be >= 0");
+  if (!(v >= 0.0) || !std::isfinite(v))
+    throw InputError(std::string("physics.") + name + " = " + std::to_string(v) + ": must be >= 0");
 }
 
 /// Shortest round-trip text of a double (locale-independent for the C locale the tools run in).
@@ -29,7 +31,9 @@ std::string num(double v) {
   std::snprintf(b, sizeof b, "%.17g", v == 0.0 ? 0.0 : v);  // no "-0"
   return b;
 }
-std::string vec(const Eigen::Vector3d& v) { return num(v.x()) + " " + num(v.y()) + " " + num(v.z()); }
+std::string vec(const Eigen::Vector3d& v) {
+  return num(v.x()) + " " + num(v.y()) + " " + num(v.z());
+}
 std::string quat(const Eigen::Matrix3d& R) {
   Eigen::Quaterniond q(R);
   q.normalize();
@@ -42,14 +46,16 @@ std::string frame(const Eigen::Isometry3d& T) {
 
 void checkPoseFits(const hand::HandModel& hand, const GraspPose& pose) {
   const std::size_t n = hand.fingers.size();
-  if (pose.q_goal.size() != n || pose.closes.size() != n || (!pose.contact_normal.empty() && pose.contact_normal.size() != n)) {
-    throw InputError("physics: the grasp pose has " + std::to_string(pose.q_goal.size()) + " fingers, hand " + hand.name + " " +
-                     std::to_string(n));
+  if (pose.q_goal.size() != n || pose.closes.size() != n ||
+      (!pose.contact_normal.empty() && pose.contact_normal.size() != n)) {
+    throw InputError("physics: the grasp pose has " + std::to_string(pose.q_goal.size()) + " fingers, hand " +
+                     hand.name + " " + std::to_string(n));
   }
   for (std::size_t f = 0; f < n; ++f) {
     if (pose.q_goal[f].size() != hand.fingers[f].dofs()) {
-      throw InputError("physics: q_goal of finger " + hand.fingers[f].name + " has " + std::to_string(pose.q_goal[f].size()) +
-                       " values, the finger " + std::to_string(hand.fingers[f].dofs()) + " actuated joints");
+      throw InputError("physics: q_goal of finger " + hand.fingers[f].name + " has " +
+                       std::to_string(pose.q_goal[f].size()) + " values, the finger " +
+                       std::to_string(hand.fingers[f].dofs()) + " actuated joints");
     }
   }
 }
@@ -69,12 +75,13 @@ void PhysicsOptions::validate() const {
   checkPositive("contact_timeconst", contact_timeconst);
   checkPositive("contact_dampratio", contact_dampratio);
   if (contact_timeconst < 2.0 * timestep) {
-    throw InputError("physics.contact_timeconst = " + numberText(contact_timeconst) + ": must be >= 2 * physics.timestep = " +
-                     numberText(2.0 * timestep) + " (MuJoCo's stability limit)");
+    throw InputError("physics.contact_timeconst = " + numberText(contact_timeconst) +
+                     ": must be >= 2 * physics.timestep = " + numberText(2.0 * timestep) +
+                     " (MuJoCo's stability limit)");
   }
   if (!(solimp[0] > 0.0 && solimp[0] <= solimp[1] && solimp[1] < 1.0 && solimp[2] > 0.0)) {
-    throw InputError("physics.solimp = " + numberText(solimp[0]) + " " + numberText(solimp[1]) + " " + numberText(solimp[2]) +
-                     ": must be 0 < dmin <= dmax < 1 and width > 0");
+    throw InputError("physics.solimp = " + numberText(solimp[0]) + " " + numberText(solimp[1]) + " " +
+                     numberText(solimp[2]) + ": must be 0 < dmin <= dmax < 1 and width > 0");
   }
   checkPositive("close_time", close_time);
   checkNonNegative("squeeze_time", squeeze_time);
@@ -89,19 +96,22 @@ void PhysicsOptions::validate() const {
   checkPositive("settle_speed", settle_speed);
   checkPositive("settle_angular_speed", settle_angular_speed);
   checkPositive("settle_window", settle_window);
-  if (noslip_iterations < 0) throw InputError("physics.noslip_iterations = " + std::to_string(noslip_iterations) + ": must be >= 0");
+  if (noslip_iterations < 0)
+    throw InputError("physics.noslip_iterations = " + std::to_string(noslip_iterations) + ": must be >= 0");
   decomposition.validate();
 }
 
 ObjectBody makeObjectBody(const object::ObjectModel& object, const PhysicsOptions& options) {
   options.validate();
   if (!object.mesh || !object.watertight) {
-    throw InputError(object.name + ": the physics check needs a closed (watertight) mesh (mass and inertia of the solid)");
+    throw InputError(object.name +
+                     ": the physics check needs a closed (watertight) mesh (mass and inertia of the solid)");
   }
   ObjectBody body;
   body.name = object.name;
   const SolidInertia si = solidInertia(*object.mesh);
-  if (!(si.volume > 0.0)) throw InputError(object.name + ": solid volume " + std::to_string(si.volume) + " m^3: must be > 0");
+  if (!(si.volume > 0.0))
+    throw InputError(object.name + ": solid volume " + std::to_string(si.volume) + " m^3: must be > 0");
   body.mass = options.density * si.volume;
   body.center_of_mass = si.center_of_mass;
   body.inertia = options.density * si.inertia_per_density;
@@ -112,7 +122,8 @@ ObjectBody makeObjectBody(const object::ObjectModel& object, const PhysicsOption
 
 GraspPose graspPoseFromMap(const hand::HandModel& hand, const map::GraspMap& map, std::size_t index) {
   if (index >= map.poses.size()) {
-    throw InputError("pose " + std::to_string(index) + ": out of range (the map has " + std::to_string(map.poses.size()) + " poses)");
+    throw InputError("pose " + std::to_string(index) + ": out of range (the map has " +
+                     std::to_string(map.poses.size()) + " poses)");
   }
   const map::PoseRecord& r = map.poses[index];
   GraspPose pose;
@@ -166,7 +177,8 @@ ClosingPath closingPath(const hand::HandModel& hand, const GraspPose& pose, cons
     if (!pose.closes[f]) continue;
     const Eigen::Vector3d n_obj = pose.contact_normal.empty() ? Eigen::Vector3d::Zero() : pose.contact_normal[f];
     const bool has_normal = n_obj.squaredNorm() > 0.25;
-    const Eigen::Vector3d n_hand = has_normal ? Eigen::Vector3d(R.transpose() * n_obj.normalized()) : Eigen::Vector3d::Zero();
+    const Eigen::Vector3d n_hand =
+        has_normal ? Eigen::Vector3d(R.transpose() * n_obj.normalized()) : Eigen::Vector3d::Zero();
     if (options.open_start) {
       p.start[f] = Eigen::VectorXd::Zero(finger.dofs()).cwiseMax(lo).cwiseMin(hi);
     } else if (has_normal && options.approach > 0.0) {
@@ -182,6 +194,92 @@ ClosingPath closingPath(const hand::HandModel& hand, const GraspPose& pose, cons
   }
   return p;
 }
+
+namespace {
+
+/// A block body of the object: its merging block, centre and bounding radius (m).
+struct Block {
+  std::size_t id;
+  Eigen::Vector3d centre;
+  double radius;
+};
+
+/// The object's free body with its inertial and its box geoms in one welded child body per merging
+/// block; returns the blocks.
+std::vector<Block> writeObject(std::ostringstream& x, const ObjectBody& object) {
+  // The object: contype 0 / conaffinity 1 (collides with the hand only, never with itself).
+  x << "    <body name=\"object\" pos=\"0 0 0\">\n";
+  x << "      <freejoint name=\"object_free\"/>\n";
+  const Eigen::Matrix3d& I = object.inertia;
+  x << "      <inertial pos=\"" << vec(object.center_of_mass) << "\" mass=\"" << num(object.mass) << "\" fullinertia=\""
+    << num(I(0, 0)) << " " << num(I(1, 1)) << " " << num(I(2, 2)) << " " << num(I(0, 1)) << " " << num(I(0, 2)) << " "
+    << num(I(1, 2)) << "\"/>\n";
+  // One welded child body per merging block (no joint, no mass: the inertial above is the whole
+  // solid's), so that the broad phase prunes by block.
+  const auto& boxes = object.decomposition.boxes;
+  std::vector<Block> blocks;
+  for (std::size_t first = 0; first < boxes.size();) {
+    std::size_t end = first;
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    while (end < boxes.size() && boxes[end].block == boxes[first].block) centre += boxes[end++].center;
+    centre /= static_cast<double>(end - first);
+    double radius = 0.0;
+    for (std::size_t i = first; i < end; ++i)
+      radius = std::max(radius, (boxes[i].center - centre).norm() + boxes[i].half_extents.norm());
+    blocks.push_back({boxes[first].block, centre, radius});
+    x << "      <body name=\"object_block_" << boxes[first].block << "\" pos=\"" << vec(centre) << "\">\n";
+    for (std::size_t i = first; i < end; ++i) {
+      x << "        <geom type=\"box\" pos=\"" << vec(boxes[i].center - centre) << "\" size=\""
+        << vec(boxes[i].half_extents) << "\" contype=\"0\" conaffinity=\"1\" rgba=\"0.8 0.6 0.3 1\"/>\n";
+    }
+    x << "      </body>\n";
+    first = end;
+  }
+  x << "    </body>\n";
+  return blocks;
+}
+
+void writeExcludes(std::ostringstream& x, const std::vector<Block>& blocks) {
+  // MuJoCo 2.2's broad phase pairs bodies whose bounding boxes (in a rotated frame) overlap and then
+  // calls the contact filter for every geom of one with every geom of the other, even when no pair
+  // can collide: neighbouring blocks of the object would cost (boxes per block)^2 calls per step.
+  // Excluded body pairs are skipped before that. A block lies in a sphere (centre, radius), so its
+  // box in any frame lies in the cube of side 2 radius around the centre: two blocks farther apart
+  // than sqrt(3) (r1 + r2) are never paired, the others are excluded.
+  std::ostringstream ex;
+  for (std::size_t i = 0; i < blocks.size(); ++i) {
+    for (std::size_t j = i + 1; j < blocks.size(); ++j) {
+      if ((blocks[i].centre - blocks[j].centre).norm() > std::sqrt(3.0) * (blocks[i].radius + blocks[j].radius) + 1e-9)
+        continue;
+      ex << "    <exclude body1=\"object_block_" << blocks[i].id << "\" body2=\"object_block_" << blocks[j].id
+         << "\"/>\n";
+    }
+  }
+  if (!ex.str().empty()) x << "  <contact>\n" << ex.str() << "  </contact>\n";
+}
+
+void writeKeyframe(std::ostringstream& x, const hand::HandModel& hand, const GraspPose& pose,
+                   const PhysicsOptions& options) {
+  // The start of the closing as a keyframe (MuJoCo's viewer: load key "start"): the object at rest
+  // at the origin, the fingers and their servo targets at the start configuration.
+  const ClosingPath path = closingPath(hand, pose, options);
+  std::string qpos = "0 0 0 1 0 0 0", ctrl;
+  for (std::size_t f = 0; f < hand.fingers.size(); ++f) {
+    const Eigen::VectorXd q = hand::expandJoints(hand.fingers[f], path.start[f]);
+    for (Eigen::Index j = 0; j < q.size(); ++j) {
+      qpos += ' ';
+      qpos += num(q[j]);
+    }
+    for (Eigen::Index k = 0; k < path.start[f].size(); ++k) {
+      if (!ctrl.empty()) ctrl += ' ';
+      ctrl += num(path.start[f][k]);
+    }
+  }
+  x << "  <keyframe>\n    <key name=\"start\" qpos=\"" << qpos << "\" ctrl=\"" << ctrl << "\" mpos=\""
+    << vec(pose.hand_pose.translation()) << "\" mquat=\"" << quat(pose.hand_pose.linear()) << "\"/>\n  </keyframe>\n";
+}
+
+}  // namespace
 
 std::string buildMjcf(const hand::HandModel& hand, const ObjectBody& object, const GraspPose& pose,
                       const PhysicsOptions& options) {
@@ -200,47 +298,16 @@ std::string buildMjcf(const hand::HandModel& hand, const ObjectBody& object, con
   // room for 500 contacts and 1000 constraint rows; running out is reported (grasp_check.cpp).
   x << "  <size nconmax=\"500\" njmax=\"1000\"/>\n";
   // Read by the contact filter (grasp_check.cpp): 1 = the mid-phase separation test is on.
-  x << "  <custom>\n    <numeric name=\"graspmap_midphase\" data=\"" << (options.midphase_filter ? 1 : 0) << "\"/>\n  </custom>\n";
-  x << "  <default>\n    <geom condim=\"4\" friction=\"" << friction << "\" solref=\"" << num(options.contact_timeconst) << " "
-    << num(options.contact_dampratio) << "\" solimp=\"" << num(options.solimp[0]) << " " << num(options.solimp[1]) << " "
-    << num(options.solimp[2]) << "\"/>\n"
+  x << "  <custom>\n    <numeric name=\"graspmap_midphase\" data=\"" << (options.midphase_filter ? 1 : 0)
+    << "\"/>\n  </custom>\n";
+  x << "  <default>\n    <geom condim=\"4\" friction=\"" << friction << "\" solref=\"" << num(options.contact_timeconst)
+    << " " << num(options.contact_dampratio) << "\" solimp=\"" << num(options.solimp[0]) << " "
+    << num(options.solimp[1]) << " " << num(options.solimp[2]) << "\"/>\n"
     << "    <joint type=\"hinge\" limited=\"true\" damping=\"" << num(options.joint_damping) << "\" armature=\""
     << num(options.armature) << "\"/>\n"
     << "  </default>\n";
   x << "  <worldbody>\n";
-  // The object: contype 0 / conaffinity 1 (collides with the hand only, never with itself).
-  x << "    <body name=\"object\" pos=\"0 0 0\">\n";
-  x << "      <freejoint name=\"object_free\"/>\n";
-  const Eigen::Matrix3d& I = object.inertia;
-  x << "      <inertial pos=\"" << vec(object.center_of_mass) << "\" mass=\"" << num(object.mass) << "\" fullinertia=\""
-    << num(I(0, 0)) << " " << num(I(1, 1)) << " " << num(I(2, 2)) << " " << num(I(0, 1)) << " " << num(I(0, 2)) << " "
-    << num(I(1, 2)) << "\"/>\n";
-  // One welded child body per merging block (no joint, no mass: the inertial above is the whole
-  // solid's), so that the broad phase prunes by block.
-  const auto& boxes = object.decomposition.boxes;
-  struct Block {
-    std::size_t id;
-    Eigen::Vector3d centre;
-    double radius;
-  };
-  std::vector<Block> blocks;
-  for (std::size_t first = 0; first < boxes.size();) {
-    std::size_t end = first;
-    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-    while (end < boxes.size() && boxes[end].block == boxes[first].block) centre += boxes[end++].center;
-    centre /= static_cast<double>(end - first);
-    double radius = 0.0;
-    for (std::size_t i = first; i < end; ++i) radius = std::max(radius, (boxes[i].center - centre).norm() + boxes[i].half_extents.norm());
-    blocks.push_back({boxes[first].block, centre, radius});
-    x << "      <body name=\"object_block_" << boxes[first].block << "\" pos=\"" << vec(centre) << "\">\n";
-    for (std::size_t i = first; i < end; ++i) {
-      x << "        <geom type=\"box\" pos=\"" << vec(boxes[i].center - centre) << "\" size=\"" << vec(boxes[i].half_extents)
-        << "\" contype=\"0\" conaffinity=\"1\" rgba=\"0.8 0.6 0.3 1\"/>\n";
-    }
-    x << "      </body>\n";
-    first = end;
-  }
-  x << "    </body>\n";
+  const std::vector<Block> blocks = writeObject(x, object);
   // The hand on a mocap body (fixed in the world at pose.hand_pose; the run moves it per pose
   // through mocap_pos / mocap_quat): contype 1 / conaffinity 0 (no self-collision).
   const std::string hand_geom = "contype=\"1\" conaffinity=\"0\" rgba=\"0.5 0.5 0.6 1\"";
@@ -254,10 +321,11 @@ std::string buildMjcf(const hand::HandModel& hand, const ObjectBody& object, con
       const hand::Capsule& cap = finger.links[c];
       if (cap.frame != frame_index) continue;
       if ((cap.b - cap.a).norm() < 1e-9) {
-        x << indent << "<geom type=\"sphere\" pos=\"" << vec(cap.a) << "\" size=\"" << num(cap.radius) << "\" " << hand_geom << "/>\n";
+        x << indent << "<geom type=\"sphere\" pos=\"" << vec(cap.a) << "\" size=\"" << num(cap.radius) << "\" "
+          << hand_geom << "/>\n";
       } else {
-        x << indent << "<geom type=\"capsule\" fromto=\"" << vec(cap.a) << " " << vec(cap.b) << "\" size=\"" << num(cap.radius)
-          << "\" " << hand_geom << "/>\n";
+        x << indent << "<geom type=\"capsule\" fromto=\"" << vec(cap.a) << " " << vec(cap.b) << "\" size=\""
+          << num(cap.radius) << "\" " << hand_geom << "/>\n";
       }
     }
   };
@@ -275,8 +343,8 @@ std::string buildMjcf(const hand::HandModel& hand, const ObjectBody& object, con
         << num(jt.upper) << "\"/>\n";
       capsules(finger, static_cast<int>(j), indent);
       if (j + 1 == finger.joints.size()) {
-        x << indent << "<geom name=\"" << finger.name << "_tip\" type=\"sphere\" pos=\"" << vec(finger.tip) << "\" size=\""
-          << num(hand.fingertip_radius) << "\" " << hand_geom << "/>\n";
+        x << indent << "<geom name=\"" << finger.name << "_tip\" type=\"sphere\" pos=\"" << vec(finger.tip)
+          << "\" size=\"" << num(hand.fingertip_radius) << "\" " << hand_geom << "/>\n";
       }
     }
     for (std::size_t j = finger.joints.size(); j-- > 0;) {
@@ -297,20 +365,7 @@ std::string buildMjcf(const hand::HandModel& hand, const ObjectBody& object, con
     }
   }
   if (!eq.str().empty()) x << "  <equality>\n" << eq.str() << "  </equality>\n";
-  // MuJoCo 2.2's broad phase pairs bodies whose bounding boxes (in a rotated frame) overlap and then
-  // calls the contact filter for every geom of one with every geom of the other, even when no pair
-  // can collide: neighbouring blocks of the object would cost (boxes per block)^2 calls per step.
-  // Excluded body pairs are skipped before that. A block lies in a sphere (centre, radius), so its
-  // box in any frame lies in the cube of side 2 radius around the centre: two blocks farther apart
-  // than sqrt(3) (r1 + r2) are never paired, the others are excluded.
-  std::ostringstream ex;
-  for (std::size_t i = 0; i < blocks.size(); ++i) {
-    for (std::size_t j = i + 1; j < blocks.size(); ++j) {
-      if ((blocks[i].centre - blocks[j].centre).norm() > std::sqrt(3.0) * (blocks[i].radius + blocks[j].radius) + 1e-9) continue;
-      ex << "    <exclude body1=\"object_block_" << blocks[i].id << "\" body2=\"object_block_" << blocks[j].id << "\"/>\n";
-    }
-  }
-  if (!ex.str().empty()) x << "  <contact>\n" << ex.str() << "  </contact>\n";
+  writeExcludes(x, blocks);
   x << "  <actuator>\n";
   for (const hand::Finger& finger : hand.fingers) {
     for (const int a : finger.actuated) {
@@ -321,23 +376,7 @@ std::string buildMjcf(const hand::HandModel& hand, const ObjectBody& object, con
     }
   }
   x << "  </actuator>\n";
-  // The start of the closing as a keyframe (MuJoCo's viewer: load key "start"): the object at rest
-  // at the origin, the fingers and their servo targets at the start configuration.
-  const ClosingPath path = closingPath(hand, pose, options);
-  std::string qpos = "0 0 0 1 0 0 0", ctrl;
-  for (std::size_t f = 0; f < hand.fingers.size(); ++f) {
-    const Eigen::VectorXd q = hand::expandJoints(hand.fingers[f], path.start[f]);
-    for (Eigen::Index j = 0; j < q.size(); ++j) {
-      qpos += ' ';
-      qpos += num(q[j]);
-    }
-    for (Eigen::Index k = 0; k < path.start[f].size(); ++k) {
-      if (!ctrl.empty()) ctrl += ' ';
-      ctrl += num(path.start[f][k]);
-    }
-  }
-  x << "  <keyframe>\n    <key name=\"start\" qpos=\"" << qpos << "\" ctrl=\"" << ctrl << "\" mpos=\""
-    << vec(pose.hand_pose.translation()) << "\" mquat=\"" << quat(pose.hand_pose.linear()) << "\"/>\n  </keyframe>\n";
+  writeKeyframe(x, hand, pose, options);
   x << "</mujoco>\n";
   return x.str();
 }

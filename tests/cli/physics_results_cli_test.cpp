@@ -12,7 +12,9 @@
 namespace graspmap {
 namespace {
 
-std::string mapPath() { return test::sourceDir() + "/maps/cylinder_study.gmap"; }
+std::string mapPath() {
+  return test::sourceDir() + "/maps/cylinder_study.gmap";
+}
 
 /// Results of two poses of the study cylinder's map at mu 0.5: pose 17 passed; pose 4633 (the
 /// side approach's target, config/replay/side_approach.yaml) moved under the push along +x.
@@ -84,8 +86,9 @@ TEST(PhysicsResultsCli, ExportAddsThePhysicsColumns) {
   const auto r = test::runTool("export " + mapPath() + " --poses-csv " + dir.file("p.csv") + " --physics " + res);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string csv = readFile(dir.file("p.csv"));
-  EXPECT_NE(csv.substr(0, csv.find('\n')).find(",tcp_z,physics_pass_mu0.5,physics_failure_mu0.5,physics_worst_displacement_mu0.5,"
-                                               "physics_worst_rotation_mu0.5"),
+  EXPECT_NE(csv.substr(0, csv.find('\n'))
+                .find(",tcp_z,physics_pass_mu0.5,physics_failure_mu0.5,physics_worst_displacement_mu0.5,"
+                      "physics_worst_rotation_mu0.5"),
             std::string::npos);
   const std::string row17 = csvRowOfPose(csv, 17), row4633 = csvRowOfPose(csv, 4633), row18 = csvRowOfPose(csv, 18);
   EXPECT_NE(row17.find(",1,0,0.00200000009,0.00999999978"), std::string::npos) << row17;
@@ -110,7 +113,8 @@ TEST(PhysicsResultsCli, ReplaySkipsTheFailedTarget) {
   ASSERT_EQ(skip.exit_code, 0) << skip.err;
   EXPECT_EQ(skip.out.find("\"target_pose\": 4633"), std::string::npos) << skip.out;
   EXPECT_NE(skip.out.find("\"success\": true"), std::string::npos) << skip.out;
-  const auto mu = test::runTool("replay --map " + mapPath() + script + dir.file("c") + " --physics " + res + " --physics-mu 0.3");
+  const auto mu =
+      test::runTool("replay --map " + mapPath() + script + dir.file("c") + " --physics " + res + " --physics-mu 0.3");
   EXPECT_EQ(mu.exit_code, 2);
   EXPECT_NE(mu.err.find("--physics-mu = 0.3: " + res + " holds results for mu 0.5 only"), std::string::npos) << mu.err;
 }
@@ -132,8 +136,10 @@ TEST(PhysicsResultsCli, DamagedOrForeignFilesAreRefused) {
   check("info " + mapPath() + " --physics " + dir.file("short.gphys"), "truncated");
   check("info " + mapPath() + " --physics " + dir.file("flip.gphys"), "corrupted: checksum mismatch");
   check("info " + mapPath() + " --physics " + mapPath(), "not a graspmap physics results file (bad magic)");
-  check("info " + test::sourceDir() + "/maps/cylinder_study_coarse.gmap --physics " + res, "physics results of another map");
-  check("study --map " + test::sourceDir() + "/maps/cylinder_study_coarse.gmap --participants 1 --repetitions 1 --physics " + res,
+  check("info " + test::sourceDir() + "/maps/cylinder_study_coarse.gmap --physics " + res,
+        "physics results of another map");
+  check("study --map " + test::sourceDir() +
+            "/maps/cylinder_study_coarse.gmap --participants 1 --repetitions 1 --physics " + res,
         "physics results of another map");
 }
 

@@ -16,11 +16,11 @@ namespace {
 TEST(PhysicsReport, SpearmanByHand) {
   // Ranks of b: 5 -> 1, 6 -> 2, 7 and 7 -> 3.5 each, 8 -> 5; Pearson of the ranks = 8 / sqrt(10 * 9.5).
   EXPECT_NEAR(spearman({1, 2, 3, 4, 5}, {5, 6, 7, 8, 7}), 8.0 / std::sqrt(95.0), 1e-15);
-  EXPECT_DOUBLE_EQ(spearman({1, 2, 3}, {10, 20, 300}), 1.0);   // monotone, not linear
+  EXPECT_DOUBLE_EQ(spearman({1, 2, 3}, {10, 20, 300}), 1.0);  // monotone, not linear
   EXPECT_DOUBLE_EQ(spearman({1, 2, 3}, {3, 2, 1}), -1.0);
-  EXPECT_TRUE(std::isnan(spearman({1, 2, 3}, {4, 4, 4})));     // constant
-  EXPECT_TRUE(std::isnan(spearman({1}, {2})));                 // too short
-  EXPECT_TRUE(std::isnan(spearman({1, 2}, {2})));              // unequal
+  EXPECT_TRUE(std::isnan(spearman({1, 2, 3}, {4, 4, 4})));  // constant
+  EXPECT_TRUE(std::isnan(spearman({1}, {2})));              // too short
+  EXPECT_TRUE(std::isnan(spearman({1, 2}, {2})));           // unequal
 }
 
 TEST(PhysicsReport, DecilesFailuresAndCorrelations) {
@@ -69,8 +69,8 @@ TEST(PhysicsReport, DecilesFailuresAndCorrelations) {
   EXPECT_EQ(s.deciles[1].passed, 1u);  // ranks 3, 4, 5
   EXPECT_EQ(s.deciles[9].passed, 2u);
   EXPECT_EQ(s.simulated, 25u);
-  if (std::adjacent_find(by_eps.begin(), by_eps.end(), [&](auto a, auto b) { return m.poses[a].epsilon == m.poses[b].epsilon; }) ==
-      by_eps.end()) {
+  if (std::adjacent_find(by_eps.begin(), by_eps.end(),
+                         [&](auto a, auto b) { return m.poses[a].epsilon == m.poses[b].epsilon; }) == by_eps.end()) {
     EXPECT_DOUBLE_EQ(s.spearman_epsilon_displacement, -1.0);
     EXPECT_DOUBLE_EQ(s.spearman_epsilon_motion, -1.0);
   }

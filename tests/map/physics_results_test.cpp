@@ -54,7 +54,8 @@ TEST(PhysicsResults, RoundTripIsExactAndDeterministic) {
   const PhysicsResults r = sample();
   const std::string bytes = serializePhysicsResults(r);
   EXPECT_EQ(serializePhysicsResults(r), bytes);
-  EXPECT_EQ(bytes.size(), 8u + 4 + 4 + 8 + 4 + 4 + 2 * 8 + 4 + (4 + 15 + 4 + 3) + (4 + 12 + 4 + 5) + 4 + 3 * 4 + 2 * 3 * 148 + 8);
+  EXPECT_EQ(bytes.size(),
+            8u + 4 + 4 + 8 + 4 + 4 + 2 * 8 + 4 + (4 + 15 + 4 + 3) + (4 + 12 + 4 + 5) + 4 + 3 * 4 + 2 * 3 * 148 + 8);
   const PhysicsResults back = parsePhysicsResults(bytes, "r.gphys");
   EXPECT_EQ(back, r);
   EXPECT_EQ(back.passed(0), 2u);
@@ -66,7 +67,8 @@ TEST(PhysicsResults, RoundTripIsExactAndDeterministic) {
 
 TEST(PhysicsResults, DamageIsRefusedWithItsReason) {
   const std::string bytes = serializePhysicsResults(sample());
-  EXPECT_THROW_MSG((void)parsePhysicsResults("", "r.gphys"), InputError, "r.gphys: not a graspmap physics results file (bad magic)");
+  EXPECT_THROW_MSG((void)parsePhysicsResults("", "r.gphys"), InputError,
+                   "r.gphys: not a graspmap physics results file (bad magic)");
   EXPECT_THROW_MSG((void)parsePhysicsResults("GRASPMAP" + bytes.substr(8), "r.gphys"), InputError, "bad magic");
   // Every truncation is refused (a prefix is never a valid file).
   for (std::size_t n = 8; n < bytes.size(); n += 7) {
@@ -82,7 +84,8 @@ TEST(PhysicsResults, DamageIsRefusedWithItsReason) {
   }
   std::string newer = bytes;
   newer[8] = 9;
-  EXPECT_THROW_MSG((void)parsePhysicsResults(newer, "r.gphys"), InputError, "format version 9 is newer than this tool's 1");
+  EXPECT_THROW_MSG((void)parsePhysicsResults(newer, "r.gphys"), InputError,
+                   "format version 9 is newer than this tool's 1");
   EXPECT_THROW_MSG((void)parsePhysicsResults(bytes + "x", "r.gphys"), InputError, "r.gphys:");
 }
 
@@ -90,7 +93,8 @@ TEST(PhysicsResults, BelongsToOneMap) {
   const PhysicsResults r = sample();
   checkResultsMatchMap(r, "r.gphys", "0123456789abcdef", 100, "m.gmap");
   EXPECT_THROW_MSG(checkResultsMatchMap(r, "r.gphys", "fedcba9876543210", 100, "m.gmap"), InputError,
-                   "r.gphys: physics results of another map (map xxh3 0123456789abcdef, 100 poses; m.gmap has xxh3 fedcba9876543210, 100 poses)");
+                   "r.gphys: physics results of another map (map xxh3 0123456789abcdef, 100 poses; m.gmap has xxh3 "
+                   "fedcba9876543210, 100 poses)");
   EXPECT_THROW_MSG(checkResultsMatchMap(r, "r.gphys", "0123456789abcdef", 101, "m.gmap"), InputError, "of another map");
 }
 

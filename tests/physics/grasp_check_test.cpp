@@ -79,12 +79,12 @@ TEST(Mjcf, LoadsInMuJoCoWithTheExpectedCounts) {
   ASSERT_EQ(s.error, "");
   // world, object, its blocks, hand, and per finger its base and one body per joint (5 x 4 joints).
   EXPECT_EQ(s.bodies, 3 + static_cast<int>(cylinderBody().decomposition.blocks) + 5 * (1 + 4));
-  EXPECT_EQ(s.joints, 1 + 5 * 4);     // free joint + hinges
-  EXPECT_EQ(s.actuators, 5 * 3);      // abduction, proximal, middle per finger
-  EXPECT_EQ(s.equalities, 5);         // distal = middle
-  EXPECT_EQ(s.mocap, 1);              // the hand
-  EXPECT_EQ(s.keyframes, 1);          // "start"
-  EXPECT_GT(s.excludes, 0);           // neighbouring blocks
+  EXPECT_EQ(s.joints, 1 + 5 * 4);  // free joint + hinges
+  EXPECT_EQ(s.actuators, 5 * 3);   // abduction, proximal, middle per finger
+  EXPECT_EQ(s.equalities, 5);      // distal = middle
+  EXPECT_EQ(s.mocap, 1);           // the hand
+  EXPECT_EQ(s.keyframes, 1);       // "start"
+  EXPECT_GT(s.excludes, 0);        // neighbouring blocks
   // geoms: the boxes, the palm box, per finger four capsules and the tip sphere.
   EXPECT_EQ(s.geoms, static_cast<int>(cylinderBody().decomposition.boxes.size()) + 1 + 5 * 5);
   // Mass: density * volume of the mesh (a cylinder of radius 40 mm, height 120 mm, 500 kg/m^3).
@@ -210,7 +210,8 @@ TEST(Physics, MidphaseFilterChangesNothingButTheTime) {
 
 TEST(Physics, ResultsAreTheSameForAnyThreadCount) {
   std::vector<GraspPose> poses;
-  for (const std::size_t i : {std::size_t{17}, bestCylinderPose(), std::size_t{835}, std::size_t{1434}, std::size_t{5320}}) {
+  for (const std::size_t i :
+       {std::size_t{17}, bestCylinderPose(), std::size_t{835}, std::size_t{1434}, std::size_t{5320}}) {
     poses.push_back(graspPoseFromMap(hand(), cylinderMap(), i));
   }
   std::size_t calls = 0;
@@ -245,10 +246,13 @@ TEST(Physics, TrajectoryRecordsEveryPhaseForReplay) {
   for (const auto& s : t.samples) {
     if (phases.empty() || phases.back() != s.phase) phases.push_back(s.phase);
   }
-  EXPECT_EQ(phases, (std::vector<std::string>{"start", "close", "squeeze", "settle", "push+x", "push-x", "push+y", "push-y",
-                                               "push+z", "push-z"}));
+  EXPECT_EQ(phases, (std::vector<std::string>{"start", "close", "squeeze", "settle", "push+x", "push-x", "push+y",
+                                              "push-y", "push+z", "push-z"}));
   const std::string csv = trajectoryCsv(t);
-  EXPECT_EQ(csv.rfind("phase,time,object_x,object_y,object_z,object_qw,object_qx,object_qy,object_qz,contacts,thumb_abduction,", 0), 0u);
+  EXPECT_EQ(
+      csv.rfind(
+          "phase,time,object_x,object_y,object_z,object_qw,object_qx,object_qy,object_qz,contacts,thumb_abduction,", 0),
+      0u);
   EXPECT_EQ(static_cast<std::size_t>(std::count(csv.begin(), csv.end(), '\n')), t.samples.size() + 1);
 }
 
@@ -367,7 +371,8 @@ TEST(Physics, PoseRecordSizesAreChecked) {
   EXPECT_THROW_MSG((void)graspPoseFromMap(hand(), m, 0), InputError, "q_goal holds");
   m.fingers[0] = "pinky";
   EXPECT_THROW_MSG((void)graspPoseFromMap(hand(), m, 1), InputError, "not a finger");
-  EXPECT_THROW_MSG((void)graspPoseFromMap(hand(), cylinderMap(), cylinderMap().poses.size()), InputError, "out of range");
+  EXPECT_THROW_MSG((void)graspPoseFromMap(hand(), cylinderMap(), cylinderMap().poses.size()), InputError,
+                   "out of range");
   GraspPose bad = openHandAt({0, 0, 1});
   bad.q_goal.pop_back();
   EXPECT_THROW_MSG((void)checkGrasp(cylinderScene(), bad), InputError, "the grasp pose has 4 fingers");

@@ -13,15 +13,19 @@
 namespace graspmap {
 namespace {
 
-std::string mapPath() { return test::sourceDir() + "/maps/cylinder_study.gmap"; }
+std::string mapPath() {
+  return test::sourceDir() + "/maps/cylinder_study.gmap";
+}
 
 std::string args(const std::string& extra) {
   const std::string s = test::sourceDir();
-  return "physics " + mapPath() + " --object " + s + "/meshes/cylinder_study.obj --hand " + s + "/config/hands/dlr_hit_ii.yaml " +
-         extra;
+  return "physics " + mapPath() + " --object " + s + "/meshes/cylinder_study.obj --hand " + s +
+         "/config/hands/dlr_hit_ii.yaml " + extra;
 }
 
-std::size_t lines(const std::string& text) { return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')); }
+std::size_t lines(const std::string& text) {
+  return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
+}
 
 void expectRefused(const test::RunResult& r, const std::string& message, const test::TempDir& dir) {
   EXPECT_EQ(r.exit_code, 2) << r.err;
@@ -33,7 +37,8 @@ void expectRefused(const test::RunResult& r, const std::string& message, const t
 TEST(PhysicsCli, OnePoseWritesResultsCsvMjcfAndTrajectory) {
   test::TempDir dir;
   const std::string out = " -o " + dir.file("r.gphys") + " --csv " + dir.file("r.csv");
-  const auto r = test::runTool(args("--pose 17" + out + " --mjcf " + dir.file("s.xml") + " --trajectory " + dir.file("t.csv")));
+  const auto r =
+      test::runTool(args("--pose 17" + out + " --mjcf " + dir.file("s.xml") + " --trajectory " + dir.file("t.csv")));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("pose 17 (voxel "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("mu 0.5"), std::string::npos) << r.out;  // from the map's generate.mu
@@ -64,9 +69,11 @@ TEST(PhysicsCli, OnePoseWritesResultsCsvMjcfAndTrajectory) {
 TEST(PhysicsCli, ThreadCountDoesNotChangeTheBytes) {
   test::TempDir dir;
   const std::string poses = "--poses 17,4957,835,1434,5320,6032 --mu 0.3,0.8";
-  const auto one = test::runTool(args(poses + " --threads 1 -o " + dir.file("1.gphys") + " --csv " + dir.file("1.csv") + " --json"));
+  const auto one =
+      test::runTool(args(poses + " --threads 1 -o " + dir.file("1.gphys") + " --csv " + dir.file("1.csv") + " --json"));
   ASSERT_EQ(one.exit_code, 0) << one.err;
-  const auto two = test::runTool(args(poses + " --threads 2 -o " + dir.file("2.gphys") + " --csv " + dir.file("2.csv") + " --json"));
+  const auto two =
+      test::runTool(args(poses + " --threads 2 -o " + dir.file("2.gphys") + " --csv " + dir.file("2.csv") + " --json"));
   ASSERT_EQ(two.exit_code, 0) << two.err;
   EXPECT_EQ(readFile(dir.file("1.gphys")), readFile(dir.file("2.gphys")));
   EXPECT_EQ(readFile(dir.file("1.csv")), readFile(dir.file("2.csv")));
@@ -75,7 +82,8 @@ TEST(PhysicsCli, ThreadCountDoesNotChangeTheBytes) {
   const map::PhysicsResults res = map::loadPhysicsResults(dir.file("1.gphys"));
   EXPECT_EQ(res.mu, (std::vector<double>{0.3, 0.8}));
   // More friction never makes a pose of this set fail that held with less.
-  for (std::size_t k = 0; k < res.poses.size(); ++k) EXPECT_LE(res.results[0][k].pass, res.results[1][k].pass) << res.poses[k];
+  for (std::size_t k = 0; k < res.poses.size(); ++k)
+    EXPECT_LE(res.results[0][k].pass, res.results[1][k].pass) << res.poses[k];
 }
 
 TEST(PhysicsCli, BadInputIsRefusedAndNothingWritten) {
@@ -83,7 +91,8 @@ TEST(PhysicsCli, BadInputIsRefusedAndNothingWritten) {
   const std::string out = " -o " + dir.file("r.gphys") + " --csv " + dir.file("r.csv");
   const std::string one = " --mjcf " + dir.file("s.xml") + " --trajectory " + dir.file("t.csv");
   const std::string s = test::sourceDir();
-  expectRefused(test::runTool(args("--pose 9553" + out + one)), "--pose = 9553: must be a pose index in [0, 9553)", dir);
+  expectRefused(test::runTool(args("--pose 9553" + out + one)), "--pose = 9553: must be a pose index in [0, 9553)",
+                dir);
   expectRefused(test::runTool(args("--poses 1,x" + out)), "--poses", dir);
   expectRefused(test::runTool(args("--pose 1 --density -1" + out)), "physics.density = -1", dir);
   expectRefused(test::runTool(args("--pose 1 --density 0" + out)), "physics.density = 0", dir);
@@ -97,12 +106,13 @@ TEST(PhysicsCli, BadInputIsRefusedAndNothingWritten) {
   expectRefused(test::runTool(args("--pose 1 --mu 0.5,0.5" + out)), "is given twice", dir);
   expectRefused(test::runTool(args("--pose 1 --threads -1" + out)), "--threads = -1", dir);
   expectRefused(test::runTool(args("--pose 1 --squeeze-force -2" + out)), "physics.squeeze_force = -2", dir);
-  expectRefused(test::runTool(args("--pose 1 -o " + dir.file("r.gphys") + " --csv " + dir.file("r.gphys"))), "given as two outputs",
-                dir);
+  expectRefused(test::runTool(args("--pose 1 -o " + dir.file("r.gphys") + " --csv " + dir.file("r.gphys"))),
+                "given as two outputs", dir);
   expectRefused(test::runTool(args("--pose 1 -o " + dir.file("no/such/dir/r.gphys"))), "no/such/dir", dir);
-  expectRefused(test::runTool("physics " + dir.file("missing.gmap") + " --object " + s + "/meshes/cylinder_study.obj --hand " + s +
-                              "/config/hands/dlr_hit_ii.yaml --pose 1" + out),
-                "missing.gmap", dir);
+  expectRefused(
+      test::runTool("physics " + dir.file("missing.gmap") + " --object " + s + "/meshes/cylinder_study.obj --hand " +
+                    s + "/config/hands/dlr_hit_ii.yaml --pose 1" + out),
+      "missing.gmap", dir);
   expectRefused(test::runTool("physics " + mapPath() + " --object " + dir.file("missing.obj") + " --hand " + s +
                               "/config/hands/dlr_hit_ii.yaml --pose 1" + out),
                 "missing.obj", dir);

@@ -45,7 +45,8 @@ struct PhysicsSummary {
 /// The summary for friction index `m` of `results` (which must belong to `map`: checked by the caller
 /// with map::checkResultsMatchMap). The limits of the normalised motion are the results' settings
 /// physics.max_displacement and physics.max_rotation (0.05 m and 15 deg when absent).
-[[nodiscard]] PhysicsSummary summarizePhysics(const map::GraspMap& map, const map::PhysicsResults& results, std::size_t m);
+[[nodiscard]] PhysicsSummary summarizePhysics(const map::GraspMap& map, const map::PhysicsResults& results,
+                                              std::size_t m);
 
 [[nodiscard]] json::Value physicsSummaryJson(const PhysicsSummary& s);
 /// Human-readable lines (each ending in '\n').

@@ -26,24 +26,24 @@ struct PhysicsPoseResult {
   bool torque_pass = false;
   std::uint8_t torque_failure = 0;
   std::int8_t torque_failure_direction = -1;
-  std::uint16_t contacts = 0;  ///< hand-object contacts in the closed state
-  float penetration_start = 0, penetration_goal = 0;      ///< m
-  float closing_displacement = 0, closing_rotation = 0;   ///< m, rad
-  float closing_settle_time = 0;                          ///< s
+  std::uint16_t contacts = 0;                                      ///< hand-object contacts in the closed state
+  float penetration_start = 0, penetration_goal = 0;               ///< m
+  float closing_displacement = 0, closing_rotation = 0;            ///< m, rad
+  float closing_settle_time = 0;                                   ///< s
   std::array<float, 6> displacement{}, rotation{}, settle_time{};  ///< per push direction: m, rad, s
-  std::array<float, 6> torque_displacement{}, torque_rotation{};  ///< per torque direction: m, rad
+  std::array<float, 6> torque_displacement{}, torque_rotation{};   ///< per torque direction: m, rad
   [[nodiscard]] float worstDisplacement() const;
   [[nodiscard]] float worstRotation() const;
   bool operator==(const PhysicsPoseResult& o) const = default;
 };
 
 struct PhysicsResults {
-  std::string map_xxh3;                 ///< of the map file's bytes, 16 hex digits
-  std::uint32_t map_poses = 0;          ///< the map's pose count (record indices are below it)
-  std::vector<double> mu;               ///< friction values, one result set each
+  std::string map_xxh3;         ///< of the map file's bytes, 16 hex digits
+  std::uint32_t map_poses = 0;  ///< the map's pose count (record indices are below it)
+  std::vector<double> mu;       ///< friction values, one result set each
   /// Settings of the run as ordered key/value text (density, force, thresholds, tool version, ...).
   std::vector<std::pair<std::string, std::string>> settings;
-  std::vector<std::uint32_t> poses;     ///< checked pose indices, ascending, unique
+  std::vector<std::uint32_t> poses;  ///< checked pose indices, ascending, unique
   /// results[m][k]: friction mu[m], pose poses[k] (results[m][k].pose == poses[k]).
   std::vector<std::vector<PhysicsPoseResult>> results;
   /// Index of `value` in mu (exact match), or -1.

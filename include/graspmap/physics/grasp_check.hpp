@@ -44,32 +44,32 @@ struct PhysicsOptions {
   /// Squeeze: each closing finger's targets move past q_goal by dq = (F / kp) J^T (-n) (J the
   /// fingertip Jacobian at q_goal, n the contact's outward normal in the hand frame), so that its
   /// servo pushes the fingertip along -n with F newtons while the tip stays at the contact.
-  double squeeze_force = 10.0;        ///< N per finger
-  double kp = 20.0;                   ///< position actuator gain, N m / rad
-  double joint_damping = 0.22;        ///< N m s / rad
-  double armature = 0.001;            ///< kg m^2, reflected motor inertia per joint
-  double timestep = 0.002;            ///< s
-  double contact_timeconst = 0.005;   ///< s, solref[0] of every geom (>= 2 timestep)
-  double contact_dampratio = 1.0;     ///< solref[1]
+  double squeeze_force = 10.0;                      ///< N per finger
+  double kp = 20.0;                                 ///< position actuator gain, N m / rad
+  double joint_damping = 0.22;                      ///< N m s / rad
+  double armature = 0.001;                          ///< kg m^2, reflected motor inertia per joint
+  double timestep = 0.002;                          ///< s
+  double contact_timeconst = 0.005;                 ///< s, solref[0] of every geom (>= 2 timestep)
+  double contact_dampratio = 1.0;                   ///< solref[1]
   std::array<double, 3> solimp{0.95, 0.99, 0.001};  ///< dmin, dmax, width (m)
-  double close_time = 0.2;            ///< s, start -> q_goal
-  double squeeze_time = 0.2;          ///< s, q_goal -> squeezed targets
-  double settle_time = 0.2;           ///< s, at most, held at the squeezed targets (ends when settled)
-  double push_time = 2.0;             ///< s per direction, at most (ends when settled or failed)
-  double force_per_kg = 10.0;         ///< push: N per kg of object mass
+  double close_time = 0.2;                          ///< s, start -> q_goal
+  double squeeze_time = 0.2;                        ///< s, q_goal -> squeezed targets
+  double settle_time = 0.2;                         ///< s, at most, held at the squeezed targets (ends when settled)
+  double push_time = 2.0;                           ///< s per direction, at most (ends when settled or failed)
+  double force_per_kg = 10.0;                       ///< push: N per kg of object mass
   /// Torque test: also six torques about +-x, +-y, +-z of torque_per_kg * m * torque_lever N m.
   bool torque_test = false;
-  double torque_per_kg = 10.0;        ///< N per kg: the torque is that force at the lever below
-  double torque_lever = 0.0;          ///< m; 0: the object's torque scale L (DESIGN.md section 2)
-  double max_displacement = 0.05;     ///< m
+  double torque_per_kg = 10.0;         ///< N per kg: the torque is that force at the lever below
+  double torque_lever = 0.0;           ///< m; 0: the object's torque scale L (DESIGN.md section 2)
+  double max_displacement = 0.05;      ///< m
   double max_rotation = 0.2617993878;  ///< rad (15 deg)
-  double max_penetration = 0.01;      ///< m, at the start (pre-grasp or open hand) or at q_goal
+  double max_penetration = 0.01;       ///< m, at the start (pre-grasp or open hand) or at q_goal
   /// Settled: the object's speed below settle_speed and its angular speed below
   /// settle_angular_speed for settle_window seconds; a push stops then (the remaining motion is
   /// bounded by the speeds times the remaining time, documented).
-  double settle_speed = 0.001;          ///< m/s
-  double settle_angular_speed = 0.01;   ///< rad/s
-  double settle_window = 0.05;          ///< s
+  double settle_speed = 0.001;         ///< m/s
+  double settle_angular_speed = 0.01;  ///< rad/s
+  double settle_window = 0.05;         ///< s
   int noslip_iterations = 10;
   /// The mid-phase test in the contact filter (grasp_check.cpp): rejects geom pairs that are
   /// provably apart before MuJoCo's narrow phase. Changes nothing but the time (tested); false runs
@@ -88,7 +88,7 @@ struct PhysicsOptions {
 struct ObjectBody {
   std::string name;
   Decomposition decomposition;
-  double mass = 0.0;                                       ///< kg = density * mesh volume
+  double mass = 0.0;                                         ///< kg = density * mesh volume
   Eigen::Vector3d center_of_mass = Eigen::Vector3d::Zero();  ///< m, object frame
   Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();         ///< kg m^2 about the centre of mass
   double torque_scale = 0.0;  ///< m: largest distance from the centre of mass to a mesh vertex
@@ -118,7 +118,8 @@ struct GraspPose {
 struct ClosingPath {
   std::vector<Eigen::VectorXd> start, goal, squeezed;
 };
-[[nodiscard]] ClosingPath closingPath(const hand::HandModel& hand, const GraspPose& pose, const PhysicsOptions& options);
+[[nodiscard]] ClosingPath closingPath(const hand::HandModel& hand, const GraspPose& pose,
+                                      const PhysicsOptions& options);
 
 /// MJCF (MuJoCo 2.2 XML) of the scene: the object as a free body at the origin of the world (= the
 /// object frame), the hand on a mocap body at pose.hand_pose with hinge joints, joint equality
@@ -160,21 +161,21 @@ struct GraspCheckResult {
   /// Empty when passed; otherwise e.g. "penetration 12.3 mm at the start (limit 10.0 mm)",
   /// "moved 0.0502 m under the push along +x (limit 0.050 m)".
   std::string reason;
-  double penetration_start = 0.0;  ///< m, deepest hand-object penetration at the start configuration
-  double penetration_goal = 0.0;   ///< m, at q_goal
-  double closing_displacement = 0.0;  ///< m, object origin moved by the closing fingers
-  double closing_rotation = 0.0;      ///< rad
-  double closing_settle_time = 0.0;   ///< s after the squeeze until settled (settle_time if never)
-  int contacts_closed = 0;            ///< hand-object contacts in the closed state
-  bool simulated = false;             ///< false when refused before simulating (penetration)
+  double penetration_start = 0.0;       ///< m, deepest hand-object penetration at the start configuration
+  double penetration_goal = 0.0;        ///< m, at q_goal
+  double closing_displacement = 0.0;    ///< m, object origin moved by the closing fingers
+  double closing_rotation = 0.0;        ///< rad
+  double closing_settle_time = 0.0;     ///< s after the squeeze until settled (settle_time if never)
+  int contacts_closed = 0;              ///< hand-object contacts in the closed state
+  bool simulated = false;               ///< false when refused before simulating (penetration)
   std::array<PushResult, 6> pushes{};   ///< in Direction order
   std::array<PushResult, 6> torques{};  ///< torque test (when run), about +x, -x, ...
   bool torque_tested = false;
-  bool torque_pass = false;  ///< the torque test alone (not part of `pass`)
+  bool torque_pass = false;                ///< the torque test alone (not part of `pass`)
   Failure torque_failure = Failure::None;  ///< MovedByTorque, TurnedByTorque, Unstable, BuffersFull
   int torque_failure_direction = -1;
   std::string torque_reason;
-  long steps = 0;            ///< MuJoCo steps taken (cost)
+  long steps = 0;  ///< MuJoCo steps taken (cost)
   /// Worst over the pushes: max displacement / max_displacement and max rotation / max_rotation
   /// (>= 1 for a failed push).
   [[nodiscard]] double worstDisplacement() const;
@@ -207,8 +208,8 @@ class Scene {
   Scene(const hand::HandModel& hand, const ObjectBody& object, const PhysicsOptions& options);
   /// From MJCF text (from buildMjcf for this hand): throws InputError "physics: MuJoCo refused the
   /// scene: ..." with MuJoCo's message.
-  [[nodiscard]] static Scene fromMjcf(const std::string& mjcf, const hand::HandModel& hand, const PhysicsOptions& options,
-                                      double torque_scale = 0.0);
+  [[nodiscard]] static Scene fromMjcf(const std::string& mjcf, const hand::HandModel& hand,
+                                      const PhysicsOptions& options, double torque_scale = 0.0);
   Scene(Scene&&) noexcept;
   Scene& operator=(Scene&&) noexcept;
   ~Scene();
@@ -253,8 +254,9 @@ class Workspace {
 /// Checks poses[i] for every i with `threads` threads (>= 1), each with its own Workspace; the
 /// results are in the order of `poses` and the same for any thread count. `progress(done, total)` is
 /// called from the workers (serialised) after each pose.
-[[nodiscard]] std::vector<GraspCheckResult> checkGrasps(const Scene& scene, const std::vector<GraspPose>& poses, int threads,
-                                                        const std::function<void(std::size_t, std::size_t)>& progress = {});
+[[nodiscard]] std::vector<GraspCheckResult> checkGrasps(
+    const Scene& scene, const std::vector<GraspPose>& poses, int threads,
+    const std::function<void(std::size_t, std::size_t)>& progress = {});
 
 /// Loads the XML in MuJoCo and returns its error text, empty when it loads; with the counts.
 struct MjcfSummary {
