@@ -61,7 +61,9 @@ TEST(PhysicsReport, DecilesFailuresAndCorrelations) {
   for (std::size_t d = 0; d < 10; ++d) {
     EXPECT_EQ(s.deciles[d].poses, d < 5 ? 3u : 2u) << d;  // 25 = 5 x 3 + 5 x 2
     EXPECT_LE(s.deciles[d].epsilon_min, s.deciles[d].epsilon_max);
-    if (d > 0) EXPECT_LE(s.deciles[d - 1].epsilon_max, s.deciles[d].epsilon_min);
+    if (d > 0) {
+      EXPECT_LE(s.deciles[d - 1].epsilon_max, s.deciles[d].epsilon_min);
+    }
     total += s.deciles[d].poses;
   }
   EXPECT_EQ(total, 25u);
