@@ -81,9 +81,11 @@ TEST(PhysicsCli, ThreadCountDoesNotChangeTheBytes) {
   EXPECT_EQ(one.err, "");  // --json: no progress
   const map::PhysicsResults res = map::loadPhysicsResults(dir.file("1.gphys"));
   EXPECT_EQ(res.mu, (std::vector<double>{0.3, 0.8}));
-  // More friction never makes a pose of this set fail that held with less.
-  for (std::size_t k = 0; k < res.poses.size(); ++k)
-    EXPECT_LE(res.results[0][k].pass, res.results[1][k].pass) << res.poses[k];
+  // One result set per friction value, each of the six poses. (Not asserted: more friction holding
+  // at least every pose that held with less; it does for these six, but not for 7 of 654 poses of
+  // the docs' sweep: the closing dynamics differ with mu.)
+  ASSERT_EQ(res.results.size(), 2u);
+  EXPECT_EQ(res.poses, (std::vector<std::uint32_t>{17, 835, 1434, 4957, 5320, 6032}));
 }
 
 TEST(PhysicsCli, BadInputIsRefusedAndNothingWritten) {
