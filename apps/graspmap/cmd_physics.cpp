@@ -1,10 +1,15 @@
 // graspmap physics: stored grasps of a map through the MuJoCo protocol (docs/physics.md).
+#include <unistd.h>
+
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <numeric>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "common.hpp"
@@ -14,7 +19,9 @@
 #include "graspmap/io/hand_yaml.hpp"
 #include "graspmap/io/object_io.hpp"
 #include "graspmap/map/map_file.hpp"
+#include "graspmap/map/physics_results.hpp"
 #include "graspmap/physics/grasp_check.hpp"
+#include "graspmap/version.hpp"
 
 namespace graspmap::app {
 
@@ -22,14 +29,25 @@ namespace {
 
 struct PhysicsArgs {
   std::string map, object, hand;
-  std::optional<long long> pose, top;
+  std::optional<long long> pose, top, top_global;
   std::string poses;
-  std::optional<double> mu;
+  bool all = false;
+  std::string mu;
   double density = 500.0;
   double resolution = 0.001;
-  std::string output, mjcf;
+  double squeeze_force = 10.0;
+  double approach = 0.01;
+  bool open_start = false;
+  bool torque = false;
+  long long threads = 0;
+  std::string output, csv, mjcf, trajectory;
   bool json = false;
 };
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
 
 std::string provenanceValue(const map::GraspMap& m, const std::string& key) {
   for (const auto& [k, v] : m.provenance)
@@ -43,7 +61,7 @@ std::string g6(double v) {
   return b;
 }
 
-/// The selected pose indices, validated against the map.
+/// The selected pose indices (ascending, unique), validated against the map.
 std::vector<std::size_t> selectPoses(const PhysicsArgs& a, const map::GraspMap& m) {
   const std::size_t n = m.poses.size();
   std::vector<std::size_t> out;
@@ -54,6 +72,9 @@ std::vector<std::size_t> selectPoses(const PhysicsArgs& a, const map::GraspMap& 
     }
     return static_cast<std::size_t>(v);
   };
+  auto byEpsilon = [&](std::size_t x, std::size_t y) {
+    return m.poses[x].epsilon != m.poses[y].epsilon ? m.poses[x].epsilon > m.poses[y].epsilon : x < y;
+  };
   if (a.pose) {
     out.push_back(check(static_cast<double>(*a.pose), "--pose"));
   } else if (!a.poses.empty()) {
@@ -61,138 +82,387 @@ std::vector<std::size_t> selectPoses(const PhysicsArgs& a, const map::GraspMap& 
     for (const double v : parseNumberList(a.poses, "--poses", count, "expected comma-separated pose indices i,j,..")) {
       out.push_back(check(v, "--poses"));
     }
-  } else {
-    // The K poses of highest epsilon (ties: lower index first).
+  } else if (a.all) {
     out.resize(n);
     std::iota(out.begin(), out.end(), std::size_t{0});
-    std::stable_sort(out.begin(), out.end(),
-                     [&](std::size_t x, std::size_t y) { return m.poses[x].epsilon > m.poses[y].epsilon; });
-    out.resize(std::min<std::size_t>(n, static_cast<std::size_t>(*a.top)));
+  } else if (a.top) {
+    // The K poses of highest epsilon in every valid voxel (ties: lower index first).
+    for (std::size_t v = 0; v < m.voxel_count.size(); ++v) {
+      std::vector<std::size_t> vox(m.voxel_count[v]);
+      std::iota(vox.begin(), vox.end(), static_cast<std::size_t>(m.voxel_first[v]));
+      std::sort(vox.begin(), vox.end(), byEpsilon);
+      vox.resize(std::min<std::size_t>(vox.size(), static_cast<std::size_t>(*a.top)));
+      out.insert(out.end(), vox.begin(), vox.end());
+    }
+  } else {
+    // The K poses of highest epsilon in the whole map.
+    out.resize(n);
+    std::iota(out.begin(), out.end(), std::size_t{0});
+    std::sort(out.begin(), out.end(), byEpsilon);
+    out.resize(std::min<std::size_t>(n, static_cast<std::size_t>(*a.top_global)));
   }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
   return out;
 }
 
-int runPhysics(const PhysicsArgs& a) {
-  const int selectors = (a.pose ? 1 : 0) + (a.poses.empty() ? 0 : 1) + (a.top ? 1 : 0);
-  if (selectors != 1) throw InputError("physics: give exactly one of --pose N, --poses i,j,.. or --top K");
+std::vector<double> parseMu(const std::string& text) {
+  const std::size_t count = splitList(text).size();
+  std::vector<double> mu = parseNumberList(text, "--mu", count, "expected friction coefficients m1,m2,..");
+  for (std::size_t i = 0; i < mu.size(); ++i) {
+    if (!(mu[i] > 0.0) || !std::isfinite(mu[i])) throw InputError("--mu = " + text + ": every value must be > 0");
+    for (std::size_t j = 0; j < i; ++j) {
+      if (mu[j] == mu[i]) throw InputError("--mu = " + text + ": " + numberText(mu[i]) + " is given twice");
+    }
+  }
+  if (mu.size() > 64) throw InputError("--mu = " + text + ": at most 64 values");
+  return mu;
+}
+
+map::PhysicsPoseResult toRecord(std::size_t pose, const physics::GraspCheckResult& r) {
+  map::PhysicsPoseResult p;
+  p.pose = static_cast<std::uint32_t>(pose);
+  p.pass = r.pass;
+  p.failure = static_cast<std::uint8_t>(r.failure);
+  p.failure_direction = static_cast<std::int8_t>(r.failure_direction);
+  p.simulated = r.simulated;
+  p.torque_tested = r.torque_tested;
+  p.torque_pass = r.torque_pass;
+  p.torque_failure = static_cast<std::uint8_t>(r.torque_failure);
+  p.torque_failure_direction = static_cast<std::int8_t>(r.torque_failure_direction);
+  p.contacts = static_cast<std::uint16_t>(std::min(r.contacts_closed, 65535));
+  p.penetration_start = static_cast<float>(r.penetration_start);
+  p.penetration_goal = static_cast<float>(r.penetration_goal);
+  p.closing_displacement = static_cast<float>(r.closing_displacement);
+  p.closing_rotation = static_cast<float>(r.closing_rotation);
+  p.closing_settle_time = static_cast<float>(r.closing_settle_time);
+  for (std::size_t d = 0; d < 6; ++d) {
+    p.displacement[d] = static_cast<float>(r.pushes[d].max_displacement);
+    p.rotation[d] = static_cast<float>(r.pushes[d].max_rotation);
+    p.settle_time[d] = static_cast<float>(r.pushes[d].settle_time);
+    p.torque_displacement[d] = static_cast<float>(r.torques[d].max_displacement);
+    p.torque_rotation[d] = static_cast<float>(r.torques[d].max_rotation);
+  }
+  return p;
+}
+
+/// Progress on stderr (a terminal only): poses done, rate and ETA, at most every 200 ms.
+std::function<void(std::size_t, std::size_t)> progressLine(bool show, const std::string& label) {
+  if (!show) return {};
+  const auto start = Clock::now();
+  return [start, label, last = Clock::time_point{}](std::size_t done, std::size_t total) mutable {
+    const auto now = Clock::now();
+    if (done != total && now - last < std::chrono::milliseconds(200)) return;
+    last = now;
+    const double s = std::chrono::duration<double>(now - start).count();
+    const double rate = s > 0 ? static_cast<double>(done) / s : 0.0;
+    const double eta = rate > 0 ? static_cast<double>(total - done) / rate : 0.0;
+    std::fprintf(stderr, "\r%sposes %zu/%zu (%.0f%%)  %.2f poses/s  ETA %.0f s   ", label.c_str(), done, total,
+                 total ? 100.0 * static_cast<double>(done) / static_cast<double>(total) : 100.0, rate, eta);
+    if (done == total) std::fprintf(stderr, "\n");
+  };
+}
+
+/// The options and checks that need no file: the protocol, friction list, threads and outputs.
+struct Setup {
   physics::PhysicsOptions opt;
-  opt.density = a.density;
-  opt.decomposition.resolution = a.resolution;
-  if (a.mu) opt.mu = *a.mu;
-  opt.validate();  // physics.density = ...: must be > 0, before any file is read
-  if (!a.output.empty()) checkOutputFile(a.output);
-  if (!a.mjcf.empty()) checkOutputFile(a.mjcf);
-
-  const map::GraspMap m = map::loadMap(a.map);
-  const std::vector<std::size_t> selected = selectPoses(a, m);
-  if (!a.mjcf.empty() && selected.size() != 1) {
-    throw InputError("--mjcf: writes the scene of one pose; " + std::to_string(selected.size()) +
-                     " poses are selected");
+  std::vector<double> mu;  ///< empty: the map's generate.mu
+  int threads = 1;
+};
+Setup setUp(const PhysicsArgs& a) {
+  const int selectors =
+      (a.pose ? 1 : 0) + (a.poses.empty() ? 0 : 1) + (a.top ? 1 : 0) + (a.top_global ? 1 : 0) + (a.all ? 1 : 0);
+  if (selectors != 1) {
+    throw InputError("physics: give exactly one of --pose N, --poses i,j,.., --top K, --top-global K or --all");
   }
-  if (!a.mu) {
+  Setup s;
+  s.opt.density = a.density;
+  s.opt.decomposition.resolution = a.resolution;
+  s.opt.squeeze_force = a.squeeze_force;
+  s.opt.approach = a.approach;
+  s.opt.open_start = a.open_start;
+  s.opt.torque_test = a.torque;
+  s.opt.validate();  // physics.density = ...: must be > 0, before any file is read
+  if (!a.mu.empty()) s.mu = parseMu(a.mu);
+  if (a.threads < 0) throw InputError("--threads = " + std::to_string(a.threads) + ": must be >= 0 (0: all cores)");
+  s.threads =
+      a.threads > 0 ? static_cast<int>(a.threads) : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  if ((!a.mjcf.empty() || !a.trajectory.empty()) && !a.pose) {
+    throw InputError(std::string(!a.mjcf.empty() ? "--mjcf" : "--trajectory") +
+                     ": writes the scene of one pose: give --pose N");
+  }
+  if (!a.trajectory.empty() && s.mu.size() > 1) {
+    throw InputError("--trajectory: one friction value only (--mu has several)");
+  }
+  std::vector<std::string> outputs;
+  for (const std::string* p : {&a.output, &a.csv, &a.mjcf, &a.trajectory}) {
+    if (p->empty()) continue;
+    checkOutputFile(*p);
+    for (const std::string& q : outputs) {
+      if (sameOutputPath(q, *p)) throw InputError(*p + ": given as two outputs");
+    }
+    outputs.push_back(*p);
+  }
+  return s;
+}
+
+/// The map, the selected poses, the hand and the object body, with the files' hashes checked.
+struct Inputs {
+  std::string map_hash, object_hash, hand_hash;
+  map::GraspMap map;
+  std::vector<std::size_t> selected;
+  std::vector<std::size_t> voxel_of;  ///< voxel of every map pose
+  hand::HandModel hand;
+  std::vector<physics::GraspPose> grasps;
+  physics::ObjectBody body;
+  double body_seconds = 0.0;
+};
+Inputs loadInputs(const PhysicsArgs& a, Setup& s) {
+  Inputs in;
+  const std::string map_bytes = readFile(a.map);
+  in.map_hash = map::xxh3Hex(map_bytes);
+  in.map = map::parseMap(map_bytes, a.map);
+  const map::GraspMap& m = in.map;
+  in.selected = selectPoses(a, m);
+  if (s.mu.empty()) {
     const std::string mu = provenanceValue(m, "generate.mu");
-    if (!mu.empty()) opt.mu = std::stod(mu);
+    s.mu.push_back(mu.empty() ? s.opt.mu : std::stod(mu));
   }
-
   // The object and hand the map was generated from (xxh3 of the files as recorded in the provenance).
   const std::string object_bytes = readFile(a.object, io::LoadLimits{}.max_file_bytes);
+  in.object_hash = map::xxh3Hex(object_bytes);
   const std::string object_hash = provenanceValue(m, "object.xxh3");
-  if (!object_hash.empty() && map::xxh3Hex(object_bytes) != object_hash) {
-    throw InputError(a.object + ": not the object of " + a.map + " (xxh3 " + map::xxh3Hex(object_bytes) +
-                     ", the map's " + provenanceValue(m, "object.file") + " has " + object_hash + ")");
+  if (!object_hash.empty() && in.object_hash != object_hash) {
+    throw InputError(a.object + ": not the object of " + a.map + " (xxh3 " + in.object_hash + ", the map's " +
+                     provenanceValue(m, "object.file") + " has " + object_hash + ")");
   }
   const std::string hand_bytes = readFile(a.hand, std::size_t{1} << 24);
+  in.hand_hash = map::xxh3Hex(hand_bytes);
   const std::string hand_hash = provenanceValue(m, "hand.xxh3");
-  if (!hand_hash.empty() && map::xxh3Hex(hand_bytes) != hand_hash) {
-    throw InputError(a.hand + ": not the hand of " + a.map + " (xxh3 " + map::xxh3Hex(hand_bytes) + ", the map's " +
+  if (!hand_hash.empty() && in.hand_hash != hand_hash) {
+    throw InputError(a.hand + ": not the hand of " + a.map + " (xxh3 " + in.hand_hash + ", the map's " +
                      provenanceValue(m, "hand.file") + " has " + hand_hash + ")");
   }
-  const hand::HandModel hand = io::parseHandYaml(hand_bytes, a.hand);
+  in.hand = io::parseHandYaml(hand_bytes, a.hand);
+  in.grasps.reserve(in.selected.size());
+  for (const std::size_t i : in.selected) in.grasps.push_back(physics::graspPoseFromMap(in.hand, m, i));
   object::ObjectOptions oo;
   const std::string scale = provenanceValue(m, "object.scale");
   if (!scale.empty()) oo.scale = std::stod(scale);
   const object::ObjectModel obj = io::loadObject(a.object, oo);
   for (const auto& w : obj.warnings) warn(w);
-  const physics::ObjectBody body = physics::makeObjectBody(obj, opt);
-
-  // Voxel of every pose (for the report).
-  std::vector<std::size_t> voxel_of(m.poses.size(), 0);
+  const auto t_body = Clock::now();
+  in.body = physics::makeObjectBody(obj, s.opt);
+  in.body_seconds = since(t_body);
+  in.voxel_of.assign(m.poses.size(), 0);
   for (std::size_t v = 0; v < m.voxel_count.size(); ++v) {
-    for (std::uint32_t k = 0; k < m.voxel_count[v]; ++k) voxel_of[m.voxel_first[v] + k] = v;
+    for (std::uint32_t k = 0; k < m.voxel_count[v]; ++k) in.voxel_of[m.voxel_first[v] + k] = v;
   }
+  return in;
+}
 
+std::string csvHeader(bool torque) {
   std::string csv =
-      "pose,voxel,epsilon,pass,failure,penetration_open_m,penetration_goal_m,closing_displacement_m,closing_rotation_"
-      "rad,contacts";
-  for (const char* d : physics::kDirectionNames) csv += std::string(",displacement") + d + "_m,rotation" + d + "_rad";
-  csv += "\n";
-  json::Array results;
-  std::size_t passed = 0;
-  std::string mjcf_text;
-  if (!a.json && !globals().quiet) {
-    std::printf("physics: %zu pose(s) of %s, object %s (%zu boxes of %s m, mass %.4g kg), mu %s, push %.4g N\n",
-                selected.size(), a.map.c_str(), a.object.c_str(), body.decomposition.boxes.size(),
-                numberText(opt.decomposition.resolution).c_str(), body.mass, numberText(opt.mu).c_str(),
-                opt.force_per_kg * body.mass);
+      "pose,voxel,epsilon,ricr_samples,mu,pass,failure,failure_direction,reason,penetration_start_m,"
+      "penetration_goal_m,closing_displacement_m,closing_rotation_rad,closing_settle_s,contacts,steps";
+  for (const char* d : physics::kDirectionNames) {
+    csv += std::string(",displacement") + d + "_m,rotation" + d + "_rad,settle" + d + "_s";
   }
-  for (const std::size_t i : selected) {
-    const map::PoseRecord& p = m.poses[i];
-    const physics::GraspPose gp = physics::graspPoseFromRecord(hand, m.fingers, p.orientation.cast<double>(),
-                                                               p.position.cast<double>(), p.q_goal);
-    const std::string xml = physics::buildMjcf(hand, body, gp, opt);
-    if (!a.mjcf.empty()) mjcf_text = xml;
-    const physics::GraspCheckResult r = physics::checkGrasp(xml, hand, gp, opt);
-    passed += r.pass ? 1 : 0;
-    std::string line = std::to_string(i) + "," + std::to_string(voxel_of[i]) + "," + g6(p.epsilon) + "," +
-                       (r.pass ? "1" : "0") + ",\"" + r.failure + "\"," + g6(r.penetration_open) + "," +
-                       g6(r.penetration_goal) + "," + g6(r.closing_displacement) + "," + g6(r.closing_rotation) + "," +
-                       std::to_string(r.contacts_closed);
-    json::Array pushes;
-    double worst_d = 0.0, worst_r = 0.0;
+  if (torque) {
+    csv += ",torque_pass,torque_reason";
+    for (const char* d : physics::kDirectionNames) {
+      csv += std::string(",torque_displacement") + d + "_m,torque_rotation" + d + "_rad";
+    }
+  }
+  return csv + "\n";
+}
+
+/// One pose's CSV line (with its newline) and JSON object.
+std::pair<std::string, json::Object> poseOutputs(const Inputs& in, std::size_t i, double mu,
+                                                 const physics::GraspCheckResult& r, bool torque) {
+  const map::PoseRecord& p = in.map.poses[i];
+  std::uint64_t ricr = 0;
+  for (const auto c : p.ricr_samples) ricr += c;
+  const std::string direction =
+      r.failure_direction >= 0 ? physics::kDirectionNames[static_cast<std::size_t>(r.failure_direction)] : "";
+  std::string line = std::to_string(i) + "," + std::to_string(in.voxel_of[i]) + "," + g6(p.epsilon) + "," +
+                     std::to_string(ricr) + "," + numberText(mu) + "," + (r.pass ? "1" : "0") + "," +
+                     std::to_string(static_cast<int>(r.failure)) + "," + direction + ",\"" + r.reason + "\"," +
+                     g6(r.penetration_start) + "," + g6(r.penetration_goal) + "," + g6(r.closing_displacement) + "," +
+                     g6(r.closing_rotation) + "," + g6(r.closing_settle_time) + "," +
+                     std::to_string(r.contacts_closed) + "," + std::to_string(r.steps);
+  json::Array pushes;
+  for (std::size_t d = 0; d < 6; ++d) {
+    const physics::PushResult& pr = r.pushes[d];
+    line += "," + g6(pr.max_displacement) + "," + g6(pr.max_rotation) + "," + g6(pr.settle_time);
+    pushes.push_back(json::Object{{"direction", physics::kDirectionNames[d]},
+                                  {"max_displacement", pr.max_displacement},
+                                  {"max_rotation", pr.max_rotation},
+                                  {"settle_time", pr.settle_time},
+                                  {"settled", pr.settled}});
+  }
+  json::Object jr{{"pose", i},
+                  {"voxel", in.voxel_of[i]},
+                  {"epsilon", static_cast<double>(p.epsilon)},
+                  {"pass", r.pass},
+                  {"failure", physics::toString(r.failure)},
+                  {"reason", r.reason},
+                  {"simulated", r.simulated},
+                  {"penetration_start", r.penetration_start},
+                  {"penetration_goal", r.penetration_goal},
+                  {"closing_displacement", r.closing_displacement},
+                  {"closing_rotation", r.closing_rotation},
+                  {"closing_settle_time", r.closing_settle_time},
+                  {"contacts", r.contacts_closed},
+                  {"steps", r.steps},
+                  {"pushes", pushes}};
+  if (torque) {  // the columns of every pose, also one refused before simulating
+    line += std::string(",") + (r.torque_pass ? "1" : "0") + ",\"" + r.torque_reason + "\"";
+    json::Array torques;
     for (std::size_t d = 0; d < 6; ++d) {
-      line += "," + g6(r.pushes[d].max_displacement) + "," + g6(r.pushes[d].max_rotation);
-      worst_d = std::max(worst_d, r.pushes[d].max_displacement);
-      worst_r = std::max(worst_r, r.pushes[d].max_rotation);
-      pushes.push_back(json::Object{{"direction", physics::kDirectionNames[d]},
-                                    {"max_displacement", r.pushes[d].max_displacement},
-                                    {"max_rotation", r.pushes[d].max_rotation}});
+      line += "," + g6(r.torques[d].max_displacement) + "," + g6(r.torques[d].max_rotation);
+      torques.push_back(json::Object{{"direction", physics::kDirectionNames[d]},
+                                     {"max_displacement", r.torques[d].max_displacement},
+                                     {"max_rotation", r.torques[d].max_rotation}});
     }
-    csv += line + "\n";
-    if (a.json) {
-      results.push_back(json::Object{{"pose", i},
-                                     {"voxel", voxel_of[i]},
-                                     {"epsilon", static_cast<double>(p.epsilon)},
-                                     {"pass", r.pass},
-                                     {"failure", r.failure},
-                                     {"simulated", r.simulated},
-                                     {"penetration_open", r.penetration_open},
-                                     {"penetration_goal", r.penetration_goal},
-                                     {"closing_displacement", r.closing_displacement},
-                                     {"closing_rotation", r.closing_rotation},
-                                     {"contacts", r.contacts_closed},
-                                     {"pushes", pushes}});
-    } else if (!globals().quiet) {
-      std::printf("pose %zu (voxel %zu, epsilon %.4g): %s  worst %.4f m, %.2f deg  contacts %d%s%s\n", i, voxel_of[i],
-                  static_cast<double>(p.epsilon), r.pass ? "PASS" : "FAIL", worst_d, worst_r * 180.0 / M_PI,
-                  r.contacts_closed, r.failure.empty() ? "" : "  ", r.failure.c_str());
-    }
+    jr.emplace_back("torque_pass", r.torque_pass);
+    jr.emplace_back("torque_reason", r.torque_reason);
+    jr.emplace_back("torques", torques);
   }
-  if (!a.output.empty()) writeFileAtomic(a.output, csv);
-  if (!a.mjcf.empty()) writeFileAtomic(a.mjcf, mjcf_text);
+  return {line + "\n", jr};
+}
+
+void printPoseLine(const Inputs& in, std::size_t i, double mu, const physics::GraspCheckResult& r) {
+  const std::string torque = !r.torque_tested ? "" : r.torque_pass ? "  torque: pass" : "  torque: " + r.torque_reason;
+  std::printf("pose %zu (voxel %zu, epsilon %.4g, mu %s): %s  worst %.4f m, %.2f deg  contacts %d%s%s%s\n", i,
+              in.voxel_of[i], static_cast<double>(in.map.poses[i].epsilon), numberText(mu).c_str(),
+              r.pass ? "PASS" : "FAIL", r.worstDisplacement(), r.worstRotation() * 180.0 / M_PI, r.contacts_closed,
+              r.reason.empty() ? "" : "  ", r.reason.c_str(), torque.c_str());
+}
+
+/// What one run writes and prints.
+struct Collected {
+  map::PhysicsResults results;
+  std::string csv, mjcf, trajectory;
+  json::Array sets;
+  double compile_seconds = 0.0, sim_seconds = 0.0;
+  long steps = 0;
+};
+
+/// Every selected pose at friction `mu`: the results set, CSV lines, JSON and per-pose lines.
+void runFriction(const PhysicsArgs& a, const Setup& s, const Inputs& in, double mu, bool text, Collected& c) {
+  physics::PhysicsOptions o = s.opt;
+  o.mu = mu;
+  const auto t_compile = Clock::now();
+  const physics::Scene scene(in.hand, in.body, o);
+  c.compile_seconds += since(t_compile);
+  const auto t_sim = Clock::now();
+  std::vector<physics::GraspCheckResult> rs;
+  if (a.pose) {
+    physics::Trajectory traj;
+    rs.push_back(physics::checkGrasp(scene, in.grasps[0], a.trajectory.empty() ? nullptr : &traj));
+    if (!a.trajectory.empty()) c.trajectory = physics::trajectoryCsv(traj);
+    if (!a.mjcf.empty()) c.mjcf = physics::buildMjcf(in.hand, in.body, in.grasps[0], o);
+  } else {
+    const std::string label = s.mu.size() > 1 ? "mu " + numberText(mu) + ": " : "";
+    rs = physics::checkGrasps(scene, in.grasps, s.threads, progressLine(text && ::isatty(2) != 0, label));
+  }
+  c.sim_seconds += since(t_sim);
+  std::vector<map::PhysicsPoseResult> records;
+  json::Array json_results;
+  std::map<std::string, std::size_t> failures;
+  std::size_t passed = 0;
+  for (std::size_t k = 0; k < in.selected.size(); ++k) {
+    const physics::GraspCheckResult& r = rs[k];
+    c.steps += r.steps;
+    passed += r.pass ? 1 : 0;
+    if (!r.pass) ++failures[physics::toString(r.failure)];
+    records.push_back(toRecord(in.selected[k], r));
+    auto [line, jr] = poseOutputs(in, in.selected[k], mu, r, o.torque_test);
+    c.csv += line;
+    json_results.push_back(std::move(jr));
+    if (text && in.selected.size() <= 20) printPoseLine(in, in.selected[k], mu, r);
+  }
+  c.results.results.push_back(std::move(records));
+  json::Object fj;
+  for (const auto& [k, v] : failures) fj.emplace_back(k, v);
+  c.sets.push_back(json::Object{{"mu", mu}, {"passed", passed}, {"failures", fj}, {"results", json_results}});
+  if (text) {
+    const double n = static_cast<double>(in.selected.size());
+    std::printf("mu %s: passed %zu of %zu (%.1f%%)", numberText(mu).c_str(), passed, in.selected.size(),
+                n > 0 ? 100.0 * static_cast<double>(passed) / n : 0.0);
+    for (const auto& [k, v] : failures) std::printf("; %s %zu", k.c_str(), v);
+    std::printf("\n");
+  }
+}
+
+int runPhysics(const PhysicsArgs& a) {
+  Setup s = setUp(a);
+  const Inputs in = loadInputs(a, s);
+  const physics::PhysicsOptions& opt = s.opt;
+  const bool text = !a.json && !globals().quiet;
+  if (text) {
+    std::printf("physics: %zu pose(s) of %s, object %s (%zu boxes of %s m, mass %.4g kg), push %.4g N, %d thread(s)\n",
+                in.selected.size(), a.map.c_str(), a.object.c_str(), in.body.decomposition.boxes.size(),
+                numberText(opt.decomposition.resolution).c_str(), in.body.mass, opt.force_per_kg * in.body.mass,
+                s.threads);
+  }
+  Collected c;
+  map::PhysicsResults& results = c.results;
+  results.map_xxh3 = in.map_hash;
+  results.map_poses = static_cast<std::uint32_t>(in.map.poses.size());
+  results.mu = s.mu;
+  results.settings = {{"tool.version", GRASPMAP_VERSION_STRING},
+                      {"object.file", a.object},
+                      {"object.xxh3", in.object_hash},
+                      {"hand.xxh3", in.hand_hash},
+                      {"physics.density", numberText(opt.density)},
+                      {"physics.resolution", numberText(opt.decomposition.resolution)},
+                      {"physics.approach", numberText(opt.approach)},
+                      {"physics.open_start", opt.open_start ? "true" : "false"},
+                      {"physics.squeeze_force", numberText(opt.squeeze_force)},
+                      {"physics.kp", numberText(opt.kp)},
+                      {"physics.timestep", numberText(opt.timestep)},
+                      {"physics.force_per_kg", numberText(opt.force_per_kg)},
+                      {"physics.push_time", numberText(opt.push_time)},
+                      {"physics.max_displacement", numberText(opt.max_displacement)},
+                      {"physics.max_rotation", numberText(opt.max_rotation)},
+                      {"physics.torque_test", opt.torque_test ? "true" : "false"}};
+  for (const std::size_t i : in.selected) results.poses.push_back(static_cast<std::uint32_t>(i));
+  c.csv = csvHeader(opt.torque_test);
+  for (const double mu : s.mu) runFriction(a, s, in, mu, text, c);
+
+  AtomicFileSet files;
+  if (!a.output.empty()) files.add(a.output, map::serializePhysicsResults(results));
+  if (!a.csv.empty()) files.add(a.csv, c.csv);
+  if (!a.mjcf.empty()) files.add(a.mjcf, c.mjcf);
+  if (!a.trajectory.empty()) files.add(a.trajectory, c.trajectory);
+  files.commit();
+
+  const double checked = static_cast<double>(in.selected.size() * s.mu.size());
+  const int threads = a.pose ? 1 : s.threads;
+  const double per_pose = checked > 0 ? c.sim_seconds * threads / checked : 0.0;
+  const double steps = checked > 0 ? static_cast<double>(c.steps) / checked : 0.0;
   if (a.json) {
     printJson(json::Object{{"map", a.map},
-                           {"mu", opt.mu},
                            {"density", opt.density},
-                           {"object_mass", body.mass},
-                           {"boxes", body.decomposition.boxes.size()},
+                           {"object_mass", in.body.mass},
+                           {"boxes", in.body.decomposition.boxes.size()},
                            {"resolution", opt.decomposition.resolution},
-                           {"push_force", opt.force_per_kg * body.mass},
-                           {"poses", selected.size()},
-                           {"passed", passed},
-                           {"results", results}});
-  } else if (!globals().quiet) {
-    std::printf("passed %zu of %zu (%.1f%%)\n", passed, selected.size(),
-                selected.empty() ? 0.0 : 100.0 * static_cast<double>(passed) / static_cast<double>(selected.size()));
+                           {"push_force", opt.force_per_kg * in.body.mass},
+                           {"poses", in.selected.size()},
+                           {"threads", threads},
+                           {"seconds", json::Object{{"decomposition", in.body_seconds},
+                                                    {"compile", c.compile_seconds},
+                                                    {"simulation", c.sim_seconds},
+                                                    {"per_pose_thread", per_pose}}},
+                           {"steps_per_pose", steps},
+                           {"sets", c.sets}});
+  } else if (text) {
+    std::printf(
+        "time: decomposition %.2f s, compile %.2f s, simulation %.2f s (%.0f ms per pose and thread, %.0f steps per "
+        "pose)\n",
+        in.body_seconds, c.compile_seconds, c.sim_seconds, 1e3 * per_pose, steps);
   }
   return kExitOk;
 }
@@ -207,15 +477,31 @@ void addPhysicsCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>
   pc->add_option("map", p.map, "Map file (.gmap)")->required();
   pc->add_option("--object", p.object, "The object's mesh the map was generated from (xxh3 checked)")->required();
   pc->add_option("--hand", p.hand, "The hand file the map was generated from (xxh3 checked)")->required();
-  pc->add_option("--pose", p.pose, "One pose index");
+  pc->add_option("--pose", p.pose, "One pose index (with --mjcf and --trajectory for a replay)");
   pc->add_option("--poses", p.poses, "Pose indices i,j,..");
-  pc->add_option("--top", p.top, "The K poses of highest epsilon in the map")->check(inRange("--top", 1, 1000000000));
-  pc->add_option("--mu", p.mu, "Friction coefficient (default: the map's generate.mu)");
+  pc->add_option("--top", p.top, "The K poses of highest epsilon in every valid voxel")
+      ->check(inRange("--top", 1, 1000000000));
+  pc->add_option("--top-global", p.top_global, "The K poses of highest epsilon in the whole map")
+      ->check(inRange("--top-global", 1, 1000000000));
+  pc->add_flag("--all", p.all, "Every pose of the map");
+  pc->add_option("--mu", p.mu,
+                 "Friction coefficient(s) m1,m2,.. (default: the map's generate.mu); one result set each");
   pc->add_option("--density", p.density, "Object density, kg/m^3")->capture_default_str();
   pc->add_option("--resolution", p.resolution, "Voxel edge of the object's box decomposition, m")
       ->capture_default_str();
-  addOutput(pc, p.output, "CSV with one line per pose");
-  pc->add_option("--mjcf", p.mjcf, "Write the MuJoCo scene (MJCF) of the one selected pose");
+  pc->add_option("--squeeze-force", p.squeeze_force, "Normal force of every closing fingertip, N")
+      ->capture_default_str();
+  pc->add_option("--approach", p.approach, "Pre-grasp: fingertips this far out along the contact normals, m")
+      ->capture_default_str();
+  pc->add_flag("--open-start", p.open_start, "Close from the open hand instead of the pre-grasp");
+  pc->add_flag("--torque", p.torque, "Also the torque test (six torques of 10 m L N m; reported, not part of pass)");
+  pc->add_option("--threads", p.threads, "Worker threads (0: all cores); results identical for any count")
+      ->capture_default_str();
+  addOutput(pc, p.output, "Results file (.gphys: versioned, checksummed, read by info, export and the runtime)");
+  pc->add_option("--csv", p.csv, "CSV with one line per pose and friction value");
+  pc->add_option("--mjcf", p.mjcf, "With --pose: the MuJoCo scene (MJCF) of that pose, keyframe 'start'");
+  pc->add_option("--trajectory", p.trajectory,
+                 "With --pose: every step's object pose and joint values as CSV (replay)");
   addJsonFlag(pc, p.json);
   runners.emplace_back(pc, [] { return runPhysics(p); });
 }
