@@ -61,6 +61,13 @@ def changed_lines(root, base):
 
 
 def main(argv):
+    if any(a in ("-h", "--help") for a in argv):
+        print(__doc__.strip())
+        return 0
+    unknown = [a for a in argv if a.startswith("-") and a != "--fix"]
+    if unknown:
+        print(f"{pathlib.Path(__file__).name}: unknown option {unknown[0]} (see --help)", file=sys.stderr)
+        return 2
     fix = "--fix" in argv
     args = [a for a in argv if a != "--fix"]
     root = pathlib.Path(args[0] if args else pathlib.Path(__file__).resolve().parent.parent).resolve()

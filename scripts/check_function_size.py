@@ -207,6 +207,13 @@ def read_allowlist(root):
 
 
 def main(argv):
+    if any(a in ("-h", "--help") for a in argv):
+        print(__doc__.strip())
+        return 0
+    unknown = [a for a in argv if a.startswith("-") and a != "--list"]
+    if unknown:
+        print(f"{pathlib.Path(__file__).name}: unknown option {unknown[0]} (see --help)", file=sys.stderr)
+        return 2
     args = [a for a in argv if a != "--list"]
     root = pathlib.Path(args[0] if args else pathlib.Path(__file__).resolve().parent.parent)
     found = scan(root)

@@ -184,7 +184,6 @@ Setup setUp(const PhysicsArgs& a) {
   s.opt.torque_test = a.torque;
   s.opt.validate();  // physics.density = ...: must be > 0, before any file is read
   if (!a.mu.empty()) s.mu = parseMu(a.mu);
-  if (a.threads < 0) throw InputError("--threads = " + std::to_string(a.threads) + ": must be >= 0 (0: all cores)");
   s.threads =
       a.threads > 0 ? static_cast<int>(a.threads) : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   if ((!a.mjcf.empty() || !a.trajectory.empty()) && !a.pose) {
@@ -496,6 +495,7 @@ void addPhysicsCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>
   pc->add_flag("--open-start", p.open_start, "Close from the open hand instead of the pre-grasp");
   pc->add_flag("--torque", p.torque, "Also the torque test (six torques of 10 m L N m; reported, not part of pass)");
   pc->add_option("--threads", p.threads, "Worker threads (0: all cores); results identical for any count")
+      ->check(inRange("--threads", 0, 1024))
       ->capture_default_str();
   addOutput(pc, p.output, "Results file (.gphys: versioned, checksummed, read by info, export and the runtime)");
   pc->add_option("--csv", p.csv, "CSV with one line per pose and friction value");

@@ -9,6 +9,7 @@
 #include <numbers>
 #include <thread>
 
+#include "graspmap/core/bytes.hpp"
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/files.hpp"
 #include "graspmap/core/format.hpp"
@@ -66,55 +67,28 @@ void parallelFor(std::size_t n, int threads, std::atomic<std::size_t>& done, std
   }
 }
 
-struct Writer {
-  std::string buf;
-  template <class T>
-  void put(T v) {
-    buf.append(reinterpret_cast<const char*>(&v), sizeof(T));
-  }
-  void str(const std::string& s) {
-    put<std::uint32_t>(static_cast<std::uint32_t>(s.size()));
-    buf += s;
-  }
-  void iso(const Eigen::Isometry3d& t) {
-    const Eigen::Quaterniond q(t.linear());
-    for (int k = 0; k < 3; ++k) put<double>(t.translation()[k]);
-    for (double c : {q.w(), q.x(), q.y(), q.z()}) put<double>(c);
-  }
-};
+/// A rigid transform as its translation and its unit quaternion (w first), f64.
+void putIso(ByteWriter& w, const Eigen::Isometry3d& t) {
+  const Eigen::Quaterniond q(t.linear());
+  for (int k = 0; k < 3; ++k) w.put<double>(t.translation()[k]);
+  for (double c : {q.w(), q.x(), q.y(), q.z()}) w.put<double>(c);
+}
 
-struct Reader {
-  const std::string& b;
-  std::size_t pos;
-  const std::string& src;
-  template <class T>
-  T get() {
-    if (pos + sizeof(T) > b.size()) throw InputError(src + ": truncated (the payload ends inside a field)");
-    T v;
-    std::memcpy(&v, b.data() + pos, sizeof(T));
-    pos += sizeof(T);
-    return v;
-  }
-  std::string str() {
-    const auto n = get<std::uint32_t>();
-    if (n > (1u << 20) || pos + n > b.size()) throw InputError(src + ": truncated or corrupt string field");
-    std::string s = b.substr(pos, n);
-    pos += n;
-    return s;
-  }
-  Eigen::Isometry3d iso() {
-    Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-    Eigen::Vector3d p;
-    for (int k = 0; k < 3; ++k) p[k] = get<double>();
-    const double w = get<double>(), x = get<double>(), y = get<double>(), z = get<double>();
-    const Eigen::Quaterniond q(w, x, y, z);
-    if (!p.allFinite() || !std::isfinite(q.norm()) || std::abs(q.norm() - 1.0) > 1e-9)
-      throw InputError(src + ": corrupt transform (not finite or not a unit quaternion)");
-    t.linear() = q.normalized().toRotationMatrix();
-    t.translation() = p;
-    return t;
-  }
-};
+Eigen::Isometry3d getIso(ByteReader& r) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d p;
+  for (int k = 0; k < 3; ++k) p[k] = r.get<double>();
+  const double w = r.get<double>(), x = r.get<double>(), y = r.get<double>(), z = r.get<double>();
+  const Eigen::Quaterniond q(w, x, y, z);
+  if (!p.allFinite() || !std::isfinite(q.norm()) || std::abs(q.norm() - 1.0) > 1e-9)
+    throw InputError(r.where() + ": corrupt transform (not finite or not a unit quaternion)");
+  t.linear() = q.normalized().toRotationMatrix();
+  t.translation() = p;
+  return t;
+}
+
+/// Bound of a name or provenance text in the file.
+constexpr std::size_t kMaxText = std::size_t{1} << 20;
 
 }  // namespace
 
@@ -309,21 +283,21 @@ ReachMap buildReachMap(const Arm& arm, const ReachOptions& options, ReachStats* 
 }
 
 std::string serializeReachMap(const ReachMap& m) {
-  Writer w;
-  w.str(m.arm.name);
-  w.str(m.arm.base_link);
-  w.str(m.arm.flange_link);
-  w.str(m.arm.source);
+  ByteWriter w;
+  w.putText(m.arm.name);
+  w.putText(m.arm.base_link);
+  w.putText(m.arm.flange_link);
+  w.putText(m.arm.source);
   w.put<std::uint32_t>(static_cast<std::uint32_t>(m.arm.joints.size()));
   for (const ArmJoint& j : m.arm.joints) {
-    w.str(j.name);
+    w.putText(j.name);
     w.put<std::uint8_t>(static_cast<std::uint8_t>(j.type));
-    w.iso(j.origin);
+    putIso(w, j.origin);
     for (int k = 0; k < 3; ++k) w.put<double>(j.axis[k]);
     w.put<double>(j.lower);
     w.put<double>(j.upper);
   }
-  w.iso(m.arm.mount);
+  putIso(w, m.arm.mount);
   w.put<std::uint8_t>(m.axial ? 1 : 0);
   for (int k = 0; k < 3; ++k) w.put<double>(m.origin[k]);
   w.put<double>(m.resolution);
@@ -337,10 +311,10 @@ std::string serializeReachMap(const ReachMap& m) {
   w.buf.append(reinterpret_cast<const char*>(m.value.data()), m.value.size());
   w.put<std::uint32_t>(static_cast<std::uint32_t>(m.provenance.size()));
   for (const auto& [k, v] : m.provenance) {
-    w.str(k);
-    w.str(v);
+    w.putText(k);
+    w.putText(v);
   }
-  Writer h;
+  ByteWriter h;
   h.buf.append(kMagic, 8);
   h.put<std::uint32_t>(kReachFormatVersion);
   h.put<std::uint32_t>(0);
@@ -354,7 +328,8 @@ ReachMap parseReachMap(const std::string& bytes, const std::string& src) {
     throw InputError(src + ": truncated (" + std::to_string(bytes.size()) + " bytes, no header)");
   if (std::memcmp(bytes.data(), kMagic, 8) != 0)
     throw InputError(src + ": not a graspmap reachability file (bad magic)");
-  Reader h{bytes, 8, src};
+  ByteReader h(bytes, src);
+  h.skip(8);
   const auto version = h.get<std::uint32_t>();
   if (version > kReachFormatVersion)
     throw InputError(src + ": format version " + std::to_string(version) + " is newer than this tool's " +
@@ -370,27 +345,27 @@ ReachMap parseReachMap(const std::string& bytes, const std::string& src) {
   const std::string payload = bytes.substr(kHeader);
   if (std::strtoull(map::xxh3Hex(payload).c_str(), nullptr, 16) != hash)
     throw InputError(src + ": corrupted: payload checksum mismatch");
-  Reader r{payload, 0, src};
+  ByteReader r(payload, src);
   ReachMap m;
-  m.arm.name = r.str();
-  m.arm.base_link = r.str();
-  m.arm.flange_link = r.str();
-  m.arm.source = r.str();
+  m.arm.name = r.text(kMaxText);
+  m.arm.base_link = r.text(kMaxText);
+  m.arm.flange_link = r.text(kMaxText);
+  m.arm.source = r.text(kMaxText);
   const auto joints = r.get<std::uint32_t>();
   if (joints > 1000) throw InputError(src + ": corrupt: " + std::to_string(joints) + " joints");
   for (std::uint32_t i = 0; i < joints; ++i) {
     ArmJoint j;
-    j.name = r.str();
+    j.name = r.text(kMaxText);
     const auto type = r.get<std::uint8_t>();
     if (type > static_cast<std::uint8_t>(JointType::Fixed)) throw InputError(src + ": corrupt joint type");
     j.type = static_cast<JointType>(type);
-    j.origin = r.iso();
+    j.origin = getIso(r);
     for (int k = 0; k < 3; ++k) j.axis[k] = r.get<double>();
     j.lower = r.get<double>();
     j.upper = r.get<double>();
     m.arm.joints.push_back(j);
   }
-  m.arm.mount = r.iso();
+  m.arm.mount = getIso(r);
   m.arm.validate(src);
   const auto axial = r.get<std::uint8_t>();
   if (axial > 1) throw InputError(src + ": corrupt axial flag");
@@ -418,18 +393,16 @@ ReachMap parseReachMap(const std::string& bytes, const std::string& src) {
   if (nv != m.dims.size() * nb)
     throw InputError(src + ": corrupt: " + std::to_string(nv) + " cells for " + std::to_string(m.dims.size()) +
                      " voxels x " + std::to_string(nb) + " bins");
-  if (r.pos + nv > payload.size()) throw InputError(src + ": truncated cell values");
-  m.value.assign(payload.begin() + static_cast<std::ptrdiff_t>(r.pos),
-                 payload.begin() + static_cast<std::ptrdiff_t>(r.pos + nv));
-  r.pos += nv;
+  r.need(nv);
+  m.value.assign(r.current(), r.current() + nv);
+  r.skip(nv);
   const auto np = r.get<std::uint32_t>();
   if (np > 1000) throw InputError(src + ": corrupt provenance");
   for (std::uint32_t i = 0; i < np; ++i) {
-    std::string k = r.str();
-    m.provenance.emplace_back(std::move(k), r.str());
+    std::string k = r.text(kMaxText);
+    m.provenance.emplace_back(std::move(k), r.text(kMaxText));
   }
-  if (r.pos != payload.size())
-    throw InputError(src + ": corrupt: " + std::to_string(payload.size() - r.pos) + " unread bytes");
+  r.expectEnd();
   return m;
 }
 

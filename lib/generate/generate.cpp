@@ -72,6 +72,61 @@ void RunControl::validate() const {
   }
 }
 
+namespace {
+
+constexpr std::size_t kStatuses = static_cast<std::size_t>(PoseStatus::IcrFailed) + 1;
+using ScratchPool = tbb::enumerable_thread_specific<PoseEvaluator::ScratchPtr>;
+
+/// The first K near voxels of a checkpoint written by the same run (same provenance and grid): their
+/// poses go into per_voxel and K is returned; 0 when there is none. An unreadable or foreign
+/// checkpoint is ignored (and overwritten by the next checkpoint).
+std::size_t resumeFromCheckpoint(const std::string& path, const std::vector<std::pair<std::string, std::string>>& prov,
+                                 std::size_t voxels, const std::vector<std::size_t>& near,
+                                 std::vector<std::vector<map::PoseRecord>>& per_voxel) {
+  if (path.empty() || !std::filesystem::exists(path)) return 0;
+  try {
+    const map::GraspMap ck = map::loadMap(path);
+    std::vector<std::pair<std::string, std::string>> ck_prov;
+    std::size_t done_near = 0;
+    for (const auto& kv : ck.provenance) {
+      if (kv.first == "checkpoint.done_near")
+        done_near = std::stoull(kv.second);
+      else
+        ck_prov.push_back(kv);
+    }
+    if (ck_prov != prov || ck.dims.size() != voxels || done_near > near.size()) return 0;
+    for (std::size_t vi = 0; vi < done_near; ++vi) {
+      const std::size_t v = near[vi];
+      for (std::uint32_t k = 0; k < ck.voxel_count[v]; ++k) per_voxel[vi].push_back(ck.poses[ck.voxel_first[v] + k]);
+    }
+    return done_near;
+  } catch (const InputError&) {
+    return 0;
+  }
+}
+
+/// The pose outcomes by status and the search counters of every thread's scratch, into stats.
+void countOutcomes(const PoseEvaluator& evaluator, const ScratchPool& scratch,
+                   const std::array<std::size_t, kStatuses>& counts, GenerateStats& stats) {
+  auto count = [&](PoseStatus st) { return counts[static_cast<std::size_t>(st)]; };
+  stats.poses_palm_collision = count(PoseStatus::PalmCollision);
+  stats.poses_unreachable = count(PoseStatus::Unreachable);
+  stats.poses_no_fc = count(PoseStatus::NoForceClosure);
+  stats.poses_link_collision = count(PoseStatus::LinkCollision);
+  stats.poses_fingers_collide = count(PoseStatus::FingersCollide);
+  stats.poses_icr_failed = count(PoseStatus::IcrFailed);
+  stats.poses_ik_failed = count(PoseStatus::IkFailed);
+  stats.samples_fingertip_blocked = evaluator.fingertipBlockedSamples();
+  for (const auto& sc : scratch) {
+    const grasp::EnumerateCounters c = evaluator.searchCounters(*sc);
+    stats.search_combinations += c.combinations;
+    stats.search_pruned += c.pruned;
+    stats.search_tested += c.evaluated;
+  }
+}
+
+}  // namespace
+
 map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel& hand, const GenerateOptions& opt,
                           GenerateStats& stats, const Progress& progress,
                           const std::vector<std::pair<std::string, std::string>>& provenance,
@@ -104,12 +159,11 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
   }
 
   // Stage 2: per voxel and orientation, the pose's status and record; counted per voxel.
-  constexpr std::size_t kStatuses = static_cast<std::size_t>(PoseStatus::IcrFailed) + 1;
   std::vector<std::vector<map::PoseRecord>> per_voxel(near.size());
   std::array<std::atomic<std::size_t>, kStatuses> counts{};
   std::atomic<std::size_t> c_unreach_voxel{0}, done{0};
   std::mutex progress_mutex;
-  tbb::enumerable_thread_specific<PoseEvaluator::ScratchPtr> scratch([&] { return evaluator.makeScratch(); });
+  ScratchPool scratch([&] { return evaluator.makeScratch(); });
 
   auto stopping = [&control] { return control.stop != nullptr && control.stop->load(std::memory_order_relaxed); };
   std::vector<char> finished(near.size(), 0);  // per near voxel: its poses are in per_voxel
@@ -158,31 +212,8 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
   };
 
   // Resume from a checkpoint of the same run: its first K near voxels are done.
-  std::size_t start = 0;
-  if (!control.checkpoint_path.empty() && std::filesystem::exists(control.checkpoint_path)) {
-    try {
-      const map::GraspMap ck = map::loadMap(control.checkpoint_path);
-      std::vector<std::pair<std::string, std::string>> ck_prov;
-      std::size_t done_near = 0;
-      for (const auto& kv : ck.provenance) {
-        if (kv.first == "checkpoint.done_near")
-          done_near = std::stoull(kv.second);
-        else
-          ck_prov.push_back(kv);
-      }
-      if (ck_prov == prov && ck.dims.size() == N && done_near <= near.size()) {
-        for (std::size_t vi = 0; vi < done_near; ++vi) {
-          const std::size_t v = near[vi];
-          for (std::uint32_t k = 0; k < ck.voxel_count[v]; ++k)
-            per_voxel[vi].push_back(ck.poses[ck.voxel_first[v] + k]);
-        }
-        start = done_near;
-        done = start;
-      }
-    } catch (const InputError&) {
-      // an unreadable or foreign checkpoint is ignored and overwritten
-    }
-  }
+  const std::size_t start = resumeFromCheckpoint(control.checkpoint_path, prov, N, near, per_voxel);
+  done = start;
   const std::size_t chunk = 256;
   auto last_ck = std::chrono::steady_clock::now();
   std::size_t saved = start;  // near voxels [0, saved) are in the checkpoint file
@@ -220,24 +251,12 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
   }
 
   map::GraspMap m = assemble(near.size());  // the checkpoint stays until the caller has stored m
-  auto count = [&](PoseStatus st) { return counts[static_cast<std::size_t>(st)].load(); };
+  std::array<std::size_t, kStatuses> totals{};
+  for (std::size_t k = 0; k < kStatuses; ++k) totals[k] = counts[k].load();
+  countOutcomes(evaluator, scratch, totals, stats);
   stats.valid_voxels = m.validVoxels();
   stats.poses_evaluated = (near.size() - start) * O;
-  stats.poses_palm_collision = count(PoseStatus::PalmCollision);
-  stats.poses_unreachable = count(PoseStatus::Unreachable);
   stats.voxels_out_of_reach = c_unreach_voxel;
-  stats.poses_no_fc = count(PoseStatus::NoForceClosure);
-  stats.poses_link_collision = count(PoseStatus::LinkCollision);
-  stats.samples_fingertip_blocked = evaluator.fingertipBlockedSamples();
-  for (const auto& sc : scratch) {
-    const grasp::EnumerateCounters c = evaluator.searchCounters(*sc);
-    stats.search_combinations += c.combinations;
-    stats.search_pruned += c.pruned;
-    stats.search_tested += c.evaluated;
-  }
-  stats.poses_fingers_collide = count(PoseStatus::FingersCollide);
-  stats.poses_icr_failed = count(PoseStatus::IcrFailed);
-  stats.poses_ik_failed = count(PoseStatus::IkFailed);
   stats.poses_valid = m.poses.size();
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return m;

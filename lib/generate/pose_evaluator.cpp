@@ -156,12 +156,19 @@ struct PoseEvaluator::Impl {
   grasp::SupportBounds bounds;
   collision::CheckOptions check;
 
+  void selectFingers();
+  void buildWorkspaces();
+  void buildEmptyMap();
+  void buildOrientationTables();
+  void bucketFingertips();
+  void buildWorkspaceRows();
+
   struct Pose;
   bool reachStage(Scratch& sc, Pose& P, bool brute) const;
   bool bodyStage(Scratch& sc, Pose& P) const;
   bool takeable(Scratch& sc, Pose& P, std::size_t f, std::uint32_t smp) const;
   hand::IkResult fingerIk(const Pose& P, std::size_t f, std::uint32_t smp) const;
-  Pose beginPose(const Scratch& sc, std::size_t oi, PoseTrace* trace, const char* caller) const;
+  Pose beginPose(Scratch& sc, std::size_t oi, PoseTrace* trace, const char* caller) const;
   bool accept(Scratch& sc, Pose& P, const std::vector<std::uint32_t>& contacts) const;
   bool filterTakeable(Scratch& sc, Pose& P) const;
   bool exhaustiveSearch(Scratch& sc, Pose& P, grasp::PrototypeResult& proto) const;
@@ -204,14 +211,10 @@ class PoseEvaluator::Scratch {
   Eigen::Vector3i corner = Eigen::Vector3i::Zero();
 };
 
-PoseEvaluator::PoseEvaluator(const object::ObjectModel& obj, const hand::HandModel& hand, const GenerateOptions& opt)
-    : impl_(std::make_unique<Impl>()) {
-  opt.validate();
-  Impl& s = *impl_;
-  s.obj = &obj;
-  s.hand_copy = hand;
-  s.hand_model = &s.hand_copy;
-  s.opt = opt;
+/// The fingers of generate.fingers, by their index in the hand; each at most once.
+void PoseEvaluator::Impl::selectFingers() {
+  Impl& s = *this;
+  const hand::HandModel& hand = *hand_model;
   for (const auto& name : opt.fingers) {
     const int f = hand.fingerIndex(name);
     if (f < 0) throw InputError("generate.fingers: the hand '" + hand.name + "' has no finger '" + name + "'");
@@ -220,8 +223,13 @@ PoseEvaluator::PoseEvaluator(const object::ObjectModel& obj, const hand::HandMod
     }
     s.finger_idx.push_back(f);
   }
-  if (obj.samples.size() == 0) throw InputError(obj.name + ": the object has no surface samples");
-  const std::size_t F = s.F = s.finger_idx.size();
+}
+
+/// Each finger's fingertip workspace, and the hand's reach (the farthest workspace corner plus
+/// the fingertip radius).
+void PoseEvaluator::Impl::buildWorkspaces() {
+  Impl& s = *this;
+  const hand::HandModel& hand = *hand_model;
   s.ws.resize(F);
   tbb::parallel_for(std::size_t{0}, F, [&](std::size_t f) {
     s.ws[f] = hand::computeWorkspace(hand.fingers[static_cast<std::size_t>(s.finger_idx[f])],
@@ -232,12 +240,19 @@ PoseEvaluator::PoseEvaluator(const object::ObjectModel& obj, const hand::HandMod
       s.reach = std::max(s.reach, corner.norm());
   }
   s.reach += hand.fingertip_radius;
+}
 
+/// The map's grid (the object's box grown by the reach), its object and hand records, the voxels
+/// near the object and the orientation set.
+void PoseEvaluator::Impl::buildEmptyMap() {
+  Impl& s = *this;
+  const object::ObjectModel& object = *obj;
+  const hand::HandModel& hand = *hand_model;
+  map::GraspMap& m = empty;
   // Grid over the object's bounding box grown by the hand's reach.
-  map::GraspMap& m = s.empty;
   m.sigma = opt.sigma;
-  s.lo = obj.bbox.min() - Eigen::Vector3d::Constant(s.reach);
-  const Eigen::Vector3d size = obj.bbox.sizes() + Eigen::Vector3d::Constant(2 * s.reach);
+  s.lo = object.bbox.min() - Eigen::Vector3d::Constant(s.reach);
+  const Eigen::Vector3d size = object.bbox.sizes() + Eigen::Vector3d::Constant(2 * s.reach);
   m.dims = {static_cast<std::int32_t>(std::ceil(size.x() / opt.sigma)),
             static_cast<std::int32_t>(std::ceil(size.y() / opt.sigma)),
             static_cast<std::int32_t>(std::ceil(size.z() / opt.sigma))};
@@ -253,39 +268,35 @@ PoseEvaluator::PoseEvaluator(const object::ObjectModel& obj, const hand::HandMod
     m.fingers.push_back(opt.fingers[f]);
     m.finger_dofs.push_back(static_cast<std::uint32_t>(hand.fingers[static_cast<std::size_t>(s.finger_idx[f])].dofs()));
   }
-  m.object.center_of_mass = obj.center_of_mass;
-  m.object.gravity = obj.gravity;
-  m.object.cylinder_radius = obj.cylinder.radius;
-  m.object.cylinder_h_top = obj.cylinder.h_top;
-  m.object.cylinder_h_bottom = obj.cylinder.h_bottom;
-  m.object.bbox_min = obj.bbox.min();
-  m.object.bbox_max = obj.bbox.max();
-  m.object.torque_scale = obj.torque_scale;
-  for (std::size_t smp = 0; smp < obj.samples.size(); ++smp) {
-    m.object.sample_points.push_back(obj.samples.points[smp].cast<float>());
-    m.object.sample_normals.push_back(obj.samples.normals[smp].cast<float>());
+  m.object.center_of_mass = object.center_of_mass;
+  m.object.gravity = object.gravity;
+  m.object.cylinder_radius = object.cylinder.radius;
+  m.object.cylinder_h_top = object.cylinder.h_top;
+  m.object.cylinder_h_bottom = object.cylinder.h_bottom;
+  m.object.bbox_min = object.bbox.min();
+  m.object.bbox_max = object.bbox.max();
+  m.object.torque_scale = object.torque_scale;
+  for (std::size_t smp = 0; smp < object.samples.size(); ++smp) {
+    m.object.sample_points.push_back(object.samples.points[smp].cast<float>());
+    m.object.sample_normals.push_back(object.samples.normals[smp].cast<float>());
   }
   m.hand.name = hand.name;
   m.hand.tcp = hand.tcp;
   m.hand.proxy_spheres = proxySpheres(hand, s.finger_idx);
 
   for (std::size_t v = 0; v < N; ++v) {
-    if (obj.bbox.exteriorDistance(m.voxelCenter(v)) <= s.reach) s.near.push_back(v);
+    if (object.bbox.exteriorDistance(m.voxelCenter(v)) <= s.reach) s.near.push_back(v);
   }
   s.orientations = map::superFibonacci(opt.orientations);
+}
 
-  double palm_margin = 0.0;
-  for (const auto& b : hand.palm) palm_margin = std::max(palm_margin, b.half_extents.norm());
-  s.collider = std::make_unique<collision::ObjectCollider>(
-      obj, collision::ColliderOptions{opt.sdf_resolution, std::max(0.03, palm_margin) + opt.sdf_resolution});
-  s.graph = object::buildNeighbourGraph(obj.samples.points, object::defaultNeighbourRadius(obj.samples.points));
-  s.problem = grasp::IcrProblem{&obj.samples, &s.graph, obj.center_of_mass, obj.torque_scale};
-  s.contact = grasp::ContactModel{opt.mu, opt.edges};
-  s.bounds = grasp::SupportBounds(s.problem, s.contact);
-
+/// Per orientation the rotation and each finger's rotated workspace box; per finger the shell of
+/// distances its workspace spans.
+void PoseEvaluator::Impl::buildOrientationTables() {
+  Impl& s = *this;
+  const std::size_t O = orientations.size();
   // Per orientation: the rotation and each finger's rotated workspace box (relative to the palm
   // origin), so that a pose's boxes are a translation away.
-  const std::size_t O = s.orientations.size();
   s.rot.resize(O);
   s.rel_boxes.resize(O * F);
   for (std::size_t oi = 0; oi < O; ++oi) {
@@ -307,14 +318,22 @@ PoseEvaluator::PoseEvaluator(const object::ObjectModel& obj, const hand::HandMod
       s.shell_hi[f] = std::max(s.shell_hi[f], c.norm() + hd);
     }
   }
+}
+
+/// The fingertip centres of the samples, which of them are clear, bucketed into cells of sigma / 2.
+void PoseEvaluator::Impl::bucketFingertips() {
+  Impl& s = *this;
+  const object::ObjectModel& object = *obj;
+  const hand::HandModel& hand = *hand_model;
   // Fingertip centres (p + r n per sample) bucketed into cells of edge h = sigma / 2 aligned with
   // the map grid, so that every voxel centre is a cell corner and the cells around a voxel look
   // the same from every voxel. Per orientation and finger, the cells (relative to the voxel
   // centre) that the rotated workspace touches are listed once; a pose then tests only the
   // fingertip centres in those cells (exact pruning: every reachable one lies in a listed cell).
   const double tip_r = hand.fingertip_radius;
-  s.tips.resize(obj.samples.size());
-  for (std::size_t i = 0; i < s.tips.size(); ++i) s.tips[i] = obj.samples.points[i] + tip_r * obj.samples.normals[i];
+  s.tips.resize(object.samples.size());
+  for (std::size_t i = 0; i < s.tips.size(); ++i)
+    s.tips[i] = object.samples.points[i] + tip_r * object.samples.normals[i];
   // A fingertip in contact at sample i has its centre at tips[i] whatever the pose (up to the IK
   // tolerance): whether it penetrates the object elsewhere is decided once per sample, with the
   // contact tolerance shrunk by the IK tolerance so that the sphere at FK(q_goal) passes too.
@@ -354,6 +373,12 @@ PoseEvaluator::PoseEvaluator(const object::ObjectModel& obj, const hand::HandMod
       s.tip_cell_centres.push_back(s.lo + s.h * (a.cast<double>().array() + 0.5).matrix());
     }
   s.cell_radius = 0.5 * std::sqrt(3.0) * s.h;
+}
+
+/// Per orientation and finger, the cells around a voxel centre that the rotated workspace touches.
+void PoseEvaluator::Impl::buildWorkspaceRows() {
+  Impl& s = *this;
+  const std::size_t O = orientations.size();
   // Workspace voxels merged into cubes of about 5 mm (a whole number of voxels, so each voxel lies
   // in one cube); a rotated cube is covered by its axis-aligned box.
   s.rel_rows.resize(O * F);
@@ -385,8 +410,6 @@ PoseEvaluator::PoseEvaluator(const object::ObjectModel& obj, const hand::HandMod
     s.cell_lists = s.rc <= 127;
     s.wn = 2 * s.rc + 1;
     s.nw = (s.wn + 63) / 64;
-    const int rc = s.rc, wn = s.wn, nw = s.nw;
-    const double h = s.h;
     if (s.cell_lists)
       tbb::parallel_for(std::size_t{0}, O, [&](std::size_t oi) {
         const Eigen::Matrix3d& R = s.rot[oi];
@@ -424,6 +447,33 @@ PoseEvaluator::PoseEvaluator(const object::ObjectModel& obj, const hand::HandMod
         }
       });
   }
+}
+
+PoseEvaluator::PoseEvaluator(const object::ObjectModel& obj, const hand::HandModel& hand, const GenerateOptions& opt)
+    : impl_(std::make_unique<Impl>()) {
+  opt.validate();
+  Impl& s = *impl_;
+  s.obj = &obj;
+  s.hand_copy = hand;
+  s.hand_model = &s.hand_copy;
+  s.opt = opt;
+  s.selectFingers();
+  if (obj.samples.size() == 0) throw InputError(obj.name + ": the object has no surface samples");
+  s.F = s.finger_idx.size();
+  s.buildWorkspaces();
+  s.buildEmptyMap();
+  double palm_margin = 0.0;
+  for (const auto& b : hand.palm) palm_margin = std::max(palm_margin, b.half_extents.norm());
+  s.collider = std::make_unique<collision::ObjectCollider>(
+      obj, collision::ColliderOptions{opt.sdf_resolution, std::max(0.03, palm_margin) + opt.sdf_resolution});
+  s.graph = object::buildNeighbourGraph(obj.samples.points, object::defaultNeighbourRadius(obj.samples.points));
+  s.problem = grasp::IcrProblem{&obj.samples, &s.graph, obj.center_of_mass, obj.torque_scale};
+  s.contact = grasp::ContactModel{opt.mu, opt.edges};
+  s.bounds = grasp::SupportBounds(s.problem, s.contact);
+
+  s.buildOrientationTables();
+  s.bucketFingertips();
+  s.buildWorkspaceRows();
   s.reach_box = obj.bbox;
   s.reach_box.min().array() -= hand.fingertip_radius;
   s.reach_box.max().array() += hand.fingertip_radius;
@@ -709,12 +759,17 @@ bool PoseEvaluator::Impl::takeable(Scratch& sc, Pose& P, std::size_t f, std::uin
 }
 
 /// The pose of orientation oi at the prepared voxel, and a fresh trace (when given) of it.
-PoseEvaluator::Impl::Pose PoseEvaluator::Impl::beginPose(const Scratch& sc, std::size_t oi, PoseTrace* trace,
+PoseEvaluator::Impl::Pose PoseEvaluator::Impl::beginPose(Scratch& sc, std::size_t oi, PoseTrace* trace,
                                                          const char* caller) const {
   if (!sc.prepared) throw std::logic_error(std::string("PoseEvaluator::") + caller + ": prepareVoxel first");
   if (oi >= orientations.size())
     throw InputError("orientation " + std::to_string(oi) + " is outside the set of " +
                      std::to_string(orientations.size()));
+  // Which samples each finger can take depends on the pose: the cache starts empty.
+  for (std::size_t f = 0; f < F; ++f) {
+    for (const std::uint32_t smp : sc.touched[f]) sc.take_state[f][smp] = 0;
+    sc.touched[f].clear();
+  }
   Pose P;
   P.oi = oi;
   P.centre = sc.centre;
@@ -921,10 +976,6 @@ PoseStatus PoseEvaluator::evaluateGrasp(Scratch& sc, std::size_t oi, const std::
   trace->contacts = contacts;
   if (!s.reachStage(sc, P, false)) return PoseStatus::Unreachable;
   if (!s.bodyStage(sc, P)) return PoseStatus::PalmCollision;
-  for (std::size_t f = 0; f < s.F; ++f) {
-    for (const std::uint32_t smp : sc.touched[f]) sc.take_state[f][smp] = 0;
-    sc.touched[f].clear();
-  }
   const hand::HandModel& hand = *s.hand_model;
   PoseStatus status = PoseStatus::Valid;
   // Every finger's contact: reachable, then takeable; the parts at the IK solutions found.
@@ -984,10 +1035,6 @@ PoseStatus PoseEvaluator::evaluate(Scratch& sc, std::size_t oi, map::PoseRecord*
   // clear the object (its fingertip was cleared with the sample) — depends on (pose, finger,
   // sample) only: decided once per pose and cached, for every candidate. The prototype search then
   // runs over those contacts only; a draw becomes its best only if the fingers do not meet.
-  for (std::size_t f = 0; f < s.F; ++f) {
-    for (const std::uint32_t smp : sc.touched[f]) sc.take_state[f][smp] = 0;
-    sc.touched[f].clear();
-  }
   grasp::PrototypeResult proto;
   const bool found =
       s.opt.search == SearchMode::Exhaustive ? s.exhaustiveSearch(sc, P, proto) : s.fastSearch(sc, P, proto);

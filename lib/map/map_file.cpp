@@ -16,6 +16,7 @@
 #include <limits>
 #include <map>
 
+#include "graspmap/core/bytes.hpp"
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/files.hpp"
 #include "graspmap/map/nearest.hpp"
@@ -47,57 +48,22 @@ const char* sectionName(std::uint32_t id) {
   return "UNKNOWN";
 }
 
-class Writer {
- public:
-  template <typename T>
-  void put(const T& v) {
-    static_assert(std::is_trivially_copyable_v<T>);
-    const auto* p = reinterpret_cast<const char*>(&v);
-    buf.append(p, sizeof(T));
-  }
-  void putVec(const Eigen::Vector3d& v) {
-    for (int k = 0; k < 3; ++k) put<double>(v[k]);
-  }
-  void putVecf(const Eigen::Vector3f& v) {
-    for (int k = 0; k < 3; ++k) put<float>(v[k]);
-  }
-  std::string buf;
-};
-
-class Reader {
- public:
-  Reader(const char* data, std::size_t size, std::string where) : p_(data), end_(data + size), where_(std::move(where)) {}
-  template <typename T>
-  T get() {
-    if (static_cast<std::size_t>(end_ - p_) < sizeof(T)) throw InputError(where_ + ": truncated section");
-    T v;
-    std::memcpy(&v, p_, sizeof(T));
-    p_ += sizeof(T);
-    return v;
-  }
-  Eigen::Vector3d getVec() {
-    Eigen::Vector3d v;
-    for (int k = 0; k < 3; ++k) v[k] = get<double>();
-    return v;
-  }
-  Eigen::Vector3f getVecf() {
-    Eigen::Vector3f v;
-    for (int k = 0; k < 3; ++k) v[k] = get<float>();
-    return v;
-  }
-  [[nodiscard]] std::size_t left() const { return static_cast<std::size_t>(end_ - p_); }
-  std::string text(std::size_t n) {
-    if (left() < n) throw InputError(where_ + ": truncated section");
-    std::string s(p_, n);
-    p_ += n;
-    return s;
-  }
-
- private:
-  const char* p_;
-  const char* end_;
-  std::string where_;
-};
+void putVec(ByteWriter& w, const Eigen::Vector3d& v) {
+  for (int k = 0; k < 3; ++k) w.put<double>(v[k]);
+}
+void putVecf(ByteWriter& w, const Eigen::Vector3f& v) {
+  for (int k = 0; k < 3; ++k) w.put<float>(v[k]);
+}
+Eigen::Vector3d getVec(ByteReader& r) {
+  Eigen::Vector3d v;
+  for (int k = 0; k < 3; ++k) v[k] = r.get<double>();
+  return v;
+}
+Eigen::Vector3f getVecf(ByteReader& r) {
+  Eigen::Vector3f v;
+  for (int k = 0; k < 3; ++k) v[k] = r.get<float>();
+  return v;
+}
 
 std::size_t poseRecordSize(std::size_t fingers, std::size_t dofs) { return 4 * (4 + 3 + 1) + fingers * 12 + dofs * 4; }
 
@@ -188,36 +154,17 @@ std::uint32_t GraspMap::totalDofs() const {
   return n;
 }
 
-void GraspMap::validate(const std::string& src) const {
-  const auto fail = [&](const std::string& what) { throw InputError(src + ": inconsistent map: " + what); };
-  if (!(sigma > 0.0) || !std::isfinite(sigma)) fail("sigma = " + num(sigma) + ": must be a finite number > 0");
-  if (dims.nx <= 0 || dims.ny <= 0 || dims.nz <= 0) fail("grid dimensions must be positive");
-  if (gridOverflows(dims)) fail("grid dimensions overflow the voxel count");
-  if (!origin.allFinite()) fail("origin = " + vec(origin) + ": must be finite");
-  if (!hand.tcp.allFinite()) fail("hand TCP = " + vec(hand.tcp) + ": must be finite");
-  for (std::size_t s = 0; s < hand.proxy_spheres.size(); ++s) {
-    const auto& sp = hand.proxy_spheres[s];
-    if (!sp.allFinite() || !(sp.w() >= 0.0f)) {
-      fail("hand proxy sphere " + std::to_string(s) + " = " + vec(sp) + ": must be finite with a radius >= 0");
-    }
-  }
-  const std::size_t n = dims.size();
-  if (voxel_first.size() != n || voxel_count.size() != n || nearest.size() != n || nearest_distance.size() != n) {
-    fail("per-voxel arrays do not match the grid (" + std::to_string(n) + " voxels)");
-  }
-  if (fingers.size() != finger_dofs.size()) fail("finger names and dofs differ in length");
-  const std::uint32_t dofs = totalDofs();
-  std::uint64_t next = 0;
-  for (std::size_t v = 0; v < n; ++v) {
-    if (voxel_count[v] == 0) continue;
-    if (voxel_first[v] != next) fail("poses of voxel " + std::to_string(v) + " are not contiguous in voxel order");
-    next += voxel_count[v];
-  }
-  if (next != poses.size()) fail("voxel pose counts sum to " + std::to_string(next) + ", not " + std::to_string(poses.size()));
+namespace {
 
-  // The object record (DESIGN.md section 3 step 1): finite, gravity and normals unit, a box with
-  // min <= max, an inscribed cylinder of non-negative size, a torque scale > 0.
-  const ObjectRecord& ob = object;
+/// Throws "<src>: inconsistent map: <what>".
+struct Inconsistent {
+  const std::string& src;
+  [[noreturn]] void operator()(const std::string& what) const { throw InputError(src + ": inconsistent map: " + what); }
+};
+
+/// The object record (DESIGN.md section 3 step 1): finite, gravity and normals unit, a box with
+/// min <= max, an inscribed cylinder of non-negative size, a torque scale > 0.
+void validateObject(const ObjectRecord& ob, const Inconsistent& fail) {
   if (!ob.center_of_mass.allFinite()) fail("object center_of_mass = " + vec(ob.center_of_mass) + ": must be finite");
   if (!ob.gravity.allFinite() || !(std::abs(ob.gravity.norm() - 1.0) <= kGravityUnitTolerance)) {
     fail("object gravity = " + vec(ob.gravity) + ": must be a unit vector");
@@ -243,13 +190,22 @@ void GraspMap::validate(const std::string& src) const {
       fail("object sample " + std::to_string(s) + " normal = " + vec(nrm) + ": must be a unit vector");
     }
   }
-  const std::size_t samples = ob.sample_points.size();
+}
 
-  // Every pose, named by its index and its voxel: a unit quaternion with w >= 0 (DESIGN.md
-  // section 2), a position in its voxel (the generator evaluates voxel centres), a force-closure
-  // grasp (epsilon > 0), regions no larger than the sample set, finite areas and joint values.
+/// Every pose, named by its index and its voxel: a unit quaternion with w >= 0 (DESIGN.md
+/// section 2), a position in its voxel (the generator evaluates voxel centres), a force-closure
+/// grasp (epsilon > 0), regions no larger than the sample set, finite areas and joint values.
+void validatePoses(const GraspMap& m, const Inconsistent& fail) {
+  const GridDims& dims = m.dims;
+  const double sigma = m.sigma;
+  const auto& fingers = m.fingers;
+  const auto& poses = m.poses;
+  const auto& voxel_first = m.voxel_first;
+  const auto& voxel_count = m.voxel_count;
+  const std::size_t n = dims.size(), samples = m.object.sample_points.size();
+  const std::uint32_t dofs = m.totalDofs();
   for (std::size_t v = 0; v < n; ++v) {
-    const Eigen::Vector3d centre = voxelCenter(v);
+    const Eigen::Vector3d centre = m.voxelCenter(v);
     const double slack = kPositionSlack * (1.0 + centre.cwiseAbs().maxCoeff());
     for (std::uint32_t k = 0; k < voxel_count[v]; ++k) {
       const std::size_t i = voxel_first[v] + k;
@@ -293,22 +249,20 @@ void GraspMap::validate(const std::string& src) const {
           fail(where() + ": q_goal[" + std::to_string(j) + "] = " + num(p.q_goal[j]) + ": must be finite");
     }
   }
+}
 
-  // Zones: radii of the spheres inscribed in and circumscribing a box.
-  if (!std::isfinite(zone_inscribed) || !(zone_inscribed >= 0.0))
-    fail("zone_inscribed = " + num(zone_inscribed) + ": must be finite and >= 0");
-  if (!std::isfinite(zone_circumscribed) || !(zone_circumscribed >= 0.0)) {
-    fail("zone_circumscribed = " + num(zone_circumscribed) + ": must be finite and >= 0");
-  }
-  if (zone_inscribed > zone_circumscribed) {
-    fail("zone_inscribed = " + num(zone_inscribed) + " > zone_circumscribed = " + num(zone_circumscribed) +
-         ": the inscribed sphere cannot be larger than the circumscribed one");
-  }
-
-  // Nearest table (DESIGN.md section 3 step 5, as generate::finalizeMap writes it): a valid voxel
-  // names itself at distance 0; every other voxel names a valid voxel at the least squared distance
-  // (any of tied ones), checked against this module's exact distance transform; -1 with distance
-  // -1 only when the map has no valid voxel. The distance is sigma sqrt(d2) between voxel centres.
+/// The nearest table (DESIGN.md section 3 step 5, as generate::finalizeMap writes it): a valid
+/// voxel names itself at distance 0; every other voxel names a valid voxel at the least squared
+/// distance (any of tied ones), checked against this module's exact distance transform; -1 with
+/// distance -1 only when the map has no valid voxel. The distance is sigma sqrt(d2) between voxel
+/// centres.
+void validateNearest(const GraspMap& m, const Inconsistent& fail) {
+  const GridDims& dims = m.dims;
+  const double sigma = m.sigma;
+  const auto& nearest = m.nearest;
+  const auto& nearest_distance = m.nearest_distance;
+  const auto& voxel_count = m.voxel_count;
+  const std::size_t n = dims.size();
   std::vector<char> valid(n, 0);
   std::size_t valid_count = 0;
   for (std::size_t v = 0; v < n; ++v) {
@@ -355,12 +309,57 @@ void GraspMap::validate(const std::string& src) const {
   }
 }
 
+}  // namespace
+
+void GraspMap::validate(const std::string& src) const {
+  const Inconsistent fail{src};
+  if (!(sigma > 0.0) || !std::isfinite(sigma)) fail("sigma = " + num(sigma) + ": must be a finite number > 0");
+  if (dims.nx <= 0 || dims.ny <= 0 || dims.nz <= 0) fail("grid dimensions must be positive");
+  if (gridOverflows(dims)) fail("grid dimensions overflow the voxel count");
+  if (!origin.allFinite()) fail("origin = " + vec(origin) + ": must be finite");
+  if (!hand.tcp.allFinite()) fail("hand TCP = " + vec(hand.tcp) + ": must be finite");
+  for (std::size_t s = 0; s < hand.proxy_spheres.size(); ++s) {
+    const auto& sp = hand.proxy_spheres[s];
+    if (!sp.allFinite() || !(sp.w() >= 0.0f)) {
+      fail("hand proxy sphere " + std::to_string(s) + " = " + vec(sp) + ": must be finite with a radius >= 0");
+    }
+  }
+  const std::size_t n = dims.size();
+  if (voxel_first.size() != n || voxel_count.size() != n || nearest.size() != n || nearest_distance.size() != n) {
+    fail("per-voxel arrays do not match the grid (" + std::to_string(n) + " voxels)");
+  }
+  if (fingers.size() != finger_dofs.size()) fail("finger names and dofs differ in length");
+  std::uint64_t next = 0;
+  for (std::size_t v = 0; v < n; ++v) {
+    if (voxel_count[v] == 0) continue;
+    if (voxel_first[v] != next) fail("poses of voxel " + std::to_string(v) + " are not contiguous in voxel order");
+    next += voxel_count[v];
+  }
+  if (next != poses.size())
+    fail("voxel pose counts sum to " + std::to_string(next) + ", not " + std::to_string(poses.size()));
+
+  validateObject(object, fail);
+  validatePoses(*this, fail);
+
+  // Zones: radii of the spheres inscribed in and circumscribing a box.
+  if (!std::isfinite(zone_inscribed) || !(zone_inscribed >= 0.0))
+    fail("zone_inscribed = " + num(zone_inscribed) + ": must be finite and >= 0");
+  if (!std::isfinite(zone_circumscribed) || !(zone_circumscribed >= 0.0)) {
+    fail("zone_circumscribed = " + num(zone_circumscribed) + ": must be finite and >= 0");
+  }
+  if (zone_inscribed > zone_circumscribed) {
+    fail("zone_inscribed = " + num(zone_inscribed) + " > zone_circumscribed = " + num(zone_circumscribed) +
+         ": the inscribed sphere cannot be larger than the circumscribed one");
+  }
+  validateNearest(*this, fail);
+}
+
 std::string serializeMap(const GraspMap& m) {
   m.validate("map");
   std::vector<std::pair<std::uint32_t, std::string>> sections;
   {
-    Writer w;
-    w.putVec(m.origin);
+    ByteWriter w;
+    putVec(w, m.origin);
     w.put<double>(m.sigma);
     w.put<std::int32_t>(m.dims.nx);
     w.put<std::int32_t>(m.dims.ny);
@@ -376,7 +375,7 @@ std::string serializeMap(const GraspMap& m) {
     sections.emplace_back(kGrid, std::move(w.buf));
   }
   {
-    Writer w;
+    ByteWriter w;
     for (std::size_t f = 0; f < m.fingers.size(); ++f) {
       w.put<std::uint32_t>(m.finger_dofs[f]);
       w.put<std::uint32_t>(static_cast<std::uint32_t>(m.fingers[f].size()));
@@ -385,25 +384,25 @@ std::string serializeMap(const GraspMap& m) {
     sections.emplace_back(kFingers, std::move(w.buf));
   }
   {
-    Writer w;
+    ByteWriter w;
     const auto& o = m.object;
-    w.putVec(o.center_of_mass);
-    w.putVec(o.gravity);
+    putVec(w, o.center_of_mass);
+    putVec(w, o.gravity);
     w.put<double>(o.cylinder_radius);
     w.put<double>(o.cylinder_h_top);
     w.put<double>(o.cylinder_h_bottom);
-    w.putVec(o.bbox_min);
-    w.putVec(o.bbox_max);
+    putVec(w, o.bbox_min);
+    putVec(w, o.bbox_max);
     w.put<double>(o.torque_scale);
     w.put<std::uint64_t>(o.sample_points.size());
     for (std::size_t i = 0; i < o.sample_points.size(); ++i) {
-      w.putVecf(o.sample_points[i]);
-      w.putVecf(o.sample_normals[i]);
+      putVecf(w, o.sample_points[i]);
+      putVecf(w, o.sample_normals[i]);
     }
     sections.emplace_back(kObject, std::move(w.buf));
   }
   {
-    Writer w;
+    ByteWriter w;
     w.buf.reserve(m.dims.size() * 8);
     for (std::size_t v = 0; v < m.dims.size(); ++v) {
       w.put<std::uint32_t>(m.voxel_first[v]);
@@ -412,14 +411,14 @@ std::string serializeMap(const GraspMap& m) {
     sections.emplace_back(kVoxels, std::move(w.buf));
   }
   {
-    Writer w;
+    ByteWriter w;
     w.buf.reserve(m.poses.size() * poseRecordSize(m.fingers.size(), m.totalDofs()));
     for (const auto& p : m.poses) {
       w.put<float>(p.orientation.w());
       w.put<float>(p.orientation.x());
       w.put<float>(p.orientation.y());
       w.put<float>(p.orientation.z());
-      w.putVecf(p.position);
+      putVecf(w, p.position);
       w.put<float>(p.epsilon);
       for (auto s : p.ricr_samples) w.put<std::uint32_t>(s);
       for (auto a : p.ricr_area) w.put<float>(a);
@@ -429,8 +428,8 @@ std::string serializeMap(const GraspMap& m) {
     sections.emplace_back(kPoses, std::move(w.buf));
   }
   {
-    Writer w;
-    w.putVec(m.hand.tcp);
+    ByteWriter w;
+    putVec(w, m.hand.tcp);
     w.put<std::uint32_t>(static_cast<std::uint32_t>(m.hand.proxy_spheres.size()));
     w.put<std::uint32_t>(static_cast<std::uint32_t>(m.hand.name.size()));
     w.buf += m.hand.name;
@@ -439,7 +438,7 @@ std::string serializeMap(const GraspMap& m) {
     sections.emplace_back(kHand, std::move(w.buf));
   }
   {
-    Writer w;
+    ByteWriter w;
     for (std::size_t v = 0; v < m.dims.size(); ++v) {
       w.put<std::int32_t>(m.nearest[v]);
       w.put<float>(m.nearest_distance[v]);
@@ -467,7 +466,7 @@ std::string serializeMap(const GraspMap& m) {
   }
   const std::size_t total = (offset + kAlign - 1) / kAlign * kAlign;
   std::string out(total, '\0');
-  Writer tw;
+  ByteWriter tw;
   for (std::size_t s = 0; s < sections.size(); ++s) {
     tw.put<std::uint32_t>(sections[s].first);
     tw.put<std::uint32_t>(0);
@@ -477,7 +476,7 @@ std::string serializeMap(const GraspMap& m) {
     std::memcpy(out.data() + offsets[s], sections[s].second.data(), sections[s].second.size());
   }
   std::memcpy(out.data() + table, tw.buf.data(), tw.buf.size());
-  Writer hw;
+  ByteWriter hw;
   hw.buf.append(kMagic, 8);
   hw.put<std::uint32_t>(kFormatVersion);
   hw.put<std::uint32_t>(kHeaderSize);
@@ -493,12 +492,17 @@ std::string serializeMap(const GraspMap& m) {
 
 namespace {
 
-GraspMap decode(const char* data, std::size_t size, const std::string& src) {
+/// The spans of the sections, each checked against its table entry.
+using Sections = std::map<std::uint32_t, std::pair<const char*, std::size_t>>;
+
+/// The frame of a map file: header, section table and zero padding, all checksummed and checked
+/// before any section is read; every section the format needs is present.
+Sections readFrame(const char* data, std::size_t size, const std::string& src) {
   if (size < kHeaderSize) {
     throw InputError(src + ": truncated: " + std::to_string(size) + " bytes, smaller than the 64-byte header");
   }
   if (std::memcmp(data, kMagic, 8) != 0) throw InputError(src + ": not a graspmap file (bad magic)");
-  Reader h(data + 8, kHeaderSize - 8, src + ": header");
+  ByteReader h(data + 8, kHeaderSize - 8, src + ": header");
   const auto version = h.get<std::uint32_t>();
   const auto header_size = h.get<std::uint32_t>();
   const auto file_size = h.get<std::uint64_t>();
@@ -529,8 +533,8 @@ GraspMap decode(const char* data, std::size_t size, const std::string& src) {
   }
   if (count > 64 || table > size || count * kEntrySize > size - table) throw InputError(src + ": corrupted: section table out of range");
   if (XXH3_64bits(data + table, count * kEntrySize) != table_hash) throw InputError(src + ": corrupted: section table checksum mismatch");
-  std::map<std::uint32_t, std::pair<const char*, std::size_t>> sec;
-  Reader t(data + table, count * kEntrySize, src + ": section table");
+  Sections sec;
+  ByteReader t(data + table, count * kEntrySize, src + ": section table");
   for (std::uint32_t s = 0; s < count; ++s) {
     const auto id = t.get<std::uint32_t>();
     const auto entry_reserved = t.get<std::uint32_t>();
@@ -570,26 +574,32 @@ GraspMap decode(const char* data, std::size_t size, const std::string& src) {
   for (std::uint32_t id : {kGrid, kFingers, kObject, kVoxels, kPoses, kNearest, kProvenance, kHand}) {
     if (!sec.count(id)) throw InputError(src + ": corrupted: section " + std::string(sectionName(id)) + " is missing");
   }
-  GraspMap m;
-  auto reader = [&](std::uint32_t id) {
-    return Reader(sec[id].first, sec[id].second, src + ": section " + sectionName(id));
-  };
-  Reader g = reader(kGrid);
-  m.origin = g.getVec();
+  return sec;
+}
+
+/// The counts GRID declares; the sections after it are checked against them.
+struct GridCounts {
+  std::uint32_t fingers = 0, dofs = 0, record = 0;
+  std::uint64_t voxels = 0, valid_voxels = 0, poses = 0;
+};
+
+/// GRID (the lattice, the pose layout and the counts) and FINGERS.
+GridCounts readGrid(ByteReader g, ByteReader f, std::size_t size, GraspMap& m, const std::string& src) {
+  m.origin = getVec(g);
   m.sigma = g.get<double>();
   m.dims.nx = g.get<std::int32_t>();
   m.dims.ny = g.get<std::int32_t>();
   m.dims.nz = g.get<std::int32_t>();
-  const auto fingers = g.get<std::uint32_t>();
-  const auto dofs = g.get<std::uint32_t>();
-  const auto record = g.get<std::uint32_t>();
-  const auto voxels = g.get<std::uint64_t>();
-  const auto valid_voxels = g.get<std::uint64_t>();  // derived from VOXELS, checked below
-  const auto poses = g.get<std::uint64_t>();
+  GridCounts c;
+  const auto fingers = c.fingers = g.get<std::uint32_t>();
+  const auto dofs = c.dofs = g.get<std::uint32_t>();
+  const auto record = c.record = g.get<std::uint32_t>();
+  const auto voxels = c.voxels = g.get<std::uint64_t>();
+  c.valid_voxels = g.get<std::uint64_t>();  // derived from VOXELS, checked below
+  const auto poses = c.poses = g.get<std::uint64_t>();
   m.zone_inscribed = g.get<double>();
   m.zone_circumscribed = g.get<double>();
-  if (g.left() != 0)
-    throw InputError(src + ": corrupted: section GRID has " + std::to_string(g.left()) + " bytes after its fields");
+  g.expectEnd();
   // Each voxel takes 16 bytes (VOXELS and NEAREST) and each pose its record: counts beyond the file
   // are refused before any product of them can wrap.
   if (m.dims.nx <= 0 || m.dims.ny <= 0 || m.dims.nz <= 0 || gridOverflows(m.dims) || voxels != m.dims.size() ||
@@ -598,50 +608,62 @@ GraspMap decode(const char* data, std::size_t size, const std::string& src) {
   }
   if (fingers > 16 || dofs > 256 || record != poseRecordSize(fingers, dofs)) throw InputError(src + ": corrupted: bad pose layout");
   if (poses > size / record) throw InputError(src + ": corrupted: pose count exceeds the file");
-  Reader f = reader(kFingers);
   for (std::uint32_t i = 0; i < fingers; ++i) {
     m.finger_dofs.push_back(f.get<std::uint32_t>());
-    m.fingers.push_back(f.text(f.get<std::uint32_t>()));
+    m.fingers.push_back(f.bytes(f.get<std::uint32_t>()));
   }
-  if (f.left() != 0)
-    throw InputError(src + ": corrupted: section FINGERS has " + std::to_string(f.left()) + " bytes after its fields");
-  Reader o = reader(kObject);
-  m.object.center_of_mass = o.getVec();
-  m.object.gravity = o.getVec();
+  f.expectEnd();
+  return c;
+}
+
+/// OBJECT: the object's record and its surface samples.
+void readObject(ByteReader o, GraspMap& m, const std::string& src) {
+  m.object.center_of_mass = getVec(o);
+  m.object.gravity = getVec(o);
   m.object.cylinder_radius = o.get<double>();
   m.object.cylinder_h_top = o.get<double>();
   m.object.cylinder_h_bottom = o.get<double>();
-  m.object.bbox_min = o.getVec();
-  m.object.bbox_max = o.getVec();
+  m.object.bbox_min = getVec(o);
+  m.object.bbox_max = getVec(o);
   m.object.torque_scale = o.get<double>();
   const auto ns = o.get<std::uint64_t>();
   if (ns > o.left() / 24) throw InputError(src + ": corrupted: object sample count exceeds its section");
   for (std::uint64_t i = 0; i < ns; ++i) {
-    m.object.sample_points.push_back(o.getVecf());
-    m.object.sample_normals.push_back(o.getVecf());
+    m.object.sample_points.push_back(getVecf(o));
+    m.object.sample_normals.push_back(getVecf(o));
   }
-  if (o.left() != 0)
-    throw InputError(src + ": corrupted: section OBJECT has " + std::to_string(o.left()) + " bytes after its samples");
-  if (sec[kVoxels].second != voxels * 8 || sec[kNearest].second != voxels * 8 || sec[kPoses].second != poses * record) {
+  o.expectEnd();
+}
+
+/// VOXELS, POSES and NEAREST, whose sizes follow from the grid counts.
+void readRecords(const Sections& sec, const GridCounts& counts, GraspMap& m, const std::string& src) {
+  auto reader = [&](std::uint32_t id) {
+    const auto& span = sec.at(id);
+    return ByteReader(span.first, span.second, src + ": section " + sectionName(id));
+  };
+  const std::uint64_t voxels = counts.voxels, poses = counts.poses;
+  const std::uint32_t fingers = counts.fingers, dofs = counts.dofs;
+  if (sec.at(kVoxels).second != voxels * 8 || sec.at(kNearest).second != voxels * 8 ||
+      sec.at(kPoses).second != poses * counts.record) {
     throw InputError(src + ": corrupted: section sizes do not match the grid and pose counts");
   }
-  Reader v = reader(kVoxels);
+  ByteReader v = reader(kVoxels);
   m.voxel_first.resize(voxels);
   m.voxel_count.resize(voxels);
   for (std::size_t i = 0; i < voxels; ++i) {
     m.voxel_first[i] = v.get<std::uint32_t>();
     m.voxel_count[i] = v.get<std::uint32_t>();
   }
-  if (valid_voxels != m.validVoxels()) {
-    throw InputError(src + ": corrupted: GRID counts " + std::to_string(valid_voxels) + " valid voxels, VOXELS holds " +
-                     std::to_string(m.validVoxels()));
+  if (counts.valid_voxels != m.validVoxels()) {
+    throw InputError(src + ": corrupted: GRID counts " + std::to_string(counts.valid_voxels) +
+                     " valid voxels, VOXELS holds " + std::to_string(m.validVoxels()));
   }
-  Reader p = reader(kPoses);
+  ByteReader p = reader(kPoses);
   m.poses.resize(poses);
   for (auto& r : m.poses) {
     const float w = p.get<float>(), x = p.get<float>(), y = p.get<float>(), z = p.get<float>();
     r.orientation = Eigen::Quaternionf(w, x, y, z);
-    r.position = p.getVecf();
+    r.position = getVecf(p);
     r.epsilon = p.get<float>();
     r.ricr_samples.resize(fingers);
     r.ricr_area.resize(fingers);
@@ -652,25 +674,32 @@ GraspMap decode(const char* data, std::size_t size, const std::string& src) {
     r.contacts.resize(fingers);
     for (auto& c : r.contacts) c = p.get<std::uint32_t>();
   }
-  Reader hr = reader(kHand);
-  m.hand.tcp = hr.getVec();
-  const auto nsph = hr.get<std::uint32_t>();
-  const auto name_len = hr.get<std::uint32_t>();
-  m.hand.name = hr.text(name_len);
-  if (nsph != hr.left() / 16 || hr.left() % 16 != 0) throw InputError(src + ": corrupted: HAND sphere count does not match its section");
-  for (std::uint32_t i = 0; i < nsph; ++i) {
-    Eigen::Vector4f sp;
-    for (int k = 0; k < 4; ++k) sp[k] = hr.get<float>();
-    m.hand.proxy_spheres.push_back(sp);
-  }
-  Reader nr = reader(kNearest);
+  ByteReader nr = reader(kNearest);
   m.nearest.resize(voxels);
   m.nearest_distance.resize(voxels);
   for (std::size_t i = 0; i < voxels; ++i) {
     m.nearest[i] = nr.get<std::int32_t>();
     m.nearest_distance[i] = nr.get<float>();
   }
-  const auto& [pv, plen] = sec[kProvenance];
+}
+
+/// HAND: the TCP, the hand's name and its proxy spheres.
+void readHand(ByteReader hr, GraspMap& m, const std::string& src) {
+  m.hand.tcp = getVec(hr);
+  const auto nsph = hr.get<std::uint32_t>();
+  const auto name_len = hr.get<std::uint32_t>();
+  m.hand.name = hr.bytes(name_len);
+  if (nsph != hr.left() / 16 || hr.left() % 16 != 0) throw InputError(src + ": corrupted: HAND sphere count does not match its section");
+  for (std::uint32_t i = 0; i < nsph; ++i) {
+    Eigen::Vector4f sp;
+    for (int k = 0; k < 4; ++k) sp[k] = hr.get<float>();
+    m.hand.proxy_spheres.push_back(sp);
+  }
+}
+
+/// PROVENANCE: newline-terminated key=value lines.
+void readProvenance(const std::pair<const char*, std::size_t>& span, GraspMap& m, const std::string& src) {
+  const auto& [pv, plen] = span;
   std::string text(pv, plen);
   std::size_t pos = 0;
   while (pos < text.size()) {
@@ -682,6 +711,20 @@ GraspMap decode(const char* data, std::size_t size, const std::string& src) {
     m.provenance.emplace_back(line.substr(0, eq), line.substr(eq + 1));
     pos = nl + 1;
   }
+}
+
+GraspMap decode(const char* data, std::size_t size, const std::string& src) {
+  const Sections sec = readFrame(data, size, src);
+  auto reader = [&](std::uint32_t id) {
+    const auto& span = sec.at(id);
+    return ByteReader(span.first, span.second, src + ": section " + sectionName(id));
+  };
+  GraspMap m;
+  const GridCounts counts = readGrid(reader(kGrid), reader(kFingers), size, m, src);
+  readObject(reader(kObject), m, src);
+  readRecords(sec, counts, m, src);
+  readHand(reader(kHand), m, src);
+  readProvenance(sec.at(kProvenance), m, src);
   m.validate(src);
   return m;
 }

@@ -11,12 +11,11 @@
 #include <iterator>
 #include <type_traits>
 
+#include "graspmap/core/bytes.hpp"
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/files.hpp"
 
 namespace graspmap::map {
-
-static_assert(std::endian::native == std::endian::little, "the results format is little-endian; add byte swapping");
 
 namespace {
 
@@ -30,51 +29,6 @@ std::string hex(std::uint64_t v) {
   std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(v));
   return b;
 }
-
-class Writer {
- public:
-  template <typename T>
-  void put(const T& v) {
-    static_assert(std::is_trivially_copyable_v<T>);
-    buf.append(reinterpret_cast<const char*>(&v), sizeof(T));
-  }
-  void text(const std::string& s) {
-    put<std::uint32_t>(static_cast<std::uint32_t>(s.size()));
-    buf += s;
-  }
-  std::string buf;
-};
-
-class Reader {
- public:
-  Reader(const std::string& b, std::size_t end, const std::string& src) : b_(b), end_(end), src_(src) {}
-  template <typename T>
-  T get() {
-    static_assert(std::is_trivially_copyable_v<T>);
-    need(sizeof(T));
-    T v;
-    std::memcpy(&v, b_.data() + at_, sizeof(T));
-    at_ += sizeof(T);
-    return v;
-  }
-  std::string text() {
-    const auto n = get<std::uint32_t>();
-    if (n > kMaxText) throw InputError(src_ + ": corrupted: a settings text of " + std::to_string(n) + " bytes");
-    need(n);
-    std::string s = b_.substr(at_, n);
-    at_ += n;
-    return s;
-  }
-  void need(std::size_t n) const {
-    if (n > end_ - at_) throw InputError(src_ + ": truncated (needs more bytes than the file holds)");
-  }
-  [[nodiscard]] std::size_t at() const { return at_; }
-
- private:
-  const std::string& b_;
-  std::size_t end_, at_ = 0;
-  const std::string& src_;
-};
 
 }  // namespace
 
@@ -150,7 +104,7 @@ void PhysicsResults::validate(const std::string& source) const {
 
 std::string serializePhysicsResults(const PhysicsResults& r) {
   r.validate("physics results");
-  Writer w;
+  ByteWriter w;
   w.buf.append(kMagic, sizeof kMagic);
   w.put<std::uint32_t>(kVersion);
   w.put<std::uint32_t>(0);  // reserved
@@ -160,8 +114,8 @@ std::string serializePhysicsResults(const PhysicsResults& r) {
   for (const double v : r.mu) w.put<double>(v);
   w.put<std::uint32_t>(static_cast<std::uint32_t>(r.settings.size()));
   for (const auto& [k, v] : r.settings) {
-    w.text(k);
-    w.text(v);
+    w.putText(k);
+    w.putText(v);
   }
   w.put<std::uint32_t>(static_cast<std::uint32_t>(r.poses.size()));
   for (const std::uint32_t p : r.poses) w.put<std::uint32_t>(p);
@@ -207,7 +161,7 @@ PhysicsResults parsePhysicsResults(const std::string& bytes, const std::string& 
   std::uint64_t stored = 0;
   std::memcpy(&stored, bytes.data() + body, 8);
   // Lengths first (a truncated file names itself as such), then the checksum.
-  Reader rd(bytes, body, source);
+  ByteReader rd(bytes.data(), body, source);
   (void)rd.get<std::array<char, 8>>();
   (void)rd.get<std::uint32_t>();
   (void)rd.get<std::uint32_t>();
@@ -227,14 +181,14 @@ PhysicsResults parsePhysicsResults(const std::string& bytes, const std::string& 
     throw InputError(source + ": " + std::to_string(n_settings) + " settings (at most 4096)");
   }
   for (std::uint32_t k = 0; k < n_settings; ++k) {
-    std::string key = rd.text();
-    std::string value = rd.text();
+    std::string key = rd.text(kMaxText);
+    std::string value = rd.text(kMaxText);
     r.settings.emplace_back(std::move(key), std::move(value));
   }
   const auto n_poses = rd.get<std::uint32_t>();
   rd.need(4ull * n_poses);
   rd.need(4ull * n_poses + static_cast<unsigned long long>(n_mu) * n_poses * kRecordSize);
-  if (rd.at() + 4ull * n_poses + static_cast<unsigned long long>(n_mu) * n_poses * kRecordSize != body) {
+  if (rd.offset() + 4ull * n_poses + static_cast<unsigned long long>(n_mu) * n_poses * kRecordSize != body) {
     if (XXH3_64bits(bytes.data(), body) != stored) throw InputError(source + ": corrupted: checksum mismatch");
     throw InputError(source + ": corrupted: trailing bytes after the records");
   }

@@ -109,7 +109,7 @@ TEST(Files, CheckOutputFileRefusesAReadOnlyDirectory) {
   ::chmod(ro.c_str(), 0755);
 }
 
-TEST(Files, PrepareOutputDirectory) {
+TEST(Files, PrepareOutputDirectoryCreatesParentsAndRefusesAFile) {
   TempDir dir;
   graspmap::prepareOutputDirectory(dir.file("a/b"));
   EXPECT_TRUE(std::filesystem::is_directory(dir.file("a/b")));

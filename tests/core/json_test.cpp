@@ -10,7 +10,7 @@ using graspmap::json::Array;
 using graspmap::json::Object;
 using graspmap::json::Value;
 
-TEST(Json, ScalarsAndEscapes) {
+TEST(Json, ScalarsDumpInShortestFormAndStringsAreEscaped) {
   EXPECT_EQ(Value(nullptr).dump(), "null");
   EXPECT_EQ(Value(true).dump(), "true");
   EXPECT_EQ(Value(42).dump(), "42");
@@ -19,7 +19,7 @@ TEST(Json, ScalarsAndEscapes) {
   EXPECT_EQ(Value(std::string("a\"b\\c\n")).dump(), "\"a\\\"b\\\\c\\n\"");
 }
 
-TEST(Json, DoublesRoundTrip) {
+TEST(Json, DumpedDoublesParseBackToTheSameValue) {
   for (double d : {1.0 / 3.0, 1e-300, 6.02214076e23, -0.000138120949, std::numbers::pi}) {
     EXPECT_EQ(std::strtod(Value(d).dump().c_str(), nullptr), d);
   }

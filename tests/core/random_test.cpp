@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-TEST(SplitMix64, KnownSequence) {
+TEST(SplitMix64, SeedZeroGivesTheReferenceSequence) {
   // Reference values of splitmix64 seeded with 0 (Vigna's reference implementation).
   graspmap::SplitMix64 r(0);
   EXPECT_EQ(r.next(), 0xE220A8397B1DCDAFull);
@@ -10,7 +10,7 @@ TEST(SplitMix64, KnownSequence) {
   EXPECT_EQ(r.next(), 0x06C45D188009454Full);
 }
 
-TEST(SplitMix64, UniformMoments) {
+TEST(SplitMix64, UniformHasTheMeanAndVarianceOfU01) {
   graspmap::SplitMix64 r(7);
   double s = 0.0, s2 = 0.0;
   const int n = 200000;

@@ -107,7 +107,7 @@ TEST(FuzzCorpus, MapTableOffsetNear2To64) {
 
 /// Generated rather than stored (half a megabyte): 10,000 contacts, 80,000 primitive wrenches,
 /// which once hung in qhull; refused by the quality step's wrench cap.
-TEST(FuzzCorpus, TenThousandContacts) {
+TEST(FuzzCorpus, TenThousandContactsAreRefusedByTheQualityStepNotTheReader) {
   TempDir tmp;
   std::string csv = "x,y,z,nx,ny,nz\n";
   SplitMix64 rng(10000);
@@ -124,7 +124,7 @@ TEST(FuzzCorpus, TenThousandContacts) {
 
 /// Generated rather than stored (100 KB): YAML nested 100,000 levels deep, for the hand, generate
 /// and replay parsers (yaml-cpp recurses per level; its depth guard must refuse it, not the stack).
-TEST(FuzzCorpus, DeeplyNestedYaml) {
+TEST(FuzzCorpus, DeeplyNestedYamlIsRefusedWithoutAStackOverflow) {
   TempDir tmp;
   const std::string deep(100000, '[');
   expectCleanRefusal(tmp.write("hand_nested_100000.yaml", deep));

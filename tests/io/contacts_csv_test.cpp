@@ -8,7 +8,7 @@
 using graspmap::InputError;
 using graspmap::io::parseContactsCsv;
 
-TEST(ContactsCsv, ParsesAndNormalises) {
+TEST(ContactsCsv, NormalsAreNormalisedAndBlankLinesSkipped) {
   const auto cs = parseContactsCsv("x,y,z,nx,ny,nz\r\n0.1,0,0,2,0,0\n\n-0.1, 0, 0, -1, 0, 0\n", "c.csv");
   ASSERT_EQ(cs.size(), 2u);
   EXPECT_DOUBLE_EQ(cs[0].position.x(), 0.1);
@@ -16,7 +16,7 @@ TEST(ContactsCsv, ParsesAndNormalises) {
   EXPECT_DOUBLE_EQ(cs[1].normal.x(), -1.0);
 }
 
-TEST(ContactsCsv, BadInput) {
+TEST(ContactsCsv, MalformedFilesAreRefusedWithTheLine) {
   EXPECT_THROW_MSG(parseContactsCsv("", "e.csv"), InputError, "e.csv: empty contact file");
   EXPECT_THROW_MSG(parseContactsCsv("x,y,z,nx,ny,nz\n", "h.csv"), InputError, "no contacts after the header");
   // Without its header the first contact would be lost: refused instead.

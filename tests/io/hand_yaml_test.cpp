@@ -30,7 +30,7 @@ std::string replace(std::string s, const std::string& from, const std::string& t
 }
 }  // namespace
 
-TEST(HandYaml, ParsesMinimalHand) {
+TEST(HandYaml, AMinimalHandParsesWithItsCouplingAndLimits) {
   const auto h = parseHandYaml(kMinimal, "mini.yaml");
   ASSERT_EQ(h.fingers.size(), 1u);
   const auto& f = h.fingers[0];

@@ -34,7 +34,7 @@ TEST(ObjectIo, WriteAndReadBackEveryMeshFormat) {
   }
 }
 
-TEST(ObjectIo, ReadsOff) {
+TEST(ObjectIo, AnOffTetrahedronHasVolumeOneSixth) {
   TempDir dir;
   const std::string path = dir.write("tet.off", "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
   object::ObjectOptions opt;

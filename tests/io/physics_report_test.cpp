@@ -13,7 +13,7 @@
 namespace graspmap::io {
 namespace {
 
-TEST(PhysicsReport, SpearmanByHand) {
+TEST(PhysicsReport, SpearmanEqualsHandComputedRanksWithTies) {
   // Ranks of b: 5 -> 1, 6 -> 2, 7 and 7 -> 3.5 each, 8 -> 5; Pearson of the ranks = 8 / sqrt(10 * 9.5).
   EXPECT_NEAR(spearman({1, 2, 3, 4, 5}, {5, 6, 7, 8, 7}), 8.0 / std::sqrt(95.0), 1e-15);
   EXPECT_DOUBLE_EQ(spearman({1, 2, 3}, {10, 20, 300}), 1.0);  // monotone, not linear

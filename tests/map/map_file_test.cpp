@@ -335,7 +335,7 @@ TEST(MapFile, NonZeroReservedFieldsAreRefused) {
   std::string longer = good;  // GRID's 96 bytes are followed by zero padding: claim 8 of it
   writeAt<std::uint64_t>(longer, kTable + sectionEntry(longer, kGrid) * kEntry + 16, 104);
   rehash(longer);
-  EXPECT_THROW_MSG((void)parseMap(longer, "r.gmap"), InputError, "section GRID has 8 bytes after its fields");
+  EXPECT_THROW_MSG((void)parseMap(longer, "r.gmap"), InputError, "section GRID: corrupted: 8 bytes after its fields");
   std::string count = good;
   const std::size_t grid = sectionOffset(count, kGrid);
   writeAt<std::uint64_t>(count, grid + 64, readAt<std::uint64_t>(count, grid + 64) + 1);  // valid voxels

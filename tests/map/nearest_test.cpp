@@ -39,7 +39,7 @@ TEST(Nearest, RandomGridsMatchBruteForce) {
   }
 }
 
-TEST(Nearest, StructuredGrids) {
+TEST(Nearest, TheDistanceTransformEqualsBruteForceOnStructuredGrids) {
   const GridDims d{24, 20, 16};
   // A spherical shell of valid voxels (what maps look like), a single voxel, a plane, a line.
   std::vector<char> shell(d.size()), single(d.size()), plane(d.size()), line(d.size());

@@ -10,7 +10,7 @@
 
 using namespace graspmap::map;
 
-TEST(Orientations, UnitCanonicalDeterministic) {
+TEST(Orientations, SuperFibonacciGivesTheSameUnitQuaternionsWithWNonNegative) {
   const auto a = superFibonacci(500), b = superFibonacci(500);
   ASSERT_EQ(a.size(), 500u);
   for (std::size_t i = 0; i < a.size(); ++i) {
@@ -36,7 +36,7 @@ TEST(Orientations, UniformOnSO3) {
   EXPECT_LT(mean_z.norm(), 0.01);
 }
 
-TEST(Orientations, SpacingSearch) {
+TEST(Orientations, TheSpacingSearchCoversRotationsWithinTheAskedAngle) {
   const int n = orientationsForSpacing(20.0 * std::numbers::pi / 180.0);
   EXPECT_LE(maxNearestNeighbourAngle(superFibonacci(n)), 20.0 * std::numbers::pi / 180.0);
   // Volume argument: balls of radius 10 deg cannot pack more than 1 / fraction of SO(3); the set

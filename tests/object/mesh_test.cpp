@@ -13,7 +13,7 @@
 using namespace graspmap::object;
 using graspmap::InputError;
 
-TEST(MassProperties, UnitCube) {
+TEST(MassProperties, TheUnitCubeHasVolumeOneAndAreaSix) {
   const TriangleMesh cube = transformed(makeBox({1, 1, 1}), Eigen::Matrix3d::Identity(), {0.5, 0.5, 0.5});
   const MassProperties mp = massProperties(cube);
   EXPECT_NEAR(mp.signed_volume, 1.0, 1e-12);
@@ -21,7 +21,7 @@ TEST(MassProperties, UnitCube) {
   EXPECT_NEAR(mp.area, 6.0, 1e-12);
 }
 
-TEST(MassProperties, TranslatedRotatedBox) {
+TEST(MassProperties, ARigidMotionMovesTheCentreAndKeepsVolumeAndArea) {
   const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
   const Eigen::Vector3d t(0.3, -1.2, 2.5);
   const TriangleMesh box = transformed(makeBox({0.2, 0.05, 0.11}), R, t);
@@ -72,7 +72,7 @@ TEST(Topology, OpenMeshHasBoundary) {
   EXPECT_EQ(t.boundary_edges, 4u);
 }
 
-TEST(Topology, InconsistentOrientationDetected) {
+TEST(Topology, AFlippedFaceMakesThreeInconsistentEdges) {
   TriangleMesh box = makeBox({1, 1, 1});
   std::swap(box.faces[0][1], box.faces[0][2]);
   const MeshTopology t = analyseTopology(box);
@@ -80,7 +80,7 @@ TEST(Topology, InconsistentOrientationDetected) {
   EXPECT_EQ(t.inconsistent_edges, 3u);
 }
 
-TEST(Topology, TwoPartsCounted) {
+TEST(Topology, TwoDisjointBoxesAreTwoComponents) {
   TriangleMesh a = makeBox({1, 1, 1});
   const TriangleMesh b = transformed(makeBox({1, 1, 1}), Eigen::Matrix3d::Identity(), {5, 0, 0});
   const auto base = static_cast<std::uint32_t>(a.vertices.size());

@@ -12,7 +12,7 @@
 using namespace graspmap::object;
 using graspmap::InputError;
 
-TEST(ObjectModel, BoxModel) {
+TEST(ObjectModel, ARotatedBoxHasItsClosedFormVolumeAndCentreOfMass) {
   const Eigen::Matrix3d R = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const Eigen::Vector3d t(0.1, 0.2, 0.3);
   const ObjectModel m = buildObjectModel(transformed(makeBox({0.06, 0.04, 0.1}), R, t), "box", {});
@@ -70,7 +70,7 @@ TEST(ObjectModel, OpenMeshReportedNotWatertight) {
   EXPECT_TRUE(warned);
 }
 
-TEST(ObjectModel, SelfIntersectionReported) {
+TEST(ObjectModel, OverlappingBoxesAreReportedAsSelfIntersecting) {
   // Two overlapping boxes in one mesh: closed, two parts, intersecting.
   TriangleMesh a = makeBox({0.1, 0.1, 0.1});
   const TriangleMesh b = transformed(makeBox({0.1, 0.1, 0.1}), Eigen::Matrix3d::Identity(), {0.05, 0.03, 0.02});
@@ -82,7 +82,7 @@ TEST(ObjectModel, SelfIntersectionReported) {
   EXPECT_EQ(m.topology->components, 2u);
 }
 
-TEST(ObjectModel, TorusInsideOutside) {
+TEST(ObjectModel, ATorusHoleIsOutsideAndItsTubeInside) {
   const ObjectModel m = buildObjectModel(graspmap::test::makeTorus(0.05, 0.015), "torus", {});
   EXPECT_TRUE(m.watertight);
   EXPECT_TRUE(m.inside({0.05, 0, 0}));

@@ -67,7 +67,7 @@ TEST(Sampling, NormalsOutwardOnNonConvexTorus) {
   }
 }
 
-TEST(Sampling, DeterministicForSeed) {
+TEST(Sampling, TheSameSeedGivesTheSameSamples) {
   const TriangleMesh box = makeBox({0.1, 0.05, 0.02});
   const SurfaceSamples a = sampleSurface(box, {0.004, 11, 24});
   const SurfaceSamples b = sampleSurface(box, {0.004, 11, 24});

@@ -120,7 +120,7 @@ map::GraspMap targetMap() {
 
 }  // namespace
 
-TEST(Sim, SphereAgainstSamples) {
+TEST(Sim, ASphereCollidesOnlyWhenDeeperThanTheTolerance) {
   map::GraspMap m;
   addCylinderSamples(m);
   const sim::HandObjectCollision c(m, 0.001);
