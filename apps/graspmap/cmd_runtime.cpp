@@ -100,6 +100,7 @@ struct StudyArgs {
   std::optional<std::string> out, arm, scene, physics;
   std::optional<double> physics_mu;
   bool no_reach_filter = false;
+  std::string op = "simple", distortion = "per-command";
   sim::StudyOptions options;
   bool json = false;
 };
@@ -118,6 +119,8 @@ int runStudy(const StudyArgs& a) {
   if (a.physics_mu && !a.physics) throw InputError("--physics-mu needs --physics");
   const map::GraspMap m = map::loadMap(a.map);
   sim::StudyOptions options = a.options;
+  options.op = a.op == "human" ? sim::StudyOperator::Human : sim::StudyOperator::Simple;
+  options.distortion = a.distortion == "fixed" ? sim::DistortionReading::Fixed : sim::DistortionReading::PerCommand;
   std::vector<std::uint8_t> mask;
   if (a.physics) {
     const map::PhysicsResults pr = loadPhysicsForMap(*a.physics, a.map, m);
@@ -177,6 +180,15 @@ void addRuntimeCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>
                  "Trials per placement and condition (paper: 2, 18 x 3 x 2 = 108 per cell)")
       ->check(inRange("--repetitions", 1, 100));
   sc->add_option("--seed", s.options.seed, "Seed of the simulated participants");
+  sc->add_option(
+        "--operator", s.op,
+        "Simulated operator: simple (the default: straight at the centre, docs/runtime.md) or human (submovements "
+        "with over- and undershoot, corrections and fine alignment, docs/study.md)")
+      ->check(oneOf("--operator", {"simple", "human"}));
+  sc->add_option("--distortion", s.distortion,
+                 "Reading of Eq. 12's signs: per-command (default: re-chosen for every command, always away from "
+                 "the object) or fixed (one matrix per trial, chosen at the start), docs/study.md")
+      ->check(oneOf("--distortion", {"per-command", "fixed"}));
   sc->add_option("--arm", s.arm, "The arm's reachability map (graspmap arm reach): the hand moves through the arm");
   sc->add_option("--scene", s.scene, "Scene YAML: where the object stands in the arm's base frame (docs/arm.md)");
   sc->add_flag("--no-reach-filter", s.no_reach_filter,

@@ -44,6 +44,22 @@ Eigen::Vector3d distort(const Eigen::Vector3d& v, const Eigen::Vector3d& to_goal
   return wn > 1e-15 ? Eigen::Vector3d(w * (n / wn)) : v;
 }
 
+const char* toString(DistortionReading r) {
+  return r == DistortionReading::PerCommand ? "per-command" : "fixed";
+}
+
+Eigen::Matrix3d fixedDistortion(const Eigen::Vector3d& to_goal, double gamma) noexcept {
+  Eigen::Matrix3d M = Eigen::Matrix3d::Identity();
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      if (i == j) continue;
+      const double away = to_goal[i] >= 0 ? -1.0 : 1.0;     // as in distort: pushes away along axis i
+      const double towards = to_goal[j] >= 0 ? 1.0 : -1.0;  // ... for a command towards the goal
+      M(i, j) = gamma * away * towards;
+    }
+  return M;
+}
+
 double surfaceDistance(const map::GraspMap& m, const Eigen::Vector3d& p) {
   double best = std::numeric_limits<double>::infinity();
   const Eigen::Vector3f pf = p.cast<float>();
@@ -219,6 +235,16 @@ class ArmCarrier {
   Eigen::VectorXd q_;
 };
 
+/// The command as the hand receives it: Eq. 12 in the configured reading when distorted (the fixed
+/// reading's matrix from the direction to the goal at the start).
+Eigen::Vector3d mappedCommand(const SimConfig& cfg, const Eigen::Vector3d& v, const Eigen::Vector3d& to_goal,
+                              const Eigen::Vector3d& to_goal_at_start) {
+  if (cfg.mapping != Mapping::Distorted) return v;
+  if (cfg.distortion == DistortionReading::PerCommand) return distort(v, to_goal);
+  const Eigen::Vector3d w = fixedDistortion(to_goal_at_start) * v;
+  return w.norm() > 1e-15 && v.norm() > 1e-15 ? Eigen::Vector3d(w * (v.norm() / w.norm())) : v;
+}
+
 /// The trial's target in its outcome: the stored pose's index, epsilon and q_goal.
 void recordTarget(Metrics& out, const map::GraspMap& map, const fixture::Target& target) {
   out.epsilon = map.poses[target.pose].epsilon;
@@ -269,6 +295,7 @@ Metrics simulate(const map::GraspMap& map, const SimConfig& cfg, const Eigen::Ve
   const int steps = static_cast<int>(std::llround(cfg.time_limit / cfg.dt));
   const int sel_every = std::max(1, static_cast<int>(std::llround(cfg.selector_period / cfg.dt)));
   bool triggered = false;
+  bool last_blocked = false;  // the operator sees the hand stopped at contact
   double finger_progress = 0.0;
   const double trigger_dist = cfg.condition == Condition::TriggerWhenFar ? cfg.far_distance : cfg.near_distance;
   double surf = surfaceDistance(map, p);
@@ -283,8 +310,8 @@ Metrics simulate(const map::GraspMap& map, const SimConfig& cfg, const Eigen::Ve
     const double t = k * cfg.dt;
     if (k % sel_every == 0) surf = surfaceDistance(map, p);  // the "object turns green" check, 100 Hz, from the TCP
     const bool allowed = surf <= trigger_dist && (!assisted || target.valid);
-    const auto [v_cmd, press] = op(OperatorInput{t, p, allowed});
-    const Eigen::Vector3d v_user = cfg.mapping == Mapping::Distorted ? distort(v_cmd, p_cm - p) : v_cmd;
+    const auto [v_cmd, press] = op(OperatorInput{t, p, allowed, last_blocked});
+    const Eigen::Vector3d v_user = mappedCommand(cfg, v_cmd, p_cm - p, p_cm - p0);
     fixture::MapperOutput mo;
     if (!triggered && press && allowed) {
       triggered = true;
@@ -338,6 +365,7 @@ Metrics simulate(const map::GraspMap& map, const SimConfig& cfg, const Eigen::Ve
                         target.valid ? static_cast<std::int64_t>(target.pose) : -1,
                         target.valid ? target.lambda : 0.0});
     }
+    last_blocked = blocked;
     if (blocked) {  // stop at contact: the step is not taken
       ++out.collisions;
       if (out.first_contact_time < 0.0) out.first_contact_time = t;

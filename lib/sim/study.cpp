@@ -158,6 +158,29 @@ void render(const StudyResult& result, std::string* table, std::string* csv, jso
   }
 }
 
+/// The object's size as the human-like operator sees it: the largest horizontal distance of a
+/// surface sample from the centre of mass (the study cylinder's radius).
+double objectRadius(const map::GraspMap& map) {
+  double r = 0.0;
+  for (const auto& p : map.object.sample_points) {
+    const Eigen::Vector3d d = p.cast<double>() - map.object.center_of_mass;
+    r = std::max(r, std::hypot(d.x(), d.y()));
+  }
+  return r;
+}
+
+/// A participant's operator in one trial: manual trials bring the palm (-z_hand at the start) to
+/// the object and align before pressing; assisted ones press when the object turns green.
+HumanOperatorModel trialOperator(const HumanOperatorModel& person, std::uint64_t seed, Condition condition,
+                                 double radius, const Eigen::Quaterniond& q0) {
+  HumanOperatorModel m = person;
+  m.seed = seed;
+  m.object_radius = radius;
+  m.align = condition == Condition::Manual;
+  m.palm_side = m.align ? Eigen::Vector3d(-(q0 * Eigen::Vector3d::UnitZ())) : Eigen::Vector3d::Zero();
+  return m;
+}
+
 }  // namespace
 
 void StudyOptions::validate() const {
@@ -168,6 +191,7 @@ void StudyOptions::validate() const {
     throw InputError("study.repetitions = " + std::to_string(repetitions) + ": must be in [1, 100]");
   }
   if (arm && arm->reach == nullptr) throw InputError("study.arm: no reachability map");
+  if (op == StudyOperator::Human) human.validate();
   if (arm && !(arm->min_fraction >= 0.0 && arm->min_fraction <= 1.0))
     throw InputError("study.arm.min_fraction = " + std::to_string(arm->min_fraction) + ": must be in [0, 1]");
 }
@@ -207,6 +231,21 @@ double paperTableI(StudyMeasure measure, Mapping mapping, Condition condition) {
   return kTableI[static_cast<int>(measure)][indexOf(mapping) * kStudyConditions + indexOf(condition)];
 }
 
+HumanOperatorModel calibratedHumanOperator() {
+  HumanOperatorModel m;
+  m.fitts_b = kHumanFittsSlope;
+  m.direction_sd = kHumanDirectionSd;
+  return m;
+}
+
+HumanOperatorModel drawHumanParticipant(SplitMix64& prng, const HumanOperatorModel& centre) {
+  HumanOperatorModel m = centre;
+  m.fitts_b = centre.fitts_b * std::exp(0.2 * prng.normal());
+  m.gain_sd = centre.gain_sd * std::exp(0.15 * prng.normal());
+  m.reaction_time = std::clamp(centre.reaction_time + 0.03 * prng.normal(), 0.15, 0.4);
+  return m;
+}
+
 OperatorModel drawParticipant(SplitMix64& prng) {
   OperatorModel m;
   m.v_max = kCalibratedOperatorSpeed * std::exp(0.15 * prng.normal());  // docs/runtime.md: calibration
@@ -224,8 +263,11 @@ StudyResult runStudy(const map::GraspMap& map, const StudyOptions& options, cons
   const Eigen::Quaterniond q0 = studyStartOrientation();
   SplitMix64 prng(options.seed);
   StudyTrial trial;
+  const bool human = options.op == StudyOperator::Human;
+  const double radius = objectRadius(map);
   for (int pi = 0; pi < options.participants; ++pi) {
-    const OperatorModel participant = drawParticipant(prng);
+    const OperatorModel participant = human ? OperatorModel{} : drawParticipant(prng);
+    const HumanOperatorModel person = human ? drawHumanParticipant(prng, options.human) : HumanOperatorModel{};
     trial.participant = pi;
     for (int mi = 0; mi < kStudyMappings; ++mi)
       for (int ci = 0; ci < kStudyConditions; ++ci) {
@@ -239,6 +281,7 @@ StudyResult runStudy(const map::GraspMap& map, const StudyOptions& options, cons
             SimConfig cfg;
             cfg.condition = studyConditions()[ci];
             cfg.mapping = studyMappings()[mi];
+            cfg.distortion = options.distortion;
             cfg.fixture = studyZones(map);
             cfg.arm = options.arm;
             cfg.pose_mask = options.pose_mask;
@@ -248,7 +291,9 @@ StudyResult runStudy(const map::GraspMap& map, const StudyOptions& options, cons
             trial.condition = cfg.condition;
             trial.operator_seed = om.seed;
             trial.start = c + kStudyDistance * studyPlacementDirections()[placement];
-            trial.metrics = simulate(map, cfg, trial.start, q0, makeOperator(om, c), nullptr, &collision);
+            const Operator op = human ? makeHumanOperator(trialOperator(person, om.seed, cfg.condition, radius, q0), c)
+                                      : makeOperator(om, c);
+            trial.metrics = simulate(map, cfg, trial.start, q0, op, nullptr, &collision);
             const Metrics& r = trial.metrics;
             blocked += static_cast<double>(r.collisions);
             if (r.first_contact_time >= 0) {
@@ -294,11 +339,16 @@ json::Value studyJson(const StudyResult& result, const std::string& map_name) {
   std::string table, csv;
   json::Array rows;
   render(result, &table, &csv, &rows);
-  return json::Object{{"map", map_name},
-                      {"participants", result.options.participants},
-                      {"repetitions", result.options.repetitions},
-                      {"seed", static_cast<long long>(result.options.seed)},
-                      {"rows", rows}};
+  json::Object o{{"map", map_name},
+                 {"participants", result.options.participants},
+                 {"repetitions", result.options.repetitions},
+                 {"seed", static_cast<long long>(result.options.seed)}};
+  // Only when not the defaults, so that a default study's file is what it was before they existed.
+  if (result.options.op == StudyOperator::Human) o.emplace_back("operator", std::string("human"));
+  if (result.options.distortion == DistortionReading::Fixed)
+    o.emplace_back("distortion", std::string(toString(result.options.distortion)));
+  o.emplace_back("rows", rows);
+  return o;
 }
 
 }  // namespace graspmap::sim

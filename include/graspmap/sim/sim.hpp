@@ -30,6 +30,19 @@ enum class Mapping { Undistorted, Distorted };
 [[nodiscard]] Eigen::Vector3d distort(const Eigen::Vector3d& v, const Eigen::Vector3d& to_goal,
                                       double gamma = 0.3) noexcept;
 
+/// How the signs of Eq. 12 are read (docs/study.md, "The distortion's reading"). PerCommand (the
+/// default, `distort`): re-chosen for every command from its signs and the TCP's side of the goal,
+/// so that every off-diagonal term pushes away from the goal whatever the command (a nonlinear,
+/// position-dependent field). Fixed (`fixedDistortion`): one constant matrix per trial, its signs
+/// chosen once at the start so that a command straight towards the goal is pushed away on every
+/// axis (a linear map: the reversed command is pushed the other way).
+enum class DistortionReading : std::uint8_t { PerCommand, Fixed };
+[[nodiscard]] const char* toString(DistortionReading r);
+
+/// The Fixed reading's matrix: diagonal 1, M_ij = gamma away_i s_j with away_i = -sign(to_goal_i)
+/// and s_j = sign(to_goal_j) (sign(0) = +1, as in `distort`). The command is M v rescaled to |v|.
+[[nodiscard]] Eigen::Matrix3d fixedDistortion(const Eigen::Vector3d& to_goal, double gamma = 0.3) noexcept;
+
 /// The arm that carries the hand (docs/arm.md): its reachability map (which holds the chain and the
 /// mount), where the object stands in the arm's base frame, and whether the selector filters its
 /// candidates by the arm's reach (paper Sec. V). The arm tracks the hand by IK at the selector's
@@ -46,6 +59,7 @@ struct ArmSetup {
 struct SimConfig {
   Condition condition = Condition::TriggerWhenFar;
   Mapping mapping = Mapping::Undistorted;
+  DistortionReading distortion = DistortionReading::PerCommand;  ///< of the distorted mapping
   fixture::FixtureConfig fixture;
   double dt = 0.001;              ///< s (1 kHz)
   double selector_period = 0.01;  ///< s (100 Hz)
@@ -133,6 +147,7 @@ struct OperatorInput {
   double t;
   Eigen::Vector3d p;     ///< the TCP
   bool trigger_allowed;  ///< the object "turns green"
+  bool blocked = false;  ///< the previous step was not taken: the hand is stopped at contact
 };
 using Operator = std::function<std::pair<Eigen::Vector3d, bool>(const OperatorInput&)>;
 

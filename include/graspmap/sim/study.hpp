@@ -15,9 +15,19 @@
 #include "graspmap/core/json.hpp"
 #include "graspmap/core/random.hpp"
 #include "graspmap/map/map_file.hpp"
+#include "graspmap/sim/human_operator.hpp"
 #include "graspmap/sim/sim.hpp"
 
 namespace graspmap::sim {
+
+/// The simulated operator of the study: the simple one (straight at the centre at a calibrated
+/// speed, docs/runtime.md) or the human-like submovement model (human_operator.hpp, docs/study.md).
+enum class StudyOperator : std::uint8_t { Simple, Human };
+
+/// The human-like operator's calibrated centre (docs/study.md, "Calibration"): fitted on the
+/// manual, undistorted cell of Table I only (TTC 8.8 s and translation 0.8 m); the study sets its
+/// object radius, side, alignment and seed per trial.
+[[nodiscard]] HumanOperatorModel calibratedHumanOperator();
 
 struct StudyOptions {
   int participants = 18;  ///< simulated participants (paper: 18), in [1, 1000]
@@ -28,6 +38,10 @@ struct StudyOptions {
   std::optional<ArmSetup> arm;
   /// SimConfig::pose_mask of every trial (not owned; nullptr: every pose).
   const std::vector<std::uint8_t>* pose_mask = nullptr;
+  StudyOperator op = StudyOperator::Simple;
+  DistortionReading distortion = DistortionReading::PerCommand;  ///< SimConfig::distortion of every trial
+  /// The human-like participants' centre (op = Human); calibratedHumanOperator() unless changed.
+  HumanOperatorModel human = calibratedHumanOperator();
   /// Throws InputError naming the field (study.participants, study.repetitions), the value and the rule.
   void validate() const;
 };
@@ -35,6 +49,9 @@ struct StudyOptions {
 /// The protocol's constants (docs/runtime.md "Simulated operator and study").
 inline constexpr double kStudyDistance = 0.3;           ///< m from the centre of mass to the start TCP
 inline constexpr double kCalibratedOperatorSpeed = 0.0272;  ///< m/s: v_max's centre (manual, undistorted -> 8.8 s)
+/// The human-like operator's two calibrated constants (manual, undistorted -> 8.8 s and 0.8 m).
+inline constexpr double kHumanFittsSlope = 0.2;    ///< s/bit
+inline constexpr double kHumanDirectionSd = 0.48;  ///< sd of a submovement's direction error (per axis)
 inline constexpr int kStudyPlacements = 3;
 inline constexpr int kStudyMappings = 2;
 inline constexpr int kStudyConditions = 3;
@@ -61,6 +78,9 @@ enum class StudyMeasure : std::uint8_t { TimeToComplete, PathLength, SuccessRate
 /// One simulated participant, drawn from the seed's generator: speed, reaction delay and noise
 /// around the calibrated operator model.
 [[nodiscard]] OperatorModel drawParticipant(SplitMix64& prng);
+/// One human-like participant around `centre`: Fitts' slope x exp(0.2 N), gain sd x exp(0.15 N),
+/// reaction time 0.25 + 0.03 N s clamped to [0.15, 0.4] s (three draws, in that order).
+[[nodiscard]] HumanOperatorModel drawHumanParticipant(SplitMix64& prng, const HumanOperatorModel& centre);
 
 /// One trial as run: who, where, under what, its operator seed and its metrics.
 struct StudyTrial {
