@@ -21,6 +21,9 @@ import shutil
 import subprocess
 import sys
 
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import style_options  # noqa: E402
+
 DIRS = ("include", "lib", "apps", "tests", "bench", "python")
 EXTS = (".cpp", ".hpp", ".h", ".cc")
 SKIP = 77
@@ -61,13 +64,9 @@ def changed_lines(root, base):
 
 
 def main(argv):
-    if any(a in ("-h", "--help") for a in argv):
-        print(__doc__.strip())
-        return 0
-    unknown = [a for a in argv if a.startswith("-") and a != "--fix"]
-    if unknown:
-        print(f"{pathlib.Path(__file__).name}: unknown option {unknown[0]} (see --help)", file=sys.stderr)
-        return 2
+    code = style_options.early_exit(argv, __doc__, __file__, ("--fix",))
+    if code is not None:
+        return code
     fix = "--fix" in argv
     args = [a for a in argv if a != "--fix"]
     root = pathlib.Path(args[0] if args else pathlib.Path(__file__).resolve().parent.parent).resolve()

@@ -16,6 +16,9 @@ import pathlib
 import re
 import sys
 
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import style_options  # noqa: E402
+
 LIMIT = 150
 DIRS = ("lib", "apps")
 ALLOWLIST = "scripts/function_size_allowlist.txt"
@@ -207,13 +210,9 @@ def read_allowlist(root):
 
 
 def main(argv):
-    if any(a in ("-h", "--help") for a in argv):
-        print(__doc__.strip())
-        return 0
-    unknown = [a for a in argv if a.startswith("-") and a != "--list"]
-    if unknown:
-        print(f"{pathlib.Path(__file__).name}: unknown option {unknown[0]} (see --help)", file=sys.stderr)
-        return 2
+    code = style_options.early_exit(argv, __doc__, __file__, ("--list",))
+    if code is not None:
+        return code
     args = [a for a in argv if a != "--list"]
     root = pathlib.Path(args[0] if args else pathlib.Path(__file__).resolve().parent.parent)
     found = scan(root)
