@@ -184,6 +184,7 @@ class ArmCarrier {
     f.reach = setup_.reach;
     f.object_in_base = setup_.object_in_base;
     f.min_fraction = setup_.min_fraction;
+    if (!setup_.path_aware) f.max_path_waypoints = 0;
     if (setup_.reach_filter) selector.setReachFilter(f);
     const arm::IkResult r = arm::solveIk(setup_.reach->arm, handInBase(wrist, q), {}, reach_);
     if (r.status != arm::IkStatus::Converged) return false;
@@ -201,8 +202,33 @@ class ArmCarrier {
   /// moved, when the arm follows the hand there.
   bool follow(const Eigen::Vector3d& wrist, const Eigen::Quaterniond& q) {
     const arm::IkResult r = arm::solveIk(setup_.reach->arm, handInBase(wrist, q), q_, track_);
-    if (r.status != arm::IkStatus::Converged) return false;
+    if (r.status != arm::IkStatus::Converged) {
+      ++blocked_in_a_row_;
+      return false;
+    }
+    blocked_in_a_row_ = 0;
     q_ = r.q;
+    return true;
+  }
+
+  /// After a check at which the arm could not follow the hand towards `target` (TCP p, orientation
+  /// q): with the path-aware filter, once that happened ArmSetup::retarget_after times in a row the
+  /// selector drops the target (remembered as unreachable from here) and falls back to the next-best
+  /// one from the arm's configuration. True, with `target` replaced, when it did; with no other
+  /// candidate the target stays and the arm keeps trying.
+  bool fallBack(fixture::TargetSelector& selector, fixture::Target& target, const Eigen::Vector3d& p,
+                const Eigen::Quaterniond& q, const Eigen::Vector3d& v_user, const Eigen::Quaterniond& q_init) {
+    if (!setup_.reach_filter || !setup_.path_aware || blocked_in_a_row_ < setup_.retarget_after) return false;
+    blocked_in_a_row_ = 0;
+    selector.excludePose(target.pose);
+    selector.setArmConfiguration(q_);
+    const fixture::Target next = selector.select(p, q, v_user, q_init);
+    if (!next.valid) {
+      selector.includePose(target.pose);
+      selector.keep(target);
+      return false;
+    }
+    target = next;
     return true;
   }
 
@@ -217,7 +243,30 @@ class ArmCarrier {
   arm::IkOptions track_;
   arm::IkOptions reach_;
   Eigen::VectorXd q_;
+  int blocked_in_a_row_ = 0;  // consecutive checks at which the arm could not follow
 };
+
+/// The autonomous motion after the trigger: the TCP to the target's TCP at auto_speed, the
+/// orientation at the bounded rate.
+fixture::MapperOutput graspMotion(const SimConfig& cfg, const fixture::Target& target, const Eigen::Vector3d& p,
+                                  const Eigen::Quaterniond& q, double max_turn) {
+  fixture::MapperOutput mo;
+  const Eigen::Vector3d e = target.tcp - p;
+  const double step = cfg.auto_speed * cfg.dt;
+  mo.v_res = e.norm() > step ? Eigen::Vector3d(e.normalized() * cfg.auto_speed) : Eigen::Vector3d(e / cfg.dt);
+  mo.orientation = fixture::turnToward(q, target.orientation, max_turn);
+  mo.zone = fixture::Zone::Grasp;
+  mo.alpha = 1.0;
+  return mo;
+}
+
+/// The outcome of a trial that did not succeed: the failure text, the time limit as its time.
+void markUnsuccessful(Metrics& out, bool triggered, double time_limit) {
+  out.failure = triggered ? "grasp not completed within the time limit" : "not triggered within the time limit";
+  if (out.collisions > 0) out.failure += " (the hand was stopped at contact with the object)";
+  if (out.arm_blocked > 0) out.failure += " (the arm could not follow the hand)";
+  out.time_to_complete = time_limit;
+}
 
 /// The trial's target in its outcome: the stored pose's index, epsilon and q_goal.
 void recordTarget(Metrics& out, const map::GraspMap& map, const fixture::Target& target) {
@@ -318,15 +367,8 @@ Metrics simulate(const map::GraspMap& map, const SimConfig& cfg, const Eigen::Ve
         mo.orientation = q;
         mo.zone = fixture::zoneOf((p - p_cm).norm(), fcfg);
       }
-    } else {
-      // Autonomous motion of the TCP to the target's TCP, orientation at the bounded rate; then the
-      // fingers close to q_goal.
-      const Eigen::Vector3d e = target.tcp - p;
-      const double step = cfg.auto_speed * cfg.dt;
-      mo.v_res = e.norm() > step ? Eigen::Vector3d(e.normalized() * cfg.auto_speed) : Eigen::Vector3d(e / cfg.dt);
-      mo.orientation = fixture::turnToward(q, target.orientation, max_turn);
-      mo.zone = fixture::Zone::Grasp;
-      mo.alpha = 1.0;
+    } else {  // autonomous motion to the target; then the fingers close to q_goal
+      mo = graspMotion(cfg, target, p, q, max_turn);
     }
     const Eigen::Vector3d p_next = p + cfg.dt * mo.v_res;
     const Eigen::Quaterniond q_next = mo.orientation;
@@ -356,6 +398,17 @@ Metrics simulate(const map::GraspMap& map, const SimConfig& cfg, const Eigen::Ve
         p = p_arm;
         q = q_arm;
         out.path_length = path_arm;  // the undone steps were not travelled
+        // With the path-aware filter a target the arm could not follow towards is dropped for the
+        // next-best one; after the trigger the autonomous motion goes on to that one.
+        if (assisted && target.valid && (triggered || mo.alpha > 0.0) &&
+            arm->fallBack(selector, target, p, q, v_user, q0)) {
+          ++out.arm_retargets;
+          if (triggered) {
+            if (collision) exempt = collision->collidingSpheres(target.position, target.orientation);
+            out.time_to_complete = 0.0;
+            finger_progress = 0.0;
+          }
+        }
       }
     }
     if (triggered && out.time_to_complete == 0.0 && (p - target.tcp).cwiseAbs().maxCoeff() <= map.sigma / 2) {
@@ -370,12 +423,7 @@ Metrics simulate(const map::GraspMap& map, const SimConfig& cfg, const Eigen::Ve
       }
     }
   }
-  if (!out.success) {
-    out.failure = triggered ? "grasp not completed within the time limit" : "not triggered within the time limit";
-    if (out.collisions > 0) out.failure += " (the hand was stopped at contact with the object)";
-    if (out.arm_blocked > 0) out.failure += " (the arm could not follow the hand)";
-    out.time_to_complete = cfg.time_limit;
-  }
+  if (!out.success) markUnsuccessful(out, triggered, cfg.time_limit);
   if (assisted && target.valid) recordTarget(out, map, target);
   return out;
 }

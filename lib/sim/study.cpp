@@ -133,19 +133,24 @@ void render(const StudyResult& result, std::string* table, std::string* csv, jso
   }
   if (!result.options.arm) return;
   // With an arm: the trials that failed because it cannot reach the target grasp (the paper's only
-  // failures), and the 100 Hz checks at which it could not follow the hand.
-  for (int r = 0; r < 2; ++r) {
-    std::string line = rowStart(r == 0 ? "Arm cannot reach (trials)" : "Arm could not follow (checks)");
+  // failures), the 100 Hz checks at which it could not follow the hand, and the targets the filter
+  // dropped for that (falling back to the next-best one).
+  constexpr const char* kArmRows[3] = {"Arm cannot reach (trials)", "Arm could not follow (checks)",
+                                       "Targets dropped (arm)"};
+  constexpr const char* kArmKeys[3] = {"arm_unreachable_trials", "arm_blocked_checks", "arm_dropped_targets"};
+  for (int r = 0; r < 3; ++r) {
+    std::string line = rowStart(kArmRows[r]);
     for (int mi = 0; mi < kStudyMappings; ++mi) {
       for (int ci = 0; ci < kStudyConditions; ++ci) {
         const StudyCell& c = result.cells[mi][ci];
-        const double v = r == 0 ? c.arm_failures : static_cast<double>(c.arm_blocked);
+        const double v = r == 0   ? c.arm_failures
+                         : r == 1 ? static_cast<double>(c.arm_blocked)
+                                  : static_cast<double>(c.arm_retargets);
         cell(line, ci, r == 0 ? format("%.0f of %.0f", v, static_cast<double>(c.trials)) : format("%.0f", v, 0.0));
         char b[256];
-        std::snprintf(b, sizeof b, "%s,%s,%s,%.6g,,\n", r == 0 ? "arm_unreachable_trials" : "arm_blocked_checks",
-                      toString(mappings[mi]), kConditionNames[ci], v);
+        std::snprintf(b, sizeof b, "%s,%s,%s,%.6g,,\n", kArmKeys[r], toString(mappings[mi]), kConditionNames[ci], v);
         *csv += b;
-        rows->emplace_back(json::Object{{"measure", r == 0 ? "arm_unreachable_trials" : "arm_blocked_checks"},
+        rows->emplace_back(json::Object{{"measure", kArmKeys[r]},
                                         {"mapping", toString(mappings[mi])},
                                         {"condition", kConditionNames[ci]},
                                         {"mean", v},
@@ -262,6 +267,7 @@ StudyResult runStudy(const map::GraspMap& map, const StudyOptions& options, cons
             ++cell.trials;
             cell.arm_failures += r.arm_unreachable ? 1 : 0;
             cell.arm_blocked += r.arm_blocked;
+            cell.arm_retargets += r.arm_retargets;
             ++n;
             ++result.trials;
             if (observer) observer(trial);

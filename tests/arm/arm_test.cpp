@@ -518,3 +518,46 @@ TEST(ArmStudy, UndoneStepsAreNotCountedInThePathLength) {
 }
 
 }  // namespace
+
+namespace {
+
+// The path-aware filter (docs/arm.md "The study with the arm"): with it no assisted trial of the
+// scene fails; with the first slice's target-only filter some do, because the arm cannot follow
+// the hand on the way to targets whose pose it reaches.
+TEST(ArmStudy, ThePathAwareFilterLeavesNoAssistedTrialFailing) {
+  const auto map = graspmap::map::loadMap(graspmap::test::sourceDir() + "/maps/cylinder_study.gmap");
+  const graspmap::io::Scene scene = graspmap::io::parseScene(
+      graspmap::readFile(graspmap::test::sourceDir() + "/config/scenes/gen3_table.yaml"), "gen3_table.yaml");
+  graspmap::sim::StudyOptions o;
+  o.participants = 4;  // with 2 the target-only filter has no failing trial either
+  o.repetitions = 1;
+  graspmap::sim::ArmSetup arm;
+  arm.reach = &smallMap();
+  arm.object_in_base = scene.object_in_base;
+  arm.min_fraction = scene.min_fraction;
+  auto run = [&](bool path_aware, std::int64_t* blocked, std::int64_t* dropped) {
+    arm.path_aware = path_aware;
+    o.arm = arm;
+    int failed = 0;
+    *blocked = 0;
+    *dropped = 0;
+    (void)graspmap::sim::runStudy(map, o, [&](const graspmap::sim::StudyTrial& t) {
+      if (t.condition == graspmap::sim::Condition::Manual) return;
+      if (!t.metrics.success) ++failed;
+      *blocked += t.metrics.arm_blocked;
+      *dropped += t.metrics.arm_retargets;
+      EXPECT_FALSE(t.metrics.arm_unreachable) << t.metrics.failure;
+    });
+    return failed;
+  };
+  std::int64_t blocked_path = 0, dropped_path = 0, blocked_pose = 0, dropped_pose = 0;
+  const int with_path = run(true, &blocked_path, &dropped_path);
+  const int pose_only = run(false, &blocked_pose, &dropped_pose);
+  EXPECT_EQ(with_path, 0);
+  EXPECT_GT(pose_only, 0);                     // 2 of 48 assisted trials time out, the arm stopped on the way
+  EXPECT_GT(blocked_pose, 100);                // 1,939 checks at which the arm could not follow
+  EXPECT_LT(blocked_path, blocked_pose / 10);  // none
+  EXPECT_EQ(dropped_pose, 0);                  // the target-only filter never falls back
+}
+
+}  // namespace

@@ -41,6 +41,14 @@ struct ArmSetup {
   Eigen::Isometry3d object_in_base = Eigen::Isometry3d::Identity();
   bool reach_filter = true;
   double min_fraction = 0.5;  ///< the filter's threshold on the map's cell fraction
+  /// With the filter: after this many consecutive 100 Hz checks at which the arm could not follow
+  /// the hand towards the target (the fixture moving it, or after the trigger), the selector drops
+  /// that target (TargetSelector::excludePose) and falls back to the next-best one.
+  int retarget_after = 3;
+  /// With the filter: it checks the path to each target from the arm's configuration, and drops
+  /// targets the arm could not follow (above). False: it checks only the target pose (the reach map
+  /// and IK of the target), as the first slice did.
+  bool path_aware = true;
 };
 
 struct SimConfig {
@@ -126,6 +134,9 @@ struct Metrics {
   std::int64_t arm_blocked = 0;
   /// With an arm: the trial failed because the arm cannot reach the target grasp (or the start).
   bool arm_unreachable = false;
+  /// With an arm and the reach filter: targets dropped because the arm could not follow the hand
+  /// towards them (the selector fell back to the next-best candidate).
+  std::int64_t arm_retargets = 0;
 };
 
 /// What drives the user command: returns (v_user, trigger pressed) for time t and the state seen.

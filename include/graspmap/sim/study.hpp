@@ -81,8 +81,9 @@ struct StudyCell {
   double first_contact_sum = 0.0;           ///< s, over all trials with contact
   int first_contact_n = 0;
   int trials = 0;
-  int arm_failures = 0;          ///< trials that failed because the arm cannot reach the target (or start)
-  std::int64_t arm_blocked = 0;  ///< 100 Hz checks at which the arm could not follow the hand
+  int arm_failures = 0;            ///< trials that failed because the arm cannot reach the target (or start)
+  std::int64_t arm_blocked = 0;    ///< 100 Hz checks at which the arm could not follow the hand
+  std::int64_t arm_retargets = 0;  ///< targets dropped because the arm could not follow (Metrics::arm_retargets)
 };
 
 struct StudyResult {
