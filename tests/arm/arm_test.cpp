@@ -409,17 +409,33 @@ TEST(ReachFilter, TheVerifiedTargetIsReachedByItsJointValues) {
 
 namespace {
 
+/// The study's map and the Gen3 table scene (config/scenes/gen3_table.yaml), with the arm set-up
+/// the scene gives: the small reach map of these tests, the object's placement and the reach
+/// fraction, the filter on.
+struct StudyScene {
+  graspmap::map::GraspMap map;
+  graspmap::io::Scene scene;
+  graspmap::sim::ArmSetup arm;
+};
+
+StudyScene studyScene() {
+  StudyScene s;
+  s.map = graspmap::map::loadMap(graspmap::test::sourceDir() + "/maps/cylinder_study.gmap");
+  s.scene = graspmap::io::parseScene(graspmap::readFile(graspmap::test::sourceDir() + "/config/scenes/gen3_table.yaml"),
+                                     "gen3_table.yaml");
+  s.arm.reach = &smallMap();
+  s.arm.object_in_base = s.scene.object_in_base;
+  s.arm.min_fraction = s.scene.min_fraction;
+  return s;
+}
+
 TEST(ArmStudy, TheReachFilterRemovesTheFailuresOfUnreachableTargets) {
-  const auto map = graspmap::map::loadMap(graspmap::test::sourceDir() + "/maps/cylinder_study.gmap");
-  const graspmap::io::Scene scene = graspmap::io::parseScene(
-      graspmap::readFile(graspmap::test::sourceDir() + "/config/scenes/gen3_table.yaml"), "gen3_table.yaml");
+  const StudyScene ss = studyScene();
+  const auto& map = ss.map;
   graspmap::sim::StudyOptions o;
   o.participants = 1;
   o.repetitions = 1;
-  graspmap::sim::ArmSetup arm;
-  arm.reach = &smallMap();
-  arm.object_in_base = scene.object_in_base;
-  arm.min_fraction = scene.min_fraction;
+  graspmap::sim::ArmSetup arm = ss.arm;
   auto failures = [&](bool filter, int* arm_unreachable) {
     arm.reach_filter = filter;
     o.arm = arm;
@@ -475,13 +491,11 @@ namespace {
 // undone at the failing check, so they are not travelled. The path length counts only the motion
 // the arm followed: at most 10 steps of the command per successful check.
 TEST(ArmStudy, UndoneStepsAreNotCountedInThePathLength) {
-  const auto map = graspmap::map::loadMap(graspmap::test::sourceDir() + "/maps/cylinder_study.gmap");
-  const graspmap::io::Scene scene = graspmap::io::parseScene(
-      graspmap::readFile(graspmap::test::sourceDir() + "/config/scenes/gen3_table.yaml"), "gen3_table.yaml");
-  graspmap::sim::ArmSetup arm;
-  arm.reach = &smallMap();
+  const StudyScene ss = studyScene();
+  const auto& map = ss.map;
+  graspmap::sim::ArmSetup arm = ss.arm;
   arm.reach_filter = false;
-  arm.object_in_base = scene.object_in_base;
+  arm.min_fraction = graspmap::sim::ArmSetup{}.min_fraction;  // as this test was written: the set-up's own
   const Eigen::Quaterniond q0 = graspmap::sim::studyStartOrientation();
   const Eigen::Vector3d start = map.object.center_of_mass + graspmap::sim::kStudyDistance * Eigen::Vector3d::UnitX();
   // The highest start above the study's easy start that the arm still reaches, by bisection.
@@ -525,16 +539,12 @@ namespace {
 // scene fails; with the first slice's target-only filter some do, because the arm cannot follow
 // the hand on the way to targets whose pose it reaches.
 TEST(ArmStudy, ThePathAwareFilterLeavesNoAssistedTrialFailing) {
-  const auto map = graspmap::map::loadMap(graspmap::test::sourceDir() + "/maps/cylinder_study.gmap");
-  const graspmap::io::Scene scene = graspmap::io::parseScene(
-      graspmap::readFile(graspmap::test::sourceDir() + "/config/scenes/gen3_table.yaml"), "gen3_table.yaml");
+  const StudyScene ss = studyScene();
+  const auto& map = ss.map;
   graspmap::sim::StudyOptions o;
   o.participants = 4;  // with 2 the target-only filter has no failing trial either
   o.repetitions = 1;
-  graspmap::sim::ArmSetup arm;
-  arm.reach = &smallMap();
-  arm.object_in_base = scene.object_in_base;
-  arm.min_fraction = scene.min_fraction;
+  graspmap::sim::ArmSetup arm = ss.arm;
   auto run = [&](bool path_aware, std::int64_t* blocked, std::int64_t* dropped) {
     arm.path_aware = path_aware;
     o.arm = arm;
