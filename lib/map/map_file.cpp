@@ -196,23 +196,17 @@ void validateObject(const ObjectRecord& ob, const Inconsistent& fail) {
 /// section 2), a position in its voxel (the generator evaluates voxel centres), a force-closure
 /// grasp (epsilon > 0), regions no larger than the sample set, finite areas and joint values.
 void validatePoses(const GraspMap& m, const Inconsistent& fail) {
-  const GridDims& dims = m.dims;
-  const double sigma = m.sigma;
-  const auto& fingers = m.fingers;
-  const auto& poses = m.poses;
-  const auto& voxel_first = m.voxel_first;
-  const auto& voxel_count = m.voxel_count;
-  const std::size_t n = dims.size(), samples = m.object.sample_points.size();
+  const std::size_t n = m.dims.size(), samples = m.object.sample_points.size();
   const std::uint32_t dofs = m.totalDofs();
   for (std::size_t v = 0; v < n; ++v) {
     const Eigen::Vector3d centre = m.voxelCenter(v);
     const double slack = kPositionSlack * (1.0 + centre.cwiseAbs().maxCoeff());
-    for (std::uint32_t k = 0; k < voxel_count[v]; ++k) {
-      const std::size_t i = voxel_first[v] + k;
-      const PoseRecord& p = poses[i];
-      const auto where = [&] { return "pose " + std::to_string(i) + " (" + voxelName(dims, v) + ")"; };
-      if (p.ricr_samples.size() != fingers.size() || p.ricr_area.size() != fingers.size() || p.q_goal.size() != dofs ||
-          p.contacts.size() != fingers.size()) {
+    for (std::uint32_t k = 0; k < m.voxel_count[v]; ++k) {
+      const std::size_t i = m.voxel_first[v] + k;
+      const PoseRecord& p = m.poses[i];
+      const auto where = [&] { return "pose " + std::to_string(i) + " (" + voxelName(m.dims, v) + ")"; };
+      if (p.ricr_samples.size() != m.fingers.size() || p.ricr_area.size() != m.fingers.size() ||
+          p.q_goal.size() != dofs || p.contacts.size() != m.fingers.size()) {
         fail("pose " + std::to_string(i) + " has the wrong number of per-finger values");
       }
       for (const auto c : p.contacts)
@@ -227,21 +221,21 @@ void validatePoses(const GraspMap& m, const Inconsistent& fail) {
       if (!(p.orientation.w() >= 0.0f))
         fail(where() + ": orientation (w, x, y, z) = " + quat(p.orientation) + ": stored with w >= 0");
       if (!p.position.allFinite()) fail(where() + ": position = " + vec(p.position) + ": must be finite");
-      if (!((p.position.cast<double>() - centre).cwiseAbs().maxCoeff() <= 0.5 * sigma + slack)) {
+      if (!((p.position.cast<double>() - centre).cwiseAbs().maxCoeff() <= 0.5 * m.sigma + slack)) {
         fail(where() + ": position = " + vec(p.position) + " lies outside its voxel (centre " + vec(centre) +
-             ", edge " + num(sigma) + ")");
+             ", edge " + num(m.sigma) + ")");
       }
       if (!std::isfinite(p.epsilon) || !(p.epsilon > 0.0f)) {
         fail(where() + ": epsilon = " + num(p.epsilon) +
              ": a stored grasp is force closure, epsilon must be finite and > 0");
       }
-      for (std::size_t f = 0; f < fingers.size(); ++f) {
+      for (std::size_t f = 0; f < m.fingers.size(); ++f) {
         if (p.ricr_samples[f] > samples) {
-          fail(where() + ": ricr_samples[" + fingers[f] + "] = " + std::to_string(p.ricr_samples[f]) +
+          fail(where() + ": ricr_samples[" + m.fingers[f] + "] = " + std::to_string(p.ricr_samples[f]) +
                ": more than the " + std::to_string(samples) + " object samples");
         }
         if (!std::isfinite(p.ricr_area[f]) || !(p.ricr_area[f] >= 0.0f)) {
-          fail(where() + ": ricr_area[" + fingers[f] + "] = " + num(p.ricr_area[f]) + ": must be finite and >= 0");
+          fail(where() + ": ricr_area[" + m.fingers[f] + "] = " + num(p.ricr_area[f]) + ": must be finite and >= 0");
         }
       }
       for (std::size_t j = 0; j < p.q_goal.size(); ++j)
@@ -257,54 +251,50 @@ void validatePoses(const GraspMap& m, const Inconsistent& fail) {
 /// distance -1 only when the map has no valid voxel. The distance is sigma sqrt(d2) between voxel
 /// centres.
 void validateNearest(const GraspMap& m, const Inconsistent& fail) {
-  const GridDims& dims = m.dims;
-  const double sigma = m.sigma;
-  const auto& nearest = m.nearest;
-  const auto& nearest_distance = m.nearest_distance;
-  const auto& voxel_count = m.voxel_count;
-  const std::size_t n = dims.size();
+  const std::size_t n = m.dims.size();
   std::vector<char> valid(n, 0);
   std::size_t valid_count = 0;
   for (std::size_t v = 0; v < n; ++v) {
-    valid[v] = voxel_count[v] > 0 ? 1 : 0;
+    valid[v] = m.voxel_count[v] > 0 ? 1 : 0;
     valid_count += valid[v];
   }
   for (std::size_t v = 0; v < n; ++v) {
-    if (nearest[v] < -1 || nearest[v] >= static_cast<std::int64_t>(n)) {
-      fail("nearest index of " + voxelName(dims, v) + " = " + std::to_string(nearest[v]) + " out of range");
+    if (m.nearest[v] < -1 || m.nearest[v] >= static_cast<std::int64_t>(n)) {
+      fail("nearest index of " + voxelName(m.dims, v) + " = " + std::to_string(m.nearest[v]) + " out of range");
     }
     if (valid_count == 0) {
-      if (nearest[v] != -1 || nearest_distance[v] != -1.0f) {
-        fail(voxelName(dims, v) + ": nearest = " + std::to_string(nearest[v]) + " at distance " +
-             num(nearest_distance[v]) + ": the map has no valid voxel, must be -1 at distance -1");
+      if (m.nearest[v] != -1 || m.nearest_distance[v] != -1.0f) {
+        fail(voxelName(m.dims, v) + ": nearest = " + std::to_string(m.nearest[v]) + " at distance " +
+             num(m.nearest_distance[v]) + ": the map has no valid voxel, must be -1 at distance -1");
       }
       continue;
     }
-    if (nearest[v] < 0) {
-      fail(voxelName(dims, v) + ": nearest = -1, but the map has " + std::to_string(valid_count) + " valid voxels");
+    if (m.nearest[v] < 0) {
+      fail(voxelName(m.dims, v) + ": nearest = -1, but the map has " + std::to_string(valid_count) + " valid voxels");
     }
-    const auto nv = static_cast<std::size_t>(nearest[v]);
-    if (voxel_count[nv] == 0) fail("nearest voxel of " + voxelName(dims, v) + " has no pose: " + voxelName(dims, nv));
+    const auto nv = static_cast<std::size_t>(m.nearest[v]);
+    if (m.voxel_count[nv] == 0)
+      fail("nearest voxel of " + voxelName(m.dims, v) + " has no pose: " + voxelName(m.dims, nv));
     if (valid[v] && nv != v)
-      fail(voxelName(dims, v) + " holds poses, but its nearest is " + voxelName(dims, nv) + ", not itself");
+      fail(voxelName(m.dims, v) + " holds poses, but its nearest is " + voxelName(m.dims, nv) + ", not itself");
   }
   if (valid_count == 0) return;
-  const NearestTable exact = nearestValidEdt(dims, valid);
+  const NearestTable exact = nearestValidEdt(m.dims, valid);
   for (std::size_t v = 0; v < n; ++v) {
-    const auto nv = static_cast<std::size_t>(nearest[v]);
-    const auto a = dims.ijk(v), b = dims.ijk(nv);
+    const auto nv = static_cast<std::size_t>(m.nearest[v]);
+    const auto a = m.dims.ijk(v), b = m.dims.ijk(nv);
     const std::int64_t dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
     const std::int64_t d2 = dx * dx + dy * dy + dz * dz;
     if (d2 != exact.distance2[v]) {
-      fail(voxelName(dims, v) + ": nearest is " + voxelName(dims, nv) + " at " +
-           num(sigma * std::sqrt(static_cast<double>(d2))) + " m, but " +
-           voxelName(dims, static_cast<std::size_t>(exact.nearest[v])) + " holds poses at " +
-           num(sigma * std::sqrt(static_cast<double>(exact.distance2[v]))) + " m");
+      fail(voxelName(m.dims, v) + ": nearest is " + voxelName(m.dims, nv) + " at " +
+           num(m.sigma * std::sqrt(static_cast<double>(d2))) + " m, but " +
+           voxelName(m.dims, static_cast<std::size_t>(exact.nearest[v])) + " holds poses at " +
+           num(m.sigma * std::sqrt(static_cast<double>(exact.distance2[v]))) + " m");
     }
-    const double expect = static_cast<float>(sigma * std::sqrt(static_cast<double>(d2)));
-    if (!(std::abs(nearest_distance[v] - expect) <= kDistanceTolerance * (sigma + expect))) {
-      fail(voxelName(dims, v) + ": nearest_distance = " + num(nearest_distance[v]) + ", but its nearest " +
-           voxelName(dims, nv) + " is " + num(expect) + " m away");
+    const double expect = static_cast<float>(m.sigma * std::sqrt(static_cast<double>(d2)));
+    if (!(std::abs(m.nearest_distance[v] - expect) <= kDistanceTolerance * (m.sigma + expect))) {
+      fail(voxelName(m.dims, v) + ": nearest_distance = " + num(m.nearest_distance[v]) + ", but its nearest " +
+           voxelName(m.dims, nv) + " is " + num(expect) + " m away");
     }
   }
 }
