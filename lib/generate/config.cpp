@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <map>
 #include <set>
 
 #include "graspmap/core/error.hpp"
@@ -19,19 +20,32 @@ void parseGenerateConfig(const std::string& text, const std::string& source, Gen
   }
   if (!root || root.IsNull()) return;  // empty, or comments only: the defaults
   if (!root.IsMap()) throw InputError(source + ": the configuration must be a YAML mapping");
-  const std::set<std::string> keys{"sigma", "orientations", "mu", "edges", "quality_fraction", "fingers",
-                                   "sample_spacing", "workspace_resolution", "sdf_resolution", "prototype_tries",
-                                   "prototype_rounds", "prototype_candidates", "search", "seed", "threads"};
   auto where = [&](const YAML::Node& n, const std::string& k) {
     return source + ":" + std::to_string(n.Mark().line + 1) + ": generate." + k;
   };
   auto& o = c.options;
+  // The numeric fields by key; "fingers", "search" and "seed" are read on their own below.
+  const std::map<std::string, int*> ints{{"orientations", &o.orientations},
+                                         {"edges", &o.edges},
+                                         {"prototype_tries", &o.prototype_tries},
+                                         {"prototype_rounds", &o.prototype_rounds},
+                                         {"prototype_candidates", &o.prototype_candidates},
+                                         {"threads", &o.threads}};
+  const std::map<std::string, double*> doubles{{"sigma", &o.sigma},
+                                               {"mu", &o.mu},
+                                               {"quality_fraction", &o.quality_fraction},
+                                               {"sample_spacing", &c.sample_spacing},
+                                               {"workspace_resolution", &o.workspace_resolution},
+                                               {"sdf_resolution", &o.sdf_resolution}};
+  auto known = [&](const std::string& k) {
+    return ints.count(k) || doubles.count(k) || k == "fingers" || k == "search" || k == "seed";
+  };
   std::set<std::string> seen;
   for (const auto& kv : root) {
     if (!kv.first.IsScalar()) throw InputError(where(kv.first, "?") + ": a key must be a plain name");
     const std::string k = kv.first.Scalar();
     const YAML::Node& v = kv.second;
-    if (!keys.count(k)) throw InputError(where(kv.first, k) + ": unknown key");
+    if (!known(k)) throw InputError(where(kv.first, k) + ": unknown key");
     if (!seen.insert(k).second) throw InputError(where(kv.first, k) + ": duplicate key");
     try {
       if (k == "fingers") {
@@ -48,26 +62,14 @@ void parseGenerateConfig(const std::string& text, const std::string& source, Gen
         continue;
       }
       if (!v.IsScalar()) throw InputError(where(v, k) + ": must be a number");
-      if (k == "orientations" || k == "edges" || k == "prototype_tries" || k == "prototype_rounds" ||
-          k == "prototype_candidates" || k == "threads") {
-        const int x = v.as<int>();
-        if (k == "orientations") o.orientations = x;
-        if (k == "edges") o.edges = x;
-        if (k == "prototype_tries") o.prototype_tries = x;
-        if (k == "prototype_rounds") o.prototype_rounds = x;
-        if (k == "prototype_candidates") o.prototype_candidates = x;
-        if (k == "threads") o.threads = x;
+      if (const auto i = ints.find(k); i != ints.end()) {
+        *i->second = v.as<int>();
       } else if (k == "seed") {
         o.seed = v.as<std::uint64_t>();
       } else {
         const double x = v.as<double>();
         if (!std::isfinite(x)) throw InputError(where(v, k) + ": must be finite");
-        if (k == "sigma") o.sigma = x;
-        if (k == "mu") o.mu = x;
-        if (k == "quality_fraction") o.quality_fraction = x;
-        if (k == "sample_spacing") c.sample_spacing = x;
-        if (k == "workspace_resolution") o.workspace_resolution = x;
-        if (k == "sdf_resolution") o.sdf_resolution = x;
+        *doubles.at(k) = x;
       }
     } catch (const YAML::Exception&) {
       throw InputError(where(v, k) + ": '" + v.Scalar() + "' is not a valid value");

@@ -24,7 +24,8 @@ void checkRange(const char* field, double v, double lo, double hi) {
 void checkDirection(const char* field, const Eigen::Vector3d& v, bool zero_allowed) {
   if (zero_allowed && v.squaredNorm() == 0.0) return;
   if (!(std::abs(v.norm() - 1.0) <= 1e-6)) {
-    throw InputError(std::string("operator.") + field + ": must be a unit vector" + (zero_allowed ? " or zero" : ""));
+    throw InputError(std::string("operator.") + field + " = (" + numberText(v.x()) + ", " + numberText(v.y()) + ", " +
+                     numberText(v.z()) + "): must be a unit vector" + (zero_allowed ? " or zero" : ""));
   }
 }
 

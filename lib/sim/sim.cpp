@@ -262,13 +262,13 @@ class ArmCarrier {
   int blocked_in_a_row_ = 0;  // consecutive checks at which the arm could not follow
 };
 
-/// The command as the hand receives it: Eq. 12 in the configured reading when distorted (the fixed
-/// reading's matrix from the direction to the goal at the start).
+/// The command as the hand receives it: Eq. 12 in the configured reading when distorted (`fixed`:
+/// the fixed reading's matrix, made once per trial from the direction to the goal at the start).
 Eigen::Vector3d mappedCommand(const SimConfig& cfg, const Eigen::Vector3d& v, const Eigen::Vector3d& to_goal,
-                              const Eigen::Vector3d& to_goal_at_start) {
+                              const Eigen::Matrix3d& fixed) {
   if (cfg.mapping != Mapping::Distorted) return v;
   if (cfg.distortion == DistortionReading::PerCommand) return distort(v, to_goal);
-  const Eigen::Vector3d w = fixedDistortion(to_goal_at_start) * v;
+  const Eigen::Vector3d w = fixed * v;
   return w.norm() > 1e-15 && v.norm() > 1e-15 ? Eigen::Vector3d(w * (v.norm() / w.norm())) : v;
 }
 
@@ -336,6 +336,7 @@ Metrics simulate(const map::GraspMap& map, const SimConfig& cfg, const Eigen::Ve
   Eigen::Vector3d p = p0;  // the TCP
   Eigen::Quaterniond q = q0.normalized();
   const Eigen::Vector3d p_cm = map.object.center_of_mass;
+  const Eigen::Matrix3d fixed_distortion = fixedDistortion(p_cm - p0);  // Eq. 12, fixed reading
   fixture::Target target;
   Eigen::Vector3d p_arm = p;  // the last hand pose the arm reached
   Eigen::Quaterniond q_arm = q;
@@ -360,7 +361,7 @@ Metrics simulate(const map::GraspMap& map, const SimConfig& cfg, const Eigen::Ve
     if (k % sel_every == 0) surf = surfaceDistance(map, p);  // the "object turns green" check, 100 Hz, from the TCP
     const bool allowed = surf <= trigger_dist && (!assisted || target.valid);
     const auto [v_cmd, press] = op(OperatorInput{t, p, allowed, last_blocked});
-    const Eigen::Vector3d v_user = mappedCommand(cfg, v_cmd, p_cm - p, p_cm - p0);
+    const Eigen::Vector3d v_user = mappedCommand(cfg, v_cmd, p_cm - p, fixed_distortion);
     fixture::MapperOutput mo;
     if (!triggered && press && allowed) {
       triggered = true;

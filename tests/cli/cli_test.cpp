@@ -697,6 +697,13 @@ TEST(Cli, StudyIsDeterministicForASeed) {
   const auto r0 = runTool("study --map " + m + " --repetitions 0");
   EXPECT_EQ(r0.exit_code, 2);
   EXPECT_TRUE(has(r0.err, "--repetitions = 0"));
+  const auto bad_operator = runTool("study --map " + m + " --operator robot -o " + dir.file("op"));
+  EXPECT_EQ(bad_operator.exit_code, 2);
+  EXPECT_TRUE(has(bad_operator.err, "--operator = 'robot': must be simple or human")) << bad_operator.err;
+  const auto bad_reading = runTool("study --map " + m + " --distortion none -o " + dir.file("op"));
+  EXPECT_EQ(bad_reading.exit_code, 2);
+  EXPECT_TRUE(has(bad_reading.err, "--distortion = 'none': must be per-command or fixed")) << bad_reading.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("op")));  // refused before anything is written
   const auto nomap = runTool("study --map " + dir.file("none.gmap"));
   EXPECT_EQ(nomap.exit_code, 2);
   EXPECT_TRUE(has(nomap.err, "none.gmap: No such file"));

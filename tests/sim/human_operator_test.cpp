@@ -162,10 +162,11 @@ TEST(Sim, HumanOperatorFieldsOutsideTheirRangeNameTheFieldValueAndRule) {
   EXPECT_THROW_MSG(m.validate(), InputError, "operator.fitts_b = -1: must be in [0, 10]");
   m = {};
   m.palm_side = {1, 1, 0};
-  EXPECT_THROW_MSG(m.validate(), InputError, "operator.palm_side: must be a unit vector or zero");
+  EXPECT_THROW_MSG(m.validate(), InputError, "operator.palm_side = (1, 1, 0): must be a unit vector or zero");
   m = {};
   m.view_axis = Eigen::Vector3d::Zero();
-  EXPECT_THROW_MSG((void)sim::makeHumanOperator(m, Eigen::Vector3d::Zero()), InputError, "operator.view_axis");
+  EXPECT_THROW_MSG((void)sim::makeHumanOperator(m, Eigen::Vector3d::Zero()), InputError,
+                   "operator.view_axis = (0, 0, 0): must be a unit vector");
 }
 
 TEST(Sim, Eq12FixedReadingIsOneLinearMatrixPushingAwayFromTheStart) {
