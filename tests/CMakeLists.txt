@@ -58,6 +58,9 @@ add_test(NAME Style.Format COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/script
 set_tests_properties(Style.Format PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 add_test(NAME Style.FunctionSize COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_function_size.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(Style.FunctionSize PROPERTIES TIMEOUT 120)
+add_test(NAME Style.ScriptsAnswerHelpAndRefuseUnknownOptions
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/support/style_scripts_test.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(Style.ScriptsAnswerHelpAndRefuseUnknownOptions PROPERTIES TIMEOUT 60)
 
 add_test(NAME PackageConfig.FindPackageFromInstallTree
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cmake/package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
