@@ -47,6 +47,9 @@ namespace {
 /// contact's fingertip position.
 constexpr double kIkTolerance = 1e-4;
 
+/// Most fingers a grasp takes part with (the per-pose bookkeeping is on the stack).
+constexpr std::size_t kMaxFingers = 16;
+
 std::uint64_t mix(std::uint64_t a, std::uint64_t b) {
   std::uint64_t z = a ^ (b + 0x9E3779B97F4A7C15ull + (a << 6) + (a >> 2));
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
@@ -223,6 +226,8 @@ void PoseEvaluator::Impl::selectFingers() {
     }
     s.finger_idx.push_back(f);
   }
+  if (s.finger_idx.size() > kMaxFingers)
+    throw InputError("generate.fingers: at most " + std::to_string(kMaxFingers) + " fingers take part in a grasp");
 }
 
 /// Each finger's fingertip workspace, and the hand's reach (the farthest workspace corner plus
@@ -821,16 +826,48 @@ bool PoseEvaluator::Impl::accept(Scratch& sc, Pose& P, const std::vector<std::ui
 }
 
 /// Stages 5-6 before the search: every candidate is tested for takeability (IK, its finger clear
-/// of the object); the search then runs over the contacts the fingers can take.
+/// of the object); the search then runs over the contacts the fingers can take. A pose where some
+/// finger can take none of its candidates is refused as soon as that is known: the fingers are
+/// tested in turns, one candidate each, until every finger has a takeable contact (or one has run
+/// out), so that a refused pose costs about the failing finger's candidates times the fingers,
+/// not every candidate of the fingers before it. Takeability depends on (pose, finger, sample)
+/// only: the sets are the same in any order.
 bool PoseEvaluator::Impl::filterTakeable(Scratch& sc, Pose& P) const {
-  for (std::size_t f = 0; f < F; ++f) {
-    auto& w = sc.work[f];
-    w.clear();
-    for (const std::uint32_t smp : sc.cand[f])
-      if (takeable(sc, P, f, smp)) w.push_back(smp);
-    if (P.trace) P.trace->takeable.push_back(w.size());
-    if (w.empty()) return false;
+  std::size_t next[kMaxFingers] = {};
+  bool has[kMaxFingers] = {};
+  for (std::size_t f = 0; f < F; ++f) sc.work[f].clear();
+  bool refused = false;
+  for (std::size_t open = F; open > 0 && !refused;) {
+    open = 0;
+    for (std::size_t f = 0; f < F && !refused; ++f) {
+      if (has[f]) continue;
+      if (next[f] == sc.cand[f].size()) {
+        refused = true;  // finger f can take none of its candidates
+        break;
+      }
+      const std::uint32_t smp = sc.cand[f][next[f]++];
+      if (takeable(sc, P, f, smp)) {
+        sc.work[f].push_back(smp);
+        has[f] = true;
+      } else {
+        ++open;
+      }
+    }
   }
+  if (P.trace) {
+    // The report counts every finger's takeable candidates; the decision above stands.
+    const PoseStatus last = P.last;
+    for (std::size_t f = 0; f < F; ++f) {
+      std::size_t n = 0;
+      for (const std::uint32_t smp : sc.cand[f]) n += takeable(sc, P, f, smp) ? 1 : 0;
+      P.trace->takeable.push_back(n);
+    }
+    P.last = last;
+  }
+  if (refused) return false;
+  for (std::size_t f = 0; f < F; ++f)
+    for (std::size_t k = next[f]; k < sc.cand[f].size(); ++k)
+      if (takeable(sc, P, f, sc.cand[f][k])) sc.work[f].push_back(sc.cand[f][k]);
   return true;
 }
 

@@ -64,13 +64,16 @@ PrototypeResult findPrototype(const IcrProblem& P, const std::vector<std::vector
       ++best.bounded;
       return 0.0;
     }
-    if (opt.prune && separatedFromOrigin(W, 32, &sep)) {
+    if (opt.prune && supportBelow(W, best.epsilon > 0.0 ? best.epsilon - 1e-12 : 0.0, 32, &sep)) {
       ++best.separated;
       remember(sep);
       return 0.0;
     }
     ++best.fc_tests;
-    if (forceClosure(W) != FcStatus::ForceClosure) return 0.0;
+    if (forceClosure(W, opt.prune ? &sep : nullptr) != FcStatus::ForceClosure) {
+      if (opt.prune) remember(sep);
+      return 0.0;
+    }
     ++best.evaluations;
     if (!opt.prune) {
       const QualityResult q = epsilonFastFullRank(W);

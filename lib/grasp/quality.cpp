@@ -59,8 +59,17 @@ bool hasFullRank(const WrenchSet& W) {
 
 // ---- Force-closure pre-test: non-negative least squares ------------------------------------------
 
-FcStatus forceClosure(const WrenchSet& W) {
-  if (!hasFullRank(W)) return FcStatus::RankDeficient;
+FcStatus forceClosure(const WrenchSet& W, Vec6* bounding) {
+  if (bounding != nullptr) bounding->setZero();
+  if (!hasFullRank(W)) {
+    if (bounding != nullptr && W.cols() > 0) {
+      // The Gram matrix's eigenvector of the smallest eigenvalue: W has (almost) no extent along it.
+      const Eigen::Matrix<double, 6, 6> G = W * W.transpose();
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(G);
+      *bounding = es.eigenvectors().col(0);
+    }
+    return FcStatus::RankDeficient;
+  }
   const Eigen::Index n = W.cols();
   const Vec6 b = -W.rowwise().sum();
   const double tol = 1e-12 * std::max(1.0, b.norm());
@@ -124,11 +133,14 @@ FcStatus forceClosure(const WrenchSet& W) {
       }
     }
   }
-  const double residual = (W * x - b).norm();
-  return residual <= 1e-9 * std::max(1.0, b.norm()) ? FcStatus::ForceClosure : FcStatus::NotForceClosure;
+  const Vec6 r = b - W * x;
+  const double residual = r.norm();
+  if (residual <= 1e-9 * std::max(1.0, b.norm())) return FcStatus::ForceClosure;
+  if (bounding != nullptr) *bounding = r / residual;
+  return FcStatus::NotForceClosure;
 }
 
-bool separatedFromOrigin(const WrenchSet& W, int iterations, Vec6* separating) {
+bool supportBelow(const WrenchSet& W, double threshold, int iterations, Vec6* direction) {
   const Eigen::Index n = W.cols();
   if (n == 0) return true;
   Vec6 z = W.rowwise().sum() / static_cast<double>(n);  // the centroid, inside conv(W)
@@ -142,16 +154,24 @@ bool separatedFromOrigin(const WrenchSet& W, int iterations, Vec6* separating) {
         s = i;
       }
     }
-    if (m > 0.0) {  // every w_i on the far side of the plane z.x = 0
-      if (separating != nullptr) *separating = -z.normalized();
+    const double zz = z.squaredNorm();
+    // h(-z / |z|) = -m / |z| < threshold, without the square root.
+    if (threshold == 0.0 ? m > 0.0
+                         : (threshold > 0.0 ? m > 0.0 || m * m < threshold * threshold * zz
+                                            : m > 0.0 && m * m > threshold * threshold * zz)) {
+      if (direction != nullptr) *direction = -z.normalized();
       return true;
     }
     const Vec6 step = W.col(s) - z;
-    const double zz = z.squaredNorm(), len2 = step.squaredNorm();
+    const double len2 = step.squaredNorm();
     if (!(len2 > 0.0) || zz - m <= 1e-15 * zz) return false;  // z is (nearly) the nearest point
     z += std::clamp((zz - m) / len2, 0.0, 1.0) * step;      // exact line search towards w_s
   }
   return false;
+}
+
+bool separatedFromOrigin(const WrenchSet& W, int iterations, Vec6* separating) {
+  return supportBelow(W, 0.0, iterations, separating);
 }
 
 double epsilonUpperBound(const WrenchSet& W) {

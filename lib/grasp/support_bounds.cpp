@@ -148,10 +148,15 @@ PrototypeResult enumerateBest(const IcrProblem& problem, const SupportBounds& bo
       const WrenchSet Wr = sampleWrenches(problem, combo, contact);
       bool changed = false;
       if (epsilonUpperBound(Wr) > best.epsilon) {
-        if (separatedFromOrigin(Wr, 32, &sep)) {
+        // A certain "epsilon below the best" (Frank-Wolfe steps) or "not force closure" (NNLS)
+        // comes with a bounding direction: learnt, it prunes the combinations it bounds too.
+        if (supportBelow(Wr, best.epsilon > 0.0 ? best.epsilon - 1e-12 : 0.0, 32, &sep)) {
           learn(sep);
           changed = true;
-        } else if (forceClosure(Wr) == FcStatus::ForceClosure) {
+        } else if (forceClosure(Wr, &sep) != FcStatus::ForceClosure) {
+          learn(sep);
+          changed = true;
+        } else {
           const QualityResult q = epsilonFastAbove(Wr, best.epsilon);
           if (!q.below_threshold && q.forceClosure() && q.epsilon > best.epsilon && (!accept || accept(combo))) {
             best.found = true;

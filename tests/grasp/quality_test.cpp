@@ -4,11 +4,12 @@
 
 #include <cmath>
 #include <functional>
+#include <numbers>
 #include <ostream>
 #include <string>
 
-#include "graspmap/core/error.hpp"
 #include "grasp_fixtures.hpp"
+#include "graspmap/core/error.hpp"
 #include "test_helpers.hpp"
 
 using namespace graspmap::grasp;
@@ -275,6 +276,59 @@ TEST(Quality, PruningBoundsAreSoundOnRandomGrasps) {
   EXPECT_GT(separated, 100);     // the cheap test decides most of the non-force-closure draws
   EXPECT_GT(bounded_out, 10);
   EXPECT_GT(stopped_early, 100);  // thresholds above epsilon stop the expansion early
+}
+
+// The bounding directions the searches learn from, against the qhull reference: supportBelow()
+// claims epsilon < t only when the direction it returns has support below t (and the reference
+// epsilon is below t too), and at t = 0 it answers as separatedFromOrigin(); a refusing NNLS test
+// returns a unit direction along which W has (numerically) no positive support.
+TEST(Quality, LearntDirectionsBoundEpsilonOnRandomGrasps) {
+  SplitMix64 rng(777);
+  int below = 0, refused = 0;
+  auto support = [](const WrenchSet& W, const Eigen::Matrix<double, 6, 1>& d) {
+    double h = -1e300;
+    for (Eigen::Index i = 0; i < W.cols(); ++i) h = std::max(h, d.dot(W.col(i)));
+    return h;
+  };
+  for (int t = 0; t < 600; ++t) {
+    const WrenchSet W =
+        primitiveWrenches(graspmap::test::randomEllipsoidContacts(rng, 3), {0.5, 8}, Eigen::Vector3d::Zero(), 0.05);
+    const QualityResult h = epsilonHull(W);
+    const double eps = h.forceClosure() ? h.epsilon : 0.0;
+    Eigen::Matrix<double, 6, 1> d0, d1;
+    ASSERT_EQ(supportBelow(W, 0.0, 32, &d0), separatedFromOrigin(W, 32, &d1)) << t;
+    for (double threshold : {0.5 * eps, 1.5 * eps, 2.0 * eps + 0.01, -0.01}) {
+      Eigen::Matrix<double, 6, 1> d;
+      if (!supportBelow(W, threshold, 32, &d)) continue;
+      ++below;
+      ASSERT_NEAR(d.norm(), 1.0, 1e-12) << t;
+      ASSERT_LT(support(W, d), threshold) << t;
+      ASSERT_TRUE(!h.forceClosure() || eps < threshold + 1e-12) << t;
+      ASSERT_TRUE(threshold > 0.0 || !h.forceClosure()) << t;
+    }
+    Eigen::Matrix<double, 6, 1> d;
+    const FcStatus fc = forceClosure(W, &d);
+    ASSERT_EQ(fc == FcStatus::ForceClosure, h.forceClosure()) << t;
+    if (fc == FcStatus::NotForceClosure) {
+      ++refused;
+      ASSERT_NEAR(d.norm(), 1.0, 1e-12) << t;
+      ASSERT_LE(support(W, d), 1e-9) << t;
+    }
+  }
+  // A planar set (no torque about z, no force along z): rank deficient, the direction is the gap.
+  WrenchSet P(6, 8);
+  for (int i = 0; i < 8; ++i) {
+    const double a = 0.25 * std::numbers::pi * i;
+    P.col(i) << std::cos(a), std::sin(a), 0.0, 0.0, 0.0, 0.0;
+  }
+  P.row(3).setConstant(0.1);
+  P.row(4).setConstant(-0.1);
+  Eigen::Matrix<double, 6, 1> d;
+  ASSERT_EQ(forceClosure(P, &d), FcStatus::RankDeficient);
+  ASSERT_NEAR(d.norm(), 1.0, 1e-12);
+  EXPECT_LE((P.transpose() * d).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_GT(below, 200);
+  EXPECT_GT(refused, 20);
 }
 
 // ---- One invariant battery, run on every grasp metric (manif's common_tester.h style) ------------

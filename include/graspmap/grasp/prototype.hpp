@@ -33,8 +33,9 @@ struct PrototypeOptions {
   /// `candidates_per_round` random ones (map generation; off by default).
   bool sweep_all = false;
   /// Cut draws that cannot beat the best so far before rating them: the last directions that
-  /// bounded or separated earlier draws, the fixed-direction bound (epsilonUpperBound), Frank-Wolfe
-  /// separation (separatedFromOrigin), and the expansion stopping at the best epsilon
+  /// bounded or separated earlier draws (and those of the NNLS tests that refused), the
+  /// fixed-direction bound (epsilonUpperBound), Frank-Wolfe steps proving epsilon below the best
+  /// (supportBelow), and the expansion stopping at the best epsilon
   /// (epsilonFastAbove). The result is the same either way; off, every draw gets the exact
   /// pre-test and the full expansion (epsilonFastFullRank): the reference the tests compare with.
   bool prune = true;
@@ -50,7 +51,7 @@ struct PrototypeResult {
   std::vector<std::uint32_t> contacts;  ///< one sample per finger
   double epsilon = 0.0;
   int bounded = 0;     ///< draws cut by an upper bound of epsilon (no pre-test run)
-  int separated = 0;   ///< draws proved not force closure by separatedFromOrigin()
+  int separated = 0;   ///< draws proved below the best (not force closure at first) by supportBelow()
   int fc_tests = 0;    ///< NNLS pre-tests run
   int evaluations = 0; ///< epsilon evaluations
 };

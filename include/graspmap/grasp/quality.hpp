@@ -56,8 +56,11 @@ struct QualityResult {
 
 /// Exact force-closure pre-test without a hull: FC iff rank 6 and -sum(w_i) is in the cone of
 /// W (then W lambda = 0 for some lambda > 0), decided by a non-negative least-squares solve
-/// (Lawson-Hanson active set).
-[[nodiscard]] FcStatus forceClosure(const WrenchSet& W);
+/// (Lawson-Hanson active set). When it is not force closure and `bounding` is given, it receives
+/// a unit direction d with h(d) = max_i d.w_i at (or, after round-off, near) zero: the residual of
+/// the least-squares solve (its KKT conditions give W^T r <= 0) or, for a rank-deficient W, the
+/// direction W has no extent along. Searches reuse it to prune (any unit d bounds epsilon <= h(d)).
+[[nodiscard]] FcStatus forceClosure(const WrenchSet& W, Eigen::Matrix<double, 6, 1>* bounding = nullptr);
 
 /// epsilon_L1 by the full qhull hull ("Qt", errors to a private stream).
 [[nodiscard]] QualityResult epsilonHull(const WrenchSet& W);
@@ -87,6 +90,13 @@ struct QualityResult {
 /// -z / |z| (max_i d.w_i < 0).
 [[nodiscard]] bool separatedFromOrigin(const WrenchSet& W, int iterations = 32,
                                        Eigen::Matrix<double, 6, 1>* separating = nullptr);
+
+/// The same test against a threshold: true as soon as an iterate z gives h(-z / |z|) =
+/// max_i (-z / |z|).w_i < threshold, so that epsilon < threshold is certain (any unit d bounds
+/// epsilon <= h(d)); `direction` then receives that unit direction. For searches that only need
+/// to know whether epsilon can exceed the best so far; threshold 0 is separatedFromOrigin().
+[[nodiscard]] bool supportBelow(const WrenchSet& W, double threshold, int iterations = 32,
+                                Eigen::Matrix<double, 6, 1>* direction = nullptr);
 
 /// Reference by enumeration of all 6-subsets (small sets only: throws beyond 24 points).
 [[nodiscard]] QualityResult epsilonBruteForce(const WrenchSet& W);
