@@ -88,7 +88,7 @@ graspmap_library(sim LIGHT
 
 # Exact hand-object collision (FCL, private) with a signed-distance pre-filter.
 graspmap_library(collision
-  SOURCES collision/hand_collision.cpp
+  SOURCES collision/hand_collision.cpp collision/capsule_mesh.cpp
   PUBLIC graspmap::object graspmap::hand
   PRIVATE fcl TBB::tbb)
 

@@ -30,7 +30,9 @@ graspmap_test(grasp_test grasp/quality_test.cpp grasp/icr_test.cpp grasp/support
 target_include_directories(grasp_test PRIVATE ${PROJECT_SOURCE_DIR}/lib/grasp)
 graspmap_test(map_test map/nearest_test.cpp map/orientations_test.cpp map/map_file_test.cpp map/physics_results_test.cpp)
 target_link_libraries(map_test PRIVATE ${GRASPMAP_XXHASH_LIBRARY})
-graspmap_test(collision_test collision/hand_collision_test.cpp)
+graspmap_test(collision_test collision/hand_collision_test.cpp collision/capsule_mesh_test.cpp)
+# The capsule test reaches the private exact test of lib/collision.
+target_include_directories(collision_test PRIVATE ${PROJECT_SOURCE_DIR}/lib/collision)
 graspmap_test(generate_test generate/generate_test.cpp generate/job_test.cpp generate/config_test.cpp)
 # Links graspmap::fixture only: proves the runtime target builds without the heavy libraries.
 add_executable(fixture_test fixture/fixture_test.cpp)

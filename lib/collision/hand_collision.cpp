@@ -1,8 +1,6 @@
 // The only translation unit that includes FCL.
 #include "graspmap/collision/hand_collision.hpp"
 
-#include <array>
-
 #include <fcl/geometry/bvh/BVH_model.h>
 #include <fcl/geometry/shape/box.h>
 #include <fcl/geometry/shape/capsule.h>
@@ -12,9 +10,11 @@
 #include <fcl/narrowphase/distance.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
+#include "capsule_mesh.hpp"
 #include "distance_field.hpp"
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/geometry.hpp"
@@ -55,6 +55,7 @@ struct ObjectCollider::Impl {
   bool mesh = false;
   bool closed = false;
   std::shared_ptr<Bvh> bvh;
+  detail::TriangleTree tree;  ///< the exact capsule test (phalanges)
   detail::DistanceField sdf;
   bool have_sdf = false;
   /// Unsigned distance at a quarter of the grid spacing, built where the queries go.
@@ -154,6 +155,7 @@ ObjectCollider::ObjectCollider(const object::ObjectModel& object, const Collider
     m.bvh->beginModel(static_cast<int>(triangles.size()), static_cast<int>(vertices.size()));
     m.bvh->addSubModel(vertices, triangles);
     m.bvh->endModel();
+    m.tree = detail::TriangleTree(mesh.vertices, mesh.faces);
     if (m.closed) {
       m.sdf = detail::DistanceField(object, options.sdf_resolution, options.sdf_margin);
       m.have_sdf = true;
@@ -188,16 +190,7 @@ bool ObjectCollider::isMesh() const { return impl_->mesh; }
 
 bool ObjectCollider::capsuleHitsExact(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const {
   const Impl& m = *impl_;
-  if (m.mesh) {
-    const double len = (b - a).norm();
-    bool hit = false;
-    if (len > 0.0) {
-      hit = m.fclCollide(fcl::Capsuled(r, len), segmentFrame(a, b));
-    } else {
-      hit = m.fclCollide(fcl::Sphered(r), segmentFrame(a, a));
-    }
-    return hit || m.inside(a);
-  }
+  if (m.mesh) return m.tree.anyWithin(a, b, r) || m.inside(a);  // the surface within r, or wholly inside
   const Eigen::Vector3d lo = a.cwiseMin(b) - Eigen::Vector3d::Constant(r), hi = a.cwiseMax(b) + Eigen::Vector3d::Constant(r);
   const auto& pts = m.object->samples.points;
   return m.anySample(lo, hi, [&](std::uint32_t i) { return pointSegmentDistance(pts[i], a, b) <= r; }) || m.inside(a);
