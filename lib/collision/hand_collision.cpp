@@ -553,10 +553,25 @@ CheckResult checkHand(const ObjectCollider& object, const std::vector<Part>& par
 }
 
 CheckResult checkFingers(const std::vector<Part>& parts) {
+  // Each part's bounding sphere (axis midpoint; half the axis plus the radius) skips the pairs
+  // that are certainly apart before the segment distance: the same answer, cheaper.
+  constexpr std::size_t kSmall = 64;
+  std::array<Eigen::Vector3d, kSmall> centre_small;
+  std::array<double, kSmall> reach_small{};
+  std::vector<Eigen::Vector3d> centre_large(parts.size() > kSmall ? parts.size() : 0);
+  std::vector<double> reach_large(centre_large.size());
+  Eigen::Vector3d* centre = parts.size() > kSmall ? centre_large.data() : centre_small.data();
+  double* reach = parts.size() > kSmall ? reach_large.data() : reach_small.data();
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    centre[i] = 0.5 * (parts[i].a + parts[i].b);
+    reach[i] = 0.5 * (parts[i].b - parts[i].a).norm() + parts[i].radius;
+  }
   for (std::size_t i = 0; i < parts.size(); ++i) {
     if (parts[i].kind == PartKind::Palm) continue;
     for (std::size_t j = i + 1; j < parts.size(); ++j) {
       if (parts[j].kind == PartKind::Palm || parts[j].finger == parts[i].finger) continue;
+      const double apart = reach[i] + reach[j] + 1e-9;
+      if ((centre[i] - centre[j]).squaredNorm() > apart * apart) continue;
       if (segmentDistance(parts[i].a, parts[i].b, parts[j].a, parts[j].b) <= parts[i].radius + parts[j].radius) {
         return {Verdict::FingersCollide, static_cast<int>(i), static_cast<int>(j)};
       }

@@ -205,6 +205,8 @@ class PoseEvaluator::Scratch {
   std::vector<std::vector<std::uint32_t>> work;      ///< per finger: the takeable candidates
   std::vector<std::vector<std::int8_t>> take_state;  ///< per finger and sample: 0 unknown, 1 takeable, -1 not
   std::vector<std::vector<Eigen::VectorXd>> take_q;  ///< per finger and sample: q_goal when takeable
+  /// per finger and sample, when takeable: the finger's parts placed at q_goal (for accept)
+  std::vector<std::vector<std::vector<collision::Part>>> take_parts;
   std::vector<std::vector<std::uint32_t>> touched;   ///< samples whose take_state is set (reset per pose)
   std::vector<collision::Part> rest_parts, finger_parts;
   grasp::EnumerateCounters search_counters;
@@ -537,6 +539,7 @@ PoseEvaluator::ScratchPtr PoseEvaluator::makeScratch() const {
   sc->work.resize(s.F);
   sc->take_state.assign(s.F, std::vector<std::int8_t>(s.obj->samples.size(), 0));
   sc->take_q.assign(s.F, std::vector<Eigen::VectorXd>(s.obj->samples.size()));
+  sc->take_parts.assign(s.F, std::vector<std::vector<collision::Part>>(s.obj->samples.size()));
   sc->touched.resize(s.F);
   sc->order.resize(s.F);
   sc->boxes.resize(s.F);
@@ -738,6 +741,8 @@ bool PoseEvaluator::Impl::takeable(Scratch& sc, Pose& P, std::size_t f, std::uin
   }
   sc.finger_parts.clear();
   collision::placeFinger(hand, T, hf, ik.q, true, sc.finger_parts);
+  std::vector<collision::Part>& placed = sc.take_parts[f][smp];
+  placed.assign(sc.finger_parts.begin(), sc.finger_parts.end());  // the whole finger, for accept
   // The fingertip was checked with its sample (tip_clear), the knuckle with the pose (bodyStage):
   // the moving phalanges remain.
   sc.finger_parts.erase(std::remove_if(sc.finger_parts.begin(), sc.finger_parts.end(),
@@ -805,14 +810,14 @@ hand::IkResult PoseEvaluator::Impl::fingerIk(const Pose& P, std::size_t f, std::
 bool PoseEvaluator::Impl::accept(Scratch& sc, Pose& P, const std::vector<std::uint32_t>& contacts) const {
   const Impl& s = *this;
   const hand::HandModel& hand = *s.hand_model;
-  const Eigen::Isometry3d& T = P.T;
   for (std::size_t f = 0; f < F; ++f)
     if (!takeable(sc, P, f, contacts[f])) return false;
-  // Finger against finger (the grasping fingers at q_goal and those at rest, placed by bodyStage).
+  // Finger against finger (the grasping fingers at q_goal, placed when their contacts were found
+  // takeable, and those at rest, placed by bodyStage).
   sc.finger_parts = sc.rest_parts;
   for (std::size_t f = 0; f < F; ++f) {
-    const std::size_t hf = static_cast<std::size_t>(s.finger_idx[f]);
-    collision::placeFinger(hand, T, hf, sc.take_q[f][contacts[f]], true, sc.finger_parts);
+    const auto& placed = sc.take_parts[f][contacts[f]];
+    sc.finger_parts.insert(sc.finger_parts.end(), placed.begin(), placed.end());
   }
   const collision::CheckResult cr = collision::checkFingers(sc.finger_parts);
   if (cr.verdict == collision::Verdict::Clear) return true;

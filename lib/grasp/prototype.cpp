@@ -74,6 +74,8 @@ PrototypeResult findPrototype(const IcrProblem& P, const std::vector<std::vector
       if (opt.prune) remember(sep);
       return 0.0;
     }
+    // The acceptance test before the expansion: a draw becomes the best only if both pass.
+    if (opt.accept && !opt.accept(contacts)) return 0.0;
     ++best.evaluations;
     if (!opt.prune) {
       const QualityResult q = epsilonFastFullRank(W);
@@ -85,8 +87,8 @@ PrototypeResult findPrototype(const IcrProblem& P, const std::vector<std::vector
   };
   std::vector<std::uint32_t> current(candidates.size());
   auto consider = [&](const std::vector<std::uint32_t>& draw) {
-    const double e = rate(draw);
-    if (e > best.epsilon && (!opt.accept || opt.accept(draw))) {
+    const double e = rate(draw);  // 0 unless accepted
+    if (e > best.epsilon) {
       best.epsilon = e;
       best.contacts = draw;
       best.found = true;

@@ -156,9 +156,11 @@ PrototypeResult enumerateBest(const IcrProblem& problem, const SupportBounds& bo
         } else if (forceClosure(Wr, &sep) != FcStatus::ForceClosure) {
           learn(sep);
           changed = true;
-        } else {
+        } else if (!accept || accept(combo)) {
+          // The acceptance test before the expansion: both must pass, and a refused combination
+          // then costs no expansion (its direction is not learnt; learning only ever prunes).
           const QualityResult q = epsilonFastAbove(Wr, best.epsilon);
-          if (!q.below_threshold && q.forceClosure() && q.epsilon > best.epsilon && (!accept || accept(combo))) {
+          if (!q.below_threshold && q.forceClosure() && q.epsilon > best.epsilon) {
             best.found = true;
             best.epsilon = q.epsilon;
             best.contacts = combo;

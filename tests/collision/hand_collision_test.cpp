@@ -217,3 +217,41 @@ TEST(Collision, PlacedHandAndFingerAgainstFinger) {
   const bool cb = collision::checkFingers(b).verdict == collision::Verdict::FingersCollide;
   EXPECT_TRUE(ca || cb) << "abducting the index and middle fingers towards each other must make them meet";
 }
+
+// checkFingers() skips pairs whose bounding spheres are apart: on random hand configurations
+// (every finger anywhere in its joint box) its verdict and first pair equal a brute force over
+// every pair of parts of different fingers, and both outcomes occur.
+TEST(Collision, FingerCheckEqualsEveryPairOnRandomConfigurations) {
+  const hand::HandModel h = test::dlrHand();
+  SplitMix64 rng(19);
+  int collide = 0;
+  for (int t = 0; t < 400; ++t) {
+    std::vector<Eigen::VectorXd> q(h.fingers.size());
+    for (std::size_t f = 0; f < h.fingers.size(); ++f) {
+      const Eigen::VectorXd lo = h.fingers[f].lowerLimits(), hi = h.fingers[f].upperLimits();
+      q[f].resize(lo.size());
+      for (Eigen::Index k = 0; k < lo.size(); ++k) q[f][k] = lo[k] + rng.uniform() * (hi[k] - lo[k]);
+    }
+    const auto parts = collision::placeHand(h, Eigen::Isometry3d::Identity(), q, {});
+    int bi = -1, bj = -1;
+    for (std::size_t i = 0; i < parts.size() && bi < 0; ++i)
+      for (std::size_t j = i + 1; j < parts.size() && bi < 0; ++j) {
+        if (parts[i].kind == collision::PartKind::Palm || parts[j].kind == collision::PartKind::Palm) continue;
+        if (parts[i].finger == parts[j].finger) continue;
+        if (collision::segmentDistance(parts[i].a, parts[i].b, parts[j].a, parts[j].b) <=
+            parts[i].radius + parts[j].radius) {
+          bi = static_cast<int>(i);
+          bj = static_cast<int>(j);
+        }
+      }
+    const collision::CheckResult r = collision::checkFingers(parts);
+    ASSERT_EQ(r.verdict == collision::Verdict::FingersCollide, bi >= 0) << t;
+    if (bi >= 0) {
+      ASSERT_EQ(r.part, bi) << t;
+      ASSERT_EQ(r.other, bj) << t;
+      ++collide;
+    }
+  }
+  EXPECT_GT(collide, 40);
+  EXPECT_LT(collide, 390);  // random joints mostly make some fingers meet; some clear ones occur
+}

@@ -40,9 +40,9 @@ struct PrototypeOptions {
   /// pre-test and the full expansion (epsilonFastFullRank): the reference the tests compare with.
   bool prune = true;
   std::uint64_t seed = 1;        ///< the search is a pure function of its inputs and this seed
-  /// Optional: asked before a draw becomes the best so far; a draw it refuses is passed over (map
-  /// generation: can every finger take its contact, with the hand clear of the object?). Must be
-  /// a deterministic function of the contacts.
+  /// Optional: asked of a force-closure draw before its epsilon is computed; a draw it refuses is
+  /// passed over (map generation: can every finger take its contact, with the hand clear of the
+  /// object?). Must be a deterministic function of the contacts.
   std::function<bool(const std::vector<std::uint32_t>& contacts)> accept;
 };
 

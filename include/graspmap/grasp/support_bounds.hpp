@@ -50,9 +50,10 @@ struct EnumerateCounters {
 
 /// The best force-closure combination of one candidate per finger whose epsilon exceeds
 /// `best.epsilon` (pass a search's result to start from it, or {} to start from 0), in candidate
-/// order (ties: the first), with `accept` asked before a combination becomes the best. Exact: the
-/// support masks only cut combinations whose epsilon cannot exceed the best so far, and the rest
-/// are tested like the exhaustive search (upper bound, separation, NNLS, expansion above the
+/// order (ties: the first), with `accept` asked of a force-closure combination before its
+/// expansion (only an accepted one can become the best). Exact: the support masks only cut
+/// combinations whose epsilon cannot exceed the best so far, and the rest are tested like the
+/// exhaustive search (upper bound, Frank-Wolfe steps against the best, NNLS, expansion above the
 /// best). Returns the improved `best` (unchanged when nothing beats it).
 [[nodiscard]] PrototypeResult enumerateBest(const IcrProblem& problem, const SupportBounds& bounds,
                                             const std::vector<std::vector<std::uint32_t>>& candidates,
