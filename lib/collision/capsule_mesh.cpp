@@ -159,4 +159,28 @@ bool TriangleTree::anyWithin(const Eigen::Vector3d& p, const Eigen::Vector3d& q,
   return false;
 }
 
+double TriangleTree::distanceCapped(const Eigen::Vector3d& p, double cap) const {
+  double best = cap * cap;
+  if (nodes_.empty()) return cap;
+  auto boxDistanceSquared = [&](const Node& nd) { return (nd.lo - p).cwiseMax(p - nd.hi).cwiseMax(0.0).squaredNorm(); };
+  std::uint32_t stack[128];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const Node& nd = nodes_[stack[--top]];
+    if (boxDistanceSquared(nd) > best) continue;
+    if (nd.count > 0) {
+      for (std::uint32_t i = nd.first; i < nd.first + nd.count; ++i)
+        best = std::min(best, pointTriangleDistanceSquared(p, tris_[i][0], tris_[i][1], tris_[i][2]));
+      continue;
+    }
+    if (top + 2 > 128) throw std::logic_error("TriangleTree: the tree is deeper than its traversal stack");
+    const auto left = static_cast<std::uint32_t>(&nd - nodes_.data()) + 1, right = nd.first;
+    const bool left_first = boxDistanceSquared(nodes_[left]) <= boxDistanceSquared(nodes_[right]);
+    stack[top++] = left_first ? right : left;  // the farther child waits
+    stack[top++] = left_first ? left : right;
+  }
+  return std::sqrt(best);
+}
+
 }  // namespace graspmap::collision::detail

@@ -32,6 +32,9 @@ class TriangleTree {
 
   /// Some triangle lies within r of the segment [p, q] (touching counts).
   [[nodiscard]] bool anyWithin(const Eigen::Vector3d& p, const Eigen::Vector3d& q, double r) const;
+  /// min(distance from p to the nearest triangle, cap) (exact to round-off; nodes whose box lies
+  /// farther than the best so far are skipped, the nearer child first).
+  [[nodiscard]] double distanceCapped(const Eigen::Vector3d& p, double cap) const;
 
  private:
   struct Node {

@@ -11,6 +11,7 @@
 #include <memory>
 #include <vector>
 
+#include "capsule_mesh.hpp"
 #include "graspmap/object/object_model.hpp"
 
 namespace graspmap::collision::detail {
@@ -126,18 +127,20 @@ class DistanceField {
   std::vector<float> v_;
 };
 
-
-/// Unsigned distance to a mesh's surface on a fine regular grid, built lazily in blocks of 8^3
-/// nodes on first use (thread-safe: a block is computed from exact CGAL distances and published
+/// Unsigned distance to a mesh's surface, capped, on a fine regular grid, built lazily in blocks
+/// of 8^3 nodes on first use (thread-safe: a block is computed from exact distances and published
 /// with one compare-and-swap; whichever thread builds it, its values are the same). Meant for
 /// the thin shell near the surface that the coarse signed grid cannot decide: only the blocks
-/// that queries reach are ever built.
+/// that queries reach are ever built. The nodes hold min(u, cap): that function is 1-Lipschitz
+/// too, so the bounds below bound it, and they bound u itself wherever they lie below the cap
+/// (callers compare them with radii below it).
 class LazyUnsignedField {
  public:
   static constexpr int kB = 8;  ///< nodes per block edge
 
-  LazyUnsignedField(const object::MeshDistance& dist, const Eigen::Vector3d& lo, const Eigen::Vector3d& size, double res)
-      : dist_(&dist), lo_(lo), res_(res) {
+  LazyUnsignedField(const TriangleTree& tree, double cap, const Eigen::Vector3d& lo, const Eigen::Vector3d& size,
+                    double res)
+      : tree_(&tree), cap_(cap), lo_(lo), res_(res) {
     for (int k = 0; k < 3; ++k) {
       n_[k] = static_cast<int>(std::ceil(size[k] / res)) + 1;
       nb_[k] = (n_[k] + kB - 1) / kB;
@@ -153,9 +156,10 @@ class LazyUnsignedField {
   LazyUnsignedField(const LazyUnsignedField&) = delete;
   LazyUnsignedField& operator=(const LazyUnsignedField&) = delete;
 
-  /// Sound bounds lo <= u(p) <= hi of the unsigned distance (interpolation error
-  /// res * sqrt(sum_k f_k (1 - f_k)) for a 1-Lipschitz function, docs/collision.md, plus float
-  /// storage); false outside the grid.
+  /// Sound bounds lo <= min(u(p), cap) <= hi of the capped unsigned distance (interpolation
+  /// error res * sqrt(sum_k f_k (1 - f_k)) for a 1-Lipschitz function, docs/collision.md, plus
+  /// float storage); false outside the grid. lo bounds u(p) too, and so does hi when it is below
+  /// the cap.
   bool bounds(const Eigen::Vector3d& p, double& lo, double& hi) const {
     const Eigen::Vector3d g = (p - lo_) / res_;
     const int i = static_cast<int>(std::floor(g.x())), j = static_cast<int>(std::floor(g.y())),
@@ -168,6 +172,7 @@ class LazyUnsignedField {
     hi = acc + e;
     return true;
   }
+  [[nodiscard]] double cap() const { return cap_; }
   /// Blocks built so far (for tests and benchmarks).
   [[nodiscard]] std::size_t builtBlocks() const {
     std::size_t n = 0;
@@ -190,7 +195,7 @@ class LazyUnsignedField {
       for (int y = 0; y < kB; ++y)
         for (int x = 0; x < kB; ++x) {
           const Eigen::Vector3d q = lo_ + res_ * Eigen::Vector3d(bx * kB + x, by * kB + y, bz * kB + z);
-          v[(z * kB + y) * kB + x] = static_cast<float>(dist_->distance(q));
+          v[(z * kB + y) * kB + x] = static_cast<float>(tree_->distanceCapped(q, cap_));
         }
     float* expected = nullptr;
     if (!blocks_[b].compare_exchange_strong(expected, v, std::memory_order_acq_rel)) {
@@ -200,7 +205,8 @@ class LazyUnsignedField {
     return v;
   }
 
-  const object::MeshDistance* dist_;
+  const TriangleTree* tree_;
+  double cap_;
   Eigen::Vector3d lo_;
   double res_;
   int n_[3] = {0, 0, 0};

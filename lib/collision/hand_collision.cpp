@@ -26,6 +26,9 @@ namespace {
 
 using Bvh = fcl::BVHModel<fcl::OBBRSSd>;
 
+/// The fine field's cap (m): above every radius it is compared with (the phalanges: 9 mm).
+constexpr double kFineCap = 0.025;
+
 /// Capsule of FCL (centred, along its local z) placed on the segment a-b.
 fcl::Transform3d segmentFrame(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   fcl::Transform3d tf = fcl::Transform3d::Identity();
@@ -160,7 +163,7 @@ ObjectCollider::ObjectCollider(const object::ObjectModel& object, const Collider
       m.sdf = detail::DistanceField(object, options.sdf_resolution, options.sdf_margin);
       m.have_sdf = true;
       m.fine = std::make_unique<detail::LazyUnsignedField>(
-          *object.distance, object.bbox.min() - Eigen::Vector3d::Constant(options.sdf_margin),
+          m.tree, kFineCap, object.bbox.min() - Eigen::Vector3d::Constant(options.sdf_margin),
           object.bbox.sizes() + Eigen::Vector3d::Constant(2 * options.sdf_margin), 0.25 * options.sdf_resolution);
     }
     return;
@@ -251,7 +254,7 @@ Grid capsuleByFine(const detail::DistanceField& sdf, const detail::LazyUnsignedF
   const double half = 0.5 * (b - a).norm();
   double ulo = 0.0, uhi = 0.0;
   if (!fine.bounds(mid, ulo, uhi)) return Grid::Unsure;
-  if (uhi < r) return Grid::Hit;
+  if (uhi < r && uhi < fine.cap()) return Grid::Hit;  // below the cap, the bound is u's own
   if (ulo > r + half) {
     double lo = 0.0, hi = 0.0;
     sdf.bounds(mid, lo, hi);

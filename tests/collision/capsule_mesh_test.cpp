@@ -133,3 +133,23 @@ TEST(CapsuleMesh, ClearCapsulesHaveFclsDistance) {
   }
   EXPECT_GT(clear, 50);
 }
+
+// The fine field's node values: the tree's capped point distance equals CGAL's exact point-mesh
+// distance (an independent implementation) to round-off, capped.
+TEST(CapsuleMesh, CappedPointDistanceEqualsCgalsDistance) {
+  const auto& m = mug();
+  ASSERT_NE(m.distance, nullptr);
+  const TriangleTree tree(m.mesh->vertices, m.mesh->faces);
+  SplitMix64 rng(23);
+  int capped = 0;
+  for (int t = 0; t < 500; ++t) {
+    const auto& s = m.samples.points[rng.next() % m.samples.size()];
+    const Eigen::Vector3d p = s + randomPoint(rng, 0.015);
+    const double exact = m.distance->distance(p);
+    EXPECT_NEAR(tree.distanceCapped(p, 0.02), std::min(exact, 0.02), 1e-12) << t;
+    EXPECT_NEAR(tree.distanceCapped(p, std::numeric_limits<double>::infinity()), exact, 1e-12) << t;
+    capped += exact > 0.02 ? 1 : 0;
+  }
+  EXPECT_GT(capped, 10);  // the cap is reached, and not everywhere
+  EXPECT_LT(capped, 450);
+}
