@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "graspmap/collision/hand_collision.hpp"
 #include "graspmap/core/random.hpp"
@@ -43,6 +44,14 @@ const object::ObjectModel& mug() {
     return io::loadObject(std::string(GRASPMAP_SOURCE_DIR) + "/meshes/025_mug.ply", o);
   }();
   return m;
+}
+
+/// A random segment near the mug's surface: its start within about `spread` of a random sample,
+/// its axis about 2 cm long.
+std::pair<Eigen::Vector3d, Eigen::Vector3d> segmentNearTheMug(SplitMix64& rng, double spread) {
+  const auto& s = mug().samples.points[rng.next() % mug().samples.size()];
+  const Eigen::Vector3d p = s + randomPoint(rng, spread);
+  return {p, p + randomPoint(rng, 0.02)};
 }
 
 double bruteDistance(const object::TriangleMesh& mesh, const Eigen::Vector3d& p, const Eigen::Vector3d& q) {
@@ -97,9 +106,7 @@ TEST(CapsuleMesh, TreeEqualsBruteForceOnTheMugToTheNanometre) {
   SplitMix64 rng(13);
   int hits = 0;
   for (int t = 0; t < 300; ++t) {
-    const auto& s = m.samples.points[rng.next() % m.samples.size()];
-    const Eigen::Vector3d p = s + randomPoint(rng, 0.01);
-    const Eigen::Vector3d q = p + randomPoint(rng, 0.02);
+    const auto [p, q] = segmentNearTheMug(rng, 0.01);
     const double d = bruteDistance(mesh, p, q);
     const double r = 0.003 + 0.01 * rng.uniform();
     EXPECT_EQ(tree.anyWithin(p, q, r), d <= r) << t;
@@ -121,9 +128,7 @@ TEST(CapsuleMesh, ClearCapsulesHaveFclsDistance) {
   SplitMix64 rng(17);
   int clear = 0;
   for (int t = 0; t < 200; ++t) {
-    const auto& s = m.samples.points[rng.next() % m.samples.size()];
-    const Eigen::Vector3d p = s + randomPoint(rng, 0.012);
-    const Eigen::Vector3d q = p + randomPoint(rng, 0.02);
+    const auto [p, q] = segmentNearTheMug(rng, 0.012);
     const double r = 0.002 + 0.004 * rng.uniform();
     if (c.capsuleHitsExact(p, q, r)) continue;
     ++clear;
