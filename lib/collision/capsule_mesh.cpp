@@ -9,16 +9,12 @@
 
 namespace graspmap::collision::detail {
 
-namespace {
-
 double pointSegmentDistanceSquared(const Eigen::Vector3d& x, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   const Eigen::Vector3d d = b - a;
   const double l2 = d.squaredNorm();
   const double t = l2 > 0.0 ? std::clamp((x - a).dot(d) / l2, 0.0, 1.0) : 0.0;
   return (a + t * d - x).squaredNorm();
 }
-
-}  // namespace
 
 double pointTriangleDistanceSquared(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                                     const Eigen::Vector3d& c) {

@@ -16,6 +16,10 @@ namespace graspmap::collision::detail {
                                                     const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                                                     const Eigen::Vector3d& c);
 
+/// Squared distance from the point x to the segment [a, b] (a point when a = b).
+[[nodiscard]] double pointSegmentDistanceSquared(const Eigen::Vector3d& x, const Eigen::Vector3d& a,
+                                                 const Eigen::Vector3d& b);
+
 /// Squared distance from the point p to the triangle (a, b, c) (Ericson 5.1.5, by Voronoi regions).
 [[nodiscard]] double pointTriangleDistanceSquared(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
                                                   const Eigen::Vector3d& b, const Eigen::Vector3d& c);

@@ -125,6 +125,18 @@ TEST(Generate, RejectsBadOptions) {
   o = coarse(1);
   o.fingers = {"thumb"};
   EXPECT_THROW_MSG((void)generate::generateMap(cylinder(), test::dlrHand(), o, st), InputError, "at least two fingers");
+  // More fingers than a grasp's per-pose bookkeeping holds: refused by name, before any work.
+  hand::HandModel many = test::dlrHand();
+  o = coarse(1);
+  o.fingers.clear();
+  for (int k = 0; k < 17; ++k) {
+    hand::Finger f = many.fingers[1];
+    f.name = "f" + std::to_string(k);
+    many.fingers.push_back(f);
+    o.fingers.push_back(f.name);
+  }
+  EXPECT_THROW_MSG((void)generate::generateMap(cylinder(), many, o, st), InputError,
+                   "generate.fingers: at most 16 fingers take part in a grasp");
   o = coarse(1);
   o.prototype_tries = 1000000;
   EXPECT_THROW_MSG((void)generate::generateMap(cylinder(), test::dlrHand(), o, st), InputError,
