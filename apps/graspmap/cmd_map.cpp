@@ -170,6 +170,7 @@ json::Object summaryJson(const GenerateArgs& a, const generate::JobResult& r) {
                       {"search_combinations", st.search_combinations},
                       {"search_pruned", st.search_pruned},
                       {"search_tested", st.search_tested},
+                      {"search_refused", st.search_refused},
                       {"seconds", st.seconds},
                       {"poses_evaluated_per_second", per_s}};
 }

@@ -579,6 +579,23 @@ CheckResult checkFingers(const std::vector<Part>& parts) {
   return {};
 }
 
+std::pair<int, int> firstMeeting(std::span<const Part> a, std::span<const Part> b) {
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const Part& p = a[i];
+    if (p.kind == PartKind::Palm) continue;
+    const Eigen::Vector3d cp = 0.5 * (p.a + p.b);
+    const double rp = 0.5 * (p.b - p.a).norm() + p.radius;
+    for (std::size_t j = 0; j < b.size(); ++j) {
+      const Part& q = b[j];
+      if (q.kind == PartKind::Palm || q.finger == p.finger) continue;
+      const double apart = rp + 0.5 * (q.b - q.a).norm() + q.radius + 1e-9;
+      if ((cp - 0.5 * (q.a + q.b)).squaredNorm() > apart * apart) continue;
+      if (segmentDistance(p.a, p.b, q.a, q.b) <= p.radius + q.radius) return {static_cast<int>(i), static_cast<int>(j)};
+    }
+  }
+  return {-1, -1};
+}
+
 std::vector<PartReport> reportHand(const ObjectCollider& object, const hand::HandModel& hand, const std::vector<Part>& parts,
                                    const CheckOptions& options) {
   std::vector<PartReport> out;

@@ -122,6 +122,7 @@ void countOutcomes(const PoseEvaluator& evaluator, const ScratchPool& scratch,
     stats.search_combinations += c.combinations;
     stats.search_pruned += c.pruned;
     stats.search_tested += c.evaluated;
+    stats.search_refused += c.refused;
   }
 }
 

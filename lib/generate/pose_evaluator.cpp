@@ -173,6 +173,8 @@ struct PoseEvaluator::Impl {
   hand::IkResult fingerIk(const Pose& P, std::size_t f, std::uint32_t smp) const;
   Pose beginPose(Scratch& sc, std::size_t oi, PoseTrace* trace, const char* caller) const;
   bool accept(Scratch& sc, Pose& P, const std::vector<std::uint32_t>& contacts) const;
+  bool acceptCached(Scratch& sc, Pose& P, const std::vector<std::uint32_t>& contacts) const;
+  void resetPairs(Scratch& sc) const;
   bool filterTakeable(Scratch& sc, Pose& P) const;
   bool exhaustiveSearch(Scratch& sc, Pose& P, grasp::PrototypeResult& proto) const;
   bool fastSearch(Scratch& sc, Pose& P, grasp::PrototypeResult& proto) const;
@@ -208,6 +210,12 @@ class PoseEvaluator::Scratch {
   /// per finger and sample, when takeable: the finger's parts placed at q_goal (for accept)
   std::vector<std::vector<std::vector<collision::Part>>> take_parts;
   std::vector<std::vector<std::uint32_t>> touched;   ///< samples whose take_state is set (reset per pose)
+  // The search's finger-against-finger verdicts, per pose (acceptCached): 0 unknown, 1 clear, -1 meet.
+  std::vector<std::vector<std::uint32_t>> work_pos;  ///< per finger and sample: its index in work[f]
+  std::vector<std::vector<std::int8_t>> rest_state;  ///< per finger and work index: against the resting fingers
+  std::vector<std::int8_t> pair_state;               ///< per finger pair (a < b), work index of a * |work b| + of b
+  std::vector<std::size_t> pair_first;               ///< per finger pair a * F + b: its first entry
+  std::int8_t rest_rest = 0;                         ///< the resting fingers against each other
   std::vector<collision::Part> rest_parts, finger_parts;
   grasp::EnumerateCounters search_counters;
   std::size_t voxel = 0;
@@ -541,6 +549,9 @@ PoseEvaluator::ScratchPtr PoseEvaluator::makeScratch() const {
   sc->take_q.assign(s.F, std::vector<Eigen::VectorXd>(s.obj->samples.size()));
   sc->take_parts.assign(s.F, std::vector<std::vector<collision::Part>>(s.obj->samples.size()));
   sc->touched.resize(s.F);
+  sc->work_pos.assign(s.F, std::vector<std::uint32_t>(s.obj->samples.size(), 0));
+  sc->rest_state.resize(s.F);
+  sc->pair_first.assign(s.F * s.F, 0);
   sc->order.resize(s.F);
   sc->boxes.resize(s.F);
   sc->overlap.resize(s.F);
@@ -830,6 +841,69 @@ bool PoseEvaluator::Impl::accept(Scratch& sc, Pose& P, const std::vector<std::ui
   return false;
 }
 
+/// The search's fingers' check between the takeable contacts of work (resetPairs): accept's verdict,
+/// with finger against finger decided per pair of fingers and cached per pair of contacts (a set of
+/// parts is clear exactly when every two of its fingers' parts are: collision::firstMeeting).
+bool PoseEvaluator::Impl::acceptCached(Scratch& sc, Pose& P, const std::vector<std::uint32_t>& contacts) const {
+  const Impl& s = *this;
+  const hand::HandModel& hand = *s.hand_model;
+  std::size_t idx[kMaxFingers];
+  for (std::size_t f = 0; f < F; ++f) {
+    if (!takeable(sc, P, f, contacts[f])) return false;
+    idx[f] = sc.work_pos[f][contacts[f]];
+  }
+  auto refuse = [&](const collision::Part& a, const collision::Part& b) {
+    P.last = PoseStatus::FingersCollide;
+    if (P.trace) P.trace->rejections.push_back(a.name(hand) + " meets " + b.name(hand));
+    return false;
+  };
+  const std::span<const collision::Part> rest(sc.rest_parts);
+  if (sc.rest_rest == 0)
+    sc.rest_rest = collision::checkFingers(sc.rest_parts).verdict == collision::Verdict::Clear ? 1 : -1;
+  if (sc.rest_rest < 0) {
+    const collision::CheckResult cr = collision::checkFingers(sc.rest_parts);
+    return refuse(sc.rest_parts[static_cast<std::size_t>(cr.part)], sc.rest_parts[static_cast<std::size_t>(cr.other)]);
+  }
+  for (std::size_t f = 0; f < F; ++f) {
+    std::int8_t& st = sc.rest_state[f][idx[f]];
+    if (st > 0) continue;
+    const std::vector<collision::Part>& placed = sc.take_parts[f][contacts[f]];
+    const auto [i, j] = collision::firstMeeting(placed, rest);
+    st = i < 0 ? 1 : -1;
+    if (i >= 0) return refuse(placed[static_cast<std::size_t>(i)], sc.rest_parts[static_cast<std::size_t>(j)]);
+  }
+  for (std::size_t a = 0; a < F; ++a)
+    for (std::size_t b = a + 1; b < F; ++b) {
+      std::int8_t& st = sc.pair_state[sc.pair_first[a * F + b] + idx[a] * sc.work[b].size() + idx[b]];
+      if (st > 0) continue;
+      const std::vector<collision::Part>& pa = sc.take_parts[a][contacts[a]];
+      const std::vector<collision::Part>& pb = sc.take_parts[b][contacts[b]];
+      const auto [i, j] = st < 0 ? std::pair<int, int>{-1, -1} : collision::firstMeeting(pa, pb);
+      if (st == 0) st = i < 0 ? 1 : -1;
+      if (st < 0) {
+        if (i >= 0) return refuse(pa[static_cast<std::size_t>(i)], pb[static_cast<std::size_t>(j)]);
+        const auto [k, l] = collision::firstMeeting(pa, pb);  // the trace's pair of a cached refusal
+        return refuse(pa[static_cast<std::size_t>(k)], pb[static_cast<std::size_t>(l)]);
+      }
+    }
+  return true;
+}
+
+/// The fingers' check caches of acceptCached, empty for the work lists of this pose.
+void PoseEvaluator::Impl::resetPairs(Scratch& sc) const {
+  std::size_t total = 0;
+  for (std::size_t f = 0; f < F; ++f) {
+    for (std::size_t k = 0; k < sc.work[f].size(); ++k) sc.work_pos[f][sc.work[f][k]] = static_cast<std::uint32_t>(k);
+    sc.rest_state[f].assign(sc.work[f].size(), 0);
+    for (std::size_t b = f + 1; b < F; ++b) {
+      sc.pair_first[f * F + b] = total;
+      total += sc.work[f].size() * sc.work[b].size();
+    }
+  }
+  sc.pair_state.assign(total, 0);
+  sc.rest_rest = 0;
+}
+
 /// Stages 5-6 before the search: every candidate is tested for takeability (IK, its finger clear
 /// of the object); the search then runs over the contacts the fingers can take. A pose where some
 /// finger can take none of its candidates is refused as soon as that is known: the fingers are
@@ -873,6 +947,7 @@ bool PoseEvaluator::Impl::filterTakeable(Scratch& sc, Pose& P) const {
   for (std::size_t f = 0; f < F; ++f)
     for (std::size_t k = next[f]; k < sc.cand[f].size(); ++k)
       if (takeable(sc, P, f, sc.cand[f][k])) sc.work[f].push_back(sc.cand[f][k]);
+  resetPairs(sc);
   return true;
 }
 
@@ -921,12 +996,24 @@ bool PoseEvaluator::Impl::fastSearch(Scratch& sc, Pose& P, grasp::PrototypeResul
   po.candidates_per_round = s.opt.prototype_candidates;
   po.opposition_sweep = true;
   po.sweep_all = s.opt.prototype_candidates == 0;
-  po.accept = [&](const std::vector<std::uint32_t>& c) { return accept(sc, P, c); };
+  po.accept = [&](const std::vector<std::uint32_t>& c) { return acceptCached(sc, P, c); };
   po.seed = mix(mix(s.opt.seed, sc.voxel), P.oi);
   P.last = PoseStatus::NoForceClosure;
   proto = grasp::findPrototype(s.problem, sc.work, po);
-  // Then every combination the support bounds cannot rule out (exact: the best there is).
-  proto = grasp::enumerateBest(s.problem, s.bounds, sc.work, s.contact, po.accept, proto, &sc.search_counters);
+  // Then every combination the support bounds cannot rule out (exact: the best there is). The
+  // enumeration asks the fingers' check first, of combinations not yet known to be force closure:
+  // its refusals neither name the pose's status nor fill the trace (the heuristic's refusals, of
+  // force-closure draws, do).
+  const auto accept_quietly = [&](const std::vector<std::uint32_t>& c) {
+    const PoseStatus last = P.last;
+    PoseTrace* const trace = P.trace;
+    P.trace = nullptr;
+    const bool ok = acceptCached(sc, P, c);
+    P.last = last;
+    P.trace = trace;
+    return ok;
+  };
+  proto = grasp::enumerateBest(s.problem, s.bounds, sc.work, s.contact, accept_quietly, proto, &sc.search_counters);
   P.recordPrototype(proto);
   return proto.found;
 }

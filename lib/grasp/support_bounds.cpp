@@ -145,9 +145,13 @@ PrototypeResult enumerateBest(const IcrProblem& problem, const SupportBounds& bo
     } else {
       for (std::size_t f = 0; f < F; ++f) combo[f] = candidates[f][idx[f]];
       ++cnt.evaluated;
-      const WrenchSet Wr = sampleWrenches(problem, combo, contact);
+      // The acceptance test first: it is cheaper than the exact tests (the caller caches its
+      // verdicts), and a refused combination could never become the best.
+      const bool accepted = !accept || accept(combo);
+      if (!accepted) ++cnt.refused;
+      const WrenchSet Wr = accepted ? sampleWrenches(problem, combo, contact) : WrenchSet();
       bool changed = false;
-      if (epsilonUpperBound(Wr) > best.epsilon) {
+      if (accepted && epsilonUpperBound(Wr) > best.epsilon) {
         // A certain "epsilon below the best" (Frank-Wolfe steps) or "not force closure" (NNLS)
         // comes with a bounding direction: learnt, it prunes the combinations it bounds too.
         if (supportBelow(Wr, best.epsilon > 0.0 ? best.epsilon - 1e-12 : 0.0, 32, &sep)) {
@@ -156,9 +160,7 @@ PrototypeResult enumerateBest(const IcrProblem& problem, const SupportBounds& bo
         } else if (forceClosure(Wr, &sep) != FcStatus::ForceClosure) {
           learn(sep);
           changed = true;
-        } else if (!accept || accept(combo)) {
-          // The acceptance test before the expansion: both must pass, and a refused combination
-          // then costs no expansion (its direction is not learnt; learning only ever prunes).
+        } else {
           const QualityResult q = epsilonFastAbove(Wr, best.epsilon);
           if (!q.below_threshold && q.forceClosure() && q.epsilon > best.epsilon) {
             best.found = true;
@@ -183,6 +185,7 @@ PrototypeResult enumerateBest(const IcrProblem& problem, const SupportBounds& bo
     counters->combinations += cnt.combinations;
     counters->pruned += cnt.pruned;
     counters->evaluated += cnt.evaluated;
+    counters->refused += cnt.refused;
   }
   return best;
 }

@@ -255,3 +255,41 @@ TEST(Collision, FingerCheckEqualsEveryPairOnRandomConfigurations) {
   EXPECT_GT(collide, 40);
   EXPECT_LT(collide, 390);  // random joints mostly make some fingers meet; some clear ones occur
 }
+
+// firstMeeting() decides finger against finger per pair of fingers (the search caches it per pair
+// of contacts): on random hand configurations, "some two fingers' parts meet" equals checkFingers'
+// verdict over all parts, and the pair it names meets by the brute force of segment distances.
+TEST(Collision, PairwiseFingerChecksEqualTheWholeHandCheck) {
+  const hand::HandModel h = test::dlrHand();
+  SplitMix64 rng(23);
+  int collide = 0;
+  for (int t = 0; t < 400; ++t) {
+    std::vector<std::vector<collision::Part>> per_finger(h.fingers.size());
+    std::vector<collision::Part> all;
+    for (std::size_t f = 0; f < h.fingers.size(); ++f) {
+      const Eigen::VectorXd lo = h.fingers[f].lowerLimits(), hi = h.fingers[f].upperLimits();
+      Eigen::VectorXd q(lo.size());
+      for (Eigen::Index k = 0; k < lo.size(); ++k) q[k] = lo[k] + rng.uniform() * (hi[k] - lo[k]);
+      collision::placeFinger(h, Eigen::Isometry3d::Identity(), f, q, f < 3, per_finger[f]);
+      all.insert(all.end(), per_finger[f].begin(), per_finger[f].end());
+    }
+    bool meet = false;
+    for (std::size_t a = 0; a < per_finger.size(); ++a)
+      for (std::size_t b = a + 1; b < per_finger.size(); ++b) {
+        const auto [i, j] = collision::firstMeeting(per_finger[a], per_finger[b]);
+        ASSERT_EQ(i < 0, j < 0) << t;
+        if (i < 0) continue;
+        meet = true;
+        const collision::Part& p = per_finger[a][static_cast<std::size_t>(i)];
+        const collision::Part& q = per_finger[b][static_cast<std::size_t>(j)];
+        EXPECT_NE(p.finger, q.finger);
+        EXPECT_LE(collision::segmentDistance(p.a, p.b, q.a, q.b), p.radius + q.radius) << t;
+      }
+    ASSERT_EQ(meet, collision::checkFingers(all).verdict == collision::Verdict::FingersCollide) << t;
+    collide += meet ? 1 : 0;
+    // A set against itself: the parts of one finger never count.
+    EXPECT_EQ(collision::firstMeeting(per_finger[1], per_finger[1]).first, -1);
+  }
+  EXPECT_GT(collide, 40);
+  EXPECT_LT(collide, 390);
+}

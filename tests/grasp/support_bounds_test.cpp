@@ -129,8 +129,21 @@ TEST(SupportBounds, EnumerationEqualsBruteForce) {
     // Refuse the optimum's thumb contact: the best of the rest.
     const std::uint32_t banned = r.contacts[0];
     const auto accept = [banned](const std::vector<std::uint32_t>& c) { return c[0] != banned; };
-    const PrototypeResult a = enumerateBest(s.problem, s.bounds, lists, s.contact, accept, {});
+    // The acceptance test is asked of every combination the masks leave, before any exact test;
+    // the counters say how many were asked and refused.
+    std::uint64_t asked = 0, refused = 0;
+    const auto counting = [&](const std::vector<std::uint32_t>& c) {
+      ++asked;
+      refused += accept(c) ? 0 : 1;
+      return accept(c);
+    };
+    EnumerateCounters ca;
+    const PrototypeResult a = enumerateBest(s.problem, s.bounds, lists, s.contact, counting, {}, &ca);
     EXPECT_NEAR(a.epsilon, bruteBest(s, lists, accept), 1e-9);
+    EXPECT_EQ(ca.evaluated, asked);
+    EXPECT_EQ(ca.refused, refused);
+    EXPECT_EQ(ca.combinations, ca.pruned + ca.evaluated);
+    EXPECT_GT(refused, 0u);  // the banned thumb contact meets every other combination once unpruned
     if (a.found) {
       EXPECT_NE(a.contacts[0], banned);
     }

@@ -12,7 +12,9 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "graspmap/hand/hand_model.hpp"
@@ -113,6 +115,12 @@ struct CheckResult {
 
 /// Finger against finger only: parts of different fingers (capsules and spheres) that meet.
 [[nodiscard]] CheckResult checkFingers(const std::vector<Part>& parts);
+
+/// checkFingers' pair test between two sets of parts: the first (i in a, j in b) of different
+/// fingers that meet (palm boxes skipped), or {-1, -1}. A set of parts is clear finger against
+/// finger exactly when every two of its fingers' sets are: the search caches these verdicts per
+/// pair of contacts.
+[[nodiscard]] std::pair<int, int> firstMeeting(std::span<const Part> a, std::span<const Part> b);
 
 /// Every part's verdict with its clearance (for `graspmap pose`).
 struct PartReport {

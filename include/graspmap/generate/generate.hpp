@@ -62,7 +62,8 @@ struct GenerateStats {
   /// The fast search's pruned enumeration: combinations visited, cut by the support masks, tested.
   std::uint64_t search_combinations = 0;
   std::uint64_t search_pruned = 0;
-  std::uint64_t search_tested = 0;
+  std::uint64_t search_tested = 0;   ///< combinations not cut by the masks
+  std::uint64_t search_refused = 0;  ///< of those, refused by the fingers' check before any exact test
   double seconds = 0.0;
 };
 

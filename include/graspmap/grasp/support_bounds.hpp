@@ -45,16 +45,17 @@ class SupportBounds {
 struct EnumerateCounters {
   std::uint64_t combinations = 0;  ///< combinations visited
   std::uint64_t pruned = 0;        ///< cut by the support masks
-  std::uint64_t evaluated = 0;     ///< exact tests run
+  std::uint64_t evaluated = 0;     ///< not cut: the acceptance test asked
+  std::uint64_t refused = 0;       ///< of those, refused by the acceptance test (no exact test run)
 };
 
 /// The best force-closure combination of one candidate per finger whose epsilon exceeds
 /// `best.epsilon` (pass a search's result to start from it, or {} to start from 0), in candidate
-/// order (ties: the first), with `accept` asked of a force-closure combination before its
-/// expansion (only an accepted one can become the best). Exact: the support masks only cut
-/// combinations whose epsilon cannot exceed the best so far, and the rest are tested like the
-/// exhaustive search (upper bound, Frank-Wolfe steps against the best, NNLS, expansion above the
-/// best). Returns the improved `best` (unchanged when nothing beats it).
+/// order (ties: the first), with `accept` asked first of every combination the masks leave (only
+/// an accepted one can become the best; keep it cheap). Exact: the support masks only cut
+/// combinations whose epsilon cannot exceed the best so far, and the accepted rest are tested like
+/// the exhaustive search (upper bound, Frank-Wolfe steps against the best, NNLS, expansion above
+/// the best). Returns the improved `best` (unchanged when nothing beats it).
 [[nodiscard]] PrototypeResult enumerateBest(const IcrProblem& problem, const SupportBounds& bounds,
                                             const std::vector<std::vector<std::uint32_t>>& candidates,
                                             const ContactModel& contact,
