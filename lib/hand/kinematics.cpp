@@ -152,11 +152,27 @@ void tipAndJacobian(const Finger& finger, const double* q_act, Eigen::Vector3d& 
   int a = 0;
   Eigen::Matrix3d Rc = finger.base.linear();
   Eigen::Vector3d tc = finger.base.translation();
+  bool about_z[kMaxJoints];
   for (std::size_t j = 0; j < nj; ++j) {
     const Joint& jt = finger.joints[j];
     q[j] = jt.actuated() ? q_act[a++] : jt.ratio * q[jt.coupled_to] + jt.offset;
-    tc += Rc * jt.origin.translation();
-    Rc = Rc * jt.origin.linear() * Eigen::AngleAxisd(q[j], jt.axis).toRotationMatrix();
+    // The common cases of the joint origins and axes (a zero offset, an identity rotation, the
+    // z axis) skip the products with exact zeros and ones: the same values up to the sign of a
+    // zero (AngleAxis's own formulas for the z axis, kept term for term where they are not exact).
+    const Eigen::Vector3d& o = jt.origin.translation();
+    if (o.x() != 0.0 || o.y() != 0.0 || o.z() != 0.0) tc += Rc * o;
+    const Eigen::Matrix3d& O = jt.origin.linear();
+    if (!O.isIdentity(0.0)) Rc = Rc * O;
+    about_z[j] = jt.axis.x() == 0.0 && jt.axis.y() == 0.0 && jt.axis.z() == 1.0;
+    if (about_z[j]) {
+      const double sn = std::sin(q[j]), c = std::cos(q[j]);
+      const Eigen::Vector3d x = Rc.col(0), y = Rc.col(1);
+      Rc.col(0) = x * c + y * sn;
+      Rc.col(1) = y * c - x * sn;
+      Rc.col(2) *= (1.0 - c) + c;
+    } else {
+      Rc = Rc * Eigen::AngleAxisd(q[j], jt.axis).toRotationMatrix();
+    }
     R[j] = Rc;
     t[j] = tc;
   }
@@ -166,7 +182,8 @@ void tipAndJacobian(const Finger& finger, const double* q_act, Eigen::Vector3d& 
   for (int k = 0; k < finger.dofs(); ++k) act[finger.actuated[static_cast<std::size_t>(k)]] = k;
   for (std::size_t j = 0; j < nj; ++j) {
     const Joint& jt = finger.joints[j];
-    const Eigen::Vector3d col = (R[j] * jt.axis).cross(tip - t[j]);
+    const Eigen::Vector3d col =
+        (about_z[j] ? Eigen::Vector3d(R[j].col(2)) : Eigen::Vector3d(R[j] * jt.axis)).cross(tip - t[j]);
     if (jt.actuated()) {
       J.col(act[j]) += col;
     } else {
