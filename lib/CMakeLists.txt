@@ -52,7 +52,7 @@ graspmap_library(object
   PRIVATE CGAL::CGAL graspmap_pcl)
 
 graspmap_library(hand
-  SOURCES hand/hand_model.cpp hand/kinematics.cpp hand/workspace.cpp
+  SOURCES hand/hand_model.cpp hand/kinematics.cpp hand/reach_bound.cpp hand/workspace.cpp
   PUBLIC graspmap::core
   PRIVATE NLopt::nlopt graspmap_octomap)
 

@@ -13,6 +13,7 @@
 #include "graspmap/grasp/prototype.hpp"
 #include "graspmap/grasp/quality.hpp"
 #include "graspmap/grasp/support_bounds.hpp"
+#include "graspmap/hand/reach_bound.hpp"
 #include "graspmap/hand/workspace.hpp"
 #include "graspmap/map/orientations.hpp"
 #include "graspmap/object/neighbours.hpp"
@@ -132,6 +133,7 @@ struct PoseEvaluator::Impl {
   std::vector<int> finger_idx;
   std::size_t F = 0;
   std::vector<hand::FingertipWorkspace> ws;
+  std::vector<hand::ReachBound> reach_bounds;  ///< per finger: certain IK refusals without iterating
   double reach = 0.0;
   map::GraspMap empty;
   Eigen::Vector3d lo = Eigen::Vector3d::Zero();
@@ -249,6 +251,10 @@ void PoseEvaluator::Impl::buildWorkspaces() {
   tbb::parallel_for(std::size_t{0}, F, [&](std::size_t f) {
     s.ws[f] = hand::computeWorkspace(hand.fingers[static_cast<std::size_t>(s.finger_idx[f])],
                                      {opt.workspace_resolution, 0.5});
+  });
+  s.reach_bounds.resize(F);
+  tbb::parallel_for(std::size_t{0}, F, [&](std::size_t f) {
+    s.reach_bounds[f] = hand::ReachBound(hand.fingers[static_cast<std::size_t>(s.finger_idx[f])]);
   });
   for (std::size_t f = 0; f < F; ++f) {
     for (const Eigen::Vector3d& corner : boxCorners(s.ws[f].boundsMin(), s.ws[f].boundsMax()))
@@ -811,6 +817,18 @@ PoseEvaluator::Impl::Pose PoseEvaluator::Impl::beginPose(Scratch& sc, std::size_
 hand::IkResult PoseEvaluator::Impl::fingerIk(const Pose& P, std::size_t f, std::uint32_t smp) const {
   const auto& finger = hand_model->fingers[static_cast<std::size_t>(finger_idx[f])];
   const Eigen::Vector3d target = P.Rt * (tips[smp] - P.centre);
+  // A target farther than the tolerance from every reachable tip position cannot converge: refused
+  // at once (the same verdict; a trace gets the iterated residual and q instead; without one only
+  // the status is read, and q stays empty).
+  if (P.trace == nullptr) {
+    const double bound = reach_bounds[f].lowerBound(target);
+    if (bound > kIkTolerance) {
+      hand::IkResult out;
+      out.status = hand::IkStatus::Unreachable;
+      out.residual = bound;
+      return out;
+    }
+  }
   Eigen::VectorXd seed;
   return ws[f].seed(target, seed) ? hand::refinePositionIk(finger, target, seed, kIkTolerance)
                                   : hand::solvePositionIk(finger, target, {kIkTolerance, 200, 3});

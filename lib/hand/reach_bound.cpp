@@ -1,0 +1,240 @@
+#include "graspmap/hand/reach_bound.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace graspmap::hand {
+
+namespace {
+
+bool isZ(const Eigen::Vector3d& a) {
+  return a.x() == 0.0 && a.y() == 0.0 && a.z() == 1.0;
+}
+
+/// Off-plane parts smaller than this (m, or the sine of an angle; a YAML pi/2 of 10 digits leaves
+/// 5e-12) are treated as zero: over a finger of 0.2 m their effect on the bound is below the 1e-8 m
+/// added to its slack.
+constexpr double kFlat = 1e-9;
+
+/// Squared Euclidean distance transform along one line (Felzenszwalb & Huttenlocher 2012): d[i]
+/// = min_j (i - j)^2 + f[j], with f = 0 at marked cells and "infinity" elsewhere.
+void edt1d(const std::vector<double>& f, std::vector<double>& d, std::vector<int>& v, std::vector<double>& z) {
+  const int n = static_cast<int>(f.size());
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  int k = -1;
+  for (int q = 0; q < n; ++q) {
+    if (f[static_cast<std::size_t>(q)] == kInf) continue;
+    while (true) {
+      if (k < 0) {
+        v[0] = q;
+        z[0] = -kInf;
+        k = 0;
+        break;
+      }
+      const int p = v[static_cast<std::size_t>(k)];
+      const double s = ((f[static_cast<std::size_t>(q)] + static_cast<double>(q) * q) -
+                        (f[static_cast<std::size_t>(p)] + static_cast<double>(p) * p)) /
+                       (2.0 * (q - p));
+      if (s <= z[static_cast<std::size_t>(k)]) {
+        --k;
+        continue;
+      }
+      ++k;
+      v[static_cast<std::size_t>(k)] = q;
+      z[static_cast<std::size_t>(k)] = s;
+      break;
+    }
+  }
+  if (k < 0) {
+    std::fill(d.begin(), d.end(), kInf);
+    return;
+  }
+  z[static_cast<std::size_t>(k) + 1] = kInf;
+  int j = 0;
+  for (int q = 0; q < n; ++q) {
+    while (z[static_cast<std::size_t>(j) + 1] < q) ++j;
+    const int p = v[static_cast<std::size_t>(j)];
+    d[static_cast<std::size_t>(q)] = static_cast<double>(q - p) * (q - p) + f[static_cast<std::size_t>(p)];
+  }
+}
+
+}  // namespace
+
+ReachBound::ReachBound(const Finger& finger, double cell) {
+  const auto& J = finger.joints;
+  const std::size_t nj = J.size();
+  if (nj < 3 || !(cell > 0.0) || !std::isfinite(cell)) return;
+  // The abduction joint: about the base z axis, at the base origin.
+  if (!J[0].actuated() || !isZ(J[0].axis) || !J[0].origin.matrix().isIdentity(0.0)) return;
+  // The flexion joint: at the same point, its axis (R1 e_z in the base frame) horizontal.
+  if (!J[1].actuated() || !isZ(J[1].axis) || !J[1].origin.translation().isZero(0.0)) return;
+  const Eigen::Matrix3d R1 = J[1].origin.linear();
+  if (std::abs(R1(2, 2)) > kFlat) return;
+  // The planar rest: rotations about z only, offsets and the tip in the plane, one actuated joint.
+  int act = -1;
+  for (std::size_t k = 2; k < nj; ++k) {
+    const Joint& jt = J[k];
+    const Eigen::Matrix3d& O = jt.origin.linear();
+    if (!isZ(jt.axis) || std::abs(O(0, 2)) > kFlat || std::abs(O(1, 2)) > kFlat || std::abs(O(2, 0)) > kFlat ||
+        std::abs(O(2, 1)) > kFlat || std::abs(jt.origin.translation().z()) > kFlat) {
+      return;
+    }
+    if (jt.actuated()) {
+      if (act >= 0) return;
+      act = static_cast<int>(k);
+    } else if (act < 0 || jt.coupled_to != act) {
+      return;
+    }
+  }
+  if (act < 0 || std::abs(finger.tip.z()) > kFlat) return;
+  const double lo1 = J[1].lower, hi1 = J[1].upper;
+  const double lo2 = J[static_cast<std::size_t>(act)].lower, hi2 = J[static_cast<std::size_t>(act)].upper;
+  if (!(hi1 >= lo1) || !(hi2 >= lo2)) return;
+
+  // Q(t2): the tip in the flexion frame (after joint 1's rotation), a planar chain.
+  auto Q = [&](double t2) {
+    Eigen::Vector2d pos = Eigen::Vector2d::Zero();
+    double ang = 0.0;
+    for (std::size_t k = 2; k < nj; ++k) {
+      const Joint& jt = J[k];
+      const Eigen::Vector3d& o = jt.origin.translation();
+      pos += Eigen::Rotation2Dd(ang) * Eigen::Vector2d(o.x(), o.y());
+      const double qk = jt.actuated() ? t2 : jt.ratio * t2 + jt.offset;
+      ang += std::atan2(jt.origin.linear()(1, 0), jt.origin.linear()(0, 0)) + qk;
+    }
+    return Eigen::Vector2d(pos + Eigen::Rotation2Dd(ang) * Eigen::Vector2d(finger.tip.x(), finger.tip.y()));
+  };
+  // |dQ/dt2| <= sum over the joints that move with t2 of |coupling| x their lever to the tip.
+  double Lq = 0.0;
+  for (std::size_t k = 2; k < nj; ++k) {
+    double lever = std::hypot(finger.tip.x(), finger.tip.y());
+    for (std::size_t l = k + 1; l < nj; ++l)
+      lever += std::hypot(J[l].origin.translation().x(), J[l].origin.translation().y());
+    Lq += (J[k].actuated() ? 1.0 : std::abs(J[k].ratio)) * lever;
+  }
+  // The in-plane coordinates: alpha along the horizontal direction m of the flexion plane, beta
+  // along the base z axis, of R1 (x, y, 0).
+  const Eigen::Vector3d axis1 = R1.col(2);
+  const Eigen::Vector3d m = Eigen::Vector3d(-axis1.y(), axis1.x(), 0.0).normalized();
+  Eigen::Matrix2d M;
+  M << m.dot(R1.col(0)), m.dot(R1.col(1)), R1(2, 0), R1(2, 1);
+
+  // Samples: t2 first (its Q), then t1; spacings so that every reachable planar point lies within
+  // eps of a sample (Rmax d1 / 2 + Lq d2 / 2 = eps).
+  const double eps = 0.5 * cell;
+  double rmax = 0.0;
+  const int probe = 256;
+  for (int i = 0; i <= probe; ++i) rmax = std::max(rmax, Q(lo2 + (hi2 - lo2) * i / probe).norm());
+  rmax += Lq * 0.5 * (hi2 - lo2) / probe;  // |Q| between the probes
+  if (!(rmax > 0.0)) return;
+  const int n2 = std::max(2, static_cast<int>(std::ceil((hi2 - lo2) * Lq / eps)) + 1);
+  const int n1 = std::max(2, static_cast<int>(std::ceil((hi1 - lo1) * rmax / eps)) + 1);
+  if (static_cast<double>(n1) * n2 > 4e8) return;  // absurd geometry: no bound rather than hours
+
+  cell_ = cell;
+  radius_ = rmax;
+  const int margin = 4;
+  ns_ = static_cast<int>(std::ceil(rmax / cell)) + margin;
+  nz_ = 2 * ns_;
+  z0_ = -cell * ns_;
+  std::vector<char> marked(static_cast<std::size_t>(ns_) * static_cast<std::size_t>(nz_), 0);
+  double alpha_min = std::numeric_limits<double>::infinity();
+  std::vector<double> c1(static_cast<std::size_t>(n1)), s1(static_cast<std::size_t>(n1));
+  for (int i = 0; i < n1; ++i) {
+    const double t1 = lo1 + (hi1 - lo1) * i / (n1 - 1);
+    c1[static_cast<std::size_t>(i)] = std::cos(t1);
+    s1[static_cast<std::size_t>(i)] = std::sin(t1);
+  }
+  for (int j = 0; j < n2; ++j) {
+    const Eigen::Vector2d q = Q(lo2 + (hi2 - lo2) * j / (n2 - 1));
+    for (int i = 0; i < n1; ++i) {
+      const double c = c1[static_cast<std::size_t>(i)], s = s1[static_cast<std::size_t>(i)];
+      const Eigen::Vector2d ab = M * Eigen::Vector2d(c * q.x() - s * q.y(), s * q.x() + c * q.y());
+      alpha_min = std::min(alpha_min, ab.x());
+      const int is = static_cast<int>(std::floor(std::abs(ab.x()) / cell));
+      const int iz = static_cast<int>(std::floor((ab.y() - z0_) / cell));
+      if (is < 0 || is >= ns_ || iz < 0 || iz >= nz_) continue;  // cannot happen: the raster holds the disk
+      marked[static_cast<std::size_t>(iz) * static_cast<std::size_t>(ns_) + static_cast<std::size_t>(is)] = 1;
+    }
+  }
+  // The exact distance transform of the marked cells' centres (in cells), columns then rows.
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  std::vector<double> d2(marked.size());
+  {
+    std::vector<double> f(static_cast<std::size_t>(nz_)), d(f.size()), z(f.size() + 1);
+    std::vector<int> v(f.size());
+    for (int is = 0; is < ns_; ++is) {
+      for (int iz = 0; iz < nz_; ++iz)
+        f[static_cast<std::size_t>(iz)] = marked[static_cast<std::size_t>(iz) * ns_ + is] ? 0.0 : kInf;
+      edt1d(f, d, v, z);
+      for (int iz = 0; iz < nz_; ++iz) d2[static_cast<std::size_t>(iz) * ns_ + is] = d[static_cast<std::size_t>(iz)];
+    }
+  }
+  {
+    std::vector<double> f(static_cast<std::size_t>(ns_)), d(f.size()), z(f.size() + 1);
+    std::vector<int> v(f.size());
+    for (int iz = 0; iz < nz_; ++iz) {
+      for (int is = 0; is < ns_; ++is) f[static_cast<std::size_t>(is)] = d2[static_cast<std::size_t>(iz) * ns_ + is];
+      edt1d(f, d, v, z);
+      for (int is = 0; is < ns_; ++is) d2[static_cast<std::size_t>(iz) * ns_ + is] = d[static_cast<std::size_t>(is)];
+    }
+  }
+  // Per cell: its centre's distance to the nearest marked centre, less the distance from a sample
+  // to its cell's centre, from a reachable point to its nearest sample, and from a point of the
+  // cell to the centre.
+  const double h = 0.5 * std::sqrt(2.0) * cell;
+  slack_ = 3.0 * h + eps + 1e-8;
+  const double less = 2.0 * h + eps + 1e-8;
+  lb_.resize(d2.size());
+  for (std::size_t k = 0; k < d2.size(); ++k) {
+    const double b = std::sqrt(d2[k]) * cell - less;
+    // Rounded towards zero into a float: never above the double.
+    float fb = b > 0.0 ? static_cast<float>(b) : 0.0f;
+    if (static_cast<double>(fb) > b) fb = std::nextafter(fb, 0.0f);
+    lb_[k] = fb;
+  }
+  to_base_ = finger.base.inverse();
+  // The azimuths: a point alpha m + beta z turned by the abduction a lies at azimuth psi_m + a
+  // (alpha > 0), or psi_m + a + pi (alpha < 0, when a sample comes within eps of that side).
+  const double lo0 = J[0].lower, hi0 = J[0].upper;
+  if (hi0 - lo0 < 2.0 * 3.141592653589793 - 1e-9) {
+    azimuth_centre_ = std::atan2(m.y(), m.x()) + 0.5 * (lo0 + hi0);
+    azimuth_half_ = 0.5 * (hi0 - lo0);
+    both_sides_ = alpha_min < eps;
+    wedge_ = true;
+  }
+}
+
+double ReachBound::lowerBound(const Eigen::Vector3d& target) const {
+  if (lb_.empty()) return 0.0;
+  const Eigen::Vector3d t = to_base_ * target;
+  const double rho = std::hypot(t.x(), t.y());
+  const double fs = std::floor(rho / cell_), fz = std::floor((t.z() - z0_) / cell_);
+  if (fs < ns_ && fz >= 0.0 && fz < nz_) {
+    const double b = lb_[static_cast<std::size_t>(fz) * static_cast<std::size_t>(ns_) + static_cast<std::size_t>(fs)];
+    return std::max(b, wedgeBound(t));
+  }
+  // Outside the raster, which holds the disk of every planar point: the distance to that disk.
+  if (!std::isfinite(rho) || !std::isfinite(t.z())) return 0.0;
+  return std::max(0.0, std::hypot(rho, t.z()) - radius_ - 1e-8);
+}
+
+double ReachBound::wedgeBound(const Eigen::Vector3d& t) const {
+  // The distance to the half-planes through the base z axis at the reachable azimuths: rho sin of
+  // the angle to the nearest (rho beyond a right angle).
+  if (!wedge_) return 0.0;
+  const double rho = std::hypot(t.x(), t.y());
+  if (!(rho > 0.0)) return 0.0;
+  constexpr double kPi = 3.141592653589793;
+  auto gap = [&](double centre) {
+    const double d = std::abs(std::remainder(std::atan2(t.y(), t.x()) - centre, 2.0 * kPi));
+    return std::max(0.0, d - azimuth_half_);
+  };
+  double delta = gap(azimuth_centre_);
+  if (both_sides_) delta = std::min(delta, gap(azimuth_centre_ + kPi));
+  // Less the 1e-8 m of the near-flat parts (the azimuth of a flexion axis 5e-12 off horizontal).
+  return std::max(0.0, (delta >= 0.5 * kPi ? rho : rho * std::sin(delta)) - 1e-8);
+}
+
+}  // namespace graspmap::hand
