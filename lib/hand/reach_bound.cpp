@@ -186,13 +186,13 @@ ReachBound::ReachBound(const Finger& finger, double cell) {
   const double h = 0.5 * std::sqrt(2.0) * cell;
   slack_ = 3.0 * h + eps + 1e-8;
   const double less = 2.0 * h + eps + 1e-8;
+  // Stored in steps of a fifth of a cell, rounded down and saturated at 255 steps (a smaller
+  // bound is still a bound): one byte a cell keeps the table in the caches.
+  step_ = 0.2 * cell;
   lb_.resize(d2.size());
   for (std::size_t k = 0; k < d2.size(); ++k) {
     const double b = std::sqrt(d2[k]) * cell - less;
-    // Rounded towards zero into a float: never above the double.
-    float fb = b > 0.0 ? static_cast<float>(b) : 0.0f;
-    if (static_cast<double>(fb) > b) fb = std::nextafter(fb, 0.0f);
-    lb_[k] = fb;
+    lb_[k] = b > 0.0 ? static_cast<std::uint8_t>(std::min(255.0, std::floor(b / step_))) : std::uint8_t{0};
   }
   to_base_ = finger.base.inverse();
   // The azimuths: a point alpha m + beta z turned by the abduction a lies at azimuth psi_m + a
@@ -212,7 +212,7 @@ double ReachBound::lowerBound(const Eigen::Vector3d& target) const {
   const double rho = std::hypot(t.x(), t.y());
   const double fs = std::floor(rho / cell_), fz = std::floor((t.z() - z0_) / cell_);
   if (fs < ns_ && fz >= 0.0 && fz < nz_) {
-    const double b = lb_[static_cast<std::size_t>(fz) * static_cast<std::size_t>(ns_) + static_cast<std::size_t>(fs)];
+    const double b = step_ * lb_[static_cast<std::size_t>(fz) * static_cast<std::size_t>(ns_) + static_cast<std::size_t>(fs)];
     return std::max(b, wedgeBound(t));
   }
   // Outside the raster, which holds the disk of every planar point: the distance to that disk.

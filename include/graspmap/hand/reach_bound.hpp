@@ -16,6 +16,7 @@
 /// is the bound. Other fingers get no bound (0).
 
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <vector>
 
 #include "graspmap/hand/hand_model.hpp"
@@ -40,7 +41,8 @@ class ReachBound {
   Eigen::Isometry3d to_base_ = Eigen::Isometry3d::Identity();  ///< hand frame -> finger base frame
   double cell_ = 0.0, z0_ = 0.0, radius_ = 0.0, slack_ = 0.0;
   int ns_ = 0, nz_ = 0;    ///< cells along |p_xy| (from 0) and along p_z (from z0_)
-  std::vector<float> lb_;  ///< per cell: the bound for every point in it
+  double step_ = 0.0;
+  std::vector<std::uint8_t> lb_;  ///< per cell: the bound for every point in it, in steps
   bool wedge_ = false, both_sides_ = false;
   double azimuth_centre_ = 0.0, azimuth_half_ = 0.0;  ///< reachable azimuths (alpha > 0 side)
   [[nodiscard]] double wedgeBound(const Eigen::Vector3d& t_base) const;
