@@ -551,6 +551,17 @@ CheckResult checkHand(const ObjectCollider& object, const std::vector<Part>& par
   return checkFingers(parts);
 }
 
+bool linksCertainlyHit(const ObjectCollider& object, const std::vector<Part>& parts) {
+  constexpr double kAt[] = {0.5, 0.0, 1.0, 0.25, 0.75};
+  for (const double t : kAt)
+    for (const Part& p : parts) {
+      if (p.kind != PartKind::Link) continue;
+      const auto g = object.sphereHitsByGrid(p.a + (p.b - p.a) * t, p.radius);
+      if (g && *g) return true;
+    }
+  return false;
+}
+
 CheckResult checkFingers(const std::vector<Part>& parts) {
   // Each part's bounding sphere (axis midpoint; half the axis plus the radius) skips the pairs
   // that are certainly apart before the segment distance: the same answer, cheaper.

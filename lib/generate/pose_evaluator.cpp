@@ -767,6 +767,13 @@ bool PoseEvaluator::Impl::takeable(Scratch& sc, Pose& P, std::size_t f, std::uin
                                          return p.kind == collision::PartKind::Fingertip || fixedToBase(hand, p);
                                        }),
                         sc.finger_parts.end());
+  // Most refused contacts have a phalanx deep in the object: a few grid points along the axes
+  // prove it before the full check (the same verdict; a trace names the part checkHand finds).
+  if (P.trace == nullptr && collision::linksCertainlyHit(*s.collider, sc.finger_parts)) {
+    P.last = PoseStatus::LinkCollision;
+    st = -1;
+    return false;
+  }
   const collision::CheckResult cr = collision::checkHand(*s.collider, sc.finger_parts, s.check);
   if (cr.verdict != collision::Verdict::Clear) {
     P.last = PoseStatus::LinkCollision;

@@ -212,7 +212,8 @@ double ReachBound::lowerBound(const Eigen::Vector3d& target) const {
   const double rho = std::hypot(t.x(), t.y());
   const double fs = std::floor(rho / cell_), fz = std::floor((t.z() - z0_) / cell_);
   if (fs < ns_ && fz >= 0.0 && fz < nz_) {
-    const double b = step_ * lb_[static_cast<std::size_t>(fz) * static_cast<std::size_t>(ns_) + static_cast<std::size_t>(fs)];
+    const double b =
+        step_ * lb_[static_cast<std::size_t>(fz) * static_cast<std::size_t>(ns_) + static_cast<std::size_t>(fs)];
     return std::max(b, wedgeBound(t));
   }
   // Outside the raster, which holds the disk of every planar point: the distance to that disk.

@@ -111,6 +111,47 @@ TEST(Collision, GridFilterEqualsTheExactTestOnTheMug) {
   EXPECT_LT(hits, n - n / 10);
 }
 
+// linksCertainlyHit() only says "hit" where the exact test agrees: on random link capsules near the
+// mug (three a set, as a finger's phalanges), whenever it answers true the exact test finds a
+// capsule that meets the object, and it catches most of the sets that do.
+TEST(Collision, QuickLinkHitsAreExactHits) {
+  object::ObjectOptions o;
+  o.sampling.spacing = 0.006;
+  const object::ObjectModel mug = io::loadObject(std::string(GRASPMAP_SOURCE_DIR) + "/meshes/025_mug.ply", o);
+  const ObjectCollider c(mug);
+  SplitMix64 rng(29);
+  int hit_sets = 0, quick = 0;
+  for (int t = 0; t < 600; ++t) {
+    std::vector<collision::Part> parts;
+    bool exact = false;
+    Eigen::Vector3d p = mug.samples.points[rng.next() % mug.samples.size()] +
+                        0.015 * Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal());
+    for (int k = 0; k < 3; ++k) {
+      collision::Part part;
+      part.kind = collision::PartKind::Link;
+      part.finger = 1;
+      part.index = k;
+      part.radius = 0.0085 + 0.0005 * rng.uniform();
+      part.a = p;
+      part.b =
+          p + Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()).normalized() * (0.01 + 0.04 * rng.uniform());
+      p = part.b;
+      exact = exact || c.capsuleHitsExact(part.a, part.b, part.radius);
+      parts.push_back(part);
+    }
+    const bool q = collision::linksCertainlyHit(c, parts);
+    if (q) {
+      ASSERT_TRUE(exact) << t;
+      ASSERT_EQ(collision::checkHand(c, parts).verdict, collision::Verdict::LinkHitsObject) << t;
+    }
+    hit_sets += exact ? 1 : 0;
+    quick += q ? 1 : 0;
+  }
+  EXPECT_GT(hit_sets, 100);
+  EXPECT_LT(hit_sets, 580);
+  EXPECT_GT(quick, hit_sets / 2);
+}
+
 // Phalanx capsules that graze the mug (clearance within a few millimetres of zero, where the
 // coarse signed grid cannot decide): the grid's answer (coarse, then the fine unsigned field),
 // where it gives one, equals the exact test, and it decides most of them.

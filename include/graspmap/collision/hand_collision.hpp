@@ -113,6 +113,13 @@ struct CheckResult {
 [[nodiscard]] CheckResult checkHand(const ObjectCollider& object, const std::vector<Part>& parts,
                                     const CheckOptions& options = {});
 
+/// A quick certain hit among the link capsules of `parts`: true when the signed-distance grid
+/// proves, at one of five points along some link's axis (the middle, the ends, the quarters), that
+/// the sphere of the capsule's radius there meets the object — then that capsule does, and
+/// checkHand's verdict is LinkHitsObject or an earlier part's hit (the search only asks whether
+/// the parts are clear). False proves nothing.
+[[nodiscard]] bool linksCertainlyHit(const ObjectCollider& object, const std::vector<Part>& parts);
+
 /// Finger against finger only: parts of different fingers (capsules and spheres) that meet.
 [[nodiscard]] CheckResult checkFingers(const std::vector<Part>& parts);
 

@@ -40,7 +40,7 @@ class ReachBound {
  private:
   Eigen::Isometry3d to_base_ = Eigen::Isometry3d::Identity();  ///< hand frame -> finger base frame
   double cell_ = 0.0, z0_ = 0.0, radius_ = 0.0, slack_ = 0.0;
-  int ns_ = 0, nz_ = 0;    ///< cells along |p_xy| (from 0) and along p_z (from z0_)
+  int ns_ = 0, nz_ = 0;  ///< cells along |p_xy| (from 0) and along p_z (from z0_)
   double step_ = 0.0;
   std::vector<std::uint8_t> lb_;  ///< per cell: the bound for every point in it, in steps
   bool wedge_ = false, both_sides_ = false;
