@@ -177,7 +177,8 @@ struct PoseEvaluator::Impl {
   bool accept(Scratch& sc, Pose& P, const std::vector<std::uint32_t>& contacts) const;
   bool acceptCached(Scratch& sc, Pose& P, const std::vector<std::uint32_t>& contacts) const;
   void resetPairs(Scratch& sc) const;
-  bool filterTakeable(Scratch& sc, Pose& P) const;
+  bool filterTakeable(Scratch& sc, Pose& P, bool drop) const;
+  bool dropSeparated(Scratch& sc, Pose& P) const;
   bool exhaustiveSearch(Scratch& sc, Pose& P, grasp::PrototypeResult& proto) const;
   bool fastSearch(Scratch& sc, Pose& P, grasp::PrototypeResult& proto) const;
   PoseStatus finish(Scratch& sc, Pose& P, const grasp::PrototypeResult& proto, map::PoseRecord* record,
@@ -206,6 +207,7 @@ class PoseEvaluator::Scratch {
   std::vector<std::size_t> occ_set;
   std::vector<Eigen::VectorXd> q_all;
   std::vector<bool> in_contact;
+  std::vector<std::vector<std::uint32_t>> live;      ///< per finger: the candidates some force closure may use
   std::vector<std::vector<std::uint32_t>> work;      ///< per finger: the takeable candidates
   std::vector<std::vector<std::int8_t>> take_state;  ///< per finger and sample: 0 unknown, 1 takeable, -1 not
   std::vector<std::vector<Eigen::VectorXd>> take_q;  ///< per finger and sample: q_goal when takeable
@@ -551,6 +553,7 @@ PoseEvaluator::ScratchPtr PoseEvaluator::makeScratch() const {
   ScratchPtr sc(new Scratch());
   sc->cand.resize(s.F);
   sc->work.resize(s.F);
+  sc->live.resize(s.F);
   sc->take_state.assign(s.F, std::vector<std::int8_t>(s.obj->samples.size(), 0));
   sc->take_q.assign(s.F, std::vector<Eigen::VectorXd>(s.obj->samples.size()));
   sc->take_parts.assign(s.F, std::vector<std::vector<collision::Part>>(s.obj->samples.size()));
@@ -929,6 +932,60 @@ void PoseEvaluator::Impl::resetPairs(Scratch& sc) const {
   sc.rest_rest = 0;
 }
 
+/// Before stages 5-6: the candidates no force-closure combination can use (sc.live keeps the rest).
+/// A candidate whose cone lies strictly on the negative side of a fixed direction d_k along which
+/// every remaining candidate of every other finger does too is in no force-closure combination:
+/// its combinations all lie on one side of a hyperplane through the origin. Dropping it can make
+/// more such directions common, so this repeats until nothing changes. Exact: the force-closure
+/// combinations of the lists stay, and so does the best grasp; its takeability is never asked.
+/// False (no_force_closure) when some finger is left without candidates.
+bool PoseEvaluator::Impl::dropSeparated(Scratch& sc, Pose& P) const {
+  constexpr int W = grasp::SupportBounds::kWords;
+  for (std::size_t f = 0; f < F; ++f) sc.live[f] = sc.cand[f];
+  std::uint64_t all[kMaxFingers][W];
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (std::size_t f = 0; f < F; ++f) {
+      for (int w = 0; w < W; ++w) all[f][w] = ~std::uint64_t{0};
+      for (const std::uint32_t smp : sc.live[f]) {
+        const std::uint64_t* m = bounds.separatingMask(smp);
+        for (int w = 0; w < W; ++w) all[f][w] &= m[w];
+      }
+    }
+    for (std::size_t f = 0; f < F; ++f) {
+      std::uint64_t others[W];
+      bool any = false;
+      for (int w = 0; w < W; ++w) {
+        others[w] = ~std::uint64_t{0};
+        for (std::size_t g = 0; g < F; ++g)
+          if (g != f) others[w] &= all[g][w];
+        any = any || others[w] != 0;
+      }
+      if (!any) continue;
+      const auto kept = std::remove_if(sc.live[f].begin(), sc.live[f].end(), [&](std::uint32_t smp) {
+        const std::uint64_t* m = bounds.separatingMask(smp);
+        for (int w = 0; w < W; ++w)
+          if ((m[w] & others[w]) != 0) return true;
+        return false;
+      });
+      if (kept == sc.live[f].end()) continue;
+      sc.live[f].erase(kept, sc.live[f].end());
+      changed = true;
+      if (sc.live[f].empty()) {
+        P.last = PoseStatus::NoForceClosure;
+        if (P.trace) {
+          P.trace->rejections.push_back(hand_model->fingers[static_cast<std::size_t>(finger_idx[f])].name +
+                                        ": every reachable candidate is separated from the origin together with "
+                                        "every candidate of the other fingers (no force closure)");
+        }
+        return false;
+      }
+      break;  // the finger's AND changed: recompute
+    }
+  }
+  return true;
+}
+
 /// Stages 5-6 before the search: every candidate is tested for takeability (IK, its finger clear
 /// of the object); the search then runs over the contacts the fingers can take. A pose where some
 /// finger can take none of its candidates is refused as soon as that is known: the fingers are
@@ -936,7 +993,21 @@ void PoseEvaluator::Impl::resetPairs(Scratch& sc) const {
 /// out), so that a refused pose costs about the failing finger's candidates times the fingers,
 /// not every candidate of the fingers before it. Takeability depends on (pose, finger, sample)
 /// only: the sets are the same in any order.
-bool PoseEvaluator::Impl::filterTakeable(Scratch& sc, Pose& P) const {
+bool PoseEvaluator::Impl::filterTakeable(Scratch& sc, Pose& P, bool drop) const {
+  if (!drop) {
+    for (std::size_t f = 0; f < F; ++f) sc.live[f] = sc.cand[f];
+  } else if (!dropSeparated(sc, P)) {
+    if (P.trace) {
+      const PoseStatus last = P.last;
+      for (std::size_t f = 0; f < F; ++f) {
+        std::size_t n = 0;
+        for (const std::uint32_t smp : sc.cand[f]) n += takeable(sc, P, f, smp) ? 1 : 0;
+        P.trace->takeable.push_back(n);
+      }
+      P.last = last;
+    }
+    return false;
+  }
   std::size_t next[kMaxFingers] = {};
   bool has[kMaxFingers] = {};
   for (std::size_t f = 0; f < F; ++f) sc.work[f].clear();
@@ -945,11 +1016,11 @@ bool PoseEvaluator::Impl::filterTakeable(Scratch& sc, Pose& P) const {
     open = 0;
     for (std::size_t f = 0; f < F && !refused; ++f) {
       if (has[f]) continue;
-      if (next[f] == sc.cand[f].size()) {
+      if (next[f] == sc.live[f].size()) {
         refused = true;  // finger f can take none of its candidates
         break;
       }
-      const std::uint32_t smp = sc.cand[f][next[f]++];
+      const std::uint32_t smp = sc.live[f][next[f]++];
       if (takeable(sc, P, f, smp)) {
         sc.work[f].push_back(smp);
         has[f] = true;
@@ -970,8 +1041,8 @@ bool PoseEvaluator::Impl::filterTakeable(Scratch& sc, Pose& P) const {
   }
   if (refused) return false;
   for (std::size_t f = 0; f < F; ++f)
-    for (std::size_t k = next[f]; k < sc.cand[f].size(); ++k)
-      if (takeable(sc, P, f, sc.cand[f][k])) sc.work[f].push_back(sc.cand[f][k]);
+    for (std::size_t k = next[f]; k < sc.live[f].size(); ++k)
+      if (takeable(sc, P, f, sc.live[f][k])) sc.work[f].push_back(sc.live[f][k]);
   resetPairs(sc);
   return true;
 }
@@ -980,10 +1051,10 @@ bool PoseEvaluator::Impl::filterTakeable(Scratch& sc, Pose& P) const {
 bool PoseEvaluator::Impl::exhaustiveSearch(Scratch& sc, Pose& P, grasp::PrototypeResult& proto) const {
   const Impl& s = *this;
   // The oracle: every combination of one takeable candidate per finger, the best force-closure
-  // one whose fingers do not meet (ties: the first in candidate order). Exact pruning only: a
-  // combination is skipped when an upper bound of its epsilon is at most the best so far.
+  // one whose fingers do not meet (ties: the first in candidate order, finger 0 most significant). Exact pruning only:
+  // a combination is skipped when an upper bound of its epsilon is at most the best so far.
   proto = {};
-  if (!filterTakeable(sc, P)) return false;
+  if (!filterTakeable(sc, P, false)) return false;  // every candidate: the oracle drops none
   std::vector<std::size_t> idx(F, 0);
   std::vector<std::uint32_t> combo(F);
   P.last = PoseStatus::NoForceClosure;
@@ -999,9 +1070,11 @@ bool PoseEvaluator::Impl::exhaustiveSearch(Scratch& sc, Pose& P, grasp::Prototyp
         proto.contacts = combo;
       }
     }
-    std::size_t f = 0;
-    while (f < F && ++idx[f] == sc.work[f].size()) idx[f++] = 0;
-    if (f == F) break;
+    // Next: the last finger fastest, so that "first" means lexicographic with finger 0 most
+    // significant, the fast search's order of ties.
+    std::size_t f = F;
+    while (f > 0 && ++idx[f - 1] == sc.work[f - 1].size()) idx[--f] = 0;
+    if (f == 0) break;
   }
   P.recordPrototype(proto);
   return proto.found;
@@ -1013,7 +1086,7 @@ bool PoseEvaluator::Impl::exhaustiveSearch(Scratch& sc, Pose& P, grasp::Prototyp
 /// meet (docs/map-generation.md).
 bool PoseEvaluator::Impl::fastSearch(Scratch& sc, Pose& P, grasp::PrototypeResult& proto) const {
   const Impl& s = *this;
-  if (!filterTakeable(sc, P)) return false;
+  if (!filterTakeable(sc, P, true)) return false;
   grasp::PrototypeOptions po;
   po.contact = s.contact;
   po.initial_tries = s.opt.prototype_tries;

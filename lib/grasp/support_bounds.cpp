@@ -1,5 +1,6 @@
 #include "graspmap/grasp/support_bounds.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -54,6 +55,8 @@ SupportBounds::SupportBounds(const IcrProblem& problem, const ContactModel& cont
       h_[s * kDirections + static_cast<std::size_t>(k)] = h;
     }
   }
+  zero_.resize(n * kWords);
+  for (std::size_t s = 0; s < n; ++s) mask(static_cast<std::uint32_t>(s), 0.0, zero_.data() + s * kWords);
 }
 
 void SupportBounds::mask(std::uint32_t sample, double threshold, std::uint64_t* out) const {
@@ -127,6 +130,18 @@ PrototypeResult enumerateBest(const IcrProblem& problem, const SupportBounds& bo
   refresh();
   std::vector<std::size_t> idx(F, 0);
   std::vector<std::uint32_t> combo(F);
+  // The best's place in candidate order (for ties); a start outside the lists comes after all.
+  std::vector<std::size_t> best_at(F, std::numeric_limits<std::size_t>::max());
+  if (best.found && best.contacts.size() == F) {
+    std::vector<std::size_t> at(F);
+    bool inside = true;
+    for (std::size_t f = 0; f < F && inside; ++f) {
+      const auto it = std::find(candidates[f].begin(), candidates[f].end(), best.contacts[f]);
+      inside = it != candidates[f].end();
+      at[f] = static_cast<std::size_t>(it - candidates[f].begin());
+    }
+    if (inside) best_at = at;
+  }
   // prefix[f]: AND of the masks of fingers 0..f-1's current candidates (prefix[0] all ones).
   std::vector<std::uint64_t> prefix((F + 1) * W, ~std::uint64_t{0});
   auto setPrefix = [&](std::size_t from) {
@@ -151,7 +166,10 @@ PrototypeResult enumerateBest(const IcrProblem& problem, const SupportBounds& bo
       if (!accepted) ++cnt.refused;
       const WrenchSet Wr = accepted ? sampleWrenches(problem, combo, contact) : WrenchSet();
       bool changed = false;
-      if (accepted && epsilonUpperBound(Wr) > best.epsilon) {
+      // A combination must beat the best, or tie it and come first in candidate order (finger 0
+      // most significant): the result is then the first of the best whatever the start.
+      const double reach = best.found ? best.epsilon - 1e-12 : best.epsilon;
+      if (accepted && epsilonUpperBound(Wr) > reach) {
         // A certain "epsilon below the best" (Frank-Wolfe steps) or "not force closure" (NNLS)
         // comes with a bounding direction: learnt, it prunes the combinations it bounds too.
         if (supportBelow(Wr, best.epsilon > 0.0 ? best.epsilon - 1e-12 : 0.0, 32, &sep)) {
@@ -161,12 +179,16 @@ PrototypeResult enumerateBest(const IcrProblem& problem, const SupportBounds& bo
           learn(sep);
           changed = true;
         } else {
-          const QualityResult q = epsilonFastAbove(Wr, best.epsilon);
-          if (!q.below_threshold && q.forceClosure() && q.epsilon > best.epsilon) {
+          const QualityResult q = epsilonFastAbove(Wr, reach);
+          const bool beats = q.epsilon > best.epsilon;
+          const bool first_tie = best.found && q.epsilon == best.epsilon &&
+                                 std::lexicographical_compare(idx.begin(), idx.end(), best_at.begin(), best_at.end());
+          if (!q.below_threshold && q.forceClosure() && (beats || first_tie)) {
             best.found = true;
             best.epsilon = q.epsilon;
             best.contacts = combo;
-            refresh();
+            best_at = idx;
+            if (beats) refresh();
           }
           learn(q.direction);
           changed = true;

@@ -292,10 +292,17 @@ TEST(Generate, FastSearchFindsTheExhaustiveOptimum) {
       ++sampled;
       ASSERT_TRUE(ex.prepareVoxel(*se, v));
       const generate::PoseStatus b = ex.evaluate(*se, oi, &re);
-      EXPECT_EQ(a, b) << obj->name << " voxel " << v << " orientation " << oi;
+      // The statuses of refused poses may differ (the fast search proves some poses without force
+      // closure before asking which contacts the fingers can take); validity may not.
+      EXPECT_EQ(a == generate::PoseStatus::Valid, b == generate::PoseStatus::Valid)
+          << obj->name << " voxel " << v << " orientation " << oi;
       if (a == generate::PoseStatus::Valid && b == generate::PoseStatus::Valid) {
         ++ex_valid;
-        EXPECT_NEAR(rf.epsilon, re.epsilon, 1e-6f) << obj->name << " voxel " << v << " orientation " << oi;
+        // The same grasp, ties included (both take the first of the best in candidate order): the
+        // same contacts, epsilon and joints to the bit.
+        EXPECT_EQ(rf.epsilon, re.epsilon) << obj->name << " voxel " << v << " orientation " << oi;
+        EXPECT_EQ(rf.contacts, re.contacts) << obj->name << " voxel " << v << " orientation " << oi;
+        EXPECT_EQ(rf.q_goal, re.q_goal) << obj->name << " voxel " << v << " orientation " << oi;
       }
     }
     EXPECT_GE(sampled, 30u) << obj->name;

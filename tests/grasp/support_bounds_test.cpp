@@ -150,3 +150,57 @@ TEST(SupportBounds, EnumerationEqualsBruteForce) {
   }
   EXPECT_GE(found, 4);
 }
+
+// Ties: the result is the first of the best combinations in candidate order (finger 0 most
+// significant), whatever the start. Two fingers share their candidates, so every combination has a
+// twin with the same contacts swapped (the same wrenches: a tie, or a difference in the last bits).
+// From the twin of the answer, and from each of the twenty best combinations as the start, the
+// enumeration returns the same combination; the lists are not sorted, so the order is the lists'.
+TEST(SupportBounds, TiesGoToTheFirstInCandidateOrderFromAnyStart) {
+  const Scene& s = scene();
+  SplitMix64 rng(31);
+  const std::size_t n = s.model.samples.size();
+  int checked = 0, ties = 0;
+  for (int t = 0; t < 6; ++t) {
+    const std::vector<std::uint32_t> shared = randomList(rng, 8, n);
+    const std::vector<std::vector<std::uint32_t>> lists{shared, shared, randomList(rng, 7, n)};
+    const PrototypeResult r0 = enumerateBest(s.problem, s.bounds, lists, s.contact, nullptr, {});
+    if (!r0.found) continue;
+    // Every force-closure combination with its epsilon as enumerateBest computes it.
+    std::vector<std::pair<double, std::vector<std::uint32_t>>> all;
+    for (auto a : lists[0])
+      for (auto b : lists[1])
+        for (auto c : lists[2]) {
+          const std::vector<std::uint32_t> combo{a, b, c};
+          const QualityResult q = epsilonFast(sampleWrenches(s.problem, combo, s.contact));
+          if (q.forceClosure()) all.emplace_back(q.epsilon, combo);
+        }
+    std::stable_sort(all.begin(), all.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+    ASSERT_FALSE(all.empty());
+    EXPECT_EQ(r0.epsilon, all.front().first) << t;
+    // The first in list order among those with the best epsilon.
+    std::vector<std::uint32_t> first;
+    for (auto a : lists[0])
+      for (auto b : lists[1])
+        for (auto c : lists[2])
+          if (first.empty())
+            for (const auto& [e, combo] : all)
+              if (e == r0.epsilon && combo == std::vector<std::uint32_t>{a, b, c}) first = combo;
+    EXPECT_EQ(r0.contacts, first) << t;
+    std::vector<std::vector<std::uint32_t>> starts{{r0.contacts[1], r0.contacts[0], r0.contacts[2]}};
+    for (std::size_t k = 0; k < all.size() && k < 20; ++k) starts.push_back(all[k].second);
+    for (const auto& st : starts) {
+      PrototypeResult start;
+      start.found = true;
+      start.contacts = st;
+      start.epsilon = epsilonFast(sampleWrenches(s.problem, st, s.contact)).epsilon;
+      ties += start.epsilon == r0.epsilon && st != r0.contacts ? 1 : 0;
+      const PrototypeResult r = enumerateBest(s.problem, s.bounds, lists, s.contact, nullptr, start);
+      ASSERT_EQ(r.contacts, r0.contacts) << t;
+      ASSERT_EQ(r.epsilon, r0.epsilon) << t;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 60);
+  EXPECT_GT(ties, 0);  // exact ties do occur (starts that a strict "better" would keep)
+}

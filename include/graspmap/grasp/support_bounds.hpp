@@ -28,6 +28,11 @@ class SupportBounds {
 
   /// Bit k of out[0..kWords) is set when h_s(d_k) < threshold - 1e-12 (strictly below the best).
   void mask(std::uint32_t sample, double threshold, std::uint64_t* out) const;
+  /// mask(sample, 0), computed once: bit k set when the sample's cone lies strictly on the negative
+  /// side of d_k. A combination whose contacts share such a bit is not force closure.
+  [[nodiscard]] const std::uint64_t* separatingMask(std::uint32_t sample) const {
+    return zero_.data() + static_cast<std::size_t>(sample) * kWords;
+  }
   /// h_s(d_k), k < kDirections.
   [[nodiscard]] double support(std::uint32_t sample, int k) const {
     return h_[static_cast<std::size_t>(sample) * kDirections + static_cast<std::size_t>(k)];
@@ -38,6 +43,7 @@ class SupportBounds {
 
  private:
   std::vector<double> h_;
+  std::vector<std::uint64_t> zero_;  ///< mask(s, 0) per sample
   WrenchSet wrenches_;  ///< the samples' cone-edge wrenches, `edges_` columns each
   int edges_ = 0;
 };
