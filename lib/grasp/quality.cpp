@@ -1,5 +1,6 @@
 #include "graspmap/grasp/quality.hpp"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <Eigen/QR>
@@ -50,6 +51,16 @@ const char* toString(FcStatus s) {
 bool hasFullRank(const WrenchSet& W) {
   if (W.cols() < 7) return false;  // the origin cannot be interior to fewer than 7 points in 6D
   const Eigen::Matrix<double, 6, 6> G = W * W.transpose();
+  // A certain "yes" first, without the eigensolver: the smallest eigenvalue is at least
+  // 1 / trace(G^-1) and the largest at most trace(G), so a ratio of those above twice the
+  // threshold below leaves the eigenvalues' ratio above it (the factor 2 covers round-off).
+  {
+    const Eigen::LLT<Eigen::Matrix<double, 6, 6>> llt(G);
+    if (llt.info() == Eigen::Success) {
+      const double ti = llt.solve(Eigen::Matrix<double, 6, 6>::Identity()).trace();
+      if (ti > 0.0 && std::isfinite(ti) && 1.0 / ti > 2e-14 * G.trace()) return true;
+    }
+  }
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(G, Eigen::EigenvaluesOnly);
   const auto ev = es.eigenvalues();  // ascending; squares of the singular values
   // Singular values are the square roots: a ratio of 1e-14 here is 1e-7 between the smallest

@@ -1,6 +1,9 @@
 #include "graspmap/grasp/support_bounds.hpp"
 
 #include <algorithm>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -62,11 +65,22 @@ SupportBounds::SupportBounds(const IcrProblem& problem, const ContactModel& cont
 void SupportBounds::mask(std::uint32_t sample, double threshold, std::uint64_t* out) const {
   const double* h = h_.data() + static_cast<std::size_t>(sample) * kDirections;
   const double t = threshold - 1e-12;
+#if defined(__SSE2__)
+  // Two comparisons per instruction; the same bits (a NaN compares false either way).
+  const __m128d tt = _mm_set1_pd(t);
+  for (int w = 0; w < kWords; ++w) {
+    std::uint64_t m = 0;
+    for (int b = 0; b < 64; b += 2)
+      m |= static_cast<std::uint64_t>(_mm_movemask_pd(_mm_cmplt_pd(_mm_loadu_pd(h + 64 * w + b), tt))) << b;
+    out[w] = m;
+  }
+#else
   for (int w = 0; w < kWords; ++w) {
     std::uint64_t m = 0;
     for (int b = 0; b < 64; ++b) m |= static_cast<std::uint64_t>(h[64 * w + b] < t) << b;
     out[w] = m;
   }
+#endif
 }
 
 double SupportBounds::supportAlong(std::uint32_t sample, const Eigen::Matrix<double, 6, 1>& d) const {

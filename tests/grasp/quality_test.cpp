@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/SVD>
 #include <cmath>
 #include <functional>
 #include <numbers>
@@ -488,3 +489,27 @@ TEST_P(MetricInvariants, TwoContactsAreNeverForceClosure) {
 
 INSTANTIATE_TEST_SUITE_P(EveryMetric, MetricInvariants, ::testing::ValuesIn(kMetrics),
                          [](const ::testing::TestParamInfo<Metric>& p) { return std::string(p.param.name); });
+
+// hasFullRank() answers most sets by a trace certificate before its eigensolver: on random wrench
+// sets squeezed along a random direction by factors from 1 to 1e-10 its answer equals the singular
+// values' ratio against 1e-7 computed by an SVD, away from the boundary itself.
+TEST(Quality, RankTestEqualsTheSingularValueRatio) {
+  SplitMix64 rng(41);
+  int deficient = 0, full = 0;
+  for (int t = 0; t < 300; ++t) {
+    WrenchSet W(6, 24);
+    for (Eigen::Index i = 0; i < W.size(); ++i) W.data()[i] = rng.normal();
+    Eigen::Matrix<double, 6, 1> d;
+    for (int k = 0; k < 6; ++k) d[k] = rng.normal();
+    d.normalize();
+    const double squeeze = std::pow(10.0, -10.0 * rng.uniform());
+    W = (Eigen::Matrix<double, 6, 6>::Identity() - (1.0 - squeeze) * d * d.transpose()) * W;
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(W);
+    const double ratio = svd.singularValues()(5) / svd.singularValues()(0);
+    if (ratio > 0.5e-7 && ratio < 2e-7) continue;  // the boundary: round-off may decide either way
+    ASSERT_EQ(hasFullRank(W), ratio > 1e-7) << t << " ratio " << ratio;
+    (ratio > 1e-7 ? full : deficient) += 1;
+  }
+  EXPECT_GT(full, 50);
+  EXPECT_GT(deficient, 50);
+}

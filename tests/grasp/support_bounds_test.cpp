@@ -204,3 +204,21 @@ TEST(SupportBounds, TiesGoToTheFirstInCandidateOrderFromAnyStart) {
   EXPECT_GT(checked, 60);
   EXPECT_GT(ties, 0);  // exact ties do occur (starts that a strict "better" would keep)
 }
+
+// The masks (vectorised where SSE2 is available) set bit k exactly when h_s(d_k) < threshold -
+// 1e-12, for thresholds across the supports' range; the separating masks are the masks at 0.
+TEST(SupportBounds, MasksAreTheDefinitionBitForBit) {
+  const Scene& s = scene();
+  SplitMix64 rng(37);
+  for (int t = 0; t < 200; ++t) {
+    const auto smp = static_cast<std::uint32_t>(rng.next() % s.model.samples.size());
+    const double threshold = t == 0 ? 0.0 : -0.5 + rng.uniform();
+    std::uint64_t m[SupportBounds::kWords];
+    s.bounds.mask(smp, threshold, m);
+    for (int k = 0; k < SupportBounds::kDirections; ++k)
+      ASSERT_EQ((m[k / 64] >> (k % 64)) & 1u, s.bounds.support(smp, k) < threshold - 1e-12 ? 1u : 0u)
+          << t << " bit " << k;
+    s.bounds.mask(smp, 0.0, m);
+    for (int w = 0; w < SupportBounds::kWords; ++w) ASSERT_EQ(s.bounds.separatingMask(smp)[w], m[w]);
+  }
+}
