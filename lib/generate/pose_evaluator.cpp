@@ -179,6 +179,7 @@ struct PoseEvaluator::Impl {
   void resetPairs(Scratch& sc) const;
   bool filterTakeable(Scratch& sc, Pose& P, bool drop) const;
   bool dropSeparated(Scratch& sc, Pose& P) const;
+  void traceTakeable(Scratch& sc, Pose& P) const;
   bool exhaustiveSearch(Scratch& sc, Pose& P, grasp::PrototypeResult& proto) const;
   bool fastSearch(Scratch& sc, Pose& P, grasp::PrototypeResult& proto) const;
   PoseStatus finish(Scratch& sc, Pose& P, const grasp::PrototypeResult& proto, map::PoseRecord* record,
@@ -993,19 +994,24 @@ bool PoseEvaluator::Impl::dropSeparated(Scratch& sc, Pose& P) const {
 /// out), so that a refused pose costs about the failing finger's candidates times the fingers,
 /// not every candidate of the fingers before it. Takeability depends on (pose, finger, sample)
 /// only: the sets are the same in any order.
+/// A trace's count of every finger's takeable candidates (all reachable ones, dropped or not); the
+/// pose's status stays the search's.
+void PoseEvaluator::Impl::traceTakeable(Scratch& sc, Pose& P) const {
+  if (!P.trace) return;
+  const PoseStatus last = P.last;
+  for (std::size_t f = 0; f < F; ++f) {
+    std::size_t n = 0;
+    for (const std::uint32_t smp : sc.cand[f]) n += takeable(sc, P, f, smp) ? 1 : 0;
+    P.trace->takeable.push_back(n);
+  }
+  P.last = last;
+}
+
 bool PoseEvaluator::Impl::filterTakeable(Scratch& sc, Pose& P, bool drop) const {
   if (!drop) {
     for (std::size_t f = 0; f < F; ++f) sc.live[f] = sc.cand[f];
   } else if (!dropSeparated(sc, P)) {
-    if (P.trace) {
-      const PoseStatus last = P.last;
-      for (std::size_t f = 0; f < F; ++f) {
-        std::size_t n = 0;
-        for (const std::uint32_t smp : sc.cand[f]) n += takeable(sc, P, f, smp) ? 1 : 0;
-        P.trace->takeable.push_back(n);
-      }
-      P.last = last;
-    }
+    traceTakeable(sc, P);
     return false;
   }
   std::size_t next[kMaxFingers] = {};
@@ -1029,16 +1035,7 @@ bool PoseEvaluator::Impl::filterTakeable(Scratch& sc, Pose& P, bool drop) const 
       }
     }
   }
-  if (P.trace) {
-    // The report counts every finger's takeable candidates; the decision above stands.
-    const PoseStatus last = P.last;
-    for (std::size_t f = 0; f < F; ++f) {
-      std::size_t n = 0;
-      for (const std::uint32_t smp : sc.cand[f]) n += takeable(sc, P, f, smp) ? 1 : 0;
-      P.trace->takeable.push_back(n);
-    }
-    P.last = last;
-  }
+  traceTakeable(sc, P);
   if (refused) return false;
   for (std::size_t f = 0; f < F; ++f)
     for (std::size_t k = next[f]; k < sc.live[f].size(); ++k)
