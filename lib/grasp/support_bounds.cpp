@@ -62,25 +62,32 @@ SupportBounds::SupportBounds(const IcrProblem& problem, const ContactModel& cont
   for (std::size_t s = 0; s < n; ++s) mask(static_cast<std::uint32_t>(s), 0.0, zero_.data() + s * kWords);
 }
 
-void SupportBounds::mask(std::uint32_t sample, double threshold, std::uint64_t* out) const {
-  const double* h = h_.data() + static_cast<std::size_t>(sample) * kDirections;
-  const double t = threshold - 1e-12;
+namespace {
+
+/// Bit b of out[b / 64] set when h[b] < t, for b < 64 * words (two comparisons per instruction
+/// where SSE2 is available; the same bits, a NaN compares false either way).
+void bitsBelow(const double* h, int words, double t, std::uint64_t* out) {
 #if defined(__SSE2__)
-  // Two comparisons per instruction; the same bits (a NaN compares false either way).
   const __m128d tt = _mm_set1_pd(t);
-  for (int w = 0; w < kWords; ++w) {
+  for (int w = 0; w < words; ++w) {
     std::uint64_t m = 0;
     for (int b = 0; b < 64; b += 2)
       m |= static_cast<std::uint64_t>(_mm_movemask_pd(_mm_cmplt_pd(_mm_loadu_pd(h + 64 * w + b), tt))) << b;
     out[w] = m;
   }
 #else
-  for (int w = 0; w < kWords; ++w) {
+  for (int w = 0; w < words; ++w) {
     std::uint64_t m = 0;
     for (int b = 0; b < 64; ++b) m |= static_cast<std::uint64_t>(h[64 * w + b] < t) << b;
     out[w] = m;
   }
 #endif
+}
+
+}  // namespace
+
+void SupportBounds::mask(std::uint32_t sample, double threshold, std::uint64_t* out) const {
+  bitsBelow(h_.data() + static_cast<std::size_t>(sample) * kDirections, kWords, threshold - 1e-12, out);
 }
 
 double SupportBounds::supportAlong(std::uint32_t sample, const Eigen::Matrix<double, 6, 1>& d) const {
@@ -105,22 +112,28 @@ PrototypeResult enumerateBest(const IcrProblem& problem, const SupportBounds& bo
   constexpr int kLearntWords = 2;
   constexpr int W = FW + kLearntWords;
   constexpr int kLearnt = 64 * kLearntWords;
-  std::vector<Eigen::Matrix<double, 6, 1>> learnt;
+  // The candidates' cone-edge wrenches side by side (candidate k of the fingers in turn: columns
+  // k E .. k E + E - 1), so that a learnt direction's supports are one matrix-vector product; and
+  // per candidate the supports along the learnt directions, so that a new best only re-thresholds.
+  const int E = bounds.edges();
+  std::vector<std::size_t> first(F + 1, 0);
+  for (std::size_t f = 0; f < F; ++f) first[f + 1] = first[f] + candidates[f].size();
+  const std::size_t N = first[F];
+  Eigen::Matrix<double, 6, Eigen::Dynamic> Wc(6, static_cast<Eigen::Index>(N) * E);
+  for (std::size_t f = 0; f < F; ++f)
+    for (std::size_t i = 0; i < candidates[f].size(); ++i)
+      Wc.middleCols(static_cast<Eigen::Index>(first[f] + i) * E, E) = bounds.coneWrenches(candidates[f][i]);
+  std::vector<double> hl(N * kLearnt, std::numeric_limits<double>::infinity());  // per candidate, per slot
+  Eigen::Matrix<double, 1, Eigen::Dynamic> along(1, Wc.cols());
   int next_slot = 0;
   std::vector<std::vector<std::uint64_t>> masks(F);
-  auto learntBit = [&](std::uint32_t smp, int slot) {
-    return static_cast<std::uint64_t>(bounds.supportAlong(smp, learnt[static_cast<std::size_t>(slot)]) <
-                                      best.epsilon - 1e-12)
-           << (slot % 64);
-  };
   auto refresh = [&] {
     for (std::size_t f = 0; f < F; ++f) {
       masks[f].resize(candidates[f].size() * W);
       for (std::size_t i = 0; i < candidates[f].size(); ++i) {
         std::uint64_t* m = masks[f].data() + i * W;
         bounds.mask(candidates[f][i], best.epsilon, m);
-        for (int w = 0; w < kLearntWords; ++w) m[FW + w] = 0;
-        for (int j = 0; j < static_cast<int>(learnt.size()); ++j) m[FW + j / 64] |= learntBit(candidates[f][i], j);
+        bitsBelow(hl.data() + (first[f] + i) * kLearnt, kLearntWords, best.epsilon - 1e-12, m + FW);
       }
     }
   };
@@ -129,16 +142,15 @@ PrototypeResult enumerateBest(const IcrProblem& problem, const SupportBounds& bo
     if (!(len > 0.0) || !d.allFinite()) return;
     const int slot = next_slot;
     next_slot = (next_slot + 1) % kLearnt;
-    if (static_cast<int>(learnt.size()) <= slot) {
-      learnt.push_back(d / len);
-    } else {
-      learnt[static_cast<std::size_t>(slot)] = d / len;
-    }
-    const std::uint64_t clear = ~(std::uint64_t{1} << (slot % 64));
+    along.noalias() = (d / len).transpose() * Wc;
+    const std::uint64_t bit = std::uint64_t{1} << (slot % 64);
     for (std::size_t f = 0; f < F; ++f)
       for (std::size_t i = 0; i < candidates[f].size(); ++i) {
+        const std::size_t k = first[f] + i;
+        const double h = along.segment(static_cast<Eigen::Index>(k) * E, E).maxCoeff();
+        hl[k * kLearnt + static_cast<std::size_t>(slot)] = h;
         std::uint64_t& m = masks[f][i * W + FW + slot / 64];
-        m = (m & clear) | learntBit(candidates[f][i], slot);
+        m = h < best.epsilon - 1e-12 ? (m | bit) : (m & ~bit);
       }
   };
   refresh();

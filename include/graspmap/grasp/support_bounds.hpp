@@ -40,6 +40,11 @@ class SupportBounds {
   [[nodiscard]] std::size_t samples() const { return h_.size() / kDirections; }
   /// h_s(d) = max over the sample's cone-edge wrenches of d . w, any d.
   [[nodiscard]] double supportAlong(std::uint32_t sample, const Eigen::Matrix<double, 6, 1>& d) const;
+  /// The sample's cone-edge wrenches: `edges()` columns.
+  [[nodiscard]] auto coneWrenches(std::uint32_t sample) const {
+    return wrenches_.middleCols(static_cast<Eigen::Index>(sample) * edges_, edges_);
+  }
+  [[nodiscard]] int edges() const { return edges_; }
 
  private:
   std::vector<double> h_;
