@@ -881,39 +881,31 @@ bool PoseEvaluator::Impl::acceptCached(Scratch& sc, Pose& P, const std::vector<s
     if (!takeable(sc, P, f, contacts[f])) return false;
     idx[f] = sc.work_pos[f][contacts[f]];
   }
-  auto refuse = [&](const collision::Part& a, const collision::Part& b) {
+  // One cached verdict between two sets of parts: known clear, known to meet (found again only to
+  // name the pair in a trace), or decided now.
+  auto clear = [&](std::int8_t& st, std::span<const collision::Part> a, std::span<const collision::Part> b) {
+    if (st > 0) return true;
+    if (st < 0 && !P.trace) {
+      P.last = PoseStatus::FingersCollide;
+      return false;
+    }
+    const auto [i, j] = collision::firstMeeting(a, b);
+    st = i < 0 ? 1 : -1;
+    if (i < 0) return true;
     P.last = PoseStatus::FingersCollide;
-    if (P.trace) P.trace->rejections.push_back(a.name(hand) + " meets " + b.name(hand));
+    if (P.trace)
+      P.trace->rejections.push_back(a[static_cast<std::size_t>(i)].name(hand) + " meets " +
+                                    b[static_cast<std::size_t>(j)].name(hand));
     return false;
   };
   const std::span<const collision::Part> rest(sc.rest_parts);
-  if (sc.rest_rest == 0)
-    sc.rest_rest = collision::checkFingers(sc.rest_parts).verdict == collision::Verdict::Clear ? 1 : -1;
-  if (sc.rest_rest < 0) {
-    const collision::CheckResult cr = collision::checkFingers(sc.rest_parts);
-    return refuse(sc.rest_parts[static_cast<std::size_t>(cr.part)], sc.rest_parts[static_cast<std::size_t>(cr.other)]);
-  }
-  for (std::size_t f = 0; f < F; ++f) {
-    std::int8_t& st = sc.rest_state[f][idx[f]];
-    if (st > 0) continue;
-    const std::vector<collision::Part>& placed = sc.take_parts[f][contacts[f]];
-    const auto [i, j] = collision::firstMeeting(placed, rest);
-    st = i < 0 ? 1 : -1;
-    if (i >= 0) return refuse(placed[static_cast<std::size_t>(i)], sc.rest_parts[static_cast<std::size_t>(j)]);
-  }
+  if (!clear(sc.rest_rest, rest, rest)) return false;
+  for (std::size_t f = 0; f < F; ++f)
+    if (!clear(sc.rest_state[f][idx[f]], sc.take_parts[f][contacts[f]], rest)) return false;
   for (std::size_t a = 0; a < F; ++a)
     for (std::size_t b = a + 1; b < F; ++b) {
       std::int8_t& st = sc.pair_state[sc.pair_first[a * F + b] + idx[a] * sc.work[b].size() + idx[b]];
-      if (st > 0) continue;
-      const std::vector<collision::Part>& pa = sc.take_parts[a][contacts[a]];
-      const std::vector<collision::Part>& pb = sc.take_parts[b][contacts[b]];
-      const auto [i, j] = st < 0 ? std::pair<int, int>{-1, -1} : collision::firstMeeting(pa, pb);
-      if (st == 0) st = i < 0 ? 1 : -1;
-      if (st < 0) {
-        if (i >= 0) return refuse(pa[static_cast<std::size_t>(i)], pb[static_cast<std::size_t>(j)]);
-        const auto [k, l] = collision::firstMeeting(pa, pb);  // the trace's pair of a cached refusal
-        return refuse(pa[static_cast<std::size_t>(k)], pb[static_cast<std::size_t>(l)]);
-      }
+      if (!clear(st, sc.take_parts[a][contacts[a]], sc.take_parts[b][contacts[b]])) return false;
     }
   return true;
 }
@@ -933,7 +925,8 @@ void PoseEvaluator::Impl::resetPairs(Scratch& sc) const {
   sc.rest_rest = 0;
 }
 
-/// Before stages 5-6: the candidates no force-closure combination can use (sc.live keeps the rest).
+/// Before stages 5-6: the candidates no force-closure combination can use leave sc.live (a copy of
+/// sc.cand).
 /// A candidate whose cone lies strictly on the negative side of a fixed direction d_k along which
 /// every remaining candidate of every other finger does too is in no force-closure combination:
 /// its combinations all lie on one side of a hyperplane through the origin. Dropping it can make
@@ -942,7 +935,6 @@ void PoseEvaluator::Impl::resetPairs(Scratch& sc) const {
 /// False (no_force_closure) when some finger is left without candidates.
 bool PoseEvaluator::Impl::dropSeparated(Scratch& sc, Pose& P) const {
   constexpr int W = grasp::SupportBounds::kWords;
-  for (std::size_t f = 0; f < F; ++f) sc.live[f] = sc.cand[f];
   std::uint64_t all[kMaxFingers][W];
   for (bool changed = true; changed;) {
     changed = false;
@@ -1008,9 +1000,8 @@ void PoseEvaluator::Impl::traceTakeable(Scratch& sc, Pose& P) const {
 }
 
 bool PoseEvaluator::Impl::filterTakeable(Scratch& sc, Pose& P, bool drop) const {
-  if (!drop) {
-    for (std::size_t f = 0; f < F; ++f) sc.live[f] = sc.cand[f];
-  } else if (!dropSeparated(sc, P)) {
+  for (std::size_t f = 0; f < F; ++f) sc.live[f] = sc.cand[f];
+  if (drop && !dropSeparated(sc, P)) {
     traceTakeable(sc, P);
     return false;
   }

@@ -188,39 +188,37 @@ PrototypeResult enumerateBest(const IcrProblem& problem, const SupportBounds& bo
       ++cnt.evaluated;
       // The acceptance test first: it is cheaper than the exact tests (the caller caches its
       // verdicts), and a refused combination could never become the best.
-      const bool accepted = !accept || accept(combo);
-      if (!accepted) ++cnt.refused;
-      const WrenchSet Wr = accepted ? sampleWrenches(problem, combo, contact) : WrenchSet();
-      bool changed = false;
-      // A combination must beat the best, or tie it and come first in candidate order (finger 0
-      // most significant): the result is then the first of the best whatever the start.
-      const double reach = best.found ? best.epsilon - 1e-12 : best.epsilon;
-      if (accepted && epsilonUpperBound(Wr) > reach) {
-        // A certain "epsilon below the best" (Frank-Wolfe steps) or "not force closure" (NNLS)
-        // comes with a bounding direction: learnt, it prunes the combinations it bounds too.
-        if (supportBelow(Wr, best.epsilon > 0.0 ? best.epsilon - 1e-12 : 0.0, 32, &sep)) {
-          learn(sep);
-          changed = true;
-        } else if (forceClosure(Wr, &sep) != FcStatus::ForceClosure) {
-          learn(sep);
-          changed = true;
-        } else {
-          const QualityResult q = epsilonFastAbove(Wr, reach);
-          const bool beats = q.epsilon > best.epsilon;
-          const bool first_tie = best.found && q.epsilon == best.epsilon &&
-                                 std::lexicographical_compare(idx.begin(), idx.end(), best_at.begin(), best_at.end());
-          if (!q.below_threshold && q.forceClosure() && (beats || first_tie)) {
-            best.found = true;
-            best.epsilon = q.epsilon;
-            best.contacts = combo;
-            best_at = idx;
-            if (beats) refresh();
+      if (accept && !accept(combo)) {
+        ++cnt.refused;
+      } else {
+        const WrenchSet Wr = sampleWrenches(problem, combo, contact);
+        // A combination must beat the best, or tie it and come first in candidate order (finger 0
+        // most significant): the result is then the first of the best whatever the start.
+        const double reach = best.found ? best.epsilon - 1e-12 : best.epsilon;
+        if (epsilonUpperBound(Wr) > reach) {
+          // Every exact test ends with a bounding direction — a certain "epsilon below the best"
+          // (Frank-Wolfe steps), "not force closure" (NNLS), or the expansion's — learnt, it
+          // prunes the combinations it bounds too.
+          if (supportBelow(Wr, best.epsilon > 0.0 ? best.epsilon - 1e-12 : 0.0, 32, &sep) ||
+              forceClosure(Wr, &sep) != FcStatus::ForceClosure) {
+            learn(sep);
+          } else {
+            const QualityResult q = epsilonFastAbove(Wr, reach);
+            const bool beats = q.epsilon > best.epsilon;
+            const bool first_tie = best.found && q.epsilon == best.epsilon &&
+                                   std::lexicographical_compare(idx.begin(), idx.end(), best_at.begin(), best_at.end());
+            if (!q.below_threshold && q.forceClosure() && (beats || first_tie)) {
+              best.found = true;
+              best.epsilon = q.epsilon;
+              best.contacts = combo;
+              best_at = idx;
+              if (beats) refresh();
+            }
+            learn(q.direction);
           }
-          learn(q.direction);
-          changed = true;
+          setPrefix(0);
         }
       }
-      if (changed) setPrefix(0);
     }
     // Next combination: the last finger runs fastest (odometer), prefixes rebuilt from the
     // finger that changed.

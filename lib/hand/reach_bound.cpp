@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "graspmap/core/distance_transform.hpp"
+
 namespace graspmap::hand {
 
 namespace {
@@ -16,48 +18,6 @@ bool isZ(const Eigen::Vector3d& a) {
 /// 5e-12) are treated as zero: over a finger of 0.2 m their effect on the bound is below the 1e-8 m
 /// added to its slack.
 constexpr double kFlat = 1e-9;
-
-/// Squared Euclidean distance transform along one line (Felzenszwalb & Huttenlocher 2012): d[i]
-/// = min_j (i - j)^2 + f[j], with f = 0 at marked cells and "infinity" elsewhere.
-void edt1d(const std::vector<double>& f, std::vector<double>& d, std::vector<int>& v, std::vector<double>& z) {
-  const int n = static_cast<int>(f.size());
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  int k = -1;
-  for (int q = 0; q < n; ++q) {
-    if (f[static_cast<std::size_t>(q)] == kInf) continue;
-    while (true) {
-      if (k < 0) {
-        v[0] = q;
-        z[0] = -kInf;
-        k = 0;
-        break;
-      }
-      const int p = v[static_cast<std::size_t>(k)];
-      const double s = ((f[static_cast<std::size_t>(q)] + static_cast<double>(q) * q) -
-                        (f[static_cast<std::size_t>(p)] + static_cast<double>(p) * p)) /
-                       (2.0 * (q - p));
-      if (s <= z[static_cast<std::size_t>(k)]) {
-        --k;
-        continue;
-      }
-      ++k;
-      v[static_cast<std::size_t>(k)] = q;
-      z[static_cast<std::size_t>(k)] = s;
-      break;
-    }
-  }
-  if (k < 0) {
-    std::fill(d.begin(), d.end(), kInf);
-    return;
-  }
-  z[static_cast<std::size_t>(k) + 1] = kInf;
-  int j = 0;
-  for (int q = 0; q < n; ++q) {
-    while (z[static_cast<std::size_t>(j) + 1] < q) ++j;
-    const int p = v[static_cast<std::size_t>(j)];
-    d[static_cast<std::size_t>(q)] = static_cast<double>(q - p) * (q - p) + f[static_cast<std::size_t>(p)];
-  }
-}
 
 }  // namespace
 
@@ -158,28 +118,8 @@ ReachBound::ReachBound(const Finger& finger, double cell) {
       marked[static_cast<std::size_t>(iz) * static_cast<std::size_t>(ns_) + static_cast<std::size_t>(is)] = 1;
     }
   }
-  // The exact distance transform of the marked cells' centres (in cells), columns then rows.
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  std::vector<double> d2(marked.size());
-  {
-    std::vector<double> f(static_cast<std::size_t>(nz_)), d(f.size()), z(f.size() + 1);
-    std::vector<int> v(f.size());
-    for (int is = 0; is < ns_; ++is) {
-      for (int iz = 0; iz < nz_; ++iz)
-        f[static_cast<std::size_t>(iz)] = marked[static_cast<std::size_t>(iz) * ns_ + is] ? 0.0 : kInf;
-      edt1d(f, d, v, z);
-      for (int iz = 0; iz < nz_; ++iz) d2[static_cast<std::size_t>(iz) * ns_ + is] = d[static_cast<std::size_t>(iz)];
-    }
-  }
-  {
-    std::vector<double> f(static_cast<std::size_t>(ns_)), d(f.size()), z(f.size() + 1);
-    std::vector<int> v(f.size());
-    for (int iz = 0; iz < nz_; ++iz) {
-      for (int is = 0; is < ns_; ++is) f[static_cast<std::size_t>(is)] = d2[static_cast<std::size_t>(iz) * ns_ + is];
-      edt1d(f, d, v, z);
-      for (int is = 0; is < ns_; ++is) d2[static_cast<std::size_t>(iz) * ns_ + is] = d[static_cast<std::size_t>(is)];
-    }
-  }
+  // The exact distance transform of the marked cells' centres (in cells).
+  const DistanceTransform edt = exactDistanceTransform(ns_, nz_, 1, marked);
   // Per cell: its centre's distance to the nearest marked centre, less the distance from a sample
   // to its cell's centre, from a reachable point to its nearest sample, and from a point of the
   // cell to the centre.
@@ -189,9 +129,9 @@ ReachBound::ReachBound(const Finger& finger, double cell) {
   // Stored in steps of a fifth of a cell, rounded down and saturated at 255 steps (a smaller
   // bound is still a bound): one byte a cell keeps the table in the caches.
   step_ = 0.2 * cell;
-  lb_.resize(d2.size());
-  for (std::size_t k = 0; k < d2.size(); ++k) {
-    const double b = std::sqrt(d2[k]) * cell - less;
+  lb_.resize(edt.distance2.size());
+  for (std::size_t k = 0; k < lb_.size(); ++k) {
+    const double b = std::sqrt(static_cast<double>(edt.distance2[k])) * cell - less;  // >= 0: samples exist
     lb_[k] = b > 0.0 ? static_cast<std::uint8_t>(std::min(255.0, std::floor(b / step_))) : std::uint8_t{0};
   }
   to_base_ = finger.base.inverse();

@@ -82,12 +82,22 @@ TEST(Collision, ThinWallIsSeen) {
   EXPECT_FALSE(c.capsuleHits({0.06, 0.0, -0.03}, {0.06, 0.0, 0.03}, 0.004));
 }
 
+namespace {
+/// The YCB mug sampled at 6 mm, loaded once for the tests against its surface.
+const object::ObjectModel& mug6mm() {
+  static const object::ObjectModel mug = [] {
+    object::ObjectOptions o;
+    o.sampling.spacing = 0.006;
+    return io::loadObject(std::string(GRASPMAP_SOURCE_DIR) + "/meshes/025_mug.ply", o);
+  }();
+  return mug;
+}
+}  // namespace
+
 // The grid pre-filter only decides where it is sure: on random parts near the YCB mug's surface
 // (thin walls, the handle) the filtered test equals the exact one.
 TEST(Collision, GridFilterEqualsTheExactTestOnTheMug) {
-  object::ObjectOptions o;
-  o.sampling.spacing = 0.006;
-  const object::ObjectModel mug = io::loadObject(std::string(GRASPMAP_SOURCE_DIR) + "/meshes/025_mug.ply", o);
+  const object::ObjectModel& mug = mug6mm();
   ASSERT_TRUE(mug.watertight);
   const ObjectCollider c(mug);
   SplitMix64 rng(3);
@@ -115,9 +125,7 @@ TEST(Collision, GridFilterEqualsTheExactTestOnTheMug) {
 // mug (three a set, as a finger's phalanges), whenever it answers true the exact test finds a
 // capsule that meets the object, and it catches most of the sets that do.
 TEST(Collision, QuickLinkHitsAreExactHits) {
-  object::ObjectOptions o;
-  o.sampling.spacing = 0.006;
-  const object::ObjectModel mug = io::loadObject(std::string(GRASPMAP_SOURCE_DIR) + "/meshes/025_mug.ply", o);
+  const object::ObjectModel& mug = mug6mm();
   const ObjectCollider c(mug);
   SplitMix64 rng(29);
   int hit_sets = 0, quick = 0;
@@ -156,9 +164,7 @@ TEST(Collision, QuickLinkHitsAreExactHits) {
 // coarse signed grid cannot decide): the grid's answer (coarse, then the fine unsigned field),
 // where it gives one, equals the exact test, and it decides most of them.
 TEST(Collision, FineFieldDecidesGrazingCapsulesLikeTheExactTest) {
-  object::ObjectOptions o;
-  o.sampling.spacing = 0.006;
-  const object::ObjectModel mug = io::loadObject(std::string(GRASPMAP_SOURCE_DIR) + "/meshes/025_mug.ply", o);
+  const object::ObjectModel& mug = mug6mm();
   const ObjectCollider c(mug);
   SplitMix64 rng(5);
   int decided = 0, hits = 0, grazing = 0;
@@ -268,11 +274,7 @@ TEST(Collision, FingerCheckEqualsEveryPairOnRandomConfigurations) {
   int collide = 0;
   for (int t = 0; t < 400; ++t) {
     std::vector<Eigen::VectorXd> q(h.fingers.size());
-    for (std::size_t f = 0; f < h.fingers.size(); ++f) {
-      const Eigen::VectorXd lo = h.fingers[f].lowerLimits(), hi = h.fingers[f].upperLimits();
-      q[f].resize(lo.size());
-      for (Eigen::Index k = 0; k < lo.size(); ++k) q[f][k] = lo[k] + rng.uniform() * (hi[k] - lo[k]);
-    }
+    for (std::size_t f = 0; f < h.fingers.size(); ++f) q[f] = test::randomJoints(h.fingers[f], rng);
     const auto parts = collision::placeHand(h, Eigen::Isometry3d::Identity(), q, {});
     int bi = -1, bj = -1;
     for (std::size_t i = 0; i < parts.size() && bi < 0; ++i)
@@ -308,10 +310,8 @@ TEST(Collision, PairwiseFingerChecksEqualTheWholeHandCheck) {
     std::vector<std::vector<collision::Part>> per_finger(h.fingers.size());
     std::vector<collision::Part> all;
     for (std::size_t f = 0; f < h.fingers.size(); ++f) {
-      const Eigen::VectorXd lo = h.fingers[f].lowerLimits(), hi = h.fingers[f].upperLimits();
-      Eigen::VectorXd q(lo.size());
-      for (Eigen::Index k = 0; k < lo.size(); ++k) q[k] = lo[k] + rng.uniform() * (hi[k] - lo[k]);
-      collision::placeFinger(h, Eigen::Isometry3d::Identity(), f, q, f < 3, per_finger[f]);
+      collision::placeFinger(h, Eigen::Isometry3d::Identity(), f, test::randomJoints(h.fingers[f], rng), f < 3,
+                             per_finger[f]);
       all.insert(all.end(), per_finger[f].begin(), per_finger[f].end());
     }
     bool meet = false;

@@ -12,14 +12,7 @@
 
 using namespace graspmap::hand;
 
-namespace {
-Eigen::VectorXd randomJoints(const Finger& f, graspmap::SplitMix64& rng) {
-  const Eigen::VectorXd lo = f.lowerLimits(), hi = f.upperLimits();
-  Eigen::VectorXd q(f.dofs());
-  for (int i = 0; i < f.dofs(); ++i) q[i] = lo[i] + rng.uniform() * (hi[i] - lo[i]);
-  return q;
-}
-}  // namespace
+using graspmap::test::randomJoints;
 
 TEST(Kinematics, PlanarTwoLinkClosedForm) {
   const double L1 = 0.055, L2 = 0.05;

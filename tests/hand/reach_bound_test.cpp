@@ -10,14 +10,7 @@
 
 using namespace graspmap::hand;
 
-namespace {
-Eigen::VectorXd uniformJoints(const Finger& f, graspmap::SplitMix64& rng) {
-  const Eigen::VectorXd lo = f.lowerLimits(), hi = f.upperLimits();
-  Eigen::VectorXd q(f.dofs());
-  for (int i = 0; i < f.dofs(); ++i) q[i] = lo[i] + rng.uniform() * (hi[i] - lo[i]);
-  return q;
-}
-}  // namespace
+using graspmap::test::randomJoints;
 
 // Every fingertip position within the joint limits (random joints, and the joint box's corners
 // where the reachable set has its edges) gets the bound 0: it never refuses a reachable target.
@@ -28,8 +21,7 @@ TEST(ReachBound, ZeroOnEveryReachablePosition) {
     const ReachBound rb(f);
     ASSERT_TRUE(rb.applies()) << f.name;
     EXPECT_LT(rb.slack(), 3e-4) << f.name;
-    for (int t = 0; t < 20000; ++t)
-      ASSERT_EQ(rb.lowerBound(fingertipPosition(f, uniformJoints(f, rng))), 0.0) << f.name;
+    for (int t = 0; t < 20000; ++t) ASSERT_EQ(rb.lowerBound(fingertipPosition(f, randomJoints(f, rng))), 0.0) << f.name;
     const Eigen::VectorXd lo = f.lowerLimits(), hi = f.upperLimits();
     for (int c = 0; c < (1 << f.dofs()); ++c) {
       Eigen::VectorXd q(f.dofs());
@@ -51,7 +43,7 @@ TEST(ReachBound, BelowTheIkResidualAndRefusesMostUnreachableTargets) {
   int far = 0, refused_far = 0, refused = 0;
   for (int t = 0; t < 600; ++t) {
     // A reachable position moved by up to 4 mm in a random direction.
-    const Eigen::Vector3d p = fingertipPosition(f, uniformJoints(f, rng));
+    const Eigen::Vector3d p = fingertipPosition(f, randomJoints(f, rng));
     const Eigen::Vector3d d = Eigen::Vector3d(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5);
     const Eigen::Vector3d target = p + 0.004 * rng.uniform() * d.normalized();
     const IkResult ik = solvePositionIk(f, target, {1e-4, 400, 9});
