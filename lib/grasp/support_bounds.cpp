@@ -168,22 +168,35 @@ PrototypeResult enumerateBest(const IcrProblem& problem, const SupportBounds& bo
     }
     if (inside) best_at = at;
   }
-  // prefix[f]: AND of the masks of fingers 0..f-1's current candidates (prefix[0] all ones).
+  // prefix[f]: AND of the masks of fingers 0..f-1's current candidates (prefix[0] all ones). The
+  // last finger's candidates are scanned against prefix[L] in a tight loop: a combination is cut
+  // when its masks share a set bit.
+  const std::size_t L = F - 1, nL = candidates[L].size();
   std::vector<std::uint64_t> prefix((F + 1) * W, ~std::uint64_t{0});
   auto setPrefix = [&](std::size_t from) {
-    for (std::size_t f = from; f < F; ++f)
+    for (std::size_t f = from; f < L; ++f)
       for (int w = 0; w < W; ++w) prefix[(f + 1) * W + w] = prefix[f * W + w] & masks[f][idx[f] * W + w];
   };
   setPrefix(0);
   EnumerateCounters cnt;
   Eigen::Matrix<double, 6, 1> sep;
   while (true) {
-    ++cnt.combinations;
-    std::uint64_t any = 0;
-    for (int w = 0; w < W; ++w) any |= prefix[F * W + w];
-    if (any != 0) {
-      ++cnt.pruned;
-    } else {
+    {
+      const std::uint64_t* p = prefix.data() + L * W;
+      const std::uint64_t* m = masks[L].data();
+      std::size_t j = idx[L];
+      for (; j < nL; ++j) {
+        const std::uint64_t* mj = m + j * W;
+        std::uint64_t any = 0;
+        for (int w = 0; w < W; ++w) any |= p[w] & mj[w];
+        if (any == 0) break;
+      }
+      cnt.combinations += j - idx[L];
+      cnt.pruned += j - idx[L];
+      idx[L] = j;
+    }
+    if (idx[L] < nL) {
+      ++cnt.combinations;
       for (std::size_t f = 0; f < F; ++f) combo[f] = candidates[f][idx[f]];
       ++cnt.evaluated;
       // The acceptance test first: it is cheaper than the exact tests (the caller caches its
@@ -219,10 +232,13 @@ PrototypeResult enumerateBest(const IcrProblem& problem, const SupportBounds& bo
           setPrefix(0);
         }
       }
+      ++idx[L];
+      continue;
     }
-    // Next combination: the last finger runs fastest (odometer), prefixes rebuilt from the
-    // finger that changed.
-    std::size_t f = F;
+    // The last finger is done: the next candidate of the fingers before it (odometer, the last
+    // finger fastest), prefixes rebuilt from the finger that changed.
+    idx[L] = 0;
+    std::size_t f = L;
     while (f > 0 && ++idx[f - 1] == candidates[f - 1].size()) idx[--f] = 0;
     if (f == 0) break;
     setPrefix(f - 1);
