@@ -594,6 +594,38 @@ class Epa {
     return true;
   }
 
+  /// The facet through the horizon ridge (v without v[j]) and the new point ps, without the 5 x 6
+  /// elimination: both facets on the ridge have normals orthogonal to it, so the new normal is
+  /// their combination orthogonal to ps - q (q a ridge vertex). It is kept only when it is
+  /// orthogonal to every edge from q to 1e-13 of the scale (far inside the visibility tolerance);
+  /// otherwise, and when the combination cancels, addFacet decides from the points.
+  bool addFacetFromRidge(const std::array<int, 6>& v, int j, const Vec6& nf, const Vec6& ng, const Vec6& ps) {
+    const int qi = v[static_cast<std::size_t>((j + 1) % 6)];
+    const Eigen::Map<const Vec6> q(W_.data() + 6 * static_cast<std::ptrdiff_t>(qi));
+    const Vec6 e = ps - q;
+    const double a = ng.dot(e), c = nf.dot(e);
+    const Vec6 m = a * nf - c * ng;
+    const double len = m.norm();
+    if (!(len > 1e-3 * (std::abs(a) + std::abs(c)))) return addFacet(v);
+    const Vec6 n = m / len;
+    const double tol = 1e-13 * scale_;
+    for (int k = 0; k < 6; ++k) {
+      if (v[static_cast<std::size_t>(k)] == qi) continue;
+      const Eigen::Map<const Vec6> pk(W_.data() + 6 * static_cast<std::ptrdiff_t>(v[static_cast<std::size_t>(k)]));
+      if (!(std::abs(n.dot(pk - q)) <= tol)) return addFacet(v);
+    }
+    Facet F;
+    F.v = v;
+    F.nb.fill(-1);
+    F.n = n;
+    const Eigen::Map<const Vec6> p0(W_.data() + 6 * static_cast<std::ptrdiff_t>(v[0]));
+    if (F.n.dot(interior_ - p0) > 0.0) F.n = -F.n;
+    F.b = F.n.dot(p0);
+    facets_.push_back(F);
+    ++alive_;
+    return true;
+  }
+
   bool insert(int s, int start) {
     const Vec6 ps = point(s);
     const double tol_vis = 1e-12 * scale_;
@@ -616,7 +648,7 @@ class Epa {
         if (mark_[static_cast<std::size_t>(g)] == 1) continue;
         std::array<int, 6> v = facets_[f].v;
         v[j] = s;  // the horizon ridge plus the new point
-        if (!addFacet(v)) return false;
+        if (!addFacetFromRidge(v, j, facets_[f].n, facets_[g].n, ps)) return false;
         const int nf = static_cast<int>(facets_.size()) - 1;
         facets_[nf].nb[j] = g;
         for (int& back : facets_[g].nb)
