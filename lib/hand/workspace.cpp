@@ -39,8 +39,11 @@ bool FingertipWorkspace::seed(const Eigen::Vector3d& p, Eigen::VectorXd& q) cons
   const auto i = static_cast<std::size_t>(std::floor(p.x() * inv) - static_cast<double>(lo_[0]));
   const auto j = static_cast<std::size_t>(std::floor(p.y() * inv) - static_cast<double>(lo_[1]));
   const auto k = static_cast<std::size_t>(std::floor(p.z() * inv) - static_cast<double>(lo_[2]));
-  const std::uint32_t c = seed_of_[(k * static_cast<std::size_t>(dims_[1]) + j) * static_cast<std::size_t>(dims_[0]) + i];
-  q = Eigen::Map<const Eigen::VectorXd>(seeds_.data() + static_cast<std::size_t>(c) * static_cast<std::size_t>(dofs_), dofs_);
+  // The seeds are in grid order: the cell's rank among the occupied cells indexes them.
+  const std::size_t cell = (k * static_cast<std::size_t>(dims_[1]) + j) * static_cast<std::size_t>(dims_[0]) + i;
+  const std::uint64_t below = bits_[cell >> 6] & ((std::uint64_t{1} << (cell & 63)) - 1);
+  const std::size_t c = rank_[cell >> 6] + static_cast<std::size_t>(__builtin_popcountll(below));
+  q = Eigen::Map<const Eigen::VectorXd>(seeds_.data() + c * static_cast<std::size_t>(dofs_), dofs_);
   return true;
 }
 
@@ -162,7 +165,7 @@ FingertipWorkspace computeWorkspace(const Finger& finger, const WorkspaceOptions
   ws.grid_.assign(static_cast<std::size_t>(ws.dims_.prod()), 0);
   ws.dofs_ = n;
   constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
-  ws.seed_of_.assign(ws.grid_.size(), kNone);
+  std::vector<std::uint32_t> seed_of(ws.grid_.size(), kNone);  // per cell: its seed, in sample order
   std::vector<std::size_t> seed_sample;  // per occupied cell: the joint sample nearest its centre
   std::vector<double> seed_dist;
   for (std::size_t s = 0; s < tips.size(); ++s) {
@@ -176,24 +179,32 @@ FingertipWorkspace computeWorkspace(const Finger& finger, const WorkspaceOptions
     if (!ws.grid_[c]) {
       ws.grid_[c] = 1;
       ++ws.occupied_;
-      ws.seed_of_[c] = static_cast<std::uint32_t>(seed_sample.size());
+      seed_of[c] = static_cast<std::uint32_t>(seed_sample.size());
       seed_sample.push_back(s);
       seed_dist.push_back(d);
-    } else if (d < seed_dist[ws.seed_of_[c]]) {
-      seed_sample[ws.seed_of_[c]] = s;
-      seed_dist[ws.seed_of_[c]] = d;
+    } else if (d < seed_dist[seed_of[c]]) {
+      seed_sample[seed_of[c]] = s;
+      seed_dist[seed_of[c]] = d;
     }
   }
-  // Joint values of the seeds, recovered from the sample index (the grid order of the loop above).
+  // The occupancy bits with their ranks, and the seeds' joint values (recovered from the sample
+  // index: the joint grid order of the loop above), stored in the cells' grid order.
+  ws.bits_.assign((ws.grid_.size() + 63) / 64, 0);
+  ws.rank_.assign(ws.bits_.size(), 0);
   ws.seeds_.resize(seed_sample.size() * static_cast<std::size_t>(n));
-  for (std::size_t c = 0; c < seed_sample.size(); ++c) {
-    std::size_t rest = seed_sample[c];
+  std::size_t rank = 0;
+  for (std::size_t c = 0; c < ws.grid_.size(); ++c) {
+    if (c % 64 == 0) ws.rank_[c / 64] = static_cast<std::uint32_t>(rank);
+    if (!ws.grid_[c]) continue;
+    ws.bits_[c / 64] |= std::uint64_t{1} << (c % 64);
+    std::size_t rest = seed_sample[seed_of[c]];
     for (int a = 0; a < n; ++a) {
       const auto ia = static_cast<int>(rest % static_cast<std::size_t>(counts[a]));
       rest /= static_cast<std::size_t>(counts[a]);
-      ws.seeds_[c * static_cast<std::size_t>(n) + static_cast<std::size_t>(a)] =
+      ws.seeds_[rank * static_cast<std::size_t>(n) + static_cast<std::size_t>(a)] =
           counts[a] == 1 ? lo[a] : lo[a] + (hi[a] - lo[a]) * ia / (counts[a] - 1);
     }
+    ++rank;
   }
   return ws;
 }

@@ -37,7 +37,8 @@ class FingertipWorkspace {
       return false;
     }
     const auto i = static_cast<std::size_t>(x), j = static_cast<std::size_t>(y), k = static_cast<std::size_t>(z);
-    return grid_[(k * static_cast<std::size_t>(dims_[1]) + j) * static_cast<std::size_t>(dims_[0]) + i] != 0;
+    const std::size_t c = (k * static_cast<std::size_t>(dims_[1]) + j) * static_cast<std::size_t>(dims_[0]) + i;
+    return ((bits_[c >> 6] >> (c & 63)) & 1) != 0;
   }
   /// Joint values of the joint-grid sample whose fingertip lies nearest the centre of p's voxel
   /// (a start for inverse kinematics); false (q untouched) when p's voxel is not reachable.
@@ -64,8 +65,11 @@ class FingertipWorkspace {
   Eigen::Matrix<std::int64_t, 3, 1> lo_ = Eigen::Matrix<std::int64_t, 3, 1>::Zero();  ///< voxel index of grid corner
   Eigen::Matrix<std::int64_t, 3, 1> dims_ = Eigen::Matrix<std::int64_t, 3, 1>::Zero();
   std::vector<std::uint8_t> grid_;
-  std::vector<std::uint32_t> seed_of_;  ///< per grid cell: index into seeds_ (occupied cells only)
-  std::vector<double> seeds_;           ///< dofs values per occupied cell
+  /// The occupancy again, a bit per cell (8 times smaller than grid_: the reach stage's lookups
+  /// stay in cache), and per 64-bit word the occupied cells before it.
+  std::vector<std::uint64_t> bits_;
+  std::vector<std::uint32_t> rank_;
+  std::vector<double> seeds_;  ///< dofs values per occupied cell, in grid order
   int dofs_ = 0;
   std::size_t occupied_ = 0;
   std::size_t samples_ = 0;
