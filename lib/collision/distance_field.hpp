@@ -33,26 +33,32 @@ double trilinear(int i, int j, int k, const Eigen::Vector3d& f, const Value& val
 class DistanceField {
  public:
   DistanceField() = default;
-  DistanceField(const object::ObjectModel& m, double res, double margin) : res_(res), margin_(margin) {
+  /// `tree`: the mesh's triangles, for the nodes' unsigned distances (the same values as the
+  /// object's CGAL distance, to round-off, and cheaper); the inside tests stay the object's.
+  DistanceField(const object::ObjectModel& m, const TriangleTree& tree, double res, double margin)
+      : res_(res), margin_(margin) {
     lo_ = m.bbox.min() - Eigen::Vector3d::Constant(margin);
     const Eigen::Vector3d size = m.bbox.sizes() + Eigen::Vector3d::Constant(2 * margin);
     for (int k = 0; k < 3; ++k) n_[k] = static_cast<int>(std::ceil(size[k] / res)) + 1;
     v_.resize(static_cast<std::size_t>(n_[0]) * n_[1] * n_[2]);
     // Built only for closed meshes (ObjectCollider): every node holds the exact signed distance.
-    buildFromMesh(*m.distance);
+    buildFromMesh(*m.distance, tree);
   }
 
   /// Watertight mesh: exact unsigned distance at every node; the exact inside test only where
   /// needed. A node's sign is copied to a grid neighbour when either node's distance exceeds the
   /// edge length (the segment between them cannot cross the surface); signs flood from nodes
   /// decided exactly, one exact test per component the flood cannot cross into, plus one at
-  /// every node next to the surface. The values equal signedDistance() at every node.
-  void buildFromMesh(const object::MeshDistance& dist) {
+  /// every node next to the surface. The values equal signedDistance() at every node (to
+  /// round-off: the unsigned part comes from the triangle tree).
+  void buildFromMesh(const object::MeshDistance& dist, const TriangleTree& tree) {
     const std::size_t total = v_.size();
     std::vector<double> d(total);
+    const double far = std::numeric_limits<double>::infinity();
     tbb::parallel_for(0, n_[2], [&](int k) {
       for (int j = 0; j < n_[1]; ++j)
-        for (int i = 0; i < n_[0]; ++i) d[index(i, j, k)] = dist.distance(lo_ + res_ * Eigen::Vector3d(i, j, k));
+        for (int i = 0; i < n_[0]; ++i)
+          d[index(i, j, k)] = tree.distanceCapped(lo_ + res_ * Eigen::Vector3d(i, j, k), far);
     });
     // Nodes next to the surface: every decision there is exact (in parallel).
     std::vector<std::int8_t> sign(total, 0);  // +1 outside, -1 inside, 0 undecided

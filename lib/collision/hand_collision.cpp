@@ -156,7 +156,7 @@ ObjectCollider::ObjectCollider(const object::ObjectModel& object, const Collider
     m.bvh->endModel();
     m.tree = detail::TriangleTree(mesh.vertices, mesh.faces);
     if (m.closed) {
-      m.sdf = detail::DistanceField(object, options.sdf_resolution, options.sdf_margin);
+      m.sdf = detail::DistanceField(object, m.tree, options.sdf_resolution, options.sdf_margin);
       m.have_sdf = true;
       m.fine = std::make_unique<detail::LazyUnsignedField>(
           m.tree, kFineCap, object.bbox.min() - Eigen::Vector3d::Constant(options.sdf_margin),
