@@ -1,6 +1,7 @@
 #include "graspmap/generate/pose_evaluator.hpp"
 
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 
 #include <algorithm>
 #include <cmath>
@@ -251,13 +252,16 @@ void PoseEvaluator::Impl::buildWorkspaces() {
   Impl& s = *this;
   const hand::HandModel& hand = *hand_model;
   s.ws.resize(F);
-  tbb::parallel_for(std::size_t{0}, F, [&](std::size_t f) {
-    s.ws[f] = hand::computeWorkspace(hand.fingers[static_cast<std::size_t>(s.finger_idx[f])],
-                                     {opt.workspace_resolution, 0.5});
-  });
   s.reach_bounds.resize(F);
-  tbb::parallel_for(std::size_t{0}, F, [&](std::size_t f) {
-    s.reach_bounds[f] = hand::ReachBound(hand.fingers[static_cast<std::size_t>(s.finger_idx[f])]);
+  // One task per finger and table (2F tasks balance better on few cores than two loops of F).
+  tbb::parallel_for(std::size_t{0}, 2 * F, [&](std::size_t t) {
+    const std::size_t f = t / 2;
+    const auto& finger = hand.fingers[static_cast<std::size_t>(s.finger_idx[f])];
+    if (t % 2 == 0) {
+      s.ws[f] = hand::computeWorkspace(finger, {opt.workspace_resolution, 0.5});
+    } else {
+      s.reach_bounds[f] = hand::ReachBound(finger);
+    }
   });
   for (std::size_t f = 0; f < F; ++f) {
     for (const Eigen::Vector3d& corner : boxCorners(s.ws[f].boundsMin(), s.ws[f].boundsMax()))
@@ -484,12 +488,16 @@ PoseEvaluator::PoseEvaluator(const object::ObjectModel& obj, const hand::HandMod
   s.selectFingers();
   if (obj.samples.size() == 0) throw InputError(obj.name + ": the object has no surface samples");
   s.F = s.finger_idx.size();
-  s.buildWorkspaces();
-  s.buildEmptyMap();
   double palm_margin = 0.0;
   for (const auto& b : hand.palm) palm_margin = std::max(palm_margin, b.half_extents.norm());
-  s.collider = std::make_unique<collision::ObjectCollider>(
-      obj, collision::ColliderOptions{opt.sdf_resolution, std::max(0.03, palm_margin) + opt.sdf_resolution});
+  // The fingers' tables and the object's collider do not depend on each other: built side by side.
+  tbb::parallel_invoke(
+      [&] { s.buildWorkspaces(); },
+      [&] {
+        s.collider = std::make_unique<collision::ObjectCollider>(
+            obj, collision::ColliderOptions{opt.sdf_resolution, std::max(0.03, palm_margin) + opt.sdf_resolution});
+      });
+  s.buildEmptyMap();
   s.graph = object::buildNeighbourGraph(obj.samples.points, object::defaultNeighbourRadius(obj.samples.points));
   s.problem = grasp::IcrProblem{&obj.samples, &s.graph, obj.center_of_mass, obj.torque_scale};
   s.contact = grasp::ContactModel{opt.mu, opt.edges};
