@@ -70,6 +70,79 @@ bool hasFullRank(const WrenchSet& W) {
 
 // ---- Force-closure pre-test: non-negative least squares ------------------------------------------
 
+namespace {
+
+/// Least squares min |A s - b| for k <= 6 columns of 6 rows (A's columns at cols[0..k)), by
+/// Householder QR with column pivoting as Eigen's ColPivHouseholderQR does it: the column of
+/// largest remaining norm first, and the coefficients of the columns past the numerical rank (a
+/// pivot at most 6 machine epsilons times the first) are 0. Fixed-size, for the NNLS's inner steps.
+void pivotedLeastSquares(const double* const* cols, int k, const Vec6& b, double* s) {
+  double a[6][6];  // a[j]: column j (permuted), rows 0..5
+  int perm[6];
+  for (int j = 0; j < k; ++j) {
+    for (int r = 0; r < 6; ++r) a[j][r] = cols[j][r];
+    perm[j] = j;
+  }
+  double y[6];
+  for (int r = 0; r < 6; ++r) y[r] = b[r];
+  const double thr = std::numeric_limits<double>::epsilon() * 6.0;
+  double first = 0.0;
+  int rank = k;
+  for (int i = 0; i < k; ++i) {
+    int p = i;
+    double best = -1.0;
+    for (int j = i; j < k; ++j) {
+      double n2 = 0.0;
+      for (int r = i; r < 6; ++r) n2 += a[j][r] * a[j][r];
+      if (n2 > best) {
+        best = n2;
+        p = j;
+      }
+    }
+    if (p != i) {
+      std::swap(a[i], a[p]);
+      std::swap(perm[i], perm[p]);
+    }
+    const double norm = std::sqrt(best);
+    if (i == 0) first = norm;
+    if (!(norm > thr * first)) {
+      rank = i;
+      break;
+    }
+    const double alpha = a[i][i] > 0.0 ? -norm : norm;
+    double v[6] = {0, 0, 0, 0, 0, 0};
+    double vv = 0.0;
+    for (int r = i; r < 6; ++r) {
+      v[r] = r == i ? a[i][r] - alpha : a[i][r];
+      vv += v[r] * v[r];
+    }
+    a[i][i] = alpha;
+    for (int r = i + 1; r < 6; ++r) a[i][r] = 0.0;
+    if (vv > 0.0) {
+      const double scale = 2.0 / vv;
+      for (int j = i + 1; j < k; ++j) {
+        double d = 0.0;
+        for (int r = i; r < 6; ++r) d += v[r] * a[j][r];
+        d *= scale;
+        for (int r = i; r < 6; ++r) a[j][r] -= d * v[r];
+      }
+      double d = 0.0;
+      for (int r = i; r < 6; ++r) d += v[r] * y[r];
+      d *= scale;
+      for (int r = i; r < 6; ++r) y[r] -= d * v[r];
+    }
+  }
+  double x[6] = {0, 0, 0, 0, 0, 0};
+  for (int i = rank - 1; i >= 0; --i) {
+    double t = y[i];
+    for (int j = i + 1; j < rank; ++j) t -= a[j][i] * x[j];
+    x[i] = t / a[i][i];
+  }
+  for (int j = 0; j < k; ++j) s[perm[j]] = x[j];
+}
+
+}  // namespace
+
 FcStatus forceClosure(const WrenchSet& W, Vec6* bounding) {
   if (bounding != nullptr) bounding->setZero();
   if (!hasFullRank(W)) {
@@ -91,7 +164,6 @@ FcStatus forceClosure(const WrenchSet& W, Vec6* bounding) {
   std::vector<char> passive(static_cast<std::size_t>(n), 0);
   std::vector<Eigen::Index> P;
   P.reserve(static_cast<std::size_t>(n));
-  using Small = Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::ColMajor, 6, 6>;
   Eigen::VectorXd sP(n);  // the first k entries hold the passive set's solution
   for (int outer = 0; outer < 3 * n; ++outer) {
     const Vec6 r = b - W * x;
@@ -113,9 +185,9 @@ FcStatus forceClosure(const WrenchSet& W, Vec6* bounding) {
         if (passive[j]) P.push_back(j);
       const auto k = static_cast<Eigen::Index>(P.size());
       if (k <= 6) {
-        Small A(6, k);
-        for (Eigen::Index c = 0; c < k; ++c) A.col(c) = W.col(P[static_cast<std::size_t>(c)]);
-        sP.head(k) = Eigen::ColPivHouseholderQR<Small>(A).solve(b);
+        const double* cols[6];
+        for (Eigen::Index c = 0; c < k; ++c) cols[c] = W.col(P[static_cast<std::size_t>(c)]).data();
+        pivotedLeastSquares(cols, static_cast<int>(k), b, sP.data());
       } else {
         Eigen::Matrix<double, 6, Eigen::Dynamic> A(6, k);
         for (Eigen::Index c = 0; c < k; ++c) A.col(c) = W.col(P[static_cast<std::size_t>(c)]);
