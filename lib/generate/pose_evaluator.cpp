@@ -207,6 +207,11 @@ class PoseEvaluator::Scratch {
   std::vector<std::vector<char>> allowed;
   std::vector<std::uint64_t> occ;
   std::vector<std::size_t> occ_set;
+  /// Per sample: its fingertip centre in the hand frame of the pose whose stamp it holds (the
+  /// fingers' reach tests share it).
+  std::vector<Eigen::Vector3d> hand_tip;
+  std::vector<std::uint32_t> hand_tip_stamp;
+  std::uint32_t stamp = 0;
   std::vector<Eigen::VectorXd> q_all;
   std::vector<bool> in_contact;
   std::vector<std::vector<std::uint32_t>> live;      ///< per finger: the candidates some force closure may use
@@ -574,6 +579,8 @@ PoseEvaluator::ScratchPtr PoseEvaluator::makeScratch() const {
   sc->boxes.resize(s.F);
   sc->overlap.resize(s.F);
   sc->allowed.assign(s.F, std::vector<char>(s.obj->samples.size(), 0));
+  sc->hand_tip.assign(s.obj->samples.size(), Eigen::Vector3d::Zero());
+  sc->hand_tip_stamp.assign(s.obj->samples.size(), 0);
   if (s.cell_lists)
     sc->occ.assign(static_cast<std::size_t>(s.wn) * static_cast<std::size_t>(s.wn) * static_cast<std::size_t>(s.nw), 0);
   sc->q_all.resize(s.hand_model->fingers.size());
@@ -663,6 +670,10 @@ bool PoseEvaluator::Impl::reachStage(Scratch& sc, Pose& P, bool brute) const {
   std::sort(sc.order.begin(), sc.order.end(), [&](std::size_t x, std::size_t y) {
     return sc.overlap[x] < sc.overlap[y] || (sc.overlap[x] == sc.overlap[y] && x < y);
   });
+  if (++sc.stamp == 0) {  // wrapped: no sample holds a current position
+    std::fill(sc.hand_tip_stamp.begin(), sc.hand_tip_stamp.end(), 0);
+    sc.stamp = 1;
+  }
   bool all = true;
   for (std::size_t k = 0; k < F && (all || trace); ++k) {
     const std::size_t f = sc.order[k];
@@ -679,7 +690,11 @@ bool PoseEvaluator::Impl::reachStage(Scratch& sc, Pose& P, bool brute) const {
               s.cellIndex(Eigen::Vector3i(sc.corner.x() + rb.x0 + b, sc.corner.y() + rb.dy, sc.corner.z() + rb.dz));
           for (std::uint32_t x = s.cell_first[c]; x < s.cell_first[c + 1]; ++x) {
             const std::uint32_t smp = s.cell_ids[x];
-            if (s.ws[f].contains(Rt * (s.tips[smp] - centre))) sc.cand[f].push_back(smp);
+            if (sc.hand_tip_stamp[smp] != sc.stamp) {
+              sc.hand_tip[smp] = Rt * (s.tips[smp] - centre);
+              sc.hand_tip_stamp[smp] = sc.stamp;
+            }
+            if (s.ws[f].contains(sc.hand_tip[smp])) sc.cand[f].push_back(smp);
           }
         }
       }

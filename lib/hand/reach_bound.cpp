@@ -143,6 +143,11 @@ ReachBound::ReachBound(const Finger& finger, double cell) {
     azimuth_half_ = 0.5 * (hi0 - lo0);
     both_sides_ = alpha_min < eps;
     wedge_ = true;
+    centre_x_ = std::cos(azimuth_centre_);
+    centre_y_ = std::sin(azimuth_centre_);
+    // 1e-9 rad below the half width covers the rounding of both tests; a width too small for that
+    // margin gets no shortcut (cos_inside_ > 1).
+    if (azimuth_half_ > 1e-6) cos_inside_ = std::cos(std::min(azimuth_half_ - 1e-9, 3.141592653589793));
   }
 }
 
@@ -154,19 +159,22 @@ double ReachBound::lowerBound(const Eigen::Vector3d& target) const {
   if (fs < ns_ && fz >= 0.0 && fz < nz_) {
     const double b =
         step_ * lb_[static_cast<std::size_t>(fz) * static_cast<std::size_t>(ns_) + static_cast<std::size_t>(fs)];
-    return std::max(b, wedgeBound(t));
+    return std::max(b, wedgeBound(t, rho));
   }
   // Outside the raster, which holds the disk of every planar point: the distance to that disk.
   if (!std::isfinite(rho) || !std::isfinite(t.z())) return 0.0;
   return std::max(0.0, std::hypot(rho, t.z()) - radius_ - 1e-8);
 }
 
-double ReachBound::wedgeBound(const Eigen::Vector3d& t) const {
+double ReachBound::wedgeBound(const Eigen::Vector3d& t, double rho) const {
   // The distance to the half-planes through the base z axis at the reachable azimuths: rho sin of
   // the angle to the nearest (rho beyond a right angle).
   if (!wedge_) return 0.0;
-  const double rho = std::hypot(t.x(), t.y());
   if (!(rho > 0.0)) return 0.0;
+  // Most targets lie well inside the reachable azimuths, where the bound below is 0: a cosine
+  // decides that without atan2, remainder and sin.
+  const double c = centre_x_ * t.x() + centre_y_ * t.y();
+  if (c >= rho * cos_inside_ || (both_sides_ && -c >= rho * cos_inside_)) return 0.0;
   constexpr double kPi = 3.141592653589793;
   auto gap = [&](double centre) {
     const double d = std::abs(std::remainder(std::atan2(t.y(), t.x()) - centre, 2.0 * kPi));

@@ -45,7 +45,10 @@ class ReachBound {
   std::vector<std::uint8_t> lb_;  ///< per cell: the bound for every point in it, in steps
   bool wedge_ = false, both_sides_ = false;
   double azimuth_centre_ = 0.0, azimuth_half_ = 0.0;  ///< reachable azimuths (alpha > 0 side)
-  [[nodiscard]] double wedgeBound(const Eigen::Vector3d& t_base) const;
+  /// The centre azimuth's unit vector and cos(azimuth_half_ - 1e-9): a direction whose cosine to it
+  /// is at least that lies certainly inside the reachable azimuths (wedgeBound 0 without atan2).
+  double centre_x_ = 1.0, centre_y_ = 0.0, cos_inside_ = 2.0;
+  [[nodiscard]] double wedgeBound(const Eigen::Vector3d& t_base, double rho) const;
 };
 
 }  // namespace graspmap::hand
