@@ -855,7 +855,7 @@ hand::IkResult PoseEvaluator::Impl::fingerIk(const Pose& P, std::size_t f, std::
   // at once (the same verdict; a trace gets the iterated residual and q instead; without one only
   // the status is read, and q stays empty).
   if (P.trace == nullptr) {
-    const double bound = reach_bounds[f].lowerBound(target);
+    const double bound = reach_bounds[f].lowerBoundAbove(target, kIkTolerance);
     if (bound > kIkTolerance) {
       hand::IkResult out;
       out.status = hand::IkStatus::Unreachable;

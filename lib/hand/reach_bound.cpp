@@ -134,6 +134,23 @@ ReachBound::ReachBound(const Finger& finger, double cell) {
     const double b = std::sqrt(static_cast<double>(edt.distance2[k])) * cell - less;  // >= 0: samples exist
     lb_[k] = b > 0.0 ? static_cast<std::uint8_t>(std::min(255.0, std::floor(b / step_))) : std::uint8_t{0};
   }
+  tiles_s_ = (ns_ + kTile - 1) / kTile;
+  const int tiles_z = (nz_ + kTile - 1) / kTile;
+  tiles_.resize(2 * static_cast<std::size_t>(tiles_s_) * static_cast<std::size_t>(tiles_z));
+  for (std::size_t t = 0; t < tiles_.size(); t += 2) {
+    tiles_[t] = 255;
+    tiles_[t + 1] = 0;
+  }
+  for (int iz = 0; iz < nz_; ++iz)
+    for (int is = 0; is < ns_; ++is) {
+      const std::uint8_t v =
+          lb_[static_cast<std::size_t>(iz) * static_cast<std::size_t>(ns_) + static_cast<std::size_t>(is)];
+      std::uint8_t* mm =
+          tiles_.data() + 2 * (static_cast<std::size_t>(iz / kTile) * static_cast<std::size_t>(tiles_s_) +
+                               static_cast<std::size_t>(is / kTile));
+      mm[0] = std::min(mm[0], v);
+      mm[1] = std::max(mm[1], v);
+    }
   to_base_ = finger.base.inverse();
   // The azimuths: a point alpha m + beta z turned by the abduction a lies at azimuth psi_m + a
   // (alpha > 0), or psi_m + a + pi (alpha < 0, when a sample comes within eps of that side).
@@ -161,9 +178,29 @@ double ReachBound::lowerBound(const Eigen::Vector3d& target) const {
         step_ * lb_[static_cast<std::size_t>(fz) * static_cast<std::size_t>(ns_) + static_cast<std::size_t>(fs)];
     return std::max(b, wedgeBound(t, rho));
   }
+  return outsideBound(rho, t.z());
+}
+
+double ReachBound::outsideBound(double rho, double z) const {
   // Outside the raster, which holds the disk of every planar point: the distance to that disk.
-  if (!std::isfinite(rho) || !std::isfinite(t.z())) return 0.0;
-  return std::max(0.0, std::hypot(rho, t.z()) - radius_ - 1e-8);
+  if (!std::isfinite(rho) || !std::isfinite(z)) return 0.0;
+  return std::max(0.0, std::hypot(rho, z) - radius_ - 1e-8);
+}
+
+double ReachBound::lowerBoundAbove(const Eigen::Vector3d& target, double tolerance) const {
+  if (lb_.empty()) return 0.0;
+  const Eigen::Vector3d t = to_base_ * target;
+  const double rho = std::hypot(t.x(), t.y());
+  const double fs = std::floor(rho / cell_), fz = std::floor((t.z() - z0_) / cell_);
+  if (!(fs < ns_ && fz >= 0.0 && fz < nz_)) return outsideBound(rho, t.z());
+  const auto is = static_cast<std::size_t>(fs), iz = static_cast<std::size_t>(fz);
+  const std::uint8_t* mm =
+      tiles_.data() + 2 * ((iz / kTile) * static_cast<std::size_t>(tiles_s_) + is / static_cast<std::size_t>(kTile));
+  // The cell's value lies between its tile's least and largest (the step is positive): a tile
+  // above the tolerance refuses, a tile within it leaves the azimuths to decide.
+  if (step_ * mm[0] > tolerance) return step_ * mm[0];
+  if (step_ * mm[1] <= tolerance) return wedgeBound(t, rho);
+  return std::max(step_ * lb_[iz * static_cast<std::size_t>(ns_) + is], wedgeBound(t, rho));
 }
 
 double ReachBound::wedgeBound(const Eigen::Vector3d& t, double rho) const {

@@ -31,6 +31,33 @@ TEST(ReachBound, ZeroOnEveryReachablePosition) {
   }
 }
 
+// The refusal test through the tiles decides as the full bound does, and its value is a bound too:
+// on reachable positions moved by up to 6 mm (both sides of the reachable set's edges and of the
+// tiles' boundaries), far targets and several tolerances.
+TEST(ReachBound, TiledRefusalDecidesAsTheFullBound) {
+  const HandModel hand = graspmap::test::dlrHand();
+  graspmap::SplitMix64 rng(13);
+  int refused = 0, kept = 0;
+  for (const Finger& f : hand.fingers) {
+    const ReachBound rb(f);
+    for (int t = 0; t < 20000; ++t) {
+      const Eigen::Vector3d p = fingertipPosition(f, randomJoints(f, rng));
+      const Eigen::Vector3d d = Eigen::Vector3d(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5);
+      const double reach = t % 10 == 0 ? 0.2 : 0.006;
+      const Eigen::Vector3d target = p + reach * rng.uniform() * d.normalized();
+      const double full = rb.lowerBound(target);
+      for (const double tol : {0.0, 1e-4, 5e-4, 2e-3}) {
+        const double tiled = rb.lowerBoundAbove(target, tol);
+        ASSERT_EQ(tiled > tol, full > tol) << f.name << " target " << t << " tolerance " << tol;
+        ASSERT_LE(tiled, full) << f.name << " target " << t;
+        (full > tol ? refused : kept) += 1;
+      }
+    }
+  }
+  EXPECT_GT(refused, 10000);  // both answers are exercised
+  EXPECT_GT(kept, 10000);
+}
+
 // Against the multi-start SLSQP IK as the oracle of the distance to the reachable set: on targets
 // around the workspace the bound never exceeds the best residual found, the IK never converges
 // where the bound exceeds the tolerance, and the bound refuses most targets that are clearly out

@@ -34,6 +34,10 @@ class ReachBound {
   /// At most the distance from `target` (in the hand frame, like fingertipPosition) to every
   /// fingertip position within the joint limits; 0 when nothing is known.
   [[nodiscard]] double lowerBound(const Eigen::Vector3d& target) const;
+  /// A lower bound that exceeds `tolerance` exactly when lowerBound(target) does (the IK's
+  /// refusal test), mostly without reading the fine table: tiles of 8 x 8 cells keep their least
+  /// and largest values, and a tile all above or all within the tolerance decides.
+  [[nodiscard]] double lowerBoundAbove(const Eigen::Vector3d& target, double tolerance) const;
   /// The largest amount by which a bound can fall short of the distance (m), for the report.
   [[nodiscard]] double slack() const { return slack_; }
 
@@ -43,6 +47,10 @@ class ReachBound {
   int ns_ = 0, nz_ = 0;  ///< cells along |p_xy| (from 0) and along p_z (from z0_)
   double step_ = 0.0;
   std::vector<std::uint8_t> lb_;  ///< per cell: the bound for every point in it, in steps
+  static constexpr int kTile = 8;
+  int tiles_s_ = 0;                  ///< tiles along |p_xy|
+  std::vector<std::uint8_t> tiles_;  ///< per tile of kTile x kTile cells: least and largest lb_
+  [[nodiscard]] double outsideBound(double rho, double z) const;
   bool wedge_ = false, both_sides_ = false;
   double azimuth_centre_ = 0.0, azimuth_half_ = 0.0;  ///< reachable azimuths (alpha > 0 side)
   /// The centre azimuth's unit vector and cos(azimuth_half_ - 1e-9): a direction whose cosine to it
