@@ -159,12 +159,16 @@ double TriangleTree::distanceCapped(const Eigen::Vector3d& p, double cap) const 
   double best = cap * cap;
   if (nodes_.empty()) return cap;
   auto boxDistanceSquared = [&](const Node& nd) { return (nd.lo - p).cwiseMax(p - nd.hi).cwiseMax(0.0).squaredNorm(); };
+  // The stack keeps each node with its box distance, computed once when its parent orders it.
   std::uint32_t stack[128];
+  double dist[128];
   int top = 0;
-  stack[top++] = 0;
+  stack[top] = 0;
+  dist[top++] = boxDistanceSquared(nodes_[0]);
   while (top > 0) {
-    const Node& nd = nodes_[stack[--top]];
-    if (boxDistanceSquared(nd) > best) continue;
+    --top;
+    if (dist[top] > best) continue;
+    const Node& nd = nodes_[stack[top]];
     if (nd.count > 0) {
       for (std::uint32_t i = nd.first; i < nd.first + nd.count; ++i)
         best = std::min(best, pointTriangleDistanceSquared(p, tris_[i][0], tris_[i][1], tris_[i][2]));
@@ -172,9 +176,12 @@ double TriangleTree::distanceCapped(const Eigen::Vector3d& p, double cap) const 
     }
     if (top + 2 > 128) throw std::logic_error("TriangleTree: the tree is deeper than its traversal stack");
     const auto left = static_cast<std::uint32_t>(&nd - nodes_.data()) + 1, right = nd.first;
-    const bool left_first = boxDistanceSquared(nodes_[left]) <= boxDistanceSquared(nodes_[right]);
-    stack[top++] = left_first ? right : left;  // the farther child waits
-    stack[top++] = left_first ? left : right;
+    const double dl = boxDistanceSquared(nodes_[left]), dr = boxDistanceSquared(nodes_[right]);
+    const bool left_first = dl <= dr;
+    stack[top] = left_first ? right : left;  // the farther child waits
+    dist[top++] = left_first ? dr : dl;
+    stack[top] = left_first ? left : right;
+    dist[top++] = left_first ? dl : dr;
   }
   return std::sqrt(best);
 }
