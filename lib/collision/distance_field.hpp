@@ -172,7 +172,17 @@ class LazyUnsignedField {
               k = static_cast<int>(std::floor(g.z()));
     if (i < 0 || j < 0 || k < 0 || i >= n_[0] - 1 || j >= n_[1] - 1 || k >= n_[2] - 1) return false;
     const double fx = g.x() - i, fy = g.y() - j, fz = g.z() - k;
-    const double acc = trilinear(i, j, k, Eigen::Vector3d(fx, fy, fz), [&](int a, int b, int c) { return node(a, b, c); });
+    double acc = 0.0;
+    const int bx = i / kB, by = j / kB, bz = k / kB;
+    if (i - bx * kB < kB - 1 && j - by * kB < kB - 1 && k - bz * kB < kB - 1) {
+      // The cell's eight corners lie in one block (most cells): one lookup of it, the same sum.
+      const float* v = blockOf(bx, by, bz);
+      acc = trilinear(i, j, k, Eigen::Vector3d(fx, fy, fz), [&](int a, int b, int c) {
+        return static_cast<double>(v[((c - bz * kB) * kB + (b - by * kB)) * kB + (a - bx * kB)]);
+      });
+    } else {
+      acc = trilinear(i, j, k, Eigen::Vector3d(fx, fy, fz), [&](int a, int b, int c) { return node(a, b, c); });
+    }
     const double e = res_ * std::sqrt(fx * (1 - fx) + fy * (1 - fy) + fz * (1 - fz)) + 1e-6;
     lo = acc - e;
     hi = acc + e;
@@ -187,12 +197,15 @@ class LazyUnsignedField {
   }
 
  private:
-  [[nodiscard]] double node(int i, int j, int k) const {
-    const int bx = i / kB, by = j / kB, bz = k / kB;
+  [[nodiscard]] const float* blockOf(int bx, int by, int bz) const {
     const std::size_t b = static_cast<std::size_t>(bx) + static_cast<std::size_t>(nb_[0]) *
                                                              (static_cast<std::size_t>(by) + static_cast<std::size_t>(nb_[1]) * bz);
     const float* v = blocks_[b].load(std::memory_order_acquire);
-    if (v == nullptr) v = build(b, bx, by, bz);
+    return v != nullptr ? v : build(b, bx, by, bz);
+  }
+  [[nodiscard]] double node(int i, int j, int k) const {
+    const int bx = i / kB, by = j / kB, bz = k / kB;
+    const float* v = blockOf(bx, by, bz);
     return v[((k - bz * kB) * kB + (j - by * kB)) * kB + (i - bx * kB)];
   }
   const float* build(std::size_t b, int bx, int by, int bz) const {
