@@ -551,13 +551,37 @@ CheckResult checkHand(const ObjectCollider& object, const std::vector<Part>& par
   return checkFingers(parts);
 }
 
+bool ObjectCollider::gridBounds(const Eigen::Vector3d& p, double& lo, double& hi) const {
+  const Impl& m = *impl_;
+  if (!m.have_sdf) return false;
+  m.sdf.bounds(p, lo, hi);
+  return true;
+}
+
 bool linksCertainlyHit(const ObjectCollider& object, const std::vector<Part>& parts) {
-  constexpr double kAt[] = {0.5, 0.0, 1.0, 0.25, 0.75};
-  for (const double t : kAt)
-    for (const Part& p : parts) {
-      if (p.kind != PartKind::Link) continue;
-      const auto g = object.sphereHitsByGrid(p.a + (p.b - p.a) * t, p.radius);
-      if (g && *g) return true;
+  // A point is a certain hit when the grid's upper bound there is below the radius
+  // (sphereHitsByGrid). The midpoints first; a link whose midpoint lies farther than the radius
+  // plus half the axis has no such point (sd is 1-Lipschitz and the bounds are sound), so its
+  // other points are not asked: the same answer.
+  constexpr std::size_t kSmall = 16;
+  std::array<char, kSmall> open_small{};
+  std::vector<char> open_large(parts.size() > kSmall ? parts.size() : 0, 0);
+  char* open = parts.size() > kSmall ? open_large.data() : open_small.data();
+  double lo = 0.0, hi = 0.0;
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    const Part& p = parts[i];
+    if (p.kind != PartKind::Link) continue;
+    if (!object.gridBounds(0.5 * (p.a + p.b), lo, hi)) return false;  // no grid: nothing is certain
+    if (hi < p.radius) return true;
+    open[i] = lo > p.radius + 0.5 * (p.b - p.a).norm() ? 0 : 1;
+  }
+  constexpr double kRest[] = {0.0, 1.0, 0.25, 0.75};
+  for (const double t : kRest)
+    for (std::size_t i = 0; i < parts.size(); ++i) {
+      if (!open[i]) continue;
+      const Part& p = parts[i];
+      object.gridBounds(p.a + (p.b - p.a) * t, lo, hi);
+      if (hi < p.radius) return true;
     }
   return false;
 }

@@ -148,6 +148,15 @@ TEST(Collision, QuickLinkHitsAreExactHits) {
       parts.push_back(part);
     }
     const bool q = collision::linksCertainlyHit(c, parts);
+    // Its definition, every point asked: some link has a grid point (middle, ends, quarters) whose
+    // sphere of the link's radius certainly meets the object.
+    bool defined = false;
+    for (const auto& part : parts)
+      for (const double at : {0.5, 0.0, 1.0, 0.25, 0.75}) {
+        const auto g = c.sphereHitsByGrid(part.a + (part.b - part.a) * at, part.radius);
+        defined = defined || (g && *g);
+      }
+    ASSERT_EQ(q, defined) << t;
     if (q) {
       ASSERT_TRUE(exact) << t;
       ASSERT_EQ(collision::checkHand(c, parts).verdict, collision::Verdict::LinkHitsObject) << t;

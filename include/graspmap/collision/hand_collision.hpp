@@ -47,6 +47,8 @@ class ObjectCollider {
   [[nodiscard]] std::optional<bool> capsuleHitsByGrid(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const;
   [[nodiscard]] std::optional<bool> boxHitsByGrid(const Eigen::Isometry3d& pose, const Eigen::Vector3d& half) const;
   [[nodiscard]] std::optional<bool> sphereHitsByGrid(const Eigen::Vector3d& c, double r) const;
+  /// The signed grid's sound bounds lo <= sd(p) <= hi (sphereHitsByGrid's); false without a grid.
+  bool gridBounds(const Eigen::Vector3d& p, double& lo, double& hi) const;
   [[nodiscard]] bool capsuleHitsExact(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const;
   [[nodiscard]] bool boxHitsExact(const Eigen::Isometry3d& pose, const Eigen::Vector3d& half) const;
   [[nodiscard]] bool sphereHitsExact(const Eigen::Vector3d& c, double r) const;
