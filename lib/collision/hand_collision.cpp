@@ -311,10 +311,8 @@ std::optional<bool> ObjectCollider::boxHitsByGrid(const Eigen::Isometry3d& pose,
 }
 
 std::optional<bool> ObjectCollider::sphereHitsByGrid(const Eigen::Vector3d& c, double r) const {
-  const Impl& m = *impl_;
-  if (!m.have_sdf) return std::nullopt;
   double lo = 0.0, hi = 0.0;
-  m.sdf.bounds(c, lo, hi);
+  if (!gridBounds(c, lo, hi)) return std::nullopt;
   if (hi < r) return true;
   if (lo > r) return false;
   return std::nullopt;

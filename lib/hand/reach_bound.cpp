@@ -168,17 +168,24 @@ ReachBound::ReachBound(const Finger& finger, double cell) {
   }
 }
 
+bool ReachBound::locate(const Eigen::Vector3d& target, Eigen::Vector3d& t, double& rho, std::size_t& is,
+                        std::size_t& iz) const {
+  t = to_base_ * target;
+  rho = std::hypot(t.x(), t.y());
+  const double fs = std::floor(rho / cell_), fz = std::floor((t.z() - z0_) / cell_);
+  if (!(fs < ns_ && fz >= 0.0 && fz < nz_)) return false;
+  is = static_cast<std::size_t>(fs);
+  iz = static_cast<std::size_t>(fz);
+  return true;
+}
+
 double ReachBound::lowerBound(const Eigen::Vector3d& target) const {
   if (lb_.empty()) return 0.0;
-  const Eigen::Vector3d t = to_base_ * target;
-  const double rho = std::hypot(t.x(), t.y());
-  const double fs = std::floor(rho / cell_), fz = std::floor((t.z() - z0_) / cell_);
-  if (fs < ns_ && fz >= 0.0 && fz < nz_) {
-    const double b =
-        step_ * lb_[static_cast<std::size_t>(fz) * static_cast<std::size_t>(ns_) + static_cast<std::size_t>(fs)];
-    return std::max(b, wedgeBound(t, rho));
-  }
-  return outsideBound(rho, t.z());
+  Eigen::Vector3d t;
+  double rho = 0.0;
+  std::size_t is = 0, iz = 0;
+  if (!locate(target, t, rho, is, iz)) return outsideBound(rho, t.z());
+  return std::max(step_ * lb_[iz * static_cast<std::size_t>(ns_) + is], wedgeBound(t, rho));
 }
 
 double ReachBound::outsideBound(double rho, double z) const {
@@ -189,11 +196,10 @@ double ReachBound::outsideBound(double rho, double z) const {
 
 double ReachBound::lowerBoundAbove(const Eigen::Vector3d& target, double tolerance) const {
   if (lb_.empty()) return 0.0;
-  const Eigen::Vector3d t = to_base_ * target;
-  const double rho = std::hypot(t.x(), t.y());
-  const double fs = std::floor(rho / cell_), fz = std::floor((t.z() - z0_) / cell_);
-  if (!(fs < ns_ && fz >= 0.0 && fz < nz_)) return outsideBound(rho, t.z());
-  const auto is = static_cast<std::size_t>(fs), iz = static_cast<std::size_t>(fz);
+  Eigen::Vector3d t;
+  double rho = 0.0;
+  std::size_t is = 0, iz = 0;
+  if (!locate(target, t, rho, is, iz)) return outsideBound(rho, t.z());
   const std::uint8_t* mm =
       tiles_.data() + 2 * ((iz / kTile) * static_cast<std::size_t>(tiles_s_) + is / static_cast<std::size_t>(kTile));
   // The cell's value lies between its tile's least and largest (the step is positive): a tile

@@ -51,6 +51,9 @@ class ReachBound {
   int tiles_s_ = 0;                  ///< tiles along |p_xy|
   std::vector<std::uint8_t> tiles_;  ///< per tile of kTile x kTile cells: least and largest lb_
   [[nodiscard]] double outsideBound(double rho, double z) const;
+  /// The target in the base frame, its distance from the base z axis and, when it lies in the
+  /// raster, its cell (false outside).
+  bool locate(const Eigen::Vector3d& target, Eigen::Vector3d& t, double& rho, std::size_t& is, std::size_t& iz) const;
   bool wedge_ = false, both_sides_ = false;
   double azimuth_centre_ = 0.0, azimuth_half_ = 0.0;  ///< reachable azimuths (alpha > 0 side)
   /// The centre azimuth's unit vector and cos(azimuth_half_ - 1e-9): a direction whose cosine to it
