@@ -25,7 +25,7 @@ graspmap_test(object_test object/mesh_test.cpp object/sampling_test.cpp object/c
                           object/object_model_test.cpp object/point_cloud_test.cpp)
 graspmap_test(hand_test hand/kinematics_test.cpp hand/reach_bound_test.cpp hand/workspace_test.cpp)
 graspmap_test(grasp_test grasp/quality_test.cpp grasp/icr_test.cpp grasp/support_bounds_test.cpp grasp/icr_contacts_test.cpp
-              grasp/hull6_test.cpp)
+              grasp/hull6_test.cpp grasp/quality_memo_test.cpp)
 # The hull test reaches the private hull headers of lib/grasp (hull6, the qhull reference).
 target_include_directories(grasp_test PRIVATE ${PROJECT_SOURCE_DIR}/lib/grasp)
 graspmap_test(map_test map/nearest_test.cpp map/orientations_test.cpp map/map_file_test.cpp map/physics_results_test.cpp)

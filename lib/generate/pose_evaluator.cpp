@@ -13,6 +13,7 @@
 #include "graspmap/grasp/icr.hpp"
 #include "graspmap/grasp/prototype.hpp"
 #include "graspmap/grasp/quality.hpp"
+#include "graspmap/grasp/quality_memo.hpp"
 #include "graspmap/grasp/support_bounds.hpp"
 #include "graspmap/hand/reach_bound.hpp"
 #include "graspmap/hand/workspace.hpp"
@@ -229,6 +230,9 @@ class PoseEvaluator::Scratch {
   std::int8_t rest_rest = 0;                         ///< the resting fingers against each other
   std::vector<collision::Part> rest_parts, finger_parts;
   grasp::EnumerateCounters search_counters;
+  /// The fast search's NNLS tests and expansions, per combination of samples (they do not depend
+  /// on the pose; neighbouring voxels meet the same combinations): made on first use.
+  std::unique_ptr<grasp::QualityMemo> memo;
   std::size_t voxel = 0;
   bool prepared = false;
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
@@ -1107,6 +1111,8 @@ bool PoseEvaluator::Impl::fastSearch(Scratch& sc, Pose& P, grasp::PrototypeResul
   po.sweep_all = s.opt.prototype_candidates == 0;
   po.accept = [&](const std::vector<std::uint32_t>& c) { return acceptCached(sc, P, c); };
   po.seed = mix(mix(s.opt.seed, sc.voxel), P.oi);
+  if (!sc.memo) sc.memo = std::make_unique<grasp::QualityMemo>();
+  po.memo = sc.memo.get();
   P.last = PoseStatus::NoForceClosure;
   proto = grasp::findPrototype(s.problem, sc.work, po);
   // Then every combination the support bounds cannot rule out (exact: the best there is). The
@@ -1122,7 +1128,8 @@ bool PoseEvaluator::Impl::fastSearch(Scratch& sc, Pose& P, grasp::PrototypeResul
     P.trace = trace;
     return ok;
   };
-  proto = grasp::enumerateBest(s.problem, s.bounds, sc.work, s.contact, accept_quietly, proto, &sc.search_counters);
+  proto = grasp::enumerateBest(s.problem, s.bounds, sc.work, s.contact, accept_quietly, proto, &sc.search_counters,
+                               sc.memo.get());
   P.recordPrototype(proto);
   return proto.found;
 }

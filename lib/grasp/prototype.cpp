@@ -6,6 +6,7 @@
 
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/random.hpp"
+#include "graspmap/grasp/quality_memo.hpp"
 
 namespace graspmap::grasp {
 
@@ -70,7 +71,9 @@ PrototypeResult findPrototype(const IcrProblem& P, const std::vector<std::vector
       return 0.0;
     }
     ++best.fc_tests;
-    if (forceClosure(W, opt.prune ? &sep : nullptr) != FcStatus::ForceClosure) {
+    Eigen::Matrix<double, 6, 1>* const bounding = opt.prune ? &sep : nullptr;
+    if ((opt.memo ? opt.memo->forceClosure(contacts, W, bounding) : forceClosure(W, bounding)) !=
+        FcStatus::ForceClosure) {
       if (opt.prune) remember(sep);
       return 0.0;
     }
@@ -81,7 +84,9 @@ PrototypeResult findPrototype(const IcrProblem& P, const std::vector<std::vector
       const QualityResult q = epsilonFastFullRank(W);
       return q.forceClosure() ? q.epsilon : 0.0;
     }
-    const QualityResult q = epsilonFastAbove(W, best.epsilon);  // forceClosure() checked the rank
+    // forceClosure() checked the rank
+    const QualityResult q =
+        opt.memo ? opt.memo->epsilonFastAbove(contacts, W, best.epsilon) : epsilonFastAbove(W, best.epsilon);
     remember(q.direction);
     return !q.below_threshold && q.forceClosure() ? q.epsilon : 0.0;
   };

@@ -486,8 +486,10 @@ class Epa {
  public:
   Epa(const WrenchSet& W, double threshold) : W_(W), scale_(scaleOf(W)), threshold_(threshold) {}
 
-  /// Returns false on a degenerate configuration (the caller falls back to the hull).
-  bool run(QualityResult& r) {
+  /// Returns false on a degenerate configuration (the caller falls back to the hull). `same`, when
+  /// given, receives the thresholds for which the run would be the same: it depends on the
+  /// threshold only through the checks `upper <= threshold` after each support step.
+  bool run(QualityResult& r, ThresholdRange* same = nullptr) {
     if (!initialSimplex()) return false;
     const double tol_stop = 1e-12 * scale_;
     using Item = std::pair<double, int>;
@@ -508,8 +510,11 @@ class Epa {
         r.epsilon = b;
         r.facets = alive_;
         r.direction = facets_[f].n;
+        // Every check so far had upper > threshold: the same for any threshold below the last upper.
+        if (same) *same = {-std::numeric_limits<double>::infinity(), upper};
         return true;
       }
+      const double upper_before = upper;
       if (h < upper) {  // epsilon <= h(d) for every unit d
         upper = h;
         upper_dir = facets_[f].n;
@@ -519,6 +524,8 @@ class Epa {
         r.facets = alive_;
         r.below_threshold = true;
         r.direction = upper_dir;
+        // The earlier checks passed (upper_before > threshold) and this one stops.
+        if (same) *same = {upper, upper_before};
         return true;
       }
       if (++r.iterations > max_iterations || in_[static_cast<std::size_t>(s)]) return false;
@@ -769,8 +776,13 @@ QualityResult epsilonFastFullRank(const WrenchSet& W) {
 }
 
 QualityResult epsilonFastAbove(const WrenchSet& W, double threshold) {
+  return epsilonFastAbove(W, threshold, nullptr);
+}
+
+QualityResult epsilonFastAbove(const WrenchSet& W, double threshold, ThresholdRange* same) {
   QualityResult r;
   r.method = QualityMethod::Fast;
+  if (same) *same = {};    // empty until a run says otherwise
   if (W.cols() >= 4096) {  // ridge keys pack 12-bit indices
     QualityResult h = epsilonHull(W);
     h.method = QualityMethod::Fast;
@@ -778,7 +790,8 @@ QualityResult epsilonFastAbove(const WrenchSet& W, double threshold) {
     return h;
   }
   Epa epa(W, threshold);
-  if (!epa.run(r)) {
+  if (!epa.run(r, same)) {
+    if (same) *same = {};
     QualityResult h = epsilonHull(W);
     h.method = QualityMethod::Fast;
     h.fell_back = true;

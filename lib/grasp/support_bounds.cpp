@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "graspmap/grasp/quality.hpp"
+#include "graspmap/grasp/quality_memo.hpp"
 
 namespace graspmap::grasp {
 
@@ -99,8 +100,8 @@ double SupportBounds::supportAlong(std::uint32_t sample, const Eigen::Matrix<dou
 
 PrototypeResult enumerateBest(const IcrProblem& problem, const SupportBounds& bounds,
                               const std::vector<std::vector<std::uint32_t>>& candidates, const ContactModel& contact,
-                              const std::function<bool(const std::vector<std::uint32_t>&)>& accept, PrototypeResult best,
-                              EnumerateCounters* counters) {
+                              const std::function<bool(const std::vector<std::uint32_t>&)>& accept,
+                              PrototypeResult best, EnumerateCounters* counters, QualityMemo* memo) {
   const std::size_t F = candidates.size();
   for (const auto& c : candidates)
     if (c.empty()) return best;
@@ -213,10 +214,10 @@ PrototypeResult enumerateBest(const IcrProblem& problem, const SupportBounds& bo
           // (Frank-Wolfe steps), "not force closure" (NNLS), or the expansion's — learnt, it
           // prunes the combinations it bounds too.
           if (supportBelow(Wr, best.epsilon > 0.0 ? best.epsilon - 1e-12 : 0.0, 32, &sep) ||
-              forceClosure(Wr, &sep) != FcStatus::ForceClosure) {
+              (memo ? memo->forceClosure(combo, Wr, &sep) : forceClosure(Wr, &sep)) != FcStatus::ForceClosure) {
             learn(sep);
           } else {
-            const QualityResult q = epsilonFastAbove(Wr, reach);
+            const QualityResult q = memo ? memo->epsilonFastAbove(combo, Wr, reach) : epsilonFastAbove(Wr, reach);
             const bool beats = q.epsilon > best.epsilon;
             const bool first_tie = best.found && q.epsilon == best.epsilon &&
                                    std::lexicographical_compare(idx.begin(), idx.end(), best_at.begin(), best_at.end());

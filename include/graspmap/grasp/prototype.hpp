@@ -13,6 +13,8 @@
 
 namespace graspmap::grasp {
 
+class QualityMemo;  // graspmap/grasp/quality_memo.hpp
+
 /// Samples whose fingertip-centre position p + r n (r = fingertip radius, n outward) lies in the
 /// finger's workspace when the hand frame is at `hand_pose` (hand frame -> object frame).
 [[nodiscard]] std::vector<char> reachableSamples(const object::SurfaceSamples& samples,
@@ -44,6 +46,8 @@ struct PrototypeOptions {
   /// passed over (map generation: can every finger take its contact, with the hand clear of the
   /// object?). Must be a deterministic function of the contacts.
   std::function<bool(const std::vector<std::uint32_t>& contacts)> accept;
+  /// Optional: the NNLS tests and expansions through this memo (the same results, QualityMemo).
+  QualityMemo* memo = nullptr;
 };
 
 struct PrototypeResult {

@@ -13,6 +13,7 @@
 /// degenerate sets are "not force closure" - a result, never an exception or stderr output.
 /// docs/grasp-analysis.md has the table formula -> function -> test.
 
+#include <limits>
 #include <string>
 
 #include "graspmap/grasp/wrench.hpp"
@@ -75,6 +76,18 @@ struct QualityResult {
 /// need to know whether epsilon exceeds the best so far. When it does not stop early the result
 /// equals epsilonFastFullRank(W).
 [[nodiscard]] QualityResult epsilonFastAbove(const WrenchSet& W, double threshold);
+
+/// Thresholds t with lo <= t < hi (empty by default).
+struct ThresholdRange {
+  double lo = std::numeric_limits<double>::infinity();
+  double hi = -std::numeric_limits<double>::infinity();
+  [[nodiscard]] bool contains(double t) const { return lo <= t && t < hi; }
+};
+/// The same, and `same` receives the thresholds t for which epsilonFastAbove(W, t) returns this
+/// very result, bit for bit (the expansion's steps do not depend on the threshold, only its stop
+/// does): [-inf, the last upper bound) when it ran to the end, [the bound found, the bound before
+/// it) when it stopped early, empty when it fell back to the hull. Memos use it (QualityMemo).
+[[nodiscard]] QualityResult epsilonFastAbove(const WrenchSet& W, double threshold, ThresholdRange* same);
 
 /// Cheap upper bound of epsilon_L1 (no rank test, no hull): the smallest support value
 /// max_i d.w_i over fixed unit directions d (the 12 signed coordinate axes, minus the centroid of

@@ -71,6 +71,7 @@ struct EnumerateCounters {
                                             const std::vector<std::vector<std::uint32_t>>& candidates,
                                             const ContactModel& contact,
                                             const std::function<bool(const std::vector<std::uint32_t>&)>& accept,
-                                            PrototypeResult best, EnumerateCounters* counters = nullptr);
+                                            PrototypeResult best, EnumerateCounters* counters = nullptr,
+                                            QualityMemo* memo = nullptr);
 
 }  // namespace graspmap::grasp
