@@ -23,7 +23,9 @@ graspmap_test(core_test core/json_test.cpp core/random_test.cpp core/format_test
   core/number_list_test.cpp core/bytes_test.cpp core/distance_transform_test.cpp)
 graspmap_test(object_test object/mesh_test.cpp object/sampling_test.cpp object/cylinder_test.cpp
                           object/object_model_test.cpp object/point_cloud_test.cpp)
-graspmap_test(hand_test hand/kinematics_test.cpp hand/reach_bound_test.cpp hand/workspace_test.cpp)
+graspmap_test(hand_test hand/kinematics_test.cpp hand/reach_bound_test.cpp hand/workspace_test.cpp hand/small_ldlt_test.cpp)
+# The small LDLT test reaches the private header lib/hand/small_ldlt.hpp.
+target_include_directories(hand_test PRIVATE ${PROJECT_SOURCE_DIR}/lib/hand)
 graspmap_test(grasp_test grasp/quality_test.cpp grasp/icr_test.cpp grasp/support_bounds_test.cpp grasp/icr_contacts_test.cpp
               grasp/hull6_test.cpp grasp/quality_memo_test.cpp)
 # The hull test reaches the private hull headers of lib/grasp (hull6, the qhull reference).

@@ -1,11 +1,14 @@
 #include "graspmap/hand/kinematics.hpp"
 
 #include <Eigen/QR>
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <limits>
 #include <nlopt.hpp>
 
-#include <algorithm>
-#include <cmath>
-#include <limits>
+#include "small_ldlt.hpp"
 
 namespace graspmap::hand {
 
@@ -153,6 +156,7 @@ void tipAndJacobian(const Finger& finger, const double* q_act, Eigen::Vector3d& 
   Eigen::Matrix3d Rc = finger.base.linear();
   Eigen::Vector3d tc = finger.base.translation();
   bool about_z[kMaxJoints];
+  double sin_q[kMaxJoints], cos_q[kMaxJoints];
   for (std::size_t j = 0; j < nj; ++j) {
     const Joint& jt = finger.joints[j];
     q[j] = jt.actuated() ? q_act[a++] : jt.ratio * q[jt.coupled_to] + jt.offset;
@@ -165,7 +169,21 @@ void tipAndJacobian(const Finger& finger, const double* q_act, Eigen::Vector3d& 
     if (!O.isIdentity(0.0)) Rc = Rc * O;
     about_z[j] = jt.axis.x() == 0.0 && jt.axis.y() == 0.0 && jt.axis.z() == 1.0;
     if (about_z[j]) {
-      const double sn = std::sin(q[j]), c = std::cos(q[j]);
+      // A coupled joint often has its master's very angle (ratio 1, offset 0): its sine and cosine
+      // are reused when the bits agree (the same values; a -0 and a +0 differ in bits and sine).
+      double sn = 0.0, c = 0.0;
+      std::size_t same = j;
+      for (std::size_t k = 0; k < j && same == j; ++k)
+        if (about_z[k] && std::bit_cast<std::uint64_t>(q[k]) == std::bit_cast<std::uint64_t>(q[j])) same = k;
+      if (same < j) {
+        sn = sin_q[same];
+        c = cos_q[same];
+      } else {
+        sn = std::sin(q[j]);
+        c = std::cos(q[j]);
+      }
+      sin_q[j] = sn;
+      cos_q[j] = c;
       const Eigen::Vector3d x = Rc.col(0), y = Rc.col(1);
       Rc.col(0) = x * c + y * sn;
       Rc.col(1) = y * c - x * sn;
@@ -256,7 +274,20 @@ IkResult refinePositionIk(const Finger& finger, const Eigen::Vector3d& target, c
         A(k, k) += lambda * scale;
       }
     }
-    dq = A.ldlt().solve(rhs);
+    // Eigen's LDLT step for step for three joints (the same bits, small_ldlt.hpp); Eigen's own
+    // otherwise and on its all-zero-diagonal path.
+    bool solved = false;
+    if (n == 3) {
+      const double a3[3][3] = {{A(0, 0), A(0, 1), A(0, 2)}, {A(1, 0), A(1, 1), A(1, 2)}, {A(2, 0), A(2, 1), A(2, 2)}};
+      const double b3[3] = {rhs[0], rhs[1], rhs[2]};
+      double x3[3];
+      if (detail::ldltSolve3(a3, b3, x3)) {
+        dq.resize(3);
+        dq << x3[0], x3[1], x3[2];
+        solved = true;
+      }
+    }
+    if (!solved) dq = A.ldlt().solve(rhs);
     for (int k = 0; k < n; ++k) trial[k] = std::clamp(q[k] + dq[k], lo[k], hi[k]);
     Eigen::Vector3d tip_t;
     tipAndJacobian(finger, trial.data(), tip_t, Jt);
