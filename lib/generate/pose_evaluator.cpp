@@ -123,6 +123,63 @@ struct RowBits {
   std::int16_t x0;     ///< dx of bit 0
   std::int8_t dy, dz;
   std::uint64_t mask;
+  std::uint64_t inside;  ///< the cells of mask that lie inside the workspace whole: no sample test
+};
+
+/// A finger's workspace voxels as a summed-volume table: whether an axis-aligned box of the hand
+/// frame meets no occupied voxel, or lies in occupied voxels only (the voxels FingertipWorkspace::
+/// contains indexes, found the same way: floor(p / resolution)).
+class OccupancyBoxes {
+ public:
+  enum class Box { Empty, Partial, Full };
+  explicit OccupancyBoxes(const hand::FingertipWorkspace& ws) : inv_(1.0 / ws.resolution()) {
+    const double res = ws.resolution();
+    for (int k = 0; k < 3; ++k) {
+      lo_[k] = static_cast<std::int64_t>(std::llround(ws.boundsMin()[k] / res));
+      n_[k] = static_cast<std::int64_t>(std::llround(ws.boundsMax()[k] / res)) - lo_[k];
+    }
+    sum_.assign(static_cast<std::size_t>((n_[0] + 1) * (n_[1] + 1) * (n_[2] + 1)), 0);
+    for (const Eigen::Vector3d& c : ws.occupiedCentres()) {
+      std::int64_t i[3];
+      for (int k = 0; k < 3; ++k) i[k] = static_cast<std::int64_t>(std::floor(c[k] * inv_)) - lo_[k];
+      ++sum_[at(i[0] + 1, i[1] + 1, i[2] + 1)];
+    }
+    for (std::int64_t z = 1; z <= n_[2]; ++z)
+      for (std::int64_t y = 1; y <= n_[1]; ++y)
+        for (std::int64_t x = 1; x <= n_[0]; ++x)
+          sum_[at(x, y, z)] += sum_[at(x - 1, y, z)] + sum_[at(x, y - 1, z)] + sum_[at(x, y, z - 1)] -
+                               sum_[at(x - 1, y - 1, z)] - sum_[at(x - 1, y, z - 1)] - sum_[at(x, y - 1, z - 1)] +
+                               sum_[at(x - 1, y - 1, z - 1)];
+  }
+  /// Every point p of [lo, hi] has floor(p / resolution) in the voxel box [a, b]: how many of its
+  /// voxels are occupied, against its size (voxels outside the grid are not).
+  [[nodiscard]] Box classify(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) const {
+    std::int64_t a[3], b[3];
+    bool inside_grid = true;
+    for (int k = 0; k < 3; ++k) {
+      a[k] = static_cast<std::int64_t>(std::floor(lo[k] * inv_)) - lo_[k];
+      b[k] = static_cast<std::int64_t>(std::floor(hi[k] * inv_)) - lo_[k];
+      inside_grid = inside_grid && a[k] >= 0 && b[k] < n_[k];
+      a[k] = std::max<std::int64_t>(a[k], 0);
+      b[k] = std::min<std::int64_t>(b[k], n_[k] - 1);
+      if (a[k] > b[k]) return Box::Empty;
+    }
+    const std::int64_t count = sum_[at(b[0] + 1, b[1] + 1, b[2] + 1)] - sum_[at(a[0], b[1] + 1, b[2] + 1)] -
+                               sum_[at(b[0] + 1, a[1], b[2] + 1)] - sum_[at(b[0] + 1, b[1] + 1, a[2])] +
+                               sum_[at(a[0], a[1], b[2] + 1)] + sum_[at(a[0], b[1] + 1, a[2])] +
+                               sum_[at(b[0] + 1, a[1], a[2])] - sum_[at(a[0], a[1], a[2])];
+    if (count == 0) return Box::Empty;
+    const std::int64_t size = (b[0] - a[0] + 1) * (b[1] - a[1] + 1) * (b[2] - a[2] + 1);
+    return inside_grid && count == size ? Box::Full : Box::Partial;
+  }
+
+ private:
+  [[nodiscard]] std::size_t at(std::int64_t x, std::int64_t y, std::int64_t z) const {
+    return static_cast<std::size_t>((z * (n_[1] + 1) + y) * (n_[0] + 1) + x);
+  }
+  double inv_;
+  std::int64_t lo_[3] = {0, 0, 0}, n_[3] = {0, 0, 0};
+  std::vector<std::int64_t> sum_;
 };
 
 }  // namespace
@@ -447,6 +504,8 @@ void PoseEvaluator::Impl::buildWorkspaceRows() {
     s.cell_lists = s.rc <= 127;
     s.wn = 2 * s.rc + 1;
     s.nw = (s.wn + 63) / 64;
+    std::vector<OccupancyBoxes> boxes;
+    for (std::size_t f = 0; f < F && s.cell_lists; ++f) boxes.emplace_back(s.ws[f]);
     if (s.cell_lists)
       tbb::parallel_for(std::size_t{0}, O, [&](std::size_t oi) {
         const Eigen::Matrix3d& R = s.rot[oi];
@@ -477,10 +536,31 @@ void PoseEvaluator::Impl::buildWorkspaceRows() {
             const auto word = static_cast<std::uint32_t>(row * nw + bx / 64);
             if (out.empty() || out.back().word != word) {
               out.push_back({word, static_cast<std::int16_t>((bx / 64) * 64 - rc),
-                             static_cast<std::int8_t>(row % wn - rc), static_cast<std::int8_t>(row / wn - rc), 0});
+                             static_cast<std::int8_t>(row % wn - rc), static_cast<std::int8_t>(row / wn - rc), 0, 0});
             }
             out.back().mask |= std::uint64_t{1} << (bx % 64);
           }
+          // Each listed cell against the workspace voxels: the box of its rotated cube in the
+          // hand frame (grown by 1e-9 m for the round-off of the samples' cells and of their
+          // hand-frame positions). A cell meeting no occupied voxel is dropped; one lying in
+          // occupied voxels only passes all its samples untested (the same candidates).
+          const Eigen::Matrix3d Rt = R.transpose();
+          const Eigen::Vector3d half =
+              Rt.cwiseAbs() * Eigen::Vector3d::Constant(0.5 * h) + Eigen::Vector3d::Constant(1e-9);
+          std::size_t kept = 0;
+          for (RowBits rb : out) {
+            for (std::uint64_t bits = rb.mask; bits != 0; bits &= bits - 1) {
+              const int b = __builtin_ctzll(bits);
+              const Eigen::Vector3d mid = h * Eigen::Vector3d(rb.x0 + b + 0.5, rb.dy + 0.5, rb.dz + 0.5);
+              const Eigen::Vector3d c = Rt * mid;
+              const auto box = boxes[f].classify(c - half, c + half);
+              const std::uint64_t bit = std::uint64_t{1} << b;
+              if (box == OccupancyBoxes::Box::Empty) rb.mask &= ~bit;
+              if (box == OccupancyBoxes::Box::Full) rb.inside |= bit;
+            }
+            if (rb.mask != 0) out[kept++] = rb;
+          }
+          out.resize(kept);
         }
       });
   }
@@ -692,6 +772,11 @@ bool PoseEvaluator::Impl::reachStage(Scratch& sc, Pose& P, bool brute) const {
           hit &= hit - 1;
           const std::size_t c =
               s.cellIndex(Eigen::Vector3i(sc.corner.x() + rb.x0 + b, sc.corner.y() + rb.dy, sc.corner.z() + rb.dz));
+          if ((rb.inside >> b) & 1) {
+            sc.cand[f].insert(sc.cand[f].end(), s.cell_ids.begin() + s.cell_first[c],
+                              s.cell_ids.begin() + s.cell_first[c + 1]);
+            continue;
+          }
           for (std::uint32_t x = s.cell_first[c]; x < s.cell_first[c + 1]; ++x) {
             const std::uint32_t smp = s.cell_ids[x];
             if (sc.hand_tip_stamp[smp] != sc.stamp) {

@@ -182,6 +182,34 @@ TEST(Generate, CellPruningEqualsTestingEverySample) {
   EXPECT_TRUE(map::serializeMap(fast) == map::serializeMap(slow));
 }
 
+// The cell lists (and the cells they pass untested, lying in the workspace whole) find exactly the
+// samples the workspace holds: per pose and finger, the same count of reachable samples as testing
+// every sample, at every pose that gets that far.
+TEST(Generate, CellListsReachTheSamplesTestingEverySampleReaches) {
+  generate::GenerateOptions o = coarse(1);
+  o.sigma = 0.025;
+  o.orientations = 30;
+  const generate::PoseEvaluator ev(cylinder(), test::dlrHand(), o);
+  auto scratch = ev.makeScratch();
+  std::size_t compared = 0, reaching = 0;
+  for (const std::size_t v : ev.nearVoxels()) {
+    if (!ev.prepareVoxel(*scratch, v)) continue;
+    for (std::size_t oi = 0; oi < ev.orientationCount(); ++oi) {
+      generate::PoseTrace fast, slow;
+      (void)ev.evaluate(*scratch, oi, nullptr, &fast, false);
+      (void)ev.evaluate(*scratch, oi, nullptr, &slow, true);
+      ASSERT_EQ(fast.reachable, slow.reachable) << "voxel " << v << ", orientation " << oi;
+      if (fast.reachable.empty()) continue;
+      ++compared;
+      bool all = true;
+      for (const std::size_t n : fast.reachable) all = all && n > 0;
+      reaching += all ? 1 : 0;
+    }
+  }
+  EXPECT_GT(compared, 2000u);
+  EXPECT_GT(reaching, 200u);
+}
+
 // `graspmap pose` and the generator share one per-pose function: re-evaluating every (voxel,
 // orientation) of the coarse map's grid one at a time gives exactly the stored records, and no
 // record where the map has none.
