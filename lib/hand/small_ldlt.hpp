@@ -12,7 +12,7 @@
 
 #include <cmath>
 #include <limits>
-#include <utility>
+#include <utility>  // std::swap
 
 namespace graspmap::hand::detail {
 
@@ -20,67 +20,60 @@ namespace graspmap::hand::detail {
 /// Returns false, leaving x alone, where Eigen would take its all-zero-diagonal path (every
 /// diagonal entry 0 or NaN): the caller then asks Eigen.
 inline bool ldltSolve3(const double (&a)[3][3], const double (&b)[3], double (&x)[3]) {
-  double m[3][3];
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c <= r; ++c) m[r][c] = a[r][c];
-  int tr[3];
-  for (int k = 0; k < 3; ++k) {
-    // The largest |diagonal| from k on (the first of equals, as Eigen's maxCoeff).
+  // Eigen's in-place transpositions amount to factorising the permuted matrix B = A(p, p) without
+  // pivoting: its pivot at step k is the largest |diagonal| among the entries not yet pivoted (their
+  // diagonal entries are not updated before their own step), the first in the current order of
+  // equals, and every entry then sees the same operations. So p is found first, B's entries are
+  // read through it, and the factorisation runs in registers.
+  int p[3] = {0, 1, 2};
+  for (int k = 0; k < 2; ++k) {
     int big = k;
-    double best = std::abs(m[k][k]);
+    double best = std::abs(a[p[k]][p[k]]);
     for (int i = k + 1; i < 3; ++i) {
-      const double v = std::abs(m[i][i]);
+      const double v = std::abs(a[p[i]][p[i]]);
       if (v > best) {
         best = v;
         big = i;
       }
     }
-    tr[k] = big;
-    if (big != k) {  // the transposition on the lower triangle
-      for (int c = 0; c < k; ++c) std::swap(m[k][c], m[big][c]);
-      for (int r = big + 1; r < 3; ++r) std::swap(m[r][k], m[r][big]);
-      std::swap(m[k][k], m[big][big]);
-      for (int i = k + 1; i < big; ++i) std::swap(m[i][k], m[big][i]);
-    }
-    if (k == 1) {
-      const double t0 = m[0][0] * m[1][0];
-      m[1][1] -= m[1][0] * t0;
-      m[2][1] -= m[2][0] * t0;
-    } else if (k == 2) {
-      const double t0 = m[0][0] * m[2][0], t1 = m[1][1] * m[2][1];
-      m[2][2] -= m[2][0] * t0 + m[2][1] * t1;
-    }
-    const double akk = m[k][k];
-    const bool valid = std::abs(akk) > 0.0;
-    if (k == 0 && !valid) return false;
-    if (valid)
-      for (int r = k + 1; r < 3; ++r) m[r][k] /= akk;
+    std::swap(p[k], p[big]);
   }
-  double y[3] = {b[0], b[1], b[2]};
-  for (int k = 0; k < 3; ++k)
-    if (tr[k] != k) std::swap(y[k], y[tr[k]]);
+  const auto B = [&](int r, int c) { return p[r] >= p[c] ? a[p[r]][p[c]] : a[p[c]][p[r]]; };
+  double m00 = B(0, 0), m10 = B(1, 0), m20 = B(2, 0), m11 = B(1, 1), m21 = B(2, 1), m22 = B(2, 2);
+  // k = 0
+  if (!(std::abs(m00) > 0.0)) return false;  // Eigen's all-zero-diagonal path
+  m10 /= m00;
+  m20 /= m00;
+  // k = 1
+  {
+    const double t0 = m00 * m10;
+    m11 -= m10 * t0;
+    m21 -= m20 * t0;
+    if (std::abs(m11) > 0.0) m21 /= m11;
+  }
+  // k = 2
+  {
+    const double t0 = m00 * m20, t1 = m11 * m21;
+    m22 -= m20 * t0 + m21 * t1;
+  }
+  double y0 = b[p[0]], y1 = b[p[1]], y2 = b[p[2]];
   // Unit lower, by columns (a zero entry updates nothing).
-  if (y[0] != 0.0) {
-    y[1] -= y[0] * m[1][0];
-    y[2] -= y[0] * m[2][0];
+  if (y0 != 0.0) {
+    y1 -= y0 * m10;
+    y2 -= y0 * m20;
   }
-  if (y[1] != 0.0) y[2] -= y[1] * m[2][1];
+  if (y1 != 0.0) y2 -= y1 * m21;
   // D's pseudo-inverse.
-  for (int i = 0; i < 3; ++i) {
-    if (std::abs(m[i][i]) > std::numeric_limits<double>::min()) {
-      y[i] /= m[i][i];
-    } else {
-      y[i] = 0.0;
-    }
-  }
+  constexpr double tiny = std::numeric_limits<double>::min();
+  y0 = std::abs(m00) > tiny ? y0 / m00 : 0.0;
+  y1 = std::abs(m11) > tiny ? y1 / m11 : 0.0;
+  y2 = std::abs(m22) > tiny ? y2 / m22 : 0.0;
   // Unit upper (L^T), by rows.
-  y[1] -= m[2][1] * y[2];
-  y[0] -= m[1][0] * y[1] + m[2][0] * y[2];
-  for (int k = 2; k >= 0; --k)
-    if (tr[k] != k) std::swap(y[k], y[tr[k]]);
-  x[0] = y[0];
-  x[1] = y[1];
-  x[2] = y[2];
+  y1 -= m21 * y2;
+  y0 -= m10 * y1 + m20 * y2;
+  x[p[0]] = y0;
+  x[p[1]] = y1;
+  x[p[2]] = y2;
   return true;
 }
 
