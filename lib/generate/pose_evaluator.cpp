@@ -193,6 +193,8 @@ struct PoseEvaluator::Impl {
   std::size_t F = 0;
   std::vector<hand::FingertipWorkspace> ws;
   std::vector<hand::ReachBound> reach_bounds;  ///< per finger: certain IK refusals without iterating
+  /// per finger: the IK's start from each workspace seed (hand::ikStart; empty when a seed has none)
+  std::vector<std::vector<double>> ik_starts;
   double reach = 0.0;
   map::GraspMap empty;
   Eigen::Vector3d lo = Eigen::Vector3d::Zero();
@@ -319,12 +321,23 @@ void PoseEvaluator::Impl::buildWorkspaces() {
   const hand::HandModel& hand = *hand_model;
   s.ws.resize(F);
   s.reach_bounds.resize(F);
+  s.ik_starts.assign(F, {});
   // One task per finger and table (2F tasks balance better on few cores than two loops of F).
   tbb::parallel_for(std::size_t{0}, 2 * F, [&](std::size_t t) {
     const std::size_t f = t / 2;
     const auto& finger = hand.fingers[static_cast<std::size_t>(s.finger_idx[f])];
     if (t % 2 == 0) {
       s.ws[f] = hand::computeWorkspace(finger, {opt.workspace_resolution, 0.5});
+      // The IK's start from each seed (the same start refinePositionIk makes from it): computed
+      // once, not per target.
+      const std::size_t size = static_cast<std::size_t>(hand::ikStartSize(finger));
+      std::vector<double>& starts = s.ik_starts[f];
+      starts.resize(s.ws[f].occupiedVoxels() * size);
+      for (std::size_t c = 0; c < s.ws[f].occupiedVoxels(); ++c)
+        if (!hand::ikStart(finger, s.ws[f].seedValues(c), starts.data() + c * size)) {
+          starts.clear();
+          break;
+        }
     } else {
       s.reach_bounds[f] = hand::ReachBound(finger);
     }
@@ -952,9 +965,16 @@ hand::IkResult PoseEvaluator::Impl::fingerIk(const Pose& P, std::size_t f, std::
       return out;
     }
   }
-  Eigen::VectorXd seed;
-  return ws[f].seed(target, seed) ? hand::refinePositionIk(finger, target, seed, kIkTolerance)
-                                  : hand::solvePositionIk(finger, target, {kIkTolerance, 200, 3});
+  const std::ptrdiff_t c = ws[f].seedIndex(target);
+  if (c < 0) return hand::solvePositionIk(finger, target, {kIkTolerance, 200, 3});
+  if (!ik_starts[f].empty()) {
+    const std::size_t size = static_cast<std::size_t>(hand::ikStartSize(finger));
+    return hand::refinePositionIkFrom(finger, target, ik_starts[f].data() + static_cast<std::size_t>(c) * size,
+                                      kIkTolerance);
+  }
+  const Eigen::VectorXd seed =
+      Eigen::Map<const Eigen::VectorXd>(ws[f].seedValues(static_cast<std::size_t>(c)), finger.dofs());
+  return hand::refinePositionIk(finger, target, seed, kIkTolerance);
 }
 
 /// Stage 6, the combination: every finger takes its contact and no two fingers (grasping at

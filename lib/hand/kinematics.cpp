@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <limits>
 #include <nlopt.hpp>
+#include <stdexcept>
+#include <string>
 
 #include "small_ldlt.hpp"
 
@@ -216,6 +218,65 @@ void tipAndJacobian(const Finger& finger, const double* q_act, Eigen::Vector3d& 
 // dynamic matrix A = J^T J below, which is fully assigned by the product.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+namespace {
+
+using IkVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxJoints, 1>;
+using IkJac = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxJoints>;
+
+/// The LM iterations of refinePositionIk from its start (q inside the box, the tip there and J).
+IkResult refineFrom(const Finger& finger, const Eigen::Vector3d& target, IkVec q, Eigen::Vector3d tip, IkJac J,
+                    double tolerance, int max_iterations);
+
+}  // namespace
+
+int ikStartSize(const Finger& finger) {
+  return 4 * finger.dofs() + 3;
+}
+
+bool ikStart(const Finger& finger, const double* initial, double* out) {
+  const int n = finger.dofs();
+  if (finger.joints.size() > static_cast<std::size_t>(kMaxJoints) || n == 0) return false;
+  IkVec q(n);
+  for (int k = 0; k < n; ++k) {
+    if (!std::isfinite(initial[k])) return false;
+    const Joint& jt = finger.joints[static_cast<std::size_t>(finger.actuated[static_cast<std::size_t>(k)])];
+    // Start strictly inside the box: at a bound where the Jacobian is singular (a flexion joint
+    // at 0, the finger stretched) the gradient vanishes and the step would be held there.
+    const double inset = 0.01 * (jt.upper - jt.lower);
+    q[k] = std::clamp(initial[k], jt.lower + inset, jt.upper - inset);
+  }
+  Eigen::Vector3d tip;
+  IkJac J(3, n);
+  tipAndJacobian(finger, q.data(), tip, J);
+  for (int k = 0; k < n; ++k) out[k] = q[k];
+  for (int k = 0; k < 3; ++k) out[n + k] = tip[k];
+  for (int c = 0; c < n; ++c)
+    for (int k = 0; k < 3; ++k) out[n + 3 + 3 * c + k] = J(k, c);
+  return true;
+}
+
+IkResult refinePositionIkFrom(const Finger& finger, const Eigen::Vector3d& target, const double* start,
+                              double tolerance, int max_iterations) {
+  const int n = finger.dofs();
+  if (finger.joints.size() > static_cast<std::size_t>(kMaxJoints) || n == 0)
+    throw std::logic_error("refinePositionIkFrom: no start for a finger of " + std::to_string(finger.joints.size()) +
+                           " joints and " + std::to_string(n) + " dofs (ikStart refuses it)");
+  if (!target.allFinite()) {
+    IkResult out;
+    out.q = 0.5 * (finger.lowerLimits() + finger.upperLimits());
+    out.residual = std::numeric_limits<double>::infinity();
+    out.status = IkStatus::InvalidInput;
+    return out;
+  }
+  IkVec q(n);
+  IkJac J(3, n);
+  for (int k = 0; k < n; ++k) q[k] = start[k];
+  const Eigen::Vector3d tip(start[n], start[n + 1], start[n + 2]);
+  for (int c = 0; c < n; ++c)
+    for (int k = 0; k < 3; ++k) J(k, c) = start[n + 3 + 3 * c + k];
+  return refineFrom(finger, target, q, tip, J, tolerance, max_iterations);
+}
+
 IkResult refinePositionIk(const Finger& finger, const Eigen::Vector3d& target, const Eigen::VectorXd& initial,
                           double tolerance, int max_iterations) {
   const int n = finger.dofs();
@@ -232,21 +293,26 @@ IkResult refinePositionIk(const Finger& finger, const Eigen::Vector3d& target, c
     out.status = IkStatus::InvalidInput;
     return out;
   }
-  using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxJoints, 1>;
-  using Jac = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxJoints>;
-  Vec lo(n), hi(n), q(n), trial(n), dq(n);
+  double start[4 * kMaxJoints + 3];
+  (void)ikStart(finger, initial.data(), start);
+  return refinePositionIkFrom(finger, target, start, tolerance, max_iterations);
+}
+
+namespace {
+
+IkResult refineFrom(const Finger& finger, const Eigen::Vector3d& target, IkVec q, Eigen::Vector3d tip, IkJac J,
+                    double tolerance, int max_iterations) {
+  const int n = finger.dofs();
+  IkResult out;
+  using Vec = IkVec;
+  using Jac = IkJac;
+  Vec lo(n), hi(n), trial(n), dq(n);
   for (int k = 0; k < n; ++k) {
     const Joint& jt = finger.joints[static_cast<std::size_t>(finger.actuated[static_cast<std::size_t>(k)])];
     lo[k] = jt.lower;
     hi[k] = jt.upper;
-    // Start strictly inside the box: at a bound where the Jacobian is singular (a flexion joint
-    // at 0, the finger stretched) the gradient vanishes and the step would be held there.
-    const double inset = 0.01 * (hi[k] - lo[k]);
-    q[k] = std::clamp(initial[k], lo[k] + inset, hi[k] - inset);
   }
-  Eigen::Vector3d tip;
-  Jac J(3, n), Jt(3, n);
-  tipAndJacobian(finger, q.data(), tip, J);
+  Jac Jt(3, n);
   double r = (target - tip).norm();
   int evaluations = 1;
   // Levenberg-Marquardt over the free joints: a joint at a bound whose descent direction (the
@@ -311,6 +377,8 @@ IkResult refinePositionIk(const Finger& finger, const Eigen::Vector3d& target, c
   out.status = r <= tolerance ? IkStatus::Converged : IkStatus::Unreachable;
   return out;
 }
+
+}  // namespace
 #pragma GCC diagnostic pop
 
 }  // namespace graspmap::hand

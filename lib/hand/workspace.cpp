@@ -33,8 +33,8 @@ bool FingertipWorkspace::voxel(std::int64_t i, std::int64_t j, std::int64_t k) c
   return grid_[static_cast<std::size_t>((k * dims_[1] + j) * dims_[0] + i)] != 0;
 }
 
-bool FingertipWorkspace::seed(const Eigen::Vector3d& p, Eigen::VectorXd& q) const {
-  if (!contains(p)) return false;
+std::ptrdiff_t FingertipWorkspace::seedIndex(const Eigen::Vector3d& p) const {
+  if (!contains(p)) return -1;
   const double inv = 1.0 / res_;  // the same cell arithmetic as contains()
   const auto i = static_cast<std::size_t>(std::floor(p.x() * inv) - static_cast<double>(lo_[0]));
   const auto j = static_cast<std::size_t>(std::floor(p.y() * inv) - static_cast<double>(lo_[1]));
@@ -42,8 +42,13 @@ bool FingertipWorkspace::seed(const Eigen::Vector3d& p, Eigen::VectorXd& q) cons
   // The seeds are in grid order: the cell's rank among the occupied cells indexes them.
   const std::size_t cell = (k * static_cast<std::size_t>(dims_[1]) + j) * static_cast<std::size_t>(dims_[0]) + i;
   const std::uint64_t below = bits_[cell >> 6] & ((std::uint64_t{1} << (cell & 63)) - 1);
-  const std::size_t c = rank_[cell >> 6] + static_cast<std::size_t>(__builtin_popcountll(below));
-  q = Eigen::Map<const Eigen::VectorXd>(seeds_.data() + c * static_cast<std::size_t>(dofs_), dofs_);
+  return static_cast<std::ptrdiff_t>(rank_[cell >> 6] + static_cast<std::size_t>(__builtin_popcountll(below)));
+}
+
+bool FingertipWorkspace::seed(const Eigen::Vector3d& p, Eigen::VectorXd& q) const {
+  const std::ptrdiff_t c = seedIndex(p);
+  if (c < 0) return false;
+  q = Eigen::Map<const Eigen::VectorXd>(seedValues(static_cast<std::size_t>(c)), dofs_);
   return true;
 }
 

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <numbers>
+#include <vector>
 
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/random.hpp"
@@ -151,4 +153,46 @@ TEST(Workspace, SeededNewtonIkAgreesWithMultiStartSlsqp) {
     EXPECT_GT(converged, tested * 3 / 4) << f.name;  // most of the workspace is reachable
     EXPECT_LT(converged, tested) << f.name;          // and the boundary voxels are not all
   }
+}
+
+// The generator's IK path: a seed found by index, its start computed once (ikStart) and refined
+// from (refinePositionIkFrom), gives refinePositionIk's very result from the seed itself.
+TEST(Workspace, PrecomputedIkStartsRefineAsTheSeed) {
+  const HandModel h = graspmap::test::dlrHand();
+  WorkspaceOptions opt;
+  opt.resolution = 0.003;
+  graspmap::SplitMix64 rng(23);
+  const Finger& f = h.fingers[1];
+  const FingertipWorkspace ws = computeWorkspace(f, opt);
+  const int size = ikStartSize(f);
+  ASSERT_EQ(size, 4 * f.dofs() + 3);
+  std::vector<double> start(static_cast<std::size_t>(size));
+  int tested = 0;
+  for (int t = 0; t < 3000; ++t) {
+    const Eigen::Vector3d p =
+        ws.boundsMin() +
+        (ws.boundsMax() - ws.boundsMin()).cwiseProduct(Eigen::Vector3d(rng.uniform(), rng.uniform(), rng.uniform()));
+    Eigen::VectorXd seed;
+    const bool has = ws.seed(p, seed);
+    const std::ptrdiff_t c = ws.seedIndex(p);
+    ASSERT_EQ(has, c >= 0);
+    if (!has) continue;
+    ASSERT_LT(static_cast<std::size_t>(c), ws.occupiedVoxels());
+    ASSERT_TRUE(seed == Eigen::Map<const Eigen::VectorXd>(ws.seedValues(static_cast<std::size_t>(c)), f.dofs()));
+    ASSERT_TRUE(ikStart(f, seed.data(), start.data()));
+    const IkResult a = refinePositionIk(f, p, seed, 1e-4);
+    const IkResult b = refinePositionIkFrom(f, p, start.data(), 1e-4);
+    ASSERT_EQ(a.status, b.status);
+    ASSERT_EQ(a.evaluations, b.evaluations);
+    ASSERT_EQ(a.residual, b.residual);
+    ASSERT_TRUE(a.q == b.q);
+    ++tested;
+  }
+  EXPECT_GT(tested, 300);
+  // Refusals: a non-finite seed has no start; a non-finite target is invalid input.
+  Eigen::VectorXd bad = Eigen::VectorXd::Constant(f.dofs(), std::numeric_limits<double>::quiet_NaN());
+  EXPECT_FALSE(ikStart(f, bad.data(), start.data()));
+  ASSERT_TRUE(ikStart(f, ws.seedValues(0), start.data()));
+  EXPECT_EQ(refinePositionIkFrom(f, Eigen::Vector3d::Constant(std::nan("")), start.data(), 1e-4).status,
+            IkStatus::InvalidInput);
 }

@@ -54,6 +54,17 @@ struct IkResult {
 [[nodiscard]] IkResult refinePositionIk(const Finger& finger, const Eigen::Vector3d& target,
                                         const Eigen::VectorXd& initial, double tolerance, int max_iterations = 40);
 
+/// refinePositionIk's start, computed once per seed (map generation keeps one per workspace
+/// seed): the seed moved 1 % of the range inside the joint box, the fingertip there and its
+/// Jacobian, as ikStartSize(finger) doubles (q, tip, J by columns). false for a finger of more than
+/// 8 joints or no dofs, or a non-finite seed (then refinePositionIk takes its own paths).
+[[nodiscard]] int ikStartSize(const Finger& finger);
+bool ikStart(const Finger& finger, const double* initial, double* out);
+/// refinePositionIk from a start ikStart() wrote: the same result, bit for bit, as
+/// refinePositionIk(finger, target, initial, ...) from that start's seed.
+[[nodiscard]] IkResult refinePositionIkFrom(const Finger& finger, const Eigen::Vector3d& target, const double* start,
+                                            double tolerance, int max_iterations = 40);
+
 /// Position IK: minimises |FK(q) - target|^2 over the joint box with NLopt (SLSQP, analytic
 /// gradient) from deterministic starts; returns the best. Target in the hand frame.
 [[nodiscard]] IkResult solvePositionIk(const Finger& finger, const Eigen::Vector3d& target, const IkOptions& options = {});

@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -43,6 +44,12 @@ class FingertipWorkspace {
   /// Joint values of the joint-grid sample whose fingertip lies nearest the centre of p's voxel
   /// (a start for inverse kinematics); false (q untouched) when p's voxel is not reachable.
   bool seed(const Eigen::Vector3d& p, Eigen::VectorXd& q) const;
+  /// The index of seed()'s seed for p among the occupiedVoxels() seeds, -1 where p is not contained.
+  [[nodiscard]] std::ptrdiff_t seedIndex(const Eigen::Vector3d& p) const;
+  /// The dofs joint values of seed `index` (0 <= index < occupiedVoxels()).
+  [[nodiscard]] const double* seedValues(std::size_t index) const {
+    return seeds_.data() + index * static_cast<std::size_t>(dofs_);
+  }
   /// Some reachable voxel lies within `margin` of p.
   [[nodiscard]] bool containsWithin(const Eigen::Vector3d& p, double margin) const;
   [[nodiscard]] std::size_t occupiedVoxels() const { return occupied_; }
