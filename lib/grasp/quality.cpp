@@ -790,8 +790,7 @@ QualityResult epsilonFastAbove(const WrenchSet& W, double threshold, ThresholdRa
     return h;
   }
   Epa epa(W, threshold);
-  if (!epa.run(r, same)) {
-    if (same) *same = {};
+  if (!epa.run(r, same)) {  // `same` stays empty: run() writes it only when it succeeds
     QualityResult h = epsilonHull(W);
     h.method = QualityMethod::Fast;
     h.fell_back = true;

@@ -13,10 +13,6 @@ QualityMemo::QualityMemo(int slots_log2) {
   mask_ = slots_.size() - 1;
 }
 
-void QualityMemo::clear() {
-  for (Entry& e : slots_) e.length = 0;
-}
-
 QualityMemo::Entry* QualityMemo::slot(const std::vector<std::uint32_t>& contacts) {
   const std::size_t n = contacts.size();
   if (n == 0 || n > kMaxContacts) return nullptr;

@@ -214,105 +214,43 @@ void tipAndJacobian(const Finger& finger, const double* q_act, Eigen::Vector3d& 
 
 }  // namespace
 
-// GCC 12 false positive: -Wmaybe-uninitialized on A.diagonal().maxCoeff() for the fixed-capacity
-// dynamic matrix A = J^T J below, which is fully assigned by the product.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 namespace {
 
 using IkVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxJoints, 1>;
 using IkJac = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxJoints>;
 
-/// The LM iterations of refinePositionIk from its start (q inside the box, the tip there and J).
-IkResult refineFrom(const Finger& finger, const Eigen::Vector3d& target, IkVec q, Eigen::Vector3d tip, IkJac J,
-                    double tolerance, int max_iterations);
-
-}  // namespace
-
-int ikStartSize(const Finger& finger) {
-  return 4 * finger.dofs() + 3;
-}
-
-bool ikStart(const Finger& finger, const double* initial, double* out) {
+/// refinePositionIk's start from `initial` (dofs values, finite): the joints moved 1 % of the
+/// range inside the box, the fingertip there and its Jacobian.
+void startFrom(const Finger& finger, const double* initial, IkVec& q, Eigen::Vector3d& tip, IkJac& J) {
   const int n = finger.dofs();
-  if (finger.joints.size() > static_cast<std::size_t>(kMaxJoints) || n == 0) return false;
-  IkVec q(n);
+  q.resize(n);
+  J.resize(3, n);
   for (int k = 0; k < n; ++k) {
-    if (!std::isfinite(initial[k])) return false;
     const Joint& jt = finger.joints[static_cast<std::size_t>(finger.actuated[static_cast<std::size_t>(k)])];
     // Start strictly inside the box: at a bound where the Jacobian is singular (a flexion joint
     // at 0, the finger stretched) the gradient vanishes and the step would be held there.
     const double inset = 0.01 * (jt.upper - jt.lower);
     q[k] = std::clamp(initial[k], jt.lower + inset, jt.upper - inset);
   }
-  Eigen::Vector3d tip;
-  IkJac J(3, n);
   tipAndJacobian(finger, q.data(), tip, J);
-  for (int k = 0; k < n; ++k) out[k] = q[k];
-  for (int k = 0; k < 3; ++k) out[n + k] = tip[k];
-  for (int c = 0; c < n; ++c)
-    for (int k = 0; k < 3; ++k) out[n + 3 + 3 * c + k] = J(k, c);
-  return true;
 }
 
-IkResult refinePositionIkFrom(const Finger& finger, const Eigen::Vector3d& target, const double* start,
-                              double tolerance, int max_iterations) {
-  const int n = finger.dofs();
-  if (finger.joints.size() > static_cast<std::size_t>(kMaxJoints) || n == 0)
-    throw std::logic_error("refinePositionIkFrom: no start for a finger of " + std::to_string(finger.joints.size()) +
-                           " joints and " + std::to_string(n) + " dofs (ikStart refuses it)");
-  if (!target.allFinite()) {
-    IkResult out;
-    out.q = 0.5 * (finger.lowerLimits() + finger.upperLimits());
-    out.residual = std::numeric_limits<double>::infinity();
-    out.status = IkStatus::InvalidInput;
-    return out;
-  }
-  IkVec q(n);
-  IkJac J(3, n);
-  for (int k = 0; k < n; ++k) q[k] = start[k];
-  const Eigen::Vector3d tip(start[n], start[n + 1], start[n + 2]);
-  for (int c = 0; c < n; ++c)
-    for (int k = 0; k < 3; ++k) J(k, c) = start[n + 3 + 3 * c + k];
-  return refineFrom(finger, target, q, tip, J, tolerance, max_iterations);
-}
-
-IkResult refinePositionIk(const Finger& finger, const Eigen::Vector3d& target, const Eigen::VectorXd& initial,
-                          double tolerance, int max_iterations) {
-  const int n = finger.dofs();
-  if (finger.joints.size() > static_cast<std::size_t>(kMaxJoints) || initial.size() != n) {
-    IkOptions o;
-    o.tolerance = tolerance;
-    o.initial = initial.size() == n ? &initial : nullptr;
-    return solvePositionIk(finger, target, o);
-  }
-  IkResult out;
-  if (!target.allFinite() || n == 0 || !initial.allFinite()) {
-    out.q = 0.5 * (finger.lowerLimits() + finger.upperLimits());
-    out.residual = std::numeric_limits<double>::infinity();
-    out.status = IkStatus::InvalidInput;
-    return out;
-  }
-  double start[4 * kMaxJoints + 3];
-  (void)ikStart(finger, initial.data(), start);
-  return refinePositionIkFrom(finger, target, start, tolerance, max_iterations);
-}
-
-namespace {
-
+// GCC 12 false positive: -Wmaybe-uninitialized on A.diagonal().maxCoeff() for the fixed-capacity
+// dynamic matrix A = J^T J below, which is fully assigned by the product.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+/// The LM iterations of refinePositionIk from its start (q inside the box, the tip there and J).
 IkResult refineFrom(const Finger& finger, const Eigen::Vector3d& target, IkVec q, Eigen::Vector3d tip, IkJac J,
                     double tolerance, int max_iterations) {
   const int n = finger.dofs();
   IkResult out;
-  using Vec = IkVec;
-  using Jac = IkJac;
-  Vec lo(n), hi(n), trial(n), dq(n);
+  IkVec lo(n), hi(n), trial(n), dq(n);
   for (int k = 0; k < n; ++k) {
     const Joint& jt = finger.joints[static_cast<std::size_t>(finger.actuated[static_cast<std::size_t>(k)])];
     lo[k] = jt.lower;
     hi[k] = jt.upper;
   }
-  Jac Jt(3, n);
+  IkJac Jt(3, n);
   double r = (target - tip).norm();
   int evaluations = 1;
   // Levenberg-Marquardt over the free joints: a joint at a bound whose descent direction (the
@@ -325,10 +263,10 @@ IkResult refineFrom(const Finger& finger, const Eigen::Vector3d& target, IkVec q
   int failures = 0;
   for (int it = 0; it < max_iterations && r > aim && failures < 12; ++it) {
     const Eigen::Vector3d e = target - tip;
-    const Vec g = J.transpose() * e;
+    const IkVec g = J.transpose() * e;
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxJoints, kMaxJoints> A = J.transpose() * J;
     const double scale = std::max(A.diagonal().maxCoeff(), 1e-12);
-    Vec rhs = g;
+    IkVec rhs = g;
     for (int k = 0; k < n; ++k) {
       const bool held = (q[k] <= lo[k] && g[k] < 0.0) || (q[k] >= hi[k] && g[k] > 0.0);
       if (held) {
@@ -377,8 +315,69 @@ IkResult refineFrom(const Finger& finger, const Eigen::Vector3d& target, IkVec q
   out.status = r <= tolerance ? IkStatus::Converged : IkStatus::Unreachable;
   return out;
 }
+#pragma GCC diagnostic pop
+
+IkResult invalidInput(const Finger& finger) {
+  IkResult out;
+  out.q = 0.5 * (finger.lowerLimits() + finger.upperLimits());
+  out.residual = std::numeric_limits<double>::infinity();
+  out.status = IkStatus::InvalidInput;
+  return out;
+}
 
 }  // namespace
-#pragma GCC diagnostic pop
+
+int ikStartSize(const Finger& finger) {
+  return 4 * finger.dofs() + 3;
+}
+
+bool ikStart(const Finger& finger, const double* initial, double* out) {
+  const int n = finger.dofs();
+  if (finger.joints.size() > static_cast<std::size_t>(kMaxJoints) || n == 0) return false;
+  for (int k = 0; k < n; ++k)
+    if (!std::isfinite(initial[k])) return false;
+  IkVec q;
+  Eigen::Vector3d tip;
+  IkJac J;
+  startFrom(finger, initial, q, tip, J);
+  for (int k = 0; k < n; ++k) out[k] = q[k];
+  for (int k = 0; k < 3; ++k) out[n + k] = tip[k];
+  for (int c = 0; c < n; ++c)
+    for (int k = 0; k < 3; ++k) out[n + 3 + 3 * c + k] = J(k, c);
+  return true;
+}
+
+IkResult refinePositionIkFrom(const Finger& finger, const Eigen::Vector3d& target, const double* start,
+                              double tolerance, int max_iterations) {
+  const int n = finger.dofs();
+  if (finger.joints.size() > static_cast<std::size_t>(kMaxJoints) || n == 0)
+    throw std::logic_error("refinePositionIkFrom: no start for a finger of " + std::to_string(finger.joints.size()) +
+                           " joints and " + std::to_string(n) + " dofs (ikStart refuses it)");
+  if (!target.allFinite()) return invalidInput(finger);
+  IkVec q(n);
+  IkJac J(3, n);
+  for (int k = 0; k < n; ++k) q[k] = start[k];
+  const Eigen::Vector3d tip(start[n], start[n + 1], start[n + 2]);
+  for (int c = 0; c < n; ++c)
+    for (int k = 0; k < 3; ++k) J(k, c) = start[n + 3 + 3 * c + k];
+  return refineFrom(finger, target, q, tip, J, tolerance, max_iterations);
+}
+
+IkResult refinePositionIk(const Finger& finger, const Eigen::Vector3d& target, const Eigen::VectorXd& initial,
+                          double tolerance, int max_iterations) {
+  const int n = finger.dofs();
+  if (finger.joints.size() > static_cast<std::size_t>(kMaxJoints) || initial.size() != n) {
+    IkOptions o;
+    o.tolerance = tolerance;
+    o.initial = initial.size() == n ? &initial : nullptr;
+    return solvePositionIk(finger, target, o);
+  }
+  if (!target.allFinite() || n == 0 || !initial.allFinite()) return invalidInput(finger);
+  IkVec q;
+  Eigen::Vector3d tip;
+  IkJac J;
+  startFrom(finger, initial.data(), q, tip, J);
+  return refineFrom(finger, target, q, tip, J, tolerance, max_iterations);
+}
 
 }  // namespace graspmap::hand

@@ -145,6 +145,6 @@ TEST(QualityMemo, LongCombinationsAreAnsweredWithoutTheMemo) {
 }
 
 TEST(QualityMemo, RefusesATableSizeOutsideItsRange) {
-  EXPECT_THROW(QualityMemo(0), graspmap::InputError);
-  EXPECT_THROW(QualityMemo(27), graspmap::InputError);
+  EXPECT_THROW_MSG(QualityMemo(0), graspmap::InputError, "slots_log2 = 0 is outside 1..26");
+  EXPECT_THROW_MSG(QualityMemo(27), graspmap::InputError, "slots_log2 = 27 is outside 1..26");
 }

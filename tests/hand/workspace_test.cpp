@@ -4,6 +4,7 @@
 
 #include <limits>
 #include <numbers>
+#include <stdexcept>
 #include <vector>
 
 #include "graspmap/core/error.hpp"
@@ -195,4 +196,16 @@ TEST(Workspace, PrecomputedIkStartsRefineAsTheSeed) {
   ASSERT_TRUE(ikStart(f, ws.seedValues(0), start.data()));
   EXPECT_EQ(refinePositionIkFrom(f, Eigen::Vector3d::Constant(std::nan("")), start.data(), 1e-4).status,
             IkStatus::InvalidInput);
+  // A finger of more than 8 joints has no start (refinePositionIk takes the SLSQP path for it), and
+  // asking to refine from one is a programming error.
+  Finger longer = f;
+  while (longer.joints.size() <= 8) {
+    longer.joints.push_back(f.joints.front());
+    longer.actuated.push_back(static_cast<int>(longer.joints.size()) - 1);
+  }
+  std::vector<double> seed9(static_cast<std::size_t>(longer.dofs()), 0.1);
+  std::vector<double> start9(static_cast<std::size_t>(ikStartSize(longer)));
+  EXPECT_FALSE(ikStart(longer, seed9.data(), start9.data()));
+  EXPECT_THROW_MSG((void)refinePositionIkFrom(longer, Eigen::Vector3d::Zero(), start9.data(), 1e-4), std::logic_error,
+                   "no start for a finger of 9 joints");
 }

@@ -37,8 +37,6 @@ class QualityMemo {
     std::uint64_t fc_hits = 0, fc_misses = 0, epsilon_hits = 0, epsilon_misses = 0;
   };
   [[nodiscard]] const Counters& counters() const { return counters_; }
-  /// Forgets every entry (the counters stay).
-  void clear();
 
  private:
   struct Entry {
