@@ -74,7 +74,6 @@ void RunControl::validate() const {
 
 namespace {
 
-constexpr std::size_t kStatuses = static_cast<std::size_t>(PoseStatus::IcrFailed) + 1;
 using ScratchPool = tbb::enumerable_thread_specific<PoseEvaluator::ScratchPtr>;
 
 /// The first K near voxels of a checkpoint written by the same run (same provenance and grid): their
@@ -107,7 +106,7 @@ std::size_t resumeFromCheckpoint(const std::string& path, const std::vector<std:
 
 /// The pose outcomes by status and the search counters of every thread's scratch, into stats.
 void countOutcomes(const PoseEvaluator& evaluator, const ScratchPool& scratch,
-                   const std::array<std::size_t, kStatuses>& counts, GenerateStats& stats) {
+                   const std::array<std::size_t, kPoseStatusCount>& counts, GenerateStats& stats) {
   auto count = [&](PoseStatus st) { return counts[static_cast<std::size_t>(st)]; };
   stats.poses_palm_collision = count(PoseStatus::PalmCollision);
   stats.poses_unreachable = count(PoseStatus::Unreachable);
@@ -161,7 +160,7 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
 
   // Stage 2: per voxel and orientation, the pose's status and record; counted per voxel.
   std::vector<std::vector<map::PoseRecord>> per_voxel(near.size());
-  std::array<std::atomic<std::size_t>, kStatuses> counts{};
+  std::array<std::atomic<std::size_t>, kPoseStatusCount> counts{};
   std::atomic<std::size_t> c_unreach_voxel{0}, done{0};
   std::mutex progress_mutex;
   ScratchPool scratch([&] { return evaluator.makeScratch(); });
@@ -170,7 +169,7 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
   std::vector<char> finished(near.size(), 0);  // per near voxel: its poses are in per_voxel
   auto evaluate = [&](const tbb::blocked_range<std::size_t>& range) {
     PoseEvaluator::Scratch& sc = *scratch.local();
-    std::array<std::size_t, kStatuses> local{};
+    std::array<std::size_t, kPoseStatusCount> local{};
     for (std::size_t vi = range.begin(); vi != range.end(); ++vi) {
       if (stopping()) break;  // the voxels left are not started; the finished prefix is saved below
       if (!evaluator.prepareVoxel(sc, near[vi])) {
@@ -191,7 +190,7 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
         progress_mutex.unlock();
       }
     }
-    for (std::size_t k = 0; k < kStatuses; ++k) counts[k] += local[k];
+    for (std::size_t k = 0; k < kPoseStatusCount; ++k) counts[k] += local[k];
   };
 
   // The provenance of the finished map, and of the checkpoints and shards on the way to it.
@@ -252,8 +251,8 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
   }
 
   map::GraspMap m = assemble(near.size());  // the checkpoint stays until the caller has stored m
-  std::array<std::size_t, kStatuses> totals{};
-  for (std::size_t k = 0; k < kStatuses; ++k) totals[k] = counts[k].load();
+  std::array<std::size_t, kPoseStatusCount> totals{};
+  for (std::size_t k = 0; k < kPoseStatusCount; ++k) totals[k] = counts[k].load();
   countOutcomes(evaluator, scratch, totals, stats);
   stats.valid_voxels = m.validVoxels();
   stats.poses_evaluated = (near.size() - start) * O;

@@ -23,17 +23,20 @@
 
 namespace graspmap::generate {
 
-/// Outcome of one hand pose, in pipeline order (the first stage that rejects it).
+/// Outcome of one hand pose: Valid, or the refusal of the first stage that rejects it, in the
+/// order the stages run (docs/map-generation.md): reach, body, take, search, ICR.
 enum class PoseStatus : std::uint8_t {
   Valid,
-  Unreachable,         ///< some finger reaches no surface sample
-  PalmCollision,       ///< a palm box, or a finger at rest, meets the object
-  NoForceClosure,      ///< the prototype search found no force-closure grasp
-  IkFailed,            ///< a finger cannot put its fingertip on its contact
-  LinkCollision,       ///< a phalanx meets the object
-  FingersCollide,      ///< two fingers meet
-  IcrFailed,           ///< the reachable ICR could not be built around the prototype
+  Unreachable,     ///< reach: some finger reaches no surface sample
+  PalmCollision,   ///< body: a palm box, a knuckle or a finger at rest meets the object
+  IkFailed,        ///< take: a finger cannot put its fingertip on any of its contacts (last refusal)
+  LinkCollision,   ///< take: a finger's phalanx meets the object at each of its contacts (last refusal)
+  NoForceClosure,  ///< search: no force-closure grasp among the contacts the fingers can take
+  FingersCollide,  ///< search: every force-closure grasp has two fingers meeting (last refusal)
+  IcrFailed,       ///< ICR: the reachable ICR could not be built around the prototype
 };
+/// The number of PoseStatus values (IcrFailed is the last).
+inline constexpr std::size_t kPoseStatusCount = static_cast<std::size_t>(PoseStatus::IcrFailed) + 1;
 [[nodiscard]] const char* toString(PoseStatus s) noexcept;
 
 /// What each stage saw (filled by evaluate() when asked; stages not reached stay empty).
