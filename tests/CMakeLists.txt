@@ -70,6 +70,9 @@ set_tests_properties(Style.FunctionSize PROPERTIES TIMEOUT 120)
 add_test(NAME Style.ScriptsAnswerHelpAndRefuseUnknownOptions
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/support/style_scripts_test.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(Style.ScriptsAnswerHelpAndRefuseUnknownOptions PROPERTIES TIMEOUT 60)
+add_test(NAME Style.CommitCheckJudgesMessages
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/support/check_commits_test.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(Style.CommitCheckJudgesMessages PROPERTIES TIMEOUT 60)
 
 add_test(NAME PackageConfig.FindPackageFromInstallTree
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cmake/package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""ctest Style.ScriptsAnswerHelpAndRefuseUnknownOptions: both style checks print their usage for
+"""ctest Style.ScriptsAnswerHelpAndRefuseUnknownOptions: the style checks print their usage for
 --help (exit 0) and refuse an unknown option with a one-line message (exit 2) before doing any work."""
 import pathlib
 import subprocess
@@ -8,7 +8,8 @@ import sys
 root = pathlib.Path(sys.argv[1])
 failures = []
 for script, first_line in (("check_format.py", "Format check (ctest Style.Format)"),
-                           ("check_function_size.py", "Function-size check (ctest Style.FunctionSize)")):
+                           ("check_function_size.py", "Function-size check (ctest Style.FunctionSize)"),
+                           ("check_commits.py", "Commit-message check (run by .ci/run)")):
     path = root / "scripts" / script
     helped = subprocess.run([sys.executable, str(path), "--help"], capture_output=True, text=True)
     if helped.returncode != 0 or not helped.stdout.startswith(first_line):
