@@ -57,7 +57,7 @@ graspmap_library(hand
   PRIVATE NLopt::nlopt graspmap_octomap)
 
 graspmap_library(grasp
-  SOURCES grasp/wrench.cpp grasp/quality.cpp grasp/qhull_epsilon.cpp grasp/hull6.cpp grasp/icr.cpp grasp/prototype.cpp grasp/support_bounds.cpp grasp/icr_contacts.cpp grasp/quality_memo.cpp
+  SOURCES grasp/wrench.cpp grasp/quality.cpp grasp/quality_search.cpp grasp/qhull_epsilon.cpp grasp/hull6.cpp grasp/icr.cpp grasp/prototype.cpp grasp/support_bounds.cpp grasp/icr_contacts.cpp grasp/quality_memo.cpp
   PUBLIC graspmap::object graspmap::hand
   PRIVATE Qhull::qhull_r)
 

@@ -8,8 +8,8 @@
 #include <limits>
 #include <numbers>
 
-#include "graspmap/grasp/quality.hpp"
 #include "graspmap/grasp/quality_memo.hpp"
+#include "graspmap/grasp/quality_search.hpp"
 
 namespace graspmap::grasp {
 

@@ -1,5 +1,3 @@
-#include "graspmap/grasp/quality.hpp"
-
 #include <gtest/gtest.h>
 
 #include <Eigen/SVD>
@@ -11,6 +9,7 @@
 
 #include "grasp_fixtures.hpp"
 #include "graspmap/core/error.hpp"
+#include "graspmap/grasp/quality_search.hpp"
 #include "test_helpers.hpp"
 
 using namespace graspmap::grasp;

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "graspmap/grasp/icr.hpp"
-#include "graspmap/grasp/quality.hpp"
+#include "graspmap/grasp/quality_search.hpp"
 #include "graspmap/hand/workspace.hpp"
 
 namespace graspmap::grasp {

@@ -16,7 +16,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "graspmap/grasp/quality.hpp"
+#include "graspmap/grasp/quality_search.hpp"
 
 namespace graspmap::grasp {
 

@@ -2,8 +2,8 @@
 /// fingers do not meet (docs/map-generation.md, "The best grasp among them"), by the fast search
 /// or by the exhaustive oracle. Both run after the take stage (sc.work).
 
-#include "graspmap/grasp/quality.hpp"
 #include "graspmap/grasp/quality_memo.hpp"
+#include "graspmap/grasp/quality_search.hpp"
 #include "stages.hpp"
 
 namespace graspmap::generate::pose {
