@@ -15,6 +15,7 @@
 
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/format.hpp"
+#include "graspmap/core/require.hpp"
 #include "graspmap/generate/pose_evaluator.hpp"
 #include "graspmap/map/nearest.hpp"
 
@@ -31,35 +32,18 @@ SearchMode parseSearchMode(const std::string& text, const std::string& field) {
 }
 
 void GenerateOptions::validate() const {
-  auto num = [](double v) { return numberText(v); };
-  if (!(sigma >= 0.002 && sigma <= 0.5)) throw InputError("generate.sigma = " + num(sigma) + ": must be in [0.002, 0.5] m");
-  if (orientations < 1 || orientations > 100000) {
-    throw InputError("generate.orientations = " + std::to_string(orientations) + ": must be in [1, 100000]");
-  }
-  if (!(mu > 0.0) || !std::isfinite(mu)) throw InputError("generate.mu = " + num(mu) + ": must be > 0");
-  if (edges < 3 || edges > 64) throw InputError("generate.edges = " + std::to_string(edges) + ": must be in [3, 64]");
-  if (!(quality_fraction > 0.0 && quality_fraction <= 1.0)) {
-    throw InputError("generate.quality_fraction = " + num(quality_fraction) + ": must be in (0, 1]");
-  }
+  requireInRange("generate.sigma", sigma, 0.002, 0.5, "m");
+  requireInRange("generate.orientations", orientations, 1, 100000);
+  requireAbove("generate.mu", mu, 0.0);
+  requireInRange("generate.edges", edges, 3, 64);
+  requireInRange("generate.quality_fraction", quality_fraction, 0.0, 1.0, {}, Bounds::OpenLow);
   if (fingers.size() < 2) throw InputError("generate.fingers: at least two fingers are needed for a precision grasp");
-  if (!(workspace_resolution >= 0.001 && workspace_resolution <= 0.05)) {
-    throw InputError("generate.workspace_resolution = " + num(workspace_resolution) + ": must be in [0.001, 0.05] m");
-  }
-  if (!(sdf_resolution >= 0.001 && sdf_resolution <= 0.05)) {
-    throw InputError("generate.sdf_resolution = " + num(sdf_resolution) + ": must be in [0.001, 0.05] m");
-  }
-  if (prototype_tries < 0 || prototype_tries > 10000) {
-    throw InputError("generate.prototype_tries = " + std::to_string(prototype_tries) + ": must be in [0, 10000]");
-  }
-  if (prototype_rounds < 0 || prototype_rounds > 100) {
-    throw InputError("generate.prototype_rounds = " + std::to_string(prototype_rounds) + ": must be in [0, 100]");
-  }
-  if (prototype_candidates < 0 || prototype_candidates > 10000) {
-    throw InputError("generate.prototype_candidates = " + std::to_string(prototype_candidates) +
-                     ": must be in [0, 10000]");
-  }
-  if (threads < 0 || threads > 1024)
-    throw InputError("generate.threads = " + std::to_string(threads) + ": must be in [0, 1024]");
+  requireInRange("generate.workspace_resolution", workspace_resolution, 0.001, 0.05, "m");
+  requireInRange("generate.sdf_resolution", sdf_resolution, 0.001, 0.05, "m");
+  requireInRange("generate.prototype_tries", prototype_tries, 0, 10000);
+  requireInRange("generate.prototype_rounds", prototype_rounds, 0, 100);
+  requireInRange("generate.prototype_candidates", prototype_candidates, 0, 10000);
+  requireInRange("generate.threads", threads, 0, 1024);
 }
 
 void RunControl::validate() const {

@@ -234,12 +234,12 @@ def test_config_fields_and_validation():
     c2 = graspmap.FixtureConfig(d1=0.2, max_angular_rate=math.inf)
     assert (c2.d1, c2.d2, c2.max_angular_rate) == (0.2, 0.03, math.inf)
     c2.d3 = 0.0
-    with pytest.raises(ValueError, match="d3 > 0"):
+    with pytest.raises(ValueError, match=r"fixture\.d3 = 0: must be > 0 m"):
         c2.validate()
     m = graspmap.Map(COARSE)
-    with pytest.raises(graspmap.InputError, match="fixture zones"):
+    with pytest.raises(graspmap.InputError, match=r"fixture\.d3 = 0: must be > 0 m"):
         graspmap.TargetSelector(m, c2)
-    with pytest.raises(graspmap.InputError, match="fixture zones"):
+    with pytest.raises(graspmap.InputError, match=r"fixture\.d3 = 0: must be > 0 m"):
         graspmap.VelocityMapper(c2)
     d = graspmap.defaults_from_map(m)
     assert (d.d1, d.d1 + d.d2, d.d3) == pytest.approx((*m.zone_radii, 0.12))
