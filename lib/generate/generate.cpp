@@ -123,7 +123,7 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
     limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
                                                   static_cast<std::size_t>(opt.threads));
   }
-  // Stage 1: setup (grid, orientations, workspaces, candidate cells, collider).
+  // Set-up (grid, orientations, workspaces, candidate cells, collider).
   const PoseEvaluator evaluator(obj, hand, opt);
   const map::GraspMap& grid = evaluator.emptyMap();
   const std::size_t N = grid.dims.size();
@@ -142,7 +142,7 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
                      "split the run (--shard, MPI)");
   }
 
-  // Stage 2: per voxel and orientation, the pose's status and record; counted per voxel.
+  // Per voxel and orientation, the pose's status and record; counted per voxel.
   std::vector<std::vector<map::PoseRecord>> per_voxel(near.size());
   std::array<std::atomic<std::size_t>, kPoseStatusCount> counts{};
   std::atomic<std::size_t> c_unreach_voxel{0}, done{0};
@@ -180,7 +180,7 @@ map::GraspMap generateMap(const object::ObjectModel& obj, const hand::HandModel&
   // The provenance of the finished map, and of the checkpoints and shards on the way to it.
   const auto prov = generationProvenance(opt, hand, provenance, control);
 
-  // Stage 3: accumulation in voxel order (deterministic whatever the scheduling).
+  // Accumulation in voxel order (deterministic whatever the scheduling).
   auto assemble = [&](std::size_t upto) {
     map::GraspMap out = grid;
     for (std::size_t vi = 0; vi < upto; ++vi) {
