@@ -14,6 +14,7 @@
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/files.hpp"
 #include "graspmap/core/format.hpp"
+#include "graspmap/core/progress.hpp"
 #include "graspmap/io/urdf.hpp"
 #include "graspmap/map/map_file.hpp"
 
@@ -166,16 +167,11 @@ int runArmReach(const ReachArgs& a) {
   const arm::Arm arm = loadArm(a);
   const bool show = !globals().quiet && !a.json && ::isatty(2);
   const auto start = std::chrono::steady_clock::now();
-  auto progress = [&](std::size_t done, std::size_t total) {
-    if (!show) return;
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const double rate = s > 0 ? static_cast<double>(done) / s : 0.0;
-    const double eta = rate > 0 ? static_cast<double>(total - std::min(done, total)) / rate : 0.0;
-    std::fprintf(stderr, "\r%zu / %zu (%.0f /s, ETA %.0f s)   ", done, total, rate, eta);
-  };
+  ProgressLine line("samples", "", show, stderr, start);
+  auto progress = [&](std::size_t done, std::size_t total) { line(done, total); };
   arm::ReachStats stats;
   arm::ReachMap m = arm::buildReachMap(arm, a.options, &stats, progress);
-  if (show) std::fprintf(stderr, "\n");
+  line.finish();
   m.provenance.insert(m.provenance.begin(), {"arm.file", a.urdf});
   m.provenance.insert(m.provenance.begin() + 1, {"arm.xxh3", map::xxh3Hex(readFile(a.urdf, std::size_t{16} << 20))});
   writeFileAtomic(a.out, arm::serializeReachMap(m));

@@ -17,6 +17,7 @@
 #include "generate_options.hpp"
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/files.hpp"
+#include "graspmap/core/progress.hpp"
 #include "graspmap/generate/config.hpp"
 #include "graspmap/generate/generate.hpp"
 #include "graspmap/generate/job.hpp"
@@ -126,20 +127,10 @@ class MpiRanks final : public generate::Ranks {
   [[nodiscard]] bool allTrue(bool ok) const override { return Mpi::instance().allTrue(ok); }
 };
 
-/// Progress on stderr: voxels done, rate and ETA (from *start: when the generation began), at most
-/// every 200 ms.
-generate::Progress progressLine(std::shared_ptr<const std::chrono::steady_clock::time_point> start) {
-  return [start, last = std::chrono::steady_clock::time_point{}](std::size_t done, std::size_t total) mutable {
-    const auto now = std::chrono::steady_clock::now();
-    if (done != total && now - last < std::chrono::milliseconds(200)) return;
-    last = now;
-    const double s = std::chrono::duration<double>(now - *start).count();
-    const double rate = s > 0 ? done / s : 0.0;
-    const double eta = rate > 0 ? (total - done) / rate : 0.0;
-    std::fprintf(stderr, "\rvoxels %zu/%zu (%.0f%%)  %.1f voxels/s  ETA %.0f s   ", done, total,
-                 total ? 100.0 * done / total : 100.0, rate, eta);
-    if (done == total) std::fprintf(stderr, "\n");
-  };
+/// The generation's progress line as the library's callback (none when the line is disabled).
+generate::Progress progressCallback(const std::shared_ptr<ProgressLine>& line) {
+  if (!line->enabled()) return {};
+  return [line](std::size_t done, std::size_t total) { (*line)(done, total); };
 }
 
 json::Object summaryJson(const GenerateArgs& a, const generate::JobResult& r) {
@@ -204,7 +195,7 @@ json::Object generateJob(const GenerateArgs& a, bool show_progress, bool skip_co
   job.object = {a.object, readFile(a.object)};
   job.hand = {a.hand, readFile(a.hand, 16 << 20)};
   const hand::HandModel hand = io::parseHandYaml(job.hand.bytes, a.hand);
-  const auto start = std::make_shared<std::chrono::steady_clock::time_point>();
+  const auto line = std::make_shared<ProgressLine>("voxels", "", show_progress && mpi.rank() == 0);
   const auto load = [&] {
     object::ObjectOptions oo;
     oo.scale = a.scale;
@@ -212,11 +203,10 @@ json::Object generateJob(const GenerateArgs& a, bool show_progress, bool skip_co
     object::ObjectModel obj = io::loadObject(a.object, oo);
     if (mpi.rank() == 0)
       for (const auto& w : obj.warnings) warn(w);
-    *start = std::chrono::steady_clock::now();  // the generation starts now
+    line->restart();  // the generation starts now
     return obj;
   };
-  const generate::Progress progress = show_progress && mpi.rank() == 0 ? progressLine(start) : generate::Progress{};
-  return summaryJson(a, generate::runGenerateJob(job, hand, load, progress, MpiRanks()));
+  return summaryJson(a, generate::runGenerateJob(job, hand, load, progressCallback(line), MpiRanks()));
 }
 
 int runGenerate(const GenerateArgs& a) {

@@ -16,6 +16,7 @@
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/files.hpp"
 #include "graspmap/core/format.hpp"
+#include "graspmap/core/progress.hpp"
 #include "graspmap/io/hand_yaml.hpp"
 #include "graspmap/io/object_io.hpp"
 #include "graspmap/map/map_file.hpp"
@@ -146,21 +147,11 @@ map::PhysicsPoseResult toRecord(std::size_t pose, const physics::GraspCheckResul
   return p;
 }
 
-/// Progress on stderr (a terminal only): poses done, rate and ETA, at most every 200 ms.
+/// Progress on stderr (a terminal only): poses done, rate and ETA (graspmap::ProgressLine).
 std::function<void(std::size_t, std::size_t)> progressLine(bool show, const std::string& label) {
   if (!show) return {};
-  const auto start = Clock::now();
-  return [start, label, last = Clock::time_point{}](std::size_t done, std::size_t total) mutable {
-    const auto now = Clock::now();
-    if (done != total && now - last < std::chrono::milliseconds(200)) return;
-    last = now;
-    const double s = std::chrono::duration<double>(now - start).count();
-    const double rate = s > 0 ? static_cast<double>(done) / s : 0.0;
-    const double eta = rate > 0 ? static_cast<double>(total - done) / rate : 0.0;
-    std::fprintf(stderr, "\r%sposes %zu/%zu (%.0f%%)  %.2f poses/s  ETA %.0f s   ", label.c_str(), done, total,
-                 total ? 100.0 * static_cast<double>(done) / static_cast<double>(total) : 100.0, rate, eta);
-    if (done == total) std::fprintf(stderr, "\n");
-  };
+  auto line = std::make_shared<ProgressLine>("poses", label, true);
+  return [line](std::size_t done, std::size_t total) { (*line)(done, total); };
 }
 
 /// The options and checks that need no file: the protocol, friction list, threads and outputs.
