@@ -377,9 +377,14 @@ ReachMap parseReachMap(const std::string& bytes, const std::string& src) {
   m.dims.nx = r.get<std::int32_t>();
   m.dims.ny = r.get<std::int32_t>();
   m.dims.nz = r.get<std::int32_t>();
+  // The voxel count is checked in floating point: the sizes' product in 64 bits can wrap (2^21 x
+  // 2^21 x 2^22 is 0), and an empty array would then pass for a huge grid.
+  constexpr double kMaxVoxels = 4294967296.0;  // 2^32
   if (!m.origin.allFinite() || !(m.resolution > 0) || !std::isfinite(m.resolution) || m.dims.nx <= 0 ||
-      m.dims.ny <= 0 || m.dims.nz <= 0 || m.dims.size() > (std::size_t{1} << 32))
-    throw InputError(src + ": corrupt grid");
+      m.dims.ny <= 0 || m.dims.nz <= 0 ||
+      static_cast<double>(m.dims.nx) * static_cast<double>(m.dims.ny) * static_cast<double>(m.dims.nz) > kMaxVoxels)
+    throw InputError(src + ": corrupt grid (" + std::to_string(m.dims.nx) + " x " + std::to_string(m.dims.ny) + " x " +
+                     std::to_string(m.dims.nz) + " voxels; at most 2^32)");
   const auto nb = r.get<std::uint32_t>();
   if (nb < 1 || nb > 10000) throw InputError(src + ": corrupt: " + std::to_string(nb) + " orientation bins");
   for (std::uint32_t b = 0; b < nb; ++b) {

@@ -206,6 +206,53 @@ TEST(Arm, UrdfRefusalsNameTheFileAndTheJoint) {
   EXPECT_THROW_MSG((void)graspmap::io::loadArmUrdf("/nonexistent/arm.urdf"), InputError, "/nonexistent/arm.urdf");
 }
 
+// A joint from the last link back to an earlier one makes the links a cycle: urdfdom accepts the
+// file (it finds a root elsewhere or none), and the flange search must not follow the cycle for ever.
+TEST(Arm, UrdfJointLoopIsRefusedNotFollowed) {
+  using graspmap::io::parseArmUrdf;
+  const std::string chain =
+      "<joint name='j1' type='revolute'><parent link='a'/><child link='b'/><axis xyz='0 0 1'/>"
+      "<limit lower='-1' upper='1' effort='1' velocity='1'/></joint>"
+      "<joint name='j2' type='revolute'><parent link='b'/><child link='c'/><axis xyz='0 0 1'/>"
+      "<limit lower='-1' upper='1' effort='1' velocity='1'/></joint>";
+  const std::string back =
+      "<joint name='j3' type='revolute'><parent link='c'/><child link='b'/><axis xyz='0 0 1'/>"
+      "<limit lower='-1' upper='1' effort='1' velocity='1'/></joint>";
+  bool refused = false;
+  try {
+    (void)parseArmUrdf(urdf(chain + back), "loop.urdf", {"a", ""});
+  } catch (const InputError& e) {
+    refused = true;
+    EXPECT_NE(std::string(e.what()).find("loop.urdf: "), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(refused);
+  // A flange given explicitly: the walk up from it must not loop either.
+  EXPECT_THROW_MSG((void)parseArmUrdf(urdf(chain + back), "up.urdf", {"a", "c"}), InputError, "up.urdf: ");
+}
+
+// A <mimic> joint's value follows another joint's: sampling it as a free joint would give poses the
+// arm cannot take, so the chain refuses it.
+TEST(Arm, UrdfMimicJointIsRefused) {
+  const std::string mimic =
+      "<joint name='j1' type='revolute'><parent link='a'/><child link='b'/><axis xyz='0 0 1'/>"
+      "<limit lower='-1' upper='1' effort='1' velocity='1'/></joint>"
+      "<joint name='j2' type='revolute'><parent link='b'/><child link='c'/><axis xyz='0 0 1'/>"
+      "<limit lower='-1' upper='1' effort='1' velocity='1'/><mimic joint='j1' multiplier='1'/></joint>";
+  EXPECT_THROW_MSG((void)graspmap::io::parseArmUrdf(urdf(mimic), "m.urdf"), InputError,
+                   "m.urdf: joint 'j2' mimics joint 'j1': mimic joints are not supported in an arm");
+}
+
+// A file nested far deeper than any robot (60,000 elements, 420 KB, under the size cap) is refused
+// at once with one line, before the XML parser recurses into it.
+TEST(Arm, UrdfNestedTooDeepIsRefusedQuickly) {
+  std::string deep = "<?xml version='1.0'?><robot name='r'><link name='a'/>";
+  for (int i = 0; i < 60000; ++i) deep += "<x>";
+  for (int i = 0; i < 60000; ++i) deep += "</x>";
+  deep += "</robot>";
+  EXPECT_THROW_MSG((void)graspmap::io::parseArmUrdf(deep, "deep.urdf"), InputError,
+                   "deep.urdf: not a valid URDF: elements nested deeper than 64 levels");
+}
+
 }  // namespace
 
 // ---- The reachability map ----
@@ -310,6 +357,17 @@ TEST(Reach, FileRoundTripsAndRefusesDamage) {
   newer[8] = 9;
   EXPECT_THROW_MSG((void)graspmap::arm::parseReachMap(newer, "n.reach"), InputError,
                    "n.reach: format version 9 is newer than this tool's 1");
+  // Grid sizes whose product wraps to 0 in 64 bits (2^21 x 2^21 x 2^22) with no cell stored.
+  graspmap::arm::ReachMap wrap = m;
+  wrap.dims = {1 << 21, 1 << 21, 1 << 22};
+  wrap.value.clear();
+  EXPECT_THROW_MSG((void)graspmap::arm::parseReachMap(graspmap::arm::serializeReachMap(wrap), "w.reach"), InputError,
+                   "w.reach: corrupt grid");
+  graspmap::arm::ReachMap wide = m;  // each size fits, the product (2^33 voxels) does not
+  wide.dims = {1 << 11, 1 << 11, 1 << 11};
+  wide.value.clear();
+  EXPECT_THROW_MSG((void)graspmap::arm::parseReachMap(graspmap::arm::serializeReachMap(wide), "v.reach"), InputError,
+                   "v.reach: corrupt grid");
   graspmap::arm::ReachOptions bad;
   bad.resolution = 0.0;
   EXPECT_THROW_MSG((void)graspmap::arm::buildReachMap(gen3(), bad), InputError,
