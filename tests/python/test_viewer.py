@@ -48,11 +48,13 @@ class Dom(html.parser.HTMLParser):
 
     def __init__(self, text):
         super().__init__()
-        self.by_id, self.rows = {}, []
+        self.by_id, self.rows, self.body_attrs = {}, [], {}
         self.feed(text)
 
     def handle_starttag(self, tag, attrs):
         a = dict(attrs)
+        if tag == "body":
+            self.body_attrs = a
         if "id" in a:
             self.by_id[a["id"]] = a
         if tag == "tr" and "data-pose" in a:
@@ -181,6 +183,48 @@ def test_page_reports_what_it_cannot_show(page, tmp_path):
     os.remove(broken / "data.js")
     status = page_dom(tmp_path, broken).by_id["status"]
     assert status["data-error"] == "data.js did not load"
+
+
+HOSTILE = "<img src=x onerror=document.body.dataset.%s=1>"
+
+
+@needs_chromium
+def test_names_from_files_are_text_not_markup(tmp_path):
+    """Maps and meshes are shared between labs: a hand name, a finger name, an object file name (the
+    map's provenance object.file) and a trajectory's file name, each an HTML element with a script in
+    it, must show as text and run nothing, also in the selected voxel's table and pose detail."""
+    hand = open(os.path.join(SRC, "config", "hands", "dlr_hit_ii.yaml")).read()
+    hand = hand.replace("name: dlr_hit_ii", 'name: "%s"' % (HOSTILE % "pwnedHand"), 1)
+    hand = hand.replace("- name: thumb", '- name: "%s"' % (HOSTILE % "pwnedFinger"), 1)
+    (tmp_path / "hand.yaml").write_text(hand)
+    (tmp_path / "gen.yaml").write_text('sigma: 0.03\norientations: 24\nfingers: ["%s", index, middle]\n'
+                                       % (HOSTILE % "pwnedFinger"))
+    obj = tmp_path / ((HOSTILE % "pwnedObject") + ".obj")
+    shutil.copyfile(os.path.join(SRC, "meshes", "box_60mm.obj"), obj)
+    gmap = tmp_path / "hostile.gmap"
+    r = run("generate", "--object", str(obj), "--hand", str(tmp_path / "hand.yaml"), "--config",
+            str(tmp_path / "gen.yaml"), "-q", "-o", str(gmap))
+    assert r.returncode == 0, r.stderr
+    replay = tmp_path / "replay"
+    r = run("replay", "--map", str(gmap), "--script", os.path.join(SRC, "config", "replay", "side_approach.yaml"),
+            "-o", str(replay), "-q")
+    assert r.returncode == 0, r.stderr
+    trajectory = tmp_path / ((HOSTILE % "pwnedTrajectory") + ".csv")  # the page names a trajectory by its file
+    shutil.copyfile(replay / "trajectory.csv", trajectory)
+    out = tmp_path / "page"
+    r = run("view", str(gmap), "--object", str(obj), "--trajectory", str(trajectory), "-o", str(out), "-q")
+    assert r.returncode == 0, r.stderr
+    info = json.loads(run("info", str(gmap), "--json").stdout)
+    assert info["poses"] > 0
+    text = chromium(tmp_path, "file://" + str(out / "index.html") + "?pose=0", "--dump-dom")
+    dom = Dom(text)
+    assert dom.by_id["status"].get("data-ready") == "1", dom.by_id["status"]
+    assert dom.by_id["selection"]["data-pose"] == "0"  # the table and the pose detail with the finger names
+    body = dom.body_attrs
+    assert not any(k.startswith("data-pwned") for k in body), body  # dataset.pwnedHand is data-pwned-hand
+    for name in ("pwnedHand", "pwnedFinger", "pwnedObject", "pwnedTrajectory"):
+        assert "&lt;img src=x onerror=document.body.dataset.%s=1&gt;" % name in text, name + " not shown as text"
+    assert "<img" not in text
 
 
 def read_png(path):

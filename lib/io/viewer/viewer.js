@@ -12,6 +12,15 @@
   'use strict';
   var status = document.getElementById('status');
 
+  // Every string that comes from a file (hand, finger, object and trajectory names, provenance) is
+  // text, never markup: maps and meshes are shared between labs. Markup of this script's own is
+  // built around text(...) of those strings.
+  function text(s) {
+    return String(s).replace(/[&<>"']/g, function (c) {
+      return { '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;', "'": '&#39;' }[c];
+    });
+  }
+
   function fail(message) {
     status.dataset.error = message;
     status.textContent = 'error: ' + message;
@@ -233,7 +242,7 @@
       ') m, ' + count + ' pose' + (count === 1 ? '' : 's') + '<table><tr><th>pose</th><th>&epsilon;</th>';
     for (var f = 0; f < F; ++f)
       html += '<th><span class="swatch" style="background:#' + fingerColors[f % fingerColors.length].toString(16).padStart(6, '0') +
-        '"></span>' + H.fingers[f] + '</th>';
+        '"></span>' + text(H.fingers[f]) + '</th>';
     html += '</tr>';
     for (var r = first; r < first + count; ++r) {
       html += '<tr class="pose' + (r === pose ? ' chosen' : '') + '" data-pose="' + r + '" data-epsilon="' + A.pose_epsilon.data[r] +
@@ -265,7 +274,7 @@
     if (A.pose_contacts) {
       for (var f = 0; f < F; ++f) {
         var s = A.pose_contacts.data[F * p + f];
-        lines.push(H.fingers[f] + ' contact (' + [0, 1, 2].map(function (a) { return num(A.sample_points.data[3 * s + a], 4); }).join(', ') +
+        lines.push(text(H.fingers[f]) + ' contact (' + [0, 1, 2].map(function (a) { return num(A.sample_points.data[3 * s + a], 4); }).join(', ') +
           ') m, ICR ' + A.pose_ricr.data[F * p + f] + ' samples, ' + num(A.pose_area.data[F * p + f] * 1e4, 3) + ' cm\u00b2');
       }
     }
@@ -275,7 +284,7 @@
   // ---- replayed trajectories: the TCP path coloured by fixture zone ----
   var zonesDiv = document.getElementById('zones');
   if (H.trajectories.length) {
-    var legend = 'trajectories: ' + H.trajectories.map(function (t) { return t.name + ' (' + t.steps + ' steps, ' + num(t.duration, 3) + ' s)'; }).join(', ') + '<br>';
+    var legend = 'trajectories: ' + H.trajectories.map(function (t) { return text(t.name) + ' (' + t.steps + ' steps, ' + num(t.duration, 3) + ' s)'; }).join(', ') + '<br>';
     zoneNames.forEach(function (z, i) {
       legend += '<span class="swatch" style="background:#' + zoneColors[i].toString(16).padStart(6, '0') + '"></span>' + z;
     });
@@ -341,10 +350,10 @@
   document.title = 'graspmap view: ' + H.title;
   document.getElementById('title').textContent = H.title;
   document.getElementById('summary').innerHTML = H.valid_voxels + ' valid voxels of ' + H.voxels + ', ' + H.poses + ' poses; \u03c3 ' +
-    num(sigma, 3) + ' m; \u03b5 ' + num(H.epsilon_range[0], 3) + ' .. ' + num(H.epsilon_range[1], 3) + '<br>hand ' + H.hand.name +
-    ' (' + H.fingers.join(', ') + '), object ' + (o.mesh ? 'mesh' : o.samples + ' surface samples') +
+    num(sigma, 3) + ' m; \u03b5 ' + num(H.epsilon_range[0], 3) + ' .. ' + num(H.epsilon_range[1], 3) + '<br>hand ' + text(H.hand.name) +
+    ' (' + H.fingers.map(text).join(', ') + '), object ' + (o.mesh ? 'mesh' : o.samples + ' surface samples') +
     '<br><span class="hint">' + H.provenance.filter(function (kv) { return kv[0] === 'object.file' || kv[0] === 'generate.orientations'; })
-      .map(function (kv) { return kv[0] + ' ' + kv[1]; }).join(', ') + '</span>';
+      .map(function (kv) { return text(kv[0] + ' ' + kv[1]); }).join(', ') + '</span>';
   refreshVoxels();
   var wantPose = param('pose'), wantVoxel = param('voxel');
   if (wantPose !== null) {
