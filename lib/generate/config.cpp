@@ -5,6 +5,7 @@
 #include <cmath>
 #include <map>
 #include <set>
+#include <vector>
 
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/format.hpp"
@@ -12,12 +13,17 @@
 namespace graspmap::generate {
 
 void parseGenerateConfig(const std::string& text, const std::string& source, GenerateConfig& c) {
-  YAML::Node root;
+  // All documents: yaml-cpp's Load would read the first one and drop a second after '---' or '...'.
+  std::vector<YAML::Node> docs;
   try {
-    root = YAML::Load(text);
+    docs = YAML::LoadAll(text);
   } catch (const YAML::Exception& e) {
     throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
   }
+  if (docs.size() > 1)
+    throw InputError(source + ":" + std::to_string(docs[1].Mark().line + 1) +
+                     ": a second YAML document (after '---' or '...'): the file must hold one");
+  const YAML::Node root = docs.empty() ? YAML::Node() : docs[0];
   if (!root || root.IsNull()) return;  // empty, or comments only: the defaults
   if (!root.IsMap()) throw InputError(source + ": the configuration must be a YAML mapping");
   auto where = [&](const YAML::Node& n, const std::string& k) {

@@ -131,12 +131,7 @@ hand::Finger parseFinger(const Ctx& c, const YAML::Node& n, const std::string& p
 hand::HandModel parseHandYaml(const std::string& text, const std::string& source) {
   Ctx c;
   c.source = source;
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
-  }
+  const YAML::Node root = detail::loadSingleDocument(text, source);
   if (!root || !root.IsMap()) throw InputError(source + ": a hand description must be a YAML mapping");
   hand::HandModel h;
   try {

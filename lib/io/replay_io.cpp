@@ -18,11 +18,7 @@ namespace {
 
 /// The document's root; InputError "source:line: malformed YAML: ..." for a syntax error.
 YAML::Node loadYaml(const std::string& text, const std::string& source) {
-  try {
-    return YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
-  }
+  return detail::loadSingleDocument(text, source);
 }
 
 }  // namespace

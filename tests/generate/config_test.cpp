@@ -54,3 +54,17 @@ TEST(GenerateConfig, RefusalsNameTheFileTheLineAndTheKey) {
   EXPECT_THROW_MSG(refuse("fingers: []\n"), InputError, "g.yaml:1: generate.fingers: must be a non-empty list");
   EXPECT_THROW_MSG(refuse("search: slow\n"), InputError, "generate.search");
 }
+
+// `mu: 5` or `edges: -3` after '---' or '...' were dropped (exit 0 with the first document's values).
+TEST(GenerateConfig, ASecondDocumentIsRefused) {
+  auto refuse = [](const std::string& text) {
+    generate::GenerateConfig c;
+    generate::parseGenerateConfig(text, "g.yaml", c);
+  };
+  EXPECT_THROW_MSG(refuse("sigma: 0.02\n---\nmu: 5\n"), InputError,
+                   "g.yaml:3: a second YAML document (after '---' or '...'): the file must hold one");
+  EXPECT_THROW_MSG(refuse("sigma: 0.02\n...\nedges: -3\n"), InputError, "g.yaml:3: a second YAML document");
+  generate::GenerateConfig c;
+  generate::parseGenerateConfig("---\nsigma: 0.02\n...\n", "g.yaml", c);  // one document with its markers
+  EXPECT_EQ(c.options.sigma, 0.02);
+}

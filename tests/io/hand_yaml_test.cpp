@@ -117,3 +117,12 @@ TEST(HandYaml, TcpAndRestConfiguration) {
     EXPECT_EQ(f.links[3].frame, 3) << f.name;   // distal phalanx on the distal joint
   }
 }
+
+// A second YAML document would be dropped by yaml-cpp's Load: the file is refused instead.
+TEST(HandYaml, ASecondDocumentIsRefused) {
+  EXPECT_THROW_MSG((void)parseHandYaml(std::string(kMinimal) + "---\nname: other\n", "two.yaml"), InputError,
+                   "two.yaml:12: a second YAML document (after '---' or '...'): the file must hold one");
+  EXPECT_THROW_MSG((void)parseHandYaml(std::string(kMinimal) + "...\nname: other\n", "end.yaml"), InputError,
+                   "end.yaml:12: a second YAML document");
+  EXPECT_NO_THROW((void)parseHandYaml("---\n" + std::string(kMinimal) + "...\n", "one.yaml"));  // markers of one
+}

@@ -101,3 +101,14 @@ TEST(ReplayIo, TrajectorySvgIsOneSvgDocumentWithTheTargetWhenGiven) {
   EXPECT_EQ(with.substr(with.size() - 7), "</svg>\n");
   EXPECT_GT(with.size(), without.size());
 }
+
+// A replay script or scene with a second document (here `time_limit: 5` after '---') would run with
+// the first one's values: refused, naming the line of the second document.
+TEST(ReplayIo, ASecondDocumentIsRefused) {
+  EXPECT_THROW_MSG((void)io::parseReplayScript(kScript + "---\ntime_limit: 5\n", "s.yaml"), InputError,
+                   "s.yaml:13: a second YAML document (after '---' or '...'): the file must hold one");
+  EXPECT_THROW_MSG(
+      (void)io::parseScene("object_in_base: {position: [0.5, 0, 0]}\n...\nobject_in_base: {position: [9, 0, 0]}\n",
+                           "scene.yaml"),
+      InputError, "scene.yaml:3: a second YAML document");
+}
