@@ -54,7 +54,11 @@ bool toInt(std::string_view t, long long& v) {
 /// Iterates over the lines of a text file, '#' comments removed; counts lines for messages.
 class LineReader {
  public:
-  explicit LineReader(std::string_view text) : text_(text) {}
+  /// A UTF-8 byte order mark before the first line (editors on Windows write one) is skipped: left
+  /// in, it glues onto the first keyword and that line ("v ...") would be ignored.
+  explicit LineReader(std::string_view text) : text_(text) {
+    if (text_.substr(0, 3) == "\xEF\xBB\xBF") pos_ = 3;
+  }
   /// Next line that is not blank after removing its comment; false at the end.
   bool next(std::string_view& line, std::vector<std::string_view>& toks) {
     while (pos_ < text_.size()) {
@@ -93,14 +97,37 @@ void checkIndex(long long idx, std::size_t nv, const std::string& where) {
   }
 }
 
-/// Fan triangulation of a polygon of `n` indices, bounded by the face limit.
+/// Polygons up to this many vertices are fanned from their first vertex; larger ones are cut as a
+/// strip (addPolygon).
+constexpr std::size_t kMaxFanVertices = 32;
+
+/// Triangulation of a (convex, planar) polygon of `n` indices, bounded by the face limit; the
+/// triangles keep the polygon's winding. Small polygons: the fan from the first vertex. Large ones
+/// (a cylinder's 8,000-gon cap): a zigzag strip between the two ends of the index list, whose
+/// triangles each meet only their neighbours. A fan's triangles all meet at its first vertex, so
+/// every pair of their boxes overlaps and the mesh's self-intersection test took quadratic time
+/// (17.5 s for one 8,000-gon).
 void addPolygon(const std::vector<std::uint32_t>& poly, std::vector<Face>& faces, const LoadLimits& limits,
                 const std::string& source) {
-  for (std::size_t i = 1; i + 1 < poly.size(); ++i) {
+  const auto add = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
     if (faces.size() >= limits.max_faces) {
       throw InputError(source + ": more than " + str(limits.max_faces) + " triangles (the face limit)");
     }
-    faces.push_back({poly[0], poly[i], poly[i + 1]});
+    faces.push_back({a, b, c});
+  };
+  if (poly.size() <= kMaxFanVertices) {
+    for (std::size_t i = 1; i + 1 < poly.size(); ++i) add(poly[0], poly[i], poly[i + 1]);
+    return;
+  }
+  std::size_t lo = 0, hi = poly.size() - 1;
+  for (bool front = true; hi - lo >= 2; front = !front) {
+    if (front) {
+      add(poly[lo], poly[lo + 1], poly[hi]);
+      ++lo;
+    } else {
+      add(poly[lo], poly[hi - 1], poly[hi]);
+      --hi;
+    }
   }
 }
 

@@ -268,3 +268,55 @@ TEST(MeshFormats, TwoCubesSharingAnEdgeHaveOneTopologyInEveryFormat) {
     EXPECT_NEAR(models.back().volume.value_or(0.0), 2.0 * 0.05 * 0.05 * 0.05, 1e-15) << name;
   }
 }
+
+// A UTF-8 byte order mark before the first vertex (written by editors on Windows) is skipped, not
+// glued onto the first keyword: the cube keeps all 8 vertices.
+TEST(MeshFormats, AByteOrderMarkBeforeTheFirstLineIsSkipped) {
+  const std::string bom = "\xEF\xBB\xBF";
+  std::string text = obj();
+  text.erase(0, text.find("v "));  // the first vertex on the very first line, right after the mark
+  expectCube(io::parseMesh(bom + text, "obj", "bom.obj"), "obj with a byte order mark");
+  expectCube(io::parseMesh(bom + off(), "off", "bom.off"), "off with a byte order mark");
+}
+
+// A cylinder whose caps are single 8,000-gons: every cap is cut into n - 2 triangles that cover it
+// exactly (their areas sum to the polygon's), keep its winding, and meet few others at any vertex
+// (a fan from the first vertex put all 7,998 there, which made the self-intersection test
+// quadratic: 17.5 s of CPU in `object info`).
+TEST(MeshFormats, LargePolygonsAreCutIntoAStripThatCoversThem) {
+  const int n = 8000;
+  const double r = 0.03, h = 0.1, pi = 3.14159265358979323846;
+  std::string text;
+  for (double z : {0.0, h})
+    for (int i = 0; i < n; ++i) {
+      char line[96];
+      std::snprintf(line, sizeof line, "v %.12f %.12f %.3f\n", r * std::cos(2 * pi * i / n),
+                    r * std::sin(2 * pi * i / n), z);
+      text += line;
+    }
+  text += "f";
+  for (int i = n; i >= 1; --i) text.append(" ").append(std::to_string(i));  // bottom, seen from below
+  text += "\nf";
+  for (int i = 1; i <= n; ++i) text.append(" ").append(std::to_string(n + i));  // append: GCC 12 -Wrestrict
+  text += "\n";
+  const object::TriangleMesh m = io::parseMesh(text, "obj", "cyl.obj");
+  ASSERT_EQ(m.faces.size(), 2u * (n - 2));
+  const double polygon = 0.5 * n * r * r * std::sin(2 * pi / n);
+  std::vector<int> degree(2 * n, 0);
+  for (int cap = 0; cap < 2; ++cap) {
+    double area = 0.0;
+    for (std::size_t f = cap * (n - 2); f < (cap + 1) * static_cast<std::size_t>(n - 2); ++f) {
+      const auto& t = m.faces[f];
+      const Eigen::Vector3d normal = (m.vertices[t[1]] - m.vertices[t[0]]).cross(m.vertices[t[2]] - m.vertices[t[0]]);
+      EXPECT_GT(cap == 0 ? -normal.z() : normal.z(), 0.0) << "face " << f << " keeps the polygon's winding";
+      area += 0.5 * normal.norm();
+      for (auto v : t) ++degree[v];
+    }
+    EXPECT_NEAR(area, polygon, 1e-12) << "cap " << cap;
+  }
+  EXPECT_LE(*std::max_element(degree.begin(), degree.end()), 4);
+  // Small polygons are fanned as before: a quad's diagonal from its first vertex.
+  const object::TriangleMesh quad = io::parseMesh("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n", "obj", "q.obj");
+  ASSERT_EQ(quad.faces.size(), 2u);
+  EXPECT_EQ(quad.faces[1], (std::array<std::uint32_t, 3>{0, 2, 3}));
+}
