@@ -76,8 +76,10 @@ int runWorkspace(const HandArgs& a) {
   hand::WorkspaceOptions wopt;
   wopt.resolution = a.resolution;
   wopt.validate();
+  std::vector<std::string> names;
+  for (const auto& f : h.fingers) names.push_back(f.name + ".bt");
+  checkOutputDirectory(a.out_dir, names);  // every check before the directory is made
   prepareOutputDirectory(a.out_dir);
-  for (const auto& f : h.fingers) checkOutputFile((std::filesystem::path(a.out_dir) / (f.name + ".bt")).string());
   // Every finger is computed and written to its temporary file, then all are renamed into place:
   // an error leaves no partial set behind.
   AtomicFileSet files;

@@ -70,11 +70,11 @@ int runReplay(const ReplayArgs& a) {
   const std::filesystem::path dir(a.out);
   const std::string csv_path = (dir / "trajectory.csv").string(), svg_path = (dir / "trajectory.svg").string(),
                     metrics_path = (dir / "metrics.json").string();
-  prepareOutputDirectory(a.out);
-  for (const auto& p : {csv_path, svg_path, metrics_path}) checkOutputFile(p);
+  checkOutputDirectory(a.out, {"trajectory.csv", "trajectory.svg", "metrics.json"});  // created when written
   const sim::Operator op = s.op ? sim::makeOperator(*s.op, m.object.center_of_mass) : sim::scriptedOperator(s);
   std::vector<sim::StepRecord> trace;
   const sim::Metrics r = sim::simulate(m, cfg, s.start_position, s.start_orientation, op, &trace);
+  prepareOutputDirectory(a.out);
   AtomicFileSet files;  // the three files together or none
   files.add(csv_path, io::trajectoryCsv(trace));
   Eigen::Vector3d target;
@@ -109,11 +109,7 @@ int runStudy(const StudyArgs& a) {
   a.options.validate();  // --participants and --repetitions are checked by their options already
   const std::string csv_path = (std::filesystem::path(a.out.value_or("")) / "study.csv").string(),
                     json_path = (std::filesystem::path(a.out.value_or("")) / "study.json").string();
-  if (a.out) {
-    prepareOutputDirectory(*a.out);
-    checkOutputFile(csv_path);
-    checkOutputFile(json_path);
-  }
+  if (a.out) checkOutputDirectory(*a.out, {"study.csv", "study.json"});  // created when written
   if (a.arm.has_value() != a.scene.has_value()) throw InputError("--arm and --scene go together");
   if (a.no_reach_filter && !a.arm) throw InputError("--no-reach-filter needs --arm and --scene");
   if (a.physics_mu && !a.physics) throw InputError("--physics-mu needs --physics");
@@ -146,6 +142,7 @@ int runStudy(const StudyArgs& a) {
   std::fputs(sim::studyTable(result).c_str(), a.json ? stderr : stdout);
   const json::Value summary = sim::studyJson(result, a.map);
   if (a.out) {
+    prepareOutputDirectory(*a.out);
     AtomicFileSet files;  // both or neither
     files.add(csv_path, sim::studyCsv(result));
     files.add(json_path, summary.dump(2) + "\n");

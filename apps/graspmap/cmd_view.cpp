@@ -76,9 +76,11 @@ int runView(const ViewArgs& a) {
     in.trajectories.push_back(io::parseTrajectoryCsv(readFile(path, std::size_t{2} << 30), path, m.poses.size()));
   }
   const std::vector<std::pair<std::string, std::string>> files = io::viewFiles(in, a.three_js);
+  std::vector<std::string> file_names;
+  for (const auto& f : files) file_names.push_back(f.first);
+  checkOutputDirectory(a.out, file_names);  // every check before the directory is made
   prepareOutputDirectory(a.out);
   const std::filesystem::path dir(a.out);
-  for (const auto& [name, bytes] : files) checkOutputFile((dir / name).string());
   AtomicFileSet set;  // the page works only with all of its files
   std::size_t total = 0;
   for (const auto& [name, bytes] : files) {

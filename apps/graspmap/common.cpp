@@ -118,6 +118,8 @@ int runCommandLine(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& run
       return code == 0 ? 0 : kExitError;
     }
     for (auto& [cmd, run] : runners) {
+    // The command's inputs are noted as it reads them; no output may be one of them.
+    const InputTracking inputs;
       if (cmd->parsed()) return run();
     }
     std::fprintf(stderr, "error: no command given (see graspmap --help)\n");

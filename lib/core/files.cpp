@@ -12,6 +12,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 
 #include "graspmap/core/error.hpp"
 
@@ -37,13 +38,19 @@ void refuseDirectory(const std::string& path) {
   if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) throw InputError(path + ": " + std::strerror(EISDIR));
 }
 
+/// Creates `path` new for writing: O_EXCL (a planted link or a file of that name is not written
+/// through: one of ours left by an earlier process of the same PID is removed and tried once more).
+int createNew(const std::string& path) {
+  int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+  if (fd < 0 && errno == EEXIST && ::unlink(path.c_str()) == 0)
+    fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+  return fd;
+}
+
 /// Creates `probe` with O_EXCL and removes it; returns 0 or the errno of the failure. A probe of this
 /// process's own PID left over (EEXIST) is removed and tried once more.
 int probeCreate(const std::string& probe) {
-  int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-  if (fd < 0 && errno == EEXIST && ::unlink(probe.c_str()) == 0) {
-    fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-  }
+  const int fd = createNew(probe);
   if (fd < 0) return errno;
   ::close(fd);
   ::unlink(probe.c_str());
@@ -58,7 +65,56 @@ void fsyncDirectory(const std::string& dir) {
   }
 }
 
+/// The inputs noted while an InputTracking lives.
+struct NotedInput {
+  dev_t dev;
+  ino_t ino;
+  std::string path;
+};
+std::mutex g_inputs_mutex;
+bool g_tracking = false;
+std::vector<NotedInput> g_inputs;
+thread_local int t_own_output_reads = 0;
+
 }  // namespace
+
+InputTracking::InputTracking() {
+  const std::lock_guard<std::mutex> lock(g_inputs_mutex);
+  g_tracking = true;
+  g_inputs.clear();
+}
+
+InputTracking::~InputTracking() {
+  const std::lock_guard<std::mutex> lock(g_inputs_mutex);
+  g_tracking = false;
+  g_inputs.clear();
+}
+
+OwnOutputRead::OwnOutputRead() {
+  ++t_own_output_reads;
+}
+OwnOutputRead::~OwnOutputRead() {
+  --t_own_output_reads;
+}
+
+void noteInput(const std::string& path) {
+  if (t_own_output_reads > 0) return;
+  const std::lock_guard<std::mutex> lock(g_inputs_mutex);
+  struct stat st {};
+  if (!g_tracking || ::stat(path.c_str(), &st) != 0) return;
+  for (const auto& in : g_inputs)
+    if (in.dev == st.st_dev && in.ino == st.st_ino) return;
+  g_inputs.push_back({st.st_dev, st.st_ino, path});
+}
+
+void refuseInputAsOutput(const std::string& output) {
+  const std::lock_guard<std::mutex> lock(g_inputs_mutex);
+  struct stat st {};
+  if (!g_tracking || ::stat(output.c_str(), &st) != 0) return;
+  for (const auto& in : g_inputs)
+    if (in.dev == st.st_dev && in.ino == st.st_ino)
+      throw InputError(output + ": the same file as the input " + in.path + ": refusing to overwrite an input");
+}
 
 std::string extension(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
@@ -76,6 +132,7 @@ std::string readFile(const std::string& path, std::size_t max_bytes) {
     throw InputError(path + ": file is " + std::to_string(st.st_size) + " bytes, above the limit of " +
                      std::to_string(max_bytes));
   }
+  noteInput(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open for reading: " + std::strerror(errno));
   std::string bytes(static_cast<std::size_t>(st.st_size), '\0');
@@ -94,9 +151,10 @@ void AtomicFileSet::add(const std::string& path, const std::string& bytes) {
     if (sameOutputPath(f.path, path))
       throw InputError(path + ": given twice as an output (same file as " + f.path + ")");
   refuseDirectory(path);
+  refuseInputAsOutput(path);
   removeStaleTemps(path);
   const std::string tmp = tempName(path);
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  const int fd = createNew(tmp);
   if (fd < 0) throw InputError(path + ": cannot create: " + std::strerror(errno));
   std::size_t done = 0;
   while (done < bytes.size()) {
@@ -169,8 +227,35 @@ void checkOutputFile(const std::string& path) {
   } else if (errno != ENOENT) {
     throw InputError(path + ": " + std::strerror(errno));
   }
+  refuseInputAsOutput(path);
   if (const int err = probeCreate(tempName(path))) {
     throw InputError(path + ": cannot create files in " + directoryOf(path) + ": " + std::strerror(err));
+  }
+}
+
+void checkOutputDirectory(const std::string& dir, const std::vector<std::string>& names) {
+  if (dir.empty()) throw InputError("'': empty output directory");
+  const std::string refused = dir + ": cannot create the directory: ";
+  struct stat st {};
+  if (::stat(dir.c_str(), &st) == 0) {
+    if (!S_ISDIR(st.st_mode)) throw InputError(refused + std::strerror(ENOTDIR));
+    if (const int err = probeCreate((fs::path(dir) / (".graspmap-probe-" + std::to_string(::getpid()))).string()))
+      throw InputError(dir + ": cannot create files in it: " + std::strerror(err));
+    for (const auto& name : names) checkOutputFile((fs::path(dir) / name).string());
+    return;
+  }
+  if (errno != ENOENT) throw InputError(refused + std::strerror(errno));
+  // Missing: the nearest existing ancestor must be a directory that lets it be created.
+  fs::path up = fs::absolute(fs::path(dir)).lexically_normal();
+  while (up.has_parent_path() && up.parent_path() != up) {
+    up = up.parent_path();
+    if (::stat(up.c_str(), &st) != 0) {
+      if (errno == ENOENT) continue;
+      throw InputError(refused + up.string() + ": " + std::strerror(errno));
+    }
+    if (!S_ISDIR(st.st_mode)) throw InputError(refused + up.string() + ": " + std::strerror(ENOTDIR));
+    if (::access(up.c_str(), W_OK | X_OK) != 0) throw InputError(refused + up.string() + ": " + std::strerror(errno));
+    return;
   }
 }
 
@@ -211,8 +296,17 @@ std::size_t removeStaleTemps(const std::string& path) {
 
 OutputLock::OutputLock(const std::string& output) : path_(output + ".lock") {
   for (int attempt = 0; attempt < 100; ++attempt) {
-    const int fd = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    // O_NOFOLLOW: a lock path that is a symbolic link is refused (ELOOP), so that the PID is never
+    // written into the link's target; a FIFO or device there is refused by its type.
+    const int fd = ::open(path_.c_str(), O_RDWR | O_CREAT | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC, 0644);
+    if (fd < 0 && errno == ELOOP)
+      throw InputError(path_ + ": the lock file is a symbolic link: refusing to write through it (remove it)");
     if (fd < 0) throw InputError(path_ + ": cannot create the lock file: " + std::strerror(errno));
+    struct stat kind {};
+    if (::fstat(fd, &kind) != 0 || !S_ISREG(kind.st_mode)) {
+      ::close(fd);
+      throw InputError(path_ + ": the lock file is not a regular file: refusing to use it (remove it)");
+    }
     if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
       const int err = errno;
       char buf[32] = {};

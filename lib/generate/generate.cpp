@@ -14,6 +14,7 @@
 #include <unordered_map>
 
 #include "graspmap/core/error.hpp"
+#include "graspmap/core/files.hpp"
 #include "graspmap/core/format.hpp"
 #include "graspmap/core/require.hpp"
 #include "graspmap/generate/pose_evaluator.hpp"
@@ -68,6 +69,7 @@ std::size_t resumeFromCheckpoint(const std::string& path, const std::vector<std:
                                  std::vector<std::vector<map::PoseRecord>>& per_voxel) {
   if (path.empty() || !std::filesystem::exists(path)) return 0;
   try {
+    const OwnOutputRead own;  // the checkpoint is this run's own output, written again later
     const map::GraspMap ck = map::loadMap(path);
     std::vector<std::pair<std::string, std::string>> ck_prov;
     std::size_t done_near = 0;

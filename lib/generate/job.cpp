@@ -43,6 +43,7 @@ std::unique_ptr<OutputLock> takeOutputs(const std::string& out, const std::strin
 bool holdsCompleteMap(const std::string& path, const std::vector<std::pair<std::string, std::string>>& provenance) {
   if (!std::filesystem::exists(path)) return false;
   try {
+    const OwnOutputRead own;  // the map is this job's output, not one of its inputs
     return map::loadMap(path).provenance == provenance;
   } catch (const InputError&) {
     return false;

@@ -759,3 +759,4 @@ GraspMap loadMap(const std::string& path) {
 void writeMap(const GraspMap& map, const std::string& path) { writeFileAtomic(path, serializeMap(map)); }
 
 }  // namespace graspmap::map
+  noteInput(path);

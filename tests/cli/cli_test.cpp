@@ -1282,3 +1282,51 @@ TEST(Cli, ArmReachMapFeedsInfoQueryAndTheStudy) {
   }
   EXPECT_FALSE(std::filesystem::exists(dir.file("x.reach")));
 }
+
+// No command writes over one of its inputs, whatever the name it is given by: the same path, a
+// symbolic link or a hard link (compared by device and inode). Nothing is written, exit 2.
+TEST(Cli, NoCommandOverwritesOneOfItsInputs) {
+  TempDir dir;
+  const std::string map = dir.file("m.gmap");
+  std::filesystem::copy_file(sourceDir() + "/maps/box_60mm_coarse.gmap", map);
+  std::filesystem::create_symlink(map, dir.file("link.gmap"));
+  std::filesystem::create_hard_link(map, dir.file("hard.gmap"));
+  const std::string bytes = graspmap::readFile(map);
+  for (const char* flag : {"--poses-csv", "--voxels-csv", "--ply", "--hdf5"}) {
+    for (const std::string& out : {map, dir.file("link.gmap"), dir.file("hard.gmap")}) {
+      const auto r = runTool("export " + map + " " + flag + " " + out);
+      EXPECT_EQ(r.exit_code, 2) << flag << " " << out;
+      EXPECT_EQ(r.err, "error: " + out + ": the same file as the input " + map + ": refusing to overwrite an input\n")
+          << flag;
+      EXPECT_TRUE(graspmap::readFile(map) == bytes) << flag << " " << out;
+    }
+  }
+  // generate --object self.obj -o self.obj: refused before the work, the mesh untouched.
+  const std::string obj = dir.file("self.obj");
+  std::filesystem::copy_file(sourceDir() + "/meshes/box_60mm.obj", obj);
+  const std::string mesh = graspmap::readFile(obj);
+  const std::string hand = sourceDir() + "/config/hands/dlr_hit_ii.yaml";
+  for (const std::string& out : {obj, hand}) {
+    const auto g =
+        runTool("generate --object " + obj + " --hand " + hand + " --sigma 0.03 --orientations 24 -q -o " + out);
+    EXPECT_EQ(g.exit_code, 2) << out;
+    EXPECT_TRUE(has(g.err, out + ": the same file as the input ")) << g.err;
+  }
+  EXPECT_TRUE(graspmap::readFile(obj) == mesh);
+  EXPECT_FALSE(std::filesystem::exists(obj + ".ckpt"));
+}
+
+// A lock file that is a symbolic link is refused: the PID is not written into the link's target.
+TEST(Cli, GenerateRefusesASymlinkedLock) {
+  TempDir dir;
+  const std::string victim = dir.write("victim.txt", "precious\n");
+  const std::string out = dir.file("v.gmap");
+  std::filesystem::create_symlink(victim, out + ".lock");
+  const auto r = runTool("generate --object " + sourceDir() + "/meshes/box_60mm.obj --hand " + sourceDir() +
+                         "/config/hands/dlr_hit_ii.yaml --sigma 0.03 --orientations 24 -q -o " + out);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err,
+            "error: " + out + ".lock: the lock file is a symbolic link: refusing to write through it (remove it)\n");
+  EXPECT_EQ(graspmap::readFile(victim), "precious\n");
+  EXPECT_FALSE(std::filesystem::exists(out));
+}

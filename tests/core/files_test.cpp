@@ -163,3 +163,81 @@ TEST(Files, OutputLockIsExclusiveAndRemovedByItsOwner) {
   EXPECT_TRUE(std::filesystem::exists(out + ".lock"));
   ::close(fd);
 }
+
+// A lock path that is a symbolic link is refused: the PID is never written into the link's target.
+TEST(Files, OutputLockRefusesASymlinkAndLeavesItsTargetAlone) {
+  TempDir dir;
+  const std::string victim = dir.write("victim.txt", "precious\n");
+  const std::string out = dir.file("v.gmap");
+  std::filesystem::create_symlink(victim, out + ".lock");
+  EXPECT_THROW_MSG(OutputLock{out}, InputError, out + ".lock: the lock file is a symbolic link");
+  EXPECT_EQ(readFile(victim), "precious\n");
+  // A dangling link is refused too (O_CREAT would create its target).
+  const std::string other = dir.file("w.gmap");
+  std::filesystem::create_symlink(dir.file("created-through-the-link"), other + ".lock");
+  EXPECT_THROW_MSG(OutputLock{other}, InputError, "the lock file is a symbolic link");
+  EXPECT_FALSE(std::filesystem::exists(dir.file("created-through-the-link")));
+}
+
+// A link planted at the temporary file's name is removed, not written through: the target keeps its
+// bytes and the output gets the new ones.
+TEST(AtomicFileSet, APlantedTemporaryLinkIsNotWrittenThrough) {
+  TempDir dir;
+  const std::string victim = dir.write("victim.txt", "precious\n");
+  const std::string out = dir.file("o.csv");
+  std::filesystem::create_symlink(victim, out + ".tmp-" + std::to_string(::getpid()));
+  graspmap::writeFileAtomic(out, "new\n");
+  EXPECT_EQ(readFile(victim), "precious\n");
+  EXPECT_EQ(readFile(out), "new\n");
+  EXPECT_FALSE(std::filesystem::is_symlink(out));
+}
+
+// While a command runs (InputTracking), no output may be one of the files it read: by name, through a
+// symbolic link or a hard link. Its own earlier output read back (OwnOutputRead) is not an input.
+TEST(Files, AnOutputThatIsAnInputIsRefused) {
+  TempDir dir;
+  const std::string in = dir.write("m.gmap", "the map");
+  std::filesystem::create_symlink(in, dir.file("link.gmap"));
+  std::filesystem::create_hard_link(in, dir.file("hard.gmap"));
+  {
+    const graspmap::InputTracking tracking;
+    EXPECT_EQ(readFile(in), "the map");
+    for (const std::string& out : {in, dir.file("link.gmap"), dir.file("hard.gmap"), dir.file("./m.gmap")}) {
+      EXPECT_THROW_MSG(graspmap::checkOutputFile(out), InputError,
+                       out + ": the same file as the input " + in + ": refusing to overwrite an input");
+      EXPECT_THROW_MSG(graspmap::writeFileAtomic(out, "csv"), InputError, "refusing to overwrite an input");
+      AtomicFileSet set;
+      EXPECT_THROW_MSG(set.add(out, "csv"), InputError, "refusing to overwrite an input");
+    }
+    EXPECT_EQ(readFile(in), "the map");
+    graspmap::writeFileAtomic(dir.file("other.csv"), "csv");  // another file is fine
+    const std::string own = dir.write("own.gmap", "old");
+    {
+      const graspmap::OwnOutputRead resume;
+      EXPECT_EQ(readFile(own), "old");
+    }
+    graspmap::writeFileAtomic(own, "new");
+    EXPECT_EQ(readFile(own), "new");
+  }
+  // Without tracking (the library from C++ or Python) a file read may be written again.
+  EXPECT_EQ(readFile(in), "the map");
+  graspmap::writeFileAtomic(in, "rewritten");
+  EXPECT_EQ(readFile(in), "rewritten");
+}
+
+// A directory output is checked without being made: a refused run leaves no directory behind.
+TEST(Files, CheckOutputDirectoryCreatesNothing) {
+  TempDir dir;
+  const std::string fresh = dir.file("a/b/c");
+  EXPECT_NO_THROW(graspmap::checkOutputDirectory(fresh, {"study.csv"}));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("a")));
+  const std::string file = dir.write("plain", "x");
+  EXPECT_THROW_MSG(graspmap::checkOutputDirectory(file), InputError,
+                   file + ": cannot create the directory: Not a directory");
+  EXPECT_THROW_MSG(graspmap::checkOutputDirectory(file + "/sub/more"), InputError,
+                   file + "/sub/more: cannot create the directory: Not a directory");
+  std::filesystem::create_directories(dir.file("out/study.csv"));  // a file name taken by a directory
+  EXPECT_THROW_MSG(graspmap::checkOutputDirectory(dir.file("out"), {"study.csv"}), InputError,
+                   dir.file("out/study.csv") + ": Is a directory");
+  EXPECT_THROW_MSG(graspmap::checkOutputDirectory(""), InputError, "'': empty output directory");
+}
