@@ -77,6 +77,12 @@ constexpr double kPositionSlack = 1e-6;
 constexpr double kDistanceTolerance = 1e-6;
 
 std::string num(double x) {
+/// Where a map's geometry may lie: every coordinate of the grid origin and of the object record
+/// within this distance of the object frame's origin (m), the voxel edge in [kMinSigma, kMaxSigma].
+/// Far beyond any hand's work; what the runtime derives from them (the selector's line of voxels,
+/// the replay's contact grid) stays bounded.
+constexpr double kMaxCoordinate = 1000.0;
+constexpr double kMinSigma = 1e-4, kMaxSigma = 1.0;
   char b[32];
   std::snprintf(b, sizeof b, "%.9g", x);
   return b;
@@ -183,10 +189,35 @@ void validateObject(const ObjectRecord& ob, const Inconsistent& fail) {
   }
   if (ob.sample_points.size() != ob.sample_normals.size()) fail("object sample points and normals differ in length");
   for (std::size_t s = 0; s < ob.sample_points.size(); ++s) {
+  if (!(ob.bbox_min.cwiseAbs().maxCoeff() <= kMaxCoordinate && ob.bbox_max.cwiseAbs().maxCoeff() <= kMaxCoordinate)) {
+    fail("object bbox " + vec(ob.bbox_min) + " .. " + vec(ob.bbox_max) + ": must lie within " + num(kMaxCoordinate) +
+         " m of the origin");
+  }
+  // The samples are float copies of points of the object whose box this is: inside it up to the
+  // rounding of a float (a sample far outside turns the runtime's contact tests meaningless).
+  const double slack = 1e-6 * (1.0 + std::max(ob.bbox_min.cwiseAbs().maxCoeff(), ob.bbox_max.cwiseAbs().maxCoeff()));
+  const Eigen::Vector3d lo = ob.bbox_min.array() - slack, hi = ob.bbox_max.array() + slack;
+  if (!((ob.center_of_mass.array() >= lo.array()).all() && (ob.center_of_mass.array() <= hi.array()).all())) {
+    fail("object center_of_mass = " + vec(ob.center_of_mass) + " lies outside the object's bbox " + vec(ob.bbox_min) +
+         " .. " + vec(ob.bbox_max));
+  }
+  const double diagonal = (ob.bbox_max - ob.bbox_min).norm() + slack;
+  for (const auto& [name, x] : {std::pair<const char*, double>{"cylinder_radius", ob.cylinder_radius},
+                                {"cylinder_h_top", ob.cylinder_h_top},
+                                {"cylinder_h_bottom", ob.cylinder_h_bottom}}) {
+    if (!(x <= diagonal))
+      fail(std::string("object ") + name + " = " + num(x) + ": larger than the object's bbox (diagonal " +
+           num(diagonal) + " m)");
+  }
     if (!ob.sample_points[s].allFinite())
       fail("object sample " + std::to_string(s) + " point = " + vec(ob.sample_points[s]) + ": must be finite");
     const Eigen::Vector3f& nrm = ob.sample_normals[s];
     if (!nrm.allFinite() || !(std::abs(nrm.cast<double>().norm() - 1.0) <= kUnitTolerance)) {
+    const Eigen::Vector3d p = ob.sample_points[s].cast<double>();
+    if (!((p.array() >= lo.array()).all() && (p.array() <= hi.array()).all())) {
+      fail("object sample " + std::to_string(s) + " point = " + vec(ob.sample_points[s]) +
+           " lies outside the object's bbox " + vec(ob.bbox_min) + " .. " + vec(ob.bbox_max));
+    }
       fail("object sample " + std::to_string(s) + " normal = " + vec(nrm) + ": must be a unit vector");
     }
   }
@@ -306,9 +337,13 @@ void GraspMap::validate(const std::string& src) const {
   if (!(sigma > 0.0) || !std::isfinite(sigma)) fail("sigma = " + num(sigma) + ": must be a finite number > 0");
   if (dims.nx <= 0 || dims.ny <= 0 || dims.nz <= 0) fail("grid dimensions must be positive");
   if (gridOverflows(dims)) fail("grid dimensions overflow the voxel count");
+  if (!(sigma >= kMinSigma && sigma <= kMaxSigma))
+    fail("sigma = " + num(sigma) + ": must be in [" + num(kMinSigma) + ", " + num(kMaxSigma) + "] m");
   if (!origin.allFinite()) fail("origin = " + vec(origin) + ": must be finite");
   if (!hand.tcp.allFinite()) fail("hand TCP = " + vec(hand.tcp) + ": must be finite");
   for (std::size_t s = 0; s < hand.proxy_spheres.size(); ++s) {
+  if (!(origin.cwiseAbs().maxCoeff() <= kMaxCoordinate))
+    fail("origin = " + vec(origin) + ": must lie within " + num(kMaxCoordinate) + " m of the object frame's origin");
     const auto& sp = hand.proxy_spheres[s];
     if (!sp.allFinite() || !(sp.w() >= 0.0f)) {
       fail("hand proxy sphere " + std::to_string(s) + " = " + vec(sp) + ": must be finite with a radius >= 0");

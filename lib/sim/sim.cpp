@@ -81,8 +81,16 @@ HandObjectCollision::HandObjectCollision(const map::GraspMap& m, double toleranc
   if (pts.empty()) return;
   for (const auto& p : pts) box_.extend(p.cast<double>());
   const Eigen::Vector3d ext = box_.sizes();
-  // About 32 cells along the longest side (at least 5 mm, at most 5 cm), at most 2^21 cells.
+  // About 32 cells along the longest side (at least 5 mm, at most 5 cm), at most 2^21 cells: a larger
+  // cell where that would give more (a long or large object), counted in floating point before any
+  // conversion to an integer.
   h_ = std::clamp(ext.maxCoeff() / 32.0, 0.005, 0.05);
+  constexpr double kMaxCells = 2097152.0;  // 2^21
+  auto count = [&](double h) {
+    return (std::floor(ext.x() / h) + 1) * (std::floor(ext.y() / h) + 1) * (std::floor(ext.z() / h) + 1);
+  };
+  if (!std::isfinite(ext.maxCoeff())) throw InputError("the object's surface samples are not finite");
+  while (!(count(h_) <= kMaxCells)) h_ *= 1.25;
   origin_ = box_.min();
   nx_ = static_cast<int>(ext.x() / h_) + 1;
   ny_ = static_cast<int>(ext.y() / h_) + 1;

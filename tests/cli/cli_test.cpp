@@ -1330,3 +1330,26 @@ TEST(Cli, GenerateRefusesASymlinkedLock) {
   EXPECT_EQ(graspmap::readFile(victim), "precious\n");
   EXPECT_FALSE(std::filesystem::exists(out));
 }
+
+// A map whose surface sample lies far outside the object's box is refused by every command that
+// loads it, naming the file, and study / replay leave no output directory behind.
+TEST(Cli, AMapWithAFarSampleIsRefusedAndLeavesNoOutputDirectory) {
+  TempDir dir;
+  const graspmap::map::GraspMap m = graspmap::map::loadMap(sourceDir() + "/maps/cylinder_study.gmap");
+  for (float x : {2.0f, 1e6f, 1e20f}) {
+    // OBJECT: 136 bytes of fields, then 24 bytes per sample (x first).
+    const std::string path = dir.file("far.gmap");
+    graspmap::writeFileAtomic(path,
+                              graspmap::test::gmap::patched<float>(m, graspmap::test::gmap::kObject, 136 + 7 * 24, x));
+    const auto replay = runTool("replay --map " + path + " --script " + sourceDir() +
+                                "/config/replay/side_approach.yaml -o " + dir.file("r"));
+    EXPECT_EQ(replay.exit_code, 2) << x;
+    EXPECT_TRUE(has(replay.err, "error: " + path + ": inconsistent map: object sample 7 point = (")) << replay.err;
+    EXPECT_TRUE(has(replay.err, "lies outside the object's bbox")) << replay.err;
+    EXPECT_FALSE(std::filesystem::exists(dir.file("r"))) << x;
+    const auto study = runTool("study --map " + path + " --participants 1 --repetitions 1 -o " + dir.file("s"));
+    EXPECT_EQ(study.exit_code, 2) << x;
+    EXPECT_TRUE(has(study.err, path + ": inconsistent map: object sample 7")) << study.err;
+    EXPECT_FALSE(std::filesystem::exists(dir.file("s"))) << x;
+  }
+}

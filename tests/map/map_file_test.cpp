@@ -385,6 +385,26 @@ TEST(MapFile, ValidateNamesTheImpossibleValue) {
       {"inscribed > circumscribed", [](GraspMap& m) { m.zone_inscribed = 0.1; },
        "zone_inscribed = 0.1 > zone_circumscribed"},
       {"NaN sigma", [](GraspMap& m) { m.sigma = std::nan(""); }, "sigma = nan"},
+      // A surface sample far away: replay's "stopped at contact", 943 MB at 1e6, a vector past
+      // max_size() at 1e20 (the runtime's grids are derived from the samples' box).
+      {"sample outside the box", [](GraspMap& m) { m.object.sample_points[1].x() = 2.0f; },
+       "object sample 1 point = (2, 0.0399999991, 0) lies outside the object's bbox (-0.04, -0.04, -0.06) .. (0.04, "
+       "0.04, 0.06)"},
+      {"sample at 1e20", [](GraspMap& m) { m.object.sample_points[0].x() = 1e20f; },
+       "object sample 0 point = (1.00000002e+20, 0, 0) lies outside the object's bbox"},
+      {"box far away",
+       [](GraspMap& m) {
+         m.object.bbox_max.x() = 1e6;
+         m.object.sample_points[0].x() = 1e6f;
+       },
+       "object bbox (-0.04, -0.04, -0.06) .. (1000000, 0.04, 0.06): must lie within 1000 m of the origin"},
+      {"centre of mass outside the box", [](GraspMap& m) { m.object.center_of_mass.y() = 0.05; },
+       "object center_of_mass = (0.001, 0.05, 0.003) lies outside the object's bbox"},
+      {"cylinder larger than the box", [](GraspMap& m) { m.object.cylinder_h_top = 1e6; },
+       "object cylinder_h_top = 1000000: larger than the object's bbox (diagonal 0.164925285 m)"},
+      {"huge sigma", [](GraspMap& m) { m.sigma = 1e4; }, "sigma = 10000: must be in [0.0001, 1] m"},
+      {"origin far away", [](GraspMap& m) { m.origin.x() = -1e20; },
+       "origin = (-1e+20, -0.08, -0.06): must lie within 1000 m"},
       {"NaN origin", [](GraspMap& m) { m.origin.y() = std::nan(""); }, "origin = (-0.1, nan, -0.06)"},
       {"valid voxel not itself",
        [](GraspMap& m) {
@@ -438,3 +458,4 @@ TEST(MapFile, ShippedMapsPassTheContentChecks) {
     }
   }
 }
+

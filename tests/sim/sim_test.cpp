@@ -135,6 +135,20 @@ TEST(Sim, ASphereCollidesOnlyWhenDeeperThanTheTolerance) {
   EXPECT_EQ(i, 2u);  // angle 0, z = 0
 }
 
+// Samples spread over a kilometre (a map passes validation with its box within 1000 m): the
+// contact grid takes larger cells rather than 10^15 of them, and still finds the nearest sample.
+TEST(Sim, ContactGridOfAFarSpreadObjectStaysSmall) {
+  map::GraspMap m;
+  m.object.sample_points = {{0.0f, 0.0f, 0.0f}, {999.0f, 999.0f, 999.0f}, {0.04f, 0.0f, 0.0f}};
+  m.object.sample_normals = {{1, 0, 0}, {1, 0, 0}, {1, 0, 0}};
+  const sim::HandObjectCollision c(m, 0.001);
+  std::size_t i = 9;
+  EXPECT_NEAR(c.nearestSample({0.1, 0.0, 0.0}, 2000.0, &i), 0.06, 1e-6);
+  EXPECT_EQ(i, 2u);
+  EXPECT_NEAR(c.nearestSample({1000.0, 999.0, 999.0}, 2000.0, &i), 1.0, 1e-4);
+  EXPECT_EQ(i, 1u);
+}
+
 TEST(Sim, TcpDrivesDistancesAndPathLength) {
   // As ManualStraightLine..., with a hand whose TCP is 0.1 m along z_hand and z_hand -> -x: the TCP
   // starts at 0.3 m (the wrist at 0.4 m); the trigger is allowed when the TCP is 0.05 m from the surface.
