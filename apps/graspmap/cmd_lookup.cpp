@@ -2,6 +2,7 @@
 // point, read from the map alone (a light command: map reader only, milliseconds).
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -187,7 +188,10 @@ void addLookupCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>&
       "lookup", "Stored poses of a map: a voxel's, one pose by index, or those of the nearest valid voxel to a point");
   lc->add_option("file", l.file, "Map file (.gmap)")->required();
   lc->add_option("--voxel", l.voxel, "Voxel i,j,k: its poses (or its nearest valid voxel when it has none)");
-  lc->add_option("--pose", l.pose, "Global pose index");
+  // Only an index beyond 64 bits is refused here (CLI11 would clamp it); the map's range is checked
+  // by runLookup with the map's pose count in the message.
+  lc->add_option("--pose", l.pose, "Global pose index")
+      ->check(inRange("--pose", std::numeric_limits<long long>::min(), std::numeric_limits<long long>::max()));
   lc->add_option("--point", l.point, "Point x,y,z (m, object frame): its voxel and the nearest valid voxel's poses");
   addJsonFlag(lc, l.json);
   runners.emplace_back(lc, [] { return runLookup(l); });

@@ -11,6 +11,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <sstream>
 
 #include "common.hpp"
@@ -274,9 +275,11 @@ std::vector<BatchEntry> parseManifest(const BatchArgs& b) {
     g.config = b.config;
     std::string name = obj.stem().string();
     try {
+      std::set<std::string> given;  // an option given twice would let the last one win unseen
       for (std::size_t k = 1; k < words.size(); ++k) {
         const std::string& opt = words[k];
         if (k + 1 >= words.size()) throw InputError(entry.where + ": option " + opt + " needs a value");
+        if (!given.insert(opt).second) throw InputError(entry.where + ": option " + opt + " given twice");
         const std::string& val = words[++k];
         auto number = [&]() {
           double v = 0.0;
@@ -310,8 +313,9 @@ std::vector<BatchEntry> parseManifest(const BatchArgs& b) {
         else if (opt == "--fingers")
           g.generation.fingers = val;
         else if (opt == "--name") {
-          if (val == "." || val == ".." || val.find('/') != std::string::npos) {
-            throw InputError(entry.where + ": --name = '" + val + "': must be a file name without '/'");
+          // The manifest has no quoting: --name '' is the two-character name '', not an empty one.
+          if (val == "." || val == ".." || val.find_first_of("/'\"") != std::string::npos) {
+            throw InputError(entry.where + ": --name = '" + val + "': must be a file name without '/' or quotes");
           }
           name = val;
         } else {
@@ -349,12 +353,38 @@ void refuseOutputCollisions(const std::vector<BatchEntry>& entries) {
                    (collisions > 1 ? " (" + std::to_string(collisions - 1) + " more collisions)" : ""));
 }
 
+/// Every entry's options, the configuration's with the entry's on top, checked before the first map
+/// is started (a bad entry found when its turn came wasted the maps before it): false after one
+/// line on stderr per bad entry of the whole manifest, whatever the shard.
+bool entriesAreValid(const std::vector<BatchEntry>& entries, const BatchArgs& b) {
+  generate::GenerateConfig base;
+  if (!b.config.empty()) generate::parseGenerateConfig(readFile(b.config, 1 << 20), b.config, base);
+  bool valid = true;
+  for (const auto& e : entries) {
+    std::string error = e.error;
+    if (error.empty()) {
+      try {
+        generate::GenerateOptions o = base.options;
+        e.args.generation.applyTo(o);
+        o.validate();
+      } catch (const InputError& err) {
+        error = e.where + ": " + err.what();
+      }
+    }
+    if (error.empty()) continue;
+    std::fprintf(stderr, "error: %s\n", error.c_str());
+    valid = false;
+  }
+  return valid;
+}
+
 int runBatch(const BatchArgs& b) {
   const generate::RunControl sel = parseShard(b.shard);
   const StopOnSignals signals;
   // Everything that can be refused is refused before the first map is started.
   const std::vector<BatchEntry> entries = parseManifest(b);
   refuseOutputCollisions(entries);
+  if (!entriesAreValid(entries, b)) return kExitError;
   prepareOutputDirectory(b.out_dir);
   const std::string summary_name = b.shard.empty() ? "batch-summary.json"
                                                    : "batch-summary-" + std::to_string(sel.shard_index) + "-of-" +

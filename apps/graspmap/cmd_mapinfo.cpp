@@ -8,6 +8,7 @@
 #include "common.hpp"
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/files.hpp"
+#include "graspmap/core/format.hpp"
 #include "graspmap/io/map_export.hpp"
 #include "graspmap/io/physics_report.hpp"
 #ifdef GRASPMAP_FULL
@@ -125,8 +126,10 @@ int runInfo(const InfoArgs& a) {
     std::printf("                inscribed cylinder r_c %.4f m, h_t %.4f m, h_b %.4f m\n", o.cylinder_radius,
                 o.cylinder_h_top, o.cylinder_h_bottom);
     std::printf("hand            %s, TCP (%.4f, %.4f, %.4f) m in the hand frame, %zu proxy spheres\n",
-                m.hand.name.c_str(), m.hand.tcp.x(), m.hand.tcp.y(), m.hand.tcp.z(), m.hand.proxy_spheres.size());
-    for (const auto& [k, v] : m.provenance) std::printf("  %s = %s\n", k.c_str(), v.c_str());
+                terminalText(m.hand.name).c_str(), m.hand.tcp.x(), m.hand.tcp.y(), m.hand.tcp.z(),
+                m.hand.proxy_spheres.size());
+    for (const auto& [k, v] : m.provenance)
+      std::printf("  %s = %s\n", terminalText(k).c_str(), terminalText(v).c_str());
     if (physics) std::printf("physics file    %s\n%s", a.physics->c_str(), physics_text.c_str());
   }
   return kExitOk;

@@ -45,8 +45,9 @@ CLI::Validator inRange(const std::string& name, long long lo, long long hi) {
         errno = 0;
         char* end = nullptr;
         const long long v = std::strtoll(text.c_str(), &end, 0);
-        if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE) return {};
-        if (v < lo || v > hi) throw InputError(name + " = " + text + ": " + rule);
+        if (text.empty() || end != text.c_str() + text.size()) return {};
+        // Beyond long long: CLI11 would clamp it and report another number.
+        if (errno == ERANGE || v < lo || v > hi) throw InputError(name + " = " + text + ": " + rule);
         return {};
       },
       "INT in [" + std::to_string(lo) + " - " + std::to_string(hi) + "]");
@@ -117,9 +118,9 @@ int runCommandLine(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& run
       const int code = app.exit(e);
       return code == 0 ? 0 : kExitError;
     }
-    for (auto& [cmd, run] : runners) {
     // The command's inputs are noted as it reads them; no output may be one of them.
     const InputTracking inputs;
+    for (auto& [cmd, run] : runners) {
       if (cmd->parsed()) return run();
     }
     std::fprintf(stderr, "error: no command given (see graspmap --help)\n");

@@ -4,9 +4,25 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "graspmap/core/format.hpp"
+
 namespace graspmap::json {
 
-std::string quote(const std::string& s) {
+std::string quote(const std::string& text) {
+  // JSON text is UTF-8 (RFC 8259): a byte that does not start a well-formed sequence becomes
+  // U+FFFD, so that a name read from a file never makes the document invalid.
+  std::string s;
+  s.reserve(text.size());
+  for (std::size_t i = 0; i < text.size();) {
+    const std::size_t n = utf8SequenceAt(text, i);
+    if (n == 0) {
+      s += "\xEF\xBF\xBD";
+      ++i;
+    } else {
+      s.append(text, i, n);
+      i += n;
+    }
+  }
   std::string out = "\"";
   for (const char c : s) {
     switch (c) {

@@ -1,7 +1,8 @@
 #include "graspmap/core/number_list.hpp"
 
+#include <cerrno>
 #include <cmath>
-#include <stdexcept>
+#include <cstdlib>
 
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/format.hpp"
@@ -15,14 +16,17 @@ std::vector<double> parseNumberList(const std::string& text, const std::string& 
   while (true) {
     const std::size_t comma = text.find(',', begin);
     const std::string part = text.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin);
-    try {
-      std::size_t used = 0;
-      const double d = std::stod(part, &used);
-      if (part.find_first_not_of(" \t", used) != std::string::npos) throw std::invalid_argument(part);
-      v.push_back(d);
-    } catch (const std::exception&) {
+    // strtod, not stod: stod refuses a subnormal such as 1e-320 (ERANGE on underflow) as if it were
+    // not a number. ERANGE with an infinite result is an overflow.
+    char* end = nullptr;
+    errno = 0;
+    const double d = std::strtod(part.c_str(), &end);
+    if (end == part.c_str() ||
+        part.find_first_not_of(" \t", static_cast<std::size_t>(end - part.c_str())) != std::string::npos)
       throw InputError(field + " = '" + text + "': '" + part + "' is not a number");
-    }
+    if (errno == ERANGE && std::isinf(d))
+      throw InputError(field + " = '" + text + "': '" + part + "' is not a number (beyond the range of a double)");
+    v.push_back(d);
     if (comma == std::string::npos) break;
     begin = comma + 1;
   }

@@ -112,12 +112,18 @@ std::string mapPly(const map::GraspMap& m, ExportColor color) {
 
 std::string posesCsv(const map::GraspMap& m, const map::PhysicsResults* physics) {
   std::string out = "i,j,k,x,y,z,qw,qx,qy,qz,epsilon";
-  for (const auto& f : m.fingers) out += ",ricr_" + f;
-  for (const auto& f : m.fingers) out += ",area_" + f;
+  // Column names hold the finger names: each one a CSV field of its own (a name with a comma or a
+  // newline is quoted, RFC 4180).
+  const auto column = [&](const std::string& name) {
+    out += ',';
+    out += csvField(name);
+  };
+  for (const auto& f : m.fingers) column("ricr_" + f);
+  for (const auto& f : m.fingers) column("area_" + f);
   for (std::size_t f = 0; f < m.fingers.size(); ++f)
-    for (std::uint32_t k = 0; k < m.finger_dofs[f]; ++k) out += ",q_" + m.fingers[f] + "_" + std::to_string(k);
+    for (std::uint32_t k = 0; k < m.finger_dofs[f]; ++k) column("q_" + m.fingers[f] + "_" + std::to_string(k));
   for (const auto& f : m.fingers)
-    out += ",contact_" + f + ",cx_" + f + ",cy_" + f + ",cz_" + f + ",cnx_" + f + ",cny_" + f + ",cnz_" + f;
+    for (const char* c : {"contact_", "cx_", "cy_", "cz_", "cnx_", "cny_", "cnz_"}) column(std::string(c).append(f));
   out += ",pose,tcp_x,tcp_y,tcp_z";
   if (physics) out += physicsCsvColumns(*physics, 0, true);
   out += "\n";

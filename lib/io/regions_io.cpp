@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "graspmap/core/files.hpp"
+#include "graspmap/core/format.hpp"
 
 namespace graspmap::io {
 
@@ -17,7 +18,7 @@ std::string regionsCsv(const object::SurfaceSamples& samples, const std::vector<
       const auto& p = samples.points[s];
       const auto& n = samples.normals[s];
       std::snprintf(buf, sizeof buf, ",%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", p.x(), p.y(), p.z(), n.x(), n.y(), n.z());
-      out += (f < names.size() ? names[f] : std::to_string(f)) + buf;
+      out += (f < names.size() ? csvField(names[f]) : std::to_string(f)) + buf;
     }
   }
   return out;

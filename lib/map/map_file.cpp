@@ -15,6 +15,8 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <set>
+#include <string_view>
 
 #include "graspmap/core/bytes.hpp"
 #include "graspmap/core/error.hpp"
@@ -75,14 +77,14 @@ constexpr double kGravityUnitTolerance = 1e-6;
 constexpr double kPositionSlack = 1e-6;
 /// Relative tolerance of a stored nearest distance (f32) against sigma sqrt(d2).
 constexpr double kDistanceTolerance = 1e-6;
-
-std::string num(double x) {
 /// Where a map's geometry may lie: every coordinate of the grid origin and of the object record
 /// within this distance of the object frame's origin (m), the voxel edge in [kMinSigma, kMaxSigma].
 /// Far beyond any hand's work; what the runtime derives from them (the selector's line of voxels,
 /// the replay's contact grid) stays bounded.
 constexpr double kMaxCoordinate = 1000.0;
 constexpr double kMinSigma = 1e-4, kMaxSigma = 1.0;
+
+std::string num(double x) {
   char b[32];
   std::snprintf(b, sizeof b, "%.9g", x);
   return b;
@@ -187,8 +189,6 @@ void validateObject(const ObjectRecord& ob, const Inconsistent& fail) {
   if (!std::isfinite(ob.torque_scale) || !(ob.torque_scale > 0.0)) {
     fail("object torque_scale = " + num(ob.torque_scale) + ": must be finite and > 0");
   }
-  if (ob.sample_points.size() != ob.sample_normals.size()) fail("object sample points and normals differ in length");
-  for (std::size_t s = 0; s < ob.sample_points.size(); ++s) {
   if (!(ob.bbox_min.cwiseAbs().maxCoeff() <= kMaxCoordinate && ob.bbox_max.cwiseAbs().maxCoeff() <= kMaxCoordinate)) {
     fail("object bbox " + vec(ob.bbox_min) + " .. " + vec(ob.bbox_max) + ": must lie within " + num(kMaxCoordinate) +
          " m of the origin");
@@ -209,15 +209,17 @@ void validateObject(const ObjectRecord& ob, const Inconsistent& fail) {
       fail(std::string("object ") + name + " = " + num(x) + ": larger than the object's bbox (diagonal " +
            num(diagonal) + " m)");
   }
+  if (ob.sample_points.size() != ob.sample_normals.size()) fail("object sample points and normals differ in length");
+  for (std::size_t s = 0; s < ob.sample_points.size(); ++s) {
     if (!ob.sample_points[s].allFinite())
       fail("object sample " + std::to_string(s) + " point = " + vec(ob.sample_points[s]) + ": must be finite");
-    const Eigen::Vector3f& nrm = ob.sample_normals[s];
-    if (!nrm.allFinite() || !(std::abs(nrm.cast<double>().norm() - 1.0) <= kUnitTolerance)) {
     const Eigen::Vector3d p = ob.sample_points[s].cast<double>();
     if (!((p.array() >= lo.array()).all() && (p.array() <= hi.array()).all())) {
       fail("object sample " + std::to_string(s) + " point = " + vec(ob.sample_points[s]) +
            " lies outside the object's bbox " + vec(ob.bbox_min) + " .. " + vec(ob.bbox_max));
     }
+    const Eigen::Vector3f& nrm = ob.sample_normals[s];
+    if (!nrm.allFinite() || !(std::abs(nrm.cast<double>().norm() - 1.0) <= kUnitTolerance)) {
       fail("object sample " + std::to_string(s) + " normal = " + vec(nrm) + ": must be a unit vector");
     }
   }
@@ -335,15 +337,15 @@ void validateNearest(const GraspMap& m, const Inconsistent& fail) {
 void GraspMap::validate(const std::string& src) const {
   const Inconsistent fail{src};
   if (!(sigma > 0.0) || !std::isfinite(sigma)) fail("sigma = " + num(sigma) + ": must be a finite number > 0");
-  if (dims.nx <= 0 || dims.ny <= 0 || dims.nz <= 0) fail("grid dimensions must be positive");
-  if (gridOverflows(dims)) fail("grid dimensions overflow the voxel count");
   if (!(sigma >= kMinSigma && sigma <= kMaxSigma))
     fail("sigma = " + num(sigma) + ": must be in [" + num(kMinSigma) + ", " + num(kMaxSigma) + "] m");
+  if (dims.nx <= 0 || dims.ny <= 0 || dims.nz <= 0) fail("grid dimensions must be positive");
+  if (gridOverflows(dims)) fail("grid dimensions overflow the voxel count");
   if (!origin.allFinite()) fail("origin = " + vec(origin) + ": must be finite");
-  if (!hand.tcp.allFinite()) fail("hand TCP = " + vec(hand.tcp) + ": must be finite");
-  for (std::size_t s = 0; s < hand.proxy_spheres.size(); ++s) {
   if (!(origin.cwiseAbs().maxCoeff() <= kMaxCoordinate))
     fail("origin = " + vec(origin) + ": must lie within " + num(kMaxCoordinate) + " m of the object frame's origin");
+  if (!hand.tcp.allFinite()) fail("hand TCP = " + vec(hand.tcp) + ": must be finite");
+  for (std::size_t s = 0; s < hand.proxy_spheres.size(); ++s) {
     const auto& sp = hand.proxy_spheres[s];
     if (!sp.allFinite() || !(sp.w() >= 0.0f)) {
       fail("hand proxy sphere " + std::to_string(s) + " = " + vec(sp) + ": must be finite with a radius >= 0");
@@ -377,6 +379,11 @@ void GraspMap::validate(const std::string& src) const {
          ": the inscribed sphere cannot be larger than the circumscribed one");
   }
   validateNearest(*this, fail);
+  // One value per key: a repeated key is two answers to one question (info --json would print a
+  // duplicate key, diff would compare the first value only).
+  std::set<std::string> keys;
+  for (const auto& kv : provenance)
+    if (!keys.insert(kv.first).second) fail("provenance key '" + kv.first + "' appears twice");
 }
 
 std::string serializeMap(const GraspMap& m) {
@@ -551,7 +558,10 @@ Sections readFrame(const char* data, std::size_t size, const std::string& src) {
                      " (its grasps were not checked against the whole hand and carry no contacts): regenerate the map "
                      "with graspmap generate");
   }
-  if (version < 1 || header_size != kHeaderSize) throw InputError(src + ": unsupported format version " + std::to_string(version));
+  if (version < 1) throw InputError(src + ": unsupported format version " + std::to_string(version));
+  if (header_size != kHeaderSize)
+    throw InputError(src + ": corrupted: header size " + std::to_string(header_size) + ", format version " +
+                     std::to_string(version) + "'s is " + std::to_string(kHeaderSize));
   if (file_size != size) {
     throw InputError(src + (size < file_size ? ": truncated: " : ": corrupted: ") + std::to_string(size) +
                      " bytes, the header says " + std::to_string(file_size));
@@ -576,6 +586,11 @@ Sections readFrame(const char* data, std::size_t size, const std::string& src) {
     }
     if (sec.count(id))
       throw InputError(src + ": corrupted: section " + std::string(sectionName(id)) + " appears twice in the table");
+    // A section of this version's ids only: one the reader would skip could hold what diff and
+    // every command then ignore (a newer writer raises the version).
+    if (std::string_view(sectionName(id)) == "UNKNOWN")
+      throw InputError(src + ": corrupted: section id " + std::to_string(id) + " is not one of format version " +
+                       std::to_string(version) + "'s");
     sec[id] = {data + off, len};
   }
   // Every byte outside the header, table and sections is zero padding: with this check a single
@@ -773,6 +788,7 @@ GraspMap loadMap(const std::string& path) {
     ::close(fd);
     throw InputError(path + ": not a regular file");
   }
+  noteInput(path);
   const auto size = static_cast<std::size_t>(st.st_size);
   if (size == 0) {
     ::close(fd);
@@ -794,4 +810,3 @@ GraspMap loadMap(const std::string& path) {
 void writeMap(const GraspMap& map, const std::string& path) { writeFileAtomic(path, serializeMap(map)); }
 
 }  // namespace graspmap::map
-  noteInput(path);

@@ -546,20 +546,19 @@ TEST(Cli, MergedShardsEqualTheSingleRunMapAndMissingShardsAreRefused) {
 
 TEST(Cli, BatchDoesSkipsAndSurvivesFailures) {
   TempDir dir;
-  // Two good objects (one with a per-object option), one missing file, one bad option.
+  // Two good objects (one with a per-object option), one missing file (bad options are refused before
+  // the first map: BatchRefusesBadEntriesBeforeTheFirstMap).
   std::filesystem::copy_file(sourceDir() + "/meshes/box_60mm.obj", dir.file("box_60mm.obj"));
   std::filesystem::copy_file(sourceDir() + "/meshes/cylinder_study.obj", dir.file("cyl.obj"));
-  const std::string manifest =
-      dir.write("objects.txt",
-                "# objects\nbox_60mm.obj --sigma 0.03 --orientations 24\nmissing.obj\n"
-                "cyl.obj --sigma 0.03 --orientations 16   # comment\nother.obj --colour red\n");
+  const std::string manifest = dir.write("objects.txt",
+                                         "# objects\nbox_60mm.obj --sigma 0.03 --orientations 24\nmissing.obj\n"
+                                         "cyl.obj --sigma 0.03 --orientations 16   # comment\n");
   const std::string common = "batch --manifest " + manifest + " --hand " + sourceDir() +
                              "/config/hands/dlr_hit_ii.yaml --config " + sourceDir() + "/config/generate.yaml -o " +
                              dir.file("maps") + " --json";
   const auto first = runTool(common);
   EXPECT_EQ(first.exit_code, 2);  // some objects failed
   EXPECT_TRUE(has(first.out, "missing.obj: No such file")) << first.out;
-  EXPECT_TRUE(has(first.out, "unknown per-object option '--colour'"));
   EXPECT_TRUE(std::filesystem::exists(dir.file("maps/box_60mm.gmap")));
   EXPECT_TRUE(std::filesystem::exists(dir.file("maps/cyl.gmap")));
   EXPECT_TRUE(std::filesystem::exists(dir.file("maps/batch-summary.json")));
@@ -572,7 +571,7 @@ TEST(Cli, BatchDoesSkipsAndSurvivesFailures) {
   ASSERT_NE(skipped_pos, std::string::npos);
   EXPECT_TRUE(has(second.out.substr(skipped_pos), "box_60mm.gmap"));
   EXPECT_TRUE(has(second.out, "\"done\": []")) << second.out;
-  // Sharded over manifest entries: shard 1/2 takes entries 1 and 3.
+  // Sharded over manifest entries: shard 1/2 takes entry 1.
   const auto shard = runTool(common + " --shard 1/2");
   EXPECT_TRUE(has(shard.out, "missing.obj"));
   EXPECT_FALSE(has(shard.out, "box_60mm.obj"));
@@ -730,13 +729,17 @@ TEST(Cli, BatchRefusesTwoEntriesWritingOneMap) {
                          manifest + ":2 (a/box.obj); give one of them --name NAME\n");
     EXPECT_FALSE(std::filesystem::exists(dir.file("maps"))) << "refused before anything was written";
   }
-  const std::string named = dir.write("n.txt",
-                                      "a/box.obj --sigma 0.05 --orientations 2 --name box_a\n"
-                                      "b/box.obj --name box_b --sigma 0.05 --orientations 2\n"
-                                      "a/box.obj --name ../x\n");
-  const auto r = runTool("batch --manifest " + named + " --hand " + hand + " -q -o " + dir.file("maps") + " --json");
-  EXPECT_EQ(r.exit_code, 2);  // the third entry's bad name
-  EXPECT_TRUE(has(r.out, named + ":3: --name = '../x': must be a file name without '/'")) << r.out;
+  const std::string two =
+      "a/box.obj --sigma 0.05 --orientations 2 --name box_a\n"
+      "b/box.obj --name box_b --sigma 0.05 --orientations 2\n";
+  const std::string named = dir.write("n.txt", two + "a/box.obj --name ../x\n");
+  const auto bad = runTool("batch --manifest " + named + " --hand " + hand + " -q -o " + dir.file("maps"));
+  EXPECT_EQ(bad.exit_code, 2);  // the third entry's bad name, refused before the first map
+  EXPECT_TRUE(has(bad.err, named + ":3: --name = '../x': must be a file name without '/'")) << bad.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("maps")));
+  const auto r = runTool("batch --manifest " + dir.write("n.txt", two) + " --hand " + hand + " -q -o " +
+                         dir.file("maps") + " --json");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
   ASSERT_TRUE(std::filesystem::exists(dir.file("maps/box_a.gmap")));
   ASSERT_TRUE(std::filesystem::exists(dir.file("maps/box_b.gmap")));
   // Same object bytes, file name and parameters: the same map.
@@ -1351,5 +1354,51 @@ TEST(Cli, AMapWithAFarSampleIsRefusedAndLeavesNoOutputDirectory) {
     EXPECT_EQ(study.exit_code, 2) << x;
     EXPECT_TRUE(has(study.err, path + ": inconsistent map: object sample 7")) << study.err;
     EXPECT_FALSE(std::filesystem::exists(dir.file("s"))) << x;
+  }
+}
+
+// Names read from a map reach the terminal as text (control characters shown as \xNN) and JSON as
+// UTF-8; an index beyond 64 bits is echoed as given, not clamped.
+TEST(Cli, NamesFromAMapAreSafeOnTheTerminalAndInJson) {
+  TempDir dir;
+  graspmap::map::GraspMap m = graspmap::map::loadMap(sourceDir() + "/maps/box_60mm_coarse.gmap");
+  m.hand.name = "evil\x1b]0;owned\x07hand";
+  m.provenance.emplace_back("note", "caf\xE9 \x1b[2J");
+  const std::string path = dir.file("names.gmap");
+  graspmap::map::writeMap(m, path);
+  const auto text = runTool("info " + path);
+  ASSERT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_TRUE(has(text.out, "hand            evil\\x1b]0;owned\\x07hand, TCP")) << text.out;
+  EXPECT_TRUE(has(text.out, "  note = caf\\xe9 \\x1b[2J\n")) << text.out;
+  EXPECT_FALSE(has(text.out, "\x1b"));
+  const auto json = runTool("info " + path + " --json");
+  ASSERT_EQ(json.exit_code, 0) << json.err;
+  EXPECT_TRUE(has(json.out, "\"note\": \"caf\xEF\xBF\xBD \\u001b[2J\"")) << json.out;
+  const auto big = runTool("lookup " + path + " --pose 18446744073709551616");
+  EXPECT_EQ(big.exit_code, 2);
+  EXPECT_EQ(big.err, "error: --pose = 18446744073709551616: must be in [-9223372036854775808, 9223372036854775807]\n");
+}
+
+// Every entry's options are checked before the first map is started, and a name given twice or
+// written with quotes (the manifest has no quoting) is refused: nothing is generated.
+TEST(Cli, BatchRefusesBadEntriesBeforeTheFirstMap) {
+  TempDir dir;
+  std::filesystem::copy_file(sourceDir() + "/meshes/box_60mm.obj", dir.file("box.obj"));
+  const std::string common = " --hand " + sourceDir() + "/config/hands/dlr_hit_ii.yaml --config " + sourceDir() +
+                             "/config/generate.yaml -o " + dir.file("maps");
+  struct Case {
+    std::string manifest, message;
+  };
+  for (const Case& c :
+       {Case{"box.obj --sigma 0.03 --orientations 24\nbox.obj --name b2 --colour red\n",
+             ":2: unknown per-object option '--colour'"},
+        Case{"box.obj --sigma 0.03 --orientations 24\nbox.obj --name b2 --mu -1\n", ":2: generate.mu = -1"},
+        Case{"box.obj --name a --name b\n", ":1: option --name given twice"},
+        Case{"box.obj --name ''\n", ":1: --name = '''': must be a file name without '/' or quotes"}}) {
+    const std::string manifest = dir.write("m.txt", c.manifest);
+    const auto r = runTool("batch --manifest " + manifest + common);
+    EXPECT_EQ(r.exit_code, 2) << c.manifest;
+    EXPECT_TRUE(has(r.err, "error: " + manifest + c.message)) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir.file("maps"))) << c.manifest;  // not even the directory
   }
 }

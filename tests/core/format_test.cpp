@@ -22,3 +22,28 @@ TEST(Format, ShortestTextThatReadsBackTheSameDouble) {
     EXPECT_LE(t.size(), 24u) << t;
   }
 }
+
+// Names from files printed on a terminal: control characters and bytes that are not UTF-8 are shown
+// as \xNN (an escape sequence would move the cursor or retitle the window); UTF-8 text stays.
+TEST(Format, TerminalTextShowsControlsAndBadBytesAsHex) {
+  using graspmap::terminalText;
+  EXPECT_EQ(terminalText("dlr_hit_ii"), "dlr_hit_ii");
+  EXPECT_EQ(terminalText("Gre\xC3\xAF\xE2\x82\xAC"), "Gre\xC3\xAF\xE2\x82\xAC");  // ï and €
+  EXPECT_EQ(terminalText("a\x1b]0;owned\x07z"), "a\\x1b]0;owned\\x07z");
+  EXPECT_EQ(terminalText("x\ny\r\x7f"), "x\\x0ay\\x0d\\x7f");
+  EXPECT_EQ(terminalText("c1 \xC2\x9B"
+                         "31m"),
+            "c1 \\xc2\\x9b31m");                               // CSI as a C1 control
+  EXPECT_EQ(terminalText("bad \xFF\xC3"), "bad \\xff\\xc3");   // not UTF-8; cut sequence
+  EXPECT_EQ(terminalText("\xED\xA0\x80"), "\\xed\\xa0\\x80");  // a surrogate
+}
+
+// RFC 4180: a field with a comma, a quote or a line break is quoted, its quotes doubled.
+TEST(Format, CsvFieldQuotesWhatWouldSplitTheRow) {
+  using graspmap::csvField;
+  EXPECT_EQ(csvField("ricr_thumb"), "ricr_thumb");
+  EXPECT_EQ(csvField("ricr_a,b"), "\"ricr_a,b\"");
+  EXPECT_EQ(csvField("q_\"x\"_0"), "\"q_\"\"x\"\"_0\"");
+  EXPECT_EQ(csvField("two\nlines"), "\"two\nlines\"");
+  EXPECT_EQ(csvField("cr\r"), "\"cr\r\"");
+}

@@ -29,3 +29,12 @@ TEST(Json, ObjectsKeepInsertionOrder) {
   const Value v = Object{{"z", 1}, {"a", Array{1, 2}}, {"m", Object{}}};
   EXPECT_EQ(v.dump(-1), "{\"z\":1,\"a\":[1, 2],\"m\":{}}");
 }
+
+// JSON is UTF-8: a name that is not (Latin-1 bytes, a cut sequence) becomes U+FFFD, never an
+// invalid document; well-formed UTF-8 passes unchanged.
+TEST(Json, StringsThatAreNotUtf8AreMadeValid) {
+  EXPECT_EQ(Value(std::string("caf\xE9")).dump(-1), "\"caf\xEF\xBF\xBD\"");
+  EXPECT_EQ(Value(std::string("\xC3")).dump(-1), "\"\xEF\xBF\xBD\"");
+  EXPECT_EQ(Value(std::string("\xC0\xAF")).dump(-1), "\"\xEF\xBF\xBD\xEF\xBF\xBD\"");  // overlong '/'
+  EXPECT_EQ(Value(std::string("caf\xC3\xA9 \xF0\x9F\x98\x80")).dump(-1), "\"caf\xC3\xA9 \xF0\x9F\x98\x80\"");
+}

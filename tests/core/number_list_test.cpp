@@ -33,6 +33,16 @@ TEST(NumberList, RefusesValuesThatAreNotFinite) {
   EXPECT_THROW_MSG((void)parseNumberList("inf,0,0", "--v", 3, "e"), InputError, "values must be finite");
 }
 
+// A subnormal is a number (stod called 1e-320 "not a number": ERANGE on underflow).
+TEST(NumberList, SubnormalsAreNumbers) {
+  const std::vector<double> v = parseNumberList("1e-320,-4.9e-324,0", "--point", 3, "e");
+  EXPECT_EQ(v[0], 1e-320);
+  EXPECT_GT(v[0], 0.0);
+  EXPECT_EQ(v[1], -4.9e-324);
+  EXPECT_THROW_MSG((void)parseNumberList("1e309,0,0", "--point", 3, "e"), InputError,
+                   "'1e309' is not a number (beyond the range of a double)");
+}
+
 TEST(NumberList, Vec3ReadsXYZ) {
   EXPECT_EIGEN_NEAR(parseVec3("0,0,-1", "--gravity"), Eigen::Vector3d(0, 0, -1), 0.0);
   EXPECT_THROW_MSG((void)parseVec3("0,0", "--gravity"), InputError,

@@ -321,3 +321,53 @@ TEST(MapDiff, NegativeOrNanTolerancesAreRefusedNamingFieldAndValue) {
   EXPECT_THROW_MSG(o.validate(), graspmap::InputError, "diff.tolerance_value = nan: must be >= 0");
   EXPECT_NO_THROW(DiffOptions{}.validate());
 }
+
+namespace {
+
+/// Records of RFC 4180 CSV: quoted fields may hold commas, doubled quotes and line breaks.
+std::vector<std::vector<std::string>> rfc4180Rows(const std::string& text) {
+  std::vector<std::vector<std::string>> rows(1);
+  std::string cell;
+  bool quoted = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') {
+        cell += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        cell += c;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      rows.back().push_back(cell);
+      cell.clear();
+    } else if (c == '\n') {
+      rows.back().push_back(cell);
+      cell.clear();
+      rows.emplace_back();
+    } else {
+      cell += c;
+    }
+  }
+  if (rows.back().empty()) rows.pop_back();
+  return rows;
+}
+
+}  // namespace
+
+// Finger names with a comma, a quote or a newline keep the header one record with one column per
+// value (quoted per RFC 4180).
+TEST(MapExport, PosesCsvHeaderQuotesFingerNamesThatWouldSplitIt) {
+  GraspMap m = makeTestMap(3);
+  m.fingers = {"thumb,left", "in\"dex", "mid\ndle"};
+  const auto rows = rfc4180Rows(graspmap::io::posesCsv(m));
+  ASSERT_EQ(rows.size(), m.poses.size() + 1);
+  for (std::size_t r = 1; r < rows.size(); ++r) EXPECT_EQ(rows[r].size(), rows[0].size()) << r;
+  const auto& h = rows[0];
+  for (const char* name : {"ricr_thumb,left", "area_in\"dex", "q_mid\ndle_2", "cnz_mid\ndle"})
+    EXPECT_EQ(std::count(h.begin(), h.end(), std::string(name)), 1) << name;
+}

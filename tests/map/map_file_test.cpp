@@ -385,6 +385,8 @@ TEST(MapFile, ValidateNamesTheImpossibleValue) {
       {"inscribed > circumscribed", [](GraspMap& m) { m.zone_inscribed = 0.1; },
        "zone_inscribed = 0.1 > zone_circumscribed"},
       {"NaN sigma", [](GraspMap& m) { m.sigma = std::nan(""); }, "sigma = nan"},
+      {"repeated provenance key", [](GraspMap& m) { m.provenance.emplace_back("sigma", "0.03"); },
+       "provenance key 'sigma' appears twice"},
       // A surface sample far away: replay's "stopped at contact", 943 MB at 1e6, a vector past
       // max_size() at 1e20 (the runtime's grids are derived from the samples' box).
       {"sample outside the box", [](GraspMap& m) { m.object.sample_points[1].x() = 2.0f; },
@@ -459,3 +461,21 @@ TEST(MapFile, ShippedMapsPassTheContentChecks) {
   }
 }
 
+// A section id this version does not define is refused (a reader that skipped it would let diff
+// call two different files equal), and a header of the wrong size is named as such, not as a
+// version problem.
+TEST(MapFile, UnknownSectionsAndAWrongHeaderSizeAreRefused) {
+  const std::string good = serializeMap(makeTestMap(18));
+  std::string extra = good;
+  writeAt<std::uint32_t>(extra, kTable + sectionEntry(extra, kHand) * kEntry, 99);
+  rehash(extra);
+  EXPECT_THROW_MSG((void)parseMap(extra, "x.gmap"), InputError,
+                   "x.gmap: corrupted: section id 99 is not one of format version " +
+                       std::to_string(graspmap::map::kFormatVersion) + "'s");
+  std::string header = good;
+  writeAt<std::uint32_t>(header, 12, 72);
+  rehash(header);
+  EXPECT_THROW_MSG((void)parseMap(header, "h.gmap"), InputError,
+                   "h.gmap: corrupted: header size 72, format version " +
+                       std::to_string(graspmap::map::kFormatVersion) + "'s is 64");
+}
