@@ -51,7 +51,10 @@ endif()
 # targets: every target created below (libraries, the tool, tests, benchmarks) is compiled and linked
 # with ASan + UBSan. Third-party libraries are the Debian builds, uninstrumented.
 if(GRASPMAP_SANITIZE)
-  set(GRASPMAP_SANITIZE_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # float-cast-overflow is not part of -fsanitize=undefined: a double outside the target integer's
+  # range converted to it (a grid size from a crafted file) is undefined behaviour too.
+  set(GRASPMAP_SANITIZE_FLAGS -fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer
+                              -fno-sanitize-recover=undefined,float-cast-overflow)
   add_compile_options(${GRASPMAP_SANITIZE_FLAGS})
   add_link_options(${GRASPMAP_SANITIZE_FLAGS})
 endif()

@@ -2,21 +2,26 @@
 // in a fork()ed child with a 5 s timeout; accepted, or refused with InputError and a message.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
 #include <string>
 #include <vector>
 
 #include "fuzz_harness.hpp"
 #include "fuzz_seeds.hpp"
+#include "graspmap/arm/reach.hpp"
 #include "graspmap/core/files.hpp"
 #include "graspmap/generate/config.hpp"
 #include "graspmap/grasp/quality.hpp"
 #include "graspmap/grasp/wrench.hpp"
 #include "graspmap/io/contacts_csv.hpp"
 #include "graspmap/io/hand_yaml.hpp"
+#include "graspmap/io/map_view.hpp"
 #include "graspmap/io/object_io.hpp"
 #include "graspmap/io/replay_io.hpp"
+#include "graspmap/io/urdf.hpp"
 #include "graspmap/map/map_file.hpp"
+#include "graspmap/map/physics_results.hpp"
 #include "map_fixtures.hpp"
 #include "test_helpers.hpp"
 
@@ -190,5 +195,131 @@ TEST(Fuzz, ContactsCsv) {
   c.seed = 404;
   c.cases = 400;
   c.parse = contactsQuality;
+  runCampaign(c);
+}
+
+// ---- the arm's files, physics results and trajectories ------------------------------------------
+
+namespace {
+
+/// A small reachability map of the shipped Gen3 (coarse: 0.25 m voxels, 8 orientation bins, 2,000
+/// samples): about 2 KB, built in milliseconds.
+std::string smallReachFile() {
+  arm::ReachOptions o;
+  o.resolution = 0.25;
+  o.orientations = 8;
+  o.samples = 2000;
+  o.checks = 1;
+  o.threads = 1;
+  return arm::serializeReachMap(arm::buildReachMap(io::loadArmUrdf(sourceDir() + "/config/arms/kinova_gen3.urdf"), o));
+}
+
+/// A physics results file of two friction values over three poses of a 100-pose map.
+std::string smallPhysicsFile() {
+  map::PhysicsResults r;
+  r.map_xxh3 = "0123456789abcdef";
+  r.map_poses = 100;
+  r.mu = {0.3, 0.5};
+  r.settings = {{"physics.density", "500"}};
+  r.poses = {3, 17, 99};
+  for (std::size_t m = 0; m < r.mu.size(); ++m) {
+    std::vector<map::PhysicsPoseResult> set;
+    for (std::size_t k = 0; k < r.poses.size(); ++k) {
+      map::PhysicsPoseResult p;
+      p.pose = r.poses[k];
+      p.pass = (k + m) % 2 == 0;
+      p.failure = p.pass ? 0 : 6;
+      p.failure_direction = p.pass ? -1 : static_cast<std::int8_t>(k);
+      p.simulated = true;
+      set.push_back(p);
+    }
+    r.results.push_back(set);
+  }
+  return map::serializePhysicsResults(r);
+}
+
+/// A replay's trajectory.csv of 40 steps towards the object, the last ones aiming at pose 3.
+std::string smallTrajectory() {
+  std::vector<sim::StepRecord> trace;
+  for (int i = 0; i < 40; ++i) {
+    sim::StepRecord r{};
+    r.t = 0.01 * i;
+    r.p = {0.3 - 0.005 * i, 0.0, 0.0};
+    r.q = Eigen::Quaterniond::Identity();
+    r.wrist = r.p;
+    r.zone = i < 20 ? fixture::Zone::Outer : fixture::Zone::Interpolation;
+    r.v_user = r.v_res = {-0.5, 0, 0};
+    r.target = i < 30 ? -1 : 3;
+    trace.push_back(r);
+  }
+  return io::trajectoryCsv(trace);
+}
+
+}  // namespace
+
+TEST(Fuzz, ReachFile) {
+  Campaign c;
+  c.target = "reach";
+  c.seeds = {smallReachFile()};
+  c.seed = 501;
+  c.cases = 300;
+  // Like the map's surgery: mutants whose checksum is made right again reach the content checks
+  // (the grid sizes of the crafted file of issue 31 wrapped to 0 there).
+  c.mutate = [](const std::string& input, std::uint64_t seed, std::uint64_t index) {
+    const fuzz::Mutator generic;
+    fuzz::Mutant m = generic.mutate(input, seed, index);
+    if (index % 2 == 0 && m.bytes.size() >= 32 && m.bytes.compare(0, 8, input, 0, 8) == 0) {
+      const std::string payload = m.bytes.substr(32);
+      const std::uint64_t size = payload.size(), hash = test::gmap::xxh3(payload);
+      std::memcpy(m.bytes.data() + 16, &size, 8);
+      std::memcpy(m.bytes.data() + 24, &hash, 8);
+      m.how += "; header size and checksum re-fixed";
+    }
+    return m;
+  };
+  c.parse = [](const std::string& bytes) {
+    const arm::ReachMap r = arm::parseReachMap(bytes, "fuzz.reach");
+    (void)r.lookup(Eigen::Isometry3d::Identity());  // what arm query and study --arm do with it
+  };
+  runCampaign(c);
+}
+
+TEST(Fuzz, ArmUrdf) {
+  Campaign c;
+  c.target = "arm_urdf";
+  c.seeds = {shipped("config/arms/kinova_gen3.urdf"), shipped("config/arms/kuka_iiwa14.urdf")};
+  c.seed = 502;
+  c.cases = 300;
+  c.parse = [](const std::string& text) { (void)io::parseArmUrdf(text, "fuzz.urdf"); };
+  runCampaign(c);
+}
+
+TEST(Fuzz, SceneYaml) {
+  Campaign c;
+  c.target = "scene_yaml";
+  c.seeds = {shipped("config/scenes/gen3_table.yaml")};
+  c.seed = 503;
+  c.cases = 300;
+  c.parse = [](const std::string& text) { (void)io::parseScene(text, "fuzz_scene.yaml"); };
+  runCampaign(c);
+}
+
+TEST(Fuzz, PhysicsResults) {
+  Campaign c;
+  c.target = "physics_results";
+  c.seeds = {smallPhysicsFile()};
+  c.seed = 504;
+  c.cases = 300;
+  c.parse = [](const std::string& bytes) { (void)map::parsePhysicsResults(bytes, "fuzz.gphys"); };
+  runCampaign(c);
+}
+
+TEST(Fuzz, TrajectoryCsv) {
+  Campaign c;
+  c.target = "trajectory_csv";
+  c.seeds = {smallTrajectory()};
+  c.seed = 505;
+  c.cases = 300;
+  c.parse = [](const std::string& text) { (void)io::parseTrajectoryCsv(text, "fuzz/trajectory.csv", 100); };
   runCampaign(c);
 }
