@@ -302,6 +302,15 @@ void markUnsuccessful(Metrics& out, bool triggered, double time_limit) {
   out.time_to_complete = time_limit;
 }
 
+/// The "object turns green" check (run at 100 Hz, from the TCP p; DESIGN.md section 4):
+/// trigger-when-far in the buffer zone or closer (|p - p_cm| <= d1 + d2, the zones themselves, never
+/// a distance to the surface); manual and trigger-when-near within near_distance of the surface.
+bool triggerZone(const map::GraspMap& map, const SimConfig& cfg, const fixture::FixtureConfig& zones,
+                 const Eigen::Vector3d& p) {
+  if (cfg.condition == Condition::TriggerWhenFar) return (p - map.object.center_of_mass).norm() <= zones.d1 + zones.d2;
+  return surfaceDistance(map, p) <= cfg.near_distance;
+}
+
 /// The trial's target in its outcome: the stored pose's index, epsilon and q_goal.
 void recordTarget(Metrics& out, const map::GraspMap& map, const fixture::Target& target) {
   out.epsilon = map.poses[target.pose].epsilon;
@@ -355,8 +364,7 @@ Metrics simulate(const map::GraspMap& map, const SimConfig& cfg, const Eigen::Ve
   bool triggered = false;
   bool last_blocked = false;  // the operator sees the hand stopped at contact
   double finger_progress = 0.0;
-  const double trigger_dist = cfg.condition == Condition::TriggerWhenFar ? cfg.far_distance : cfg.near_distance;
-  double surf = surfaceDistance(map, p);
+  bool green = triggerZone(map, cfg, fcfg, p);
   if (collision && collision->collides(wristFromTcp(map, p, q), q, nullptr)) {
     // A start inside the object is no trial: nothing after it is physical.
     out.failure = "the hand starts in contact with the object (the start pose collides)";
@@ -366,8 +374,8 @@ Metrics simulate(const map::GraspMap& map, const SimConfig& cfg, const Eigen::Ve
   }
   for (int k = 0; k <= steps; ++k) {
     const double t = k * cfg.dt;
-    if (k % sel_every == 0) surf = surfaceDistance(map, p);  // the "object turns green" check, 100 Hz, from the TCP
-    const bool allowed = surf <= trigger_dist && (!assisted || target.valid);
+    if (k % sel_every == 0) green = triggerZone(map, cfg, fcfg, p);
+    const bool allowed = green && (!assisted || target.valid);
     const auto [v_cmd, press] = op(OperatorInput{t, p, allowed, last_blocked});
     const Eigen::Vector3d v_user = mappedCommand(cfg, v_cmd, p_cm - p, fixed_distortion);
     fixture::MapperOutput mo;

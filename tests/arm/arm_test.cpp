@@ -494,13 +494,18 @@ TEST(ArmStudy, TheReachFilterRemovesTheFailuresOfUnreachableTargets) {
   o.participants = 1;
   o.repetitions = 1;
   graspmap::sim::ArmSetup arm = ss.arm;
+  // The arm's failures: the target grasp unreachable at the trigger, or (since the far trigger waits
+  // for the buffer zone, issue 32) the hand held back before it where the arm could not follow.
+  int arm_failed = 0;
   auto failures = [&](bool filter, int* arm_unreachable) {
     arm.reach_filter = filter;
     o.arm = arm;
     int failed = 0;
     *arm_unreachable = 0;
+    arm_failed = 0;
     (void)graspmap::sim::runStudy(map, o, [&](const graspmap::sim::StudyTrial& t) {
       if (!t.metrics.success) ++failed;
+      if (!t.metrics.success && (t.metrics.arm_unreachable || t.metrics.arm_blocked > 0)) ++arm_failed;
       if (t.metrics.arm_unreachable) {
         ++*arm_unreachable;
         EXPECT_EQ(t.metrics.failure, "the arm cannot reach the target grasp");
@@ -511,9 +516,11 @@ TEST(ArmStudy, TheReachFilterRemovesTheFailuresOfUnreachableTargets) {
   };
   int unreachable_with = 0, unreachable_without = 0;
   const int with_filter = failures(true, &unreachable_with);
+  const int arm_failed_with = arm_failed;
   const int without_filter = failures(false, &unreachable_without);
   EXPECT_EQ(unreachable_with, 0);  // every target the filtered selector gives is verified by IK
-  EXPECT_GT(unreachable_without, 0);
+  EXPECT_GT(arm_failed, 0) << unreachable_without << " unreachable at the trigger";
+  EXPECT_LT(arm_failed_with, arm_failed);
   EXPECT_LT(with_filter, without_filter);
 }
 

@@ -269,7 +269,9 @@ TEST(Study, SimpleOperatorIsTheDefaultAndUnchanged) {
   // --participants 2 --repetitions 1 --seed 5 at 8662255).
   EXPECT_DOUBLE_EQ(cellMean(r.cells[0][0].ttc), 8.950333333333333);
   EXPECT_DOUBLE_EQ(cellMean(r.cells[0][1].ttc), 10.381666666666666);
-  EXPECT_DOUBLE_EQ(cellMean(r.cells[0][2].ttc), 6.442166666666667);
+  // Trigger-when-far since the buffer-zone trigger (d_msr <= d1 + d2, issue 32): 6.442166666666667
+  // with the surface reading of 0.13 m, which fired earlier.
+  EXPECT_DOUBLE_EQ(cellMean(r.cells[0][2].ttc), 7.9315);
   EXPECT_DOUBLE_EQ(cellMean(r.cells[1][0].ttc), 11.253666666666666);
   EXPECT_DOUBLE_EQ(cellMean(r.cells[1][0].path), 0.2954218009587434);
   EXPECT_EQ(sim::studyTable(r), sim::studyTable(sim::runStudy(m, {2, 1, 5, {}})));

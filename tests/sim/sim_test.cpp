@@ -3,9 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <numbers>
 
 #include "graspmap/core/random.hpp"
+#include "graspmap/io/replay_io.hpp"
 #include "graspmap/sim/script.hpp"
 #include "map_fixtures.hpp"
 #include "test_helpers.hpp"
@@ -252,7 +255,9 @@ TEST(Sim, GraspMotionReachesATargetWhoseOpenFingersTouchTheObject) {
   EXPECT_EQ(at_target, (std::vector<std::uint8_t>{0, 1}));
   sim::ReplayScript s;
   s.commands = {{0.0, Eigen::Vector3d(-0.05, 0, 0)}};
-  s.trigger = 3.0;  // TCP at x = 0.15: 0.11 m from the surface (trigger-when-far: 0.13 m)
+  // Pressed from 3.0 s (TCP at x = 0.15), allowed once the TCP is in the buffer zone (d_msr <= d1 + d2
+  // = 0.13 m from the centre), about 0.42 s later: the fixture pulls it towards the target at 0.05 m/s.
+  s.trigger = 3.0;
   sim::SimConfig cfg;
   cfg.condition = sim::Condition::TriggerWhenFar;
   cfg.fixture = fixture::FixtureConfig{0.10, 0.03, 0.12};
@@ -261,12 +266,15 @@ TEST(Sim, GraspMotionReachesATargetWhoseOpenFingersTouchTheObject) {
   ASSERT_TRUE(r.success) << r.failure;
   EXPECT_EQ(r.collisions, 0);
   EXPECT_EQ(r.first_contact_time, -1.0);
-  EXPECT_NEAR(r.triggered_at, 3.0, 0.011);
+  EXPECT_NEAR(r.triggered_at, 3.42, 0.011);
+  const Eigen::Vector3d p_trigger = trace.at(static_cast<std::size_t>(std::llround(r.triggered_at / 0.001))).p;
+  EXPECT_LE((p_trigger - m.object.center_of_mass).norm(), 0.13);
+  EXPECT_GT((p_trigger - m.object.center_of_mass).norm(), 0.13 - 0.01 * 0.05 - 1e-9);
   // The TCP ends on the target's TCP (0.05, 0.01, 0.01), the wrist on the pose.
   EXPECT_EIGEN_NEAR(trace.back().p, m.poseTcp(0), 1e-6);
   EXPECT_EIGEN_NEAR(trace.back().wrist, m.poses[0].position.cast<double>(), 1e-6);
-  // TTC: trigger at 3.0 s with the TCP at x = 0.15, then 0.1 m/s to within sigma/2 of x = 0.05: 0.09 m.
-  EXPECT_NEAR(r.time_to_complete, 3.0 + 0.09 / 0.1, 0.012);
+  // TTC: the trigger with the TCP at x ~ 0.13, then 0.1 m/s to within sigma/2 of x = 0.05: 0.07 m.
+  EXPECT_NEAR(r.time_to_complete, r.triggered_at + (p_trigger.x() - 0.06) / 0.1, 0.012);
   EXPECT_NEAR(r.path_length, 0.24, 0.001);
 
   // Never triggered: the fixture pulls the TCP towards the target; the open finger (0.05 m beyond
@@ -305,4 +313,65 @@ TEST(Sim, OrientationTurnsAtTheBoundedRateEverywhere) {
   EXPECT_LE(worst, cfg.fixture.max_angular_rate * cfg.dt + 1e-12);
   EXPECT_GT(worst, 0.0);
   EXPECT_LT(trace.back().q.angularDistance(kTowardsMinusX), 1e-3);
+}
+
+namespace {
+
+/// The step of the trace at time t (the 1 kHz steps are recorded in order from t = 0).
+const sim::StepRecord& stepAt(const std::vector<sim::StepRecord>& trace, double t) {
+  const sim::StepRecord& st = trace.at(static_cast<std::size_t>(std::llround(t / 0.001)));
+  EXPECT_NEAR(st.t, t, 1e-9);
+  return st;
+}
+
+}  // namespace
+
+TEST(Sim, FarTriggerIsTheBufferZoneFromTheCentreNotASurfaceDistance) {
+  // DESIGN.md section 4: trigger-when-far is allowed when d_msr = |p_tcp - p_cm| <= d1 + d2. The
+  // TCP approaches along +x at 0.05 m/s with the trigger pressed from the start; the map's cylinder
+  // (radius 0.04) puts the surface 0.13 m away at d_msr = 0.17 m, where the surface reading fired.
+  const map::GraspMap m = targetMap();
+  sim::ReplayScript s;
+  s.commands = {{0.0, Eigen::Vector3d(-0.05, 0, 0)}};
+  s.trigger = 0.0;
+  sim::SimConfig cfg;
+  cfg.condition = sim::Condition::TriggerWhenFar;
+  cfg.fixture = fixture::FixtureConfig{0.10, 0.03, 0.12};
+  cfg.check_collisions = false;
+  std::vector<sim::StepRecord> trace;
+  const sim::Metrics r = sim::simulate(m, cfg, {0.3, 0.01, 0.01}, kTowardsMinusX, sim::scriptedOperator(s), &trace);
+  ASSERT_TRUE(r.success) << r.failure;
+  const sim::StepRecord& at = stepAt(trace, r.triggered_at);
+  const double d = (at.p - m.object.center_of_mass).norm();
+  EXPECT_LE(d, 0.13);
+  EXPECT_GT(d, 0.13 - 0.01 * 0.05 - 1e-9);  // within one 100 Hz check of the boundary
+  EXPECT_EQ(fixture::zoneOf(d, cfg.fixture), fixture::Zone::Buffer);
+  // One check earlier the TCP was still outside, in the interpolation zone.
+  const sim::StepRecord& before = stepAt(trace, r.triggered_at - 0.01);
+  EXPECT_GT((before.p - m.object.center_of_mass).norm(), 0.13);
+  EXPECT_EQ(before.zone, fixture::Zone::Interpolation);
+}
+
+TEST(Sim, SideApproachReplayFiresTheFarTriggerInTheBufferZone) {
+  // config/replay/side_approach.yaml on maps/cylinder_study.gmap (the paper's zones): the reading of
+  // 0.13 m as a distance to the surface fired at d_msr = 0.1307 m, in the interpolation zone.
+  const map::GraspMap m = map::loadMap(test::sourceDir() + "/maps/cylinder_study.gmap");
+  const std::string path = test::sourceDir() + "/config/replay/side_approach.yaml";
+  std::ifstream in(path);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const sim::ReplayScript s = io::parseReplayScript(text, path);
+  sim::SimConfig cfg;
+  cfg.condition = s.condition;
+  cfg.mapping = s.mapping;
+  cfg.time_limit = s.time_limit;
+  cfg.fixture = fixture::defaultsFromMap(m, *s.d3);
+  cfg.fixture.d1 = *s.d1;
+  cfg.fixture.d2 = *s.d2;
+  std::vector<sim::StepRecord> trace;
+  const sim::Metrics r = sim::simulate(m, cfg, s.start_position, s.start_orientation, sim::scriptedOperator(s), &trace);
+  ASSERT_GE(r.triggered_at, 4.0);
+  const sim::StepRecord& at = stepAt(trace, r.triggered_at);
+  const double d = (at.p - m.object.center_of_mass).norm();
+  EXPECT_LE(d, cfg.fixture.d1 + cfg.fixture.d2);
+  EXPECT_EQ(fixture::zoneOf(d, cfg.fixture), fixture::Zone::Buffer);
 }

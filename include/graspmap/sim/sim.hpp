@@ -72,10 +72,12 @@ struct SimConfig {
   double dt = 0.001;              ///< s (1 kHz)
   double selector_period = 0.01;  ///< s (100 Hz)
   double time_limit = 20.0;       ///< s
-  double near_distance = 0.05;    ///< trigger-when-near / manual: surface distance (m)
-  double far_distance = 0.13;     ///< trigger-when-far: surface distance (m)
-  double auto_speed = 0.1;        ///< m/s of the autonomous motion after the trigger
-  double finger_speed = 1.0;      ///< rad/s of the fingers closing to q_goal
+  /// Manual and trigger-when-near: the trigger is allowed within this distance of the surface (m).
+  /// Trigger-when-far has no distance of its own: the buffer zone or closer, |p_tcp - p_cm| <=
+  /// fixture.d1 + fixture.d2 (DESIGN.md section 4; the paper's 0.13 m is its d1 + d2).
+  double near_distance = 0.05;
+  double auto_speed = 0.1;    ///< m/s of the autonomous motion after the trigger
+  double finger_speed = 1.0;  ///< rad/s of the fingers closing to q_goal
   /// Hand-object contact (map.hand.proxy_spheres against map.object samples): a motion step that
   /// would make a sphere penetrate deeper than this tolerance (m) is not taken (the hand stops at
   /// contact). Off: the hand passes through the object.
