@@ -83,7 +83,7 @@ graspmap_library(fixture LIGHT
   PUBLIC graspmap::map graspmap::arm)
 
 graspmap_library(sim LIGHT
-  SOURCES sim/sim.cpp sim/study.cpp sim/human_operator.cpp
+  SOURCES sim/sim.cpp sim/study.cpp sim/human_operator.cpp sim/stats.cpp sim/study_stats.cpp
   PUBLIC graspmap::fixture)
 
 # Exact hand-object collision (FCL, private) with a signed-distance pre-filter.

@@ -48,7 +48,7 @@ target_include_directories(fixture_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/supp
 target_compile_definitions(fixture_test PRIVATE GRASPMAP_BIN="$<TARGET_FILE:graspmap>" GRASPMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 graspmap_set_warnings(fixture_test)
 gtest_discover_tests(fixture_test DISCOVERY_TIMEOUT 60)
-graspmap_test(sim_test sim/sim_test.cpp sim/study_test.cpp sim/human_operator_test.cpp)
+graspmap_test(sim_test sim/sim_test.cpp sim/study_test.cpp sim/human_operator_test.cpp sim/stats_test.cpp)
 graspmap_test(arm_test arm/arm_test.cpp arm/arm_files_test.cpp)
 graspmap_test(io_test io/object_io_test.cpp io/hand_yaml_test.cpp io/contacts_csv_test.cpp io/mesh_formats_test.cpp
   io/map_export_test.cpp io/replay_io_test.cpp io/regions_io_test.cpp io/map_view_test.cpp

@@ -11,6 +11,7 @@
 #include "graspmap/map/map_file.hpp"
 #include "graspmap/sim/script.hpp"
 #include "graspmap/sim/study.hpp"
+#include "graspmap/sim/study_stats.hpp"
 
 namespace graspmap::app {
 
@@ -100,6 +101,7 @@ struct StudyArgs {
   std::optional<std::string> out, arm, scene, physics;
   std::optional<double> physics_mu;
   bool no_reach_filter = false;
+  bool per_participant = false;
   std::string op = "simple", distortion = "per-command";
   sim::StudyOptions options;
   bool json = false;
@@ -107,9 +109,20 @@ struct StudyArgs {
 
 int runStudy(const StudyArgs& a) {
   a.options.validate();  // --participants and --repetitions are checked by their options already
-  const std::string csv_path = (std::filesystem::path(a.out.value_or("")) / "study.csv").string(),
-                    json_path = (std::filesystem::path(a.out.value_or("")) / "study.json").string();
-  if (a.out) checkOutputDirectory(*a.out, {"study.csv", "study.json"});  // created when written
+  const std::filesystem::path dir(a.out.value_or(""));
+  const std::string csv_path = (dir / "study.csv").string(), json_path = (dir / "study.json").string(),
+                    pp_csv_path = (dir / "study_participants.csv").string(),
+                    pp_json_path = (dir / "study_participants.json").string(),
+                    tests_csv_path = (dir / "study_tests.csv").string();
+  if (a.per_participant && a.options.participants < 2)
+    throw InputError("--per-participant: the paper's tests need --participants >= 2 (given " +
+                     std::to_string(a.options.participants) + ")");
+  if (a.out) {
+    std::vector<std::string> names{"study.csv", "study.json"};
+    if (a.per_participant)
+      names.insert(names.end(), {"study_participants.csv", "study_participants.json", "study_tests.csv"});
+    checkOutputDirectory(*a.out, names);  // created when written
+  }
   if (a.arm.has_value() != a.scene.has_value()) throw InputError("--arm and --scene go together");
   if (a.no_reach_filter && !a.arm) throw InputError("--no-reach-filter needs --arm and --scene");
   if (a.physics_mu && !a.physics) throw InputError("--physics-mu needs --physics");
@@ -141,11 +154,21 @@ int runStudy(const StudyArgs& a) {
   // With --json, stdout is the JSON document alone: the human table goes to stderr.
   std::fputs(sim::studyTable(result).c_str(), a.json ? stderr : stdout);
   const json::Value summary = sim::studyJson(result, a.map);
+  std::vector<sim::StudyTest> tests;
+  if (a.per_participant) {  // the paper's tests beside its values (Sec. IV-B)
+    tests = sim::studyTests(result);
+    std::fputs(("\n" + sim::studyTestsTable(tests)).c_str(), a.json ? stderr : stdout);
+  }
   if (a.out) {
     prepareOutputDirectory(*a.out);
-    AtomicFileSet files;  // both or neither
+    AtomicFileSet files;  // all or none
     files.add(csv_path, sim::studyCsv(result));
     files.add(json_path, summary.dump(2) + "\n");
+    if (a.per_participant) {
+      files.add(pp_csv_path, sim::studyParticipantsCsv(result));
+      files.add(pp_json_path, sim::studyParticipantsJson(result, a.map).dump(2) + "\n");
+      files.add(tests_csv_path, sim::studyTestsCsv(tests));
+    }
     files.commit();
   }
   if (a.json) printJson(summary);
@@ -194,7 +217,12 @@ void addRuntimeCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>
                  "Physics results of the map (graspmap physics -o): the selector skips the poses that failed");
   sc->add_option("--physics-mu", s.physics_mu,
                  "With --physics: the friction value's results (default: the file's first)");
-  addOutput(sc, s.out, "Directory for study.csv and study.json");
+  sc->add_flag("--per-participant", s.per_participant,
+               "Also one row per participant, mapping and condition (study_participants.csv/.json) and the "
+               "paper's tests on them (repeated-measures ANOVAs, paired t-tests; printed and study_tests.csv)");
+  addOutput(sc, s.out,
+            "Directory for study.csv and study.json (and, with --per-participant, study_participants.*, "
+            "study_tests.csv)");
   addJsonFlag(sc, s.json, "Print the table as JSON too");
   runners.emplace_back(sc, [] { return runStudy(s); });
 }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -10,8 +11,9 @@
 #include <sstream>
 #include <tuple>
 
-#include "graspmap/core/error.hpp"
 #include "eigen_testing.hpp"
+#include "graspmap/core/error.hpp"
+#include "graspmap/sim/study_stats.hpp"
 #include "test_helpers.hpp"
 
 using namespace graspmap;
@@ -174,4 +176,135 @@ TEST(Study, OptionsOutsideTheirRangeNameTheFieldValueAndRule) {
   EXPECT_NO_THROW(sim::StudyOptions{}.validate());
   EXPECT_EQ(sim::StudyOptions{}.participants, 18);  // the paper's protocol
   EXPECT_EQ(sim::StudyOptions{}.repetitions, 2);    // 18 x 3 x 2 = 108 trials per cell (99.1 % = 107/108)
+}
+
+namespace {
+
+/// A strict RFC 4180 reader: records of fields, quoted fields with doubled quotes, CRLF or LF line
+/// ends; a quote inside an unquoted field or text after a closing quote fails the test.
+std::vector<std::vector<std::string>> parseCsvStrict(const std::string& text) {
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::string> row;
+  std::string field;
+  std::size_t i = 0;
+  bool at_field_start = true;
+  while (i < text.size()) {
+    const char c = text[i];
+    if (at_field_start && c == '"') {
+      ++i;
+      for (;;) {
+        if (i >= text.size()) {
+          ADD_FAILURE() << "unterminated quoted field";
+          return rows;
+        }
+        if (text[i] == '"') {
+          if (i + 1 < text.size() && text[i + 1] == '"') {
+            field += '"';
+            i += 2;
+            continue;
+          }
+          ++i;
+          break;
+        }
+        field += text[i++];
+      }
+      if (i < text.size() && text[i] != ',' && text[i] != '\n' && text[i] != '\r')
+        ADD_FAILURE() << "text after a closing quote at byte " << i;
+      at_field_start = false;
+      continue;
+    }
+    if (c == ',') {
+      row.push_back(field);
+      field.clear();
+      at_field_start = true;
+    } else if (c == '\n' || c == '\r') {
+      if (c == '\r' && i + 1 < text.size() && text[i + 1] == '\n') ++i;
+      row.push_back(field);
+      rows.push_back(row);
+      row.clear();
+      field.clear();
+      at_field_start = true;
+    } else {
+      if (c == '"') ADD_FAILURE() << "quote inside an unquoted field at byte " << i;
+      field += c;
+      at_field_start = false;
+    }
+    ++i;
+  }
+  if (!field.empty() || !row.empty()) {
+    row.push_back(field);
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+}  // namespace
+
+TEST(Study, PerParticipantRowsAreTheParticipantsMeansOverTheirTrials) {
+  const sim::StudyOptions o{3, 1, 11, {}};
+  const Recorded r = record(o);
+  // Independently of the cells: each participant's mean over the trials the observer saw.
+  std::map<std::tuple<int, int, int>, std::array<double, 4>> sums;  // ttc, path, successes, trials
+  for (const auto& t : r.trials) {
+    auto& s = sums[{t.participant, static_cast<int>(t.mapping), static_cast<int>(t.condition)}];
+    s[0] += t.metrics.time_to_complete;
+    s[1] += t.metrics.path_length;
+    s[2] += t.metrics.success ? 1 : 0;
+    s[3] += 1;
+  }
+  const auto rows = parseCsvStrict(sim::studyParticipantsCsv(r.result));
+  ASSERT_EQ(rows.size(), 1u + 3u * 2u * 3u);
+  EXPECT_EQ(rows[0], (std::vector<std::string>{"participant", "mapping", "condition", "trials", "ttc_s", "path_m",
+                                               "success_pct", "blocked_steps_per_trial", "contact_pct"}));
+  const std::map<std::string, int> conditions{{"manual", 0}, {"trigger-when-near", 1}, {"trigger-when-far", 2}};
+  for (std::size_t k = 1; k < rows.size(); ++k) {
+    ASSERT_EQ(rows[k].size(), rows[0].size()) << "row " << k;
+    const int mapping = rows[k][1] == "undistorted" ? 0 : 1;
+    const auto& s = sums.at({std::stoi(rows[k][0]), mapping, conditions.at(rows[k][2])});
+    EXPECT_EQ(std::stoi(rows[k][3]), 3);
+    EXPECT_NEAR(std::stod(rows[k][4]), s[0] / s[3], 1e-4);
+    EXPECT_NEAR(std::stod(rows[k][5]), s[1] / s[3], 1e-5);
+    EXPECT_NEAR(std::stod(rows[k][6]), 100.0 * s[2] / s[3], 1e-4);
+  }
+  const json::Value j = sim::studyParticipantsJson(r.result, "m.gmap");
+  const std::string dumped = j.dump();
+  EXPECT_NE(dumped.find("\"rows\""), std::string::npos);
+  EXPECT_NE(dumped.find("\"tests\""), std::string::npos);
+  EXPECT_NE(dumped.find("\"ttc_s\""), std::string::npos);
+}
+
+TEST(Study, ThePapersTestsAreComputedOnTheParticipantsMeans) {
+  const sim::StudyOptions o{4, 1, 3, {}};
+  const sim::StudyResult r = sim::runStudy(studyMap(), o);
+  const std::vector<sim::StudyTest> tests = sim::studyTests(r);
+  // Per measure: 2 one-way ANOVAs, 3 effects of the two-way one, 6 t-tests (none for success).
+  ASSERT_EQ(tests.size(), 2u * (2 + 3 + 6) + (2 + 3));
+  int with_paper = 0;
+  for (const auto& t : tests) with_paper += t.paper.empty() ? 0 : 1;
+  EXPECT_EQ(with_paper, 16);
+  // The undistorted TTC ANOVA and manual vs trigger-when-far t-test, from the cells directly.
+  const auto& u = r.cells[0];
+  const sim::AnovaEffect e = sim::oneWayRepeatedMeasures({u[0].ttc, u[1].ttc, u[2].ttc}, "assistance");
+  EXPECT_EQ(tests[0].test, "anova");
+  EXPECT_EQ(tests[0].mapping, "undistorted");
+  EXPECT_DOUBLE_EQ(tests[0].statistic, e.f);
+  EXPECT_DOUBLE_EQ(tests[0].p, e.p);
+  EXPECT_EQ(tests[0].df1, 2);
+  EXPECT_EQ(tests[0].df2, 6);
+  EXPECT_EQ(tests[0].paper, "F(2, 34) > 7.0, p < 0.005");
+  EXPECT_EQ(tests[6].effect, "manual - trigger-when-far");
+  EXPECT_EQ(tests[6].mapping, "undistorted");
+  const sim::PairedTTest t = sim::pairedTTest(u[0].ttc, u[2].ttc);
+  EXPECT_DOUBLE_EQ(tests[6].statistic, t.t);
+  EXPECT_DOUBLE_EQ(tests[6].p, t.p);
+  EXPECT_EQ(tests[6].paper, "t(17) = 3.79, p < 0.005");
+  EXPECT_EQ(tests[6].paper_significant, 1);
+  // The tests' CSV: the paper's values hold commas, quoted per RFC 4180.
+  const auto rows = parseCsvStrict(sim::studyTestsCsv(tests));
+  ASSERT_EQ(rows.size(), tests.size() + 1);
+  for (const auto& row : rows) EXPECT_EQ(row.size(), 10u);
+  EXPECT_EQ(rows[1][8], "F(2, 34) > 7.0, p < 0.005");
+  EXPECT_NE(sim::studyTestsTable(tests).find("t(3) = "), std::string::npos);
+  EXPECT_THROW_MSG((void)sim::studyTests(sim::runStudy(studyMap(), {1, 1, 3, {}})), InputError,
+                   "at least two participants");
 }
