@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <numbers>
 
+#include "csv_field.hpp"
 #include "graspmap/core/error.hpp"
 
 namespace graspmap::sim {
@@ -48,6 +49,12 @@ std::string format(const char* f, double a, double b) {
   return buf;
 }
 
+/// The first three fields of a study.csv row (RFC 4180: the measure names hold commas).
+std::string csvKey(const char* measure, Mapping mapping, int condition) {
+  return detail::csvField(measure) + "," + detail::csvField(toString(mapping)) + "," +
+         detail::csvField(kConditionNames[condition]);
+}
+
 /// Column widths of the table: the condition columns under each mapping.
 int columnWidth(int condition) { return condition == 0 ? 13 : condition == 1 ? 18 : 17; }
 
@@ -80,10 +87,9 @@ void render(const StudyResult& result, std::string* table, std::string* csv, jso
         const auto& v = r == 0 ? c.ttc : r == 1 ? c.path : c.success;
         cell(line, ci, format(r == 1 ? "%.2f (%.2f)" : "%.1f (%.1f)", mean(v), sd(v)));
         const double paper = kTableI[r][mi * kStudyConditions + ci];
-        char b[256];
-        std::snprintf(b, sizeof b, "%s,%s,%s,%.6g,%.6g,%.6g\n", kMeasureNames[r], toString(mappings[mi]),
-                      kConditionNames[ci], mean(v), sd(v), paper);
-        *csv += b;
+        char b[128];
+        std::snprintf(b, sizeof b, ",%.6g,%.6g,%.6g\n", mean(v), sd(v), paper);
+        *csv += csvKey(kMeasureNames[r], mappings[mi], ci) + b;
         rows->emplace_back(json::Object{{"measure", kMeasureNames[r]},
                                         {"mapping", toString(mappings[mi])},
                                         {"condition", kConditionNames[ci]},
@@ -116,10 +122,9 @@ void render(const StudyResult& result, std::string* table, std::string* csv, jso
           t = b;
         }
         cell(line, ci, t);
-        char b[256];
-        std::snprintf(b, sizeof b, "%s,%s,%s,%.6g,%.6g,\n", kContactMeasureNames[r], toString(mappings[mi]),
-                      kConditionNames[ci], mv, sv);
-        *csv += b;
+        char b[128];
+        std::snprintf(b, sizeof b, ",%.6g,%.6g,\n", mv, sv);
+        *csv += csvKey(kContactMeasureNames[r], mappings[mi], ci) + b;
         rows->emplace_back(json::Object{{"measure", kContactMeasureNames[r]},
                                         {"mapping", toString(mappings[mi])},
                                         {"condition", kConditionNames[ci]},
@@ -147,9 +152,9 @@ void render(const StudyResult& result, std::string* table, std::string* csv, jso
                          : r == 1 ? static_cast<double>(c.arm_blocked)
                                   : static_cast<double>(c.arm_retargets);
         cell(line, ci, r == 0 ? format("%.0f of %.0f", v, static_cast<double>(c.trials)) : format("%.0f", v, 0.0));
-        char b[256];
-        std::snprintf(b, sizeof b, "%s,%s,%s,%.6g,,\n", kArmKeys[r], toString(mappings[mi]), kConditionNames[ci], v);
-        *csv += b;
+        char b[128];
+        std::snprintf(b, sizeof b, ",%.6g,,\n", v);
+        *csv += csvKey(kArmKeys[r], mappings[mi], ci) + b;
         rows->emplace_back(json::Object{{"measure", kArmKeys[r]},
                                         {"mapping", toString(mappings[mi])},
                                         {"condition", kConditionNames[ci]},

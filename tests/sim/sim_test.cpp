@@ -7,6 +7,7 @@
 #include <iterator>
 #include <numbers>
 
+#include "csv_strict.hpp"
 #include "graspmap/core/random.hpp"
 #include "graspmap/io/replay_io.hpp"
 #include "graspmap/sim/script.hpp"
@@ -374,4 +375,8 @@ TEST(Sim, SideApproachReplayFiresTheFarTriggerInTheBufferZone) {
   const double d = (at.p - m.object.center_of_mass).norm();
   EXPECT_LE(d, cfg.fixture.d1 + cfg.fixture.d2);
   EXPECT_EQ(fixture::zoneOf(d, cfg.fixture), fixture::Zone::Buffer);
+  // The replay's trajectory.csv is RFC 4180 with the header's 22 fields in every row.
+  const auto rows = test::parseCsvStrict(io::trajectoryCsv(trace));
+  ASSERT_EQ(rows.size(), trace.size() + 1);
+  for (const auto& row : rows) ASSERT_EQ(row.size(), 22u);
 }

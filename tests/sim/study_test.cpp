@@ -11,6 +11,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "csv_strict.hpp"
 #include "eigen_testing.hpp"
 #include "graspmap/core/error.hpp"
 #include "graspmap/sim/study_stats.hpp"
@@ -152,7 +153,21 @@ TEST(Study, TableIHoldsThePapersMeans) {
   }
   EXPECT_EQ(rows, 36);
   EXPECT_EQ(with_paper, 18);
-  EXPECT_NE(csv.find("Time to Complete, TTC [s],distorted,Trigger-when-far,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\"Time to Complete, TTC [s]\",distorted,Trigger-when-far,"), std::string::npos) << csv;
+}
+
+TEST(Study, CsvIsRfc4180WithSixFieldsInEveryRow) {
+  // The measure names hold commas ("Time to Complete, TTC [s]"): quoted, every row has the header's
+  // six fields (unquoted they gave 7), and the names read back as written.
+  const auto rows = test::parseCsvStrict(sim::studyCsv(sim::runStudy(studyMap(), {2, 1, 4, {}})));
+  ASSERT_EQ(rows.size(), 37u);
+  for (std::size_t k = 0; k < rows.size(); ++k) EXPECT_EQ(rows[k].size(), 6u) << "row " << k;
+  EXPECT_EQ(rows[1][0], "Time to Complete, TTC [s]");
+  EXPECT_EQ(rows[1][1], "undistorted");
+  EXPECT_EQ(rows[1][2], "Manual");
+  EXPECT_DOUBLE_EQ(std::stod(rows[1][5]), 8.8);
+  EXPECT_EQ(rows[36][0], "First contact time [s]");
+  EXPECT_EQ(rows[36][5], "");
 }
 
 TEST(Study, TableHasThePapersLayoutAndTheContactMeasures) {
@@ -178,68 +193,6 @@ TEST(Study, OptionsOutsideTheirRangeNameTheFieldValueAndRule) {
   EXPECT_EQ(sim::StudyOptions{}.repetitions, 2);    // 18 x 3 x 2 = 108 trials per cell (99.1 % = 107/108)
 }
 
-namespace {
-
-/// A strict RFC 4180 reader: records of fields, quoted fields with doubled quotes, CRLF or LF line
-/// ends; a quote inside an unquoted field or text after a closing quote fails the test.
-std::vector<std::vector<std::string>> parseCsvStrict(const std::string& text) {
-  std::vector<std::vector<std::string>> rows;
-  std::vector<std::string> row;
-  std::string field;
-  std::size_t i = 0;
-  bool at_field_start = true;
-  while (i < text.size()) {
-    const char c = text[i];
-    if (at_field_start && c == '"') {
-      ++i;
-      for (;;) {
-        if (i >= text.size()) {
-          ADD_FAILURE() << "unterminated quoted field";
-          return rows;
-        }
-        if (text[i] == '"') {
-          if (i + 1 < text.size() && text[i + 1] == '"') {
-            field += '"';
-            i += 2;
-            continue;
-          }
-          ++i;
-          break;
-        }
-        field += text[i++];
-      }
-      if (i < text.size() && text[i] != ',' && text[i] != '\n' && text[i] != '\r')
-        ADD_FAILURE() << "text after a closing quote at byte " << i;
-      at_field_start = false;
-      continue;
-    }
-    if (c == ',') {
-      row.push_back(field);
-      field.clear();
-      at_field_start = true;
-    } else if (c == '\n' || c == '\r') {
-      if (c == '\r' && i + 1 < text.size() && text[i + 1] == '\n') ++i;
-      row.push_back(field);
-      rows.push_back(row);
-      row.clear();
-      field.clear();
-      at_field_start = true;
-    } else {
-      if (c == '"') ADD_FAILURE() << "quote inside an unquoted field at byte " << i;
-      field += c;
-      at_field_start = false;
-    }
-    ++i;
-  }
-  if (!field.empty() || !row.empty()) {
-    row.push_back(field);
-    rows.push_back(row);
-  }
-  return rows;
-}
-
-}  // namespace
-
 TEST(Study, PerParticipantRowsAreTheParticipantsMeansOverTheirTrials) {
   const sim::StudyOptions o{3, 1, 11, {}};
   const Recorded r = record(o);
@@ -252,7 +205,7 @@ TEST(Study, PerParticipantRowsAreTheParticipantsMeansOverTheirTrials) {
     s[2] += t.metrics.success ? 1 : 0;
     s[3] += 1;
   }
-  const auto rows = parseCsvStrict(sim::studyParticipantsCsv(r.result));
+  const auto rows = test::parseCsvStrict(sim::studyParticipantsCsv(r.result));
   ASSERT_EQ(rows.size(), 1u + 3u * 2u * 3u);
   EXPECT_EQ(rows[0], (std::vector<std::string>{"participant", "mapping", "condition", "trials", "ttc_s", "path_m",
                                                "success_pct", "blocked_steps_per_trial", "contact_pct"}));
@@ -300,7 +253,7 @@ TEST(Study, ThePapersTestsAreComputedOnTheParticipantsMeans) {
   EXPECT_EQ(tests[6].paper, "t(17) = 3.79, p < 0.005");
   EXPECT_EQ(tests[6].paper_significant, 1);
   // The tests' CSV: the paper's values hold commas, quoted per RFC 4180.
-  const auto rows = parseCsvStrict(sim::studyTestsCsv(tests));
+  const auto rows = test::parseCsvStrict(sim::studyTestsCsv(tests));
   ASSERT_EQ(rows.size(), tests.size() + 1);
   for (const auto& row : rows) EXPECT_EQ(row.size(), 10u);
   EXPECT_EQ(rows[1][8], "F(2, 34) > 7.0, p < 0.005");
