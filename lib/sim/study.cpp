@@ -5,8 +5,8 @@
 #include <cstdio>
 #include <numbers>
 
-#include "csv_field.hpp"
 #include "graspmap/core/error.hpp"
+#include "graspmap/core/format.hpp"
 
 namespace graspmap::sim {
 
@@ -51,8 +51,7 @@ std::string format(const char* f, double a, double b) {
 
 /// The first three fields of a study.csv row (RFC 4180: the measure names hold commas).
 std::string csvKey(const char* measure, Mapping mapping, int condition) {
-  return detail::csvField(measure) + "," + detail::csvField(toString(mapping)) + "," +
-         detail::csvField(kConditionNames[condition]);
+  return csvField(measure) + "," + csvField(toString(mapping)) + "," + csvField(kConditionNames[condition]);
 }
 
 /// Column widths of the table: the condition columns under each mapping.

@@ -3,8 +3,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "csv_field.hpp"
 #include "graspmap/core/error.hpp"
+#include "graspmap/core/format.hpp"
 
 namespace graspmap::sim {
 
@@ -151,8 +151,8 @@ std::string studyTestsCsv(const std::vector<StudyTest>& tests) {
   for (const StudyTest& t : tests) {
     char b[160];
     std::snprintf(b, sizeof b, ",%.6g,%d,%d,%.6g,", t.statistic, t.df1, t.df2, t.p);
-    s += std::string(kMeasureKeys[static_cast<int>(t.measure)]) + "," + t.test + "," + detail::csvField(t.mapping) +
-         "," + detail::csvField(t.effect) + b + detail::csvField(t.paper) + "," +
+    s += std::string(kMeasureKeys[static_cast<int>(t.measure)]) + "," + t.test + "," + csvField(t.mapping) + "," +
+         csvField(t.effect) + b + csvField(t.paper) + "," +
          (t.paper_significant < 0 ? std::string() : std::to_string(t.paper_significant)) + "\n";
   }
   return s;
