@@ -38,6 +38,9 @@ struct PhysicsArgs {
   double resolution = 0.001;
   double squeeze_force = 10.0;
   double approach = 0.01;
+  double max_approach = 0.04;
+  double start_gate = 0.001;
+  bool no_torque_limits = false;
   bool open_start = false;
   bool torque = false;
   long long threads = 0;
@@ -137,6 +140,8 @@ map::PhysicsPoseResult toRecord(std::size_t pose, const physics::GraspCheckResul
   p.closing_displacement = static_cast<float>(r.closing_displacement);
   p.closing_rotation = static_cast<float>(r.closing_rotation);
   p.closing_settle_time = static_cast<float>(r.closing_settle_time);
+  p.pregrasp_backoff = static_cast<float>(r.maxPregraspBackoff());
+  p.pregrasp_opening = static_cast<float>(r.maxPregraspOpening());
   for (std::size_t d = 0; d < 6; ++d) {
     p.displacement[d] = static_cast<float>(r.pushes[d].max_displacement);
     p.rotation[d] = static_cast<float>(r.pushes[d].max_rotation);
@@ -171,6 +176,9 @@ Setup setUp(const PhysicsArgs& a) {
   s.opt.decomposition.resolution = a.resolution;
   s.opt.squeeze_force = a.squeeze_force;
   s.opt.approach = a.approach;
+  s.opt.max_approach = a.max_approach;
+  s.opt.max_penetration = a.start_gate;
+  s.opt.torque_limits = !a.no_torque_limits;
   s.opt.open_start = a.open_start;
   s.opt.torque_test = a.torque;
   s.opt.validate();  // physics.density = ...: must be > 0, before any file is read
@@ -254,7 +262,8 @@ Inputs loadInputs(const PhysicsArgs& a, Setup& s) {
 std::string csvHeader(bool torque) {
   std::string csv =
       "pose,voxel,epsilon,ricr_samples,mu,pass,failure,failure_direction,reason,penetration_start_m,"
-      "penetration_goal_m,closing_displacement_m,closing_rotation_rad,closing_settle_s,contacts,steps";
+      "penetration_goal_m,pregrasp_backoff_m,pregrasp_opening,closing_displacement_m,closing_rotation_rad,closing_"
+      "settle_s,contacts,steps";
   for (const char* d : physics::kDirectionNames) {
     csv += std::string(",displacement") + d + "_m,rotation" + d + "_rad,settle" + d + "_s";
   }
@@ -278,9 +287,10 @@ std::pair<std::string, json::Object> poseOutputs(const Inputs& in, std::size_t i
   std::string line = std::to_string(i) + "," + std::to_string(in.voxel_of[i]) + "," + g6(p.epsilon) + "," +
                      std::to_string(ricr) + "," + numberText(mu) + "," + (r.pass ? "1" : "0") + "," +
                      std::to_string(static_cast<int>(r.failure)) + "," + direction + ",\"" + r.reason + "\"," +
-                     g6(r.penetration_start) + "," + g6(r.penetration_goal) + "," + g6(r.closing_displacement) + "," +
-                     g6(r.closing_rotation) + "," + g6(r.closing_settle_time) + "," +
-                     std::to_string(r.contacts_closed) + "," + std::to_string(r.steps);
+                     g6(r.penetration_start) + "," + g6(r.penetration_goal) + "," + g6(r.maxPregraspBackoff()) + "," +
+                     g6(r.maxPregraspOpening()) + "," + g6(r.closing_displacement) + "," + g6(r.closing_rotation) +
+                     "," + g6(r.closing_settle_time) + "," + std::to_string(r.contacts_closed) + "," +
+                     std::to_string(r.steps);
   json::Array pushes;
   for (std::size_t d = 0; d < 6; ++d) {
     const physics::PushResult& pr = r.pushes[d];
@@ -300,6 +310,8 @@ std::pair<std::string, json::Object> poseOutputs(const Inputs& in, std::size_t i
                   {"simulated", r.simulated},
                   {"penetration_start", r.penetration_start},
                   {"penetration_goal", r.penetration_goal},
+                  {"pregrasp_backoff", r.maxPregraspBackoff()},
+                  {"pregrasp_opening", r.maxPregraspOpening()},
                   {"closing_displacement", r.closing_displacement},
                   {"closing_rotation", r.closing_rotation},
                   {"closing_settle_time", r.closing_settle_time},
@@ -352,7 +364,7 @@ void runFriction(const PhysicsArgs& a, const Setup& s, const Inputs& in, double 
     physics::Trajectory traj;
     rs.push_back(physics::checkGrasp(scene, in.grasps[0], a.trajectory.empty() ? nullptr : &traj));
     if (!a.trajectory.empty()) c.trajectory = physics::trajectoryCsv(traj);
-    if (!a.mjcf.empty()) c.mjcf = physics::buildMjcf(in.hand, in.body, in.grasps[0], o);
+    if (!a.mjcf.empty()) c.mjcf = physics::buildMjcf(in.hand, in.body, in.grasps[0], o, rs[0].pregrasp);
   } else {
     const std::string label = s.mu.size() > 1 ? "mu " + numberText(mu) + ": " : "";
     rs = physics::checkGrasps(scene, in.grasps, s.threads, progressLine(text && ::isatty(2) != 0, label));
@@ -386,6 +398,17 @@ void runFriction(const PhysicsArgs& a, const Setup& s, const Inputs& in, double 
   }
 }
 
+/// The torque limits applied: "hand file" (some joint has one), "none in the hand file", "off".
+std::string torqueLimitsSetting(const hand::HandModel& hand, const physics::PhysicsOptions& o) {
+  if (!o.torque_limits) return "off";
+  for (const hand::Finger& f : hand.fingers) {
+    for (const hand::Joint& j : f.joints) {
+      if (j.torque_limit > 0.0) return "hand file";
+    }
+  }
+  return "none in the hand file";
+}
+
 int runPhysics(const PhysicsArgs& a) {
   Setup s = setUp(a);
   const Inputs in = loadInputs(a, s);
@@ -409,6 +432,11 @@ int runPhysics(const PhysicsArgs& a) {
                       {"physics.density", numberText(opt.density)},
                       {"physics.resolution", numberText(opt.decomposition.resolution)},
                       {"physics.approach", numberText(opt.approach)},
+                      {"physics.approach_step", numberText(opt.approach_step)},
+                      {"physics.max_approach", numberText(opt.max_approach)},
+                      {"physics.opening_step", numberText(opt.opening_step)},
+                      {"physics.start_gate", numberText(opt.max_penetration)},
+                      {"physics.torque_limits", torqueLimitsSetting(in.hand, opt)},
                       {"physics.open_start", opt.open_start ? "true" : "false"},
                       {"physics.squeeze_force", numberText(opt.squeeze_force)},
                       {"physics.kp", numberText(opt.kp)},
@@ -483,6 +511,12 @@ void addPhysicsCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>
       ->capture_default_str();
   pc->add_option("--approach", p.approach, "Pre-grasp: fingertips this far out along the contact normals, m")
       ->capture_default_str();
+  pc->add_option("--max-approach", p.max_approach,
+                 "Pre-grasp: back off at most this far (5 mm steps) until the fingers clear the object, m")
+      ->capture_default_str();
+  pc->add_option("--start-gate", p.start_gate, "Deepest hand-object penetration allowed at q_goal and the start, m")
+      ->capture_default_str();
+  pc->add_flag("--no-torque-limits", p.no_torque_limits, "Servos without the hand file's joint torque limits");
   pc->add_flag("--open-start", p.open_start, "Close from the open hand instead of the pre-grasp");
   pc->add_flag("--torque", p.torque, "Also the torque test (six torques of 10 m L N m; reported, not part of pass)");
   pc->add_option("--threads", p.threads, "Worker threads (0: all cores); results identical for any count")

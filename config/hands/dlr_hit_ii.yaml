@@ -20,6 +20,14 @@
 # TCP: the centroid of the five finger base origins (the palm centre between the finger bases),
 # rounded to the millimetre. Fingers that take no part in a grasp rest at `rest` (ring and little:
 # curled, flexion joints at their upper limits).
+#
+# Joint torque limits (N m, the physics check's actuators; docs/physics.md "Torque limits"): no
+# per-joint torque of the DLR-HIT Hand II is published that we could find. What is published is the
+# fingertip force: "the fingertip force can reach 10 N" (Liu et al., "Multisensory five-finger
+# dexterous hand: The DLR/HIT Hand II", IROS 2008, abstract). The limits are the torques that hold
+# 10 N at the fingertip centre of the stretched finger, perpendicular to it: abduction and proximal
+# flexion 10 N x (55 + 25 + 25) mm = 1.05 N m; the middle actuator, which drives the middle and the
+# coupled distal joint 1:1, 10 N x (50 + 25) mm = 0.75 N m (its lever summed over both joints).
 name: dlr_hit_ii
 source: "DLR-HIT Hand II; finger base poses from hithand_ros hithand_description/urdf/hithand.xacro (DESIGN.md section 6)"
 fingertip_radius: 0.010
@@ -31,9 +39,9 @@ fingers:
   - name: thumb
     base: {xyz: [0.06217593, 0.044372912, 0.078734808], rpy: [0.22581, -1.083656, 0.411355]}
     joints:
-      - {name: abduction, axis: [0, 0, 1], limits: [-0.2617993878, 0.2617993878]}
-      - {name: proximal, origin: {rpy: [1.5707963268, 0, 0]}, axis: [0, 0, 1], limits: [0.0, 1.4835298642]}
-      - {name: middle, origin: {xyz: [0.055, 0, 0]}, axis: [0, 0, 1], limits: [0.0, 1.1344640138]}
+      - {name: abduction, axis: [0, 0, 1], limits: [-0.2617993878, 0.2617993878], torque_limit: 1.05}
+      - {name: proximal, origin: {rpy: [1.5707963268, 0, 0]}, axis: [0, 0, 1], limits: [0.0, 1.4835298642], torque_limit: 1.05}
+      - {name: middle, origin: {xyz: [0.055, 0, 0]}, axis: [0, 0, 1], limits: [0.0, 1.1344640138], torque_limit: 0.75}
       - name: distal
         origin: {xyz: [0.025, 0, 0], rpy: [0, 0, -1.5707963268]}
         axis: [0, 0, 1]
@@ -47,9 +55,9 @@ fingers:
   - name: index
     base: {xyz: [-0.002529881, 0.03680013, 0.107783545], rpy: [3.054326, -1.570796, 0]}
     joints:
-      - {name: abduction, axis: [0, 0, 1], limits: [-0.2617993878, 0.2617993878]}
-      - {name: proximal, origin: {rpy: [1.5707963268, 0, 0]}, axis: [0, 0, 1], limits: [0.0, 1.4835298642]}
-      - {name: middle, origin: {xyz: [0.055, 0, 0]}, axis: [0, 0, 1], limits: [0.0, 1.1344640138]}
+      - {name: abduction, axis: [0, 0, 1], limits: [-0.2617993878, 0.2617993878], torque_limit: 1.05}
+      - {name: proximal, origin: {rpy: [1.5707963268, 0, 0]}, axis: [0, 0, 1], limits: [0.0, 1.4835298642], torque_limit: 1.05}
+      - {name: middle, origin: {xyz: [0.055, 0, 0]}, axis: [0, 0, 1], limits: [0.0, 1.1344640138], torque_limit: 0.75}
       - name: distal
         origin: {xyz: [0.025, 0, 0], rpy: [0, 0, -1.5707963268]}
         axis: [0, 0, 1]
@@ -63,9 +71,9 @@ fingers:
   - name: middle
     base: {xyz: [-0.0037, 0.01, 0.117783545], rpy: [-3.141593, -1.570796, 0]}
     joints:
-      - {name: abduction, axis: [0, 0, 1], limits: [-0.2617993878, 0.2617993878]}
-      - {name: proximal, origin: {rpy: [1.5707963268, 0, 0]}, axis: [0, 0, 1], limits: [0.0, 1.4835298642]}
-      - {name: middle, origin: {xyz: [0.055, 0, 0]}, axis: [0, 0, 1], limits: [0.0, 1.1344640138]}
+      - {name: abduction, axis: [0, 0, 1], limits: [-0.2617993878, 0.2617993878], torque_limit: 1.05}
+      - {name: proximal, origin: {rpy: [1.5707963268, 0, 0]}, axis: [0, 0, 1], limits: [0.0, 1.4835298642], torque_limit: 1.05}
+      - {name: middle, origin: {xyz: [0.055, 0, 0]}, axis: [0, 0, 1], limits: [0.0, 1.1344640138], torque_limit: 0.75}
       - name: distal
         origin: {xyz: [0.025, 0, 0], rpy: [0, 0, -1.5707963268]}
         axis: [0, 0, 1]
@@ -79,9 +87,9 @@ fingers:
   - name: ring
     base: {xyz: [0, -0.01680013, 0.11258354], rpy: [-3.054326, -1.570796, 0]}
     joints:
-      - {name: abduction, axis: [0, 0, 1], limits: [-0.2617993878, 0.2617993878]}
-      - {name: proximal, origin: {rpy: [1.5707963268, 0, 0]}, axis: [0, 0, 1], limits: [0.0, 1.4835298642]}
-      - {name: middle, origin: {xyz: [0.055, 0, 0]}, axis: [0, 0, 1], limits: [0.0, 1.1344640138]}
+      - {name: abduction, axis: [0, 0, 1], limits: [-0.2617993878, 0.2617993878], torque_limit: 1.05}
+      - {name: proximal, origin: {rpy: [1.5707963268, 0, 0]}, axis: [0, 0, 1], limits: [0.0, 1.4835298642], torque_limit: 1.05}
+      - {name: middle, origin: {xyz: [0.055, 0, 0]}, axis: [0, 0, 1], limits: [0.0, 1.1344640138], torque_limit: 0.75}
       - name: distal
         origin: {xyz: [0.025, 0, 0], rpy: [0, 0, -1.5707963268]}
         axis: [0, 0, 1]
@@ -96,9 +104,9 @@ fingers:
   - name: little
     base: {xyz: [0.000971571, -0.0433963, 0.093583545], rpy: [-2.96706, -1.570796, 0]}
     joints:
-      - {name: abduction, axis: [0, 0, 1], limits: [-0.2617993878, 0.2617993878]}
-      - {name: proximal, origin: {rpy: [1.5707963268, 0, 0]}, axis: [0, 0, 1], limits: [0.0, 1.4835298642]}
-      - {name: middle, origin: {xyz: [0.055, 0, 0]}, axis: [0, 0, 1], limits: [0.0, 1.1344640138]}
+      - {name: abduction, axis: [0, 0, 1], limits: [-0.2617993878, 0.2617993878], torque_limit: 1.05}
+      - {name: proximal, origin: {rpy: [1.5707963268, 0, 0]}, axis: [0, 0, 1], limits: [0.0, 1.4835298642], torque_limit: 1.05}
+      - {name: middle, origin: {xyz: [0.055, 0, 0]}, axis: [0, 0, 1], limits: [0.0, 1.1344640138], torque_limit: 0.75}
       - name: distal
         origin: {xyz: [0.025, 0, 0], rpy: [0, 0, -1.5707963268]}
         axis: [0, 0, 1]

@@ -45,7 +45,7 @@ hand::Finger parseFinger(const Ctx& c, const YAML::Node& n, const std::string& p
   for (std::size_t j = 0; j < joints.size(); ++j) {
     const std::string jp = path + ".joints[" + std::to_string(j) + "]";
     const YAML::Node jn = joints[j];
-    c.keys(jn, jp, {"name", "origin", "axis", "limits", "coupling"});
+    c.keys(jn, jp, {"name", "origin", "axis", "limits", "coupling", "torque_limit"});
     hand::Joint jt;
     jt.name = c.text(c.required(jn, "name", jp), jp + ".name");
     for (const auto& prev : f.joints)
@@ -74,6 +74,10 @@ hand::Finger parseFinger(const Ctx& c, const YAML::Node& n, const std::string& p
       jt.lower = std::min(a, b);
       jt.upper = std::max(a, b);
       if (jn["limits"]) c.fail(jn["limits"], jp + ".limits", "a coupled joint takes its limits from the coupling");
+      if (jn["torque_limit"]) {
+        c.fail(jn["torque_limit"], jp + ".torque_limit",
+               "a coupled joint has no actuator (give it to the joint it follows)");
+      }
     } else {
       const YAML::Node ln = c.required(jn, "limits", jp);
       if (!ln.IsSequence() || ln.size() != 2) c.fail(ln, jp + ".limits", "must be [lower, upper] in radians");
@@ -82,7 +86,15 @@ hand::Finger parseFinger(const Ctx& c, const YAML::Node& n, const std::string& p
       if (jt.lower > jt.upper) {
         c.fail(ln, jp + ".limits", "lower " + numberText(jt.lower) + " > upper " + numberText(jt.upper));
       }
-      if (jt.upper - jt.lower > 2.0 * std::numbers::pi) c.fail(ln, jp + ".limits", "range exceeds 2 pi (radians expected)");
+      if (jt.upper - jt.lower > 2.0 * std::numbers::pi)
+        c.fail(ln, jp + ".limits", "range exceeds 2 pi (radians expected)");
+      if (jn["torque_limit"]) {
+        jt.torque_limit = c.number(jn["torque_limit"], jp + ".torque_limit");
+        if (!(jt.torque_limit > 0.0) || jt.torque_limit > 1000.0) {
+          c.fail(jn["torque_limit"], jp + ".torque_limit",
+                 numberText(jt.torque_limit) + ": must be > 0 and <= 1000 (N m)");
+        }
+      }
       f.actuated.push_back(static_cast<int>(f.joints.size()));
     }
     f.joints.push_back(jt);
@@ -156,7 +168,8 @@ hand::HandModel parseHandYaml(const std::string& text, const std::string& source
           box.pose.linear() = rpyToMatrix(r[0], r[1], r[2]);
         }
         const Eigen::Vector3d size = c.vec3(c.required(palm[b], "size", bp), bp + ".size");
-        if (!(size.minCoeff() > 0.0) || size.maxCoeff() > 2.0) c.fail(palm[b]["size"], bp + ".size", "every extent must be in (0, 2] m");
+        if (!(size.minCoeff() > 0.0) || size.maxCoeff() > 2.0)
+          c.fail(palm[b]["size"], bp + ".size", "every extent must be in (0, 2] m");
         box.half_extents = 0.5 * size;
         h.palm.push_back(box);
       }

@@ -73,7 +73,7 @@ PhysicsSummary summarizePhysics(const map::GraspMap& map, const map::PhysicsResu
   s.checked = set.size();
   const double max_d = setting(results, "physics.max_displacement", 0.05);
   const double max_r = setting(results, "physics.max_rotation", 15.0 * M_PI / 180.0);
-  std::array<std::size_t, 9> by_code{};
+  std::array<std::size_t, map::kPhysicsFailureCodes> by_code{};
   std::vector<double> eps, ricr, worst_d, worst_m;
   for (const map::PhysicsPoseResult& r : set) {
     s.passed += r.pass ? 1 : 0;

@@ -20,8 +20,10 @@ namespace graspmap::map {
 namespace {
 
 constexpr char kMagic[8] = {'G', 'M', 'P', 'H', 'Y', 'S', 'I', 'C'};
-constexpr std::uint32_t kVersion = 1;
-constexpr std::size_t kRecordSize = 8 + 4 * (5 + 18 + 12);  // bytes per pose record
+// Version 2: the collision-free pre-grasp (failure code 9, the record's pre-grasp back-off) and
+// the 1 mm start gate. Version 1 files hold verdicts of the older protocol and are refused.
+constexpr std::uint32_t kVersion = 2;
+constexpr std::size_t kRecordSize = 8 + 4 * (7 + 18 + 12);  // bytes per pose record
 constexpr std::uint32_t kMaxText = 1u << 16;                // settings key/value length bound
 
 std::string hex(std::uint64_t v) {
@@ -41,7 +43,9 @@ const char* failureName(std::uint8_t code) noexcept {
                                            "moved under a push",
                                            "turned under a push",
                                            "moved under a torque",
-                                           "turned under a torque"};
+                                           "turned under a torque",
+                                           "no clear pre-grasp"};
+  static_assert(std::size(kNames) == kPhysicsFailureCodes);
   return code < std::size(kNames) ? kNames[code] : "unknown";
 }
 
@@ -90,7 +94,7 @@ void PhysicsResults::validate(const std::string& source) const {
       const PhysicsPoseResult& r = set[k];
       if (r.pose != poses[k])
         throw InputError(source + ": record " + std::to_string(k) + " is of pose " + std::to_string(r.pose));
-      if (r.failure > 8 || r.torque_failure > 8)
+      if (r.failure >= kPhysicsFailureCodes || r.torque_failure >= kPhysicsFailureCodes)
         throw InputError(source + ": pose " + std::to_string(r.pose) + ": unknown failure code");
       if (r.pass != (r.failure == 0))
         throw InputError(source + ": pose " + std::to_string(r.pose) + ": pass and failure disagree");
@@ -131,7 +135,7 @@ std::string serializePhysicsResults(const PhysicsResults& r) {
       w.put<std::int8_t>(p.torque_failure_direction);
       w.put<std::uint16_t>(p.contacts);
       for (const float v : {p.penetration_start, p.penetration_goal, p.closing_displacement, p.closing_rotation,
-                            p.closing_settle_time}) {
+                            p.closing_settle_time, p.pregrasp_backoff, p.pregrasp_opening}) {
         w.put<float>(v);
       }
       for (const auto* a : {&p.displacement, &p.rotation, &p.settle_time, &p.torque_displacement, &p.torque_rotation}) {
@@ -157,6 +161,11 @@ PhysicsResults parsePhysicsResults(const std::string& bytes, const std::string& 
                      std::to_string(kVersion));
   }
   if (version < 1) throw InputError(source + ": format version 0 is not a valid version");
+  if (version < kVersion) {
+    throw InputError(source + ": format version " + std::to_string(version) +
+                     " holds verdicts of the protocol before the collision-free pre-grasp and the 1 mm start gate "
+                     "(format 2): rerun graspmap physics");
+  }
   const std::size_t body = bytes.size() - 8;
   std::uint64_t stored = 0;
   std::memcpy(&stored, bytes.data() + body, 8);
@@ -213,7 +222,7 @@ PhysicsResults parsePhysicsResults(const std::string& bytes, const std::string& 
       p.torque_failure_direction = rd.get<std::int8_t>();
       p.contacts = rd.get<std::uint16_t>();
       for (float* v : {&p.penetration_start, &p.penetration_goal, &p.closing_displacement, &p.closing_rotation,
-                       &p.closing_settle_time}) {
+                       &p.closing_settle_time, &p.pregrasp_backoff, &p.pregrasp_opening}) {
         *v = rd.get<float>();
       }
       for (auto* a : {&p.displacement, &p.rotation, &p.settle_time, &p.torque_displacement, &p.torque_rotation}) {

@@ -185,10 +185,22 @@ GraspPose neutralPose(const hand::HandModel& hand) {
 
 }  // namespace
 
+static_assert(kFailureCodes == map::kPhysicsFailureCodes, "physics::Failure and the results file's codes");
+
 const char* toString(Failure f) noexcept {
   return map::failureName(static_cast<std::uint8_t>(f));
 }
 
+double GraspCheckResult::maxPregraspBackoff() const {
+  double w = 0.0;
+  for (const Pregrasp& p : pregrasp) w = std::max(w, p.opening > 0.0 ? 0.0 : p.backoff);
+  return w;
+}
+double GraspCheckResult::maxPregraspOpening() const {
+  double w = 0.0;
+  for (const Pregrasp& p : pregrasp) w = std::max(w, p.opening);
+  return w;
+}
 double GraspCheckResult::worstDisplacement() const {
   double w = 0.0;
   for (const PushResult& p : pushes) w = std::max(w, p.max_displacement);
@@ -214,6 +226,9 @@ struct Scene::Impl {
   std::vector<int> hand_dofs;            // dof addresses of every hand joint
   std::vector<int> hand_qpos;            // qpos addresses of every hand joint, MJCF order
   std::vector<std::string> joint_names;  // likewise
+  // Per geom: the finger whose closing moves it (a geom on one of its joint bodies), -1 otherwise
+  // (the object, the palm, the finger bases).
+  std::vector<int> geom_finger;
 };
 
 struct Workspace::Impl {
@@ -266,6 +281,14 @@ Scene Scene::fromMjcf(const std::string& mjcf, const hand::HandModel& hand, cons
       a.push_back(id(m, mjOBJ_ACTUATOR, f.name + "_" + f.joints[static_cast<std::size_t>(k)].name));
     impl->qpos.push_back(q);
     impl->actuator.push_back(a);
+  }
+  impl->geom_finger.assign(static_cast<std::size_t>(m->ngeom), -1);
+  for (std::size_t f = 0; f < hand.fingers.size(); ++f) {
+    for (const hand::Joint& jt : hand.fingers[f].joints) {
+      const int body = id(m, mjOBJ_BODY, hand.fingers[f].name + "_" + jt.name);
+      for (int g = m->body_geomadr[body]; g >= 0 && g < m->body_geomadr[body] + m->body_geomnum[body]; ++g)
+        impl->geom_finger[static_cast<std::size_t>(g)] = static_cast<int>(f);
+    }
   }
   // The trajectory CSV's columns are the qpos layout (docs/physics.md "Replay"): the object's free
   // joint (7 values), then the hand joints finger by finger in chain order.
@@ -348,6 +371,19 @@ class Run {
       deepest = std::max(deepest, -con.dist);
     }
     return {deepest, n};
+  }
+  /// Per finger: the deepest contact of the object with a link its closing moves (m; -1: none).
+  [[nodiscard]] std::vector<double> fingerContacts() const {
+    std::vector<double> deepest(s_.hand.fingers.size(), -1.0);
+    for (int c = 0; c < d_->ncon; ++c) {
+      const mjContact& con = d_->contact[c];
+      const bool a = m_->body_weldid[m_->geom_bodyid[con.geom1]] == s_.object_body;
+      const bool b = m_->body_weldid[m_->geom_bodyid[con.geom2]] == s_.object_body;
+      if (a == b) continue;
+      const int f = s_.geom_finger[static_cast<std::size_t>(a ? con.geom2 : con.geom1)];
+      if (f >= 0) deepest[static_cast<std::size_t>(f)] = std::max(deepest[static_cast<std::size_t>(f)], -con.dist);
+    }
+    return deepest;
   }
   [[nodiscard]] Eigen::Vector3d objectPosition() const {
     const mjtNum* p = d_->xpos + 3 * s_.object_body;
@@ -448,50 +484,71 @@ class Run {
   long steps_ = 0;
 };
 
-}  // namespace
+bool hasNormal(const GraspPose& pose, std::size_t f) {
+  return !pose.contact_normal.empty() && pose.contact_normal[f].squaredNorm() > 0.25;  // as closingPath
+}
 
-GraspCheckResult checkGrasp(const Scene& scene, Workspace& workspace, const GraspPose& pose, Trajectory* trajectory) {
-  const Scene::Impl& s = scene.impl();
-  Workspace::Impl& w = workspace.impl();
-  if (w.scene != &s) throw std::logic_error("physics: the workspace was made for another scene");
+/// The start gate, before any step: the hand at q_goal no deeper in the object than max_penetration;
+/// then the pre-grasp, backed off along the contact normal and then opened towards the open hand until
+/// every closing finger's moving links clear the object (or NoClearPregrasp); then the whole hand at
+/// the start no deeper than max_penetration.
+/// Leaves the state at the start configuration when the gate passes; returns the path to close along.
+ClosingPath startGate(const Scene::Impl& s, Workspace::Impl& w, Run& run, const GraspPose& pose, GraspCheckResult& r) {
   const PhysicsOptions& o = s.options;
-  const ClosingPath path = closingPath(s.hand, pose, o);  // throws InputError when the pose does not fit
-  if (trajectory) {
-    trajectory->joint_names = s.joint_names;
-    trajectory->samples.clear();
-  }
-  Run run(s, w, trajectory);
-  GraspCheckResult r;
-
-  // Penetration at q_goal, then at the start.
+  const mjModel* m = s.model.get();
+  mjData* d = w.data.get();
+  ClosingPath path = closingPath(s.hand, pose, o);  // throws InputError when the pose does not fit
+  r.pregrasp = path.pregrasp;
   run.reset(pose);
   run.setHand(path.goal, true);
-  mj_forward(s.model.get(), w.data.get());
+  mj_forward(m, d);
   r.penetration_goal = run.contacts().first;
-  run.reset(pose);
-  run.setHand(path.start, true);
-  mj_forward(s.model.get(), w.data.get());
+  if (r.penetration_goal > o.max_penetration) {
+    r.failure = Failure::PenetrationGoal;
+    r.reason = fmt("penetration %.2f mm at q_goal (limit %.2f mm)", 1e3 * r.penetration_goal, 1e3 * o.max_penetration);
+    return path;
+  }
+  std::vector<Pregrasp> pregrasp = path.pregrasp;
+  for (;;) {
+    run.reset(pose);
+    run.setHand(path.start, true);
+    mj_forward(m, d);
+    if (o.open_start) break;  // the open hand: gated as a whole below, never moved
+    const std::vector<double> touching = run.fingerContacts();
+    bool clear = true;
+    for (std::size_t f = 0; f < touching.size(); ++f) {
+      if (!pose.closes[f] || touching[f] < 0.0) continue;
+      clear = false;
+      Pregrasp& p = pregrasp[f];
+      if (p.opening == 0.0 && hasNormal(pose, f) && p.backoff + o.approach_step <= o.max_approach + 1e-12) {
+        p.backoff += o.approach_step;
+      } else if (p.opening < 1.0) {
+        p.opening = std::min(1.0, p.opening + o.opening_step);
+      } else {
+        r.failure = Failure::NoClearPregrasp;
+        r.reason = "no clear pre-grasp: the " + s.hand.fingers[f].name + " touches the object " +
+                   fmt("%.2f mm deep backed off up to %.0f mm", 1e3 * touching[f], 1e3 * p.backoff) +
+                   " and opened to the open hand";
+        r.penetration_start = run.contacts().first;
+        return path;
+      }
+    }
+    if (clear) break;
+    path = closingPath(s.hand, pose, o, pregrasp);
+    r.pregrasp = path.pregrasp;
+  }
   r.penetration_start = run.contacts().first;
-  if (trajectory) run.record("start");
-  auto finish = [&] {
-    r.pass = r.failure == Failure::None;
-    r.steps = run.steps();
-    return r;
-  };
   if (r.penetration_start > o.max_penetration) {
     r.failure = Failure::PenetrationStart;
     r.reason =
-        fmt("penetration %.1f mm at the start (limit %.1f mm)", 1e3 * r.penetration_start, 1e3 * o.max_penetration);
-    return finish();
+        fmt("penetration %.2f mm at the start (limit %.2f mm)", 1e3 * r.penetration_start, 1e3 * o.max_penetration);
   }
-  if (r.penetration_goal > o.max_penetration) {
-    r.failure = Failure::PenetrationGoal;
-    r.reason = fmt("penetration %.1f mm at q_goal (limit %.1f mm)", 1e3 * r.penetration_goal, 1e3 * o.max_penetration);
-    return finish();
-  }
-  r.simulated = true;
+  return path;
+}
 
-  // Closing: straight joint path start -> q_goal, then -> squeezed, then held until settled.
+/// Closing: the straight joint path start -> q_goal, then -> squeezed, then held until settled.
+/// Sets Unstable or BuffersFull on r when MuJoCo gave up or ran out of room.
+void closeFingers(const PhysicsOptions& o, Run& run, const ClosingPath& path, GraspCheckResult& r) {
   const auto steps = [&](double t) { return t > 0 ? std::max(1L, std::lround(t / o.timestep)) : 0L; };
   auto track = [&] {
     const auto [disp, rot] = run.motion();
@@ -524,57 +581,82 @@ GraspCheckResult checkGrasp(const Scene& scene, Workspace& workspace, const Gras
   if (unstable(run.data())) {
     r.failure = Failure::Unstable;
     r.reason = "simulation unstable while closing (MuJoCo reset the state)";
-    return finish();
-  }
-  if (overflow(run.data())) {
+  } else if (overflow(run.data())) {
     r.failure = Failure::BuffersFull;
     r.reason = "more contacts than MuJoCo's buffers hold (nconmax 500, njmax 1000) while closing";
-    return finish();
   }
+}
+
+/// The six pushes (or torques) from the closed state along the object's closed-state axes: the first
+/// failure's code, direction and reason (Failure::None, -1, "" when all hold).
+std::tuple<Failure, int, std::string> pushAll(const PhysicsOptions& o, Run& run, std::array<PushResult, 6>& results,
+                                              bool torque, double magnitude, const Eigen::Matrix3d& axes,
+                                              const char* prefix) {
+  Failure failure = Failure::None;
+  int direction = -1;
+  std::string reason;
+  for (int dir = 0; dir < 6; ++dir) {
+    const std::string phase = std::string(prefix) + kDirectionNames[static_cast<std::size_t>(dir)];
+    PushResult& pr = results[static_cast<std::size_t>(dir)];
+    pr = run.push(dir, torque, magnitude, axes, phase.c_str());
+    if (!pr.failed || failure != Failure::None) continue;
+    direction = dir;
+    const std::string under = std::string(torque ? " under the torque about " : " under the push along ") +
+                              kDirectionNames[static_cast<std::size_t>(dir)];
+    if (unstable(run.data())) {
+      failure = Failure::Unstable;
+      reason = "simulation unstable" + under;
+    } else if (overflow(run.data())) {
+      failure = Failure::BuffersFull;
+      reason = "contact buffers full" + under;
+    } else if (pr.max_displacement >= o.max_displacement) {
+      failure = torque ? Failure::MovedByTorque : Failure::Moved;
+      reason = "moved " + fmt("%.4f m", pr.max_displacement) + under + fmt(" (limit %.3f m)", o.max_displacement);
+    } else {
+      failure = torque ? Failure::TurnedByTorque : Failure::Turned;
+      reason = "turned " + fmt("%.1f deg", pr.max_rotation * 180.0 / M_PI) + under +
+               fmt(" (limit %.1f deg)", o.max_rotation * 180.0 / M_PI);
+    }
+  }
+  return {failure, direction, reason};
+}
+
+}  // namespace
+
+GraspCheckResult checkGrasp(const Scene& scene, Workspace& workspace, const GraspPose& pose, Trajectory* trajectory) {
+  const Scene::Impl& s = scene.impl();
+  Workspace::Impl& w = workspace.impl();
+  if (w.scene != &s) throw std::logic_error("physics: the workspace was made for another scene");
+  const PhysicsOptions& o = s.options;
+  if (trajectory) {
+    trajectory->joint_names = s.joint_names;
+    trajectory->samples.clear();
+  }
+  Run run(s, w, trajectory);
+  GraspCheckResult r;
+  auto finish = [&] {
+    r.pass = r.failure == Failure::None;
+    r.steps = run.steps();
+    return r;
+  };
+  const ClosingPath path = startGate(s, w, run, pose, r);
+  if (r.failure != Failure::None) return finish();
+  if (trajectory) run.record("start");
+  r.simulated = true;
+  closeFingers(o, run, path, r);
+  if (r.failure != Failure::None) return finish();
   r.contacts_closed = run.contacts().second;
   run.save();
 
   // Pushes (and torques), each from the closed state, along the object's axes as they are there.
   const Eigen::Matrix3d axes = run.objectOrientation().toRotationMatrix();
   const double mass = s.model->body_subtreemass[s.object_body];
-  auto evaluate = [&](std::array<PushResult, 6>& results, bool torque, double magnitude, const char* prefix) {
-    Failure failure = Failure::None;
-    int direction = -1;
-    std::string reason;
-    for (int dir = 0; dir < 6; ++dir) {
-      const std::string phase = std::string(prefix) + kDirectionNames[static_cast<std::size_t>(dir)];
-      PushResult& pr = results[static_cast<std::size_t>(dir)];
-      pr = run.push(dir, torque, magnitude, axes, phase.c_str());
-      if (!pr.failed || failure != Failure::None) continue;
-      direction = dir;
-      const std::string under = std::string(torque ? " under the torque about " : " under the push along ") +
-                                kDirectionNames[static_cast<std::size_t>(dir)];
-      if (unstable(run.data())) {
-        failure = Failure::Unstable;
-        reason = "simulation unstable" + under;
-      } else if (overflow(run.data())) {
-        failure = Failure::BuffersFull;
-        reason = "contact buffers full" + under;
-      } else if (pr.max_displacement >= o.max_displacement) {
-        failure = torque ? Failure::MovedByTorque : Failure::Moved;
-        reason = "moved " + fmt("%.4f m", pr.max_displacement) + under + fmt(" (limit %.3f m)", o.max_displacement);
-      } else {
-        failure = torque ? Failure::TurnedByTorque : Failure::Turned;
-        reason = "turned " + fmt("%.1f deg", pr.max_rotation * 180.0 / M_PI) + under +
-                 fmt(" (limit %.1f deg)", o.max_rotation * 180.0 / M_PI);
-      }
-    }
-    return std::make_tuple(failure, direction, reason);
-  };
-  {
-    const auto [failure, direction, reason] = evaluate(r.pushes, false, o.force_per_kg * mass, "push");
-    r.failure = failure;
-    r.failure_direction = direction;
-    r.reason = reason;
-  }
+  std::tie(r.failure, r.failure_direction, r.reason) =
+      pushAll(o, run, r.pushes, false, o.force_per_kg * mass, axes, "push");
   if (o.torque_test) {
     const double lever = o.torque_lever > 0 ? o.torque_lever : s.torque_scale;
-    const auto [failure, direction, reason] = evaluate(r.torques, true, o.torque_per_kg * mass * lever, "torque");
+    const auto [failure, direction, reason] =
+        pushAll(o, run, r.torques, true, o.torque_per_kg * mass * lever, axes, "torque");
     r.torque_tested = true;
     r.torque_pass = failure == Failure::None;  // reported; the pass verdict is the force test's alone
     r.torque_failure = failure;

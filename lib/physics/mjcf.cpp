@@ -67,6 +67,14 @@ void PhysicsOptions::validate() const {
   checkNonNegative("torsional_friction", torsional_friction);
   checkPositive("density", density);
   checkNonNegative("approach", approach);
+  checkPositive("approach_step", approach_step);
+  if (!(opening_step > 0.0 && opening_step <= 1.0)) {
+    throw InputError("physics.opening_step = " + numberText(opening_step) + ": must be in (0, 1]");
+  }
+  if (!(max_approach >= approach) || !std::isfinite(max_approach)) {
+    throw InputError("physics.max_approach = " + numberText(max_approach) +
+                     ": must be >= physics.approach = " + numberText(approach));
+  }
   checkNonNegative("squeeze_force", squeeze_force);
   checkPositive("kp", kp);
   checkNonNegative("joint_damping", joint_damping);
@@ -160,13 +168,19 @@ GraspPose graspPoseFromMap(const hand::HandModel& hand, const map::GraspMap& map
   return pose;
 }
 
-ClosingPath closingPath(const hand::HandModel& hand, const GraspPose& pose, const PhysicsOptions& options) {
+ClosingPath closingPath(const hand::HandModel& hand, const GraspPose& pose, const PhysicsOptions& options,
+                        const std::vector<Pregrasp>& pregrasp) {
   checkPoseFits(hand, pose);
   ClosingPath p;
   const std::size_t n = hand.fingers.size();
+  if (!pregrasp.empty() && pregrasp.size() != n) {
+    throw InputError("physics: " + std::to_string(pregrasp.size()) + " pre-grasps for " + std::to_string(n) +
+                     " fingers");
+  }
   p.start.resize(n);
   p.goal = pose.q_goal;
   p.squeezed.resize(n);
+  p.pregrasp.assign(n, Pregrasp{});
   const Eigen::Matrix3d R = pose.hand_pose.linear();
   for (std::size_t f = 0; f < n; ++f) {
     const hand::Finger& finger = hand.fingers[f];
@@ -179,12 +193,20 @@ ClosingPath closingPath(const hand::HandModel& hand, const GraspPose& pose, cons
     const bool has_normal = n_obj.squaredNorm() > 0.25;
     const Eigen::Vector3d n_hand =
         has_normal ? Eigen::Vector3d(R.transpose() * n_obj.normalized()) : Eigen::Vector3d::Zero();
+    const Eigen::VectorXd open = Eigen::VectorXd::Zero(finger.dofs()).cwiseMax(lo).cwiseMin(hi);
     if (options.open_start) {
-      p.start[f] = Eigen::VectorXd::Zero(finger.dofs()).cwiseMax(lo).cwiseMin(hi);
-    } else if (has_normal && options.approach > 0.0) {
-      // Pre-grasp: the fingertip centre `approach` metres out along the contact normal.
-      const Eigen::Vector3d target = hand::fingertipPosition(finger, goal) + options.approach * n_hand;
-      p.start[f] = hand::refinePositionIk(finger, target, goal, 1e-6, 60).q.cwiseMax(lo).cwiseMin(hi);
+      p.start[f] = open;
+    } else if (!pregrasp.empty() && pregrasp[f].opening > 0.0) {
+      // Pre-grasp: that fraction of the straight joint path q_goal -> open hand.
+      p.pregrasp[f] = pregrasp[f];
+      p.start[f] = goal + std::min(1.0, pregrasp[f].opening) * (open - goal);
+    } else if (has_normal) {
+      // Pre-grasp: the fingertip centre `backoff` metres out along the contact normal.
+      p.pregrasp[f].backoff = pregrasp.empty() ? options.approach : pregrasp[f].backoff;
+      if (p.pregrasp[f].backoff > 0.0) {
+        const Eigen::Vector3d target = hand::fingertipPosition(finger, goal) + p.pregrasp[f].backoff * n_hand;
+        p.start[f] = hand::refinePositionIk(finger, target, goal, 1e-6, 60).q.cwiseMax(lo).cwiseMin(hi);
+      }
     }
     if (has_normal && options.squeeze_force > 0.0) {
       const Eigen::Matrix3Xd J = hand::fingertipJacobian(finger, goal);
@@ -259,10 +281,10 @@ void writeExcludes(std::ostringstream& x, const std::vector<Block>& blocks) {
 }
 
 void writeKeyframe(std::ostringstream& x, const hand::HandModel& hand, const GraspPose& pose,
-                   const PhysicsOptions& options) {
+                   const PhysicsOptions& options, const std::vector<Pregrasp>& pregrasp) {
   // The start of the closing as a keyframe (MuJoCo's viewer: load key "start"): the object at rest
   // at the origin, the fingers and their servo targets at the start configuration.
-  const ClosingPath path = closingPath(hand, pose, options);
+  const ClosingPath path = closingPath(hand, pose, options, pregrasp);
   std::string qpos = "0 0 0 1 0 0 0", ctrl;
   for (std::size_t f = 0; f < hand.fingers.size(); ++f) {
     const Eigen::VectorXd q = hand::expandJoints(hand.fingers[f], path.start[f]);
@@ -282,7 +304,7 @@ void writeKeyframe(std::ostringstream& x, const hand::HandModel& hand, const Gra
 }  // namespace
 
 std::string buildMjcf(const hand::HandModel& hand, const ObjectBody& object, const GraspPose& pose,
-                      const PhysicsOptions& options) {
+                      const PhysicsOptions& options, const std::vector<Pregrasp>& pregrasp) {
   options.validate();
   checkPoseFits(hand, pose);
   std::ostringstream x;
@@ -372,11 +394,16 @@ std::string buildMjcf(const hand::HandModel& hand, const ObjectBody& object, con
       const hand::Joint& jt = finger.joints[static_cast<std::size_t>(a)];
       const std::string name = finger.name + "_" + jt.name;
       x << "    <position name=\"" << name << "\" joint=\"" << name << "\" kp=\"" << num(options.kp)
-        << "\" ctrllimited=\"true\" ctrlrange=\"" << num(jt.lower) << " " << num(jt.upper) << "\"/>\n";
+        << "\" ctrllimited=\"true\" ctrlrange=\"" << num(jt.lower) << " " << num(jt.upper) << "\"";
+      // The hand file's joint torque limit: the servo's torque kp (target - q) saturates there.
+      if (options.torque_limits && jt.torque_limit > 0.0) {
+        x << " forcelimited=\"true\" forcerange=\"" << num(-jt.torque_limit) << " " << num(jt.torque_limit) << "\"";
+      }
+      x << "/>\n";
     }
   }
   x << "  </actuator>\n";
-  writeKeyframe(x, hand, pose, options);
+  writeKeyframe(x, hand, pose, options, pregrasp);
   x << "</mujoco>\n";
   return x.str();
 }

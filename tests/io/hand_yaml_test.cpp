@@ -52,6 +52,29 @@ TEST(HandYaml, ShippedDlrHandLoads) {
   }
 }
 
+TEST(HandYaml, TorqueLimitsOfTheActuatedJoints) {
+  // The shipped hand: 10 N at the stretched fingertip (docs/physics.md "Torque limits").
+  const auto h = graspmap::io::loadHandYaml(graspmap::test::sourceDir() + "/config/hands/dlr_hit_ii.yaml");
+  for (const auto& f : h.fingers) {
+    EXPECT_DOUBLE_EQ(f.joints[0].torque_limit, 10.0 * (0.055 + 0.025 + 0.025)) << f.name;
+    EXPECT_DOUBLE_EQ(f.joints[1].torque_limit, 10.0 * (0.055 + 0.025 + 0.025)) << f.name;
+    EXPECT_DOUBLE_EQ(f.joints[2].torque_limit, 10.0 * ((0.025 + 0.025) + 0.025)) << f.name;
+    EXPECT_EQ(f.joints[3].torque_limit, 0.0) << f.name;  // coupled: no actuator
+  }
+  // Optional (0: none), > 0, and only on actuated joints.
+  EXPECT_EQ(parseHandYaml(kMinimal, "mini.yaml").fingers[0].joints[0].torque_limit, 0.0);
+  const std::string a = "limits: [-0.5, 0.5]}";
+  EXPECT_DOUBLE_EQ(parseHandYaml(replace(kMinimal, a, "limits: [-0.5, 0.5], torque_limit: 0.4}"), "t.yaml")
+                       .fingers[0]
+                       .joints[0]
+                       .torque_limit,
+                   0.4);
+  EXPECT_THROW_MSG((void)parseHandYaml(replace(kMinimal, a, "limits: [-0.5, 0.5], torque_limit: -1}"), "t.yaml"),
+                   InputError, "hand.fingers[0].joints[0].torque_limit: -1: must be > 0 and <= 1000 (N m)");
+  EXPECT_THROW_MSG((void)parseHandYaml(replace(kMinimal, "ratio: 0.5}", "ratio: 0.5}, torque_limit: 1"), "t.yaml"),
+                   InputError, "hand.fingers[0].joints[2].torque_limit: a coupled joint has no actuator");
+}
+
 TEST(HandYaml, RpyIsUrdfConvention) {
   // Rz(yaw) Ry(pitch) Rx(roll): roll pi/2 maps y to z.
   const Eigen::Matrix3d R = graspmap::io::rpyToMatrix(std::numbers::pi / 2, 0, 0);
@@ -63,8 +86,9 @@ TEST(HandYaml, RpyIsUrdfConvention) {
 TEST(HandYaml, BadInputNamesFileFieldAndLine) {
   EXPECT_THROW_MSG(parseHandYaml("name: [unclosed", "bad.yaml"), InputError, "bad.yaml:1: malformed YAML");
   EXPECT_THROW_MSG(parseHandYaml("- 1\n- 2\n", "list.yaml"), InputError, "must be a YAML mapping");
-  EXPECT_THROW_MSG(parseHandYaml(replace(kMinimal, "fingertip_radius: 0.01", "fingertip_radius: 0.01\ncolour: red"), "k.yaml"),
-                   InputError, "k.yaml:3: hand.colour: unknown key");
+  EXPECT_THROW_MSG(
+      parseHandYaml(replace(kMinimal, "fingertip_radius: 0.01", "fingertip_radius: 0.01\ncolour: red"), "k.yaml"),
+      InputError, "k.yaml:3: hand.colour: unknown key");
   EXPECT_THROW_MSG(
       parseHandYaml(replace(kMinimal, "fingertip_radius: 0.01", "fingertip_radius: 0.01\nfingertip_radius: 0.02"),
                     "d.yaml"),
@@ -85,7 +109,8 @@ TEST(HandYaml, BadInputNamesFileFieldAndLine) {
                    "hand.fingers[0].tip: missing");
   EXPECT_THROW_MSG(parseHandYaml(replace(kMinimal, "axis: [0, 0, 1]", "axis: [0, 0, 0]"), "a.yaml"), InputError,
                    "must not be zero");
-  EXPECT_THROW_MSG(parseHandYaml(replace(kMinimal, "name: b,", "name: a,"), "d.yaml"), InputError, "duplicate joint name");
+  EXPECT_THROW_MSG(parseHandYaml(replace(kMinimal, "name: b,", "name: a,"), "d.yaml"), InputError,
+                   "duplicate joint name");
   EXPECT_THROW_MSG(parseHandYaml(replace(kMinimal, "limits: [0, 1]", "limits: [0, x]"), "x.yaml"), InputError,
                    "'x' is not a number");
 }
@@ -96,17 +121,24 @@ TEST(HandYaml, TcpAndRestConfiguration) {
   const auto h = parseHandYaml(kMinimal, "mini.yaml");
   EXPECT_EIGEN_NEAR(h.tcp, Eigen::Vector3d(0, 0, 0.1), 1e-15);  // the one finger base
   EXPECT_EQ(h.fingers[0].restConfiguration(), Eigen::VectorXd::Zero(2));
-  const auto g = parseHandYaml(replace(replace(kMinimal, "fingertip_radius: 0.01\n", "fingertip_radius: 0.01\ntcp: [0.01, 0.02, 0.03]\n"),
-                                       "    tip: [0.02, 0, 0]\n", "    tip: [0.02, 0, 0]\n    rest: [0.1, 0.9]\n"),
-                               "t.yaml");
+  const auto g = parseHandYaml(
+      replace(replace(kMinimal, "fingertip_radius: 0.01\n", "fingertip_radius: 0.01\ntcp: [0.01, 0.02, 0.03]\n"),
+              "    tip: [0.02, 0, 0]\n", "    tip: [0.02, 0, 0]\n    rest: [0.1, 0.9]\n"),
+      "t.yaml");
   EXPECT_EIGEN_NEAR(g.tcp, Eigen::Vector3d(0.01, 0.02, 0.03), 1e-15);
   EXPECT_DOUBLE_EQ(g.fingers[0].restConfiguration()[1], 0.9);
-  EXPECT_THROW_MSG((void)parseHandYaml(replace(kMinimal, "    tip: [0.02, 0, 0]\n", "    tip: [0.02, 0, 0]\n    rest: [0.1]\n"), "r.yaml"),
-                   InputError, "rest: must list one value per actuated joint (2)");
-  EXPECT_THROW_MSG((void)parseHandYaml(replace(kMinimal, "    tip: [0.02, 0, 0]\n", "    tip: [0.02, 0, 0]\n    rest: [0.1, 1.5]\n"), "r.yaml"),
-                   InputError, "rest[1]: outside the limits of joint 'b'");
-  EXPECT_THROW_MSG((void)parseHandYaml(replace(kMinimal, "fingertip_radius: 0.01\n", "fingertip_radius: 0.01\ntcp: [0, 0, 102]\n"), "mm.yaml"),
-                   InputError, "hand.tcp: more than 1 m from the hand origin");
+  EXPECT_THROW_MSG(
+      (void)parseHandYaml(replace(kMinimal, "    tip: [0.02, 0, 0]\n", "    tip: [0.02, 0, 0]\n    rest: [0.1]\n"),
+                          "r.yaml"),
+      InputError, "rest: must list one value per actuated joint (2)");
+  EXPECT_THROW_MSG(
+      (void)parseHandYaml(replace(kMinimal, "    tip: [0.02, 0, 0]\n", "    tip: [0.02, 0, 0]\n    rest: [0.1, 1.5]\n"),
+                          "r.yaml"),
+      InputError, "rest[1]: outside the limits of joint 'b'");
+  EXPECT_THROW_MSG(
+      (void)parseHandYaml(replace(kMinimal, "fingertip_radius: 0.01\n", "fingertip_radius: 0.01\ntcp: [0, 0, 102]\n"),
+                          "mm.yaml"),
+      InputError, "hand.tcp: more than 1 m from the hand origin");
   // The shipped hand: the documented TCP, ring and little curled at rest, a distal capsule per finger.
   const auto d = graspmap::io::loadHandYaml(std::string(GRASPMAP_SOURCE_DIR) + "/config/hands/dlr_hit_ii.yaml");
   EXPECT_EIGEN_NEAR(d.tcp, Eigen::Vector3d(0.011, 0.006, 0.102), 1e-15);

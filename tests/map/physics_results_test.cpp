@@ -23,7 +23,7 @@ PhysicsResults sample() {
       PhysicsPoseResult p;
       p.pose = r.poses[k];
       p.pass = (k + m) % 2 == 0;
-      p.failure = p.pass ? 0 : 6;
+      p.failure = p.pass ? 0 : (k == 1 ? 9 : 6);  // 9: no clear pre-grasp (format 2)
       p.failure_direction = p.pass ? -1 : static_cast<std::int8_t>(k);
       p.simulated = true;
       p.torque_tested = m == 1;
@@ -36,6 +36,8 @@ PhysicsResults sample() {
       p.closing_displacement = 1e-3f * static_cast<float>(k);
       p.closing_rotation = 0.01f;
       p.closing_settle_time = 0.05f;
+      p.pregrasp_backoff = 0.005f * static_cast<float>(2 + k);
+      p.pregrasp_opening = k == 2 ? 0.5f : 0.0f;
       for (std::size_t d = 0; d < 6; ++d) {
         p.displacement[d] = 0.001f * static_cast<float>(d + k);
         p.rotation[d] = 0.01f * static_cast<float>(d);
@@ -55,7 +57,7 @@ TEST(PhysicsResults, RoundTripIsExactAndDeterministic) {
   const std::string bytes = serializePhysicsResults(r);
   EXPECT_EQ(serializePhysicsResults(r), bytes);
   EXPECT_EQ(bytes.size(),
-            8u + 4 + 4 + 8 + 4 + 4 + 2 * 8 + 4 + (4 + 15 + 4 + 3) + (4 + 12 + 4 + 5) + 4 + 3 * 4 + 2 * 3 * 148 + 8);
+            8u + 4 + 4 + 8 + 4 + 4 + 2 * 8 + 4 + (4 + 15 + 4 + 3) + (4 + 12 + 4 + 5) + 4 + 3 * 4 + 2 * 3 * 156 + 8);
   const PhysicsResults back = parsePhysicsResults(bytes, "r.gphys");
   EXPECT_EQ(back, r);
   EXPECT_EQ(back.passed(0), 2u);
@@ -85,7 +87,14 @@ TEST(PhysicsResults, DamageIsRefusedWithItsReason) {
   std::string newer = bytes;
   newer[8] = 9;
   EXPECT_THROW_MSG((void)parsePhysicsResults(newer, "r.gphys"), InputError,
-                   "format version 9 is newer than this tool's 1");
+                   "format version 9 is newer than this tool's 2");
+  // Version 1 (the protocol before the collision-free pre-grasp and the 1 mm start gate): its
+  // verdicts are not today's, refused by name whatever its content.
+  std::string older = bytes;
+  older[8] = 1;
+  EXPECT_THROW_MSG((void)parsePhysicsResults(older, "r.gphys"), InputError,
+                   "r.gphys: format version 1 holds verdicts of the protocol before the collision-free pre-grasp and "
+                   "the 1 mm start gate (format 2): rerun graspmap physics");
   EXPECT_THROW_MSG((void)parsePhysicsResults(bytes + "x", "r.gphys"), InputError, "r.gphys:");
 }
 
@@ -105,6 +114,11 @@ TEST(PhysicsResults, InvalidContentIsRefusedOnWrite) {
   r = sample();
   r.results[0][0].failure = 5;  // but pass = true
   EXPECT_THROW_MSG((void)serializePhysicsResults(r), InputError, "pass and failure disagree");
+  r = sample();
+  r.results[0][1].failure = kPhysicsFailureCodes;  // one past "no clear pre-grasp"
+  EXPECT_THROW_MSG((void)serializePhysicsResults(r), InputError, "pose 17: unknown failure code");
+  EXPECT_STREQ(failureName(9), "no clear pre-grasp");
+  EXPECT_STREQ(failureName(kPhysicsFailureCodes), "unknown");
   r = sample();
   r.results.pop_back();
   EXPECT_THROW_MSG((void)serializePhysicsResults(r), InputError, "1 result sets for 2 friction values");

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numeric>
+#include <tuple>
 
 #include "graspmap/core/error.hpp"
 #include "graspmap/hand/kinematics.hpp"
@@ -62,6 +64,7 @@ void expectSameResult(const GraspCheckResult& a, const GraspCheckResult& b) {
   EXPECT_EQ(a.reason, b.reason);
   EXPECT_EQ(a.penetration_start, b.penetration_start);
   EXPECT_EQ(a.penetration_goal, b.penetration_goal);
+  EXPECT_EQ(a.pregrasp, b.pregrasp);
   EXPECT_EQ(a.closing_displacement, b.closing_displacement);
   EXPECT_EQ(a.closing_rotation, b.closing_rotation);
   EXPECT_EQ(a.contacts_closed, b.contacts_closed);
@@ -139,17 +142,16 @@ TEST(Physics, UnheldObjectDriftsAtForceOverMassUntilTheLimit) {
   EXPECT_EQ(r.reason, "moved 0.0510 m under the push along +x (limit 0.050 m)");
 }
 
-TEST(Physics, DeepPenetrationAtTheStartIsAFailureWithThatReason) {
-  // The open hand's palm box in the middle of the cylinder.
+TEST(Physics, DeepPenetrationAtQGoalIsRefusedAtTheStartGate) {
+  // The open hand's palm box in the middle of the cylinder: q_goal (all zero) is deep inside.
   const GraspPose inside = openHandAt({-0.012, 0.0, -0.047});
   const GraspCheckResult r = checkGrasp(cylinderScene(), inside);
   EXPECT_FALSE(r.pass);
   EXPECT_FALSE(r.simulated);
-  EXPECT_EQ(r.failure, Failure::PenetrationStart);
-  EXPECT_GT(r.penetration_start, 0.01);
+  EXPECT_EQ(r.failure, Failure::PenetrationGoal);
+  EXPECT_GT(r.penetration_goal, 0.01);
   EXPECT_EQ(r.steps, 0);
-  EXPECT_NE(r.reason.find("penetration"), std::string::npos) << r.reason;
-  EXPECT_NE(r.reason.find("at the start"), std::string::npos) << r.reason;
+  EXPECT_NE(r.reason.find("mm at q_goal (limit 1.00 mm)"), std::string::npos) << r.reason;
 }
 
 TEST(Physics, BestStoredCylinderGraspHoldsAndIsDeterministic) {
@@ -295,6 +297,9 @@ Pinch boxPinch(bool thumb_closes = true) {
   p.pose.q_goal[static_cast<std::size_t>(ix)] = q_ix;
   p.pose.closes[static_cast<std::size_t>(ix)] = true;
   p.pose.contact_normal[static_cast<std::size_t>(ix)] = Eigen::Vector3d::UnitX();
+  // A thumb that takes no part stands aside (abduction at its limit, straight): at rest it would be
+  // 4 mm inside the box at q_goal, refused by the 1 mm start gate.
+  p.pose.q_goal[static_cast<std::size_t>(th)] = Eigen::Vector3d(0.2617993878, 0.0, 0.0);
   if (thumb_closes) {
     p.pose.q_goal[static_cast<std::size_t>(th)] = q_th;
     p.pose.closes[static_cast<std::size_t>(th)] = true;
@@ -336,7 +341,7 @@ TEST(Physics, ContactsOnOneSideOnlyFail) {
   const GraspCheckResult r = checkGrasp(Scene(hand(), p.body, p.options), p.pose);
   EXPECT_TRUE(r.simulated);
   EXPECT_FALSE(r.pass);
-  EXPECT_EQ(r.failure, Failure::Moved);
+  EXPECT_TRUE(r.failure == Failure::Moved || r.failure == Failure::Turned) << r.reason;
   EXPECT_GT(r.closing_displacement, 0.005);  // shoved while the finger closed
 }
 
@@ -376,6 +381,229 @@ TEST(Physics, PoseRecordSizesAreChecked) {
   GraspPose bad = openHandAt({0, 0, 1});
   bad.q_goal.pop_back();
   EXPECT_THROW_MSG((void)checkGrasp(cylinderScene(), bad), InputError, "the grasp pose has 4 fingers");
+}
+
+// ---- The protocol's controls (issue 27): what must fail fails, what must not change does not ---
+
+const object::ObjectModel& mugObject() {
+  static const object::ObjectModel o = io::loadObject(test::sourceDir() + "/meshes/025_mug.ply", {});
+  return o;
+}
+const ObjectBody& mugBody() {
+  static const ObjectBody b = makeObjectBody(mugObject(), {});
+  return b;
+}
+const Scene& mugScene() {
+  static const Scene s(hand(), mugBody(), {});
+  return s;
+}
+const map::GraspMap& mugMap() {
+  static const map::GraspMap m = map::loadMap(test::sourceDir() + "/maps/025_mug.gmap");
+  return m;
+}
+
+/// The n poses of highest epsilon of a map (ties: lower index), ascending by index.
+std::vector<std::size_t> topPoses(const map::GraspMap& m, std::size_t n) {
+  std::vector<std::size_t> idx(m.poses.size());
+  std::iota(idx.begin(), idx.end(), std::size_t{0});
+  std::stable_sort(idx.begin(), idx.end(),
+                   [&](std::size_t a, std::size_t b) { return m.poses[a].epsilon > m.poses[b].epsilon; });
+  idx.resize(n);
+  std::sort(idx.begin(), idx.end());
+  return idx;
+}
+
+TEST(PhysicsControls, FingersOpenedFail) {
+  // The five cylinder poses of highest epsilon hold; with every closing finger's flexion joints
+  // opened by 0.1 rad (the fingertips ~10 mm short of their contacts) none holds.
+  for (const std::size_t i : topPoses(cylinderMap(), 5)) {
+    const GraspPose pose = graspPoseFromMap(hand(), cylinderMap(), i);
+    const GraspCheckResult held = checkGrasp(cylinderScene(), pose);
+    EXPECT_TRUE(held.pass) << i << ": " << held.reason;
+    GraspPose opened = pose;
+    for (std::size_t f = 0; f < opened.q_goal.size(); ++f) {
+      if (!opened.closes[f]) continue;
+      const hand::Finger& finger = hand().fingers[f];
+      for (Eigen::Index k = 1; k < opened.q_goal[f].size(); ++k) {  // 0: abduction; then the flexions
+        opened.q_goal[f][k] = std::max(finger.lowerLimits()[k], opened.q_goal[f][k] - 0.1);
+      }
+    }
+    const GraspCheckResult r = checkGrasp(cylinderScene(), opened);
+    EXPECT_TRUE(r.simulated) << i << ": " << r.reason;
+    EXPECT_FALSE(r.pass) << i;
+    EXPECT_TRUE(r.failure == Failure::Moved || r.failure == Failure::Turned) << i << ": " << r.reason;
+  }
+}
+
+TEST(PhysicsControls, PoseMovedIntoTheObjectFailsAtTheStartGate) {
+  // The hand moved by d along the inward normal of its first closing finger's contact: that
+  // fingertip sphere, touching the surface at the stored pose, is d deep at q_goal, within the
+  // decomposition's bound h sqrt(3) / 2 of d. Refused before any step for d = 2 and 5 mm (the
+  // previous 1 cm gate let both through); the stored pose itself passes the gate.
+  const double bound = 0.001 * std::sqrt(3.0) / 2.0;
+  for (const std::size_t i : topPoses(cylinderMap(), 3)) {
+    const GraspPose pose = graspPoseFromMap(hand(), cylinderMap(), i);
+    std::size_t f = 0;
+    while (!pose.closes[f]) ++f;
+    const GraspCheckResult stored = checkGrasp(cylinderScene(), pose);
+    EXPECT_TRUE(stored.simulated) << i << ": " << stored.reason;
+    EXPECT_LE(stored.penetration_goal, bound + 1e-6) << i;
+    for (const double d : {0.002, 0.005}) {
+      GraspPose moved = pose;
+      moved.hand_pose.translation() -= d * pose.contact_normal[f];
+      const GraspCheckResult r = checkGrasp(cylinderScene(), moved);
+      EXPECT_FALSE(r.simulated) << i << " " << d;
+      EXPECT_EQ(r.failure, Failure::PenetrationGoal) << i << " " << d << ": " << r.reason;
+      EXPECT_EQ(r.steps, 0);
+      EXPECT_GE(r.penetration_goal, d - bound - 1e-6) << i << " " << d;
+      EXPECT_NE(r.reason.find("at q_goal (limit 1.00 mm)"), std::string::npos) << r.reason;
+    }
+  }
+}
+
+TEST(PhysicsControls, HeavierObjectWithTheSamePushRatioKeepsItsVerdict) {
+  // Coulomb friction is homogeneous: a grip that holds a push holds three times the push with three
+  // times the grip. The object made 3x heavier (density x3: the push 10 m N triples) with the squeeze
+  // force x3 keeps every verdict; with the grip unchanged it need not (the control of the control:
+  // verdicts change there, so the comparison can fail). 10 N is the hand's largest fingertip force
+  // (its torque limits), so the light case is density 500 / 3 with 10 / 3 N.
+  std::vector<std::size_t> idx = topPoses(cylinderMap(), 4);
+  for (std::size_t i = 0; i < cylinderMap().poses.size(); i += 953) idx.push_back(i);
+  auto verdicts = [&](double density, double squeeze) {
+    PhysicsOptions o;
+    o.density = density;
+    o.squeeze_force = squeeze;
+    const ObjectBody body = makeObjectBody(io::loadObject(test::sourceDir() + "/meshes/cylinder_study.obj", {}), o);
+    const Scene scene(hand(), body, o);
+    std::vector<bool> pass;
+    for (const std::size_t i : idx) pass.push_back(checkGrasp(scene, graspPoseFromMap(hand(), cylinderMap(), i)).pass);
+    return pass;
+  };
+  const std::vector<bool> light = verdicts(500.0 / 3.0, 10.0 / 3.0), heavy = verdicts(500.0, 10.0);
+  EXPECT_EQ(light, heavy);
+  EXPECT_GE(std::count(heavy.begin(), heavy.end(), true), 4);   // the top four hold
+  EXPECT_GE(std::count(heavy.begin(), heavy.end(), false), 4);  // most of the others do not
+  EXPECT_NE(verdicts(500.0 / 3.0, 10.0), heavy);                // the lighter object with the full grip
+  // The box pinch: holds at mu = 0.5 and slips at mu = 0.05, at 64 g with 2 N and at 192 g with 6 N.
+  for (const double mu : {0.5, 0.05}) {
+    for (const double k : {1.0, 3.0}) {
+      Pinch p = boxPinch();
+      p.options.mu = mu;
+      p.options.density *= k;
+      p.options.squeeze_force *= k;
+      p.body = makeObjectBody(object::buildObjectModel(object::makeBox({0.04, 0.04, 0.04}), "box40", {}), p.options);
+      EXPECT_EQ(checkGrasp(Scene(hand(), p.body, p.options), p.pose).pass, mu > 0.1) << mu << " " << k;
+    }
+  }
+}
+
+/// The deepest a finger's moving links (capsules and fingertip sphere of the frames after its
+/// joints) reach into the exact mesh at the actuated joint values q (m, > 0 inside), sampled every
+/// 0.5 mm along every link axis: the true depth is at most 0.25 mm more (distance is 1-Lipschitz).
+double linkDepth(const object::ObjectModel& obj, const GraspPose& pose, std::size_t f, const Eigen::VectorXd& q) {
+  const hand::Finger& finger = hand().fingers[f];
+  const hand::FingerPose fk = hand::forwardKinematics(finger, q);
+  double deepest = -1.0;
+  auto segment = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius) {
+    const int n = 1 + static_cast<int>(std::ceil((b - a).norm() / 0.0005));
+    for (int k = 0; k <= n; ++k) {
+      const Eigen::Vector3d p = a + (b - a) * (static_cast<double>(k) / n);
+      deepest = std::max(deepest, radius - obj.signedDistance(p));
+    }
+  };
+  for (const hand::Capsule& c : finger.links) {
+    if (c.frame < 0) continue;  // the finger base does not move
+    const Eigen::Isometry3d F = pose.hand_pose * fk.frames[static_cast<std::size_t>(c.frame)];
+    segment(F * c.a, F * c.b, c.radius);
+  }
+  const Eigen::Vector3d tip = pose.hand_pose * fk.tip;
+  segment(tip, tip, hand().fingertip_radius);
+  return deepest;
+}
+
+TEST(PhysicsControls, PregraspClearsTheObjectByConstruction) {
+  // Mug poses of the issue whose 1 cm pre-grasp started 5-9 mm inside the mug: backing the fingertip
+  // off along its normal swings a phalanx into the rim at every distance up to 4 cm (checked here
+  // independently with the mesh's signed distance), so the finger is opened towards the open hand
+  // until its moving links clear the box model: then no moving link is deeper in the exact mesh than
+  // the model's bound h sqrt(3) / 2. Or the pose is refused as "no clear pre-grasp".
+  const double bound = 0.001 * std::sqrt(3.0) / 2.0;
+  int cleared = 0;
+  for (const std::size_t i : {std::size_t{3404}, std::size_t{6545}, std::size_t{16815}}) {
+    const GraspPose pose = graspPoseFromMap(hand(), mugMap(), i);
+    auto depth = [&](const ClosingPath& path) {
+      double d = -1.0;
+      for (std::size_t f = 0; f < pose.q_goal.size(); ++f) {
+        if (pose.closes[f]) d = std::max(d, linkDepth(mugObject(), pose, f, path.start[f]));
+      }
+      return d;
+    };
+    EXPECT_GT(depth(closingPath(hand(), pose, mugScene().options())), 0.003) << i;  // the 1 cm pre-grasp
+    std::vector<Pregrasp> far(pose.q_goal.size());
+    for (std::size_t f = 0; f < far.size(); ++f) far[f].backoff = pose.closes[f] ? 0.04 : 0.0;
+    EXPECT_GT(depth(closingPath(hand(), pose, mugScene().options(), far)), 0.003) << i;  // and at 4 cm
+    const GraspCheckResult r = checkGrasp(mugScene(), pose);
+    ASSERT_EQ(r.pregrasp.size(), pose.q_goal.size());
+    const ClosingPath path = closingPath(hand(), pose, mugScene().options(), r.pregrasp);
+    if (r.failure == Failure::NoClearPregrasp) {
+      EXPECT_FALSE(r.simulated);
+      EXPECT_EQ(r.maxPregraspOpening(), 1.0) << i;
+      EXPECT_GT(depth(path), bound) << i;  // truly blocked at the open hand too
+      EXPECT_NE(r.reason.find("no clear pre-grasp: the "), std::string::npos) << r.reason;
+      continue;
+    }
+    ++cleared;
+    EXPECT_TRUE(r.simulated) << i << ": " << r.reason;
+    EXPECT_GT(r.maxPregraspOpening(), 0.0) << i;
+    EXPECT_LE(depth(path), bound) << i;
+  }
+  EXPECT_GE(cleared, 2);
+}
+
+TEST(PhysicsControls, NoClearPregraspIsAnOutcomeOfItsOwn) {
+  // The open hand (upright, identity rotation) under the cylinder with the highest fingertip sphere
+  // 0.5 mm into its bottom face (within the 1 mm gate at q_goal). That finger closes without a
+  // contact normal (it cannot back off) and q_goal is the open hand (opening changes nothing): it
+  // touches the object at every pre-grasp -> refused, never simulated.
+  const object::ObjectModel cylinder = io::loadObject(test::sourceDir() + "/meshes/cylinder_study.obj", {});
+  std::size_t top = 0;
+  double top_z = -1.0;
+  for (std::size_t f = 0; f < hand().fingers.size(); ++f) {
+    const double z = hand::fingertipPosition(hand().fingers[f], Eigen::VectorXd::Zero(3)).z();
+    if (z > top_z) std::tie(top, top_z) = std::make_pair(f, z);
+  }
+  GraspPose pose = openHandAt(Eigen::Vector3d::Zero());
+  pose.hand_pose.translation() = cylinder.bbox.center();
+  pose.hand_pose.translation().z() = cylinder.bbox.min().z() - (top_z + hand().fingertip_radius - 0.0005);
+  for (std::size_t f = 0; f < pose.closes.size(); ++f) pose.closes[f] = f == top;
+  const GraspCheckResult r = checkGrasp(cylinderScene(), pose);
+  EXPECT_FALSE(r.pass);
+  EXPECT_FALSE(r.simulated);
+  EXPECT_NEAR(r.penetration_goal, 0.0005, 0.001 * std::sqrt(3.0) / 2.0);
+  EXPECT_EQ(r.failure, Failure::NoClearPregrasp) << r.reason;
+  EXPECT_EQ(r.steps, 0);
+  EXPECT_STREQ(toString(r.failure), "no clear pre-grasp");
+  EXPECT_NE(r.reason.find("no clear pre-grasp: the " + hand().fingers[top].name), std::string::npos) << r.reason;
+  // Moved 1 mm down it clears: simulated (and it fails: nothing holds the cylinder).
+  pose.hand_pose.translation().z() -= 0.001 + 0.001 * std::sqrt(3.0) / 2.0;
+  const GraspCheckResult clear = checkGrasp(cylinderScene(), pose);
+  EXPECT_TRUE(clear.simulated) << clear.reason;
+  EXPECT_FALSE(clear.pass);
+}
+
+TEST(PhysicsControls, ActuatorsCarryTheHandFilesTorqueLimits) {
+  const std::string xml = buildMjcf(hand(), cylinderBody(), openHandAt({0.0, 0.0, -0.3}), {});
+  auto count = [&](const std::string& what) {
+    std::size_t n = 0;
+    for (std::size_t at = xml.find(what); at != std::string::npos; at = xml.find(what, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count("forcelimited=\"true\" forcerange=\"-1.05 1.05\""), 10u);  // abduction, proximal x 5
+  EXPECT_EQ(count("forcelimited=\"true\" forcerange=\"-0.75 0.75\""), 5u);   // middle (+ distal) x 5
+  PhysicsOptions off;
+  off.torque_limits = false;
+  EXPECT_EQ(buildMjcf(hand(), cylinderBody(), openHandAt({0.0, 0.0, -0.3}), off).find("forcerange"), std::string::npos);
+  EXPECT_EQ(inspectMjcf(xml).error, "");
 }
 
 }  // namespace

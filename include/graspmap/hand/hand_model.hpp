@@ -12,13 +12,16 @@ namespace graspmap::hand {
 struct Joint {
   std::string name;
   Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();  ///< parent frame -> joint frame (at q = 0)
-  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();             ///< unit, in the joint frame
-  double lower = 0.0;                                          ///< rad
-  double upper = 0.0;                                          ///< rad
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();           ///< unit, in the joint frame
+  double lower = 0.0;                                        ///< rad
+  double upper = 0.0;                                        ///< rad
   /// Linear coupling q = ratio * q[coupled_to] + offset; -1 when the joint is actuated.
   int coupled_to = -1;
   double ratio = 1.0;
   double offset = 0.0;
+  /// Largest torque the joint's actuator exerts (N m; actuated joints only; 0: not given, no limit).
+  /// Applied on the position actuators of the physics check (docs/physics.md).
+  double torque_limit = 0.0;
   [[nodiscard]] bool actuated() const { return coupled_to < 0; }
 };
 

@@ -15,7 +15,7 @@ namespace graspmap::map {
 /// One pose's outcome (as physics::GraspCheckResult, in single precision). Codes of `failure`:
 /// 0 none, 1 penetration at the start, 2 penetration at q_goal, 3 simulation unstable, 4 contact
 /// buffers full, 5 moved under a push, 6 turned under a push, 7 moved under a torque, 8 turned
-/// under a torque.
+/// under a torque, 9 no clear pre-grasp.
 struct PhysicsPoseResult {
   std::uint32_t pose = 0;  ///< index into the map's poses
   bool pass = false;
@@ -26,10 +26,12 @@ struct PhysicsPoseResult {
   bool torque_pass = false;
   std::uint8_t torque_failure = 0;
   std::int8_t torque_failure_direction = -1;
-  std::uint16_t contacts = 0;                                      ///< hand-object contacts in the closed state
-  float penetration_start = 0, penetration_goal = 0;               ///< m
-  float closing_displacement = 0, closing_rotation = 0;            ///< m, rad
-  float closing_settle_time = 0;                                   ///< s
+  std::uint16_t contacts = 0;                            ///< hand-object contacts in the closed state
+  float penetration_start = 0, penetration_goal = 0;     ///< m
+  float closing_displacement = 0, closing_rotation = 0;  ///< m, rad
+  float closing_settle_time = 0;                         ///< s
+  float pregrasp_backoff = 0;  ///< m, the largest fingertip back-off of the pre-grasp (format 2)
+  float pregrasp_opening = 0;  ///< the largest fraction a finger was opened towards the open hand (format 2)
   std::array<float, 6> displacement{}, rotation{}, settle_time{};  ///< per push direction: m, rad, s
   std::array<float, 6> torque_displacement{}, torque_rotation{};   ///< per torque direction: m, rad
   [[nodiscard]] float worstDisplacement() const;
@@ -60,7 +62,7 @@ struct PhysicsResults {
 /// Parses and checks bytes: magic, version, every length, the checksum, the content. Throws
 /// InputError "<source>: ..." that says which check failed ("not a graspmap physics results file
 /// (bad magic)", "truncated", "corrupted: checksum mismatch", "format version 9 is newer than this
-/// tool's 1").
+/// tool's 2", "format version 1 ... rerun graspmap physics").
 [[nodiscard]] PhysicsResults parsePhysicsResults(const std::string& bytes, const std::string& source);
 /// Reads and parses the file.
 [[nodiscard]] PhysicsResults loadPhysicsResults(const std::string& path);
@@ -69,8 +71,10 @@ struct PhysicsResults {
 void checkResultsMatchMap(const PhysicsResults& r, const std::string& source, const std::string& map_xxh3,
                           std::size_t map_poses, const std::string& map_name);
 
-/// Name of a failure code ("none", "penetration at the start", ..., "turned under a torque"),
-/// "unknown" above 8.
+/// Failure codes 0 .. kPhysicsFailureCodes - 1 (physics::Failure).
+inline constexpr std::uint8_t kPhysicsFailureCodes = 10;
+/// Name of a failure code ("none", "penetration at the start", ..., "no clear pre-grasp"),
+/// "unknown" from kPhysicsFailureCodes on.
 [[nodiscard]] const char* failureName(std::uint8_t code) noexcept;
 
 /// Per map pose: 0 when it was checked with friction index m and failed, 1 otherwise (passed or not

@@ -36,9 +36,20 @@ struct PhysicsOptions {
   double mu = 0.5;                    ///< Coulomb friction (sliding), hand and object geoms
   double torsional_friction = 0.005;  ///< condim 4 torsional coefficient (m: torque = it * normal force)
   double density = 500.0;             ///< object, kg/m^3
-  /// Start of the closing: each closing fingertip backed off from its contact along the contact's
-  /// outward normal by this distance (m; IK from q_goal within the joint limits), the pre-grasp.
+  /// Start of the closing (the pre-grasp): each closing fingertip backed off from its contact along
+  /// the contact's outward normal (IK from q_goal within the joint limits), first by `approach` (m),
+  /// then, for every finger whose moving links still touch the object, by approach_step more, until
+  /// it clears the object or would exceed max_approach; then that finger is opened instead, along
+  /// its straight joint path from q_goal towards the open hand, by opening_step of the way at a time;
+  /// opened all the way and still touching: the pose's outcome is Failure::NoClearPregrasp (the
+  /// pre-grasp is collision-free by construction or there is none).
   double approach = 0.01;
+  double approach_step = 0.005;  ///< m
+  double max_approach = 0.04;    ///< m, the farthest back-off tried
+  double opening_step = 0.25;    ///< fraction of the joint path q_goal -> open hand, in (0, 1]
+  /// Apply the hand file's joint torque limits (hand::Joint::torque_limit) on the position actuators
+  /// (MuJoCo forcerange); false: unlimited servos.
+  bool torque_limits = true;
   /// Close from the open hand (actuated joints at 0 clamped into the limits) instead of the pre-grasp.
   bool open_start = false;
   /// Squeeze: each closing finger's targets move past q_goal by dq = (F / kp) J^T (-n) (J the
@@ -63,7 +74,10 @@ struct PhysicsOptions {
   double torque_lever = 0.0;           ///< m; 0: the object's torque scale L (DESIGN.md section 2)
   double max_displacement = 0.05;      ///< m
   double max_rotation = 0.2617993878;  ///< rad (15 deg)
-  double max_penetration = 0.01;       ///< m, at the start (pre-grasp or open hand) or at q_goal
+  /// The start gate (m): the hand at q_goal (and at the start) may touch the object no deeper than
+  /// this; 1 mm is just above the decomposition's bound (h sqrt(3) / 2 = 0.87 mm at h = 1 mm), within
+  /// which a stored grasp's exact contacts can appear as penetration.
+  double max_penetration = 0.001;
   /// Settled: the object's speed below settle_speed and its angular speed below
   /// settle_angular_speed for settle_window seconds; a push stops then (the remaining motion is
   /// bounded by the speeds times the remaining time, documented).
@@ -113,21 +127,34 @@ struct GraspPose {
 /// normals. Throws InputError for unknown fingers, sizes or an index out of range.
 [[nodiscard]] GraspPose graspPoseFromMap(const hand::HandModel& hand, const map::GraspMap& map, std::size_t pose);
 
+/// One finger's pre-grasp: its fingertip `backoff` metres out along the contact normal, or, when
+/// `opening` > 0, that fraction of the way from q_goal to the open hand (joint space).
+struct Pregrasp {
+  double backoff = 0.0;  ///< m
+  double opening = 0.0;  ///< in [0, 1]
+  bool operator==(const Pregrasp&) const = default;
+};
 /// The joint targets of the protocol per finger (actuated joints, rad): start (pre-grasp or open),
-/// q_goal, squeezed.
+/// q_goal, squeezed; and per finger its pre-grasp (zero when it does not back off).
 struct ClosingPath {
   std::vector<Eigen::VectorXd> start, goal, squeezed;
+  std::vector<Pregrasp> pregrasp;
 };
-[[nodiscard]] ClosingPath closingPath(const hand::HandModel& hand, const GraspPose& pose,
-                                      const PhysicsOptions& options);
+/// `pregrasp`: per finger (empty: a back-off of options.approach for every closing finger with a
+/// contact normal). checkGrasp searches the pre-grasps that clear the object
+/// (GraspCheckResult::pregrasp); this function only places the fingers.
+[[nodiscard]] ClosingPath closingPath(const hand::HandModel& hand, const GraspPose& pose, const PhysicsOptions& options,
+                                      const std::vector<Pregrasp>& pregrasp = {});
 
 /// MJCF (MuJoCo 2.2 XML) of the scene: the object as a free body at the origin of the world (= the
 /// object frame), the hand on a mocap body at pose.hand_pose with hinge joints, joint equality
 /// constraints for the couplings, position actuators on the actuated joints, and a keyframe "start"
 /// (the fingers at the start of the closing) for MuJoCo's viewer. Names: body "object", mocap body
 /// "hand", joint and actuator "<finger>_<joint>".
+/// `pregrasp`: per finger for the keyframe (closingPath's; pass a result's pregrasp to write the
+/// start that run simulated).
 [[nodiscard]] std::string buildMjcf(const hand::HandModel& hand, const ObjectBody& object, const GraspPose& pose,
-                                    const PhysicsOptions& options);
+                                    const PhysicsOptions& options, const std::vector<Pregrasp>& pregrasp = {});
 
 enum class Direction { PlusX, MinusX, PlusY, MinusY, PlusZ, MinusZ };
 inline constexpr std::array<const char*, 6> kDirectionNames{"+x", "-x", "+y", "-y", "+z", "-z"};
@@ -143,7 +170,9 @@ enum class Failure : std::uint8_t {
   Turned = 6,            ///< turned max_rotation or more under a push
   MovedByTorque = 7,     ///< ... under a torque (torque test)
   TurnedByTorque = 8,
+  NoClearPregrasp = 9,  ///< no back-off up to max_approach clears the closing fingers of the object
 };
+inline constexpr std::uint8_t kFailureCodes = 10;  ///< codes 0 .. kFailureCodes - 1
 [[nodiscard]] const char* toString(Failure f) noexcept;
 
 struct PushResult {
@@ -161,15 +190,20 @@ struct GraspCheckResult {
   /// Empty when passed; otherwise e.g. "penetration 12.3 mm at the start (limit 10.0 mm)",
   /// "moved 0.0502 m under the push along +x (limit 0.050 m)".
   std::string reason;
-  double penetration_start = 0.0;       ///< m, deepest hand-object penetration at the start configuration
-  double penetration_goal = 0.0;        ///< m, at q_goal
-  double closing_displacement = 0.0;    ///< m, object origin moved by the closing fingers
-  double closing_rotation = 0.0;        ///< rad
-  double closing_settle_time = 0.0;     ///< s after the squeeze until settled (settle_time if never)
-  int contacts_closed = 0;              ///< hand-object contacts in the closed state
-  bool simulated = false;               ///< false when refused before simulating (penetration)
-  std::array<PushResult, 6> pushes{};   ///< in Direction order
-  std::array<PushResult, 6> torques{};  ///< torque test (when run), about +x, -x, ...
+  double penetration_start = 0.0;  ///< m, deepest hand-object penetration at the start configuration
+  double penetration_goal = 0.0;   ///< m, at q_goal
+  /// Per finger: its pre-grasp (zero for fingers that do not back off; with NoClearPregrasp the
+  /// last one tried).
+  std::vector<Pregrasp> pregrasp;
+  [[nodiscard]] double maxPregraspBackoff() const;  ///< m, over the fingers that were not opened
+  [[nodiscard]] double maxPregraspOpening() const;  ///< over the fingers
+  double closing_displacement = 0.0;                ///< m, object origin moved by the closing fingers
+  double closing_rotation = 0.0;                    ///< rad
+  double closing_settle_time = 0.0;                 ///< s after the squeeze until settled (settle_time if never)
+  int contacts_closed = 0;                          ///< hand-object contacts in the closed state
+  bool simulated = false;                           ///< false when refused before simulating (penetration)
+  std::array<PushResult, 6> pushes{};               ///< in Direction order
+  std::array<PushResult, 6> torques{};              ///< torque test (when run), about +x, -x, ...
   bool torque_tested = false;
   bool torque_pass = false;                ///< the torque test alone (not part of `pass`)
   Failure torque_failure = Failure::None;  ///< MovedByTorque, TurnedByTorque, Unstable, BuffersFull
