@@ -45,6 +45,7 @@ struct PhysicsArgs {
   bool torque = false;
   long long threads = 0;
   std::string output, csv, mjcf, trajectory;
+  std::string shard;  ///< "I/N": check the selected poses k with k % N == I (merge with physics-merge)
   bool json = false;
 };
 
@@ -159,11 +160,31 @@ std::function<void(std::size_t, std::size_t)> progressLine(bool show, const std:
   return [line](std::size_t done, std::size_t total) { (*line)(done, total); };
 }
 
+/// "I/N" -> (I, N) with 0 <= I < N, N >= 1; (0, 1) when empty.
+std::pair<std::size_t, std::size_t> parseShard(const std::string& text) {
+  if (text.empty()) return {0, 1};
+  const auto slash = text.find('/');
+  std::size_t i = 0, n = 0, ui = 0, un = 0;
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument(text);
+    i = std::stoul(text.substr(0, slash), &ui);
+    n = std::stoul(text.substr(slash + 1), &un);
+  } catch (const std::exception&) {
+    ui = 0;
+  }
+  if (slash == std::string::npos || ui != slash || un != text.size() - slash - 1 || n == 0 || i >= n ||
+      text[0] == '-' || text[slash + 1] == '-') {
+    throw InputError("--shard = '" + text + "': expected I/N with integers 0 <= I < N");
+  }
+  return {i, n};
+}
+
 /// The options and checks that need no file: the protocol, friction list, threads and outputs.
 struct Setup {
   physics::PhysicsOptions opt;
   std::vector<double> mu;  ///< empty: the map's generate.mu
   int threads = 1;
+  std::pair<std::size_t, std::size_t> shard{0, 1};
 };
 Setup setUp(const PhysicsArgs& a) {
   const int selectors =
@@ -189,6 +210,8 @@ Setup setUp(const PhysicsArgs& a) {
     throw InputError(std::string(!a.mjcf.empty() ? "--mjcf" : "--trajectory") +
                      ": writes the scene of one pose: give --pose N");
   }
+  s.shard = parseShard(a.shard);
+  if (!a.shard.empty() && a.pose) throw InputError("--shard: splits a selection of poses; --pose checks one");
   if (!a.trajectory.empty() && s.mu.size() > 1) {
     throw InputError("--trajectory: one friction value only (--mu has several)");
   }
@@ -208,7 +231,8 @@ Setup setUp(const PhysicsArgs& a) {
 struct Inputs {
   std::string map_hash, object_hash, hand_hash;
   map::GraspMap map;
-  std::vector<std::size_t> selected;
+  std::vector<std::size_t> selected;  ///< this shard's part of the selection
+  std::size_t selected_total = 0;     ///< the whole selection (every shard)
   std::vector<std::size_t> voxel_of;  ///< voxel of every map pose
   hand::HandModel hand;
   std::vector<physics::GraspPose> grasps;
@@ -222,6 +246,12 @@ Inputs loadInputs(const PhysicsArgs& a, Setup& s) {
   in.map = map::parseMap(map_bytes, a.map);
   const map::GraspMap& m = in.map;
   in.selected = selectPoses(a, m);
+  in.selected_total = in.selected.size();
+  if (s.shard.second > 1) {
+    std::vector<std::size_t> part;
+    for (std::size_t k = s.shard.first; k < in.selected.size(); k += s.shard.second) part.push_back(in.selected[k]);
+    in.selected = std::move(part);
+  }
   if (s.mu.empty()) {
     const std::string mu = provenanceValue(m, "generate.mu");
     s.mu.push_back(mu.empty() ? s.opt.mu : std::stod(mu));
@@ -445,7 +475,10 @@ int runPhysics(const PhysicsArgs& a) {
                       {"physics.push_time", numberText(opt.push_time)},
                       {"physics.max_displacement", numberText(opt.max_displacement)},
                       {"physics.max_rotation", numberText(opt.max_rotation)},
-                      {"physics.torque_test", opt.torque_test ? "true" : "false"}};
+                      {"physics.torque_test", opt.torque_test ? "true" : "false"},
+                      {"physics.selected", std::to_string(in.selected_total)}};
+  // Last, so that physics-merge drops it and gets the unsharded run's bytes.
+  if (s.shard.second > 1) results.settings.emplace_back("physics.shard", a.shard);
   for (const std::size_t i : in.selected) results.poses.push_back(static_cast<std::uint32_t>(i));
   c.csv = csvHeader(opt.torque_test);
   for (const double mu : s.mu) runFriction(a, s, in, mu, text, c);
@@ -481,6 +514,29 @@ int runPhysics(const PhysicsArgs& a) {
         "time: decomposition %.2f s, compile %.2f s, simulation %.2f s (%.0f ms per pose and thread, %.0f steps per "
         "pose)\n",
         in.body_seconds, c.compile_seconds, c.sim_seconds, 1e3 * per_pose, steps);
+  }
+  return kExitOk;
+}
+
+struct PhysicsMergeArgs {
+  std::vector<std::string> shards;
+  std::string out;
+};
+
+int runPhysicsMerge(const PhysicsMergeArgs& a) {
+  checkOutputFile(a.out);
+  std::vector<map::PhysicsResults> shards;
+  for (const std::string& f : a.shards) {
+    if (sameOutputPath(f, a.out)) throw InputError(a.out + ": is also an input");
+    shards.push_back(map::loadPhysicsResults(f));
+  }
+  const map::PhysicsResults merged = map::mergePhysicsShards(shards, a.shards);
+  AtomicFileSet files;
+  files.add(a.out, map::serializePhysicsResults(merged));
+  files.commit();
+  if (!globals().quiet) {
+    std::printf("merged %zu shards into %s: %zu poses, %zu friction value(s)\n", shards.size(), a.out.c_str(),
+                merged.poses.size(), merged.mu.size());
   }
   return kExitOk;
 }
@@ -527,8 +583,17 @@ void addPhysicsCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>
   pc->add_option("--mjcf", p.mjcf, "With --pose: the MuJoCo scene (MJCF) of that pose, keyframe 'start'");
   pc->add_option("--trajectory", p.trajectory,
                  "With --pose: every step's object pose and joint values as CSV (replay)");
+  pc->add_option("--shard", p.shard,
+                 "Check only part I of N of the selection (its poses k with k % N == I); physics-merge joins them");
   addJsonFlag(pc, p.json);
   runners.emplace_back(pc, [] { return runPhysics(p); });
+
+  static PhysicsMergeArgs mg;
+  CLI::App* mc = app.add_subcommand(
+      "physics-merge", "Merge the results of physics --shard I/N runs (byte-identical to the unsharded run)");
+  mc->add_option("shards", mg.shards, "Shard results files (.gphys, any order)")->required();
+  addOutput(mc, mg.out, "Output results file (.gphys)")->required();
+  runners.emplace_back(mc, [] { return runPhysicsMerge(mg); });
 }
 
 }  // namespace graspmap::app

@@ -247,6 +247,86 @@ void checkResultsMatchMap(const PhysicsResults& r, const std::string& source, co
   }
 }
 
+PhysicsResults mergePhysicsShards(const std::vector<PhysicsResults>& shards, const std::vector<std::string>& names) {
+  if (shards.empty() || shards.size() != names.size()) throw InputError("physics-merge: no shard files");
+  auto shardOf = [&](std::size_t k) {
+    const auto& st = shards[k].settings;
+    if (st.empty() || st.back().first != "physics.shard") {
+      throw InputError(names[k] + ": not a shard (no physics.shard setting: written without --shard I/N)");
+    }
+    const std::string& v = st.back().second;
+    const auto slash = v.find('/');
+    std::size_t a = 0, b = 0, ua = 0, ub = 0;
+    try {
+      if (slash == std::string::npos) throw std::invalid_argument(v);
+      a = std::stoul(v.substr(0, slash), &ua);
+      b = std::stoul(v.substr(slash + 1), &ub);
+    } catch (const std::exception&) {
+      ua = 0;
+    }
+    if (slash == std::string::npos || ua != slash || ub != v.size() - slash - 1 || b == 0 || a >= b) {
+      throw InputError(names[k] + ": physics.shard = '" + v + "': expected I/N with 0 <= I < N");
+    }
+    return std::make_pair(a, b);
+  };
+  const std::size_t count = shardOf(0).second;
+  std::vector<int> seen(count, -1);
+  PhysicsResults out = shards[0];
+  out.settings.pop_back();
+  for (std::size_t k = 0; k < shards.size(); ++k) {
+    const auto [index, n] = shardOf(k);
+    if (n != count || index >= count) {
+      throw InputError(names[k] + ": shard " + shards[k].settings.back().second + " of another split than " + names[0] +
+                       "'s " + shards[0].settings.back().second);
+    }
+    if (seen[index] >= 0) {
+      throw InputError(names[k] + ": shard " + std::to_string(index) + "/" + std::to_string(count) +
+                       " given twice (also " + names[static_cast<std::size_t>(seen[index])] + ")");
+    }
+    seen[index] = static_cast<int>(k);
+    const PhysicsResults& r = shards[k];
+    std::vector<std::pair<std::string, std::string>> settings(r.settings.begin(), r.settings.end() - 1);
+    if (r.map_xxh3 != out.map_xxh3 || r.map_poses != out.map_poses || r.mu != out.mu || settings != out.settings) {
+      throw InputError(names[k] + ": not of the same physics run as " + names[0] +
+                       " (map, friction values or settings differ)");
+    }
+  }
+  for (std::size_t i = 0; i < count; ++i) {
+    if (seen[i] < 0)
+      throw InputError("physics-merge: shard " + std::to_string(i) + "/" + std::to_string(count) + " is missing");
+  }
+  // Every pose of every shard, in ascending pose order with its records.
+  std::vector<std::pair<std::uint32_t, std::size_t>> order;  // pose, shard
+  for (std::size_t k = 0; k < shards.size(); ++k) {
+    for (const std::uint32_t p : shards[k].poses) order.emplace_back(p, k);
+  }
+  std::sort(order.begin(), order.end());
+  for (std::size_t j = 1; j < order.size(); ++j) {
+    if (order[j].first == order[j - 1].first) {
+      throw InputError(names[order[j].second] + ": pose " + std::to_string(order[j].first) + " is also in " +
+                       names[order[j - 1].second]);
+    }
+  }
+  std::string selected;
+  for (const auto& [key, value] : out.settings) {
+    if (key == "physics.selected") selected = value;
+  }
+  if (selected.empty() || std::to_string(order.size()) != selected) {
+    throw InputError("physics-merge: the shards hold " + std::to_string(order.size()) + " poses, the run selected " +
+                     (selected.empty() ? "an unknown number" : selected));
+  }
+  out.poses.clear();
+  for (auto& set : out.results) set.clear();
+  std::vector<std::size_t> next(shards.size(), 0);
+  for (const auto& [pose, k] : order) {
+    out.poses.push_back(pose);
+    for (std::size_t m = 0; m < out.mu.size(); ++m) out.results[m].push_back(shards[k].results[m][next[k]]);
+    ++next[k];
+  }
+  out.validate("physics-merge");
+  return out;
+}
+
 std::vector<std::uint8_t> passMask(const PhysicsResults& r, std::size_t m) {
   std::vector<std::uint8_t> mask(r.map_poses, 1);
   for (const PhysicsPoseResult& p : r.results.at(m)) {

@@ -124,6 +124,38 @@ TEST(PhysicsResults, InvalidContentIsRefusedOnWrite) {
   EXPECT_THROW_MSG((void)serializePhysicsResults(r), InputError, "1 result sets for 2 friction values");
 }
 
+TEST(PhysicsResults, ShardsMergeBackIntoTheWholeRun) {
+  // The sample (poses 3, 17, 99) split 2 ways by selection order: {3, 99} and {17}.
+  PhysicsResults whole = sample();
+  whole.settings.emplace_back("physics.selected", "3");
+  auto part = [&](std::size_t i) {
+    PhysicsResults r = whole;
+    r.poses.clear();
+    for (auto& set : r.results) set.clear();
+    for (std::size_t k = i; k < whole.poses.size(); k += 2) {
+      r.poses.push_back(whole.poses[k]);
+      for (std::size_t m = 0; m < r.mu.size(); ++m) r.results[m].push_back(whole.results[m][k]);
+    }
+    r.settings.emplace_back("physics.shard", std::to_string(i) + "/2");
+    return r;
+  };
+  const PhysicsResults a = part(0), b = part(1);
+  EXPECT_EQ(serializePhysicsResults(mergePhysicsShards({b, a}, {"b", "a"})), serializePhysicsResults(whole));
+  EXPECT_THROW_MSG((void)mergePhysicsShards({a}, {"a"}), InputError, "physics-merge: shard 1/2 is missing");
+  PhysicsResults twice = b;
+  twice.poses[0] = 3;
+  for (auto& set : twice.results) set[0].pose = 3;
+  EXPECT_THROW_MSG((void)mergePhysicsShards({a, twice}, {"a", "t"}), InputError, "pose 3 is also in");
+  PhysicsResults fa = a, fb = b;
+  fa.settings[2].second = fb.settings[2].second = "4";
+  EXPECT_THROW_MSG((void)mergePhysicsShards({fa, fb}, {"a", "b"}), InputError,
+                   "physics-merge: the shards hold 3 poses, the run selected 4");
+  PhysicsResults bad = b;
+  bad.settings.back().second = "1/x";
+  EXPECT_THROW_MSG((void)mergePhysicsShards({a, bad}, {"a", "bad"}), InputError,
+                   "bad: physics.shard = '1/x': expected I/N with 0 <= I < N");
+}
+
 TEST(PhysicsResults, PassMaskDropsTheFailedPosesOnly) {
   const PhysicsResults r = sample();
   const std::vector<std::uint8_t> mask = passMask(r, 0);

@@ -88,6 +88,50 @@ TEST(PhysicsCli, ThreadCountDoesNotChangeTheBytes) {
   EXPECT_EQ(res.poses, (std::vector<std::uint32_t>{17, 835, 1434, 4957, 5320, 6032}));
 }
 
+TEST(PhysicsCli, ShardsMergeIntoTheBytesOfOneRun) {
+  // Seven poses, two friction values, split 3 ways (thread counts differ per shard too): the merge
+  // of the three shard files is the unsharded run's file, byte for byte, whatever the order given.
+  test::TempDir dir;
+  const std::string sel = "--poses 17,4957,835,1434,5320,6032,4144 --mu 0.3,0.5";
+  const auto whole = test::runTool(args(sel + " --threads 2 -o " + dir.file("all.gphys") + " --json"));
+  ASSERT_EQ(whole.exit_code, 0) << whole.err;
+  std::string parts;
+  for (int i = 0; i < 3; ++i) {
+    const std::string f = dir.file("s" + std::to_string(i) + ".gphys");
+    const auto r = test::runTool(args(sel + " --shard " + std::to_string(i) + "/3 --threads " +
+                                      std::to_string(1 + i % 2) + " -o " + f + " --json"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(map::loadPhysicsResults(f).poses.size(), i == 0 ? 3u : 2u) << i;
+    parts = f + " " + parts;  // reversed order
+  }
+  const auto m = test::runTool("physics-merge " + parts + "-o " + dir.file("merged.gphys"));
+  ASSERT_EQ(m.exit_code, 0) << m.err;
+  EXPECT_EQ(readFile(dir.file("merged.gphys")), readFile(dir.file("all.gphys")));
+  // A missing shard, a shard twice, an unsharded file, a shard of another split: refused, one line.
+  auto refused = [&](const std::string& files, const std::string& message) {
+    const auto r = test::runTool("physics-merge " + files + " -o " + dir.file("bad.gphys"));
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_EQ(lines(r.err), 1u) << r.err;
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir.file("bad.gphys")));
+  };
+  refused(dir.file("s0.gphys") + " " + dir.file("s1.gphys"), "shard 2/3 is missing");
+  refused(dir.file("s0.gphys") + " " + dir.file("s0.gphys") + " " + dir.file("s1.gphys"), "given twice");
+  refused(dir.file("all.gphys"), "not a shard (no physics.shard setting");
+  const auto other = test::runTool(args(sel + " --shard 1/2 -o " + dir.file("h1.gphys") + " --json"));
+  ASSERT_EQ(other.exit_code, 0) << other.err;
+  refused(dir.file("s0.gphys") + " " + dir.file("h1.gphys"), "of another split");
+  const auto mu =
+      test::runTool(args(sel.substr(0, sel.find(" --mu")) + " --shard 1/3 -o " + dir.file("m1.gphys") + " --json"));
+  ASSERT_EQ(mu.exit_code, 0) << mu.err;
+  refused(dir.file("s0.gphys") + " " + dir.file("m1.gphys") + " " + dir.file("s2.gphys"),
+          "not of the same physics run");
+  expectRefused(test::runTool(args("--top 2 --shard 3/3")), "--shard = '3/3': expected I/N with integers 0 <= I < N",
+                dir);
+  expectRefused(test::runTool(args("--top 2 --shard x")), "--shard = 'x'", dir);
+  expectRefused(test::runTool(args("--pose 2 --shard 0/2")), "--shard: splits a selection", dir);
+}
+
 TEST(PhysicsCli, BadInputIsRefusedAndNothingWritten) {
   test::TempDir dir;
   const std::string out = " -o " + dir.file("r.gphys") + " --csv " + dir.file("r.csv");

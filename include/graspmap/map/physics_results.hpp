@@ -77,6 +77,15 @@ inline constexpr std::uint8_t kPhysicsFailureCodes = 10;
 /// "unknown" from kPhysicsFailureCodes on.
 [[nodiscard]] const char* failureName(std::uint8_t code) noexcept;
 
+/// The results of one `graspmap physics --shard I/N` run per element (any order), merged into the
+/// results of the same run unsharded: the same bytes when serialised. Each must carry the setting
+/// "physics.shard" = "I/N" as its last setting (removed from the merge), the same N, every I from 0
+/// to N - 1 exactly once, and otherwise identical map, friction values and settings; the poses of
+/// all shards together must be "physics.selected" many (the unsharded selection), none twice.
+/// Throws InputError naming the file (`names[k]`) and the rule broken.
+[[nodiscard]] PhysicsResults mergePhysicsShards(const std::vector<PhysicsResults>& shards,
+                                                const std::vector<std::string>& names);
+
 /// Per map pose: 0 when it was checked with friction index m and failed, 1 otherwise (passed or not
 /// checked): the runtime selector's mask for skipping failed poses.
 [[nodiscard]] std::vector<std::uint8_t> passMask(const PhysicsResults& r, std::size_t m);
