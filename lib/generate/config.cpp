@@ -7,23 +7,14 @@
 #include <set>
 #include <vector>
 
+#include "../core/yaml_document.hpp"
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/format.hpp"
 
 namespace graspmap::generate {
 
 void parseGenerateConfig(const std::string& text, const std::string& source, GenerateConfig& c) {
-  // All documents: yaml-cpp's Load would read the first one and drop a second after '---' or '...'.
-  std::vector<YAML::Node> docs;
-  try {
-    docs = YAML::LoadAll(text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
-  }
-  if (docs.size() > 1)
-    throw InputError(source + ":" + std::to_string(docs[1].Mark().line + 1) +
-                     ": a second YAML document (after '---' or '...'): the file must hold one");
-  const YAML::Node root = docs.empty() ? YAML::Node() : docs[0];
+  const YAML::Node root = graspmap::detail::loadSingleDocument(text, source);
   if (!root || root.IsNull()) return;  // empty, or comments only: the defaults
   if (!root.IsMap()) throw InputError(source + ": the configuration must be a YAML mapping");
   auto where = [&](const YAML::Node& n, const std::string& k) {
