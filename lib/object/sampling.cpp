@@ -90,7 +90,10 @@ class CellGrid {
 
 }  // namespace
 
-SurfaceSamples sampleSurface(const TriangleMesh& mesh, const SamplingOptions& opt) {
+namespace {
+
+/// The sampling of sampleSurface, with `keep`'s samples (if any) chosen before the first candidate.
+SurfaceSamples sampleWith(const TriangleMesh& mesh, const SamplingOptions& opt, const SurfaceSamples* keep) {
   if (!(opt.spacing > 0.0) || !std::isfinite(opt.spacing)) {
     throw InputError("sampling.spacing = " + numberText(opt.spacing) + ": must be > 0");
   }
@@ -144,6 +147,14 @@ SurfaceSamples sampleSurface(const TriangleMesh& mesh, const SamplingOptions& op
   CellGrid grid(opt.spacing, static_cast<std::size_t>(expected));
   SurfaceSamples out;
   const double r2min = opt.spacing * opt.spacing;
+  if (keep != nullptr) {
+    for (std::size_t k = 0; k < keep->size(); ++k) {
+      const auto ijk = grid.coord(keep->points[k]);
+      grid.insert(CellGrid::key(ijk[0], ijk[1], ijk[2]), static_cast<std::uint32_t>(out.points.size()));
+      out.points.push_back(keep->points[k]);
+      out.normals.push_back(keep->normals[k]);
+    }
+  }
   for (std::size_t c = 0; c < n_candidates; ++c) {
     const auto ijk = grid.coord(cand[c]);
     bool free = true;
@@ -186,6 +197,21 @@ SurfaceSamples sampleSurface(const TriangleMesh& mesh, const SamplingOptions& op
     out.areas[best_s] += share;  // every candidate has a sample within `spacing` (maximality)
   }
   return out;
+}
+
+}  // namespace
+
+SurfaceSamples sampleSurface(const TriangleMesh& mesh, const SamplingOptions& opt) {
+  return sampleWith(mesh, opt, nullptr);
+}
+
+SurfaceSamples densifySurface(const TriangleMesh& mesh, const SurfaceSamples& coarse, const SamplingOptions& opt) {
+  for (std::size_t k = 0; k < coarse.size(); ++k) {
+    if (!coarse.points[k].allFinite() || !coarse.normals[k].allFinite()) {
+      throw InputError("densifySurface: coarse sample " + std::to_string(k) + " is not finite");
+    }
+  }
+  return sampleWith(mesh, opt, &coarse);
 }
 
 }  // namespace graspmap::object

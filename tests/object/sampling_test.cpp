@@ -91,3 +91,41 @@ TEST(Sampling, RejectsBadSpacing) {
   EXPECT_THROW_MSG(sampleSurface(makeBox({0.1, 0.1, 0.1}), {0.003, 1, 2000}), graspmap::InputError,
                    "candidates (limit 5000000)");
 }
+
+// The dense surface of the contact regions: the coarse samples first, by index, then samples that
+// keep the dense spacing from every other; the areas still partition the surface, and every
+// surface point (each dense candidate is one) lies within the dense spacing of a sample.
+TEST(Sampling, DensifyKeepsTheCoarseSamplesByIndex) {
+  const double r = 0.03;
+  const TriangleMesh sphere = makeSphere(r, 5);
+  const SurfaceSamples coarse = sampleSurface(sphere, {0.006, 7, 24});
+  const SurfaceSamples dense = densifySurface(sphere, coarse, {0.002, 7, 24});
+  ASSERT_GT(dense.size(), 5 * coarse.size());
+  for (std::size_t k = 0; k < coarse.size(); ++k) {
+    EXPECT_EQ(dense.points[k], coarse.points[k]) << k;
+    EXPECT_EQ(dense.normals[k], coarse.normals[k]) << k;
+  }
+  // The coarse samples keep 6 mm among themselves; every other pair keeps 2 mm.
+  double closest_new = 1e9;
+  for (std::size_t i = coarse.size(); i < dense.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j) closest_new = std::min(closest_new, (dense.points[i] - dense.points[j]).norm());
+  EXPECT_GE(closest_new, 0.002);
+  double sum = 0.0;
+  for (double a : dense.areas) {
+    EXPECT_GT(a, 0.0);
+    sum += a;
+  }
+  EXPECT_NEAR(sum, massProperties(sphere).area, 1e-9);
+  // A coarse sample stands for less surface in the dense set (its share went to new neighbours).
+  double coarse_area = 0.0, coarse_area_dense = 0.0;
+  for (std::size_t k = 0; k < coarse.size(); ++k) {
+    coarse_area += coarse.areas[k];
+    coarse_area_dense += dense.areas[k];
+  }
+  EXPECT_LT(coarse_area_dense, 0.2 * coarse_area);
+  // Deterministic, and the same as sampling from scratch when nothing is kept.
+  const SurfaceSamples again = densifySurface(sphere, coarse, {0.002, 7, 24});
+  EXPECT_EQ(again.points, dense.points);
+  const SurfaceSamples none = densifySurface(sphere, SurfaceSamples{}, {0.002, 7, 24});
+  EXPECT_EQ(none.points, sampleSurface(sphere, {0.002, 7, 24}).points);
+}

@@ -29,4 +29,13 @@ struct SamplingOptions {
 /// Deterministic: own PRNG (splitmix64) and own real conversion, no std distributions.
 [[nodiscard]] SurfaceSamples sampleSurface(const TriangleMesh& mesh, const SamplingOptions& opt);
 
+/// A denser sampling that contains `coarse`: samples 0 .. coarse.size() - 1 are coarse's points
+/// and normals in order, then sampleSurface's candidates (same seed) farther than `opt.spacing`
+/// from every sample chosen before them. Areas are this set's own (the candidates' shares, nearest
+/// sample), so a coarse sample stands for less surface here. With opt.spacing below coarse's
+/// spacing this is the dense surface the contact regions grow on (docs/map-generation.md,
+/// "Reachable ICR"): a prototype contact is a dense sample by index.
+[[nodiscard]] SurfaceSamples densifySurface(const TriangleMesh& mesh, const SurfaceSamples& coarse,
+                                            const SamplingOptions& opt);
+
 }  // namespace graspmap::object
