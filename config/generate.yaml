@@ -11,6 +11,8 @@ mu: 0.5
 edges: 8
 # q of the reachable independent contact regions: any grasp in the regions keeps q * epsilon.
 quality_fraction: 0.5
+# Spacing (m) of the dense surface the contact regions grow on (0: on the surface samples below).
+icr_spacing: 0.001
 # Fingers that take part in the precision grasp (names in the hand file).
 fingers: [thumb, index, middle]
 # Surface sample spacing of the object (m).

@@ -209,7 +209,15 @@ void bindMap(py::module_& m) {
             for (const auto& p : o.sample_normals) v.insert(v.end(), p.data(), p.data() + 3);
             return owned(std::move(v), {static_cast<py::ssize_t>(o.sample_normals.size()), 3});
           },
-          "(S, 3) float32 outward unit normals.");
+          "(S, 3) float32 outward unit normals.")
+      .def_property_readonly(
+          "region_points",
+          [](const map::ObjectRecord& o) {
+            std::vector<float> v;
+            for (const auto& p : o.region_points) v.insert(v.end(), p.data(), p.data() + 3);
+            return owned(std::move(v), {static_cast<py::ssize_t>(o.region_points.size()), 3});
+          },
+          "(R, 3) float32 the region surface (sample_points first, then the dense samples); Map.region indexes it.");
 
   py::class_<map::HandRecord>(m, "HandRecord", "What the map stores of the hand. Obtained from Map.hand.")
       .def_readonly("name", &map::HandRecord::name)
@@ -238,6 +246,27 @@ void bindMap(py::module_& m) {
           "data"_a, "source"_a = "<bytes>", "Parses the bytes of a .gmap file (errors name `source`).")
       .def_property_readonly("path", &Map::source, "The file it was loaded from (or from_bytes' source).")
       .def("__len__", &Map::size, "Number of poses N.")
+      .def(
+          "region",
+          [](Map& self, py::ssize_t pose, py::ssize_t finger) {
+            const auto& d = self.data();
+            if (pose < 0 || static_cast<std::size_t>(pose) >= d.poses.size())
+              throw InputError("region: pose " + std::to_string(pose) + " is not one of the map's " +
+                               std::to_string(d.poses.size()));
+            if (finger < 0 || static_cast<std::size_t>(finger) >= d.fingers.size())
+              throw InputError("region: finger " + std::to_string(finger) + " is not one of the map's " +
+                               std::to_string(d.fingers.size()));
+            const auto& r = d.poses[static_cast<std::size_t>(pose)];
+            std::size_t first = 0;
+            for (py::ssize_t g = 0; g < finger; ++g) first += r.ricr_samples[static_cast<std::size_t>(g)];
+            const std::size_t n = r.region.empty() ? 0 : r.ricr_samples[static_cast<std::size_t>(finger)];
+            std::vector<std::uint32_t> v(r.region.begin() + static_cast<std::ptrdiff_t>(first),
+                                         r.region.begin() + static_cast<std::ptrdiff_t>(first + n));
+            return owned(std::move(v), {static_cast<py::ssize_t>(n)});
+          },
+          "pose"_a, "finger"_a,
+          "(K,) uint32 the reachable ICR of one finger at one pose: indices into object.region_points "
+          "(empty for a map without region points).")
       .def("__repr__",
            [](const Map& self) {
              const auto& d = self.data().dims;

@@ -21,7 +21,15 @@ struct LookupArgs {
   std::optional<std::string> voxel, point;
   std::optional<long long> pose;
   bool json = false;
+  bool regions = false;  ///< every pose's region points too
 };
+
+/// The region points of finger f of pose r: [first, last) into r.region.
+std::pair<std::size_t, std::size_t> regionSpan(const map::PoseRecord& r, std::size_t f) {
+  std::size_t first = 0;
+  for (std::size_t g = 0; g < f; ++g) first += r.ricr_samples[g];
+  return {first, r.region.empty() ? first : first + r.ricr_samples[f]};
+}
 
 std::array<std::int32_t, 3> parseVoxel(const std::string& text, const map::GridDims& d) {
   const std::vector<double> v = parseNumberList(text, "--voxel", 3, "expected three integers i,j,k");
@@ -44,15 +52,27 @@ json::Value floats(const std::vector<float>& v) {
   return a;
 }
 
-json::Value poseJson(const map::GraspMap& m, std::size_t i) {
+json::Value poseJson(const map::GraspMap& m, std::size_t i, bool regions) {
   const map::PoseRecord& r = m.poses[i];
   json::Array contacts, ricr;
   for (std::size_t f = 0; f < r.contacts.size(); ++f) {
     const Eigen::Vector3f& p = m.object.sample_points[r.contacts[f]];
-    contacts.emplace_back(json::Object{{"finger", m.fingers[f]},
-                                       {"sample", r.contacts[f]},
-                                       {"point", toJson(p.cast<double>())},
-                                       {"normal", toJson(m.object.sample_normals[r.contacts[f]].cast<double>())}});
+    json::Object c{{"finger", m.fingers[f]},
+                   {"sample", r.contacts[f]},
+                   {"point", toJson(p.cast<double>())},
+                   {"normal", toJson(m.object.sample_normals[r.contacts[f]].cast<double>())}};
+    if (regions) {  // the region's points on the map's region surface (none in a map without one)
+      json::Array pts;
+      const auto [first, last] = regionSpan(r, f);
+      for (std::size_t k = first; k < last; ++k) {
+        const std::uint32_t s = r.region[k];
+        pts.emplace_back(json::Object{{"sample", s},
+                                      {"point", toJson(m.object.region_points[s].cast<double>())},
+                                      {"normal", toJson(m.object.region_normals[s].cast<double>())}});
+      }
+      c.emplace_back("region", pts);
+    }
+    contacts.emplace_back(std::move(c));
   }
   for (auto s : r.ricr_samples) ricr.emplace_back(s);
   return json::Object{
@@ -68,11 +88,11 @@ json::Value poseJson(const map::GraspMap& m, std::size_t i) {
       {"contacts", contacts}};
 }
 
-json::Value voxelJson(const map::GraspMap& m, std::size_t v) {
+json::Value voxelJson(const map::GraspMap& m, std::size_t v, bool regions) {
   const auto ijk = m.dims.ijk(v);
   json::Array poses;
   for (std::uint32_t p = m.voxel_first[v]; p < m.voxel_first[v] + m.voxel_count[v]; ++p)
-    poses.push_back(poseJson(m, p));
+    poses.push_back(poseJson(m, p, regions));
   json::Value nearest = nullptr;
   if (m.nearest[v] >= 0) {
     const auto n = m.dims.ijk(static_cast<std::size_t>(m.nearest[v]));
@@ -85,7 +105,7 @@ json::Value voxelJson(const map::GraspMap& m, std::size_t v) {
                       {"nearest_valid", nearest}};
 }
 
-void printPose(const map::GraspMap& m, std::size_t i) {
+void printPose(const map::GraspMap& m, std::size_t i, bool regions) {
   const map::PoseRecord& r = m.poses[i];
   const Eigen::Vector3d tcp = m.poseTcp(i);
   std::printf(
@@ -99,18 +119,28 @@ void printPose(const map::GraspMap& m, std::size_t i) {
     std::printf("    %-8s contact (%.4f, %.4f, %.4f) m, ICR %u samples, %.3g cm^2\n", m.fingers[f].c_str(),
                 static_cast<double>(p.x()), static_cast<double>(p.y()), static_cast<double>(p.z()), r.ricr_samples[f],
                 static_cast<double>(r.ricr_area[f]) * 1e4);
+    if (!regions) continue;
+    const auto [first, last] = regionSpan(r, f);
+    if (first == last) std::printf("      (the map stores no region points)\n");
+    for (std::size_t k = first; k < last; ++k) {
+      const std::uint32_t s = r.region[k];
+      const Eigen::Vector3f &q = m.object.region_points[s], &n = m.object.region_normals[s];
+      std::printf("      region sample %u (%.4f, %.4f, %.4f) m, normal (%.3f, %.3f, %.3f)\n", s,
+                  static_cast<double>(q.x()), static_cast<double>(q.y()), static_cast<double>(q.z()),
+                  static_cast<double>(n.x()), static_cast<double>(n.y()), static_cast<double>(n.z()));
+    }
   }
   std::printf("    q_goal");
   for (float q : r.q_goal) std::printf(" %.4f", static_cast<double>(q));
   std::printf(" rad\n");
 }
 
-void printVoxel(const map::GraspMap& m, std::size_t v) {
+void printVoxel(const map::GraspMap& m, std::size_t v, bool regions) {
   const auto ijk = m.dims.ijk(v);
   const Eigen::Vector3d c = m.voxelCenter(v);
   std::printf("voxel (%d, %d, %d), centre (%.5f, %.5f, %.5f) m: %u poses\n", ijk[0], ijk[1], ijk[2], c.x(), c.y(),
               c.z(), m.voxel_count[v]);
-  for (std::uint32_t p = m.voxel_first[v]; p < m.voxel_first[v] + m.voxel_count[v]; ++p) printPose(m, p);
+  for (std::uint32_t p = m.voxel_first[v]; p < m.voxel_first[v] + m.voxel_count[v]; ++p) printPose(m, p, regions);
   if (m.voxel_count[v] == 0) {
     if (m.nearest[v] < 0) {
       std::printf("  the map has no valid voxel\n");
@@ -131,9 +161,9 @@ int runLookup(const LookupArgs& a) {
     const auto ijk = parseVoxel(*a.voxel, m.dims);
     const std::size_t v = m.dims.index(ijk[0], ijk[1], ijk[2]);
     if (a.json) {
-      out = voxelJson(m, v);
+      out = voxelJson(m, v, a.regions);
     } else {
-      printVoxel(m, v);
+      printVoxel(m, v, a.regions);
     }
   } else if (a.pose) {
     if (*a.pose < 0 || static_cast<std::size_t>(*a.pose) >= m.poses.size())
@@ -145,10 +175,10 @@ int runLookup(const LookupArgs& a) {
       if (m.voxel_count[k] > 0 && i >= m.voxel_first[k] && i < m.voxel_first[k] + m.voxel_count[k]) v = k;
     const auto ijk = m.dims.ijk(v);
     if (a.json) {
-      out = json::Object{{"voxel", json::Array{ijk[0], ijk[1], ijk[2]}}, {"record", poseJson(m, i)}};
+      out = json::Object{{"voxel", json::Array{ijk[0], ijk[1], ijk[2]}}, {"record", poseJson(m, i, a.regions)}};
     } else {
       std::printf("voxel (%d, %d, %d)\n", ijk[0], ijk[1], ijk[2]);
-      printPose(m, i);
+      printPose(m, i, a.regions);
     }
   } else {
     const Eigen::Vector3d p = parseVec3(*a.point, "--point");
@@ -164,15 +194,16 @@ int runLookup(const LookupArgs& a) {
                                        static_cast<std::int32_t>(g.z()));
     const std::int32_t nv = m.nearest[v];
     if (a.json) {
-      out = json::Object{{"point", toJson(p)},
-                         {"voxel", voxelJson(m, v)},
-                         {"nearest_valid", nv < 0 ? json::Value(nullptr) : voxelJson(m, static_cast<std::size_t>(nv))}};
+      out = json::Object{
+          {"point", toJson(p)},
+          {"voxel", voxelJson(m, v, a.regions)},
+          {"nearest_valid", nv < 0 ? json::Value(nullptr) : voxelJson(m, static_cast<std::size_t>(nv), a.regions)}};
     } else {
       std::printf("point (%.5f, %.5f, %.5f) m is in ", p.x(), p.y(), p.z());
-      printVoxel(m, v);
+      printVoxel(m, v, a.regions);
       if (nv >= 0 && static_cast<std::size_t>(nv) != v) {
         std::printf("nearest valid: ");
-        printVoxel(m, static_cast<std::size_t>(nv));
+        printVoxel(m, static_cast<std::size_t>(nv), a.regions);
       }
     }
   }
@@ -193,6 +224,8 @@ void addLookupCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>&
   lc->add_option("--pose", l.pose, "Global pose index")
       ->check(inRange("--pose", std::numeric_limits<long long>::min(), std::numeric_limits<long long>::max()));
   lc->add_option("--point", l.point, "Point x,y,z (m, object frame): its voxel and the nearest valid voxel's poses");
+  lc->add_flag("--regions", l.regions,
+               "With each contact, its finger's reachable ICR: every region sample's point and normal");
   addJsonFlag(lc, l.json);
   runners.emplace_back(lc, [] { return runLookup(l); });
 }

@@ -44,15 +44,35 @@ json::Value stats(const std::vector<double>& v, int bins) {
   return json::Object{{"count", v.size()}, {"min", lo}, {"mean", sum / v.size()}, {"max", hi}, {"histogram", hist}};
 }
 
+/// The q-quantile of sorted values (nearest rank below: v[floor(q (n - 1))]).
+double quantile(const std::vector<double>& sorted, double q) {
+  return sorted[static_cast<std::size_t>(q * static_cast<double>(sorted.size() - 1))];
+}
+
+/// p10, median, p90 and max of values (sorted here), for the per-finger region sizes.
+json::Value spread(std::vector<double> v) {
+  if (v.empty()) return json::Object{{"count", 0}};
+  std::sort(v.begin(), v.end());
+  return json::Object{{"count", v.size()},
+                      {"p10", quantile(v, 0.1)},
+                      {"median", quantile(v, 0.5)},
+                      {"p90", quantile(v, 0.9)},
+                      {"max", v.back()}};
+}
+
 int runInfo(const InfoArgs& a) {
   const map::GraspMap m = map::loadMap(a.file);
   std::optional<map::PhysicsResults> physics;
   if (a.physics) physics = loadPhysicsForMap(*a.physics, a.file, m);
-  std::vector<double> eps, ricr;
+  std::vector<double> eps, ricr, finger_samples, finger_area_mm2;
   for (const auto& p : m.poses) {
     eps.push_back(p.epsilon);
     double s = 0;
-    for (auto r : p.ricr_samples) s += r;
+    for (auto r : p.ricr_samples) {
+      s += r;
+      finger_samples.push_back(r);
+    }
+    for (auto ar : p.ricr_area) finger_area_mm2.push_back(static_cast<double>(ar) * 1e6);
     ricr.push_back(s);
   }
   json::Object prov;
@@ -71,6 +91,8 @@ int runInfo(const InfoArgs& a) {
       {"fingers", fingers},
       {"epsilon", stats(eps, 10)},
       {"s_ricr_samples", stats(ricr, 10)},
+      {"region_per_finger", json::Object{{"samples", spread(finger_samples)}, {"area_mm2", spread(finger_area_mm2)}}},
+      {"region_surface_samples", m.object.region_points.size()},
       {"zone_inscribed_radius", m.zone_inscribed},
       {"zone_circumscribed_radius", m.zone_circumscribed},
       {"object", json::Object{{"center_of_mass", toJson(m.object.center_of_mass)},
@@ -114,6 +136,16 @@ int runInfo(const InfoArgs& a) {
         mean += e / eps.size();
       }
       std::printf("epsilon         min %.4g, mean %.4g, max %.4g\n", lo, mean, hi);
+    }
+    if (!finger_samples.empty()) {
+      std::vector<double> s = finger_samples, ar = finger_area_mm2;
+      std::sort(s.begin(), s.end());
+      std::sort(ar.begin(), ar.end());
+      std::printf(
+          "regions         per finger p10 / median / p90: %.0f / %.0f / %.0f samples, %.3g / %.3g / %.3g mm^2"
+          " (region surface %zu samples)\n",
+          quantile(s, 0.1), quantile(s, 0.5), quantile(s, 0.9), quantile(ar, 0.1), quantile(ar, 0.5), quantile(ar, 0.9),
+          m.object.region_points.size());
     }
     std::printf("zones           inscribed %.4f m, circumscribed %.4f m (box of the poses' TCPs)\n", m.zone_inscribed,
                 m.zone_circumscribed);

@@ -31,6 +31,7 @@ void parseGenerateConfig(const std::string& text, const std::string& source, Gen
   const std::map<std::string, double*> doubles{{"sigma", &o.sigma},
                                                {"mu", &o.mu},
                                                {"quality_fraction", &o.quality_fraction},
+                                               {"icr_spacing", &o.icr_spacing},
                                                {"sample_spacing", &c.sample_spacing},
                                                {"workspace_resolution", &o.workspace_resolution},
                                                {"sdf_resolution", &o.sdf_resolution}};

@@ -38,6 +38,7 @@ void GenerateOptions::validate() const {
   requireAbove("generate.mu", mu, 0.0);
   requireInRange("generate.edges", edges, 3, 64);
   requireInRange("generate.quality_fraction", quality_fraction, 0.0, 1.0, {}, Bounds::OpenLow);
+  if (icr_spacing != 0.0) requireInRange("generate.icr_spacing", icr_spacing, 0.0005, 0.05, "m");
   if (fingers.size() < 2) throw InputError("generate.fingers: at least two fingers are needed for a precision grasp");
   requireInRange("generate.workspace_resolution", workspace_resolution, 0.001, 0.05, "m");
   requireInRange("generate.sdf_resolution", sdf_resolution, 0.001, 0.05, "m");
@@ -265,6 +266,7 @@ std::vector<std::pair<std::string, std::string>> generationProvenance(
       {"generate.mu", num(opt.mu)},
       {"generate.edges", std::to_string(opt.edges)},
       {"generate.quality_fraction", num(opt.quality_fraction)},
+      {"generate.icr_spacing", num(opt.icr_spacing)},
       {"generate.fingers", finger_list},
       {"generate.workspace_resolution", num(opt.workspace_resolution)},
       {"generate.sdf_resolution", num(opt.sdf_resolution)},

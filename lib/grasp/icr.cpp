@@ -160,20 +160,31 @@ IcrResult computeIcr(const IcrProblem& P, const std::vector<std::uint32_t>& prot
     return true;
   };
 
+  // Samples seen by this finger's search carry its stamp (kept per thread: a region is small
+  // beside a dense surface, so neither a per-call array nor its clearing is paid per region).
   const std::size_t n = P.samples->size();
+  thread_local std::vector<std::uint32_t> seen;
+  thread_local std::uint32_t stamp = 0;
+  if (seen.size() < n) {
+    seen.assign(n, 0);
+    stamp = 0;
+  }
   for (std::size_t i = 0; i < fingers; ++i) {
-    std::vector<char> state(n, 0);  // 0 unseen, 1 accepted, 2 rejected
+    if (++stamp == 0) {  // wrapped: no sample holds a current stamp
+      std::fill(seen.begin(), seen.end(), 0);
+      stamp = 1;
+    }
     std::deque<std::uint32_t> queue{prototype[i]};
-    state[prototype[i]] = 1;
+    seen[prototype[i]] = stamp;
     while (!queue.empty()) {
       const std::uint32_t s = queue.front();
       queue.pop_front();
       r.regions[i].push_back(s);
       for (auto k = P.graph->offsets[s]; k < P.graph->offsets[s + 1]; ++k) {
         const std::uint32_t t = P.graph->ids[k];
-        if (state[t]) continue;
+        if (seen[t] == stamp) continue;
+        seen[t] = stamp;
         const bool ok = (!allowed || (*allowed)[i][t]) && accepts(i, t) && (!take || (*take)(i, t));
-        state[t] = ok ? 1 : 2;
         if (ok) queue.push_back(t);
       }
     }

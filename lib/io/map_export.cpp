@@ -251,6 +251,7 @@ DiffResult diffMaps(const map::GraspMap& a, const map::GraspMap& b, const DiffOp
         seq("ricr_area", pw, pa.ricr_area, pb.ricr_area, tolv);
         seq("q_goal", pw, pa.q_goal, pb.q_goal, tolv);
         seq("contacts", pw, pa.contacts, pb.contacts, 0.0);
+        if (pa.region != pb.region) add("region", pw, toJson(pa.region), toJson(pb.region));
       }
     }
     if (a.nearest[v] != b.nearest[v]) add("nearest", where, a.nearest[v], b.nearest[v]);
@@ -272,6 +273,15 @@ DiffResult diffMaps(const map::GraspMap& a, const map::GraspMap& b, const DiffOp
     for (std::size_t i = 0; i < oa.sample_points.size(); ++i) {
       seq("object", "sample " + std::to_string(i) + " point", oa.sample_points[i], ob.sample_points[i], tolv);
       seq("object", "sample " + std::to_string(i) + " normal", oa.sample_normals[i], ob.sample_normals[i], tolv);
+    }
+  }
+  if (oa.region_points.size() != ob.region_points.size()) {
+    add("object", "region surface count", static_cast<long long>(oa.region_points.size()),
+        static_cast<long long>(ob.region_points.size()));
+  } else {
+    for (std::size_t i = 0; i < oa.region_points.size(); ++i) {
+      seq("object", "region sample " + std::to_string(i) + " point", oa.region_points[i], ob.region_points[i], tolv);
+      seq("object", "region sample " + std::to_string(i) + " normal", oa.region_normals[i], ob.region_normals[i], tolv);
     }
   }
   if (a.hand.name != b.hand.name) add("hand", "name", a.hand.name, b.hand.name);

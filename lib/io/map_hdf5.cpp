@@ -50,6 +50,10 @@ template <>
 hid_t nativeType<std::int32_t>() { return H5T_NATIVE_INT32; }
 template <>
 hid_t nativeType<std::int64_t>() { return H5T_NATIVE_INT64; }
+template <>
+hid_t nativeType<std::uint64_t>() {
+  return H5T_NATIVE_UINT64;
+}
 
 /// A dataset of `dims` (row-major) from `data`; an empty dataset when a dimension is 0.
 template <class T>
@@ -159,6 +163,16 @@ std::string mapHdf5(const map::GraspMap& m) {
       dataset(g.get(), "contacts", {N, F}, contacts);
       dataset(g.get(), "contact_points", {N, F, 3}, contact_points);
       dataset(g.get(), "voxel", {N, 3}, voxel);
+      // The region points (format 3): grasp i's regions are region_samples[region_first[i] ..],
+      // finger after finger (s_ricr_per_finger each), indices into object/region_points.
+      std::vector<std::uint64_t> region_first(N);
+      std::vector<std::uint32_t> region_samples;
+      for (std::size_t i = 0; i < N; ++i) {
+        region_first[i] = region_samples.size();
+        region_samples.insert(region_samples.end(), m.poses[i].region.begin(), m.poses[i].region.end());
+      }
+      dataset(g.get(), "region_first", {N}, region_first);
+      dataset(g.get(), "region_samples", {region_samples.size()}, region_samples);
     }
     {
       Handle g(H5Gcreate2(root, "voxels", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "voxels");
@@ -200,6 +214,14 @@ std::string mapHdf5(const map::GraspMap& m) {
         }
       dataset(g.get(), "sample_points", {o.sample_points.size(), 3}, pts);
       dataset(g.get(), "sample_normals", {o.sample_normals.size(), 3}, nrm);
+      std::vector<float> rpts, rnrm;
+      for (std::size_t s = 0; s < o.region_points.size(); ++s)
+        for (int k = 0; k < 3; ++k) {
+          rpts.push_back(o.region_points[s][k]);
+          rnrm.push_back(o.region_normals[s][k]);
+        }
+      dataset(g.get(), "region_points", {o.region_points.size(), 3}, rpts);
+      dataset(g.get(), "region_normals", {o.region_normals.size(), 3}, rnrm);
     }
     {
       Handle g(H5Gcreate2(root, "hand", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "hand");

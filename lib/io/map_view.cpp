@@ -179,7 +179,7 @@ std::string viewData(const ViewInput& input) {
   if (v_eps.empty()) eps_min = ricr_min = 0.0;
 
   std::vector<float> p_pos, p_quat, p_tcp, p_eps, p_area, p_q;
-  std::vector<std::uint32_t> p_ricr, p_contacts;
+  std::vector<std::uint32_t> p_ricr, p_contacts, p_region, p_region_first;
   for (std::size_t i = 0; i < m.poses.size(); ++i) {
     const map::PoseRecord& r = m.poses[i];
     for (int a = 0; a < 3; ++a) p_pos.push_back(r.position[a]);
@@ -190,6 +190,8 @@ std::string viewData(const ViewInput& input) {
     p_ricr.insert(p_ricr.end(), r.ricr_samples.begin(), r.ricr_samples.end());
     p_area.insert(p_area.end(), r.ricr_area.begin(), r.ricr_area.end());
     p_contacts.insert(p_contacts.end(), r.contacts.begin(), r.contacts.end());
+    p_region_first.push_back(static_cast<std::uint32_t>(p_region.size()));
+    p_region.insert(p_region.end(), r.region.begin(), r.region.end());
     p_q.insert(p_q.end(), r.q_goal.begin(), r.q_goal.end());
   }
 
@@ -219,6 +221,16 @@ std::string viewData(const ViewInput& input) {
   if (dofs > 0) blob.add("pose_q_goal", "f32", dofs, p_q);
   blob.add("sample_points", "f32", 3, s_points);
   blob.add("sample_normals", "f32", 3, s_normals);
+  // The reachable ICRs' points (format 3): a pose's regions are pose_region[pose_region_first[p] ..],
+  // finger after finger (pose_ricr samples each), indices into region_points.
+  if (!m.object.region_points.empty() && !p_region.empty()) {
+    std::vector<float> r_points;
+    for (const auto& q : m.object.region_points)
+      for (int a = 0; a < 3; ++a) r_points.push_back(q[a]);
+    blob.add("region_points", "f32", 3, r_points);
+    blob.add("pose_region_first", "u32", 1, p_region_first);
+    blob.add("pose_region", "u32", 1, p_region);
+  }
   if (input.mesh) {
     std::vector<float> mv;
     std::vector<std::uint32_t> mf;

@@ -34,7 +34,17 @@ constexpr std::size_t kHeaderSize = 64;
 constexpr std::size_t kEntrySize = 32;
 constexpr std::size_t kAlign = 64;
 
-enum SectionId : std::uint32_t { kGrid = 1, kObject = 2, kVoxels = 3, kPoses = 4, kNearest = 5, kProvenance = 6, kFingers = 7, kHand = 8 };
+enum SectionId : std::uint32_t {
+  kGrid = 1,
+  kObject = 2,
+  kVoxels = 3,
+  kPoses = 4,
+  kNearest = 5,
+  kProvenance = 6,
+  kFingers = 7,
+  kHand = 8,
+  kRegions = 9
+};
 
 const char* sectionName(std::uint32_t id) {
   switch (id) {
@@ -46,6 +56,8 @@ const char* sectionName(std::uint32_t id) {
     case kProvenance: return "PROVENANCE";
     case kFingers: return "FINGERS";
     case kHand: return "HAND";
+    case kRegions:
+      return "REGIONS";
   }
   return "UNKNOWN";
 }
@@ -117,8 +129,8 @@ bool gridOverflows(const GridDims& d) {
 
 bool PoseRecord::operator==(const PoseRecord& o) const {
   return orientation.coeffs() == o.orientation.coeffs() && position == o.position && epsilon == o.epsilon &&
-         ricr_samples == o.ricr_samples && ricr_area == o.ricr_area && q_goal == o.q_goal &&
-         contacts == o.contacts;
+         ricr_samples == o.ricr_samples && ricr_area == o.ricr_area && q_goal == o.q_goal && contacts == o.contacts &&
+         region == o.region;
 }
 
 bool HandRecord::operator==(const HandRecord& o) const {
@@ -129,7 +141,7 @@ bool ObjectRecord::operator==(const ObjectRecord& o) const {
   return center_of_mass == o.center_of_mass && gravity == o.gravity && cylinder_radius == o.cylinder_radius &&
          cylinder_h_top == o.cylinder_h_top && cylinder_h_bottom == o.cylinder_h_bottom && bbox_min == o.bbox_min &&
          bbox_max == o.bbox_max && torque_scale == o.torque_scale && sample_points == o.sample_points &&
-         sample_normals == o.sample_normals;
+         sample_normals == o.sample_normals && region_points == o.region_points && region_normals == o.region_normals;
 }
 
 bool GraspMap::operator==(const GraspMap& o) const {
@@ -223,6 +235,53 @@ void validateObject(const ObjectRecord& ob, const Inconsistent& fail) {
       fail("object sample " + std::to_string(s) + " normal = " + vec(nrm) + ": must be a unit vector");
     }
   }
+  // The region surface: empty, or the samples above followed by dense ones, as those are.
+  if (ob.region_points.size() != ob.region_normals.size()) fail("object region points and normals differ in length");
+  if (ob.region_points.empty()) return;
+  if (ob.region_points.size() < ob.sample_points.size())
+    fail("object region surface has " + std::to_string(ob.region_points.size()) + " samples, fewer than the " +
+         std::to_string(ob.sample_points.size()) + " object samples it starts with");
+  for (std::size_t s = 0; s < ob.region_points.size(); ++s) {
+    const Eigen::Vector3f &pt = ob.region_points[s], &nrm = ob.region_normals[s];
+    if (s < ob.sample_points.size() && (pt != ob.sample_points[s] || nrm != ob.sample_normals[s]))
+      fail("object region sample " + std::to_string(s) + " is not object sample " + std::to_string(s));
+    const Eigen::Vector3d p = pt.cast<double>();
+    if (!pt.allFinite() || !((p.array() >= lo.array()).all() && (p.array() <= hi.array()).all()))
+      fail("object region sample " + std::to_string(s) + " point = " + vec(pt) + " lies outside the object's bbox " +
+           vec(ob.bbox_min) + " .. " + vec(ob.bbox_max));
+    if (!nrm.allFinite() || !(std::abs(nrm.cast<double>().norm() - 1.0) <= kUnitTolerance))
+      fail("object region sample " + std::to_string(s) + " normal = " + vec(nrm) + ": must be a unit vector");
+  }
+}
+
+/// A pose's region points (when the map has a region surface): ricr_samples[f] ascending indices
+/// per finger into it, finger f's holding the prototype's contact.
+void validateRegion(const GraspMap& m, const PoseRecord& p, const std::string& where, const Inconsistent& fail) {
+  const std::size_t surface = m.object.region_points.size();
+  if (surface == 0) {
+    if (!p.region.empty()) fail(where + ": stores region points, but the map has no region surface");
+    return;
+  }
+  std::uint64_t total = 0;
+  for (const auto s : p.ricr_samples) total += s;
+  if (total != p.region.size())
+    fail(where + ": ricr_samples sum to " + std::to_string(total) + ", but " + std::to_string(p.region.size()) +
+         " region points are stored");
+  std::size_t at = 0;
+  for (std::size_t f = 0; f < m.fingers.size(); ++f) {
+    bool holds_contact = false;
+    for (std::uint32_t k = 0; k < p.ricr_samples[f]; ++k, ++at) {
+      const std::uint32_t s = p.region[at];
+      if (s >= surface)
+        fail(where + ": region point " + std::to_string(s) + " of " + m.fingers[f] + " is not one of the " +
+             std::to_string(surface) + " region samples");
+      if (k > 0 && !(s > p.region[at - 1])) fail(where + ": region points of " + m.fingers[f] + " are not ascending");
+      holds_contact = holds_contact || s == p.contacts[f];
+    }
+    if (!holds_contact)
+      fail(where + ": the region of " + m.fingers[f] + " does not hold its contact sample " +
+           std::to_string(p.contacts[f]));
+  }
 }
 
 /// Every pose, named by its index and its voxel: a unit quaternion with w >= 0 (DESIGN.md
@@ -230,6 +289,7 @@ void validateObject(const ObjectRecord& ob, const Inconsistent& fail) {
 /// grasp (epsilon > 0), regions no larger than the sample set, finite areas and joint values.
 void validatePoses(const GraspMap& m, const Inconsistent& fail) {
   const std::size_t n = m.dims.size(), samples = m.object.sample_points.size();
+  const std::size_t region_samples = std::max(samples, m.object.region_points.size());
   const std::uint32_t dofs = m.totalDofs();
   for (std::size_t v = 0; v < n; ++v) {
     const Eigen::Vector3d centre = m.voxelCenter(v);
@@ -263,9 +323,9 @@ void validatePoses(const GraspMap& m, const Inconsistent& fail) {
              ": a stored grasp is force closure, epsilon must be finite and > 0");
       }
       for (std::size_t f = 0; f < m.fingers.size(); ++f) {
-        if (p.ricr_samples[f] > samples) {
+        if (p.ricr_samples[f] > region_samples) {
           fail(where() + ": ricr_samples[" + m.fingers[f] + "] = " + std::to_string(p.ricr_samples[f]) +
-               ": more than the " + std::to_string(samples) + " object samples");
+               ": more than the " + std::to_string(region_samples) + " samples of the region surface");
         }
         if (!std::isfinite(p.ricr_area[f]) || !(p.ricr_area[f] >= 0.0f)) {
           fail(where() + ": ricr_area[" + m.fingers[f] + "] = " + num(p.ricr_area[f]) + ": must be finite and >= 0");
@@ -274,6 +334,7 @@ void validatePoses(const GraspMap& m, const Inconsistent& fail) {
       for (std::size_t j = 0; j < p.q_goal.size(); ++j)
         if (!std::isfinite(p.q_goal[j]))
           fail(where() + ": q_goal[" + std::to_string(j) + "] = " + num(p.q_goal[j]) + ": must be finite");
+      validateRegion(m, p, where(), fail);
     }
   }
 }
@@ -487,6 +548,21 @@ std::string serializeMap(const GraspMap& m) {
     }
     sections.emplace_back(kProvenance, std::move(text));
   }
+  {
+    ByteWriter w;
+    const auto& o = m.object;
+    w.put<std::uint64_t>(o.region_points.size());
+    for (std::size_t i = 0; i < o.region_points.size(); ++i) {
+      putVecf(w, o.region_points[i]);
+      putVecf(w, o.region_normals[i]);
+    }
+    std::uint64_t total = 0;
+    for (const auto& p : m.poses) total += p.region.size();
+    w.put<std::uint64_t>(total);
+    for (const auto& p : m.poses)
+      for (const auto s : p.region) w.put<std::uint32_t>(s);
+    sections.emplace_back(kRegions, std::move(w.buf));
+  }
   // Layout: header, table, then sections at 64-byte boundaries.
   const std::size_t table = kHeaderSize;
   std::size_t offset = table + sections.size() * kEntrySize;
@@ -558,6 +634,11 @@ Sections readFrame(const char* data, std::size_t size, const std::string& src) {
                      " (its grasps were not checked against the whole hand and carry no contacts): regenerate the map "
                      "with graspmap generate");
   }
+  if (version == 2) {
+    throw InputError(src + ": format version 2 is older than this tool's " + std::to_string(kFormatVersion) +
+                     " (its contact regions grew on the coarse surface samples and carry no region points): "
+                     "regenerate the map with graspmap generate");
+  }
   if (version < 1) throw InputError(src + ": unsupported format version " + std::to_string(version));
   if (header_size != kHeaderSize)
     throw InputError(src + ": corrupted: header size " + std::to_string(header_size) + ", format version " +
@@ -611,7 +692,7 @@ Sections readFrame(const char* data, std::size_t size, const std::string& src) {
     for (std::size_t i = pos; i < size; ++i)
       if (data[i] != 0) throw InputError(src + ": corrupted: non-zero padding at byte " + std::to_string(i));
   }
-  for (std::uint32_t id : {kGrid, kFingers, kObject, kVoxels, kPoses, kNearest, kProvenance, kHand}) {
+  for (std::uint32_t id : {kGrid, kFingers, kObject, kVoxels, kPoses, kNearest, kProvenance, kHand, kRegions}) {
     if (!sec.count(id)) throw InputError(src + ": corrupted: section " + std::string(sectionName(id)) + " is missing");
   }
   return sec;
@@ -723,6 +804,37 @@ void readRecords(const Sections& sec, const GridCounts& counts, GraspMap& m, con
   }
 }
 
+/// REGIONS: the region surface and every pose's region points (their count per pose and finger is
+/// in POSES).
+void readRegions(ByteReader r, GraspMap& m, const std::string& src) {
+  const auto ns = r.get<std::uint64_t>();
+  if (ns > r.left() / 24) throw InputError(src + ": corrupted: region surface count exceeds its section");
+  m.object.region_points.reserve(ns);
+  m.object.region_normals.reserve(ns);
+  for (std::uint64_t i = 0; i < ns; ++i) {
+    m.object.region_points.push_back(getVecf(r));
+    m.object.region_normals.push_back(getVecf(r));
+  }
+  const auto total = r.get<std::uint64_t>();
+  if (total != r.left() / 4 || r.left() % 4 != 0)
+    throw InputError(src + ": corrupted: REGIONS point count does not match its section");
+  std::uint64_t expected = 0;
+  if (ns > 0)
+    for (const auto& p : m.poses)
+      for (const auto s : p.ricr_samples) expected += s;
+  if (total != expected)
+    throw InputError(src + ": corrupted: REGIONS holds " + std::to_string(total) + " region points, POSES counts " +
+                     std::to_string(expected));
+  if (total == 0) return;
+  for (auto& p : m.poses) {
+    std::uint64_t n = 0;
+    for (const auto s : p.ricr_samples) n += s;
+    p.region.resize(n);
+    for (auto& s : p.region) s = r.get<std::uint32_t>();
+  }
+  r.expectEnd();
+}
+
 /// HAND: the TCP, the hand's name and its proxy spheres.
 void readHand(ByteReader hr, GraspMap& m, const std::string& src) {
   m.hand.tcp = getVec(hr);
@@ -764,6 +876,7 @@ GraspMap decode(const char* data, std::size_t size, const std::string& src) {
   readObject(reader(kObject), m, src);
   readRecords(sec, counts, m, src);
   readHand(reader(kHand), m, src);
+  readRegions(reader(kRegions), m, src);
   readProvenance(sec.at(kProvenance), m, src);
   m.validate(src);
   return m;

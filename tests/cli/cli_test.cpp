@@ -481,6 +481,12 @@ TEST(Cli, DiffSeesEveryFieldAndImpossibleMapsAreErrors) {
   graspmap::map::GraspMap contact = m;
   contact.poses[0].contacts[0] =
       (contact.poses[0].contacts[0] + 1) % static_cast<std::uint32_t>(m.object.sample_points.size());
+  {  // the thumb's region holds its contact (format 3): that sample alone
+    auto& p = contact.poses[0];
+    p.region.erase(p.region.begin(), p.region.begin() + p.ricr_samples[0]);
+    p.region.insert(p.region.begin(), p.contacts[0]);
+    p.ricr_samples[0] = 1;
+  }
   graspmap::map::writeMap(contact, dir.file("contact.gmap"));
   const auto c = runTool("diff " + golden + " " + dir.file("contact.gmap"));
   EXPECT_EQ(c.exit_code, 1) << c.out << c.err;
@@ -1064,7 +1070,7 @@ TEST(Cli, ViewRefusesBadInputAndKeepsThePreviousPage) {
   };
   const Case cases[] = {
       {"view " + dir.file("missing.gmap") + " -o " + page, dir.file("missing.gmap") + ": No such file or directory"},
-      {"view " + dir.write("newer.gmap", newer) + " -o " + page, "format version 7 is newer than this tool's 2"},
+      {"view " + dir.write("newer.gmap", newer) + " -o " + page, "format version 7 is newer than this tool's 3"},
       {"view " + dir.write("half.gmap", truncated) + " -o " + page, "truncated"},
       {"view " + golden + " --trajectory " + bad_csv + " -o " + page,
        bad_csv + ": line 3, column z: '0.3x' is not a number"},
@@ -1126,6 +1132,24 @@ TEST(Cli, LookupGivesTheStoredPosesOfAVoxelAPoseAndAPoint) {
   const auto one = runTool("lookup " + golden + " --pose " + std::to_string(n));
   ASSERT_EQ(one.exit_code, 0) << one.err;
   EXPECT_TRUE(has(one.out, "voxel (" + key + ")\n  pose " + std::to_string(n) + ": epsilon")) << one.out;
+  // --regions: one line per region sample, as many as the pose's region sizes (the CSV's ricr columns).
+  {
+    const auto rg = runTool("lookup " + golden + " --pose " + std::to_string(n) + " --regions");
+    ASSERT_EQ(rg.exit_code, 0) << rg.err;
+    std::istringstream again(graspmap::readFile(dir.file("p.csv")));
+    std::getline(again, line);
+    for (int k = 0; k <= n; ++k) std::getline(again, line);
+    std::vector<std::string> c;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) c.push_back(cell);
+    const std::size_t expected = std::stoul(c[11]) + std::stoul(c[12]) + std::stoul(c[13]);  // ricr_thumb ..
+    std::size_t lines = 0;
+    for (std::size_t at = rg.out.find("region sample "); at != std::string::npos;
+         at = rg.out.find("region sample ", at + 1))
+      ++lines;
+    EXPECT_EQ(lines, expected) << rg.out;
+    EXPECT_GE(expected, 3u);  // every region holds its contact
+  }
   // An empty voxel names its nearest valid voxel as the voxels CSV does.
   std::istringstream voxels(graspmap::readFile(dir.file("v.csv")));
   std::getline(voxels, line);

@@ -364,8 +364,10 @@ TEST(Generate, ReachableIcrHoldsOnlyContactsTheFingerCanTake) {
         const std::size_t hf = static_cast<std::size_t>(hand.fingerIndex(m.fingers[f]));
         EXPECT_EQ(tr.icr_regions[f].size(), rec.ricr_samples[f]);
         for (const std::uint32_t smp : tr.icr_regions[f]) {
-          const Eigen::Vector3d tip =
-              cylinder().samples.points[smp] + hand.fingertip_radius * cylinder().samples.normals[smp];
+          // The map's region surface: the object's samples, then the dense ones.
+          ASSERT_LT(smp, m.object.region_points.size());
+          const Eigen::Vector3d tip = m.object.region_points[smp].cast<double>() +
+                                      hand.fingertip_radius * m.object.region_normals[smp].cast<double>();
           const hand::IkResult ik = hand::solvePositionIk(hand.fingers[hf], T.inverse() * tip, {1e-4, 400, 9});
           ASSERT_EQ(ik.status, hand::IkStatus::Converged) << "finger " << f << " sample " << smp;
           std::vector<collision::Part> parts;

@@ -17,6 +17,7 @@
 using namespace graspmap::map;
 using graspmap::InputError;
 using graspmap::test::makeTestMap;
+using graspmap::test::makeTestMapWithRegions;
 using namespace graspmap::test::gmap;
 
 extern "C" std::uint64_t XXH3_64bits(const void*, std::size_t);
@@ -110,15 +111,103 @@ TEST(MapFile, WrongMagicAndNewerVersion) {
   std::memcpy(newer.data() + 8, &v, 4);
   const std::uint64_t h = XXH3_64bits_helper(newer.data(), 48);
   std::memcpy(newer.data() + 48, &h, 8);
-  EXPECT_THROW_MSG((void)parseMap(newer, "v.gmap"), InputError, "format version 7 is newer than this tool's 2");
+  EXPECT_THROW_MSG((void)parseMap(newer, "v.gmap"), InputError, "format version 7 is newer than this tool's 3");
   // A version-1 file (before the whole-hand check and the stored contacts) asks for regeneration.
   std::string older = bytes;
   const std::uint32_t v1 = 1;
   std::memcpy(older.data() + 8, &v1, 4);
   const std::uint64_t h1 = XXH3_64bits_helper(older.data(), 48);
   std::memcpy(older.data() + 48, &h1, 8);
-  EXPECT_THROW_MSG((void)parseMap(older, "o.gmap"), InputError, "format version 1 is older than this tool's 2");
+  EXPECT_THROW_MSG((void)parseMap(older, "o.gmap"), InputError, "format version 1 is older than this tool's 3");
   EXPECT_THROW_MSG((void)parseMap(older, "o.gmap"), InputError, "regenerate the map");
+  // A version-2 file (regions on the coarse samples, no region points) asks for regeneration too.
+  std::string v2 = bytes;
+  const std::uint32_t two = 2;
+  std::memcpy(v2.data() + 8, &two, 4);
+  const std::uint64_t h2 = XXH3_64bits_helper(v2.data(), 48);
+  std::memcpy(v2.data() + 48, &h2, 8);
+  EXPECT_THROW_MSG((void)parseMap(v2, "o.gmap"), InputError, "format version 2 is older than this tool's 3");
+  EXPECT_THROW_MSG((void)parseMap(v2, "o.gmap"), InputError, "no region points): regenerate the map");
+}
+
+// Format 3's region surface and region points: a round trip keeps them, and each impossible one is
+// refused naming the pose, the finger and the rule.
+TEST(MapFile, RegionPointsRoundTripAndImpossibleOnesAreRefused) {
+  const GraspMap m = makeTestMapWithRegions(21);
+  ASSERT_FALSE(m.poses.empty());
+  EXPECT_TRUE(parseMap(serializeMap(m), "mem") == m);
+  EXPECT_EQ(parseMap(serializeMap(m), "mem").poses[0].region, m.poses[0].region);
+  const auto refused = [&](GraspMap bad, const std::string& what) {
+    EXPECT_THROW_MSG((void)serializeMap(bad), InputError, what);
+  };
+  {
+    GraspMap b = m;
+    b.poses[0].region[0] = 6;  // beyond the six region samples
+    refused(b, "is not one of the 6 region samples");
+  }
+  {
+    GraspMap b = m;
+    b.poses[0].region.pop_back();
+    refused(b, "ricr_samples sum to");
+  }
+  {
+    GraspMap b = m;
+    for (auto& p : b.poses) {  // regions of their contacts alone, on a map without a region surface
+      p.region = p.contacts;
+      p.ricr_samples.assign(3, 1);
+    }
+    b.object.region_points.clear();
+    b.object.region_normals.clear();
+    refused(b, "stores region points, but the map has no region surface");
+  }
+  {
+    GraspMap b = m;
+    b.object.region_points[1].x() += 0.001f;  // the prefix must be the object samples
+    refused(b, "object region sample 1 is not object sample 1");
+  }
+  {
+    GraspMap b = m;
+    b.object.region_points.resize(1);
+    b.object.region_normals.resize(1);
+    refused(b, "fewer than the 2 object samples");
+  }
+  {
+    GraspMap b = m;
+    b.object.region_points[3].z() = 1.0f;
+    refused(b, "object region sample 3 point = (0.0399999991, 0.00200000009, 1) lies outside the object's bbox");
+  }
+  {
+    GraspMap b = m;
+    auto& p = b.poses[0];
+    // The thumb's region without its contact: replace it by a dense sample not in the region.
+    std::vector<std::uint32_t> thumb(p.region.begin(), p.region.begin() + p.ricr_samples[0]);
+    std::uint32_t other = 2;
+    while (std::find(thumb.begin(), thumb.end(), other) != thumb.end()) ++other;
+    ASSERT_LT(other, 6u);
+    for (std::uint32_t k = 0; k < p.ricr_samples[0]; ++k)
+      if (p.region[k] == p.contacts[0]) p.region[k] = other;
+    std::sort(p.region.begin(), p.region.begin() + p.ricr_samples[0]);
+    refused(b, "the region of thumb does not hold its contact sample");
+  }
+  {
+    GraspMap b = m;
+    auto& p = b.poses[0];
+    std::size_t f = 0;
+    while (f < 3 && p.ricr_samples[f] < 2) ++f;
+    ASSERT_LT(f, 3u);
+    std::size_t at = 0;
+    for (std::size_t g = 0; g < f; ++g) at += p.ricr_samples[g];
+    std::swap(p.region[at], p.region[at + 1]);
+    refused(b, "region points of " + b.fingers[f] + " are not ascending");
+  }
+  // The REGIONS section's own count disagreeing with POSES.
+  {
+    std::string bytes = serializeMap(m);
+    const std::size_t at = sectionOffset(bytes, kRegions) + 8 + 24 * m.object.region_points.size();
+    writeAt<std::uint64_t>(bytes, at, readAt<std::uint64_t>(bytes, at) + 1);
+    rehash(bytes);
+    EXPECT_THROW_MSG((void)parseMap(bytes, "r.gmap"), InputError, "REGIONS point count does not match its section");
+  }
 }
 
 TEST(MapFile, ContactsAndTcpRoundTrip) {
@@ -215,7 +304,7 @@ TEST(MapFile, ImpossiblePosesAreRefusedOnLoad) {
       EXPECT_THROW_MSG((void)parseMap(b, "w.gmap"), InputError, "stored with w >= 0");
   }
   EXPECT_THROW_MSG((void)parseMap(patched<std::uint32_t>(m, kPoses, 32, 3), "r.gmap"), InputError,
-                   "ricr_samples[thumb] = 3: more than the 2 object samples");
+                   "ricr_samples[thumb] = 3: more than the 2 samples of the region surface");
   EXPECT_THROW_MSG((void)parseMap(patched<float>(m, kPoses, 48, -1e-4f), "r.gmap"), InputError,
                    "ricr_area[index] = -9.99999975e-05");
   EXPECT_THROW_MSG((void)parseMap(patched<float>(m, kPoses, 56 + 4 * 4, kNan), "g.gmap"), InputError,

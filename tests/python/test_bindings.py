@@ -352,3 +352,27 @@ def test_docs_example_runs():
     r = subprocess.run([sys.executable, "-c", blocks[0]], cwd=SRC, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert r.stdout.strip()
+
+
+def test_regions_against_lookup_regions_json():
+    """Map.region(pose, finger) and object.region_points against `graspmap lookup --pose N --regions
+    --json` (the CLI's own reader and printer): the same region samples and points, for every finger
+    of a spread of poses; a region holds its finger's contact; bad indices raise InputError."""
+    m = graspmap.Map(COARSE)
+    pts = m.object.region_points
+    assert pts.shape[0] >= m.object.sample_points.shape[0]
+    assert np.array_equal(pts[:m.object.sample_points.shape[0]], m.object.sample_points)
+    for pose in range(0, len(m), 7):
+        rec = json.loads(run("lookup", COARSE, "--pose", str(pose), "--regions", "--json"))["record"]
+        for f, contact in enumerate(rec["contacts"]):
+            region = m.region(pose, f)
+            assert region.dtype == np.uint32
+            assert [r["sample"] for r in contact["region"]] == region.tolist()
+            assert len(region) == m.s_ricr[pose, f]
+            assert contact["sample"] in region.tolist()
+            for r, s in zip(contact["region"], region):
+                assert np.allclose(r["point"], pts[s], atol=0, rtol=0)
+    with pytest.raises(graspmap.InputError, match="pose 100000 is not one of"):
+        m.region(100000, 0)
+    with pytest.raises(graspmap.InputError, match="finger 3 is not one of"):
+        m.region(0, 3)

@@ -77,6 +77,26 @@ def test_every_grasp_matches_the_csv(exported):
                 assert q[i, 3 * fi + d] == pytest.approx(float(r[f"q_{name}_{d}"]), rel=1e-6, abs=1e-9)
 
 
+def test_region_points_match_lookup(exported):
+    """The regions in the HDF5 file against `graspmap lookup --pose N --regions --json`."""
+    f, rows, info = exported
+    first = f["grasps/region_first"][()]
+    samples = f["grasps/region_samples"][()]
+    per_finger = f["grasps/s_ricr_per_finger"][()]
+    pts = f["object/region_points"][()]
+    assert pts.shape == (info["region_surface_samples"], 3)
+    assert len(samples) == int(per_finger.sum())
+    for i in range(0, len(rows), 5):
+        rec = json.loads(run("lookup", MAP, "--pose", str(i), "--regions", "--json").stdout)["record"]
+        at = int(first[i])
+        for fi, contact in enumerate(rec["contacts"]):
+            n = int(per_finger[i, fi])
+            assert [r["sample"] for r in contact["region"]] == list(samples[at:at + n])
+            for r, s in zip(contact["region"], samples[at:at + n]):
+                np.testing.assert_array_equal(pts[s], np.float32(r["point"]))
+            at += n
+
+
 def test_rotations_are_proper(exported):
     f, _, _ = exported
     R = f["grasps/transforms"][()][:, :3, :3]

@@ -4,6 +4,7 @@ numbers from an independent path (`graspmap info --json`, the poses CSV of `gras
 screenshot is decoded and checked for drawn content, and saved for docs/viewer.md.
 Run by ctest (Python.Viewer) with GRASPMAP_BIN, GRASPMAP_SOURCE_DIR and GRASPMAP_SHOT_DIR set;
 skips with a message where Chromium is not installed (scripts/setup.sh installs it)."""
+import colorsys
 import csv
 import html.parser
 import json
@@ -288,3 +289,45 @@ def test_screenshot_shows_voxels_object_and_selection(page, oracle, tmp_path):
     assert len(colours) > 40
     if SHOT_DIR:
         shutil.copy(shot, os.path.join(SHOT_DIR, "viewer.png"))
+
+
+@needs_chromium
+def test_mug_coloured_by_region_size_shows_the_spread(tmp_path):
+    """Fig. 1 of the paper: the mug's valid voxels coloured by s_ricr. From the poses CSV (an
+    independent path) the best pose's s_ricr per voxel spreads (p90 at least 3x p10); in the
+    screenshot the voxels' colours then span several hues of the ramp, not one shaded colour."""
+    mug = os.path.join(SRC, "maps", "025_mug.gmap")
+    poses = str(tmp_path / "poses.csv")
+    r = run("export", mug, "--poses-csv", poses)
+    assert r.returncode == 0, r.stderr
+    best = defaultdict(int)
+    with open(poses) as f:
+        for row in csv.DictReader(f):
+            s = sum(int(v) for k, v in row.items() if k.startswith("ricr_"))
+            key = (row["i"], row["j"], row["k"])
+            best[key] = max(best[key], s)
+    values = np.sort(np.array(list(best.values())))
+    p10, p90 = values[int(0.1 * (len(values) - 1))], values[int(0.9 * (len(values) - 1))]
+    assert p90 >= 3 * p10, (p10, p90)
+    out = tmp_path / "page"
+    r = run("view", mug, "-o", str(out), "--json")
+    assert r.returncode == 0, r.stderr
+    shot = tmp_path / "mug_ricr.png"
+    chromium(tmp_path, "file://" + str(out / "index.html") + "?color=ricr", "--screenshot=" + str(shot))
+    width, height, channels, rows = read_png(shot)
+    hues = defaultdict(int)
+    saturated = 0
+    for row in rows[::2]:
+        for x in range(340, width, 2):
+            px = row[x * channels:x * channels + 3]
+            hi, lo = max(px), min(px)
+            if hi < 40 or hi - lo < 0.4 * hi:
+                continue  # background, grey, or too dark to have a hue
+            saturated += 1
+            h, _, _ = colorsys.rgb_to_hsv(px[0] / 255, px[1] / 255, px[2] / 255)
+            hues[int(h * 12) % 12] += 1  # 30-degree buckets
+    assert saturated > 5000
+    populated = [b for b, n in hues.items() if n >= 0.01 * saturated]
+    assert len(populated) >= 3, dict(hues)
+    if SHOT_DIR:
+        shutil.copy(shot, os.path.join(SHOT_DIR, "mug_ricr.png"))

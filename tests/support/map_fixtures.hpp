@@ -91,6 +91,30 @@ inline map::GraspMap makeTestMap(std::uint64_t seed) {
   return m;
 }
 
+/// makeTestMap's map with a region surface (the two object samples, then four more) and every pose's
+/// regions: per finger its contact and some of the four dense samples, ascending.
+inline map::GraspMap makeTestMapWithRegions(std::uint64_t seed) {
+  map::GraspMap m = makeTestMap(seed);
+  graspmap::SplitMix64 rng(seed + 100);
+  m.object.region_points = m.object.sample_points;
+  m.object.region_normals = m.object.sample_normals;
+  for (int k = 0; k < 4; ++k) {
+    m.object.region_points.push_back({0.04f, 0.001f * static_cast<float>(k + 1), 0.0f});
+    m.object.region_normals.push_back({1, 0, 0});
+  }
+  for (auto& p : m.poses) {
+    p.region.clear();
+    for (std::size_t f = 0; f < p.contacts.size(); ++f) {
+      std::vector<std::uint32_t> r{p.contacts[f]};
+      for (std::uint32_t s = 2; s < 6; ++s)
+        if (rng.uniform() < 0.5) r.push_back(s);
+      p.ricr_samples[f] = static_cast<std::uint32_t>(r.size());
+      p.region.insert(p.region.end(), r.begin(), r.end());
+    }
+  }
+  return m;
+}
+
 /// Patching map files in tests: section ids, header and table layout of docs/map-format.md.
 namespace gmap {
 
@@ -102,7 +126,8 @@ enum : std::uint32_t {
   kNearest = 5,
   kProvenance = 6,
   kFingers = 7,
-  kHand = 8
+  kHand = 8,
+  kRegions = 9
 };
 constexpr std::size_t kTable = 64, kEntry = 32;
 

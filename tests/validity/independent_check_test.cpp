@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <random>
 
@@ -495,15 +496,17 @@ TEST(Validity, EveryPoseOfTheStudyCylinderMapPasses) {
   if (!skip.empty()) FAIL() << "shipped map could not be checked (regenerate it): " << skip;
 }
 
-TEST(Validity, EveryPoseOfTheOtherShippedMapsPasses) {
-  // Every map in maps/ whose object is known: the mesh in meshes/ whose name the map's starts with
-  // (cylinder_study_coarse -> cylinder_study.obj), the mug for any map named *mug*, else the
-  // object.file of the map's provenance.
+namespace {
+
+/// Re-checks the shipped maps (maps/*.gmap) that `take` selects by file name. Their objects: the
+/// mesh in meshes/ whose name the map's starts with (cylinder_study_coarse -> cylinder_study.obj),
+/// the mug for any map named *mug*, else the object.file of the map's provenance.
+void checkShippedMaps(const std::function<bool(const std::string&)>& take) {
   namespace fs = std::filesystem;
   std::vector<std::string> skipped, checked;
   std::vector<fs::path> maps;
   for (const auto& e : fs::directory_iterator(kSource + "/maps")) {
-    if (e.path().extension() == ".gmap" && e.path().filename() != "cylinder_study.gmap") maps.push_back(e.path());
+    if (e.path().extension() == ".gmap" && take(e.path().filename().string())) maps.push_back(e.path());
   }
   std::sort(maps.begin(), maps.end());
   for (const auto& p : maps) {
@@ -530,6 +533,18 @@ TEST(Validity, EveryPoseOfTheOtherShippedMapsPasses) {
   // Every shipped map must be readable and checked: an old or unreadable one is a defect.
   for (const auto& s : skipped) ADD_FAILURE() << "shipped map could not be checked (regenerate it): " << s;
   EXPECT_FALSE(checked.empty());
+}
+
+}  // namespace
+
+// The mug's map alone (31,854 poses: most of the shipped maps' re-check time, its own test so that
+// each stays well inside the per-test timeout on a loaded machine).
+TEST(Validity, EveryPoseOfTheShippedMugMapPasses) {
+  checkShippedMaps([](const std::string& name) { return name == "025_mug.gmap"; });
+}
+
+TEST(Validity, EveryPoseOfTheOtherShippedMapsPasses) {
+  checkShippedMaps([](const std::string& name) { return name != "cylinder_study.gmap" && name != "025_mug.gmap"; });
 }
 
 TEST(Validity, EveryPoseOfMapFilesNamedInTheEnvironmentPasses) {

@@ -27,6 +27,11 @@ struct GenerateOptions {
   double mu = 0.5;
   int edges = 8;
   double quality_fraction = 0.5;  ///< q of the reachable ICR
+  /// Spacing (m) of the dense surface the reachable ICRs grow on, around the prototype found on the
+  /// coarse samples (docs/map-generation.md, "Reachable ICR"); 0: the regions grow on the coarse
+  /// samples themselves. Point clouds have no surface to densify: their regions use the cloud's
+  /// samples whatever this is.
+  double icr_spacing = 0.001;
   std::vector<std::string> fingers{"thumb", "index", "middle"};
   double workspace_resolution = 0.002;  ///< m
   double sdf_resolution = 0.004;        ///< collision pre-filter grid (m); the decisions are exact

@@ -14,7 +14,7 @@
 
 namespace graspmap::map {
 
-inline constexpr std::uint32_t kFormatVersion = 2;
+inline constexpr std::uint32_t kFormatVersion = 3;
 
 /// One stored hand pose (paper Sec. II): the hand frame in the object frame, its grasp quality,
 /// reachable ICR sizes per finger and the finger joint configuration q_goal.
@@ -28,6 +28,10 @@ struct PoseRecord {
   /// Per finger: index of the prototype's contact in ObjectRecord::sample_points (the fingertip
   /// sphere touches the surface there at q_goal).
   std::vector<std::uint32_t> contacts;
+  /// The reachable ICRs' samples, finger after finger (finger f's are the next ricr_samples[f]
+  /// entries, ascending), as indices into ObjectRecord::region_points; empty in a map without
+  /// region points.
+  std::vector<std::uint32_t> region;
   bool operator==(const PoseRecord& o) const;
 };
 
@@ -39,6 +43,9 @@ struct ObjectRecord {
   double torque_scale = 0.0;
   /// Surface samples (points and outward normals) for surface distances at runtime.
   std::vector<Eigen::Vector3f> sample_points, sample_normals;
+  /// The dense surface the contact regions grew on (generate.icr_spacing): the sample points and
+  /// normals above first, then the dense ones. Empty in a map that stores no region points.
+  std::vector<Eigen::Vector3f> region_points, region_normals;
   bool operator==(const ObjectRecord& o) const;
 };
 

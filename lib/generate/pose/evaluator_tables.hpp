@@ -81,6 +81,14 @@ struct EvaluatorTables {
   std::unique_ptr<collision::ObjectCollider> collider;
   object::NeighbourGraph neighbours;
   grasp::IcrProblem problem;
+  // ---- The dense surface the reachable ICRs grow on (buildRegionSurface) ------------------------
+  /// The object's samples first (by index), then the dense ones (object::densifySurface at
+  /// options.icr_spacing); the object's samples alone when icr_spacing is 0 or the object is a cloud.
+  object::SurfaceSamples region_samples;
+  object::NeighbourGraph region_neighbours;
+  grasp::IcrProblem region_problem;                 ///< over region_samples
+  std::vector<Eigen::Vector3d> region_tip_centres;  ///< per region sample: the fingertip centre p + r n
+  std::vector<char> region_tip_clear;               ///< per region sample: that fingertip penetrates nothing else
   grasp::ContactModel contact;
   grasp::SupportBounds support_bounds;
   collision::CheckOptions check_options;
@@ -112,6 +120,7 @@ void buildEmptyMap(EvaluatorTables& t);
 void buildOrientationTables(EvaluatorTables& t);
 // reach_cells.cpp
 void bucketFingertips(EvaluatorTables& t);
+void buildRegionSurface(EvaluatorTables& t);
 void buildWorkspaceRows(EvaluatorTables& t);
 
 }  // namespace graspmap::generate::pose

@@ -196,6 +196,44 @@ void buildOrientationTables(EvaluatorTables& t) {
   }
 }
 
+/// The dense surface of the reachable ICRs: the object's samples, then (meshes, icr_spacing > 0)
+/// the dense samples around them; its neighbour graph, its ICR problem (the same centre and torque
+/// scale) and each sample's fingertip centre and clearance, decided as bucketFingertips decides the
+/// object samples' (theirs are copied).
+void buildRegionSurface(EvaluatorTables& t) {
+  const object::ObjectModel& object = *t.object;
+  if (t.options.icr_spacing > 0.0 && object.mesh) {
+    try {
+      t.region_samples =
+          object::densifySurface(*object.mesh, object.samples, {t.options.icr_spacing, t.options.seed, 24});
+    } catch (const InputError& e) {
+      throw InputError(std::string("generate.icr_spacing: ") + e.what());
+    }
+  } else {
+    t.region_samples = object.samples;
+  }
+  const std::vector<Eigen::Vector3d>& points = t.region_samples.points;
+  map::ObjectRecord& record = t.empty_map.object;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    record.region_points.push_back(points[i].cast<float>());
+    record.region_normals.push_back(t.region_samples.normals[i].cast<float>());
+  }
+  t.region_neighbours = object::buildNeighbourGraph(points, object::defaultNeighbourRadius(points));
+  t.region_problem =
+      grasp::IcrProblem{&t.region_samples, &t.region_neighbours, object.center_of_mass, object.torque_scale};
+  const double tip_r = t.hand.fingertip_radius;
+  const std::size_t n = points.size(), coarse = object.samples.size();
+  t.region_tip_centres.resize(n);
+  t.region_tip_clear.assign(n, 0);
+  for (std::size_t i = 0; i < n; ++i) t.region_tip_centres[i] = points[i] + tip_r * t.region_samples.normals[i];
+  std::copy(t.tip_clear.begin(), t.tip_clear.end(), t.region_tip_clear.begin());
+  tbb::parallel_for(coarse, n, [&](std::size_t i) {
+    t.region_tip_clear[i] =
+        t.collider->sphereHits(t.region_tip_centres[i], tip_r - t.check_options.contact_tolerance + kIkTolerance) ? 0
+                                                                                                                  : 1;
+  });
+}
+
 void setUp(EvaluatorTables& t, const object::ObjectModel& object, const hand::HandModel& hand,
            const GenerateOptions& options) {
   options.validate();
@@ -224,6 +262,7 @@ void setUp(EvaluatorTables& t, const object::ObjectModel& object, const hand::Ha
   buildOrientationTables(t);
   bucketFingertips(t);
   buildWorkspaceRows(t);
+  buildRegionSurface(t);
   t.reach_box = object.bbox;
   t.reach_box.min().array() -= hand.fingertip_radius;
   t.reach_box.max().array() += hand.fingertip_radius;

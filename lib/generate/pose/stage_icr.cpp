@@ -45,6 +45,8 @@ void writeRecord(const EvaluatorTables& t, const PoseScratch& sc, const PoseStat
     for (int k = 0; k < q.size(); ++k) rec.q_goal.push_back(static_cast<float>(q[k]));
     rec.contacts.push_back(proto.contacts[f]);
   }
+  for (std::size_t f = 0; f < t.finger_count; ++f)
+    rec.region.insert(rec.region.end(), icr.regions[f].begin(), icr.regions[f].end());
 }
 
 }  // namespace
@@ -61,19 +63,28 @@ PoseStatus icrStage(const EvaluatorTables& t, PoseScratch& sc, PoseState& P, con
   if (trace && report_parts)
     trace->parts = collision::reportHand(
         *t.collider, hand, collision::placeHand(hand, P.hand_pose, sc.q_all, sc.in_contact), t.check_options);
-  // The reachable ICR around the prototype, over the samples each finger reaches (in Phi) and can
-  // take (IK, the finger clear of the object): a region holds no contact its finger cannot take.
-  // Takeability is asked only for the samples that pass the wrench test (few).
+  // The reachable ICR around the prototype, grown on the dense region surface (whose first samples
+  // are the object's, so the prototype's contacts keep their indices) over the samples each finger
+  // reaches (its fingertip centre in Phi, the fingertip clear of the object) and can take (IK, the
+  // phalanges clear of the object): a region holds no contact its finger cannot take. The object's
+  // samples answer from the take stage's cache (reached: a candidate); the dense ones are decided
+  // here by the same tests. Asked only for the samples that pass the wrench test (few).
+  const std::size_t coarse = t.tip_centres.size();
   for (std::size_t f = 0; f < t.finger_count; ++f) {
     std::fill(sc.allowed[f].begin(), sc.allowed[f].end(), 0);
     for (auto smp : sc.candidates[f]) sc.allowed[f][smp] = 1;
   }
   P.trace = nullptr;  // these takeability tests are not part of the search's story
+  hand::IkResult ik;
   const std::function<bool(std::size_t, std::uint32_t)> take = [&](std::size_t f, std::uint32_t smp) {
-    return takeable(t, sc, P, f, smp);
+    if (smp < coarse) return sc.allowed[f][smp] && takeable(t, sc, P, f, smp);
+    if (!t.region_tip_clear[smp]) return false;
+    const Eigen::Vector3d& tip = t.region_tip_centres[smp];
+    if (!t.workspaces[f].contains(P.to_hand * (tip - P.centre))) return false;
+    return takeAt(t, sc, P, f, tip, ik, nullptr).outcome == TakeVerdict::Clear;
   };
   const grasp::IcrResult icr =
-      grasp::computeIcr(t.problem, proto.contacts, {t.options.quality_fraction, t.contact}, &sc.allowed, &take);
+      grasp::computeIcr(t.region_problem, proto.contacts, {t.options.quality_fraction, t.contact}, nullptr, &take);
   P.trace = trace;
   if (!icr.ok) return PoseStatus::IcrFailed;
   if (trace) {

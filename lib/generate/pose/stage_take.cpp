@@ -10,9 +10,9 @@
 
 namespace graspmap::generate::pose {
 
-hand::IkResult fingerIk(const EvaluatorTables& t, const PoseState& P, std::size_t f, std::uint32_t smp) {
+hand::IkResult fingerIkAt(const EvaluatorTables& t, const PoseState& P, std::size_t f, const Eigen::Vector3d& tip) {
   const auto& finger = t.hand.fingers[static_cast<std::size_t>(t.fingers[f])];
-  const Eigen::Vector3d target = P.to_hand * (t.tip_centres[smp] - P.centre);
+  const Eigen::Vector3d target = P.to_hand * (tip - P.centre);
   // A target farther than the tolerance from every reachable tip position cannot converge: refused
   // at once (the same verdict; a trace gets the iterated residual and q instead; without one only
   // the status is read, and q stays empty).
@@ -37,27 +37,19 @@ hand::IkResult fingerIk(const EvaluatorTables& t, const PoseState& P, std::size_
   return hand::refinePositionIk(finger, target, seed, kIkTolerance);
 }
 
-bool takeable(const EvaluatorTables& t, PoseScratch& sc, PoseState& P, std::size_t f, std::uint32_t smp) {
+hand::IkResult fingerIk(const EvaluatorTables& t, const PoseState& P, std::size_t f, std::uint32_t smp) {
+  return fingerIkAt(t, P, f, t.tip_centres[smp]);
+}
+
+TakeVerdict takeAt(const EvaluatorTables& t, PoseScratch& sc, PoseState& P, std::size_t f, const Eigen::Vector3d& tip,
+                   hand::IkResult& ik, std::vector<collision::Part>* whole) {
   const hand::HandModel& hand = t.hand;
-  std::int8_t& st = sc.take_state[f][smp];
-  if (st != 0) return st > 0;
-  sc.touched[f].push_back(smp);
   const std::size_t hf = static_cast<std::size_t>(t.fingers[f]);
-  const auto& finger = hand.fingers[hf];
-  const hand::IkResult ik = fingerIk(t, P, f, smp);
-  if (ik.status != hand::IkStatus::Converged) {
-    if (P.trace) {
-      P.trace->rejections.push_back(finger.name + " sample " + std::to_string(smp) + ": IK " +
-                                    hand::toString(ik.status) + ", residual " + numberText(ik.residual) + " m");
-    }
-    P.refusal = PoseStatus::IkFailed;
-    st = -1;
-    return false;
-  }
+  ik = fingerIkAt(t, P, f, tip);
+  if (ik.status != hand::IkStatus::Converged) return {TakeVerdict::IkFailed, -1};
   sc.finger_parts.clear();
   collision::placeFinger(hand, P.hand_pose, hf, ik.q, true, sc.finger_parts);
-  std::vector<collision::Part>& placed = sc.take_parts[f][smp];
-  placed.assign(sc.finger_parts.begin(), sc.finger_parts.end());  // the whole finger, for accept
+  if (whole) whole->assign(sc.finger_parts.begin(), sc.finger_parts.end());
   // The fingertip was checked with its sample (tip_clear), the knuckle with the pose (bodyStage):
   // the moving phalanges remain.
   sc.finger_parts.erase(std::remove_if(sc.finger_parts.begin(), sc.finger_parts.end(),
@@ -67,20 +59,38 @@ bool takeable(const EvaluatorTables& t, PoseScratch& sc, PoseState& P, std::size
                         sc.finger_parts.end());
   // Most refused contacts have a phalanx deep in the object: a few grid points along the axes
   // prove it before the full check (the same verdict; a trace names the part checkHand finds).
-  if (P.trace == nullptr && collision::linksCertainlyHit(*t.collider, sc.finger_parts)) {
-    P.refusal = PoseStatus::LinkCollision;
+  if (P.trace == nullptr && collision::linksCertainlyHit(*t.collider, sc.finger_parts))
+    return {TakeVerdict::LinkCollision, -1};
+  const collision::CheckResult cr = collision::checkHand(*t.collider, sc.finger_parts, t.check_options);
+  if (cr.verdict != collision::Verdict::Clear) return {TakeVerdict::LinkCollision, cr.part, cr.verdict};
+  return {TakeVerdict::Clear, -1};
+}
+
+bool takeable(const EvaluatorTables& t, PoseScratch& sc, PoseState& P, std::size_t f, std::uint32_t smp) {
+  std::int8_t& st = sc.take_state[f][smp];
+  if (st != 0) return st > 0;
+  sc.touched[f].push_back(smp);
+  const auto& finger = t.hand.fingers[static_cast<std::size_t>(t.fingers[f])];
+  hand::IkResult ik;
+  // The whole finger goes to take_parts, for accept.
+  const TakeVerdict v = takeAt(t, sc, P, f, t.tip_centres[smp], ik, &sc.take_parts[f][smp]);
+  if (v.outcome == TakeVerdict::IkFailed) {
+    if (P.trace) {
+      P.trace->rejections.push_back(finger.name + " sample " + std::to_string(smp) + ": IK " +
+                                    hand::toString(ik.status) + ", residual " + numberText(ik.residual) + " m");
+    }
+    P.refusal = PoseStatus::IkFailed;
     st = -1;
     return false;
   }
-  const collision::CheckResult cr = collision::checkHand(*t.collider, sc.finger_parts, t.check_options);
-  if (cr.verdict != collision::Verdict::Clear) {
+  if (v.outcome == TakeVerdict::LinkCollision) {
     P.refusal = PoseStatus::LinkCollision;
-    if (P.trace) {
+    if (P.trace && v.part >= 0) {
       // No clearance here (an exact distance per refused contact would dominate the trace's cost);
       // `graspmap pose` reports every part's clearance for the grasp it keeps.
-      const collision::Part& bad = sc.finger_parts[static_cast<std::size_t>(cr.part)];
-      P.trace->rejections.push_back(finger.name + " sample " + std::to_string(smp) + ": " + bad.name(hand) + " " +
-                                    collision::toString(cr.verdict));
+      const collision::Part& bad = sc.finger_parts[static_cast<std::size_t>(v.part)];
+      P.trace->rejections.push_back(finger.name + " sample " + std::to_string(smp) + ": " + bad.name(t.hand) + " " +
+                                    collision::toString(v.verdict));
     }
     st = -1;
     return false;

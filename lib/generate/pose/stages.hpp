@@ -47,6 +47,22 @@ bool bodyStage(const EvaluatorTables& t, PoseScratch& sc, PoseState& P);
 /// target's workspace voxel (then the joint box centre and one corner).
 hand::IkResult fingerIk(const EvaluatorTables& t, const PoseState& P, std::size_t f, std::uint32_t smp);
 
+/// fingerIk to any fingertip centre (object frame).
+hand::IkResult fingerIkAt(const EvaluatorTables& t, const PoseState& P, std::size_t f, const Eigen::Vector3d& tip);
+
+/// takeAt's verdict: Clear, or the first refusal (with the phalanx of sc.finger_parts that met the
+/// object and how, when the full check found it).
+struct TakeVerdict {
+  enum Outcome { Clear, IkFailed, LinkCollision } outcome = Clear;
+  int part = -1;
+  collision::Verdict verdict = collision::Verdict::Clear;
+};
+
+/// The finger's IK to the fingertip centre `tip` converges (q into ik), and then its moving
+/// phalanges clear the object. Not cached; `whole` (optional) gets every placed part of the finger.
+TakeVerdict takeAt(const EvaluatorTables& t, PoseScratch& sc, PoseState& P, std::size_t f, const Eigen::Vector3d& tip,
+                   hand::IkResult& ik, std::vector<collision::Part>* whole);
+
 /// One finger and sample, cached per pose: IK converges (q_goal), the finger's phalanges clear the
 /// object (its fingertip was cleared with the sample, its knuckle with the pose). Depends on
 /// (pose, finger, sample) only.

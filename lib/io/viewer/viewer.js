@@ -196,8 +196,26 @@
     return tcp;
   }
 
+  // The pose's reachable ICRs: each finger's region samples as points in the finger's colour.
+  function poseRegions(p, group) {
+    if (!A.pose_region || !A.pose_ricr) return;
+    var at = A.pose_region_first.data[p];
+    for (var f = 0; f < F; ++f) {
+      var n = A.pose_ricr.data[F * p + f], xyz = new Float32Array(3 * n);
+      for (var k = 0; k < n; ++k) {
+        var s = A.pose_region.data[at + k];
+        for (var a = 0; a < 3; ++a) xyz[3 * k + a] = A.region_points.data[3 * s + a];
+      }
+      at += n;
+      var g = new THREE.BufferGeometry();
+      g.addAttribute('position', new THREE.BufferAttribute(xyz, 3));
+      group.add(new THREE.Points(g, new THREE.PointsMaterial({ color: fingerColors[f % fingerColors.length], size: sigma * 0.06 })));
+    }
+  }
+
   function poseContacts(p, tcp, group) {
     if (!A.pose_contacts) return;
+    poseRegions(p, group);
     for (var f = 0; f < F; ++f) {
       var s = A.pose_contacts.data[F * p + f];
       var at = new THREE.Vector3().fromArray(A.sample_points.data, 3 * s);
