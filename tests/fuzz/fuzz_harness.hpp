@@ -80,10 +80,14 @@ struct CaseResult {
   int signal = 0;
   int exit_code = -1;
   std::string message;  ///< the child's what() (first 1 KiB)
+  std::string report;   ///< under a sanitizer: its report from the child's stderr (first 4 KiB)
   double seconds = 0.0;
   [[nodiscard]] bool ok() const { return !timed_out && !signaled && (exit_code == kAccepted || exit_code == kRefused); }
   [[nodiscard]] std::string describe() const {
-    if (timed_out) return "timed out (killed with SIGKILL)";
+    const std::string d = timed_out ? std::string("timed out (killed with SIGKILL)") : what();
+    return report.empty() ? d : d + "\n  sanitizer report of the child:\n" + report;
+  }
+  [[nodiscard]] std::string what() const {
     if (signaled) return "killed by signal " + std::to_string(signal) + " (" + strsignal(signal) + ")";
     switch (exit_code) {
       case kAccepted:
@@ -103,6 +107,18 @@ struct CaseResult {
 /// Address space of a child: the parsers' inputs here are at most a few MiB, so an allocation
 /// that hits this is one the file does not justify (std::bad_alloc fails the case).
 constexpr rlim_t kChildAddressSpace = rlim_t{2} << 30;
+
+/// The sanitizer report in a child's stderr: from the first line that starts one (ASan, LSan,
+/// UBSan's `runtime error:`) on, at most 4 KiB; empty when there is none.
+inline std::string sanitizerReport(const std::string& err) {
+  std::size_t at = std::string::npos;
+  for (const char* marker : {"ERROR: AddressSanitizer", "ERROR: LeakSanitizer", "runtime error:"})
+    at = std::min(at, err.find(marker));
+  if (at == std::string::npos) return {};
+  at = err.rfind('\n', at);
+  at = at == std::string::npos ? 0 : at + 1;
+  return err.substr(at, 4096);
+}
 
 /// Waits for child `pid` to exit until `timeout_s` after `t0`: true when it did (not yet reaped,
 /// unless no pidfd was available), false after killing it with SIGKILL (reaped). Sleeps in poll()
@@ -148,6 +164,8 @@ inline bool waitWithTimeout(pid_t pid, double timeout_s, std::chrono::steady_clo
 /// Runs `run` in a fork()ed child with `timeout_s`; the child's what() comes back through a pipe.
 /// The child's stdout and stderr go to /dev/null (PCL and assimp may print), and its address
 /// space is capped (kChildAddressSpace) (not under AddressSanitizer, whose shadow memory needs more).
+/// Under AddressSanitizer the child's stderr goes to a temporary file instead, and a failed case
+/// carries the sanitizer report found there (CaseResult::report), so that a CI log shows it.
 inline CaseResult runInChild(const std::function<void()>& run, double timeout_s) {
   CaseResult r;
   int fds[2];
@@ -156,6 +174,7 @@ inline CaseResult runInChild(const std::function<void()>& run, double timeout_s)
     r.message = "pipe failed";
     return r;
   }
+  std::FILE* err_log = GRASPMAP_FUZZ_ASAN ? std::tmpfile() : nullptr;
   std::fflush(stdout);
   std::fflush(stderr);
   const auto t0 = std::chrono::steady_clock::now();
@@ -165,7 +184,7 @@ inline CaseResult runInChild(const std::function<void()>& run, double timeout_s)
     const int null = ::open("/dev/null", O_WRONLY);
     if (null >= 0) {
       ::dup2(null, 1);
-      ::dup2(null, 2);
+      ::dup2(err_log != nullptr ? ::fileno(err_log) : null, 2);
     }
 #if !GRASPMAP_FUZZ_ASAN
     rlimit lim{kChildAddressSpace, kChildAddressSpace};
@@ -185,6 +204,7 @@ inline CaseResult runInChild(const std::function<void()>& run, double timeout_s)
   ::close(fds[1]);
   if (pid < 0) {
     ::close(fds[0]);
+    if (err_log != nullptr) std::fclose(err_log);
     r.message = "fork failed";
     return r;
   }
@@ -196,12 +216,21 @@ inline CaseResult runInChild(const std::function<void()>& run, double timeout_s)
   ssize_t n;
   while ((n = ::read(fds[0], buf, sizeof buf)) > 0) r.message.append(buf, static_cast<std::size_t>(n));
   ::close(fds[0]);
-  if (r.timed_out) return r;
-  if (WIFSIGNALED(status)) {
+  if (!r.timed_out && WIFSIGNALED(status)) {
     r.signaled = true;
     r.signal = WTERMSIG(status);
-  } else if (WIFEXITED(status)) {
+  } else if (!r.timed_out && WIFEXITED(status)) {
     r.exit_code = WEXITSTATUS(status);
+  }
+  if (err_log != nullptr) {
+    if (!r.ok()) {
+      std::string err;
+      std::rewind(err_log);
+      while ((n = static_cast<ssize_t>(std::fread(buf, 1, sizeof buf, err_log))) > 0)
+        err.append(buf, static_cast<std::size_t>(n));
+      r.report = sanitizerReport(err);
+    }
+    std::fclose(err_log);
   }
   return r;
 }

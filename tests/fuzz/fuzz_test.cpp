@@ -323,3 +323,27 @@ TEST(Fuzz, TrajectoryCsv) {
   c.parse = [](const std::string& text) { (void)io::parseTrajectoryCsv(text, "fuzz/trajectory.csv", 100); };
   runCampaign(c);
 }
+
+// ---- the harness itself ----------------------------------------------------------------------
+
+/// A sanitizer report in a child (whose stderr is otherwise discarded) reaches the failure message:
+/// the CI step scripts/fuzz-asan.sh shows what ASan or UBSan saw, not only "killed by signal 6".
+TEST(FuzzHarness, ChildSanitizerReportReachesTheFailure) {
+  EXPECT_EQ(fuzz::sanitizerReport("PCL noise\n==7==ERROR: AddressSanitizer: heap-buffer-overflow\n#0 f\n"),
+            "==7==ERROR: AddressSanitizer: heap-buffer-overflow\n#0 f\n");
+  EXPECT_EQ(fuzz::sanitizerReport("a.cpp:3:5: runtime error: signed integer overflow\n"),
+            "a.cpp:3:5: runtime error: signed integer overflow\n");
+  EXPECT_EQ(fuzz::sanitizerReport("warning: nothing to see\n"), "");
+  if (!GRASPMAP_FUZZ_ASAN) GTEST_SKIP() << "the child's stderr is kept under AddressSanitizer only";
+  const fuzz::CaseResult r = fuzz::runInChild(
+      [] {
+        std::fputs("assimp noise\n==1==ERROR: AddressSanitizer: pretend report\n", stderr);
+        std::fflush(stderr);
+        std::abort();
+      },
+      5.0);
+  EXPECT_TRUE(r.signaled);
+  EXPECT_NE(r.describe().find("sanitizer report of the child:\n==1==ERROR: AddressSanitizer: pretend report"),
+            std::string::npos)
+      << r.describe();
+}
