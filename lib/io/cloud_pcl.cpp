@@ -7,7 +7,10 @@
 #include <pcl/point_types.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <cstring>
+#include <string>
+#include <vector>
 
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/files.hpp"
@@ -71,6 +74,97 @@ void checkPcdHeader(const pcl::PCLPointCloud2& h, int data_type, std::size_t dat
   }
 }
 
+/// The whitespace-separated words of a PCD header line, as PCL splits it (space, tab, CR).
+std::vector<std::string> pcdWords(const std::string& line) {
+  std::vector<std::string> out;
+  std::size_t i = 0;
+  while (i < line.size()) {
+    const std::size_t b = line.find_first_not_of(" \t\r", i);
+    if (b == std::string::npos) break;
+    const std::size_t e = std::min(line.find_first_of(" \t\r", b), line.size());
+    out.push_back(line.substr(b, e - b));
+    i = e;
+  }
+  return out;
+}
+
+/// A header number: decimal digits only (PCL's `>> int` would take "-1" from "-1e308", "4" from
+/// "4.5" and wrap what does not fit), at most `max`.
+std::uint64_t pcdNumber(const std::string& word, std::uint64_t max, const std::string& where) {
+  std::uint64_t v = 0;
+  bool ok = !word.empty() && word.size() <= 19;
+  for (const char c : word) ok = ok && c >= '0' && c <= '9';
+  if (ok) v = std::stoull(word);
+  if (!ok || v > max)
+    throw InputError(where + "'" + word + "' is not a whole number in [0, " + std::to_string(max) + "]");
+  return v;
+}
+
+/// PCL 1.13's readHeader allocates POINTS x point_step bytes at the POINTS line, point_step being
+/// what it has summed so far (4 per FIELDS name, then the SIZEs, then SIZE x COUNT) in an int that
+/// wraps: `SIZE -1e308 ...`, `COUNT -1` or `POINTS 4294967295` in a file of a few hundred bytes
+/// asked for 51-103 GB before checkPcdHeader could look at the header (found under ASan by
+/// Fuzz.PcdCloud; without the fuzzer's 2 GiB cap, memory the file does not justify). This walks
+/// the header lines the way readHeader does (an empty line skipped, the prefix of the first word
+/// names the line, the walk ends at the first line no keyword names) and refuses, before PCL runs,
+/// SIZE, COUNT and POINTS values that are not plain numbers in range, and a POINTS x point_step that
+/// the bytes after DATA cannot hold: binary, exactly; compressed, at LZF's most (88 output bytes
+/// per 3 input bytes); ASCII, 8 bytes per value of at least 2 characters.
+void checkPcdAllocation(const std::string& bytes, const std::string& path, const LoadLimits& limits) {
+  std::vector<std::uint64_t> sizes;
+  std::uint64_t step = 0, most = 0, most_points = 0;
+  std::size_t data_idx = bytes.size(), pos = 0, line_no = 0;
+  int data_type = 0;
+  while (pos < bytes.size()) {
+    const std::size_t end = std::min(bytes.find('\n', pos), bytes.size());
+    const std::string line = bytes.substr(pos, end - pos);
+    pos = end + 1;
+    ++line_no;
+    if (line.empty()) continue;
+    const std::vector<std::string> w = pcdWords(line);
+    if (w.empty()) break;
+    const auto is = [&](const char* key) { return w[0].rfind(key, 0) == 0; };
+    const std::string where = path + ": PCD header line " + std::to_string(line_no) + ": " + w[0] + " value ";
+    if (is("#") || is("VERSION") || is("TYPE") || is("WIDTH") || is("HEIGHT") || is("VIEWPOINT")) continue;
+    if (is("FIELDS") || is("COLUMNS")) {
+      if (w.size() > 257)
+        throw InputError(path + ": PCD header declares " + std::to_string(w.size() - 1) + " fields (at most 256)");
+      sizes.assign(w.size() - 1, 4);
+      step = 4 * sizes.size();
+    } else if (is("SIZE")) {
+      sizes.clear();
+      step = 0;
+      for (std::size_t i = 1; i < w.size() && i <= 256; ++i) sizes.push_back(pcdNumber(w[i], 8, where));
+      for (const std::uint64_t s : sizes) step += s;
+    } else if (is("COUNT")) {
+      step = 0;
+      for (std::size_t i = 1; i < w.size() && i <= 256; ++i) {
+        const std::uint64_t c = pcdNumber(w[i], 65536, where);
+        step += c * (i - 1 < sizes.size() ? sizes[i - 1] : 8);
+      }
+    } else if (is("POINTS")) {
+      const std::uint64_t n = w.size() < 2 ? 0 : pcdNumber(w[1], std::uint64_t{0xFFFFFFFF}, where);
+      if (n > limits.max_vertices)
+        throw InputError(path + ": point cloud has " + std::to_string(n) + " points (limit exceeded)");
+      if (n * step > most) most_points = n;
+      most = std::max(most, n * step);
+    } else if (is("DATA")) {
+      data_idx = std::min(pos, bytes.size());
+      data_type = w.size() < 2 ? 0 : w[1].rfind("binary_compressed", 0) == 0 ? 2 : w[1].rfind("binary", 0) == 0 ? 1 : 0;
+    } else {
+      break;
+    }
+  }
+  const std::uint64_t left = bytes.size() - data_idx;
+  const std::uint64_t room = data_type == 1 ? left : data_type == 2 ? 88 * left : 4 * (left + 1);
+  if (most > room) {
+    throw InputError(path + ": PCD header declares " + std::to_string(most_points) + " points of " +
+                     std::to_string(most / std::max<std::uint64_t>(most_points, 1)) + " bytes (" +
+                     std::to_string(most) + " bytes) but only " + std::to_string(left) +
+                     " bytes of data follow (truncated or corrupt)");
+  }
+}
+
 }  // namespace
 
 object::PointCloud readCloud(const std::string& path, const LoadLimits& limits) {
@@ -103,7 +197,9 @@ object::PointCloud readCloud(const std::string& path, const LoadLimits& limits) 
   int rc = -1;
   try {
     pcl::PCDReader reader;
-    // The header first: PCL's read() trusts it (checkPcdHeader).
+    // The numbers that size PCL's first allocation, then the header as PCL read it: read()
+    // trusts it (checkPcdHeader).
+    checkPcdAllocation(bytes, path, limits);
     Eigen::Vector4f origin;
     Eigen::Quaternionf orientation;
     int pcd_version = 0, data_type = 0;

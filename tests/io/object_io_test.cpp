@@ -2,9 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include "graspmap/core/error.hpp"
-#include "graspmap/core/random.hpp"
 #include "graspmap/core/files.hpp"
+#include "graspmap/core/random.hpp"
 #include "graspmap/object/mass_properties.hpp"
 #include "test_helpers.hpp"
 
@@ -118,6 +120,43 @@ TEST(ObjectIo, BadFilesGiveClearErrors) {
   io::LoadLimits tiny;
   tiny.max_file_bytes = 10;
   EXPECT_THROW_MSG((void)io::loadObject(d2.file("box.stl"), {}, tiny), InputError, "above the limit");
+}
+
+/// PCL's readHeader allocates POINTS x point_step bytes at the POINTS line, with point_step summed
+/// in a wrapping int: before the check, the first three headers made it throw std::bad_alloc on a
+/// 23 GB machine (under AddressSanitizer: an out-of-memory abort; found by Fuzz.PcdCloud) and the
+/// fourth made it allocate 12 MB for a 500-byte file. Each is refused by name before PCL runs.
+TEST(ObjectIo, PcdHeaderCannotMakePclAllocateWhatTheFileDoesNotHold) {
+  TempDir dir;
+  const std::string head = "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\n";
+  const std::string tail =
+      "WIDTH 24\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 24\nDATA binary\n" + std::string(288, '\0');
+  const struct {
+    const char* name;
+    std::string text;
+    const char* message;
+  } cases[] = {
+      {"count_minus_3.pcd", head + "SIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 -3\n" + tail,
+       "PCD header line 6: COUNT value '-3' is not a whole number in [0, 65536]"},
+      {"size_minus_1e308.pcd", head + "SIZE -1e308 4 4\nTYPE F F F\nCOUNT 1 1 1\n" + tail,
+       "PCD header line 4: SIZE value '-1e308' is not a whole number in [0, 8]"},
+      {"points_4294967295.pcd",
+       head + "SIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 4294967295\nHEIGHT 1\nPOINTS 4294967295\nDATA binary\n",
+       "point cloud has 4294967295 points (limit exceeded)"},
+      {"points_beyond_data.pcd", head + "SIZE 8 8 8\nTYPE F F F\nCOUNT 65536 1 1\n" + tail,
+       "PCD header declares 24 points of 524304 bytes (12583296 bytes) but only 288 bytes of data follow"},
+  };
+  for (const auto& c : cases) {
+    EXPECT_THROW_MSG((void)io::readCloud(dir.write(c.name, c.text)), InputError, c.message);
+  }
+  // The same header with a sane COUNT is read (the check refuses no valid file).
+  std::string ok = head + "SIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n" + tail;
+  for (std::size_t i = 0; i < 24; ++i) {
+    const float p[3] = {0.03f * static_cast<float>(i % 2), 0.03f * static_cast<float>((i / 2) % 3),
+                        0.01f * static_cast<float>(i)};
+    std::memcpy(&ok[ok.size() - 288 + 12 * i], p, sizeof p);
+  }
+  EXPECT_EQ(io::readCloud(dir.write("ok.pcd", ok)).points.size(), 24u);
 }
 
 TEST(Files, AtomicWriteLeavesNothingOnFailure) {
