@@ -22,11 +22,9 @@ slow=(
 )
 exclude="$(IFS='|'; echo "${slow[*]}")"
 
-# Every sanitizer report aborts the process (a failing test); leaks are reported at exit.
-# Leaks in uninstrumented third-party libraries are suppressed by library name in scripts/lsan.supp.
-export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1${GRASPMAP_ASAN_OPTIONS:+:$GRASPMAP_ASAN_OPTIONS}"
-export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-export LSAN_OPTIONS="suppressions=$root/scripts/lsan.supp:print_suppressions=0"
+# ASAN_OPTIONS, UBSAN_OPTIONS, LSAN_OPTIONS (every report aborts; scripts/lsan.supp).
+# shellcheck source=scripts/sanitizer-env.sh
+. "$root/scripts/sanitizer-env.sh"
 
 cd "$root"
 cmake --preset asan -B "$build" ${GRASPMAP_CMAKE_ARGS:-} >/dev/null
