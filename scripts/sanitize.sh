@@ -2,8 +2,9 @@
 # Builds graspmap's tests with AddressSanitizer + UndefinedBehaviorSanitizer (CMake preset `asan`:
 # GRASPMAP_SANITIZE=ON, -O1 -g, no benchmarks) into ${GRASPMAP_ASAN_BUILD_DIR:-build-asan} and runs
 # them under ctest, then the fuzz corpus (tests/data/fuzz/) when a fuzz test exists. Any sanitizer
-# report fails the test that produced it. Not part of CI (scripts/test.sh): see docs/sanitizers.md
-# for what it excludes and why, the suppressions and how long it takes.
+# report fails the test that produced it. Not part of CI as a whole: CI runs only its fuzz step
+# (scripts/fuzz-asan.sh). See docs/sanitizers.md for what it excludes and why, the suppressions and
+# how long it takes.
 # The build dependencies must be installed (scripts/setup.sh installs them). Extra arguments go to
 # the unit-test ctest run (e.g. -R Generate).
 set -euo pipefail
@@ -39,10 +40,11 @@ echo "sanitize: unit tests passed under ASan + UBSan in $(($(date +%s) - start))
 
 # The fuzz corpus: tests labelled `fuzz`, else tests whose name says fuzz, else the fuzz_test
 # program itself when it is built but not registered with ctest.
+# (Listings are captured first: `grep -q` closes the pipe early, and pipefail would fail on it.)
 start=$(date +%s)
-if ctest -N -L fuzz | grep -q 'Test *#'; then
+if grep -q 'Test *#' <<<"$(ctest -N -L fuzz)"; then
   ctest --output-on-failure -j "$(nproc)" -L fuzz
-elif ctest -N -R '[Ff]uzz' | grep -q 'Test *#'; then
+elif grep -q 'Test *#' <<<"$(ctest -N -R '[Ff]uzz')"; then
   ctest --output-on-failure -j "$(nproc)" -R '[Ff]uzz'
 elif [ -x "$build/tests/fuzz_test" ]; then
   "$build/tests/fuzz_test"
