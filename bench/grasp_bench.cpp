@@ -76,6 +76,45 @@ void BM_GraspIcrMug3mm(benchmark::State& state) {
 }
 BENCHMARK(BM_GraspIcrMug3mm)->Unit(benchmark::kMillisecond);
 
+/// The map generator's dense regions (issue 28): the prototype found on the mug's 4 mm samples (the
+/// generator's), its regions grown on the 1 mm surface that contains them (object::densifySurface,
+/// generate.icr_spacing = 0.001). Unrestricted (no hand): the wrench test and the growth alone.
+void BM_GraspIcrMugDense1mm(benchmark::State& state) {
+  object::ObjectOptions oo;
+  oo.sampling.spacing = 0.004;
+  const object::ObjectModel m = io::loadObject(std::string(GRASPMAP_SOURCE_DIR) + "/meshes/025_mug.ply", oo);
+  const object::SurfaceSamples dense = object::densifySurface(*m.mesh, m.samples, {0.001, 1, 24});
+  const object::NeighbourGraph g =
+      object::buildNeighbourGraph(m.samples.points, object::defaultNeighbourRadius(m.samples.points));
+  const object::NeighbourGraph gd =
+      object::buildNeighbourGraph(dense.points, object::defaultNeighbourRadius(dense.points));
+  const grasp::IcrProblem P{&m.samples, &g, m.center_of_mass, m.torque_scale};
+  const grasp::IcrProblem D{&dense, &gd, m.center_of_mass, m.torque_scale};
+  std::vector<std::uint32_t> all(m.samples.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<std::uint32_t>(i);
+  const grasp::PrototypeResult proto = grasp::findPrototype(P, {all, all, all}, {});
+  if (!proto.found) {
+    state.SkipWithError("no prototype grasp found on the mug");
+    return;
+  }
+  std::size_t total = 0;
+  double area = 0.0;
+  for (auto _ : state) {
+    const grasp::IcrResult r = grasp::computeIcr(D, proto.contacts, {0.5, {0.5, 8}});
+    total = 0;
+    area = 0.0;
+    for (std::size_t f = 0; f < r.regions.size(); ++f) {
+      total += r.regions[f].size();
+      area += r.areas[f];
+    }
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["dense_samples"] = static_cast<double>(dense.size());
+  state.counters["region_samples"] = static_cast<double>(total);
+  state.counters["region_mm2"] = area * 1e6;
+}
+BENCHMARK(BM_GraspIcrMugDense1mm)->Unit(benchmark::kMillisecond);
+
 /// Issue 10's ICR case: the study cylinder (r 4 cm, h 12 cm) sampled at 2.5 mm, three contacts at
 /// 120 degrees around its middle, mu 0.5, 8 edges, q 0.5. Arg 0: the own hull (default), 1: qhull.
 void BM_GraspIcrCylinder120(benchmark::State& state) {

@@ -15,6 +15,7 @@ build="${GRASPMAP_ASAN_BUILD_DIR:-$root/build-asan}"
 slow=(
   # Re-checks every pose of the shipped maps with dense point sets: minutes in the release build.
   'Validity\.EveryPoseOfTheStudyCylinderMapPasses'
+  'Validity\.EveryPoseOfTheShippedMugMapPasses'
   'Validity\.EveryPoseOfTheOtherShippedMapsPasses'
   # Installs the tree and builds a consumer project: packaging, not memory safety.
   'PackageConfig\.FindPackageFromInstallTree'
