@@ -2,23 +2,19 @@
 #include <unistd.h>
 
 #include <atomic>
-#include <charconv>
 #include <chrono>
-#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
-#include <map>
 #include <memory>
 #include <optional>
-#include <set>
-#include <sstream>
 
 #include "common.hpp"
 #include "generate_options.hpp"
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/files.hpp"
 #include "graspmap/core/progress.hpp"
+#include "graspmap/generate/batch_manifest.hpp"
 #include "graspmap/generate/config.hpp"
 #include "graspmap/generate/generate.hpp"
 #include "graspmap/generate/job.hpp"
@@ -235,184 +231,72 @@ struct BatchArgs {
   bool json = false;
 };
 
-/// One manifest entry, parsed before any work is done.
-struct BatchEntry {
-  int index = 0;       ///< entry number (the shards split by it)
-  int line = 0;        ///< line in the manifest
-  std::string where;   ///< MANIFEST:LINE
-  std::string object;  ///< as written in the manifest
-  GenerateArgs args;
-  std::string error;  ///< a bad per-object option: this entry fails, the others go on
-};
-
-/// Manifest: one object per line, then optional per-object options (--scale, --sigma,
-/// --orientations, --mu, --fingers, --name); '#' starts a comment; relative paths are relative to
-/// the manifest's directory. The map of an entry is DIR/<name>.gmap, name = --name or the file stem.
-std::vector<BatchEntry> parseManifest(const BatchArgs& b) {
+/// The manifest, every entry checked against the configuration's options before the first map is
+/// started (a bad entry found when its turn came wasted the maps before it).
+generate::BatchManifest loadManifest(const BatchArgs& b) {
+  generate::BatchManifestContext context;
+  context.source = b.manifest;
+  context.out_dir = b.out_dir;
+  if (!b.config.empty()) {
+    generate::GenerateConfig config;
+    generate::parseGenerateConfig(readFile(b.config, 1 << 20), b.config, config);
+    context.defaults = config.options;
+  }
   const std::string text = readFile(b.manifest, 16 << 20);
-  const std::filesystem::path base = std::filesystem::path(b.manifest).parent_path();
-  std::istringstream in(text);
-  std::string line;
-  int lineno = 0;
-  std::vector<BatchEntry> entries;
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (const auto h = line.find('#'); h != std::string::npos) line.erase(h);
-    std::istringstream ls(line);
-    std::vector<std::string> words;
-    for (std::string w; ls >> w;) words.push_back(w);
-    if (words.empty()) continue;
-    BatchEntry entry;
-    entry.index = static_cast<int>(entries.size());
-    entry.line = lineno;
-    entry.where = b.manifest + ":" + std::to_string(lineno);
-    entry.object = words[0];
-    GenerateArgs& g = entry.args;
-    std::filesystem::path obj(words[0]);
-    if (obj.is_relative()) obj = base / obj;
-    g.object = obj.string();
-    g.hand = b.hand;
-    g.config = b.config;
-    std::string name = obj.stem().string();
-    try {
-      std::set<std::string> given;  // an option given twice would let the last one win unseen
-      for (std::size_t k = 1; k < words.size(); ++k) {
-        const std::string& opt = words[k];
-        if (k + 1 >= words.size()) throw InputError(entry.where + ": option " + opt + " needs a value");
-        if (!given.insert(opt).second) throw InputError(entry.where + ": option " + opt + " given twice");
-        const std::string& val = words[++k];
-        auto number = [&]() {
-          double v = 0.0;
-          std::size_t used = 0;
-          try {
-            v = std::stod(val, &used);
-          } catch (const std::exception&) {
-            used = 0;
-          }
-          if (used != val.size() || !std::isfinite(v)) {
-            throw InputError(entry.where + ": " + opt + " = '" + val + "' is not a finite number");
-          }
-          return v;
-        };
-        auto integer = [&]() {
-          long long v = 0;
-          const auto r = std::from_chars(val.data(), val.data() + val.size(), v);
-          if (r.ec != std::errc() || r.ptr != val.data() + val.size() || v < 1 || v > 100000) {
-            throw InputError(entry.where + ": " + opt + " = '" + val + "': must be an integer in [1, 100000]");
-          }
-          return static_cast<int>(v);
-        };
-        if (opt == "--scale")
-          g.scale = number();
-        else if (opt == "--sigma")
-          g.generation.sigma = number();
-        else if (opt == "--mu")
-          g.generation.mu = number();
-        else if (opt == "--orientations")
-          g.generation.orientations = integer();
-        else if (opt == "--fingers")
-          g.generation.fingers = val;
-        else if (opt == "--name") {
-          // The manifest has no quoting: --name '' is the two-character name '', not an empty one.
-          if (val == "." || val == ".." || val.find_first_of("/'\"") != std::string::npos) {
-            throw InputError(entry.where + ": --name = '" + val + "': must be a file name without '/' or quotes");
-          }
-          name = val;
-        } else {
-          throw InputError(entry.where + ": unknown per-object option '" + opt +
-                           "' (--scale, --sigma, --orientations, --mu, --fingers, --name)");
-        }
-      }
-    } catch (const InputError& e) {
-      entry.error = e.what();
-    }
-    g.out = (std::filesystem::path(b.out_dir) / (name + ".gmap")).string();
-    entries.push_back(std::move(entry));
-  }
-  return entries;
+  return generate::parseBatchManifest(text, std::filesystem::path(b.manifest).parent_path().string(), context);
 }
 
-/// Refuses a manifest where two entries write the same map (one would be lost and every rerun would
-/// regenerate both), naming both entries; over the whole manifest, whatever the shard.
-void refuseOutputCollisions(const std::vector<BatchEntry>& entries) {
-  std::map<std::string, const BatchEntry*> by_output;
-  const BatchEntry* first = nullptr;
-  const BatchEntry* second = nullptr;
-  std::size_t collisions = 0;
-  for (const auto& e : entries) {
-    const auto [it, fresh] = by_output.emplace(e.args.out, &e);
-    if (fresh) continue;
-    if (collisions++ == 0) {
-      first = it->second;
-      second = &e;
-    }
-  }
-  if (collisions == 0) return;
-  throw InputError(second->where + ": " + second->object + " writes " + second->args.out + ", as does " + first->where +
-                   " (" + first->object + "); give one of them --name NAME" +
-                   (collisions > 1 ? " (" + std::to_string(collisions - 1) + " more collisions)" : ""));
-}
-
-/// Every entry's options, the configuration's with the entry's on top, checked before the first map
-/// is started (a bad entry found when its turn came wasted the maps before it): false after one
-/// line on stderr per bad entry of the whole manifest, whatever the shard.
-bool entriesAreValid(const std::vector<BatchEntry>& entries, const BatchArgs& b) {
-  generate::GenerateConfig base;
-  if (!b.config.empty()) generate::parseGenerateConfig(readFile(b.config, 1 << 20), b.config, base);
-  bool valid = true;
-  for (const auto& e : entries) {
-    std::string error = e.error;
-    if (error.empty()) {
-      try {
-        generate::GenerateOptions o = base.options;
-        e.args.generation.applyTo(o);
-        o.validate();
-      } catch (const InputError& err) {
-        error = e.where + ": " + err.what();
-      }
-    }
-    if (error.empty()) continue;
-    std::fprintf(stderr, "error: %s\n", error.c_str());
-    valid = false;
-  }
-  return valid;
+/// The generate job of one manifest entry.
+GenerateArgs entryArgs(const generate::BatchEntry& e, const BatchArgs& b) {
+  GenerateArgs g;
+  g.object = e.object_path;
+  g.hand = b.hand;
+  g.config = b.config;
+  g.out = e.map_path;
+  g.scale = e.scale.value_or(1.0);
+  g.generation = e.overrides;
+  return g;
 }
 
 int runBatch(const BatchArgs& b) {
   const generate::RunControl sel = parseShard(b.shard);
   const StopOnSignals signals;
-  // Everything that can be refused is refused before the first map is started.
-  const std::vector<BatchEntry> entries = parseManifest(b);
-  refuseOutputCollisions(entries);
-  if (!entriesAreValid(entries, b)) return kExitError;
+  // Everything that can be refused is refused before the first map is started: one line per bad
+  // entry of the whole manifest, whatever the shard.
+  generate::BatchManifest manifest;
+  try {
+    manifest = loadManifest(b);
+  } catch (const generate::BatchManifestError& e) {
+    for (const auto& error : e.errors()) std::fprintf(stderr, "error: %s\n", error.c_str());
+    return kExitError;
+  }
+  const std::vector<generate::BatchEntry>& entries = manifest.entries;
   prepareOutputDirectory(b.out_dir);
   const std::string summary_name = b.shard.empty() ? "batch-summary.json"
                                                    : "batch-summary-" + std::to_string(sel.shard_index) + "-of-" +
                                                          std::to_string(sel.shard_count) + ".json";
   const std::string summary_path = (std::filesystem::path(b.out_dir) / summary_name).string();
   checkOutputFile(summary_path);
-  std::vector<const BatchEntry*> mine;
+  std::vector<const generate::BatchEntry*> mine;
   for (const auto& e : entries) {
-    if (e.index % sel.shard_count != sel.shard_index) continue;
+    if (e.index % static_cast<std::size_t>(sel.shard_count) != static_cast<std::size_t>(sel.shard_index)) continue;
     mine.push_back(&e);
-    if (!e.error.empty()) continue;
     try {
-      checkOutputFile(e.args.out);
-      checkOutputFile(e.args.out + ".ckpt");
+      checkOutputFile(e.map_path);
+      checkOutputFile(e.map_path + ".ckpt");
     } catch (const InputError& err) {
       throw InputError(e.where + ": " + err.what());
     }
   }
   json::Array done, skipped, failed;
-  for (const BatchEntry* e : mine) {
-    const GenerateArgs& g = e->args;
+  for (const generate::BatchEntry* e : mine) {
+    const GenerateArgs g = entryArgs(*e, b);
     try {
       if (g_stop.load()) {
         throw Interrupted(
             "before " + g.object + ": the maps written so far are complete; run the same command again to go on", 0, 0,
             "");
       }
-      if (!e->error.empty()) throw InputError(e->error);
       json::Object r = generateJob(g, false, true);
       bool was_skipped = false;
       for (const auto& [key, value] : r) was_skipped |= key == "status" && value.dump(-1) == "\"skipped\"";

@@ -1,17 +1,6 @@
 #include "generate_options.hpp"
 
-#include "common.hpp"
-
 namespace graspmap::app {
-
-void GenerateOverrides::applyTo(generate::GenerateOptions& o) const {
-  if (sigma) o.sigma = *sigma;
-  if (mu) o.mu = *mu;
-  if (orientations) o.orientations = *orientations;
-  if (threads) o.threads = *threads;
-  if (!fingers.empty()) o.fingers = splitList(fingers);
-  if (!search.empty()) o.search = generate::parseSearchMode(search, "--search");
-}
 
 void addGenerateOverrides(CLI::App* c, GenerateOverrides& o, bool with_threads, const std::string& suffix) {
   c->add_option("--sigma", o.sigma, "Voxel edge (m)" + suffix);

@@ -1,22 +1,15 @@
 #pragma once
 // The generation options given on the command line (generate, pose; batch entries set the same
-// fields), applied on top of the configuration file's: one registration, one place that applies them.
+// fields, generate::parseBatchManifest), applied on top of the configuration file's: one
+// registration here, one place that applies them (generate::GenerateOverrides::applyTo).
 #include <CLI/CLI.hpp>
-#include <optional>
 #include <string>
 
-#include "graspmap/generate/generate.hpp"
+#include "graspmap/generate/config.hpp"
 
 namespace graspmap::app {
 
-struct GenerateOverrides {
-  std::optional<double> sigma, mu;
-  std::optional<int> orientations, threads;
-  std::string fingers;  ///< "thumb,index,middle"; empty: the configuration's
-  std::string search;   ///< fast | exhaustive; empty: the configuration's
-  /// Sets the options that were given (the rest stays as configured); throws InputError for a bad --search.
-  void applyTo(generate::GenerateOptions& options) const;
-};
+using generate::GenerateOverrides;
 
 /// --sigma, --orientations, --mu, --fingers, --search, and --threads when `with_threads`; every
 /// description ends with `suffix` (pose: ", as given to generate").

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <map>
 #include <set>
+#include <sstream>
 #include <vector>
 
 #include "../core/yaml_document.hpp"
@@ -12,6 +13,19 @@
 #include "graspmap/core/format.hpp"
 
 namespace graspmap::generate {
+
+void GenerateOverrides::applyTo(GenerateOptions& o) const {
+  if (sigma) o.sigma = *sigma;
+  if (mu) o.mu = *mu;
+  if (orientations) o.orientations = *orientations;
+  if (threads) o.threads = *threads;
+  if (!fingers.empty()) {
+    o.fingers.clear();  // "a,b,c" -> a, b, c (as std::getline splits: a trailing comma adds no name)
+    std::istringstream in(fingers);
+    for (std::string name; std::getline(in, name, ',');) o.fingers.push_back(name);
+  }
+  if (!search.empty()) o.search = parseSearchMode(search, "--search");
+}
 
 void parseGenerateConfig(const std::string& text, const std::string& source, GenerateConfig& c) {
   const YAML::Node root = graspmap::detail::loadSingleDocument(text, source);

@@ -10,6 +10,7 @@
 
 #include "fuzz_harness.hpp"
 #include "graspmap/core/files.hpp"
+#include "graspmap/generate/batch_manifest.hpp"
 #include "graspmap/generate/config.hpp"
 #include "graspmap/grasp/quality.hpp"
 #include "graspmap/grasp/wrench.hpp"
@@ -49,6 +50,12 @@ std::function<void()> targetFor(const std::string& path) {
     return [path] {
       generate::GenerateConfig config;
       generate::parseGenerateConfig(readFile(path), path, config);
+    };
+  if (ext == "txt" && startsWith(name, "manifest_"))
+    return [path] {
+      generate::BatchManifestContext context;
+      context.source = path;
+      (void)generate::parseBatchManifest(readFile(path), std::filesystem::path(path).parent_path().string(), context);
     };
   if (ext == "yaml" && startsWith(name, "hand_")) return [path] { (void)io::loadHandYaml(path); };
   if (ext == "yaml" && startsWith(name, "replay_"))

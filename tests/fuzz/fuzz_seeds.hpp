@@ -261,6 +261,18 @@ inline std::string contactsCsv() {
 }
 
 // ---------------------------------------------------------------------------------------------
+// Batch manifests (graspmap batch): every per-object option, a comment, a blank line, an absolute
+// path, a name of its own
+
+inline std::string batchManifest() {
+  return "# objects of one batch\n"
+         "box_60mm.obj --sigma 0.03 --orientations 24\n"
+         "\n"
+         "sub/cylinder.ply --scale 0.001 --mu 0.7 --fingers thumb,index,middle --name cyl_a   # comment\n"
+         "/abs/mug.off --name mug_b\n";
+}
+
+// ---------------------------------------------------------------------------------------------
 // Map files (docs/map-format.md): header of 64 bytes, table of 32-byte entries at 64, sections at
 // multiples of 64, zero padding, xxh3-64 checksums of every section, of the table and of the
 // header's first 48 bytes.

@@ -11,6 +11,7 @@
 #include "fuzz_seeds.hpp"
 #include "graspmap/arm/reach.hpp"
 #include "graspmap/core/files.hpp"
+#include "graspmap/generate/batch_manifest.hpp"
 #include "graspmap/generate/config.hpp"
 #include "graspmap/grasp/quality.hpp"
 #include "graspmap/grasp/wrench.hpp"
@@ -185,6 +186,21 @@ TEST(Fuzz, ReplayScript) {
   c.seed = 403;
   c.cases = 400;
   c.parse = [](const std::string& text) { (void)io::parseReplayScript(text, "fuzz_replay.yaml"); };
+  runCampaign(c);
+}
+
+TEST(Fuzz, BatchManifest) {
+  Campaign c;
+  c.target = "batch_manifest";
+  c.seeds = {fuzz::batchManifest()};
+  c.seed = 405;
+  c.cases = 400;
+  c.parse = [](const std::string& text) {
+    generate::BatchManifestContext context;
+    context.source = "fuzz_manifest.txt";
+    context.out_dir = "/maps";
+    (void)generate::parseBatchManifest(text, "/data", context);
+  };
   runCampaign(c);
 }
 

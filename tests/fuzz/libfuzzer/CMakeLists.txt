@@ -1,7 +1,7 @@
 # Optional libFuzzer targets (docs/robustness.md), built with -DGRASPMAP_LIBFUZZER=ON and clang.
 # The top-level CMakeLists.txt instruments the whole build (-fsanitize=fuzzer-no-link and the
 # sanitizers of GRASPMAP_LIBFUZZER_SANITIZERS); here only the entry points link -fsanitize=fuzzer.
-set(GRASPMAP_LIBFUZZER_TARGETS ply off obj stl pcd ply_cloud map hand_yaml generate_config replay_script contacts_csv)
+set(GRASPMAP_LIBFUZZER_TARGETS ply off obj stl pcd ply_cloud map hand_yaml generate_config batch_manifest replay_script contacts_csv)
 add_custom_target(libfuzzer_targets)
 foreach(t IN LISTS GRASPMAP_LIBFUZZER_TARGETS)
   add_executable(fuzz_${t} target.cpp)

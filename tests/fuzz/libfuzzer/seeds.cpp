@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
       {"map", {shipped("maps/box_60mm_coarse.gmap"), shipped("maps/cylinder_study_coarse.gmap")}},
       {"hand_yaml", {shipped("config/hands/dlr_hit_ii.yaml")}},
       {"generate_config", {shipped("config/generate.yaml")}},
+      {"batch_manifest", {fuzz::batchManifest()}},
       {"replay_script",
        {shipped("config/replay/side_approach.yaml"), shipped("config/replay/operator_distorted.yaml")}},
       {"contacts_csv", {fuzz::contactsCsv()}}};

@@ -12,6 +12,7 @@
 #include <string_view>
 
 #include "graspmap/core/error.hpp"
+#include "graspmap/generate/batch_manifest.hpp"
 #include "graspmap/generate/config.hpp"
 #include "graspmap/grasp/quality.hpp"
 #include "graspmap/grasp/wrench.hpp"
@@ -58,6 +59,8 @@ void run(std::string_view target, const std::string& bytes) {
   } else if (target == "generate_config") {
     generate::GenerateConfig config;
     generate::parseGenerateConfig(bytes, "fuzz_generate.yaml", config);
+  } else if (target == "batch_manifest") {
+    (void)generate::parseBatchManifest(bytes, "/data");
   } else if (target == "replay_script") {
     (void)io::parseReplayScript(bytes, "fuzz_replay.yaml");
   } else if (target == "contacts_csv") {
