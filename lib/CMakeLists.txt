@@ -43,7 +43,7 @@ endfunction()
 
 include(GNUInstallDirs)
 
-graspmap_library(core LIGHT SOURCES core/distance_transform.cpp core/json.cpp core/files.cpp core/format.cpp core/number_list.cpp core/require.cpp core/progress.cpp PUBLIC Eigen3::Eigen)
+graspmap_library(core LIGHT SOURCES core/distance_transform.cpp core/json.cpp core/files.cpp core/format.cpp core/number_list.cpp core/require.cpp core/progress.cpp core/shard.cpp PUBLIC Eigen3::Eigen)
 
 graspmap_library(object
   SOURCES object/mesh.cpp object/mass_properties.cpp object/sampling.cpp object/cylinder.cpp

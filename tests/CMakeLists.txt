@@ -20,7 +20,8 @@ function(graspmap_test name)
 endfunction()
 
 graspmap_test(core_test core/json_test.cpp core/random_test.cpp core/format_test.cpp core/files_test.cpp core/geometry_test.cpp
-  core/number_list_test.cpp core/bytes_test.cpp core/distance_transform_test.cpp core/require_test.cpp core/progress_test.cpp)
+  core/number_list_test.cpp core/bytes_test.cpp core/distance_transform_test.cpp core/require_test.cpp core/progress_test.cpp
+  core/shard_test.cpp)
 graspmap_test(object_test object/mesh_test.cpp object/sampling_test.cpp object/cylinder_test.cpp
                           object/object_model_test.cpp object/point_cloud_test.cpp)
 graspmap_test(hand_test hand/kinematics_test.cpp hand/reach_bound_test.cpp hand/workspace_test.cpp hand/small_ldlt_test.cpp)

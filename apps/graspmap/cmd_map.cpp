@@ -14,6 +14,7 @@
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/files.hpp"
 #include "graspmap/core/progress.hpp"
+#include "graspmap/core/shard.hpp"
 #include "graspmap/generate/batch_manifest.hpp"
 #include "graspmap/generate/config.hpp"
 #include "graspmap/generate/generate.hpp"
@@ -37,20 +38,13 @@ struct GenerateArgs {
   bool json = false;
 };
 
-generate::RunControl parseShard(const std::string& text) {
+/// --shard I/N as the run control's slice (the whole run when not given).
+generate::RunControl parseShardOption(const std::string& text) {
   generate::RunControl rc;
   if (text.empty()) return rc;
-  const auto slash = text.find('/');
-  try {
-    if (slash == std::string::npos) throw std::invalid_argument(text);
-    std::size_t u1 = 0, u2 = 0;
-    rc.shard_index = std::stoi(text.substr(0, slash), &u1);
-    rc.shard_count = std::stoi(text.substr(slash + 1), &u2);
-    if (u1 != slash || u2 != text.size() - slash - 1) throw std::invalid_argument(text);
-  } catch (const std::exception&) {
-    throw InputError("--shard = '" + text + "': expected I/N with integers 0 <= I < N");
-  }
-  rc.validate();
+  const Shard shard = parseShard(text, "--shard");  // N <= kMaxShardCount: fits an int
+  rc.shard_index = static_cast<int>(shard.index);
+  rc.shard_count = static_cast<int>(shard.count);
   return rc;
 }
 
@@ -177,7 +171,7 @@ json::Object generateJob(const GenerateArgs& a, bool show_progress, bool skip_co
   a.generation.applyTo(o);
   o.validate();
   job.options = o;
-  job.control = parseShard(a.shard);
+  job.control = parseShardOption(a.shard);
   const Mpi& mpi = Mpi::instance();
   if (mpi.size() > 1 && !a.shard.empty())
     throw InputError("--shard and mpirun do not combine: MPI ranks already split the work");
@@ -259,7 +253,7 @@ GenerateArgs entryArgs(const generate::BatchEntry& e, const BatchArgs& b) {
 }
 
 int runBatch(const BatchArgs& b) {
-  const generate::RunControl sel = parseShard(b.shard);
+  const generate::RunControl sel = parseShardOption(b.shard);
   const StopOnSignals signals;
   // Everything that can be refused is refused before the first map is started: one line per bad
   // entry of the whole manifest, whatever the shard.

@@ -17,6 +17,7 @@
 #include "graspmap/core/files.hpp"
 #include "graspmap/core/format.hpp"
 #include "graspmap/core/progress.hpp"
+#include "graspmap/core/shard.hpp"
 #include "graspmap/io/hand_yaml.hpp"
 #include "graspmap/io/object_io.hpp"
 #include "graspmap/map/map_file.hpp"
@@ -160,31 +161,12 @@ std::function<void(std::size_t, std::size_t)> progressLine(bool show, const std:
   return [line](std::size_t done, std::size_t total) { (*line)(done, total); };
 }
 
-/// "I/N" -> (I, N) with 0 <= I < N, N >= 1; (0, 1) when empty.
-std::pair<std::size_t, std::size_t> parseShard(const std::string& text) {
-  if (text.empty()) return {0, 1};
-  const auto slash = text.find('/');
-  std::size_t i = 0, n = 0, ui = 0, un = 0;
-  try {
-    if (slash == std::string::npos) throw std::invalid_argument(text);
-    i = std::stoul(text.substr(0, slash), &ui);
-    n = std::stoul(text.substr(slash + 1), &un);
-  } catch (const std::exception&) {
-    ui = 0;
-  }
-  if (slash == std::string::npos || ui != slash || un != text.size() - slash - 1 || n == 0 || i >= n ||
-      text[0] == '-' || text[slash + 1] == '-') {
-    throw InputError("--shard = '" + text + "': expected I/N with integers 0 <= I < N");
-  }
-  return {i, n};
-}
-
 /// The options and checks that need no file: the protocol, friction list, threads and outputs.
 struct Setup {
   physics::PhysicsOptions opt;
   std::vector<double> mu;  ///< empty: the map's generate.mu
   int threads = 1;
-  std::pair<std::size_t, std::size_t> shard{0, 1};
+  Shard shard;  ///< --shard I/N; 0/1 when not given
 };
 Setup setUp(const PhysicsArgs& a) {
   const int selectors =
@@ -210,7 +192,7 @@ Setup setUp(const PhysicsArgs& a) {
     throw InputError(std::string(!a.mjcf.empty() ? "--mjcf" : "--trajectory") +
                      ": writes the scene of one pose: give --pose N");
   }
-  s.shard = parseShard(a.shard);
+  if (!a.shard.empty()) s.shard = parseShard(a.shard, "--shard");
   if (!a.shard.empty() && a.pose) throw InputError("--shard: splits a selection of poses; --pose checks one");
   if (!a.trajectory.empty() && s.mu.size() > 1) {
     throw InputError("--trajectory: one friction value only (--mu has several)");
@@ -247,9 +229,9 @@ Inputs loadInputs(const PhysicsArgs& a, Setup& s) {
   const map::GraspMap& m = in.map;
   in.selected = selectPoses(a, m);
   in.selected_total = in.selected.size();
-  if (s.shard.second > 1) {
+  if (s.shard.count > 1) {
     std::vector<std::size_t> part;
-    for (std::size_t k = s.shard.first; k < in.selected.size(); k += s.shard.second) part.push_back(in.selected[k]);
+    for (std::size_t k = s.shard.index; k < in.selected.size(); k += s.shard.count) part.push_back(in.selected[k]);
     in.selected = std::move(part);
   }
   if (s.mu.empty()) {
@@ -478,7 +460,7 @@ int runPhysics(const PhysicsArgs& a) {
                       {"physics.torque_test", opt.torque_test ? "true" : "false"},
                       {"physics.selected", std::to_string(in.selected_total)}};
   // Last, so that physics-merge drops it and gets the unsharded run's bytes.
-  if (s.shard.second > 1) results.settings.emplace_back("physics.shard", a.shard);
+  if (s.shard.count > 1) results.settings.emplace_back("physics.shard", a.shard);
   for (const std::size_t i : in.selected) results.poses.push_back(static_cast<std::uint32_t>(i));
   c.csv = csvHeader(opt.torque_test);
   for (const double mu : s.mu) runFriction(a, s, in, mu, text, c);

@@ -14,6 +14,7 @@
 #include "graspmap/core/bytes.hpp"
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/files.hpp"
+#include "graspmap/core/shard.hpp"
 
 namespace graspmap::map {
 
@@ -254,27 +255,14 @@ PhysicsResults mergePhysicsShards(const std::vector<PhysicsResults>& shards, con
     if (st.empty() || st.back().first != "physics.shard") {
       throw InputError(names[k] + ": not a shard (no physics.shard setting: written without --shard I/N)");
     }
-    const std::string& v = st.back().second;
-    const auto slash = v.find('/');
-    std::size_t a = 0, b = 0, ua = 0, ub = 0;
-    try {
-      if (slash == std::string::npos) throw std::invalid_argument(v);
-      a = std::stoul(v.substr(0, slash), &ua);
-      b = std::stoul(v.substr(slash + 1), &ub);
-    } catch (const std::exception&) {
-      ua = 0;
-    }
-    if (slash == std::string::npos || ua != slash || ub != v.size() - slash - 1 || b == 0 || a >= b) {
-      throw InputError(names[k] + ": physics.shard = '" + v + "': expected I/N with 0 <= I < N");
-    }
-    return std::make_pair(a, b);
+    return parseShard(st.back().second, names[k] + ": physics.shard");  // N <= kMaxShardCount
   };
-  const std::size_t count = shardOf(0).second;
+  const std::size_t count = shardOf(0).count;
   std::vector<int> seen(count, -1);
   PhysicsResults out = shards[0];
   out.settings.pop_back();
   for (std::size_t k = 0; k < shards.size(); ++k) {
-    const auto [index, n] = shardOf(k);
+    const auto [index, n] = shardOf(k);  // Shard{index, count}
     if (n != count || index >= count) {
       throw InputError(names[k] + ": shard " + shards[k].settings.back().second + " of another split than " + names[0] +
                        "'s " + shards[0].settings.back().second);

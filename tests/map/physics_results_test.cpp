@@ -153,7 +153,7 @@ TEST(PhysicsResults, ShardsMergeBackIntoTheWholeRun) {
   PhysicsResults bad = b;
   bad.settings.back().second = "1/x";
   EXPECT_THROW_MSG((void)mergePhysicsShards({a, bad}, {"a", "bad"}), InputError,
-                   "bad: physics.shard = '1/x': expected I/N with 0 <= I < N");
+                   "bad: physics.shard = '1/x': expected I/N with integers 0 <= I < N <= 100000");
 }
 
 TEST(PhysicsResults, PassMaskDropsTheFailedPosesOnly) {
