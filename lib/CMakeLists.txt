@@ -94,6 +94,7 @@ graspmap_library(collision
 
 graspmap_library(generate
   SOURCES generate/generate.cpp generate/pose_evaluator.cpp generate/job.cpp generate/config.cpp generate/batch_manifest.cpp
+    generate/batch.cpp
     generate/pose/setup.cpp generate/pose/reach_cells.cpp generate/pose/stage_reach.cpp generate/pose/stage_body.cpp
     generate/pose/stage_take.cpp generate/pose/fingers_check.cpp generate/pose/stage_search.cpp generate/pose/stage_icr.cpp
   PUBLIC graspmap::map graspmap::grasp graspmap::object graspmap::hand graspmap::collision

@@ -15,6 +15,7 @@
 #include "graspmap/core/files.hpp"
 #include "graspmap/core/progress.hpp"
 #include "graspmap/core/shard.hpp"
+#include "graspmap/generate/batch.hpp"
 #include "graspmap/generate/batch_manifest.hpp"
 #include "graspmap/generate/config.hpp"
 #include "graspmap/generate/generate.hpp"
@@ -124,43 +125,9 @@ generate::Progress progressCallback(const std::shared_ptr<ProgressLine>& line) {
   return [line](std::size_t done, std::size_t total) { (*line)(done, total); };
 }
 
-json::Object summaryJson(const GenerateArgs& a, const generate::JobResult& r) {
-  if (r.status == generate::JobStatus::Skipped) {
-    return json::Object{{"map", a.out}, {"status", "skipped"}, {"reason", "complete map of the same inputs exists"}};
-  }
-  if (r.status == generate::JobStatus::Rank) return json::Object{{"map", a.out}, {"status", "rank"}};
-  const generate::GenerateStats& st = r.stats;
-  const double per_s = st.seconds > 0 ? st.poses_evaluated / st.seconds : 0.0;
-  return json::Object{{"map", a.out},
-                      {"status", "done"},
-                      {"shard", a.shard.empty() ? json::Value(nullptr) : json::Value(a.shard)},
-                      {"mpi_ranks", r.ranks},
-                      {"voxels", st.voxels},
-                      {"voxels_near", st.voxels_near},
-                      {"voxels_out_of_reach", st.voxels_out_of_reach},
-                      {"valid_voxels", st.valid_voxels},
-                      {"poses_evaluated", st.poses_evaluated},
-                      {"poses_valid", st.poses_valid},
-                      {"poses_palm_collision", st.poses_palm_collision},
-                      {"poses_unreachable", st.poses_unreachable},
-                      {"poses_no_force_closure", st.poses_no_fc},
-                      {"poses_ik_failed", st.poses_ik_failed},
-                      {"poses_link_collision", st.poses_link_collision},
-                      {"samples_fingertip_blocked", st.samples_fingertip_blocked},
-                      {"poses_fingers_collide", st.poses_fingers_collide},
-                      {"poses_icr_failed", st.poses_icr_failed},
-                      {"search_combinations", st.search_combinations},
-                      {"search_pruned", st.search_pruned},
-                      {"search_tested", st.search_tested},
-                      {"search_refused", st.search_refused},
-                      {"seconds", st.seconds},
-                      {"poses_evaluated_per_second", per_s}};
-}
-
-/// One generate job (generate::runGenerateJob); returns its JSON summary. `skip_complete`: when the
-/// output already holds a complete map of the same inputs, nothing is generated and the summary
-/// says "skipped".
-json::Object generateJob(const GenerateArgs& a, bool show_progress, bool skip_complete) {
+/// One generate job (generate::runGenerateJob). `skip_complete`: when the output already holds a
+/// complete map of the same inputs, nothing is generated (JobStatus::Skipped).
+generate::JobResult generateJob(const GenerateArgs& a, bool show_progress, bool skip_complete) {
   generate::GenerateJob job;
   generate::GenerateConfig cfg;
   if (!a.config.empty()) {
@@ -197,7 +164,7 @@ json::Object generateJob(const GenerateArgs& a, bool show_progress, bool skip_co
     line->restart();  // the generation starts now
     return obj;
   };
-  return summaryJson(a, generate::runGenerateJob(job, hand, load, progressCallback(line), MpiRanks()));
+  return generate::runGenerateJob(job, hand, load, progressCallback(line), MpiRanks());
 }
 
 int runGenerate(const GenerateArgs& a) {
@@ -205,7 +172,7 @@ int runGenerate(const GenerateArgs& a) {
   const StopOnSignals signals;
   json::Object summary;
   try {
-    summary = generateJob(a, tty, false);
+    summary = generate::jobSummary(a.out, a.shard, generateJob(a, tty, false));
   } catch (const Interrupted& e) {
     if (tty) std::fputc('\n', stderr);  // end the progress line
     return reportInterrupted(a.out, e);
@@ -252,8 +219,22 @@ GenerateArgs entryArgs(const generate::BatchEntry& e, const BatchArgs& b) {
   return g;
 }
 
+/// The "done OBJ", "skipped OBJ" and "failed OBJ: WHY" lines on stderr.
+void reportEntry(const generate::BatchEntryResult& r) {
+  const generate::BatchEntry& e = *r.entry;
+  if (r.outcome != generate::BatchOutcome::Failed) {
+    std::fprintf(stderr, "%s %s\n", r.outcome == generate::BatchOutcome::Skipped ? "skipped" : "done   ",
+                 e.object_path.c_str());
+    return;
+  }
+  // The manifest line is named on stderr too (errors about the entry's outputs carry it already).
+  std::fprintf(stderr, "failed  %s: %s%s\n", e.object_path.c_str(),
+               r.error.rfind(e.where, 0) == 0 ? "" : (e.where + ": ").c_str(), r.error.c_str());
+}
+
 int runBatch(const BatchArgs& b) {
   const generate::RunControl sel = parseShardOption(b.shard);
+  const Shard shard{static_cast<std::size_t>(sel.shard_index), static_cast<std::size_t>(sel.shard_count)};
   const StopOnSignals signals;
   // Everything that can be refused is refused before the first map is started: one line per bad
   // entry of the whole manifest, whatever the shard.
@@ -264,62 +245,24 @@ int runBatch(const BatchArgs& b) {
     for (const auto& error : e.errors()) std::fprintf(stderr, "error: %s\n", error.c_str());
     return kExitError;
   }
-  const std::vector<generate::BatchEntry>& entries = manifest.entries;
   prepareOutputDirectory(b.out_dir);
-  const std::string summary_name = b.shard.empty() ? "batch-summary.json"
-                                                   : "batch-summary-" + std::to_string(sel.shard_index) + "-of-" +
-                                                         std::to_string(sel.shard_count) + ".json";
-  const std::string summary_path = (std::filesystem::path(b.out_dir) / summary_name).string();
-  checkOutputFile(summary_path);
-  std::vector<const generate::BatchEntry*> mine;
-  for (const auto& e : entries) {
-    if (e.index % static_cast<std::size_t>(sel.shard_count) != static_cast<std::size_t>(sel.shard_index)) continue;
-    mine.push_back(&e);
-    try {
-      checkOutputFile(e.map_path);
-      checkOutputFile(e.map_path + ".ckpt");
-    } catch (const InputError& err) {
-      throw InputError(e.where + ": " + err.what());
-    }
+  const std::string summary_path =
+      generate::batchSummaryPath(b.out_dir, b.shard.empty() ? std::nullopt : std::optional<Shard>(shard));
+  const std::vector<const generate::BatchEntry*> mine = generate::shardEntries(manifest, shard);
+  generate::checkBatchOutputs(mine, summary_path);
+  const auto job = [&](const generate::BatchEntry& e) { return generateJob(entryArgs(e, b), false, true); };
+  const bool text = !globals().quiet && !b.json;
+  const generate::BatchRun run = generate::runBatch(mine, job, &g_stop, text ? reportEntry : generate::BatchReport());
+  if (run.interrupted) {
+    // The maps done so far are complete, the one in progress has its checkpoint, a rerun of the
+    // same command skips the first and resumes the second. No summary is written.
+    const Interrupted& i = *run.interrupted;
+    return reportInterrupted(i.total > 0 && run.interrupted_entry ? run.interrupted_entry->map_path : b.out_dir, i);
   }
-  json::Array done, skipped, failed;
-  for (const generate::BatchEntry* e : mine) {
-    const GenerateArgs g = entryArgs(*e, b);
-    try {
-      if (g_stop.load()) {
-        throw Interrupted(
-            "before " + g.object + ": the maps written so far are complete; run the same command again to go on", 0, 0,
-            "");
-      }
-      json::Object r = generateJob(g, false, true);
-      bool was_skipped = false;
-      for (const auto& [key, value] : r) was_skipped |= key == "status" && value.dump(-1) == "\"skipped\"";
-      r.emplace_back("object", g.object);
-      (was_skipped ? skipped : done).emplace_back(r);
-      if (!globals().quiet && !b.json)
-        std::fprintf(stderr, "%s %s\n", was_skipped ? "skipped" : "done   ", g.object.c_str());
-    } catch (const Interrupted& i) {
-      // Stop the whole batch: the maps done so far are complete, this one has its checkpoint, a
-      // rerun of the same command skips the first and resumes the second. No summary is written.
-      return reportInterrupted(i.total > 0 ? g.out : b.out_dir, i);
-    } catch (const std::exception& err) {
-      failed.emplace_back(json::Object{{"object", g.object}, {"line", e->line}, {"error", err.what()}});
-      // The manifest line is named on stderr too (errors from the manifest itself carry it already).
-      if (!globals().quiet && !b.json) {
-        const std::string what = err.what();
-        std::fprintf(stderr, "failed  %s: %s%s\n", g.object.c_str(),
-                     what.rfind(e->where, 0) == 0 ? "" : (e->where + ": ").c_str(), what.c_str());
-      }
-    }
-  }
-  const json::Value summary = json::Object{{"manifest", b.manifest},
-                                           {"shard", b.shard.empty() ? json::Value(nullptr) : json::Value(b.shard)},
-                                           {"done", done},
-                                           {"skipped", skipped},
-                                           {"failed", failed}};
+  const json::Value summary = generate::batchSummary(b.manifest, b.shard, run);
   writeFileAtomic(summary_path, summary.dump(2) + "\n");
   if (b.json) printJson(summary);
-  return failed.empty() ? kExitOk : kExitError;
+  return run.failed() == 0 ? kExitOk : kExitError;
 }
 
 struct MergeArgs {
