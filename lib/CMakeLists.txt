@@ -104,7 +104,7 @@ target_include_directories(graspmap_generate PRIVATE ${PROJECT_BINARY_DIR}/inclu
 # The light map tools: map export/diff and replay scripts (the light `graspmap` commands: info,
 # diff, export, replay, study). Map reader, runtime and yaml-cpp only (checked below).
 graspmap_library(maptools LIGHT
-  SOURCES io/map_export.cpp io/replay_io.cpp io/map_view.cpp io/physics_report.cpp ${CMAKE_CURRENT_BINARY_DIR}/generated/view_assets.hpp
+  SOURCES io/map_export.cpp io/replay_io.cpp io/map_view.cpp io/physics_report.cpp io/pose_selection.cpp ${CMAKE_CURRENT_BINARY_DIR}/generated/view_assets.hpp
   PUBLIC graspmap::map graspmap::sim
   PRIVATE yaml-cpp)
 

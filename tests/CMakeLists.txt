@@ -54,9 +54,10 @@ graspmap_test(sim_test sim/sim_test.cpp sim/study_test.cpp sim/human_operator_te
 graspmap_test(arm_test arm/arm_test.cpp arm/arm_files_test.cpp)
 graspmap_test(io_test io/object_io_test.cpp io/hand_yaml_test.cpp io/contacts_csv_test.cpp io/mesh_formats_test.cpp
   io/map_export_test.cpp io/replay_io_test.cpp io/regions_io_test.cpp io/map_view_test.cpp
-  io/physics_report_test.cpp)
+  io/physics_report_test.cpp io/pose_selection_test.cpp)
 # The physics check (MuJoCo, lib/physics): its own binary, the only test that links graspmap::physics.
-graspmap_test(physics_test physics/decomposition_test.cpp physics/grasp_check_test.cpp physics/physics_cli_test.cpp)
+graspmap_test(physics_test physics/decomposition_test.cpp physics/grasp_check_test.cpp physics/physics_cli_test.cpp
+  physics/results_rows_test.cpp)
 target_link_libraries(physics_test PRIVATE graspmap::physics)
 add_dependencies(physics_test graspmap)
 graspmap_test(cli_test cli/cli_test.cpp cli/physics_results_cli_test.cpp)

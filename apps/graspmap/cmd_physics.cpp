@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
-#include <numeric>
 #include <optional>
 #include <string>
 #include <thread>
@@ -20,9 +19,11 @@
 #include "graspmap/core/shard.hpp"
 #include "graspmap/io/hand_yaml.hpp"
 #include "graspmap/io/object_io.hpp"
+#include "graspmap/io/pose_selection.hpp"
 #include "graspmap/map/map_file.hpp"
 #include "graspmap/map/physics_results.hpp"
 #include "graspmap/physics/grasp_check.hpp"
+#include "graspmap/physics/results_rows.hpp"
 #include "graspmap/version.hpp"
 
 namespace graspmap::app {
@@ -61,55 +62,17 @@ std::string provenanceValue(const map::GraspMap& m, const std::string& key) {
   return "";
 }
 
-std::string g6(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.6g", v);
-  return b;
-}
-
 /// The selected pose indices (ascending, unique), validated against the map.
 std::vector<std::size_t> selectPoses(const PhysicsArgs& a, const map::GraspMap& m) {
-  const std::size_t n = m.poses.size();
-  std::vector<std::size_t> out;
-  auto check = [&](double v, const std::string& field) {
-    if (v != std::floor(v) || v < 0 || v >= static_cast<double>(n)) {
-      throw InputError(field + " = " + numberText(v) + ": must be a pose index in [0, " + std::to_string(n) +
-                       ") (the map has " + std::to_string(n) + " poses)");
-    }
-    return static_cast<std::size_t>(v);
-  };
-  auto byEpsilon = [&](std::size_t x, std::size_t y) {
-    return m.poses[x].epsilon != m.poses[y].epsilon ? m.poses[x].epsilon > m.poses[y].epsilon : x < y;
-  };
-  if (a.pose) {
-    out.push_back(check(static_cast<double>(*a.pose), "--pose"));
-  } else if (!a.poses.empty()) {
+  if (a.pose) return io::posesByIndex(m, {static_cast<double>(*a.pose)}, "--pose");
+  if (!a.poses.empty()) {
     const std::size_t count = splitList(a.poses).size();
-    for (const double v : parseNumberList(a.poses, "--poses", count, "expected comma-separated pose indices i,j,..")) {
-      out.push_back(check(v, "--poses"));
-    }
-  } else if (a.all) {
-    out.resize(n);
-    std::iota(out.begin(), out.end(), std::size_t{0});
-  } else if (a.top) {
-    // The K poses of highest epsilon in every valid voxel (ties: lower index first).
-    for (std::size_t v = 0; v < m.voxel_count.size(); ++v) {
-      std::vector<std::size_t> vox(m.voxel_count[v]);
-      std::iota(vox.begin(), vox.end(), static_cast<std::size_t>(m.voxel_first[v]));
-      std::sort(vox.begin(), vox.end(), byEpsilon);
-      vox.resize(std::min<std::size_t>(vox.size(), static_cast<std::size_t>(*a.top)));
-      out.insert(out.end(), vox.begin(), vox.end());
-    }
-  } else {
-    // The K poses of highest epsilon in the whole map.
-    out.resize(n);
-    std::iota(out.begin(), out.end(), std::size_t{0});
-    std::sort(out.begin(), out.end(), byEpsilon);
-    out.resize(std::min<std::size_t>(n, static_cast<std::size_t>(*a.top_global)));
+    return io::posesByIndex(
+        m, parseNumberList(a.poses, "--poses", count, "expected comma-separated pose indices i,j,.."), "--poses");
   }
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
-  return out;
+  if (a.all) return io::allPoses(m);
+  if (a.top) return io::topPosesPerVoxel(m, static_cast<std::size_t>(*a.top));
+  return io::topPoses(m, static_cast<std::size_t>(*a.top_global));
 }
 
 std::vector<double> parseMu(const std::string& text) {
@@ -123,35 +86,6 @@ std::vector<double> parseMu(const std::string& text) {
   }
   if (mu.size() > 64) throw InputError("--mu = " + text + ": at most 64 values");
   return mu;
-}
-
-map::PhysicsPoseResult toRecord(std::size_t pose, const physics::GraspCheckResult& r) {
-  map::PhysicsPoseResult p;
-  p.pose = static_cast<std::uint32_t>(pose);
-  p.pass = r.pass;
-  p.failure = static_cast<std::uint8_t>(r.failure);
-  p.failure_direction = static_cast<std::int8_t>(r.failure_direction);
-  p.simulated = r.simulated;
-  p.torque_tested = r.torque_tested;
-  p.torque_pass = r.torque_pass;
-  p.torque_failure = static_cast<std::uint8_t>(r.torque_failure);
-  p.torque_failure_direction = static_cast<std::int8_t>(r.torque_failure_direction);
-  p.contacts = static_cast<std::uint16_t>(std::min(r.contacts_closed, 65535));
-  p.penetration_start = static_cast<float>(r.penetration_start);
-  p.penetration_goal = static_cast<float>(r.penetration_goal);
-  p.closing_displacement = static_cast<float>(r.closing_displacement);
-  p.closing_rotation = static_cast<float>(r.closing_rotation);
-  p.closing_settle_time = static_cast<float>(r.closing_settle_time);
-  p.pregrasp_backoff = static_cast<float>(r.maxPregraspBackoff());
-  p.pregrasp_opening = static_cast<float>(r.maxPregraspOpening());
-  for (std::size_t d = 0; d < 6; ++d) {
-    p.displacement[d] = static_cast<float>(r.pushes[d].max_displacement);
-    p.rotation[d] = static_cast<float>(r.pushes[d].max_rotation);
-    p.settle_time[d] = static_cast<float>(r.pushes[d].settle_time);
-    p.torque_displacement[d] = static_cast<float>(r.torques[d].max_displacement);
-    p.torque_rotation[d] = static_cast<float>(r.torques[d].max_rotation);
-  }
-  return p;
 }
 
 /// Progress on stderr (a terminal only): poses done, rate and ETA (graspmap::ProgressLine).
@@ -229,11 +163,7 @@ Inputs loadInputs(const PhysicsArgs& a, Setup& s) {
   const map::GraspMap& m = in.map;
   in.selected = selectPoses(a, m);
   in.selected_total = in.selected.size();
-  if (s.shard.count > 1) {
-    std::vector<std::size_t> part;
-    for (std::size_t k = s.shard.index; k < in.selected.size(); k += s.shard.count) part.push_back(in.selected[k]);
-    in.selected = std::move(part);
-  }
+  if (s.shard.count > 1) in.selected = io::shardOfSelection(in.selected, s.shard);
   if (s.mu.empty()) {
     const std::string mu = provenanceValue(m, "generate.mu");
     s.mu.push_back(mu.empty() ? s.opt.mu : std::stod(mu));
@@ -264,86 +194,8 @@ Inputs loadInputs(const PhysicsArgs& a, Setup& s) {
   const auto t_body = Clock::now();
   in.body = physics::makeObjectBody(obj, s.opt);
   in.body_seconds = since(t_body);
-  in.voxel_of.assign(m.poses.size(), 0);
-  for (std::size_t v = 0; v < m.voxel_count.size(); ++v) {
-    for (std::uint32_t k = 0; k < m.voxel_count[v]; ++k) in.voxel_of[m.voxel_first[v] + k] = v;
-  }
+  in.voxel_of = io::poseVoxels(m);
   return in;
-}
-
-std::string csvHeader(bool torque) {
-  std::string csv =
-      "pose,voxel,epsilon,ricr_samples,mu,pass,failure,failure_direction,reason,penetration_start_m,"
-      "penetration_goal_m,pregrasp_backoff_m,pregrasp_opening,closing_displacement_m,closing_rotation_rad,closing_"
-      "settle_s,contacts,steps";
-  for (const char* d : physics::kDirectionNames) {
-    csv += std::string(",displacement") + d + "_m,rotation" + d + "_rad,settle" + d + "_s";
-  }
-  if (torque) {
-    csv += ",torque_pass,torque_reason";
-    for (const char* d : physics::kDirectionNames) {
-      csv += std::string(",torque_displacement") + d + "_m,torque_rotation" + d + "_rad";
-    }
-  }
-  return csv + "\n";
-}
-
-/// One pose's CSV line (with its newline) and JSON object.
-std::pair<std::string, json::Object> poseOutputs(const Inputs& in, std::size_t i, double mu,
-                                                 const physics::GraspCheckResult& r, bool torque) {
-  const map::PoseRecord& p = in.map.poses[i];
-  std::uint64_t ricr = 0;
-  for (const auto c : p.ricr_samples) ricr += c;
-  const std::string direction =
-      r.failure_direction >= 0 ? physics::kDirectionNames[static_cast<std::size_t>(r.failure_direction)] : "";
-  std::string line = std::to_string(i) + "," + std::to_string(in.voxel_of[i]) + "," + g6(p.epsilon) + "," +
-                     std::to_string(ricr) + "," + numberText(mu) + "," + (r.pass ? "1" : "0") + "," +
-                     std::to_string(static_cast<int>(r.failure)) + "," + direction + ",\"" + r.reason + "\"," +
-                     g6(r.penetration_start) + "," + g6(r.penetration_goal) + "," + g6(r.maxPregraspBackoff()) + "," +
-                     g6(r.maxPregraspOpening()) + "," + g6(r.closing_displacement) + "," + g6(r.closing_rotation) +
-                     "," + g6(r.closing_settle_time) + "," + std::to_string(r.contacts_closed) + "," +
-                     std::to_string(r.steps);
-  json::Array pushes;
-  for (std::size_t d = 0; d < 6; ++d) {
-    const physics::PushResult& pr = r.pushes[d];
-    line += "," + g6(pr.max_displacement) + "," + g6(pr.max_rotation) + "," + g6(pr.settle_time);
-    pushes.push_back(json::Object{{"direction", physics::kDirectionNames[d]},
-                                  {"max_displacement", pr.max_displacement},
-                                  {"max_rotation", pr.max_rotation},
-                                  {"settle_time", pr.settle_time},
-                                  {"settled", pr.settled}});
-  }
-  json::Object jr{{"pose", i},
-                  {"voxel", in.voxel_of[i]},
-                  {"epsilon", static_cast<double>(p.epsilon)},
-                  {"pass", r.pass},
-                  {"failure", physics::toString(r.failure)},
-                  {"reason", r.reason},
-                  {"simulated", r.simulated},
-                  {"penetration_start", r.penetration_start},
-                  {"penetration_goal", r.penetration_goal},
-                  {"pregrasp_backoff", r.maxPregraspBackoff()},
-                  {"pregrasp_opening", r.maxPregraspOpening()},
-                  {"closing_displacement", r.closing_displacement},
-                  {"closing_rotation", r.closing_rotation},
-                  {"closing_settle_time", r.closing_settle_time},
-                  {"contacts", r.contacts_closed},
-                  {"steps", r.steps},
-                  {"pushes", pushes}};
-  if (torque) {  // the columns of every pose, also one refused before simulating
-    line += std::string(",") + (r.torque_pass ? "1" : "0") + ",\"" + r.torque_reason + "\"";
-    json::Array torques;
-    for (std::size_t d = 0; d < 6; ++d) {
-      line += "," + g6(r.torques[d].max_displacement) + "," + g6(r.torques[d].max_rotation);
-      torques.push_back(json::Object{{"direction", physics::kDirectionNames[d]},
-                                     {"max_displacement", r.torques[d].max_displacement},
-                                     {"max_rotation", r.torques[d].max_rotation}});
-    }
-    jr.emplace_back("torque_pass", r.torque_pass);
-    jr.emplace_back("torque_reason", r.torque_reason);
-    jr.emplace_back("torques", torques);
-  }
-  return {line + "\n", jr};
 }
 
 void printPoseLine(const Inputs& in, std::size_t i, double mu, const physics::GraspCheckResult& r) {
@@ -391,10 +243,10 @@ void runFriction(const PhysicsArgs& a, const Setup& s, const Inputs& in, double 
     c.steps += r.steps;
     passed += r.pass ? 1 : 0;
     if (!r.pass) ++failures[physics::toString(r.failure)];
-    records.push_back(toRecord(in.selected[k], r));
-    auto [line, jr] = poseOutputs(in, in.selected[k], mu, r, o.torque_test);
-    c.csv += line;
-    json_results.push_back(std::move(jr));
+    records.push_back(physics::physicsRecord(in.selected[k], r));
+    const physics::PoseRow row = physics::poseRow(in.map, in.voxel_of, in.selected[k], mu);
+    c.csv += physics::physicsCsvRow(row, r, o.torque_test);
+    json_results.push_back(physics::physicsJsonRow(row, r, o.torque_test));
     if (text && in.selected.size() <= 20) printPoseLine(in, in.selected[k], mu, r);
   }
   c.results.results.push_back(std::move(records));
@@ -462,7 +314,7 @@ int runPhysics(const PhysicsArgs& a) {
   // Last, so that physics-merge drops it and gets the unsharded run's bytes.
   if (s.shard.count > 1) results.settings.emplace_back("physics.shard", a.shard);
   for (const std::size_t i : in.selected) results.poses.push_back(static_cast<std::uint32_t>(i));
-  c.csv = csvHeader(opt.torque_test);
+  c.csv = physics::physicsCsvHeader(opt.torque_test);
   for (const double mu : s.mu) runFriction(a, s, in, mu, text, c);
 
   AtomicFileSet files;
