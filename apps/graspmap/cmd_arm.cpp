@@ -134,27 +134,28 @@ int runArmInfo(const ArmArgs& a) {
                            {"reach", reach ? reachJson(*reach) : json::Value(nullptr)}});
     return kExitOk;
   }
-  std::printf("arm             %s (%s)\n", arm.name.c_str(), a.urdf.c_str());
-  std::printf("chain           %s -> %s, %d moving joints\n", arm.base_link.c_str(), arm.flange_link.c_str(),
-              arm.dofs());
+  std::printf("arm             %s (%s)\n", terminalText(arm.name).c_str(), a.urdf.c_str());
+  std::printf("chain           %s -> %s, %d moving joints\n", terminalText(arm.base_link).c_str(),
+              terminalText(arm.flange_link).c_str(), arm.dofs());
   for (const auto& j : arm.joints) {
     if (!j.moves()) {
-      std::printf("  %-14s fixed\n", j.name.c_str());
+      std::printf("  %-14s fixed\n", terminalText(j.name).c_str());
     } else if (j.type == arm::JointType::Continuous) {
-      std::printf("  %-14s continuous\n", j.name.c_str());
+      std::printf("  %-14s continuous\n", terminalText(j.name).c_str());
     } else {
-      std::printf("  %-14s %s [%.4f, %.4f]\n", j.name.c_str(), arm::toString(j.type), j.lower, j.upper);
+      std::printf("  %-14s %s [%.4f, %.4f]\n", terminalText(j.name).c_str(), arm::toString(j.type), j.lower, j.upper);
     }
   }
   std::printf("hand at q = 0   (%.5f, %.5f, %.5f) m in %s\n", zero.translation().x(), zero.translation().y(),
-              zero.translation().z(), arm.base_link.c_str());
+              zero.translation().z(), terminalText(arm.base_link).c_str());
   if (reach) {
     std::printf("reach map       %d x %d x %d voxels of %.4g m at (%.3f, %.3f, %.3f), %zu orientation bins\n",
                 reach->dims.nx, reach->dims.ny, reach->dims.nz, reach->resolution, reach->origin.x(), reach->origin.y(),
                 reach->origin.z(), reach->bins.size());
     std::printf("                %zu of %zu cells reached (%.2f %%)\n", reach->reachedCells(), reach->value.size(),
                 100.0 * static_cast<double>(reach->reachedCells()) / static_cast<double>(reach->value.size()));
-    for (const auto& [k, v] : reach->provenance) std::printf("  %s = %s\n", k.c_str(), v.c_str());
+    for (const auto& [k, v] : reach->provenance)
+      std::printf("  %s = %s\n", terminalText(k).c_str(), terminalText(v).c_str());
   }
   return kExitOk;
 }
@@ -206,7 +207,8 @@ int runArmQuery(const QueryArgs& a) {
     } else {
       const Eigen::Quaterniond r(t.linear());
       std::printf("hand at (%.6f, %.6f, %.6f) m, q (%.6f, %.6f, %.6f, %.6f) in %s\n", t.translation().x(),
-                  t.translation().y(), t.translation().z(), r.w(), r.x(), r.y(), r.z(), arm.base_link.c_str());
+                  t.translation().y(), t.translation().z(), r.w(), r.x(), r.y(), r.z(),
+                  terminalText(arm.base_link).c_str());
     }
     return kExitOk;
   }

@@ -6,6 +6,7 @@
 #include "common.hpp"
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/files.hpp"
+#include "graspmap/core/format.hpp"
 #include "graspmap/hand/workspace.hpp"
 #include "graspmap/io/hand_yaml.hpp"
 
@@ -26,16 +27,16 @@ int runInfo(const HandArgs& a) {
   wopt.resolution = a.resolution;
   json::Array fingers;
   if (!a.json) {
-    std::printf("hand            %s (%zu fingers, fingertip radius %.4f m, reach %.4f m)\n", h.name.c_str(),
-                h.fingers.size(), h.fingertip_radius, h.reach());
-    if (!h.source.empty()) std::printf("source          %s\n", h.source.c_str());
+    std::printf("hand            %s (%zu fingers, fingertip radius %.4f m, reach %.4f m)\n",
+                terminalText(h.name).c_str(), h.fingers.size(), h.fingertip_radius, h.reach());
+    if (!h.source.empty()) std::printf("source          %s\n", terminalText(h.source).c_str());
   }
   for (const auto& f : h.fingers) {
     const hand::FingertipWorkspace ws = hand::computeWorkspace(f, wopt);
     json::Array joints;
     if (!a.json) {
       std::printf("finger %-8s %d actuated of %zu joints, workspace %.4g cm^3 (%zu voxels of %.1f mm)\n",
-                  f.name.c_str(), f.dofs(), f.joints.size(), ws.volume() * 1e6, ws.occupiedVoxels(),
+                  terminalText(f.name).c_str(), f.dofs(), f.joints.size(), ws.volume() * 1e6, ws.occupiedVoxels(),
                   a.resolution * 1e3);
     }
     for (const auto& j : f.joints) {
@@ -48,8 +49,10 @@ int runInfo(const HandArgs& a) {
       joints.emplace_back(jo);
       if (!a.json) {
         std::printf(
-            "    %-12s [%8.4f, %8.4f] rad%s\n", j.name.c_str(), j.lower, j.upper,
-            j.actuated() ? "" : (" = " + std::to_string(j.ratio) + " * " + f.joints[j.coupled_to].name).c_str());
+            "    %-12s [%8.4f, %8.4f] rad%s\n", terminalText(j.name).c_str(), j.lower, j.upper,
+            j.actuated()
+                ? ""
+                : (" = " + std::to_string(j.ratio) + " * " + terminalText(f.joints[j.coupled_to].name)).c_str());
       }
     }
     fingers.emplace_back(json::Object{{"name", f.name},
@@ -76,8 +79,18 @@ int runWorkspace(const HandArgs& a) {
   hand::WorkspaceOptions wopt;
   wopt.resolution = a.resolution;
   wopt.validate();
+  // Each finger's workspace is DIR/<finger name>.bt: a name from the hand file that is not one plain
+  // file name (empty, '/', '..', control characters) is refused, never escaped into another one (two
+  // escaped names could meet, and the files would not be found under the fingers' names).
   std::vector<std::string> names;
-  for (const auto& f : h.fingers) names.push_back(f.name + ".bt");
+  for (std::size_t k = 0; k < h.fingers.size(); ++k) {
+    const std::string& name = h.fingers[k].name;
+    if (const std::string rule = fileNameProblem(name); !rule.empty()) {
+      throw InputError(a.file + ": fingers[" + std::to_string(k) + "].name = '" + terminalText(name) + "': " + rule +
+                       " (hand workspace writes DIR/<finger name>.bt)");
+    }
+    names.push_back(name + ".bt");
+  }
   checkOutputDirectory(a.out_dir, names);  // every check before the directory is made
   prepareOutputDirectory(a.out_dir);
   // Every finger is computed and written to its temporary file, then all are renamed into place:
@@ -98,7 +111,7 @@ int runWorkspace(const HandArgs& a) {
   if (a.json) {
     printJson(json::Object{{"hand", h.name}, {"resolution", a.resolution}, {"fingers", summary}});
   } else if (!globals().quiet) {
-    for (const auto& [path, size] : written) std::printf("wrote %s (%zu bytes)\n", path.c_str(), size);
+    for (const auto& [path, size] : written) std::printf("wrote %s (%zu bytes)\n", terminalText(path).c_str(), size);
   }
   return kExitOk;
 }

@@ -116,9 +116,9 @@ void printPose(const map::GraspMap& m, std::size_t i, bool regions) {
       static_cast<double>(r.orientation.z()), tcp.x(), tcp.y(), tcp.z());
   for (std::size_t f = 0; f < r.contacts.size(); ++f) {
     const Eigen::Vector3f& p = m.object.sample_points[r.contacts[f]];
-    std::printf("    %-8s contact (%.4f, %.4f, %.4f) m, ICR %u samples, %.3g cm^2\n", m.fingers[f].c_str(),
-                static_cast<double>(p.x()), static_cast<double>(p.y()), static_cast<double>(p.z()), r.ricr_samples[f],
-                static_cast<double>(r.ricr_area[f]) * 1e4);
+    std::printf("    %-8s contact (%.4f, %.4f, %.4f) m, ICR %u samples, %.3g cm^2\n",
+                terminalText(m.fingers[f]).c_str(), static_cast<double>(p.x()), static_cast<double>(p.y()),
+                static_cast<double>(p.z()), r.ricr_samples[f], static_cast<double>(r.ricr_area[f]) * 1e4);
     if (!regions) continue;
     const auto [first, last] = regionSpan(r, f);
     if (first == last) std::printf("      (the map stores no region points)\n");

@@ -76,7 +76,8 @@ int runInfo(const InfoArgs& a) {
     std::snprintf(b, sizeof b, "(%.6f, %.6f, %.6f)", v.x(), v.y(), v.z());
     return std::string(b);
   };
-  std::printf("object          %s (%s)\n", m.name.c_str(), m.kind == object::ObjectKind::Mesh ? "mesh" : "point cloud");
+  std::printf("object          %s (%s)\n", terminalText(m.name).c_str(),
+              m.kind == object::ObjectKind::Mesh ? "mesh" : "point cloud");
   if (m.topology) {
     std::printf("mesh            %zu vertices, %zu faces, %zu component(s)\n", m.topology->vertices, m.topology->faces,
                 m.topology->components);

@@ -7,6 +7,7 @@
 #include "generate_options.hpp"
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/files.hpp"
+#include "graspmap/core/format.hpp"
 #include "graspmap/generate/config.hpp"
 #include "graspmap/generate/pose_evaluator.hpp"
 #include "graspmap/io/hand_yaml.hpp"
@@ -126,18 +127,19 @@ void printPoseText(const PoseReport& report) {
   if (voxel_ok) {
     std::printf("  1 workspaces reach the object's box: %s\n", tr.workspaces_reach_object ? "yes" : "no");
     for (std::size_t f = 0; f < tr.reachable.size(); ++f) {
-      std::printf("  2 reachable samples, %-8s %zu\n", hand.fingers[static_cast<std::size_t>(fingers[f])].name.c_str(),
-                  tr.reachable[f]);
+      std::printf("  2 reachable samples, %-8s %zu\n",
+                  terminalText(hand.fingers[static_cast<std::size_t>(fingers[f])].name).c_str(), tr.reachable[f]);
     }
     if (tr.palm_checked)
       std::printf("  3 palm and resting fingers: %s\n", tr.palm_clear ? "clear" : "collide with the object");
     for (std::size_t f = 0; f < tr.takeable.size(); ++f) {
       std::printf("  5-6 takeable (IK, phalanges clear), %-8s %zu of %zu\n",
-                  hand.fingers[static_cast<std::size_t>(fingers[f])].name.c_str(), tr.takeable[f], tr.reachable[f]);
+                  terminalText(hand.fingers[static_cast<std::size_t>(fingers[f])].name).c_str(), tr.takeable[f],
+                  tr.reachable[f]);
     }
     constexpr std::size_t kShown = 12;
     for (std::size_t r = 0; r < tr.rejections.size() && r < kShown; ++r)
-      std::printf("      %s\n", tr.rejections[r].c_str());
+      std::printf("      %s\n", terminalText(tr.rejections[r]).c_str());
     if (tr.rejections.size() > kShown)
       std::printf("      ... %zu more (all of them in --json)\n", tr.rejections.size() - kShown);
     if (tr.palm_clear && given.empty())
@@ -149,31 +151,32 @@ void printPoseText(const PoseReport& report) {
       for (std::size_t f = 0; f < tr.contacts.size(); ++f) {
         const auto s = tr.contacts[f];
         std::printf("      %-8s sample %u at %s normal %s\n",
-                    hand.fingers[static_cast<std::size_t>(fingers[f])].name.c_str(), s,
+                    terminalText(hand.fingers[static_cast<std::size_t>(fingers[f])].name).c_str(), s,
                     vec(obj.samples.points[s]).c_str(), vec(obj.samples.normals[s]).c_str());
       }
     }
     for (std::size_t f = 0; f < tr.ik.size(); ++f) {
-      std::printf(
-          "  5 IK %-8s %s, residual %.2e m, q =", hand.fingers[static_cast<std::size_t>(fingers[f])].name.c_str(),
-          hand::toString(tr.ik[f]), tr.ik_residual[f]);
+      std::printf("  5 IK %-8s %s, residual %.2e m, q =",
+                  terminalText(hand.fingers[static_cast<std::size_t>(fingers[f])].name).c_str(),
+                  hand::toString(tr.ik[f]), tr.ik_residual[f]);
       for (int k = 0; k < tr.q[f].size(); ++k) std::printf(" %.4f", tr.q[f][k]);
       std::printf("\n");
     }
     if (tr.collision_checked) {
       std::printf("  6 whole hand at q_goal: %s", collision::toString(tr.collision.verdict));
       if (!tr.collision_part.empty())
-        std::printf(" (%s%s%s)", tr.collision_part.c_str(), tr.collision_other.empty() ? "" : " and ",
-                    tr.collision_other.c_str());
+        std::printf(" (%s%s%s)", terminalText(tr.collision_part).c_str(), tr.collision_other.empty() ? "" : " and ",
+                    terminalText(tr.collision_other).c_str());
       std::printf("\n");
       for (const auto& p : tr.parts) {
-        std::printf("      %-18s %-9s %s clearance %+.4f m\n", p.name.c_str(), collision::toString(p.kind),
-                    p.collides ? "COLLIDES" : "clear   ", p.clearance);
+        std::printf("      %-18s %-9s %s clearance %+.4f m\n", terminalText(p.name).c_str(),
+                    collision::toString(p.kind), p.collides ? "COLLIDES" : "clear   ", p.clearance);
       }
     }
     for (std::size_t f = 0; f < tr.icr_samples.size(); ++f) {
       std::printf("  7 reachable ICR %-8s %zu samples, %.3g m^2\n",
-                  hand.fingers[static_cast<std::size_t>(fingers[f])].name.c_str(), tr.icr_samples[f], tr.icr_area[f]);
+                  terminalText(hand.fingers[static_cast<std::size_t>(fingers[f])].name).c_str(), tr.icr_samples[f],
+                  tr.icr_area[f]);
     }
   }
   std::printf("verdict: %s\n", generate::toString(st));

@@ -74,7 +74,7 @@ json::Value toJson(const Eigen::Vector3d& v) { return json::Array{v.x(), v.y(), 
 void warn(const std::string& message) {
   if (globals().quiet) return;
   std::fflush(stdout);
-  std::fprintf(stderr, "warning: %s\n", message.c_str());
+  std::fprintf(stderr, "warning: %s\n", terminalText(message).c_str());
 }
 
 void printJson(const json::Value& v) { std::cout << v.dump(2) << '\n'; }
@@ -126,13 +126,13 @@ int runCommandLine(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& run
     std::fprintf(stderr, "error: no command given (see graspmap --help)\n");
     return kExitError;
   } catch (const graspmap::InputError& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
+    std::fprintf(stderr, "error: %s\n", terminalText(e.what()).c_str());
     return kExitError;
   } catch (const graspmap::NotImplementedError& e) {
-    std::fprintf(stderr, "error: not implemented: %s\n", e.what());
+    std::fprintf(stderr, "error: not implemented: %s\n", terminalText(e.what()).c_str());
     return kExitError;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "error: internal: %s\n", e.what());
+    std::fprintf(stderr, "error: internal: %s\n", terminalText(e.what()).c_str());
     return kExitError;
   }
 }

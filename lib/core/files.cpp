@@ -15,6 +15,7 @@
 #include <mutex>
 
 #include "graspmap/core/error.hpp"
+#include "graspmap/core/format.hpp"
 
 namespace graspmap {
 
@@ -114,6 +115,15 @@ void refuseInputAsOutput(const std::string& output) {
   for (const auto& in : g_inputs)
     if (in.dev == st.st_dev && in.ino == st.st_ino)
       throw InputError(output + ": the same file as the input " + in.path + ": refusing to overwrite an input");
+}
+
+std::string fileNameProblem(const std::string& name) {
+  if (name.empty()) return "must not be empty";
+  if (name.find('/') != std::string::npos) return "must not hold '/'";
+  if (name.find("..") != std::string::npos) return "must not hold '..'";
+  if (hasControlCharacter(name)) return "must not hold control characters";
+  if (name.size() > 200) return "must be at most 200 bytes long";
+  return {};
 }
 
 std::string extension(const std::string& path) {

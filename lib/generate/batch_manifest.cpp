@@ -25,24 +25,12 @@ std::string manyErrors(const std::vector<std::string>& errors) {
   return what;
 }
 
-/// A control character of a file name: C0 (NUL included), DEL, or C1 (U+0080..U+009F in UTF-8).
-bool hasControl(const std::string& text) {
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    const auto c = static_cast<unsigned char>(text[i]);
-    if (c < 0x20 || c == 0x7F) return true;
-    if (c == 0xC2 && i + 1 < text.size() && static_cast<unsigned char>(text[i + 1]) <= 0x9F &&
-        static_cast<unsigned char>(text[i + 1]) >= 0x80)
-      return true;
-  }
-  return false;
-}
-
 /// Why `name` cannot be a map's file name ("" when it can).
 std::string badName(const std::string& name) {
   if (name.empty()) return "must not be empty";
   if (name == "." || name == ".." || name.find_first_of("/'\"") != std::string::npos)
     return "must be a file name without '/' or quotes";
-  if (hasControl(name)) return "must be a file name without control characters";
+  if (hasControlCharacter(name)) return "must be a file name without control characters";
   if (name.size() > kMaxNameBytes) return "must be at most " + std::to_string(kMaxNameBytes) + " bytes long";
   return {};
 }
@@ -113,7 +101,7 @@ void applyOption(BatchEntry& entry, const std::string& opt, const std::string& v
 void parseEntry(BatchEntry& entry, const std::vector<std::string>& words, const std::string& base_dir,
                 const BatchManifestContext& context) {
   entry.object = words[0];
-  if (hasControl(entry.object))
+  if (hasControlCharacter(entry.object))
     throw InputError(entry.where + ": object file '" + terminalText(entry.object) + "' holds a control character");
   std::filesystem::path obj(entry.object);
   if (obj.is_relative()) obj = std::filesystem::path(base_dir) / obj;

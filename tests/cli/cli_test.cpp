@@ -1426,3 +1426,73 @@ TEST(Cli, BatchRefusesBadEntriesBeforeTheFirstMap) {
     EXPECT_FALSE(std::filesystem::exists(dir.file("maps"))) << c.manifest;  // not even the directory
   }
 }
+
+// hand workspace writes DIR/<finger name>.bt: a finger name that is not one plain file name is
+// refused before anything is computed or written (it used to write ../escape.bt beside DIR).
+TEST(Cli, HandWorkspaceRefusesFingerNamesThatAreNotFileNames) {
+  TempDir dir;
+  const std::string yaml = graspmap::readFile(sourceDir() + "/config/hands/dlr_hit_ii.yaml");
+  const std::string key = "  - name: thumb\n";
+  ASSERT_NE(yaml.find(key), std::string::npos);
+  struct Case {
+    std::string yaml_name, message;
+  };
+  for (const Case& c : {Case{"\"../escape\"", "'../escape': must not hold '/'"},
+                        Case{"\"a/b\"", "'a/b': must not hold '/'"}, Case{"\"a..b\"", "'a..b': must not hold '..'"},
+                        Case{"\"x\\0y\"", "'x\\x00y': must not hold control characters"},
+                        Case{"\"\\e]0;owned\\a\"", "'\\x1b]0;owned\\x07': must not hold control characters"},
+                        Case{std::string("\"") + std::string(201, 'n') + "\"",
+                             "'" + std::string(201, 'n') + "': must be at most 200 bytes long"}}) {
+    std::string text = yaml;
+    text.replace(text.find(key), key.size(), "  - name: " + c.yaml_name + "\n");
+    const std::string hand = dir.write("h.yaml", text);
+    const auto r = runTool("hand workspace " + hand + " --resolution 0.005 -o " + dir.file("ws"));
+    EXPECT_EQ(r.exit_code, 2) << c.yaml_name;
+    EXPECT_TRUE(has(
+        r.err, "error: " + hand + ": fingers[0].name = " + c.message + " (hand workspace writes DIR/<finger name>.bt)"))
+        << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(r.err.find('\x1b'), std::string::npos);
+    EXPECT_FALSE(std::filesystem::exists(dir.file("ws"))) << c.yaml_name;
+    EXPECT_FALSE(std::filesystem::exists(dir.file("escape.bt")));
+  }
+}
+
+// Names read from hand, arm and map files reach the terminal with their control characters written
+// as \xNN, in every command that prints them and in the error line.
+TEST(Cli, NamesFromHandArmAndMapFilesAreSafeOnTheTerminal) {
+  TempDir dir;
+  std::string yaml = graspmap::readFile(sourceDir() + "/config/hands/dlr_hit_ii.yaml");
+  yaml.replace(yaml.find("name: dlr_hit_ii"), 16, "name: \"evil\\e]0;owned\\ahand\"");
+  yaml.replace(yaml.find("  - name: thumb\n"), 16, "  - name: \"th\\e[2Jumb\"\n");
+  const auto info = runTool("hand info " + dir.write("h.yaml", yaml) + " --resolution 0.01");
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  EXPECT_TRUE(has(info.out, "hand            evil\\x1b]0;owned\\x07hand (")) << info.out;
+  EXPECT_TRUE(has(info.out, "finger th\\x1b[2Jumb ")) << info.out;
+  EXPECT_EQ(info.out.find('\x1b'), std::string::npos);
+  // A refusal naming such a name: the error line is escaped too.
+  std::string twice = graspmap::readFile(sourceDir() + "/config/hands/dlr_hit_ii.yaml");
+  twice.replace(twice.find("  - name: thumb\n"), 16, "  - name: \"a\\eb\"\n");
+  twice.replace(twice.find("  - name: index\n"), 16, "  - name: \"a\\eb\"\n");
+  const auto dup = runTool("hand info " + dir.write("d.yaml", twice));
+  EXPECT_EQ(dup.exit_code, 2);
+  EXPECT_TRUE(has(dup.err, "duplicate finger name 'a\\x1bb'")) << dup.err;
+  EXPECT_EQ(dup.err.find('\x1b'), std::string::npos);
+  // arm info: a joint name with a C1 control (CSI, U+009B) is valid XML.
+  std::string urdf = graspmap::readFile(sourceDir() + "/config/arms/kinova_gen3.urdf");
+  for (std::size_t at = urdf.find("\"joint_2\""); at != std::string::npos; at = urdf.find("\"joint_2\"", at + 1))
+    urdf.replace(at, 9, "\"joint\xc2\x9b_2\"");
+  const auto arm = runTool("arm info " + dir.write("a.urdf", urdf));
+  ASSERT_EQ(arm.exit_code, 0) << arm.err;
+  EXPECT_TRUE(has(arm.out, "joint\\xc2\\x9b_2")) << arm.out;
+  EXPECT_EQ(arm.out.find("\xc2\x9b"), std::string::npos);
+  // lookup: the map's finger names.
+  graspmap::map::GraspMap m = graspmap::map::loadMap(sourceDir() + "/maps/box_60mm_coarse.gmap");
+  m.fingers[0] = "th\x1b[2Jumb";
+  const std::string path = dir.file("names.gmap");
+  graspmap::map::writeMap(m, path);
+  const auto lookup = runTool("lookup " + path + " --pose 0");
+  ASSERT_EQ(lookup.exit_code, 0) << lookup.err;
+  EXPECT_TRUE(has(lookup.out, "th\\x1b[2Jumb contact")) << lookup.out;
+  EXPECT_EQ(lookup.out.find('\x1b'), std::string::npos);
+}

@@ -241,3 +241,18 @@ TEST(Files, CheckOutputDirectoryCreatesNothing) {
                    dir.file("out/study.csv") + ": Is a directory");
   EXPECT_THROW_MSG(graspmap::checkOutputDirectory(""), InputError, "'': empty output directory");
 }
+
+TEST(Files, FileNameProblemAcceptsPlainNamesOnly) {
+  for (const char* ok : {"thumb", "index_2", ".hidden", "a.b", "caf\xc3\xa9", "-x"}) {
+    EXPECT_EQ(graspmap::fileNameProblem(ok), "") << ok;
+  }
+  EXPECT_EQ(graspmap::fileNameProblem(std::string(200, 'n')), "");
+  EXPECT_EQ(graspmap::fileNameProblem(""), "must not be empty");
+  EXPECT_EQ(graspmap::fileNameProblem("../x"), "must not hold '/'");
+  EXPECT_EQ(graspmap::fileNameProblem("/abs"), "must not hold '/'");
+  EXPECT_EQ(graspmap::fileNameProblem(".."), "must not hold '..'");
+  EXPECT_EQ(graspmap::fileNameProblem("a..b"), "must not hold '..'");
+  EXPECT_EQ(graspmap::fileNameProblem(std::string("a\0b", 3)), "must not hold control characters");
+  EXPECT_EQ(graspmap::fileNameProblem("a\x1b"), "must not hold control characters");
+  EXPECT_EQ(graspmap::fileNameProblem(std::string(201, 'n')), "must be at most 200 bytes long");
+}

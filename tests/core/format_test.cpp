@@ -47,3 +47,14 @@ TEST(Format, CsvFieldQuotesWhatWouldSplitTheRow) {
   EXPECT_EQ(csvField("two\nlines"), "\"two\nlines\"");
   EXPECT_EQ(csvField("cr\r"), "\"cr\r\"");
 }
+
+TEST(Format, HasControlCharacterFindsWhatTerminalTextEscapes) {
+  EXPECT_FALSE(graspmap::hasControlCharacter(""));
+  EXPECT_FALSE(graspmap::hasControlCharacter("thumb caf\xc3\xa9 \xc2\xa0"));  // U+00A0 is not a control
+  for (const std::string& bad : {std::string("a\0b", 3), std::string("\x1b[2J"), std::string("\t"), std::string("\x7f"),
+                                 std::string("x\xc2\x80"), std::string("\xc2\x9f")}) {
+    EXPECT_TRUE(graspmap::hasControlCharacter(bad)) << graspmap::terminalText(bad);
+    EXPECT_NE(graspmap::terminalText(bad), bad);
+  }
+  EXPECT_FALSE(graspmap::hasControlCharacter("\xc2"));  // a cut sequence: not UTF-8, but not a control
+}

@@ -125,6 +125,12 @@ class OwnOutputRead {
   ~OwnOutputRead();
 };
 
+/// Why `name` cannot be one plain file name inside an output directory, "" when it can: it must not
+/// be empty, hold '/' or "..", hold a control character (hasControlCharacter; NUL included) or be
+/// longer than 200 bytes (room for suffixes within NAME_MAX). A rule such as "must not hold '/'",
+/// for messages "FIELD = 'NAME': RULE".
+[[nodiscard]] std::string fileNameProblem(const std::string& name);
+
 /// Lower-case extension without the dot ("" when none).
 [[nodiscard]] std::string extension(const std::string& path);
 

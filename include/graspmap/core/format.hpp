@@ -18,6 +18,10 @@ namespace graspmap {
 /// what follows. "\" itself stays.
 [[nodiscard]] std::string terminalText(const std::string& text);
 
+/// True when `text` holds a control character: C0 (NUL included), DEL, or C1 (U+0080..U+009F as
+/// UTF-8: 0xC2 0x80..0x9F), what terminalText writes as \xNN.
+[[nodiscard]] bool hasControlCharacter(const std::string& text);
+
 /// One CSV field (RFC 4180): quoted, with its quotes doubled, when it holds a comma, a quote, a
 /// carriage return or a newline; as it is otherwise.
 [[nodiscard]] std::string csvField(const std::string& text);
