@@ -31,7 +31,8 @@ graspmap_test(grasp_test grasp/quality_test.cpp grasp/icr_test.cpp grasp/support
               grasp/hull6_test.cpp grasp/quality_memo_test.cpp)
 # The hull test reaches the private hull headers of lib/grasp (hull6, the qhull reference).
 target_include_directories(grasp_test PRIVATE ${PROJECT_SOURCE_DIR}/lib/grasp)
-graspmap_test(map_test map/nearest_test.cpp map/orientations_test.cpp map/map_file_test.cpp map/physics_results_test.cpp)
+graspmap_test(map_test map/nearest_test.cpp map/orientations_test.cpp map/map_file_test.cpp map/physics_results_test.cpp
+  map/grasp_map_test.cpp)
 target_link_libraries(map_test PRIVATE ${GRASPMAP_XXHASH_LIBRARY})
 graspmap_test(collision_test collision/hand_collision_test.cpp collision/capsule_mesh_test.cpp)
 # The capsule test reaches the private exact test of lib/collision.

@@ -61,7 +61,8 @@ void parseGenerateConfig(const std::string& text, const std::string& source, Gen
     if (!seen.insert(k).second) throw InputError(where(kv.first, k) + ": duplicate key");
     try {
       if (k == "fingers") {
-        if (!v.IsSequence() || v.size() == 0) throw InputError(where(v, k) + ": must be a non-empty list of finger names");
+        if (!v.IsSequence() || v.size() == 0)
+          throw InputError(where(v, k) + ": must be a non-empty list of finger names");
         o.fingers.clear();
         for (const auto& f : v) {
           if (!f.IsScalar()) throw InputError(where(f, k) + ": must be a list of finger names");
