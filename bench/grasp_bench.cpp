@@ -54,13 +54,18 @@ void BM_GraspForceClosurePretest(benchmark::State& state) {
 }
 BENCHMARK(BM_GraspForceClosurePretest)->Arg(3)->Arg(4)->Unit(benchmark::kMicrosecond);
 
+/// The best three-finger prototype with every sample a candidate for every finger.
+grasp::PrototypeResult prototypeOverEverySample(const grasp::IcrProblem& P) {
+  std::vector<std::uint32_t> all(P.samples->size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<std::uint32_t>(i);
+  return grasp::findPrototype(P, {all, all, all}, {});
+}
+
 void BM_GraspIcrMug3mm(benchmark::State& state) {
   const object::ObjectModel m = io::loadObject(std::string(GRASPMAP_SOURCE_DIR) + "/meshes/025_mug.ply", {});
   const object::NeighbourGraph g = object::buildNeighbourGraph(m.samples.points, object::defaultNeighbourRadius(m.samples.points));
   const grasp::IcrProblem P{&m.samples, &g, m.center_of_mass, m.torque_scale};
-  std::vector<std::uint32_t> all(m.samples.size());
-  for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<std::uint32_t>(i);
-  const grasp::PrototypeResult proto = grasp::findPrototype(P, {all, all, all}, {});
+  const grasp::PrototypeResult proto = prototypeOverEverySample(P);
   if (!proto.found) {
     state.SkipWithError("no prototype grasp found on the mug");
     return;
@@ -90,9 +95,7 @@ void BM_GraspIcrMugDense1mm(benchmark::State& state) {
       object::buildNeighbourGraph(dense.points, object::defaultNeighbourRadius(dense.points));
   const grasp::IcrProblem P{&m.samples, &g, m.center_of_mass, m.torque_scale};
   const grasp::IcrProblem D{&dense, &gd, m.center_of_mass, m.torque_scale};
-  std::vector<std::uint32_t> all(m.samples.size());
-  for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<std::uint32_t>(i);
-  const grasp::PrototypeResult proto = grasp::findPrototype(P, {all, all, all}, {});
+  const grasp::PrototypeResult proto = prototypeOverEverySample(P);
   if (!proto.found) {
     state.SkipWithError("no prototype grasp found on the mug");
     return;
