@@ -179,3 +179,18 @@ TEST(BatchManifest, EveryBadEntryIsReportedInLineOrderAndWhatIsTheFirst) {
   // An InputError like any other refusal of an input.
   EXPECT_THROW_MSG((void)parseBatchManifest("x.obj --bad 1\n", ""), InputError, "manifest:1: unknown per-object");
 }
+
+// generate.icr_spacing in a generate config: 0 (regions on the object's samples) and a spacing in
+// [0.0005, 0.05] m are taken; anything else is refused naming the key, the value and the rule.
+TEST(GenerateConfig, IcrSpacingIsReadAndRangeChecked) {
+  graspmap::generate::GenerateConfig c;
+  graspmap::generate::parseGenerateConfig("icr_spacing: 0.0015\n", "g.yaml", c);
+  EXPECT_EQ(c.options.icr_spacing, 0.0015);
+  graspmap::generate::parseGenerateConfig("icr_spacing: 0\n", "g.yaml", c);
+  EXPECT_EQ(c.options.icr_spacing, 0.0);
+  for (const char* bad : {"icr_spacing: -0.001\n", "icr_spacing: 0.0001\n", "icr_spacing: 0.2\n"}) {
+    graspmap::generate::GenerateConfig d;
+    EXPECT_THROW_MSG(graspmap::generate::parseGenerateConfig(bad, "g.yaml", d), graspmap::InputError,
+                     "g.yaml: generate.icr_spacing = ");
+  }
+}
