@@ -106,7 +106,7 @@ graspmap_test(io_test io/object_io_test.cpp io/hand_yaml_test.cpp io/hand_urdf_t
   io/physics_report_test.cpp io/pose_selection_test.cpp)
 # The physics check (MuJoCo, lib/physics): its own binary, the only test that links graspmap::physics.
 graspmap_test(physics_test physics/decomposition_test.cpp physics/grasp_check_test.cpp physics/physics_cli_test.cpp
-  physics/results_rows_test.cpp)
+  physics/results_rows_test.cpp physics/robustness_test.cpp)
 target_link_libraries(physics_test PRIVATE graspmap::physics)
 add_dependencies(physics_test graspmap)
 graspmap_test(cli_test cli/cli_test.cpp cli/physics_results_cli_test.cpp cli/cli_contract_test.cpp)

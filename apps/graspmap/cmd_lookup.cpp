@@ -11,6 +11,7 @@
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/format.hpp"
 #include "graspmap/map/map_file.hpp"
+#include "graspmap/map/physics_results.hpp"
 
 namespace graspmap::app {
 
@@ -21,8 +22,69 @@ struct LookupArgs {
   std::optional<std::string> voxel, point;
   std::optional<long long> pose;
   bool json = false;
-  bool regions = false;  ///< every pose's region points too
+  bool regions = false;                ///< every pose's region points too
+  std::optional<std::string> physics;  ///< physics results of the map: each pose's label
+  std::optional<double> physics_mu;
 };
+
+/// What is shown of each pose beside its record: the region points, the physics label.
+struct View {
+  bool regions = false;
+  const map::PhysicsResults* physics = nullptr;
+  std::size_t mu_index = 0;
+  std::vector<std::int64_t> record_of;  ///< per map pose: its record in physics->results[mu_index], or -1
+};
+
+View makeView(const LookupArgs& a, const map::GraspMap& m, std::optional<map::PhysicsResults>& kept) {
+  View v;
+  v.regions = a.regions;
+  if (a.physics_mu && !a.physics) throw InputError("--physics-mu needs --physics");
+  if (!a.physics) return v;
+  kept = loadPhysicsForMap(*a.physics, a.file, m);
+  v.physics = &*kept;
+  v.mu_index = physicsMuIndex(*kept, a.physics_mu, *a.physics);
+  v.record_of.assign(m.poses.size(), -1);
+  for (std::size_t k = 0; k < kept->poses.size(); ++k) v.record_of[kept->poses[k]] = static_cast<std::int64_t>(k);
+  return v;
+}
+
+const map::PhysicsPoseResult* label(const View& v, std::size_t pose) {
+  if (!v.physics || v.record_of[pose] < 0) return nullptr;
+  return &v.physics->results[v.mu_index][static_cast<std::size_t>(v.record_of[pose])];
+}
+
+json::Value physicsJson(const View& v, std::size_t pose) {
+  const map::PhysicsPoseResult* r = label(v, pose);
+  json::Object o{{"mu", v.physics->mu[v.mu_index]}, {"checked", r != nullptr}};
+  if (!r) return o;
+  o.emplace_back("pass", r->pass);
+  o.emplace_back("failure", map::failureName(r->failure));
+  o.emplace_back("worst_displacement", static_cast<double>(r->worstDisplacement()));
+  o.emplace_back("worst_rotation", static_cast<double>(r->worstRotation()));
+  if (r->robustness_trials > 0) {
+    o.emplace_back("robustness", json::Object{{"trials", static_cast<int>(r->robustness_trials)},
+                                              {"held", static_cast<int>(r->robustness_held)},
+                                              {"fraction", r->robustness()}});
+  } else {
+    o.emplace_back("robustness", nullptr);
+  }
+  return o;
+}
+
+void printPhysics(const View& v, std::size_t pose) {
+  const std::string mu = numberText(v.physics->mu[v.mu_index]);
+  const map::PhysicsPoseResult* r = label(v, pose);
+  if (!r) {
+    std::printf("    physics  mu %s: not checked\n", mu.c_str());
+    return;
+  }
+  std::printf("    physics  mu %s: %s (%s), worst %s m, %s deg", mu.c_str(), r->pass ? "holds" : "fails",
+              map::failureName(r->failure), fixedText(static_cast<double>(r->worstDisplacement()), 4).c_str(),
+              fixedText(static_cast<double>(r->worstRotation()) * 180.0 / M_PI, 2).c_str());
+  if (r->robustness_trials > 0)
+    std::printf(", robustness %d of %d", static_cast<int>(r->robustness_held), static_cast<int>(r->robustness_trials));
+  std::printf("\n");
+}
 
 /// The region points of finger f of pose r: [first, last) into r.region.
 std::pair<std::size_t, std::size_t> regionSpan(const map::PoseRecord& r, std::size_t f) {
@@ -52,7 +114,7 @@ json::Value floats(const std::vector<float>& v) {
   return a;
 }
 
-json::Value poseJson(const map::GraspMap& m, std::size_t i, bool regions) {
+json::Value poseJson(const map::GraspMap& m, std::size_t i, const View& view) {
   const map::PoseRecord& r = m.poses[i];
   json::Array contacts, ricr;
   for (std::size_t f = 0; f < r.contacts.size(); ++f) {
@@ -61,7 +123,7 @@ json::Value poseJson(const map::GraspMap& m, std::size_t i, bool regions) {
                    {"sample", r.contacts[f]},
                    {"point", toJson(p.cast<double>())},
                    {"normal", toJson(m.object.sample_normals[r.contacts[f]].cast<double>())}};
-    if (regions) {  // the region's points on the map's region surface (none in a map without one)
+    if (view.regions) {  // the region's points on the map's region surface (none in a map without one)
       json::Array pts;
       const auto [first, last] = regionSpan(r, f);
       for (std::size_t k = first; k < last; ++k) {
@@ -75,7 +137,7 @@ json::Value poseJson(const map::GraspMap& m, std::size_t i, bool regions) {
     contacts.emplace_back(std::move(c));
   }
   for (auto s : r.ricr_samples) ricr.emplace_back(s);
-  return json::Object{
+  json::Object out{
       {"pose", i},
       {"position", toJson(r.position.cast<double>())},
       {"orientation", json::Array{static_cast<double>(r.orientation.w()), static_cast<double>(r.orientation.x()),
@@ -86,13 +148,15 @@ json::Value poseJson(const map::GraspMap& m, std::size_t i, bool regions) {
       {"ricr_area", floats(r.ricr_area)},
       {"q_goal", floats(r.q_goal)},
       {"contacts", contacts}};
+  if (view.physics) out.emplace_back("physics", physicsJson(view, i));
+  return out;
 }
 
-json::Value voxelJson(const map::GraspMap& m, std::size_t v, bool regions) {
+json::Value voxelJson(const map::GraspMap& m, std::size_t v, const View& view) {
   const auto ijk = m.dims.ijk(v);
   json::Array poses;
   for (std::uint32_t p = m.voxel_first[v]; p < m.voxel_first[v] + m.voxel_count[v]; ++p)
-    poses.push_back(poseJson(m, p, regions));
+    poses.push_back(poseJson(m, p, view));
   json::Value nearest = nullptr;
   if (m.nearest[v] >= 0) {
     const auto n = m.dims.ijk(static_cast<std::size_t>(m.nearest[v]));
@@ -105,7 +169,7 @@ json::Value voxelJson(const map::GraspMap& m, std::size_t v, bool regions) {
                       {"nearest_valid", nearest}};
 }
 
-void printPose(const map::GraspMap& m, std::size_t i, bool regions) {
+void printPose(const map::GraspMap& m, std::size_t i, const View& view) {
   const map::PoseRecord& r = m.poses[i];
   const Eigen::Vector3d tcp = m.poseTcp(i);
   std::printf("  pose %zu: epsilon %.6g, hand (%s, %s, %s) m, q (%s, %s, %s, %s), TCP (%s, %s, %s)\n", i,
@@ -123,7 +187,7 @@ void printPose(const map::GraspMap& m, std::size_t i, bool regions) {
                 fixedText(static_cast<double>(p.x()), 4).c_str(), fixedText(static_cast<double>(p.y()), 4).c_str(),
                 fixedText(static_cast<double>(p.z()), 4).c_str(), r.ricr_samples[f],
                 static_cast<double>(r.ricr_area[f]) * 1e4);
-    if (!regions) continue;
+    if (!view.regions) continue;
     const auto [first, last] = regionSpan(r, f);
     if (first == last) std::printf("      (the map stores no region points)\n");
     for (std::size_t k = first; k < last; ++k) {
@@ -138,14 +202,15 @@ void printPose(const map::GraspMap& m, std::size_t i, bool regions) {
   std::printf("    q_goal");
   for (float q : r.q_goal) std::printf(" %s", fixedText(static_cast<double>(q), 4).c_str());
   std::printf(" rad\n");
+  if (view.physics) printPhysics(view, i);
 }
 
-void printVoxel(const map::GraspMap& m, std::size_t v, bool regions) {
+void printVoxel(const map::GraspMap& m, std::size_t v, const View& view) {
   const auto ijk = m.dims.ijk(v);
   const Eigen::Vector3d c = m.voxelCenter(v);
   std::printf("voxel (%d, %d, %d), centre (%s, %s, %s) m: %u poses\n", ijk[0], ijk[1], ijk[2],
               fixedText(c.x(), 5).c_str(), fixedText(c.y(), 5).c_str(), fixedText(c.z(), 5).c_str(), m.voxel_count[v]);
-  for (std::uint32_t p = m.voxel_first[v]; p < m.voxel_first[v] + m.voxel_count[v]; ++p) printPose(m, p, regions);
+  for (std::uint32_t p = m.voxel_first[v]; p < m.voxel_first[v] + m.voxel_count[v]; ++p) printPose(m, p, view);
   if (m.voxel_count[v] == 0) {
     if (m.nearest[v] < 0) {
       std::printf("  the map has no valid voxel\n");
@@ -161,14 +226,16 @@ int runLookup(const LookupArgs& a) {
   const int given = (a.voxel ? 1 : 0) + (a.pose ? 1 : 0) + (a.point ? 1 : 0);
   if (given != 1) throw InputError("give exactly one of --voxel i,j,k, --pose N and --point x,y,z");
   const map::GraspMap& m = loadMapUntilExit(a.file);
+  std::optional<map::PhysicsResults> physics;
+  const View view = makeView(a, m, physics);
   json::Value out;
   if (a.voxel) {
     const auto ijk = parseVoxel(*a.voxel, m.dims);
     const std::size_t v = m.dims.index(ijk[0], ijk[1], ijk[2]);
     if (a.json) {
-      out = voxelJson(m, v, a.regions);
+      out = voxelJson(m, v, view);
     } else {
-      printVoxel(m, v, a.regions);
+      printVoxel(m, v, view);
     }
   } else if (a.pose) {
     if (*a.pose < 0 || static_cast<std::size_t>(*a.pose) >= m.poses.size())
@@ -180,10 +247,10 @@ int runLookup(const LookupArgs& a) {
       if (m.voxel_count[k] > 0 && i >= m.voxel_first[k] && i < m.voxel_first[k] + m.voxel_count[k]) v = k;
     const auto ijk = m.dims.ijk(v);
     if (a.json) {
-      out = json::Object{{"voxel", json::Array{ijk[0], ijk[1], ijk[2]}}, {"record", poseJson(m, i, a.regions)}};
+      out = json::Object{{"voxel", json::Array{ijk[0], ijk[1], ijk[2]}}, {"record", poseJson(m, i, view)}};
     } else {
       std::printf("voxel (%d, %d, %d)\n", ijk[0], ijk[1], ijk[2]);
-      printPose(m, i, a.regions);
+      printPose(m, i, view);
     }
   } else {
     const Eigen::Vector3d p = parseVec3(*a.point, "--point");
@@ -201,15 +268,15 @@ int runLookup(const LookupArgs& a) {
     if (a.json) {
       out = json::Object{
           {"point", toJson(p)},
-          {"voxel", voxelJson(m, v, a.regions)},
-          {"nearest_valid", nv < 0 ? json::Value(nullptr) : voxelJson(m, static_cast<std::size_t>(nv), a.regions)}};
+          {"voxel", voxelJson(m, v, view)},
+          {"nearest_valid", nv < 0 ? json::Value(nullptr) : voxelJson(m, static_cast<std::size_t>(nv), view)}};
     } else {
       std::printf("point (%s, %s, %s) m is in ", fixedText(p.x(), 5).c_str(), fixedText(p.y(), 5).c_str(),
                   fixedText(p.z(), 5).c_str());
-      printVoxel(m, v, a.regions);
+      printVoxel(m, v, view);
       if (nv >= 0 && static_cast<std::size_t>(nv) != v) {
         std::printf("nearest valid: ");
-        printVoxel(m, static_cast<std::size_t>(nv), a.regions);
+        printVoxel(m, static_cast<std::size_t>(nv), view);
       }
     }
   }
@@ -231,6 +298,9 @@ void addLookupCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>&
   lc->add_option("--point", l.point, "Point x,y,z (m, object frame): its voxel and the nearest valid voxel's poses");
   lc->add_flag("--regions", l.regions,
                "With each contact, its finger's reachable ICR: every region sample's point and normal");
+  lc->add_option("--physics", l.physics,
+                 "Physics results of this map (graspmap physics -o): each pose's label (holds, failure, robustness)");
+  lc->add_option("--physics-mu", l.physics_mu, "With --physics: the friction of the label (default: the first)");
   addJsonFlag(lc, l.json);
   runners.emplace_back(lc, [] { return runLookup(l); });
 }

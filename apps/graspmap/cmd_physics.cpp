@@ -19,11 +19,13 @@
 #include "graspmap/core/shard.hpp"
 #include "graspmap/io/hand_file.hpp"
 #include "graspmap/io/object_io.hpp"
+#include "graspmap/io/physics_report.hpp"
 #include "graspmap/io/pose_selection.hpp"
 #include "graspmap/map/map_file.hpp"
 #include "graspmap/map/physics_results.hpp"
 #include "graspmap/physics/grasp_check.hpp"
 #include "graspmap/physics/results_rows.hpp"
+#include "graspmap/physics/robustness.hpp"
 #include "graspmap/version.hpp"
 
 namespace graspmap::app {
@@ -46,6 +48,11 @@ struct PhysicsArgs {
   bool no_torque_limits = false;
   bool open_start = false;
   bool torque = false;
+  bool robustness = false;  ///< also K executions from perturbed hand poses per pose
+  long long robustness_trials = 8;
+  double perturb_position = 0.002;  ///< m
+  double perturb_angle = 3.0;       ///< deg
+  unsigned long long seed = 1;
   long long threads = 0;
   std::string output, csv, mjcf, trajectory;
   std::string shard;  ///< "I/N": check the selected poses k with k % N == I (merge with physics-merge)
@@ -93,7 +100,8 @@ std::function<void(std::size_t, std::size_t)> progressLine(bool show, const std:
 /// The options and checks that need no file: the protocol, friction list, threads and outputs.
 struct Setup {
   physics::PhysicsOptions opt;
-  std::vector<double> mu;  ///< empty: the map's generate.mu
+  std::vector<double> mu;                            ///< empty: the map's generate.mu
+  std::optional<physics::RobustnessOptions> robust;  ///< --robustness
   int threads = 1;
   Shard shard;  ///< --shard I/N; 0/1 when not given
 };
@@ -115,6 +123,15 @@ Setup setUp(const PhysicsArgs& a) {
   s.opt.open_start = a.open_start;
   s.opt.torque_test = a.torque;
   s.opt.validate();  // physics.density = ...: must be > 0, before any file is read
+  if (a.robustness) {
+    physics::RobustnessOptions r;
+    r.trials = static_cast<int>(std::clamp<long long>(a.robustness_trials, -1, 1000));
+    r.max_translation = a.perturb_position;
+    r.max_rotation = a.perturb_angle * M_PI / 180.0;
+    r.seed = a.seed;
+    r.validate();
+    s.robust = r;
+  }
   if (!a.mu.empty()) s.mu = parseMu(a.mu);
   s.threads =
       a.threads > 0 ? static_cast<int>(a.threads) : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
@@ -208,9 +225,40 @@ struct Collected {
   map::PhysicsResults results;
   std::string csv, mjcf, trajectory;
   json::Array sets;
-  double compile_seconds = 0.0, sim_seconds = 0.0;
-  long steps = 0;
+  double compile_seconds = 0.0, sim_seconds = 0.0, robust_seconds = 0.0;
+  long steps = 0, robust_steps = 0;
 };
+
+/// The robustness of the selected poses at one friction value: its distribution (poses by held
+/// count), mean, and the rank correlations with epsilon and s_ricr; printed as a line with `text`.
+json::Object robustnessSummary(const Inputs& in, const std::vector<physics::RobustnessResult>& robust, bool text) {
+  std::vector<double> fraction, eps, ricr;
+  const int trials = robust.empty() ? 0 : robust.front().trials;
+  std::vector<std::size_t> by_held(static_cast<std::size_t>(trials) + 1, 0);
+  for (std::size_t k = 0; k < robust.size(); ++k) {
+    const map::PoseRecord& p = in.map.poses[in.selected[k]];
+    fraction.push_back(robust[k].fraction());
+    eps.push_back(p.epsilon);
+    double total = 0.0;
+    for (const auto c : p.ricr_samples) total += c;
+    ricr.push_back(total);
+    ++by_held[static_cast<std::size_t>(robust[k].held)];
+  }
+  double mean = 0.0;
+  for (const double f : fraction) mean += f / static_cast<double>(std::max<std::size_t>(1, fraction.size()));
+  const double s_eps = io::spearman(eps, fraction), s_ricr = io::spearman(ricr, fraction);
+  if (text) {
+    std::printf("  robustness (%d executions each): mean %s; poses by executions held", trials,
+                fixedText(mean, 3).c_str());
+    for (std::size_t h = 0; h < by_held.size(); ++h) std::printf(" %zu:%zu", h, by_held[h]);
+    std::printf("; spearman vs epsilon %s, vs s_ricr %s\n", fixedText(s_eps, 3).c_str(), fixedText(s_ricr, 3).c_str());
+  }
+  return json::Object{{"trials", trials},
+                      {"mean", mean},
+                      {"poses_by_held", json::Array(by_held.begin(), by_held.end())},
+                      {"spearman_epsilon", s_eps},
+                      {"spearman_ricr", s_ricr}};
+}
 
 /// Every selected pose at friction `mu`: the results set, CSV lines, JSON and per-pose lines.
 void runFriction(const PhysicsArgs& a, const Setup& s, const Inputs& in, double mu, bool text, Collected& c) {
@@ -232,6 +280,16 @@ void runFriction(const PhysicsArgs& a, const Setup& s, const Inputs& in, double 
                               progressLine(text && !globals().quiet && ::isatty(2) != 0, label));
   }
   c.sim_seconds += since(t_sim);
+  std::vector<physics::RobustnessResult> robust;
+  if (s.robust) {
+    const auto t_robust = Clock::now();
+    const std::string label = (s.mu.size() > 1 ? "mu " + numberText(mu) + " " : "") + "robustness: ";
+    robust = physics::checkRobustness(scene, in.grasps, in.selected, *s.robust, s.threads,
+                                      progressLine(text && !globals().quiet && ::isatty(2) != 0, label));
+    c.robust_seconds += since(t_robust);
+    for (const auto& r : robust) c.robust_steps += r.steps;
+  }
+  const auto robustOf = [&](std::size_t k) { return robust.empty() ? nullptr : &robust[k]; };
   std::vector<map::PhysicsPoseResult> records;
   json::Array json_results;
   std::map<std::string, std::size_t> failures;
@@ -241,16 +299,15 @@ void runFriction(const PhysicsArgs& a, const Setup& s, const Inputs& in, double 
     c.steps += r.steps;
     passed += r.pass ? 1 : 0;
     if (!r.pass) ++failures[physics::toString(r.failure)];
-    records.push_back(physics::physicsRecord(in.selected[k], r));
+    records.push_back(physics::physicsRecord(in.selected[k], r, robustOf(k)));
     const physics::PoseRow row = physics::poseRow(in.map, in.voxel_of, in.selected[k], mu);
-    c.csv += physics::physicsCsvRow(row, r, o.torque_test);
-    json_results.push_back(physics::physicsJsonRow(row, r, o.torque_test));
+    c.csv += physics::physicsCsvRow(row, r, o.torque_test, robustOf(k));
+    json_results.push_back(physics::physicsJsonRow(row, r, o.torque_test, robustOf(k)));
     if (text && in.selected.size() <= 20) printPoseLine(in, in.selected[k], mu, r);
   }
   c.results.results.push_back(std::move(records));
   json::Object fj;
   for (const auto& [k, v] : failures) fj.emplace_back(k, v);
-  c.sets.push_back(json::Object{{"mu", mu}, {"passed", passed}, {"failures", fj}, {"results", json_results}});
   if (text) {
     const double n = static_cast<double>(in.selected.size());
     std::printf("mu %s: passed %zu of %zu (%s%%)", numberText(mu).c_str(), passed, in.selected.size(),
@@ -258,6 +315,10 @@ void runFriction(const PhysicsArgs& a, const Setup& s, const Inputs& in, double 
     for (const auto& [k, v] : failures) std::printf("; %s %zu", k.c_str(), v);
     std::printf("\n");
   }
+  json::Object set{{"mu", mu}, {"passed", passed}, {"failures", fj}};
+  if (s.robust) set.emplace_back("robustness", robustnessSummary(in, robust, text));
+  set.emplace_back("results", json_results);
+  c.sets.push_back(set);
 }
 
 /// The torque limits applied: "hand file" (some joint has one), "none in the hand file", "off".
@@ -311,12 +372,18 @@ int runPhysics(const PhysicsArgs& a) {
                       {"physics.push_time", numberText(opt.push_time)},
                       {"physics.max_displacement", numberText(opt.max_displacement)},
                       {"physics.max_rotation", numberText(opt.max_rotation)},
-                      {"physics.torque_test", opt.torque_test ? "true" : "false"},
-                      {"physics.selected", std::to_string(in.selected_total)}};
+                      {"physics.torque_test", opt.torque_test ? "true" : "false"}};
+  if (s.robust) {
+    results.settings.emplace_back("physics.robustness_trials", std::to_string(s.robust->trials));
+    results.settings.emplace_back("physics.perturb_position", numberText(s.robust->max_translation));
+    results.settings.emplace_back("physics.perturb_angle_deg", numberText(a.perturb_angle));
+    results.settings.emplace_back("physics.robustness_seed", std::to_string(s.robust->seed));
+  }
+  results.settings.emplace_back("physics.selected", std::to_string(in.selected_total));
   // Last, so that physics-merge drops it and gets the unsharded run's bytes.
   if (s.shard.count > 1) results.settings.emplace_back("physics.shard", a.shard);
   for (const std::size_t i : in.selected) results.poses.push_back(static_cast<std::uint32_t>(i));
-  c.csv = physics::physicsCsvHeader(opt.torque_test);
+  c.csv = physics::physicsCsvHeader(opt.torque_test, s.robust.has_value());
   for (const double mu : s.mu) runFriction(a, s, in, mu, text, c);
 
   AtomicFileSet files;
@@ -344,8 +411,10 @@ int runPhysics(const PhysicsArgs& a) {
                            {"seconds", json::Object{{"decomposition", in.body_seconds},
                                                     {"compile", c.compile_seconds},
                                                     {"simulation", c.sim_seconds},
-                                                    {"per_pose_thread", per_pose}}},
+                                                    {"per_pose_thread", per_pose},
+                                                    {"robustness", c.robust_seconds}}},
                            {"steps_per_pose", steps},
+                           {"robustness_steps", c.robust_steps},
                            {"sets", c.sets}});
   } else if (text) {
     std::printf(
@@ -353,6 +422,12 @@ int runPhysics(const PhysicsArgs& a) {
         "pose)\n",
         fixedText(in.body_seconds, 2).c_str(), fixedText(c.compile_seconds, 2).c_str(),
         fixedText(c.sim_seconds, 2).c_str(), 1e3 * per_pose, steps);
+    if (s.robust) {
+      const double runs = checked * s.robust->trials;
+      std::printf("time: robustness %s s (%d executions per pose, %.0f ms per execution and thread)\n",
+                  fixedText(c.robust_seconds, 2).c_str(), s.robust->trials,
+                  runs > 0 ? 1e3 * c.robust_seconds * s.threads / runs : 0.0);
+    }
   }
   return kExitOk;
 }
@@ -426,6 +501,22 @@ void addPhysicsCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>
   pc->add_flag("--no-torque-limits", p.no_torque_limits, "Servos without the hand file's joint torque limits");
   pc->add_flag("--open-start", p.open_start, "Close from the open hand instead of the pre-grasp");
   pc->add_flag("--torque", p.torque, "Also the torque test (six torques of 10 m L N m; reported, not part of pass)");
+  CLI::Option* robust = pc->add_flag(
+      "--robustness", p.robustness,
+      "Also K executions of every selected pose from perturbed hand poses: the fraction that holds (docs/physics.md)");
+  pc->add_option("--robustness-trials", p.robustness_trials, "K, executions per pose (1 to 255)")
+      ->needs(robust)
+      ->capture_default_str();
+  pc->add_option("--perturb-position", p.perturb_position,
+                 "Largest hand translation of an execution, m (uniform in the ball)")
+      ->needs(robust)
+      ->capture_default_str();
+  pc->add_option("--perturb-angle", p.perturb_angle, "Largest hand rotation about the TCP, deg")
+      ->needs(robust)
+      ->capture_default_str();
+  pc->add_option("--seed", p.seed, "Seed of the perturbations (each depends on seed, pose and trial only)")
+      ->needs(robust)
+      ->capture_default_str();
   pc->add_option("--threads", p.threads, "Worker threads (0: all cores); results identical for any count")
       ->check(inRange("--threads", 0, 1024))
       ->capture_default_str();

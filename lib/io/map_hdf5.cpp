@@ -253,17 +253,25 @@ void writeQualities(hid_t grasps, const map::GraspMap& m, const Hdf5Labels& labe
       std::vector<std::int8_t> outcome(N * M, -1);
       std::vector<std::uint8_t> failure(N * M, 0);
       std::vector<float> worst(N * M, std::numeric_limits<float>::quiet_NaN());
+      std::vector<float> robustness(N * M, -1.0f);
+      bool robust = false;
       for (std::size_t k = 0; k < M; ++k) {
         for (const map::PhysicsPoseResult& p : r.results[k]) {
           outcome[M * p.pose + k] = p.pass ? 1 : 0;
           failure[M * p.pose + k] = p.failure;
           if (p.simulated) worst[M * p.pose + k] = p.worstDisplacement();
+          if (p.robustness_trials > 0) robustness[M * p.pose + k] = static_cast<float>(p.robustness());
+          robust = robust || p.robustness_trials > 0;
         }
       }
       dataset(own.get(), "physics_mu", {M}, r.mu, "1 (Coulomb friction of each physics column)");
       dataset(own.get(), "physics_pass", {N, M}, outcome, "1 held, 0 failed, -1 not checked");
       dataset(own.get(), "physics_failure", {N, M}, failure, "failure code (docs/physics.md), 0 none");
       dataset(own.get(), "physics_worst_displacement", {N, M}, worst, "m (NaN: not simulated)");
+      if (robust) {
+        dataset(own.get(), "physics_robustness", {N, M}, robustness,
+                "1: fraction of the perturbed executions that held (-1: not measured)");
+      }
     }
   }
   if (!labels.physics) return;

@@ -8,6 +8,7 @@
 #include <numeric>
 
 #include "graspmap/core/format.hpp"
+#include "graspmap/io/pose_selection.hpp"
 
 namespace graspmap::io {
 
@@ -75,7 +76,20 @@ PhysicsSummary summarizePhysics(const map::GraspMap& map, const map::PhysicsResu
   const double max_r = setting(results, "physics.max_rotation", 15.0 * M_PI / 180.0);
   std::array<std::size_t, map::kPhysicsFailureCodes> by_code{};
   std::vector<double> eps, ricr, worst_d, worst_m;
+  std::vector<double> robust_eps, robust_ricr, robust_fraction;
+  auto ricrTotal = [&](std::uint32_t pose) {
+    double total = 0.0;
+    for (const auto c : map.poses.at(pose).ricr_samples) total += c;
+    return total;
+  };
   for (const map::PhysicsPoseResult& r : set) {
+    if (r.robustness_trials > 0) {
+      robust_eps.push_back(map.poses.at(r.pose).epsilon);
+      robust_ricr.push_back(ricrTotal(r.pose));
+      robust_fraction.push_back(r.robustness());
+      if (s.robust_by_held.size() < r.robustness_trials + 1u) s.robust_by_held.resize(r.robustness_trials + 1u, 0);
+      ++s.robust_by_held[r.robustness_held];
+    }
     s.passed += r.pass ? 1 : 0;
     if (r.failure < by_code.size()) ++by_code[r.failure];
     if (!r.pass && r.failure_direction >= 0) ++s.failed_direction[static_cast<std::size_t>(r.failure_direction)];
@@ -84,11 +98,8 @@ PhysicsSummary summarizePhysics(const map::GraspMap& map, const map::PhysicsResu
       s.torque_passed += r.torque_pass ? 1 : 0;
     }
     if (!r.simulated) continue;
-    const map::PoseRecord& p = map.poses.at(r.pose);
-    eps.push_back(p.epsilon);
-    double total = 0.0;
-    for (const auto c : p.ricr_samples) total += c;
-    ricr.push_back(total);
+    eps.push_back(map.poses.at(r.pose).epsilon);
+    ricr.push_back(ricrTotal(r.pose));
     worst_d.push_back(r.worstDisplacement());
     worst_m.push_back(std::max(r.worstDisplacement() / max_d, r.worstRotation() / max_r));
   }
@@ -100,6 +111,25 @@ PhysicsSummary summarizePhysics(const map::GraspMap& map, const map::PhysicsResu
   s.spearman_ricr_displacement = spearman(ricr, worst_d);
   s.spearman_epsilon_motion = spearman(eps, worst_m);
   s.spearman_ricr_motion = spearman(ricr, worst_m);
+  s.robust_poses = robust_fraction.size();
+  if (!robust_fraction.empty()) {
+    s.robustness_mean = std::accumulate(robust_fraction.begin(), robust_fraction.end(), 0.0) /
+                        static_cast<double>(robust_fraction.size());
+  }
+  s.spearman_epsilon_robustness = spearman(robust_eps, robust_fraction);
+  s.spearman_ricr_robustness = spearman(robust_ricr, robust_fraction);
+  // Voxels with a checked pose, and with one that holds.
+  const std::vector<std::size_t> voxel_of = poseVoxels(map);
+  std::vector<std::uint8_t> voxel_state(map.voxel_count.size(), 0);  // 1 checked, 2 holds
+  for (const map::PhysicsPoseResult& r : set) {
+    std::uint8_t& v = voxel_state[voxel_of[r.pose]];
+    v = std::max<std::uint8_t>(v, r.pass ? 2 : 1);
+  }
+  s.voxels_valid = map.validVoxels();
+  for (const std::uint8_t v : voxel_state) {
+    s.voxels_checked += v > 0 ? 1 : 0;
+    s.voxels_holding += v > 1 ? 1 : 0;
+  }
   // Deciles over every checked pose by epsilon.
   std::vector<std::size_t> order(set.size());
   std::iota(order.begin(), order.end(), std::size_t{0});
@@ -114,7 +144,14 @@ PhysicsSummary summarizePhysics(const map::GraspMap& map, const map::PhysicsResu
     d.poses = size;
     d.epsilon_min = map.poses[set[order[at]].pose].epsilon;
     d.epsilon_max = map.poses[set[order[at + size - 1]].pose].epsilon;
-    for (std::size_t k = at; k < at + size; ++k) d.passed += set[order[k]].pass ? 1 : 0;
+    double robust_sum = 0.0;
+    for (std::size_t k = at; k < at + size; ++k) {
+      d.passed += set[order[k]].pass ? 1 : 0;
+      if (set[order[k]].robustness_trials == 0) continue;
+      ++d.robust_poses;
+      robust_sum += set[order[k]].robustness();
+    }
+    if (d.robust_poses > 0) d.robustness_mean = robust_sum / static_cast<double>(d.robust_poses);
     s.deciles.push_back(d);
     at += size;
   }
@@ -134,22 +171,31 @@ json::Value physicsSummaryJson(const PhysicsSummary& s) {
                      {"epsilon_max", d.epsilon_max},
                      {"poses", d.poses},
                      {"passed", d.passed},
-                     {"pass_rate", d.poses ? static_cast<double>(d.passed) / static_cast<double>(d.poses) : 0.0}});
+                     {"pass_rate", d.poses ? static_cast<double>(d.passed) / static_cast<double>(d.poses) : 0.0},
+                     {"robust_poses", d.robust_poses},
+                     {"robustness_mean", d.robustness_mean}});
   }
-  return json::Object{{"mu", s.mu},
-                      {"checked", s.checked},
-                      {"passed", s.passed},
-                      {"pass_rate", s.checked ? static_cast<double>(s.passed) / static_cast<double>(s.checked) : 0.0},
-                      {"failures", failures},
-                      {"first_failing_direction", dirs},
-                      {"epsilon_deciles", deciles},
-                      {"simulated", s.simulated},
-                      {"spearman", json::Object{{"epsilon_worst_displacement", s.spearman_epsilon_displacement},
-                                                {"ricr_worst_displacement", s.spearman_ricr_displacement},
-                                                {"epsilon_worst_motion", s.spearman_epsilon_motion},
-                                                {"ricr_worst_motion", s.spearman_ricr_motion}}},
-                      {"torque_tested", s.torque_tested},
-                      {"torque_passed", s.torque_passed}};
+  return json::Object{
+      {"mu", s.mu},
+      {"checked", s.checked},
+      {"passed", s.passed},
+      {"pass_rate", s.checked ? static_cast<double>(s.passed) / static_cast<double>(s.checked) : 0.0},
+      {"failures", failures},
+      {"first_failing_direction", dirs},
+      {"epsilon_deciles", deciles},
+      {"simulated", s.simulated},
+      {"spearman", json::Object{{"epsilon_worst_displacement", s.spearman_epsilon_displacement},
+                                {"ricr_worst_displacement", s.spearman_ricr_displacement},
+                                {"epsilon_worst_motion", s.spearman_epsilon_motion},
+                                {"ricr_worst_motion", s.spearman_ricr_motion}}},
+      {"torque_tested", s.torque_tested},
+      {"torque_passed", s.torque_passed},
+      {"voxels", json::Object{{"valid", s.voxels_valid}, {"checked", s.voxels_checked}, {"holding", s.voxels_holding}}},
+      {"robustness", json::Object{{"poses", s.robust_poses},
+                                  {"mean", s.robustness_mean},
+                                  {"poses_by_held", json::Array(s.robust_by_held.begin(), s.robust_by_held.end())},
+                                  {"spearman_epsilon", s.spearman_epsilon_robustness},
+                                  {"spearman_ricr", s.spearman_ricr_robustness}}}};
 }
 
 std::string physicsSummaryText(const PhysicsSummary& s) {
@@ -183,6 +229,32 @@ std::string physicsSummaryText(const PhysicsSummary& s) {
     std::snprintf(b, sizeof b, "  torque test  passed %zu of %zu\n", s.torque_passed, s.torque_tested);
     out += b;
   }
+  std::snprintf(b, sizeof b, "  voxels       %zu of %zu checked voxels hold a pose (%zu valid voxels)\n",
+                s.voxels_holding, s.voxels_checked, s.voxels_valid);
+  out += b;
+  if (s.robust_poses > 0) {
+    std::snprintf(b, sizeof b, "  robustness   %zu poses, mean %.3f; by executions held", s.robust_poses,
+                  s.robustness_mean);
+    out += b;
+    for (std::size_t h = 0; h < s.robust_by_held.size(); ++h) {
+      std::snprintf(b, sizeof b, " %zu:%zu", h, s.robust_by_held[h]);
+      out += b;
+    }
+    std::snprintf(b, sizeof b, "; spearman vs epsilon %.3f, vs s_ricr %.3f\n", s.spearman_epsilon_robustness,
+                  s.spearman_ricr_robustness);
+    out += b;
+    out += "  robust by eps";
+    for (std::size_t i = 0; i < s.deciles.size(); ++i) {
+      const PhysicsDecile& d = s.deciles[i];
+      if (d.robust_poses == 0) {
+        out += "  -";
+        continue;
+      }
+      std::snprintf(b, sizeof b, "  %.2f", d.robustness_mean);
+      out += b;
+    }
+    out += "\n";
+  }
   return out;
 }
 
@@ -192,13 +264,13 @@ std::string physicsCsvColumns(const map::PhysicsResults& results, std::size_t po
     const std::string mu = numberText(results.mu[m]);
     if (header) {
       out += ",physics_pass_mu" + mu + ",physics_failure_mu" + mu + ",physics_worst_displacement_mu" + mu +
-             ",physics_worst_rotation_mu" + mu;
+             ",physics_worst_rotation_mu" + mu + ",physics_robustness_mu" + mu;
       continue;
     }
     const auto& set = results.results[m];
     const auto it = std::lower_bound(results.poses.begin(), results.poses.end(), static_cast<std::uint32_t>(pose));
     if (it == results.poses.end() || *it != pose) {
-      out += ",,,,";
+      out += ",,,,,";
       continue;
     }
     const map::PhysicsPoseResult& r = set[static_cast<std::size_t>(it - results.poses.begin())];
@@ -206,6 +278,12 @@ std::string physicsCsvColumns(const map::PhysicsResults& results, std::size_t po
     std::snprintf(b, sizeof b, ",%d,%d,%.9g,%.9g", r.pass ? 1 : 0, static_cast<int>(r.failure),
                   static_cast<double>(r.worstDisplacement()), static_cast<double>(r.worstRotation()));
     out += b;
+    if (r.robustness_trials > 0) {
+      std::snprintf(b, sizeof b, ",%.9g", r.robustness());
+      out += b;
+    } else {
+      out += ",";
+    }
   }
   return out;
 }

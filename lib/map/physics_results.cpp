@@ -23,9 +23,12 @@ namespace {
 constexpr char kMagic[8] = {'G', 'M', 'P', 'H', 'Y', 'S', 'I', 'C'};
 // Version 2: the collision-free pre-grasp (failure code 9, the record's pre-grasp back-off) and
 // the 1 mm start gate. Version 1 files hold verdicts of the older protocol and are refused.
-constexpr std::uint32_t kVersion = 2;
-constexpr std::size_t kRecordSize = 8 + 4 * (7 + 18 + 12);  // bytes per pose record
-constexpr std::uint32_t kMaxText = 1u << 16;                // settings key/value length bound
+// Version 3: the robustness counts (u8 trials, u8 held, u16 reserved) end each record; version 2
+// files are read as not measured.
+constexpr std::uint32_t kVersion = 3;
+constexpr std::size_t kRecordSizeV2 = 8 + 4 * (7 + 18 + 12);  // bytes per pose record, version 2
+constexpr std::size_t kRecordSize = kRecordSizeV2 + 4;        // version 3
+constexpr std::uint32_t kMaxText = 1u << 16;                  // settings key/value length bound
 
 std::string hex(std::uint64_t v) {
   char b[24];
@@ -55,6 +58,9 @@ float PhysicsPoseResult::worstDisplacement() const {
 }
 float PhysicsPoseResult::worstRotation() const {
   return *std::max_element(rotation.begin(), rotation.end());
+}
+double PhysicsPoseResult::robustness() const {
+  return robustness_trials == 0 ? -1.0 : static_cast<double>(robustness_held) / robustness_trials;
 }
 
 int PhysicsResults::muIndex(double value) const {
@@ -103,6 +109,8 @@ void PhysicsResults::validate(const std::string& source) const {
           r.torque_failure_direction > 5) {
         throw InputError(source + ": pose " + std::to_string(r.pose) + ": direction out of range");
       }
+      if (r.robustness_held > r.robustness_trials)
+        throw InputError(source + ": pose " + std::to_string(r.pose) + ": more robustness trials held than run");
     }
   }
 }
@@ -142,6 +150,9 @@ std::string serializePhysicsResults(const PhysicsResults& r) {
       for (const auto* a : {&p.displacement, &p.rotation, &p.settle_time, &p.torque_displacement, &p.torque_rotation}) {
         for (const float v : *a) w.put<float>(v);
       }
+      w.put<std::uint8_t>(p.robustness_trials);
+      w.put<std::uint8_t>(p.robustness_held);
+      w.put<std::uint16_t>(0);  // reserved
       if (w.buf.size() - before != kRecordSize) throw std::logic_error("physics results: record size");
     }
   }
@@ -162,11 +173,12 @@ PhysicsResults parsePhysicsResults(const std::string& bytes, const std::string& 
                      std::to_string(kVersion));
   }
   if (version < 1) throw InputError(source + ": format version 0 is not a valid version");
-  if (version < kVersion) {
+  if (version < 2) {
     throw InputError(source + ": format version " + std::to_string(version) +
                      " holds verdicts of the protocol before the collision-free pre-grasp and the 1 mm start gate "
                      "(format 2): rerun graspmap physics");
   }
+  const std::size_t record_size = version == 2 ? kRecordSizeV2 : kRecordSize;
   const std::size_t body = bytes.size() - 8;
   std::uint64_t stored = 0;
   std::memcpy(&stored, bytes.data() + body, 8);
@@ -197,8 +209,8 @@ PhysicsResults parsePhysicsResults(const std::string& bytes, const std::string& 
   }
   const auto n_poses = rd.get<std::uint32_t>();
   rd.need(4ull * n_poses);
-  rd.need(4ull * n_poses + static_cast<unsigned long long>(n_mu) * n_poses * kRecordSize);
-  if (rd.offset() + 4ull * n_poses + static_cast<unsigned long long>(n_mu) * n_poses * kRecordSize != body) {
+  rd.need(4ull * n_poses + static_cast<unsigned long long>(n_mu) * n_poses * record_size);
+  if (rd.offset() + 4ull * n_poses + static_cast<unsigned long long>(n_mu) * n_poses * record_size != body) {
     if (XXH3_64bits(bytes.data(), body) != stored) throw InputError(source + ": corrupted: checksum mismatch");
     throw InputError(source + ": corrupted: trailing bytes after the records");
   }
@@ -228,6 +240,11 @@ PhysicsResults parsePhysicsResults(const std::string& bytes, const std::string& 
       }
       for (auto* a : {&p.displacement, &p.rotation, &p.settle_time, &p.torque_displacement, &p.torque_rotation}) {
         for (float& v : *a) v = rd.get<float>();
+      }
+      if (version >= 3) {
+        p.robustness_trials = rd.get<std::uint8_t>();
+        p.robustness_held = rd.get<std::uint8_t>();
+        (void)rd.get<std::uint16_t>();  // reserved
       }
     }
   }

@@ -503,7 +503,7 @@ ClosingPath startGate(const Scene::Impl& s, Workspace::Impl& w, Run& run, const 
   run.setHand(path.goal, true);
   mj_forward(m, d);
   r.penetration_goal = run.contacts().first;
-  if (r.penetration_goal > o.max_penetration) {
+  if (pose.gate_goal && r.penetration_goal > o.max_penetration) {
     r.failure = Failure::PenetrationGoal;
     r.reason = fmt("penetration %.2f mm at q_goal (limit %.2f mm)", 1e3 * r.penetration_goal, 1e3 * o.max_penetration);
     return path;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <map>
 
 #include "graspmap/core/format.hpp"
 
@@ -28,7 +29,7 @@ PoseRow poseRow(const map::GraspMap& m, const std::vector<std::size_t>& voxel_of
   return row;
 }
 
-map::PhysicsPoseResult physicsRecord(std::size_t pose, const GraspCheckResult& r) {
+map::PhysicsPoseResult physicsRecord(std::size_t pose, const GraspCheckResult& r, const RobustnessResult* robust) {
   map::PhysicsPoseResult p;
   p.pose = static_cast<std::uint32_t>(pose);
   p.pass = r.pass;
@@ -54,10 +55,14 @@ map::PhysicsPoseResult physicsRecord(std::size_t pose, const GraspCheckResult& r
     p.torque_displacement[d] = static_cast<float>(r.torques[d].max_displacement);
     p.torque_rotation[d] = static_cast<float>(r.torques[d].max_rotation);
   }
+  if (robust) {
+    p.robustness_trials = static_cast<std::uint8_t>(robust->trials);  // 1 to 255 (RobustnessOptions)
+    p.robustness_held = static_cast<std::uint8_t>(robust->held);
+  }
   return p;
 }
 
-std::string physicsCsvHeader(bool torque) {
+std::string physicsCsvHeader(bool torque, bool robust) {
   std::string csv =
       "pose,voxel,epsilon,ricr_samples,mu,pass,failure,failure_direction,reason,penetration_start_m,"
       "penetration_goal_m,pregrasp_backoff_m,pregrasp_opening,closing_displacement_m,closing_rotation_rad,closing_"
@@ -71,10 +76,11 @@ std::string physicsCsvHeader(bool torque) {
       csv += std::string(",torque_displacement") + d + "_m,torque_rotation" + d + "_rad";
     }
   }
+  if (robust) csv += ",robustness_trials,robustness_held,robustness";
   return csv + "\n";
 }
 
-std::string physicsCsvRow(const PoseRow& row, const GraspCheckResult& r, bool torque) {
+std::string physicsCsvRow(const PoseRow& row, const GraspCheckResult& r, bool torque, const RobustnessResult* robust) {
   const std::string direction =
       r.failure_direction >= 0 ? kDirectionNames[static_cast<std::size_t>(r.failure_direction)] : "";
   std::string line = std::to_string(row.pose) + "," + std::to_string(row.voxel) + "," + g6(row.epsilon) + "," +
@@ -94,10 +100,15 @@ std::string physicsCsvRow(const PoseRow& row, const GraspCheckResult& r, bool to
     for (const PushResult& t : r.torques)
       line.append(",").append(g6(t.max_displacement)).append(",").append(g6(t.max_rotation));
   }
+  if (robust) {
+    line.append(",").append(std::to_string(robust->trials)).append(",").append(std::to_string(robust->held));
+    line.append(",").append(g6(robust->fraction()));
+  }
   return line + "\n";
 }
 
-json::Object physicsJsonRow(const PoseRow& row, const GraspCheckResult& r, bool torque) {
+json::Object physicsJsonRow(const PoseRow& row, const GraspCheckResult& r, bool torque,
+                            const RobustnessResult* robust) {
   json::Array pushes;
   for (std::size_t d = 0; d < 6; ++d) {
     const PushResult& pr = r.pushes[d];
@@ -134,6 +145,18 @@ json::Object physicsJsonRow(const PoseRow& row, const GraspCheckResult& r, bool 
     jr.emplace_back("torque_pass", r.torque_pass);
     jr.emplace_back("torque_reason", r.torque_reason);
     jr.emplace_back("torques", torques);
+  }
+  if (robust) {
+    std::map<std::string, std::size_t> failed;
+    for (const Failure f : robust->failures) {
+      if (f != Failure::None) ++failed[toString(f)];
+    }
+    json::Object fj;
+    for (const auto& [k, v] : failed) fj.emplace_back(k, v);
+    jr.emplace_back(
+        "robustness",
+        json::Object{
+            {"trials", robust->trials}, {"held", robust->held}, {"fraction", robust->fraction()}, {"failures", fj}});
   }
   return jr;
 }

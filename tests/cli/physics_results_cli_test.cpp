@@ -31,6 +31,8 @@ std::string writeResults(const test::TempDir& dir) {
   ok.simulated = true;
   ok.displacement.fill(0.002f);
   ok.rotation.fill(0.01f);
+  ok.robustness_trials = 8;  // 6 of 8 perturbed executions held; pose 4633 not measured
+  ok.robustness_held = 6;
   bad.pose = 4633;
   bad.failure = 5;
   bad.failure_direction = 0;
@@ -88,12 +90,13 @@ TEST(PhysicsResultsCli, ExportAddsThePhysicsColumns) {
   const std::string csv = readFile(dir.file("p.csv"));
   EXPECT_NE(csv.substr(0, csv.find('\n'))
                 .find(",tcp_z,physics_pass_mu0.5,physics_failure_mu0.5,physics_worst_displacement_mu0.5,"
-                      "physics_worst_rotation_mu0.5"),
+                      "physics_worst_rotation_mu0.5,physics_robustness_mu0.5"),
             std::string::npos);
   const std::string row17 = csvRowOfPose(csv, 17), row4633 = csvRowOfPose(csv, 4633), row18 = csvRowOfPose(csv, 18);
-  EXPECT_NE(row17.find(",1,0,0.00200000009,0.00999999978"), std::string::npos) << row17;
+  EXPECT_NE(row17.find(",1,0,0.00200000009,0.00999999978,0.75"), std::string::npos) << row17;
+  EXPECT_EQ(row4633.back(), ',') << row4633;  // robustness not measured
   EXPECT_NE(row4633.find(",0,5,0.050999999,"), std::string::npos) << row4633;
-  EXPECT_EQ(row18.substr(row18.size() - 4), ",,,,") << row18;  // not checked
+  EXPECT_EQ(row18.substr(row18.size() - 5), ",,,,,") << row18;  // not checked
   const auto plain = test::runTool("export " + mapPath() + " --poses-csv " + dir.file("q.csv") + " --physics " + res);
   EXPECT_EQ(readFile(dir.file("q.csv")), csv);
   const auto none = test::runTool("export " + mapPath() + " --ply " + dir.file("v.ply") + " --physics " + res);

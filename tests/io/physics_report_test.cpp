@@ -79,6 +79,76 @@ TEST(PhysicsReport, DecilesFailuresAndCorrelations) {
   const std::string text = physicsSummaryText(s);
   EXPECT_NE(text.find("physics mu 0.5  passed 20 of 25 (80.0%)"), std::string::npos) << text;
   EXPECT_NE(text.find("spearman     epsilon vs worst displacement -1.000"), std::string::npos) << text;
+  EXPECT_EQ(s.robust_poses, 0u);  // no robustness trials in these results
+  EXPECT_EQ(text.find("robustness"), std::string::npos) << text;
+}
+
+TEST(PhysicsReport, RobustnessAndHoldingVoxels) {
+  const map::GraspMap m = map::loadMap(test::sourceDir() + "/maps/cylinder_study.gmap");
+  // The first pose of each of the first 12 valid voxels, and the second pose where a voxel has one;
+  // the first poses hold, the second ones fail. Robustness on the first poses only: held = rank of
+  // epsilon among them (0 .. 7 of 8 trials, clamped), so it rises with epsilon.
+  std::vector<std::uint32_t> firsts, seconds;
+  for (std::size_t v = 0; v < m.voxel_count.size() && firsts.size() < 12; ++v) {
+    if (m.voxel_count[v] == 0) continue;
+    firsts.push_back(m.voxel_first[v]);
+    if (m.voxel_count[v] > 1) seconds.push_back(m.voxel_first[v] + 1);
+  }
+  ASSERT_EQ(firsts.size(), 12u);
+  ASSERT_FALSE(seconds.empty());
+  std::vector<std::uint32_t> by_eps = firsts;
+  std::stable_sort(by_eps.begin(), by_eps.end(),
+                   [&](auto a, auto b) { return m.poses[a].epsilon < m.poses[b].epsilon; });
+  map::PhysicsResults r;
+  r.map_xxh3 = "0000000000000000";
+  r.map_poses = static_cast<std::uint32_t>(m.poses.size());
+  r.mu = {0.5};
+  r.poses = firsts;
+  r.poses.insert(r.poses.end(), seconds.begin(), seconds.end());
+  std::sort(r.poses.begin(), r.poses.end());
+  r.results.resize(1);
+  std::vector<std::size_t> expected_by_held(9, 0);
+  double sum = 0.0;
+  for (const std::uint32_t p : r.poses) {
+    map::PhysicsPoseResult x;
+    x.pose = p;
+    x.simulated = true;
+    const bool first = std::find(firsts.begin(), firsts.end(), p) != firsts.end();
+    x.pass = first;
+    x.failure = first ? 0 : 6;
+    if (first) {
+      const auto rank = std::find(by_eps.begin(), by_eps.end(), p) - by_eps.begin();
+      x.robustness_trials = 8;
+      x.robustness_held = static_cast<std::uint8_t>(std::min<long>(rank, 8));
+      ++expected_by_held[x.robustness_held];
+      sum += x.robustness_held / 8.0;
+    }
+    r.results[0].push_back(x);
+  }
+  const PhysicsSummary s = summarizePhysics(m, r, 0);
+  EXPECT_EQ(s.voxels_valid, m.validVoxels());
+  EXPECT_EQ(s.voxels_checked, 12u);  // the second poses are in the same voxels
+  EXPECT_EQ(s.voxels_holding, 12u);
+  EXPECT_EQ(s.robust_poses, 12u);
+  EXPECT_DOUBLE_EQ(s.robustness_mean, sum / 12.0);
+  EXPECT_EQ(s.robust_by_held, expected_by_held);
+  // Held rises with epsilon (ties in epsilon or the clamp at 8 give equal ranks): strongly positive.
+  EXPECT_GT(s.spearman_epsilon_robustness, 0.9);
+  std::size_t robust_in_deciles = 0;
+  for (const PhysicsDecile& d : s.deciles) robust_in_deciles += d.robust_poses;
+  EXPECT_EQ(robust_in_deciles, 12u);
+  const std::string text = physicsSummaryText(s);
+  EXPECT_NE(text.find("voxels       12 of 12 checked voxels hold a pose"), std::string::npos) << text;
+  EXPECT_NE(text.find("robustness   12 poses, mean"), std::string::npos) << text;
+  // Without a holding pose a voxel is checked, not holding.
+  for (auto& x : r.results[0]) {
+    if (x.pose == firsts[0]) {
+      x.pass = false;
+      x.failure = 5;
+    }
+  }
+  EXPECT_EQ(summarizePhysics(m, r, 0).voxels_holding, 11u);  // its second pose, if any, fails too
+  EXPECT_EQ(summarizePhysics(m, r, 0).voxels_checked, 12u);
 }
 
 }  // namespace

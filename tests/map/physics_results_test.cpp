@@ -2,6 +2,7 @@
 #include "graspmap/map/physics_results.hpp"
 
 #include <gtest/gtest.h>
+#include <xxhash.h>
 
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/files.hpp"
@@ -45,6 +46,8 @@ PhysicsResults sample() {
         p.torque_displacement[d] = 0.002f;
         p.torque_rotation[d] = 0.3f;
       }
+      p.robustness_trials = k == 2 ? 0 : 8;  // pose 99: not measured
+      p.robustness_held = static_cast<std::uint8_t>(k == 2 ? 0 : 3 + k + m);
       set.push_back(p);
     }
     r.results.push_back(set);
@@ -57,7 +60,7 @@ TEST(PhysicsResults, RoundTripIsExactAndDeterministic) {
   const std::string bytes = serializePhysicsResults(r);
   EXPECT_EQ(serializePhysicsResults(r), bytes);
   EXPECT_EQ(bytes.size(),
-            8u + 4 + 4 + 8 + 4 + 4 + 2 * 8 + 4 + (4 + 15 + 4 + 3) + (4 + 12 + 4 + 5) + 4 + 3 * 4 + 2 * 3 * 156 + 8);
+            8u + 4 + 4 + 8 + 4 + 4 + 2 * 8 + 4 + (4 + 15 + 4 + 3) + (4 + 12 + 4 + 5) + 4 + 3 * 4 + 2 * 3 * 160 + 8);
   const PhysicsResults back = parsePhysicsResults(bytes, "r.gphys");
   EXPECT_EQ(back, r);
   EXPECT_EQ(back.passed(0), 2u);
@@ -65,6 +68,31 @@ TEST(PhysicsResults, RoundTripIsExactAndDeterministic) {
   EXPECT_EQ(back.muIndex(0.5), 1);
   EXPECT_EQ(back.muIndex(0.8), -1);
   EXPECT_FLOAT_EQ(back.results[0][2].worstDisplacement(), 0.001f * 7);
+  EXPECT_DOUBLE_EQ(back.results[1][1].robustness(), 5.0 / 8.0);
+  EXPECT_DOUBLE_EQ(back.results[0][2].robustness(), -1.0);
+}
+
+// A version 2 file (156-byte records without the robustness counts) is read, its poses as not
+// measured: the same verdicts, robustness_trials 0. Built here from a version 3 file by dropping
+// each record's last 4 bytes and rewriting the version and the checksum.
+TEST(PhysicsResults, Version2FilesAreReadWithoutRobustness) {
+  PhysicsResults r = sample();
+  const std::string v3 = serializePhysicsResults(r);
+  const std::size_t records = 2 * 3, head = v3.size() - 8 - records * 160;
+  std::string v2 = v3.substr(0, head);
+  for (std::size_t k = 0; k < records; ++k) v2 += v3.substr(head + k * 160, 156);
+  v2[8] = 2;
+  const std::uint64_t sum = XXH3_64bits(v2.data(), v2.size());
+  v2.append(reinterpret_cast<const char*>(&sum), 8);
+  const PhysicsResults back = parsePhysicsResults(v2, "old.gphys");
+  for (auto& set : r.results) {
+    for (auto& p : set) p.robustness_trials = p.robustness_held = 0;
+  }
+  EXPECT_EQ(back, r);
+  // The same bytes under the version 3 label are short by 4 bytes a record: refused.
+  std::string mislabelled = v2;
+  mislabelled[8] = 3;
+  EXPECT_THROW((void)parsePhysicsResults(mislabelled, "old.gphys"), InputError);
 }
 
 TEST(PhysicsResults, DamageIsRefusedWithItsReason) {
@@ -87,7 +115,7 @@ TEST(PhysicsResults, DamageIsRefusedWithItsReason) {
   std::string newer = bytes;
   newer[8] = 9;
   EXPECT_THROW_MSG((void)parsePhysicsResults(newer, "r.gphys"), InputError,
-                   "format version 9 is newer than this tool's 2");
+                   "format version 9 is newer than this tool's 3");
   // Version 1 (the protocol before the collision-free pre-grasp and the 1 mm start gate): its
   // verdicts are not today's, refused by name whatever its content.
   std::string older = bytes;
@@ -122,6 +150,9 @@ TEST(PhysicsResults, InvalidContentIsRefusedOnWrite) {
   r = sample();
   r.results.pop_back();
   EXPECT_THROW_MSG((void)serializePhysicsResults(r), InputError, "1 result sets for 2 friction values");
+  r = sample();
+  r.results[1][0].robustness_held = 9;  // of 8 trials
+  EXPECT_THROW_MSG((void)serializePhysicsResults(r), InputError, "pose 3: more robustness trials held than run");
 }
 
 TEST(PhysicsResults, ShardsMergeBackIntoTheWholeRun) {

@@ -132,6 +132,71 @@ TEST(PhysicsCli, ShardsMergeIntoTheBytesOfOneRun) {
   expectRefused(test::runTool(args("--pose 2 --shard 0/2")), "--shard: splits a selection", dir);
 }
 
+TEST(PhysicsCli, RobustnessIsStoredTheSameForAnyThreadsOrShardsAndShownByInfoAndLookup) {
+  // Three poses, K = 3 perturbed executions each: the same bytes with 1 and 2 threads and merged from
+  // two shards; the CSV's last columns and the JSON carry the counts; info and lookup show them.
+  test::TempDir dir;
+  const std::string sel = "--poses 17,835,4957 --robustness --robustness-trials 3";
+  const auto one =
+      test::runTool(args(sel + " --threads 1 -o " + dir.file("1.gphys") + " --csv " + dir.file("1.csv") + " --json"));
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  const auto two = test::runTool(args(sel + " --threads 2 -o " + dir.file("2.gphys") + " --csv " + dir.file("2.csv")));
+  ASSERT_EQ(two.exit_code, 0) << two.err;
+  EXPECT_NE(two.out.find("robustness (3 executions each): mean "), std::string::npos) << two.out;
+  EXPECT_NE(two.out.find("time: robustness "), std::string::npos) << two.out;
+  EXPECT_EQ(readFile(dir.file("1.gphys")), readFile(dir.file("2.gphys")));
+  EXPECT_EQ(readFile(dir.file("1.csv")), readFile(dir.file("2.csv")));
+  const map::PhysicsResults res = map::loadPhysicsResults(dir.file("1.gphys"));
+  for (const map::PhysicsPoseResult& r : res.results[0]) {
+    EXPECT_EQ(r.robustness_trials, 3u) << r.pose;
+    EXPECT_LE(r.robustness_held, 3u) << r.pose;
+  }
+  const std::string csv = readFile(dir.file("1.csv"));
+  EXPECT_NE(csv.substr(0, csv.find('\n')).find(",robustness_trials,robustness_held,robustness"), std::string::npos);
+  EXPECT_NE(one.out.find("\"robustness\": {"), std::string::npos) << one.out;
+  EXPECT_NE(one.out.find("\"poses_by_held\""), std::string::npos) << one.out;
+  bool has_setting = false;
+  for (const auto& [k, v] : res.settings) has_setting = has_setting || (k == "physics.robustness_trials" && v == "3");
+  EXPECT_TRUE(has_setting);
+  for (int i = 0; i < 2; ++i) {
+    const auto r = test::runTool(args(sel + " --shard " + std::to_string(i) + "/2 -o " +
+                                      dir.file("s" + std::to_string(i) + ".gphys") + " --json"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  const auto merged = test::runTool("physics-merge " + dir.file("s1.gphys") + " " + dir.file("s0.gphys") + " -o " +
+                                    dir.file("m.gphys"));
+  ASSERT_EQ(merged.exit_code, 0) << merged.err;
+  EXPECT_EQ(readFile(dir.file("m.gphys")), readFile(dir.file("1.gphys")));
+  // The labels where users look.
+  const auto info = test::runTool("info " + mapPath() + " --physics " + dir.file("1.gphys"));
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  EXPECT_NE(info.out.find("robustness   3 poses, mean"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("checked voxels hold a pose"), std::string::npos) << info.out;
+  const map::PhysicsPoseResult& p17 = res.results[0][0];
+  const auto look = test::runTool("lookup " + mapPath() + " --pose 17 --physics " + dir.file("1.gphys"));
+  ASSERT_EQ(look.exit_code, 0) << look.err;
+  const std::string expected = std::string("physics  mu 0.5: ") + (p17.pass ? "holds" : "fails");
+  EXPECT_NE(look.out.find(expected), std::string::npos) << look.out;
+  EXPECT_NE(look.out.find("robustness " + std::to_string(p17.robustness_held) + " of 3"), std::string::npos)
+      << look.out;
+  const auto unchecked =
+      test::runTool("lookup " + mapPath() + " --pose 18 --physics " + dir.file("1.gphys") + " --json");
+  ASSERT_EQ(unchecked.exit_code, 0) << unchecked.err;
+  EXPECT_NE(unchecked.out.find("\"checked\": false"), std::string::npos) << unchecked.out;
+  // Bad robustness options: one line, nothing written.
+  const std::string out = " -o " + dir.file("r.gphys") + " --csv " + dir.file("r.csv");
+  expectRefused(test::runTool(args("--pose 1 --robustness --robustness-trials 0" + out)),
+                "--robustness-trials = 0: must be 1 to 255", dir);
+  expectRefused(test::runTool(args("--pose 1 --robustness --perturb-position -0.001" + out)), "--perturb-position",
+                dir);
+  expectRefused(test::runTool(args("--pose 1 --robustness --perturb-angle 90" + out)),
+                "--perturb-angle = 90: must be 0 to 45 deg", dir);
+  expectRefused(test::runTool(args("--pose 1 --robustness-trials 4" + out)),
+                "--robustness-trials requires --robustness", dir);
+  expectRefused(test::runTool("lookup " + mapPath() + " --pose 1 --physics-mu 0.5"), "--physics-mu needs --physics",
+                dir);
+}
+
 TEST(PhysicsCli, BadInputIsRefusedAndNothingWritten) {
   test::TempDir dir;
   const std::string out = " -o " + dir.file("r.gphys") + " --csv " + dir.file("r.csv");

@@ -19,6 +19,8 @@ namespace graspmap::io {
 struct PhysicsDecile {
   double epsilon_min = 0.0, epsilon_max = 0.0;  ///< of the poses in the decile
   std::size_t poses = 0, passed = 0;
+  std::size_t robust_poses = 0;   ///< poses of the decile with a robustness figure
+  double robustness_mean = -1.0;  ///< their mean held fraction; -1 without any
 };
 
 struct PhysicsSummary {
@@ -37,6 +39,15 @@ struct PhysicsSummary {
   double spearman_epsilon_motion = 0.0, spearman_ricr_motion = 0.0;
   std::size_t simulated = 0;  ///< poses the correlations are over (not refused before simulating)
   std::size_t torque_tested = 0, torque_passed = 0;
+  /// Voxels: the map's valid ones, those with a checked pose, those with a checked pose that holds.
+  std::size_t voxels_valid = 0, voxels_checked = 0, voxels_holding = 0;
+  /// Robustness (results with robustness trials): poses measured, their mean held fraction, poses by
+  /// held count (index = executions held; sized by the largest trial count), and the Spearman
+  /// correlation of the held fraction with epsilon and with the total s_ricr (positive: predictive).
+  std::size_t robust_poses = 0;
+  double robustness_mean = -1.0;
+  std::vector<std::size_t> robust_by_held;
+  double spearman_epsilon_robustness = 0.0, spearman_ricr_robustness = 0.0;
 };
 
 /// Rank correlation of two equally long series (average ranks for ties); NaN when undefined.
@@ -54,7 +65,8 @@ struct PhysicsSummary {
 
 /// map::PhysicsResults columns for the poses CSV: per friction value mu, physics_pass_mu<mu> (1, 0,
 /// empty when not checked), physics_failure_mu<mu> (code), physics_worst_displacement_mu<mu> (m) and
-/// physics_worst_rotation_mu<mu> (rad). `header` gives the header part (",physics_pass_mu0.5,...").
+/// physics_worst_rotation_mu<mu> (rad), physics_robustness_mu<mu> (held fraction, empty when not
+/// measured). `header` gives the header part (",physics_pass_mu0.5,...").
 [[nodiscard]] std::string physicsCsvColumns(const map::PhysicsResults& results, std::size_t pose, bool header);
 
 }  // namespace graspmap::io

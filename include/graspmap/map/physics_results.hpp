@@ -34,6 +34,11 @@ struct PhysicsPoseResult {
   float pregrasp_opening = 0;  ///< the largest fraction a finger was opened towards the open hand (format 2)
   std::array<float, 6> displacement{}, rotation{}, settle_time{};  ///< per push direction: m, rad, s
   std::array<float, 6> torque_displacement{}, torque_rotation{};   ///< per torque direction: m, rad
+  /// Robustness (format 3, `physics --robustness`): of `robustness_trials` executions from perturbed
+  /// hand poses (physics/robustness.hpp), how many held; 0 trials: not measured.
+  std::uint8_t robustness_trials = 0, robustness_held = 0;
+  /// held / trials, or -1 when not measured.
+  [[nodiscard]] double robustness() const;
   [[nodiscard]] float worstDisplacement() const;
   [[nodiscard]] float worstRotation() const;
   bool operator==(const PhysicsPoseResult& o) const = default;
@@ -62,7 +67,8 @@ struct PhysicsResults {
 /// Parses and checks bytes: magic, version, every length, the checksum, the content. Throws
 /// InputError "<source>: ..." that says which check failed ("not a graspmap physics results file
 /// (bad magic)", "truncated", "corrupted: checksum mismatch", "format version 9 is newer than this
-/// tool's 2", "format version 1 ... rerun graspmap physics").
+/// tool's 3", "format version 1 ... rerun graspmap physics"). Version 2 files (no robustness) are read
+/// with robustness_trials = 0.
 [[nodiscard]] PhysicsResults parsePhysicsResults(const std::string& bytes, const std::string& source);
 /// Reads and parses the file.
 [[nodiscard]] PhysicsResults loadPhysicsResults(const std::string& path);

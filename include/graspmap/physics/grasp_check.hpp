@@ -121,6 +121,9 @@ struct GraspPose {
   /// Per finger: the outward surface normal at its contact (object frame, unit); zero when unknown
   /// (then no approach and no squeeze for that finger).
   std::vector<Eigen::Vector3d> contact_normal;
+  /// The start gate at q_goal (max_penetration); false for an execution of the stored plan from a
+  /// perturbed hand pose (physics/robustness.hpp), whose fingers stop where they meet the object.
+  bool gate_goal = true;
 };
 
 /// Builds the pose from a map's pose record `pose`: its fingers and q_goal, its contacts' stored

@@ -13,6 +13,7 @@
 #include "graspmap/map/map_file.hpp"
 #include "graspmap/map/physics_results.hpp"
 #include "graspmap/physics/grasp_check.hpp"
+#include "graspmap/physics/robustness.hpp"
 
 namespace graspmap::physics {
 
@@ -29,18 +30,24 @@ struct PoseRow {
 [[nodiscard]] PoseRow poseRow(const map::GraspMap& map, const std::vector<std::size_t>& voxel_of, std::size_t pose,
                               double mu);
 
-/// The .gphys record of a check (contacts capped at 65535; lengths as float).
-[[nodiscard]] map::PhysicsPoseResult physicsRecord(std::size_t pose, const GraspCheckResult& result);
+/// The .gphys record of a check (contacts capped at 65535; lengths as float), with the robustness
+/// counts when `robust` is given.
+[[nodiscard]] map::PhysicsPoseResult physicsRecord(std::size_t pose, const GraspCheckResult& result,
+                                                   const RobustnessResult* robust = nullptr);
 
-/// The CSV header line (with its newline); `torque` adds the torque test's columns.
-[[nodiscard]] std::string physicsCsvHeader(bool torque);
+/// The CSV header line (with its newline); `torque` adds the torque test's columns, `robust` the
+/// robustness columns (robustness_trials, robustness_held, robustness) at the end.
+[[nodiscard]] std::string physicsCsvHeader(bool torque, bool robust = false);
 
-/// One CSV line (with its newline), the columns of physicsCsvHeader: numbers as %.6g, mu as
-/// numberText, the reasons quoted.
-[[nodiscard]] std::string physicsCsvRow(const PoseRow& row, const GraspCheckResult& result, bool torque);
+/// One CSV line (with its newline), the columns of physicsCsvHeader(torque, robust != nullptr):
+/// numbers as %.6g, mu as numberText, the reasons quoted.
+[[nodiscard]] std::string physicsCsvRow(const PoseRow& row, const GraspCheckResult& result, bool torque,
+                                        const RobustnessResult* robust = nullptr);
 
 /// One pose's JSON object: pose, voxel, epsilon, pass, failure, reason, ..., pushes (and with
-/// `torque`: torque_pass, torque_reason, torques).
-[[nodiscard]] json::Object physicsJsonRow(const PoseRow& row, const GraspCheckResult& result, bool torque);
+/// `torque`: torque_pass, torque_reason, torques; with `robust`: robustness {trials, held,
+/// fraction, failures by name}).
+[[nodiscard]] json::Object physicsJsonRow(const PoseRow& row, const GraspCheckResult& result, bool torque,
+                                          const RobustnessResult* robust = nullptr);
 
 }  // namespace graspmap::physics
