@@ -23,6 +23,8 @@ struct ViewArgs {
   std::optional<std::string> object;
   std::optional<double> scale;
   std::vector<std::string> trajectories;
+  std::optional<std::string> physics;
+  std::optional<double> physics_mu;
   std::string three_js = io::defaultThreeJsDirectory();
   bool json = false;
 };
@@ -62,6 +64,13 @@ int runView(const ViewArgs& a) {
   in.map = &m;
   in.map_name = std::filesystem::path(a.map).filename().string();
   if (a.object) in.mesh = viewMesh(a, m);
+  if (a.physics_mu && !a.physics) throw InputError("--physics-mu needs --physics");
+  std::optional<map::PhysicsResults> physics;
+  if (a.physics) {
+    physics = loadPhysicsForMap(*a.physics, a.map, m);
+    in.physics = &*physics;
+    in.physics_mu = physicsMuIndex(*physics, a.physics_mu, *a.physics);
+  }
   for (const std::string& t : a.trajectories) {
     // A replay output directory stands for its trajectory.csv.
     std::error_code ec;
@@ -92,7 +101,8 @@ int runView(const ViewArgs& a) {
                            {"valid_voxels", m.validVoxels()},
                            {"poses", m.poses.size()},
                            {"mesh", in.mesh.has_value()},
-                           {"trajectories", in.trajectories.size()}});
+                           {"trajectories", in.trajectories.size()},
+                           {"physics", a.physics ? json::Value(*a.physics) : json::Value(nullptr)}});
   } else {
     std::printf(
         "wrote %zu files (%s MB) to %s: %zu valid voxels, %zu poses%s%s\nopen file://%s\n", files.size(),
@@ -117,6 +127,9 @@ void addViewCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& r
   vc->add_option("--scale", v.scale, "Scale of --object to metres (default: the map's object.scale)");
   vc->add_option("--trajectory", v.trajectories,
                  "A replay's trajectory.csv or its output directory (graspmap replay -o DIR); repeatable");
+  vc->add_option("--physics", v.physics,
+                 "Physics results of this map (graspmap physics -o): colour by holds and robustness, labels per pose");
+  vc->add_option("--physics-mu", v.physics_mu, "With --physics: the friction of the labels (default: the first)");
   vc->add_option("--three-js", v.three_js,
                  "three.js directory with build/three.min.js and examples/js/controls/OrbitControls.js")
       ->capture_default_str();

@@ -152,6 +152,49 @@ ViewTrajectory parseTrajectoryCsv(const std::string& text, const std::string& so
   return tr;
 }
 
+namespace {
+
+/// The physics labels (with input.physics): per pose -1 not checked, 0 fails, 1 holds, and the
+/// robustness (-1 not measured); per valid voxel the fraction of its checked poses that hold and its
+/// most robust pose's figure (-1: none checked / measured). Returns the header's "physics" entry.
+json::Value addPhysicsLabels(const ViewInput& input, Blob& blob) {
+  if (!input.physics) return nullptr;
+  const map::GraspMap& m = *input.map;
+  const map::PhysicsResults& pr = *input.physics;
+  std::vector<std::int32_t> p_holds(m.poses.size(), -1);
+  std::vector<float> p_robust(m.poses.size(), -1.0f), v_holds, v_robust;
+  std::size_t passed = 0, robust = 0;
+  for (const map::PhysicsPoseResult& r : pr.results.at(input.physics_mu)) {
+    p_holds[r.pose] = r.pass ? 1 : 0;
+    passed += r.pass ? 1 : 0;
+    if (r.robustness_trials > 0) {
+      p_robust[r.pose] = static_cast<float>(r.robustness());
+      ++robust;
+    }
+  }
+  for (const VoxelBest& b : bestPerValidVoxel(m)) {
+    int checked = 0, held = 0;
+    float best = -1.0f;
+    for (std::uint32_t p = m.voxel_first[b.voxel]; p < m.voxel_first[b.voxel] + m.voxel_count[b.voxel]; ++p) {
+      checked += p_holds[p] >= 0 ? 1 : 0;
+      held += p_holds[p] > 0 ? 1 : 0;
+      best = std::max(best, p_robust[p]);
+    }
+    v_holds.push_back(checked > 0 ? static_cast<float>(held) / static_cast<float>(checked) : -1.0f);
+    v_robust.push_back(best);
+  }
+  blob.add("voxel_holds", "f32", 1, v_holds);
+  blob.add("voxel_robustness", "f32", 1, v_robust);
+  blob.add("pose_holds", "i32", 1, p_holds);
+  blob.add("pose_robustness", "f32", 1, p_robust);
+  return json::Object{{"mu", pr.mu.at(input.physics_mu)},
+                      {"checked", pr.poses.size()},
+                      {"passed", passed},
+                      {"robustness_measured", robust}};
+}
+
+}  // namespace
+
 std::string viewData(const ViewInput& input) {
   if (input.map == nullptr) throw std::logic_error("viewData: no map");
   const map::GraspMap& m = *input.map;
@@ -209,6 +252,7 @@ std::string viewData(const ViewInput& input) {
   blob.add("voxel_count", "u32", 1, v_count);
   blob.add("voxel_epsilon", "f32", 1, v_eps);
   blob.add("voxel_ricr", "f32", 1, v_ricr);
+  const json::Value physics = addPhysicsLabels(input, blob);
   blob.add("pose_position", "f32", 3, p_pos);
   blob.add("pose_orientation", "f32", 4, p_quat);
   blob.add("pose_tcp", "f32", 3, p_tcp);
@@ -281,6 +325,7 @@ std::string viewData(const ViewInput& input) {
                    {"finger_dofs", finger_dofs},
                    {"epsilon_range", json::Array{eps_min, eps_max}},
                    {"ricr_range", json::Array{ricr_min, ricr_max}},
+                   {"physics", physics},
                    {"zones", json::Object{{"inscribed", m.zone_inscribed}, {"circumscribed", m.zone_circumscribed}}},
                    {"object", json::Object{{"center_of_mass", vec(o.center_of_mass)},
                                            {"gravity", vec(o.gravity)},

@@ -331,3 +331,65 @@ def test_mug_coloured_by_region_size_shows_the_spread(tmp_path):
     assert len(populated) >= 3, dict(hues)
     if SHOT_DIR:
         shutil.copy(shot, os.path.join(SHOT_DIR, "mug_ricr.png"))
+
+
+def view_arrays(page_dir):
+    """The header and typed arrays of the page's data.js, decoded here (an independent reader)."""
+    import base64
+    text = open(page_dir / "data.js").read()
+    header_at = text.index('{"header": ') + len('{"header": ')
+    header, end = json.JSONDecoder().raw_decode(text, header_at)
+    data = text[text.index('"data": "', end) + len('"data": "'):]
+    blob = base64.b64decode(data[:data.index('"')])
+    kinds = {"f32": "<f4", "u32": "<u4", "i32": "<i4", "u8": "u1"}
+    arrays = {a["name"]: np.frombuffer(blob, dtype=kinds[a["type"]], count=a["count"] * a["components"],
+                                       offset=a["offset"]).reshape(a["count"], a["components"])
+              for a in header["arrays"]}
+    return header, arrays
+
+
+@needs_chromium
+def test_physics_labels_colour_the_voxels_and_label_the_poses(tmp_path, oracle):
+    """`view --physics`: the holding fraction per voxel in data.js equals the one computed here from
+    the physics CSV and the poses CSV; the page colours by it (?color=holds) and labels each pose row
+    with its verdict."""
+    _, rows, _ = oracle
+    res, pcsv = str(tmp_path / "r.gphys"), str(tmp_path / "r.csv")
+    r = run("physics", MAP, "--object", MESH, "--hand", os.path.join(SRC, "config", "hands", "dlr_hit_ii.yaml"),
+            "--poses", "17,835,836,4957", "--robustness", "--robustness-trials", "2", "-o", res, "--csv", pcsv,
+            "--json")
+    assert r.returncode == 0, r.stderr
+    with open(pcsv) as f:
+        verdict = {int(x["pose"]): (int(x["pass"]), float(x["robustness"])) for x in csv.DictReader(f)}
+    out = tmp_path / "page"
+    r = run("view", MAP, "--physics", res, "-o", str(out), "--json")
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)["physics"] == res
+    header, arrays = view_arrays(out)
+    assert header["physics"]["checked"] == 4 and header["physics"]["robustness_measured"] == 4
+    assert header["physics"]["passed"] == sum(p for p, _ in verdict.values())
+    # Expected per voxel: fraction of its checked poses that hold (voxel of a pose from the poses CSV).
+    per_voxel = defaultdict(list)
+    for pose, (passed, _) in verdict.items():
+        row = rows[pose]
+        per_voxel[(int(row["i"]), int(row["j"]), int(row["k"]))].append(passed)
+    holds, ijk = arrays["voxel_holds"][:, 0], arrays["voxel_ijk"]
+    for v in range(len(holds)):
+        key = tuple(int(c) for c in ijk[v])
+        expected = np.mean(per_voxel[key]) if key in per_voxel else -1.0
+        assert holds[v] == pytest.approx(expected), key
+    for pose, (passed, robust) in verdict.items():
+        assert arrays["pose_holds"][pose, 0] == passed
+        assert arrays["pose_robustness"][pose, 0] == pytest.approx(robust, abs=1e-6)
+    assert (arrays["pose_holds"][:, 0] == -1).sum() == len(rows) - 4
+    dom = page_dom(tmp_path, out, "?pose=835&color=holds")
+    assert dom.by_id["status"].get("data-ready") == "1", dom.by_id["status"]
+    assert dom.by_id["status"]["data-color"] == "holds"
+    labelled = {int(row["data-pose"]): int(row["data-holds"]) for row in dom.rows}
+    assert labelled[835] == verdict[835][0]
+    assert all(v == -1 for p, v in labelled.items() if p not in verdict)
+    # Results of another map are refused, nothing written.
+    bad = run("view", os.path.join(SRC, "maps", "box_60mm_coarse.gmap"), "--physics", res, "-o",
+              str(tmp_path / "bad"))
+    assert bad.returncode == 2 and "physics results of another map" in bad.stderr
+    assert not (tmp_path / "bad").exists()

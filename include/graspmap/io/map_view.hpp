@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "graspmap/map/map_file.hpp"
+#include "graspmap/map/physics_results.hpp"
 
 namespace graspmap::io {
 
@@ -45,6 +46,10 @@ struct ViewInput {
   std::string map_name;          ///< shown as the page title
   std::optional<ViewMesh> mesh;  ///< without it the page draws the map's surface samples
   std::vector<ViewTrajectory> trajectories;
+  /// Physics results of the map (checked by the caller): each pose's label at friction index
+  /// physics_mu, and the voxels coloured by "holds" and by robustness.
+  const map::PhysicsResults* physics = nullptr;
+  std::size_t physics_mu = 0;
 };
 
 /// What the page reports once it has drawn (the test's oracle): the valid voxel and pose counts.

@@ -2,8 +2,8 @@
 // paper's Fig. 1), the poses of a clicked voxel and replayed trajectories, with three.js r111
 // (classic scripts: module scripts and fetch() do not work from file://).
 //
-// URL parameters: ?voxel=i,j,k selects a voxel, ?pose=N a pose (and its voxel), ?color=ricr,
-// ?threshold=EPS. When the first frame is drawn, #status carries data-ready="1", data-voxels (the
+// URL parameters: ?voxel=i,j,k selects a voxel, ?pose=N a pose (and its voxel), ?color=ricr
+// (or holds, robustness: with physics results, `graspmap view --physics`), ?threshold=EPS. When the first frame is drawn, #status carries data-ready="1", data-voxels (the
 // valid voxels read), data-shown (those drawn: at or above data-threshold and not cut away by
 // data-section, "y:0.016" hides centres with y < 0.016), data-poses, data-drawn (pixels that differ
 // from the background); the console says "graspmap-view ready ...". #selection carries data-voxel,
@@ -112,7 +112,17 @@
 
   var colorSelect = document.getElementById('color'), slider = document.getElementById('threshold');
   var epsMax = H.epsilon_range[1];
-  if (param('color') === 'ricr') colorSelect.value = 'ricr';
+  if (H.physics) {  // physics results: colour by the fraction that holds and by robustness
+    [['holds', 'holding fraction of the checked poses'], ['robustness', 'robustness of the most robust pose']]
+      .forEach(function (o) {
+        var opt = document.createElement('option');
+        opt.value = o[0];
+        opt.textContent = o[1];
+        colorSelect.appendChild(opt);
+      });
+  }
+  var colorParam = param('color');
+  if (colorParam === 'ricr' || (H.physics && (colorParam === 'holds' || colorParam === 'robustness'))) colorSelect.value = colorParam;
   if (param('threshold') !== null && epsMax > 0) slider.value = String(Math.round(1000 * Number(param('threshold')) / epsMax));
 
   function threshold() { return epsMax * Number(slider.value) / 1000; }
@@ -147,16 +157,18 @@
   }
 
   function refreshVoxels() {
-    var useRicr = colorSelect.value === 'ricr', thr = threshold();
-    var values = useRicr ? A.voxel_ricr.data : A.voxel_epsilon.data;
-    var hi = useRicr ? H.ricr_range[1] : epsMax, lo = 0;
+    var mode = colorSelect.value, thr = threshold();
+    var values = { ricr: A.voxel_ricr, holds: A.voxel_holds, robustness: A.voxel_robustness }[mode] || A.voxel_epsilon;
+    values = values.data;
+    var hi = mode === 'ricr' ? H.ricr_range[1] : mode === 'epsilon' ? epsMax : 1, lo = 0;
+    var labelled = mode === 'holds' || mode === 'robustness';  // -1: not checked, drawn grey
     var m = new THREE.Matrix4(), n = 0, c = A.voxel_center.data, cut = sectionPlane();
     for (var v = 0; v < V; ++v) {
       if (A.voxel_epsilon.data[v] < thr) continue;
       if (cut && c[3 * v + cut.axis] < cut.at) continue;
       m.makeTranslation(c[3 * v], c[3 * v + 1], c[3 * v + 2]);
       voxels.setMatrixAt(n, m);
-      var rgb = ramp(hi > lo ? (values[v] - lo) / (hi - lo) : 0);
+      var rgb = labelled && values[v] < 0 ? [0.55, 0.55, 0.55] : ramp(hi > lo ? (values[v] - lo) / (hi - lo) : 0);
       instanceColor.setXYZ(n, rgb[0], rgb[1], rgb[2]);
       shownVoxel[n] = v;
       ++n;
@@ -166,7 +178,9 @@
     instanceColor.needsUpdate = true;
     document.getElementById('threshold-value').textContent = num(thr, 3);
     document.getElementById('shown').textContent = n + ' of ' + V + ' valid voxels shown';
-    drawLegend(useRicr ? 's_ricr (samples)' : '\u03b5', lo, hi);
+    drawLegend({ ricr: 's_ricr (samples)', holds: 'holds (grey: not checked)', robustness: 'robustness (grey: none)' }[mode] ||
+      '\u03b5', lo, hi);
+    status.dataset.color = mode;
     status.dataset.shown = String(n);
     status.dataset.threshold = String(thr);
     status.dataset.section = cut ? 'xyz'[cut.axis] + ':' + cut.at : 'none';
@@ -261,11 +275,17 @@
     for (var f = 0; f < F; ++f)
       html += '<th><span class="swatch" style="background:#' + fingerColors[f % fingerColors.length].toString(16).padStart(6, '0') +
         '"></span>' + text(H.fingers[f]) + '</th>';
+    if (A.pose_holds) html += '<th>holds</th><th>robust</th>';
     html += '</tr>';
     for (var r = first; r < first + count; ++r) {
       html += '<tr class="pose' + (r === pose ? ' chosen' : '') + '" data-pose="' + r + '" data-epsilon="' + A.pose_epsilon.data[r] +
-        '"><td>' + r + '</td><td>' + num(A.pose_epsilon.data[r], 4) + '</td>';
+        (A.pose_holds ? '" data-holds="' + A.pose_holds.data[r] : '') + '"><td>' + r + '</td><td>' + num(A.pose_epsilon.data[r], 4) + '</td>';
       for (var f2 = 0; f2 < F; ++f2) html += '<td>' + (A.pose_ricr ? A.pose_ricr.data[F * r + f2] : '') + '</td>';
+      if (A.pose_holds) {
+        var h = A.pose_holds.data[r], rb = A.pose_robustness.data[r];
+        html += '<td>' + (h < 0 ? '\u2013' : h ? 'yes' : 'no') + '</td><td>' +
+          (rb < 0 ? '\u2013' : num(rb, 2)) + '</td>';
+      }
       html += '</tr>';
     }
     html += '</table><div class="hint">columns per finger: reachable ICR size (samples)</div>';
