@@ -116,6 +116,9 @@ if(GRASPMAP_WITH_MPI AND MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
   add_test(NAME Mpi.TwoRanksGiveTheSingleRunMap
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/mpi_test.sh $<TARGET_FILE:graspmap> ${PROJECT_SOURCE_DIR} ${MPIEXEC_EXECUTABLE})
   set_tests_properties(Mpi.TwoRanksGiveTheSingleRunMap PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+  add_test(NAME Mpi.TwoRanksGiveTheSinglePhysicsRun
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/mpi_physics_test.sh $<TARGET_FILE:graspmap> ${PROJECT_SOURCE_DIR} ${MPIEXEC_EXECUTABLE})
+  set_tests_properties(Mpi.TwoRanksGiveTheSinglePhysicsRun PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
 
 # Mutation fuzzer (docs/robustness.md): `ctest -L fuzz`; failing inputs land in build/tests/fuzz-failures.

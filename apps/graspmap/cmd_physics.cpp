@@ -5,10 +5,12 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <map>
 #include <optional>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include "common.hpp"
@@ -27,6 +29,7 @@
 #include "graspmap/physics/results_rows.hpp"
 #include "graspmap/physics/robustness.hpp"
 #include "graspmap/version.hpp"
+#include "mpi_support.hpp"
 
 namespace graspmap::app {
 
@@ -260,6 +263,11 @@ json::Object robustnessSummary(const Inputs& in, const std::vector<physics::Robu
                       {"spearman_ricr", s_ricr}};
 }
 
+/// Progress on a terminal, without --json or --quiet; under mpirun rank 0's part only.
+bool showProgress(const PhysicsArgs& a) {
+  return !a.json && !globals().quiet && Mpi::instance().rank() == 0 && ::isatty(2) != 0;
+}
+
 /// Every selected pose at friction `mu`: the results set, CSV lines, JSON and per-pose lines.
 void runFriction(const PhysicsArgs& a, const Setup& s, const Inputs& in, double mu, bool text, Collected& c) {
   physics::PhysicsOptions o = s.opt;
@@ -276,8 +284,7 @@ void runFriction(const PhysicsArgs& a, const Setup& s, const Inputs& in, double 
     if (!a.mjcf.empty()) c.mjcf = physics::buildMjcf(in.hand, in.body, in.grasps[0], o, rs[0].pregrasp);
   } else {
     const std::string label = s.mu.size() > 1 ? "mu " + numberText(mu) + ": " : "";
-    rs = physics::checkGrasps(scene, in.grasps, s.threads,
-                              progressLine(text && !globals().quiet && ::isatty(2) != 0, label));
+    rs = physics::checkGrasps(scene, in.grasps, s.threads, progressLine(showProgress(a), label));
   }
   c.sim_seconds += since(t_sim);
   std::vector<physics::RobustnessResult> robust;
@@ -285,7 +292,7 @@ void runFriction(const PhysicsArgs& a, const Setup& s, const Inputs& in, double 
     const auto t_robust = Clock::now();
     const std::string label = (s.mu.size() > 1 ? "mu " + numberText(mu) + " " : "") + "robustness: ";
     robust = physics::checkRobustness(scene, in.grasps, in.selected, *s.robust, s.threads,
-                                      progressLine(text && !globals().quiet && ::isatty(2) != 0, label));
+                                      progressLine(showProgress(a), label));
     c.robust_seconds += since(t_robust);
     for (const auto& r : robust) c.robust_steps += r.steps;
   }
@@ -332,18 +339,83 @@ std::string torqueLimitsSetting(const hand::HandModel& hand, const physics::Phys
   return "none in the hand file";
 }
 
+/// Under mpirun (more than one rank): rank r checks shard r/N of the selection; rank 0 gathers the
+/// ranks' results and CSV lines, merges them into the single run's bytes (mergePhysicsShards; CSV
+/// lines in friction, then pose order) and writes the outputs; the summary is the merged results'
+/// (io::summarizePhysics), as `info --physics` prints it.
+int finishRanks(const PhysicsArgs& a, const Setup& s, const Inputs& in, const Collected& c) {
+  const Mpi& mpi = Mpi::instance();
+  const std::vector<std::string> bytes = mpi.gather(map::serializePhysicsResults(c.results));
+  const std::string header = c.csv.substr(0, c.csv.find('\n') + 1);
+  const std::vector<std::string> csvs = mpi.gather(c.csv.substr(header.size()));
+  if (mpi.rank() != 0) return kExitOk;
+  std::vector<map::PhysicsResults> shards;
+  std::vector<std::string> names;
+  std::vector<std::tuple<std::size_t, std::uint32_t, std::string>> lines;  // friction index, pose, line
+  for (std::size_t r = 0; r < bytes.size(); ++r) {
+    names.push_back("MPI rank " + std::to_string(r));
+    shards.push_back(map::parsePhysicsResults(bytes[r], names.back()));
+    const std::vector<std::uint32_t>& poses = shards.back().poses;
+    std::size_t at = 0, k = 0;
+    for (std::size_t end = csvs[r].find('\n'); end != std::string::npos; end = csvs[r].find('\n', at), ++k) {
+      lines.emplace_back(k / poses.size(), poses[k % poses.size()], csvs[r].substr(at, end + 1 - at));
+      at = end + 1;
+    }
+  }
+  const map::PhysicsResults merged = map::mergePhysicsShards(shards, names);
+  std::sort(lines.begin(), lines.end());
+  std::string csv = header;
+  for (const auto& l : lines) csv += std::get<2>(l);
+  AtomicFileSet files;
+  if (!a.output.empty()) files.add(a.output, map::serializePhysicsResults(merged));
+  if (!a.csv.empty()) files.add(a.csv, csv);
+  files.commit();
+  json::Array sets;
+  for (std::size_t m = 0; m < merged.mu.size(); ++m) {
+    const io::PhysicsSummary summary = io::summarizePhysics(in.map, merged, m);
+    if (a.json) {
+      sets.push_back(io::physicsSummaryJson(summary));
+    } else {
+      std::printf("%s", io::physicsSummaryText(summary).c_str());
+    }
+  }
+  if (a.json) {
+    printJson(
+        json::Object{{"map", a.map},
+                     {"ranks", mpi.size()},
+                     {"threads_per_rank", s.threads},
+                     {"poses", merged.poses.size()},
+                     {"collision", physics::collisionModelName(s.opt.decomposition.model)},
+                     {"rank0_seconds", json::Object{{"simulation", c.sim_seconds}, {"robustness", c.robust_seconds}}},
+                     {"sets", sets}});
+  } else {
+    std::printf("time (rank 0 of %d): simulation %s s, robustness %s s\n", mpi.size(),
+                fixedText(c.sim_seconds, 2).c_str(), fixedText(c.robust_seconds, 2).c_str());
+  }
+  return kExitOk;
+}
+
 int runPhysics(const PhysicsArgs& a) {
   Setup s = setUp(a);
+  const Mpi& mpi = Mpi::instance();
+  const bool ranks = mpi.size() > 1;
+  if (ranks) {
+    if (!a.shard.empty()) throw InputError("--shard and mpirun do not combine: MPI ranks already split the work");
+    if (a.pose) throw InputError("mpirun: --pose checks one pose; run it without mpirun");
+    s.shard = {static_cast<std::size_t>(mpi.rank()), static_cast<std::size_t>(mpi.size())};
+  }
   const Inputs in = loadInputs(a, s);
   const physics::PhysicsOptions& opt = s.opt;
-  const bool text = !a.json;  // the summary the user asked for: --quiet hides the progress only
-  if (text) {
+  // The summary the user asked for (--quiet hides the progress only); under mpirun rank 0 prints the
+  // merged run's.
+  const bool text = !a.json && !ranks;
+  if (!a.json && mpi.rank() == 0) {
     std::printf(
         "physics: %zu pose(s) of %s, object %s (%zu boxes and %zu convex pieces of %s m, mass %.4g kg), push %.4g N, "
         "%d thread(s)\n",
-        in.selected.size(), a.map.c_str(), terminalText(a.object).c_str(), in.body.decomposition.boxes.size(),
-        in.body.decomposition.pieces.size(), numberText(opt.decomposition.resolution).c_str(), in.body.mass,
-        opt.force_per_kg * in.body.mass, s.threads);
+        ranks ? in.selected_total : in.selected.size(), a.map.c_str(), terminalText(a.object).c_str(),
+        in.body.decomposition.boxes.size(), in.body.decomposition.pieces.size(),
+        numberText(opt.decomposition.resolution).c_str(), in.body.mass, opt.force_per_kg * in.body.mass, s.threads);
   }
   Collected c;
   map::PhysicsResults& results = c.results;
@@ -381,10 +453,23 @@ int runPhysics(const PhysicsArgs& a) {
   }
   results.settings.emplace_back("physics.selected", std::to_string(in.selected_total));
   // Last, so that physics-merge drops it and gets the unsharded run's bytes.
-  if (s.shard.count > 1) results.settings.emplace_back("physics.shard", a.shard);
+  if (s.shard.count > 1) results.settings.emplace_back("physics.shard", shardText(s.shard));
   for (const std::size_t i : in.selected) results.poses.push_back(static_cast<std::uint32_t>(i));
   c.csv = physics::physicsCsvHeader(opt.torque_test, s.robust.has_value());
-  for (const double mu : s.mu) runFriction(a, s, in, mu, text, c);
+  std::exception_ptr failed;
+  try {
+    for (const double mu : s.mu) runFriction(a, s, in, mu, text, c);
+  } catch (...) {
+    if (!ranks) throw;
+    failed = std::current_exception();
+  }
+  if (ranks) {  // every rank learns whether all got here before any waits in a gather
+    if (!mpi.allTrue(!failed)) {
+      if (failed) std::rethrow_exception(failed);
+      throw InputError("physics: another MPI rank failed (its error is on its stderr); nothing written");
+    }
+    return finishRanks(a, s, in, c);
+  }
 
   AtomicFileSet files;
   if (!a.output.empty()) files.add(a.output, map::serializePhysicsResults(results));
