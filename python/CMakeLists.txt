@@ -5,7 +5,7 @@
 find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 2.6 CONFIG REQUIRED)
 
-pybind11_add_module(graspmap_python MODULE graspmap_module.cpp)
+pybind11_add_module(graspmap_python MODULE graspmap_module.cpp graspmap_physics.cpp)
 set_target_properties(graspmap_python PROPERTIES OUTPUT_NAME _graspmap
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/graspmap)
 # Light libraries only: the module is what a Python controller or notebook imports.

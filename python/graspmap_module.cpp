@@ -36,6 +36,9 @@ namespace py = pybind11;
 using namespace pybind11::literals;
 
 namespace graspmap::python {
+
+void bindPhysics(py::module_& m);  // graspmap_physics.cpp
+
 namespace {
 
 // ---- numpy helpers ---------------------------------------------------------------------------------
@@ -590,4 +593,5 @@ PYBIND11_MODULE(_graspmap, m) {
   py::register_exception<graspmap::NotImplementedError>(m, "NotImplementedError", PyExc_NotImplementedError);
   bindMap(m);
   bindFixture(m);
+  bindPhysics(m);
 }

@@ -150,6 +150,12 @@ if(GRASPMAP_BUILD_PYTHON)
   set_tests_properties(Python.Bindings PROPERTIES
     ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;GRASPMAP_BIN=$<TARGET_FILE:graspmap>;GRASPMAP_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
     TIMEOUT 300)
+  # graspmap.physics_labels against the physics command's CSV.
+  add_test(NAME Python.PhysicsLabels
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_physics_labels.py)
+  set_tests_properties(Python.PhysicsLabels PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;GRASPMAP_BIN=$<TARGET_FILE:graspmap>;GRASPMAP_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+    TIMEOUT 300)
   # Object and hand models from files (graspmap._models, imported on first use) against the CLI.
   add_test(NAME Python.Models
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_models.py)

@@ -23,10 +23,24 @@ from ._graspmap import (
     __version__,
     blend_alpha,
     defaults_from_map,
+    physics_labels as _physics_labels,
     slerp_parameter,
     zone_of,
 )
 
+
+
+def physics_labels(map, results, mu=None):
+    """The physics results of `map` (a graspmap.Map or a .gmap path) from `results` (a .gphys file of
+    `graspmap physics -o`), one entry per map pose: a dict of read-only numpy arrays `passed` (1 held,
+    0 failed, -1 not checked), `failure`, `worst_displacement`, `worst_rotation`, `robustness` (-1 not
+    measured), ... (docs/python.md). graspmap.InputError when the results are of another map."""
+    path = map.path if isinstance(map, Map) else str(map)
+    return _physics_labels(path, str(results), mu)
+
+
+Map.physics = lambda self, results, mu=None: physics_labels(self, results, mu)
+Map.physics.__doc__ = "The physics labels of this map's poses from a .gphys file: graspmap.physics_labels(self, ...)."
 
 
 def load_object(path, scale=1.0, spacing=0.003, gravity=None):
