@@ -27,7 +27,11 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_link_options(graspmap_python_models PRIVATE -flto=auto)
 endif()
 
-configure_file(graspmap/__init__.py ${CMAKE_CURRENT_BINARY_DIR}/graspmap/__init__.py COPYONLY)
+# The package's Python files: the module, the extensions' type stubs and the PEP 561 marker.
+set(GRASPMAP_PYTHON_FILES graspmap/__init__.py graspmap/_graspmap.pyi graspmap/_models.pyi graspmap/py.typed)
+foreach(_f IN LISTS GRASPMAP_PYTHON_FILES)
+  configure_file(${_f} ${CMAKE_CURRENT_BINARY_DIR}/${_f} COPYONLY)
+endforeach()
 
 # Only graspmap's light targets (lib/CMakeLists.txt checks their own closures), pybind11 and Python.
 get_target_property(_py_libs graspmap_python LINK_LIBRARIES)
@@ -47,4 +51,4 @@ execute_process(COMMAND ${Python3_EXECUTABLE} -c
 set(GRASPMAP_PYTHON_INSTALL_DIR "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/${_py_site}"
     CACHE STRING "Where `cmake --install` puts the graspmap Python package, relative to the prefix")
 install(TARGETS graspmap_python graspmap_python_models LIBRARY DESTINATION ${GRASPMAP_PYTHON_INSTALL_DIR}/graspmap)
-install(FILES graspmap/__init__.py DESTINATION ${GRASPMAP_PYTHON_INSTALL_DIR}/graspmap)
+install(FILES ${GRASPMAP_PYTHON_FILES} DESTINATION ${GRASPMAP_PYTHON_INSTALL_DIR}/graspmap)

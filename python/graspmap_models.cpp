@@ -219,7 +219,11 @@ PYBIND11_MODULE(_models, m) {
                              })
       .def_property_readonly("lower", &graspmap::hand::Finger::lowerLimits, "Actuated joints' lower limits, rad.")
       .def_property_readonly("upper", &graspmap::hand::Finger::upperLimits, "Actuated joints' upper limits, rad.")
-      .def_property_readonly("rest", &graspmap::hand::Finger::restConfiguration, "Rest configuration, rad.");
+      .def_property_readonly("rest", &graspmap::hand::Finger::restConfiguration, "Rest configuration, rad.")
+      .def("__repr__", [](const graspmap::hand::Finger& f) {
+        return "<graspmap.Finger " + f.name + ": " + std::to_string(f.dofs()) + " actuated of " +
+               std::to_string(f.joints.size()) + " joints>";
+      });
 
   py::class_<graspmap::hand::HandModel>(m, "Hand", "A hand model read from its YAML (docs/hand-format.md).")
       .def_readonly("name", &graspmap::hand::HandModel::name)
@@ -259,4 +263,5 @@ PYBIND11_MODULE(_models, m) {
       "path"_a, "extra"_a = std::nullopt,
       "Reads a hand: YAML, or URDF with its extra YAML (`extra`, default beside it: stem + .hand.yaml). "
       "FileNotFoundError for a missing file, graspmap.InputError for a bad one.");
+  for (const char* name : {"Object", "Finger", "Hand"}) m.attr(name).attr("__module__") = "graspmap";
 }

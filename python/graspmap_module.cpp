@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <array>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -85,6 +86,33 @@ std::string text(const Eigen::VectorXd& v) {
   return s.str();
 }
 
+/// The shortest text that reads back as d (Python's float repr: 0.1, 1e-05, inf, nan).
+std::string num(double d) {
+  if (std::isnan(d)) return "nan";
+  if (std::isinf(d)) return d > 0 ? "inf" : "-inf";
+  std::array<char, 32> b{};
+  const auto r = std::to_chars(b.data(), b.data() + b.size(), d);
+  std::string s(b.data(), r.ptr);
+  if (s.find_first_of(".en") == std::string::npos) s += ".0";
+  return s;
+}
+
+/// (x, y, z) with num's round-trip values, for the reprs.
+std::string tup(const Eigen::VectorXd& v) {
+  std::string s = "(";
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    if (i) s += ", ";
+    s += num(v[i]);
+  }
+  s += ')';
+  return s;
+}
+
+/// A Python str literal of s ('name'), for the reprs.
+std::string quoted(const std::string& s) {
+  return py::repr(py::str(s)).cast<std::string>();
+}
+
 /// A quaternion given as (w, x, y, z), normalised; zero or non-finite input is refused naming the argument.
 Eigen::Quaterniond quat(const Eigen::Vector4d& q, const char* name) {
   const double n = q.norm();
@@ -148,7 +176,7 @@ class Map {
 
   /// The voxel (i, j, k) containing p: floor((p - origin) / sigma); the grid covers the half-open box
   /// [origin, origin + sigma (nx, ny, nz)). Raises ValueError outside it.
-  [[nodiscard]] std::array<std::int32_t, 3> voxelOf(const Eigen::Vector3d& p) const {
+  [[nodiscard]] std::array<std::int32_t, 3> voxelOf(const Eigen::Vector3d& p, const std::string& what = "point") const {
     const Eigen::Vector3d g = (p - m_.origin) / m_.sigma;
     const std::array<std::int32_t, 3> n{m_.dims.nx, m_.dims.ny, m_.dims.nz};
     std::array<std::int32_t, 3> ijk{};
@@ -156,12 +184,22 @@ class Map {
       const double f = std::floor(g[a]);
       if (!(f >= 0.0 && f < n[static_cast<std::size_t>(a)])) {  // also NaN
         const Eigen::Vector3d hi = m_.origin + m_.sigma * Eigen::Vector3d(n[0], n[1], n[2]);
-        throw py::value_error("point " + text(p) + " is outside the map's grid [" + text(m_.origin) + ", " + text(hi) +
-                              ")");
+        throw py::value_error(what + " " + text(p) + " is outside the map's grid [" + text(m_.origin) + ", " +
+                              text(hi) + ")");
       }
       ijk[static_cast<std::size_t>(a)] = static_cast<std::int32_t>(f);
     }
     return ijk;
+  }
+
+  /// (i, j, k) of the valid voxel nearest to the voxel containing p (the nearest table), (-1, -1, -1)
+  /// when the map has none. ValueError outside the grid, as voxelOf.
+  [[nodiscard]] std::array<std::int32_t, 3> nearestValid(const Eigen::Vector3d& p,
+                                                         const std::string& what = "point") const {
+    const auto ijk = voxelOf(p, what);
+    const std::int64_t n = m_.nearest[m_.dims.index(ijk[0], ijk[1], ijk[2])];
+    if (n < 0) return {-1, -1, -1};
+    return m_.dims.ijk(static_cast<std::size_t>(n));
   }
 
   [[nodiscard]] std::size_t checkedIndex(std::int64_t i, std::int64_t j, std::int64_t k) const {
@@ -181,6 +219,37 @@ class Map {
 
 py::tuple ijkTuple(const std::array<std::int32_t, 3>& a) {
   return py::make_tuple(a[0], a[1], a[2]);
+}
+
+/// A voxel query of one point or many: p of shape (3,) gives query(p) as an (i, j, k) tuple (None for
+/// (-1, -1, -1)); shape (N, 3) gives an (N, 3) int32 array of query(p[n]) rows (-1 rows kept). Any
+/// other shape is a ValueError naming it.
+template <class Query>
+py::object pointQuery(const py::array_t<double, py::array::forcecast>& p, Query query) {
+  if (p.ndim() == 1 && p.shape(0) == 3) {
+    const auto a = p.unchecked<1>();
+    const auto ijk = query(Eigen::Vector3d(a(0), a(1), a(2)), "point");
+    if (ijk[0] < 0) return py::none();
+    return ijkTuple(ijk);
+  }
+  if (p.ndim() != 2 || p.shape(1) != 3) {
+    std::string shape = "(";
+    for (py::ssize_t d = 0; d < p.ndim(); ++d) {
+      if (d) shape += ", ";
+      shape += std::to_string(p.shape(d));
+    }
+    throw py::value_error("p must have shape (3,) or (N, 3), not " + shape + (p.ndim() == 1 ? ",)" : ")"));
+  }
+  const auto a = p.unchecked<2>();
+  std::vector<std::int32_t> out(static_cast<std::size_t>(3 * a.shape(0)));
+  for (py::ssize_t n = 0; n < a.shape(0); ++n) {
+    std::string what = "points[";
+    what += std::to_string(n);
+    what += ']';
+    const auto ijk = query(Eigen::Vector3d(a(n, 0), a(n, 1), a(n, 2)), what);
+    std::copy(ijk.begin(), ijk.end(), out.begin() + 3 * n);
+  }
+  return owned(std::move(out), {a.shape(0), 3});
 }
 
 void bindMap(py::module_& m) {
@@ -220,7 +289,13 @@ void bindMap(py::module_& m) {
             for (const auto& p : o.region_points) v.insert(v.end(), p.data(), p.data() + 3);
             return owned(std::move(v), {static_cast<py::ssize_t>(o.region_points.size()), 3});
           },
-          "(R, 3) float32 the region surface (sample_points first, then the dense samples); Map.region indexes it.");
+          "(R, 3) float32 the region surface (sample_points first, then the dense samples); Map.region indexes it.")
+      .def("__repr__", [](const map::ObjectRecord& o) {
+        return "graspmap.ObjectRecord(center_of_mass=" + tup(o.center_of_mass) +
+               ", cylinder=" + tup(Eigen::Vector3d(o.cylinder_radius, o.cylinder_h_top, o.cylinder_h_bottom)) +
+               ", torque_scale=" + num(o.torque_scale) + ", samples=" + std::to_string(o.sample_points.size()) +
+               ", region_points=" + std::to_string(o.region_points.size()) + ")";
+      });
 
   py::class_<map::HandRecord>(m, "HandRecord", "What the map stores of the hand. Obtained from Map.hand.")
       .def_readonly("name", &map::HandRecord::name)
@@ -233,7 +308,11 @@ void bindMap(py::module_& m) {
             for (const auto& s : h.proxy_spheres) v.insert(v.end(), s.data(), s.data() + 4);
             return owned(std::move(v), {static_cast<py::ssize_t>(h.proxy_spheres.size()), 4});
           },
-          "(K, 4) float32 x, y, z, radius of the open hand's collision proxy (hand frame, m).");
+          "(K, 4) float32 x, y, z, radius of the open hand's collision proxy (hand frame, m).")
+      .def("__repr__", [](const map::HandRecord& h) {
+        return "graspmap.HandRecord(name=" + quoted(h.name) + ", tcp=" + tup(h.tcp) +
+               ", proxy_spheres=" + std::to_string(h.proxy_spheres.size()) + ")";
+      });
 
   py::class_<Map>(m, "Map",
                   "A graspability map (.gmap), loaded and checked by map::loadMap. Arrays are read-only numpy arrays; "
@@ -273,8 +352,10 @@ void bindMap(py::module_& m) {
       .def("__repr__",
            [](const Map& self) {
              const auto& d = self.data().dims;
-             return "graspmap.Map('" + self.source() + "', poses=" + std::to_string(self.size()) + ", grid=(" +
-                    std::to_string(d.nx) + ", " + std::to_string(d.ny) + ", " + std::to_string(d.nz) + "))";
+             return "graspmap.Map(" + quoted(self.source()) + ", poses=" + std::to_string(self.size()) + ", grid=(" +
+                    std::to_string(d.nx) + ", " + std::to_string(d.ny) + ", " + std::to_string(d.nz) +
+                    "), sigma=" + num(self.data().sigma) +
+                    ", valid_voxels=" + std::to_string(self.data().validVoxels()) + ")";
            })
       .def_property_readonly(
           "sigma", [](const Map& self) { return self.data().sigma; }, "Voxel edge, m.")
@@ -428,22 +509,26 @@ void bindMap(py::module_& m) {
           "i"_a, "j"_a, "k"_a,
           "int64 indices of the poses of voxel (i, j, k) (empty when invalid). IndexError outside.")
       .def(
-          "voxel_of", [](const Map& self, const Eigen::Vector3d& p) { return ijkTuple(self.voxelOf(p)); }, "p"_a,
+          "voxel_of",
+          [](const Map& self, const py::array_t<double, py::array::forcecast>& p) {
+            return pointQuery(p,
+                              [&](const Eigen::Vector3d& q, const std::string& what) { return self.voxelOf(q, what); });
+          },
+          "p"_a,
           "(i, j, k) of the voxel containing p (object frame, m): floor((p - origin) / sigma). The grid is the "
-          "half-open box [origin, origin + sigma grid); ValueError outside it.")
+          "half-open box [origin, origin + sigma grid); ValueError outside it. p of shape (N, 3): an (N, 3) int32 "
+          "array of the rows' voxels.")
       .def(
           "nearest_valid",
-          [](const Map& self, const Eigen::Vector3d& p) -> py::object {
-            const auto& d = self.data();
-            const auto ijk = self.voxelOf(p);
-            const std::int64_t n = d.nearest[d.dims.index(ijk[0], ijk[1], ijk[2])];
-            if (n < 0) return py::none();
-            return ijkTuple(d.dims.ijk(static_cast<std::size_t>(n)));
+          [](const Map& self, const py::array_t<double, py::array::forcecast>& p) {
+            return pointQuery(
+                p, [&](const Eigen::Vector3d& q, const std::string& what) { return self.nearestValid(q, what); });
           },
           "p"_a,
           "(i, j, k) of the valid voxel nearest to the voxel containing p, by the map's nearest table (distance "
           "between voxel centres; the voxel itself when valid). ValueError when p is outside the grid (see voxel_of); "
-          "None when the map has no valid voxel.");
+          "None when the map has no valid voxel. p of shape (N, 3): an (N, 3) int32 array, one row per point "
+          "(-1 rows when the map has no valid voxel); ValueError naming the first row outside the grid.");
 }
 
 // ---- Fixture ---------------------------------------------------------------------------------------
@@ -524,7 +609,7 @@ void bindFixture(py::module_& m) {
           "(4,) hand orientation (w, x, y, z)")
       .def("__repr__", [](const fixture::Target& t) {
         return "graspmap.Target(valid=" + std::string(t.valid ? "True" : "False") + ", pose=" + std::to_string(t.pose) +
-               ", voxel=" + std::to_string(t.voxel) + ", lambda_=" + std::to_string(t.lambda) + ")";
+               ", voxel=" + std::to_string(t.voxel) + ", lambda_=" + num(t.lambda) + ", tcp=" + tup(t.tcp) + ")";
       });
 
   py::class_<fixture::TargetSelector>(m, "TargetSelector",
@@ -547,7 +632,10 @@ void bindFixture(py::module_& m) {
           "map_box",
           [](const fixture::TargetSelector& s) { return py::make_tuple(vec(s.mapBox().min()), vec(s.mapBox().max())); },
           "(min, max) of the box of the map poses' TCPs grown by sigma/2, m.")
-      .def("reset", &fixture::TargetSelector::reset);
+      .def("reset", &fixture::TargetSelector::reset)
+      .def("__repr__", [](const fixture::TargetSelector& s) {
+        return "graspmap.TargetSelector(map_box=(" + tup(s.mapBox().min()) + ", " + tup(s.mapBox().max()) + "))";
+      });
 
   py::class_<fixture::MapperOutput>(m, "MapperOutput", "One VelocityMapper step's command.")
       .def_property_readonly(
@@ -561,7 +649,12 @@ void bindFixture(py::module_& m) {
       .def_readonly("zone", &fixture::MapperOutput::zone)
       .def_readonly("alpha", &fixture::MapperOutput::alpha)
       .def_readonly("t", &fixture::MapperOutput::t)
-      .def_readonly("retracting", &fixture::MapperOutput::retracting);
+      .def_readonly("retracting", &fixture::MapperOutput::retracting)
+      .def("__repr__", [](const fixture::MapperOutput& o) {
+        return "graspmap.MapperOutput(zone=" + std::string(fixture::toString(o.zone)) + ", alpha=" + num(o.alpha) +
+               ", t=" + num(o.t) + ", v_res=" + tup(o.v_res) + ", retracting=" + (o.retracting ? "True" : "False") +
+               ")";
+      });
 
   py::class_<fixture::VelocityMapper>(m, "VelocityMapper", "The 1 kHz velocity mapper (keeps the SLERP side state).")
       .def(py::init([](const fixture::FixtureConfig& c) {
@@ -589,9 +682,14 @@ PYBIND11_MODULE(_graspmap, m) {
   m.doc() = "graspmap: graspability maps and the dynamic virtual fixture (docs/python.md)";
   m.attr("__version__") = GRASPMAP_VERSION_STRING;
   m.attr("FORMAT_VERSION") = graspmap::map::kFormatVersion;
-  py::register_exception<graspmap::InputError>(m, "InputError", PyExc_ValueError);
+  // graspmap.InputError, not graspmap._graspmap.InputError: the public name (tracebacks, reprs).
+  py::register_exception<graspmap::InputError>(m, "InputError", PyExc_ValueError).attr("__module__") = "graspmap";
   py::register_exception<graspmap::NotImplementedError>(m, "NotImplementedError", PyExc_NotImplementedError);
   bindMap(m);
   bindFixture(m);
   bindPhysics(m);
+  // Classes report the package they are used from (graspmap.Map), as their reprs do.
+  for (const char* name : {"Map", "ObjectRecord", "HandRecord", "Zone", "FixtureConfig", "Target", "TargetSelector",
+                           "MapperOutput", "VelocityMapper"})
+    m.attr(name).attr("__module__") = "graspmap";
 }

@@ -7,7 +7,11 @@ are (w, x, y, z) numpy arrays. Arrays returned by Map are read-only.
 Object and hand models from files (load_object, load_hand) come from graspmap._models, which links
 the heavy libraries (CGAL, PCL, assimp, ...): it is imported on the first call, not by
 `import graspmap`.
+
+Typed: _graspmap.pyi and _models.pyi are the extensions' stubs (py.typed marks the package).
 """
+from typing import TYPE_CHECKING, Optional, Union
+
 from ._graspmap import (
     FORMAT_VERSION,
     FixtureConfig,
@@ -28,9 +32,17 @@ from ._graspmap import (
     zone_of,
 )
 
+if TYPE_CHECKING:
+    import os
+
+    import numpy.typing as npt
+
+    from ._models import Hand, Object
+
+_Path = Union[str, "os.PathLike[str]"]
 
 
-def physics_labels(map, results, mu=None):
+def physics_labels(map: "Union[Map, _Path]", results: _Path, mu: Optional[float] = None) -> dict:
     """The physics results of `map` (a graspmap.Map or a .gmap path) from `results` (a .gphys file of
     `graspmap physics -o`), one entry per map pose: a dict of read-only numpy arrays `passed` (1 held,
     0 failed, -1 not checked), `failure`, `worst_displacement`, `worst_rotation`, `robustness` (-1 not
@@ -43,7 +55,8 @@ Map.physics = lambda self, results, mu=None: physics_labels(self, results, mu)
 Map.physics.__doc__ = "The physics labels of this map's poses from a .gphys file: graspmap.physics_labels(self, ...)."
 
 
-def load_object(path, scale=1.0, spacing=0.003, gravity=None):
+def load_object(path: _Path, scale: float = 1.0, spacing: float = 0.003,
+                gravity: "Optional[npt.ArrayLike]" = None) -> "Object":
     """Loads a mesh or point cloud file and builds its object model (as `graspmap object info`):
     graspmap.Object with vertices, faces, samples, normals (numpy), centre of mass, volume,
     inscribed cylinder, torque scale, inside() and signed_distance(). Imports graspmap._models."""
@@ -51,7 +64,7 @@ def load_object(path, scale=1.0, spacing=0.003, gravity=None):
     return _load_object(path, scale, spacing, gravity)
 
 
-def load_hand(path, extra=None):
+def load_hand(path: _Path, extra: Optional[_Path] = None) -> "Hand":
     """Reads a hand: YAML, or URDF with its extra YAML `extra` (default: beside the URDF, its stem +
     .hand.yaml; docs/hand-format.md): graspmap.Hand with its fingers, joint limits, TCP,
     fingertip(finger, q) and fingertip_jacobian(finger, q). Imports graspmap._models."""
@@ -76,6 +89,7 @@ __all__ = [
     "defaults_from_map",
     "load_hand",
     "load_object",
+    "physics_labels",
     "slerp_parameter",
     "zone_of",
 ]

@@ -376,3 +376,117 @@ def test_regions_against_lookup_regions_json():
         m.region(100000, 0)
     with pytest.raises(graspmap.InputError, match="finger 3 is not one of"):
         m.region(0, 3)
+
+
+def test_input_error_is_the_packages():
+    """graspmap.InputError is a ValueError named by its package (not graspmap._graspmap), and is what a
+    corrupt map raises; the classes say graspmap too."""
+    assert issubclass(graspmap.InputError, ValueError)
+    assert graspmap.InputError.__module__ == "graspmap"
+    assert repr(graspmap.InputError) == "<class 'graspmap.InputError'>"
+    with pytest.raises(graspmap.InputError) as e:
+        graspmap.Map.from_bytes(b"GRASPMAP", "tiny.gmap")
+    assert type(e.value) is graspmap.InputError and str(e.value).startswith("tiny.gmap: ")
+    for name in ("Map", "ObjectRecord", "HandRecord", "Zone", "FixtureConfig", "Target", "TargetSelector",
+                 "MapperOutput", "VelocityMapper"):
+        assert getattr(graspmap, name).__module__ == "graspmap", name
+
+
+def test_batched_voxel_queries_equal_the_per_point_ones(oracle):
+    """nearest_valid and voxel_of of an (N, 3) array: (N, 3) int32, row n the single-point answer;
+    lists, float32 and Fortran-ordered input accepted; a point outside names its row; bad shapes."""
+    m = oracle[0]
+    lo, hi = np.asarray(m.origin), np.asarray(m.origin) + m.sigma * np.array(m.grid)
+    points = np.random.default_rng(5).uniform(lo, hi, size=(200, 3))
+    got = m.nearest_valid(points)
+    assert got.dtype == np.int32 and got.shape == (200, 3) and not got.flags.writeable
+    np.testing.assert_array_equal(got, np.array([m.nearest_valid(p) for p in points]))
+    cells = m.voxel_of(points)
+    np.testing.assert_array_equal(cells, np.floor((points - lo) / m.sigma).astype(np.int32))
+    np.testing.assert_array_equal(m.nearest_valid(np.asfortranarray(points)), got)
+    np.testing.assert_array_equal(m.nearest_valid(points[:3].tolist()), got[:3])
+    p32 = points.astype(np.float32)
+    np.testing.assert_array_equal(m.voxel_of(p32), [m.voxel_of(p) for p in p32.astype(np.float64)])
+    assert m.nearest_valid(np.zeros((0, 3))).shape == (0, 3)
+    bad = points.copy()
+    bad[7] = hi
+    with pytest.raises(ValueError, match=r"^points\[7\] .* is outside the map's grid"):
+        m.nearest_valid(bad)
+    for shape in [(4,), (2, 4), (2, 3, 1)]:
+        with pytest.raises(ValueError, match=re.escape("p must have shape (3,) or (N, 3), not (%s)" %
+                                                       (", ".join(map(str, shape)) + ("," if len(shape) == 1 else "")))):
+            m.voxel_of(np.zeros(shape))
+
+
+def number_after(text, key):
+    """The float that follows `key=` in a repr."""
+    return float(re.search(re.escape(key) + r"=\(?([-+0-9.e]+|nan|inf)", text).group(1))
+
+
+def test_reprs_hold_the_values():
+    """Each repr names its class and holds the real values, each reading back exactly (round-trip
+    floats)."""
+    m = graspmap.Map(FULL)
+    r = repr(m)
+    assert r.startswith("graspmap.Map(%r, poses=%d, grid=%r" % (FULL, len(m), m.grid)), r
+    assert number_after(r, "sigma") == m.sigma and ("valid_voxels=%d)" % m.valid_voxels) in r
+    o = repr(m.object)
+    assert o.startswith("graspmap.ObjectRecord(center_of_mass=(")
+    assert number_after(o, "torque_scale") == m.object.torque_scale
+    assert number_after(o, "cylinder") == m.object.cylinder[0]
+    assert "samples=%d, region_points=%d)" % (len(m.object.sample_points), len(m.object.region_points)) in o
+    h = repr(m.hand)
+    assert h.startswith("graspmap.HandRecord(name=%r, tcp=(" % m.hand.name)
+    assert number_after(h, "tcp") == m.hand.tcp[0] and "proxy_spheres=%d)" % len(m.hand.proxy_spheres) in h
+    cfg = graspmap.defaults_from_map(m)
+    assert number_after(repr(cfg), "d1") == cfg.d1
+    selector = graspmap.TargetSelector(m, cfg)
+    lo, hi = selector.map_box
+    assert repr(selector) == "graspmap.TargetSelector(map_box=((%r, %r, %r), (%r, %r, %r)))" % (*lo, *hi)
+    p, q, v = np.array([0.3, 0.0, 0.05]), np.array([1.0, 0, 0, 0]), np.array([-0.1, 0, 0])
+    t = selector.select(p, q, v, q)
+    assert repr(t) == "graspmap.Target(valid=True, pose=%d, voxel=%d, lambda_=%r, tcp=(%r, %r, %r))" % (
+        t.pose, t.voxel, t.lambda_, *t.tcp)
+    out = graspmap.VelocityMapper(cfg).step(p, q, v, m.object.center_of_mass, t, q)
+    assert repr(out) == ("graspmap.MapperOutput(zone=%s, alpha=%r, t=%r, v_res=(%r, %r, %r), retracting=%r)" %
+                         (out.zone, out.alpha, out.t, *out.v_res, out.retracting))
+
+
+def stub_names(path):
+    """{None: top-level public names, class name: its public members} of a .pyi file."""
+    import ast
+    tree = ast.parse(open(path).read())
+
+    def names(body):
+        out = set()
+        for node in body:
+            if isinstance(node, (ast.FunctionDef, ast.ClassDef)):
+                out.add(node.name)
+            elif isinstance(node, ast.AnnAssign):
+                out.add(node.target.id)
+        return {n for n in out if not n.startswith("_")}
+    result = {None: names(tree.body)}
+    result.update({c.name: names(c.body) for c in tree.body if isinstance(c, ast.ClassDef)})
+    return result
+
+
+def runtime_names(module):
+    result = {None: {n for n in vars(module) if not n.startswith("_")}}
+    for n, obj in vars(module).items():
+        if isinstance(obj, type) and not n.startswith("_") and not issubclass(obj, BaseException):
+            result[n] = {k for k in vars(obj) if not k.startswith("_")}
+    return result
+
+
+@pytest.mark.parametrize("name", ["_graspmap", "_models"])
+def test_stubs_match_the_modules(name):
+    """The .pyi of each extension declares exactly the public names the module and its classes define."""
+    import importlib
+    module = importlib.import_module("graspmap." + name)
+    stub = stub_names(os.path.join(SRC, "python", "graspmap", name + ".pyi"))
+    runtime = runtime_names(module)
+    for key in sorted(set(stub) | set(runtime), key=str):
+        if key is not None and issubclass(getattr(module, key, type), BaseException):
+            continue  # exception classes: declared, members inherited
+        assert stub.get(key) == runtime.get(key), key
+    assert os.path.isfile(os.path.join(os.path.dirname(graspmap.__file__), "py.typed"))

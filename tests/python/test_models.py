@@ -110,6 +110,9 @@ def test_hand_matches_hand_info():
         act = [j for j in fi["joints"] if j["actuated"]]
         assert list(f.lower) == [j["lower"] for j in act] and list(f.upper) == [j["upper"] for j in act]
         assert f.rest.shape == (f.dofs,)
+        assert repr(f) == "<graspmap.Finger %s: %d actuated of %d joints>" % (fi["name"], fi["dofs"], len(fi["joints"]))
+    assert repr(h) == "<graspmap.Hand %s: %d fingers>" % (info["name"], len(info["fingers"]))
+    assert type(h).__module__ == type(h.fingers[0]).__module__ == "graspmap"
 
 
 def test_urdf_hand_is_the_yaml_hand():
