@@ -11,7 +11,7 @@ packages=(build-essential cmake ninja-build ccache pkg-config
   libtbb-dev libyaml-cpp-dev libcli11-dev libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev
   libxxhash-dev libfcl-dev openmpi-bin libopenmpi-dev
   libhdf5-dev python3-h5py python3-numpy python3-pytest pybind11-dev python3-dev libjs-three liburdfdom-dev
-  libmujoco-dev)
+  libmujoco-dev python3-venv python3-build)
 # The viewer's browser test (tests/python/test_viewer.py) needs Chromium: scripts/test.sh asks for it.
 if [ "${GRASPMAP_WITH_BROWSER:-0}" = 1 ]; then
   packages+=(chromium)

@@ -162,6 +162,14 @@ if(GRASPMAP_BUILD_PYTHON)
   set_tests_properties(Python.Models PROPERTIES
     ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;GRASPMAP_BIN=$<TARGET_FILE:graspmap>;GRASPMAP_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
     TIMEOUT 300)
+  # The package pip installs (pyproject.toml, python/backend/): fresh venvs, offline, `pip install
+  # <source>` and a `python3 -m build --wheel` wheel, imported without PYTHONPATH. The backend reuses
+  # this build directory (GRASPMAP_WHEEL_BUILD_DIR), so the test compiles nothing.
+  add_test(NAME Python.PipInstall
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -rs -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_wheel.py)
+  set_tests_properties(Python.PipInstall PROPERTIES
+    ENVIRONMENT "GRASPMAP_BIN=$<TARGET_FILE:graspmap>;GRASPMAP_SOURCE_DIR=${PROJECT_SOURCE_DIR};GRASPMAP_PYTHON=${Python3_EXECUTABLE};GRASPMAP_WHEEL_BUILD_DIR=${PROJECT_BINARY_DIR}"
+    TIMEOUT 600)
   # Like Cli.LightExecutableLoadsNoHeavyLibrary: `import graspmap` must not pull in the heavy libraries.
   add_test(NAME Python.ModuleLoadsNoHeavyLibrary
            COMMAND sh -c "! ldd \"$1\" | grep -E -i 'pcl|vtk|cgal|gmp|mpfr|assimp|octomap|nlopt|qhull|tbb|fcl|mpi|hdf5|yaml|Qt'"
