@@ -63,6 +63,7 @@ for path in (corrupt, os.path.join(os.getcwd(), "missing.gmap")):
         out.setdefault("errors", []).append(None)
     except Exception as e:
         out.setdefault("errors", []).append([type(e).__module__, type(e).__qualname__, str(e)])
+out["lazy"] = "graspmap._models" not in sys.modules
 out["hand"] = graspmap.load_hand(sys.argv[2]).name
 print(json.dumps(out))
 """
@@ -144,7 +145,7 @@ def check_installed(out, cli):
     corrupt, missing = out["errors"]
     assert corrupt[:2] == ["graspmap", "InputError"] and corrupt[2].split(": ")[0].endswith(os.sep + "corrupt.gmap")
     assert missing[:2] == ["builtins", "FileNotFoundError"] and "missing.gmap" in missing[2]
-    assert out["hand"] == hand
+    assert out["lazy"] and out["hand"] == hand  # the heavy module is imported on first use, and works
 
 
 def test_pip_install_of_the_source_tree(tmp_path, cli):
