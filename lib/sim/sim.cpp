@@ -256,6 +256,17 @@ class ArmCarrier {
     return true;
   }
 
+  /// After a failed trial in which the arm stopped the hand (Metrics::arm_blocked) on the way to a
+  /// target nobody verified (no reach filter): when IK with restarts does not reach that target, the
+  /// trial failed because the arm cannot reach the target grasp, the paper's failure, not because the
+  /// tracking stalled (docs/arm.md, "Unreachable on the way").
+  void classifyStall(Metrics& out, const fixture::Target& target) const {
+    if (out.success || out.arm_blocked == 0 || !target.valid || target.arm_q.size() != 0) return;
+    if (reaches(target.position, target.orientation)) return;
+    out.failure = std::string(kArmCannotReachTarget) + " (it stopped the hand on the way)";
+    out.arm_unreachable = true;
+  }
+
   [[nodiscard]] const Eigen::VectorXd& configuration() const { return q_; }
 
  private:
@@ -389,7 +400,7 @@ Metrics simulate(const map::GraspMap& map, const SimConfig& cfg, const Eigen::Ve
       }
       // Not verified by the reach filter: the paper's failure when the arm cannot reach it.
       if (arm && target.arm_q.size() == 0 && !arm->reaches(target.position, target.orientation)) {
-        out.failure = "the arm cannot reach the target grasp";
+        out.failure = kArmCannotReachTarget;
         out.arm_unreachable = true;
         out.time_to_complete = cfg.time_limit;
         recordTarget(out, map, target);
@@ -470,6 +481,7 @@ Metrics simulate(const map::GraspMap& map, const SimConfig& cfg, const Eigen::Ve
   }
   if (!out.success) markUnsuccessful(out, triggered, cfg.time_limit);
   if (assisted && target.valid) recordTarget(out, map, target);
+  if (arm && assisted) arm->classifyStall(out, target);
   return out;
 }
 

@@ -495,8 +495,20 @@ TEST(ArmStudy, TheReachFilterRemovesTheFailuresOfUnreachableTargets) {
   o.repetitions = 1;
   graspmap::sim::ArmSetup arm = ss.arm;
   // The arm's failures: the target grasp unreachable at the trigger, or (since the far trigger waits
-  // for the buffer zone, issue 32) the hand held back before it where the arm could not follow.
+  // for the buffer zone, issue 32) the hand held back on the way to it, where the arm stretched out
+  // towards a target out of its reach.
   int arm_failed = 0;
+  // The oracle: IK with 400 starts from another seed than the simulation's 40.
+  auto reachable = [&](std::int64_t pose) {
+    const auto& mp = map.poses[static_cast<std::size_t>(pose)];
+    const Eigen::Isometry3d hand =
+        arm.object_in_base * (Eigen::Translation3d(mp.position.cast<double>()) *
+                              Eigen::Quaterniond(mp.orientation.cast<double>()).normalized());
+    graspmap::arm::IkOptions ik;
+    ik.restarts = 400;
+    ik.seed = 977;
+    return graspmap::arm::solveIk(smallMap().arm, hand, {}, ik).status == graspmap::arm::IkStatus::Converged;
+  };
   auto failures = [&](bool filter, int* arm_unreachable) {
     arm.reach_filter = filter;
     o.arm = arm;
@@ -508,8 +520,15 @@ TEST(ArmStudy, TheReachFilterRemovesTheFailuresOfUnreachableTargets) {
       if (!t.metrics.success && (t.metrics.arm_unreachable || t.metrics.arm_blocked > 0)) ++arm_failed;
       if (t.metrics.arm_unreachable) {
         ++*arm_unreachable;
-        EXPECT_EQ(t.metrics.failure, "the arm cannot reach the target grasp");
+        EXPECT_EQ(t.metrics.failure.rfind(graspmap::sim::kArmCannotReachTarget, 0), 0u) << t.metrics.failure;
         EXPECT_NE(t.condition, graspmap::sim::Condition::Manual);  // only assisted trials have targets
+        ASSERT_GE(t.metrics.target_pose, 0);
+        EXPECT_FALSE(reachable(t.metrics.target_pose)) << "pose " << t.metrics.target_pose;
+      }
+      // Without the filter the paper's failure mode is the only one: every assisted failure is a
+      // target out of the arm's reach (issue 32: not the tracking stalling on the way).
+      if (!filter && !t.metrics.success && t.condition != graspmap::sim::Condition::Manual) {
+        EXPECT_TRUE(t.metrics.arm_unreachable) << t.metrics.failure;
       }
     });
     return failed;
@@ -519,7 +538,8 @@ TEST(ArmStudy, TheReachFilterRemovesTheFailuresOfUnreachableTargets) {
   const int arm_failed_with = arm_failed;
   const int without_filter = failures(false, &unreachable_without);
   EXPECT_EQ(unreachable_with, 0);  // every target the filtered selector gives is verified by IK
-  EXPECT_GT(arm_failed, 0) << unreachable_without << " unreachable at the trigger";
+  EXPECT_GT(arm_failed, 0) << unreachable_without << " unreachable";
+  EXPECT_EQ(unreachable_without, without_filter) << "every failure without the filter: an unreachable target";
   EXPECT_LT(arm_failed_with, arm_failed);
   EXPECT_LT(with_filter, without_filter);
 }

@@ -148,12 +148,17 @@ struct Metrics {
   double first_contact_time = -1.0;  ///< s of the first blocked step, -1 when never
   /// With an arm: 100 Hz checks at which the arm could not follow the hand (the motion was undone).
   std::int64_t arm_blocked = 0;
-  /// With an arm: the trial failed because the arm cannot reach the target grasp (or the start).
+  /// With an arm: the trial failed because the arm cannot reach the target grasp (or the start):
+  /// at the trigger, or, without the reach filter, when the arm stopped the hand on the way to a
+  /// target that IK with restarts does not reach (failure: kArmCannotReachTarget, then the reason).
   bool arm_unreachable = false;
   /// With an arm and the reach filter: targets dropped because the arm could not follow the hand
   /// towards them (the selector fell back to the next-best candidate).
   std::int64_t arm_retargets = 0;
 };
+
+/// The failure text of a trial whose target grasp the arm cannot reach (Metrics::failure starts with it).
+inline constexpr const char* kArmCannotReachTarget = "the arm cannot reach the target grasp";
 
 /// What drives the user command: returns (v_user, trigger pressed) for time t and the state seen.
 struct OperatorInput {
