@@ -79,7 +79,7 @@ graspmap_library(grasp
 find_library(GRASPMAP_XXHASH_LIBRARY NAMES xxhash REQUIRED)
 find_path(GRASPMAP_XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
 graspmap_library(map LIGHT
-  SOURCES map/nearest.cpp map/orientations.cpp map/grasp_map.cpp map/map_file.cpp map/physics_results.cpp
+  SOURCES map/nearest.cpp map/orientations.cpp map/grasp_map.cpp map/map_file.cpp map/mapped_map.cpp map/physics_results.cpp
   PUBLIC graspmap::core
   PRIVATE ${GRASPMAP_XXHASH_LIBRARY})
 target_include_directories(graspmap_map SYSTEM PRIVATE ${GRASPMAP_XXHASH_INCLUDE_DIR})

@@ -32,7 +32,7 @@ graspmap_test(core_test core/json_test.cpp core/random_test.cpp core/format_test
   core/number_list_test.cpp core/bytes_test.cpp core/distance_transform_test.cpp core/require_test.cpp core/progress_test.cpp
   core/shard_test.cpp)
 graspmap_test(map_test map/nearest_test.cpp map/orientations_test.cpp map/map_file_test.cpp map/physics_results_test.cpp
-  map/grasp_map_test.cpp)
+  map/grasp_map_test.cpp map/mapped_map_test.cpp)
 target_link_libraries(map_test PRIVATE ${GRASPMAP_XXHASH_LIBRARY})
 # Links graspmap::fixture only: proves the runtime target builds without the heavy libraries.
 add_executable(fixture_test fixture/fixture_test.cpp)

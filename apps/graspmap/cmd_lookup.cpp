@@ -11,6 +11,7 @@
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/format.hpp"
 #include "graspmap/map/map_file.hpp"
+#include "graspmap/map/mapped_map.hpp"
 #include "graspmap/map/physics_results.hpp"
 
 namespace graspmap::app {
@@ -35,15 +36,15 @@ struct View {
   std::vector<std::int64_t> record_of;  ///< per map pose: its record in physics->results[mu_index], or -1
 };
 
-View makeView(const LookupArgs& a, const map::GraspMap& m, std::optional<map::PhysicsResults>& kept) {
+View makeView(const LookupArgs& a, const map::MappedMap& mapped, std::optional<map::PhysicsResults>& kept) {
   View v;
   v.regions = a.regions;
   if (a.physics_mu && !a.physics) throw InputError("--physics-mu needs --physics");
   if (!a.physics) return v;
-  kept = loadPhysicsForMap(*a.physics, a.file, m);
+  kept = loadPhysicsForMap(*a.physics, a.file, mapped.poseCount());
   v.physics = &*kept;
   v.mu_index = physicsMuIndex(*kept, a.physics_mu, *a.physics);
-  v.record_of.assign(m.poses.size(), -1);
+  v.record_of.assign(mapped.poseCount(), -1);
   for (std::size_t k = 0; k < kept->poses.size(); ++k) v.record_of[kept->poses[k]] = static_cast<std::int64_t>(k);
   return v;
 }
@@ -114,8 +115,9 @@ json::Value floats(const std::vector<float>& v) {
   return a;
 }
 
-json::Value poseJson(const map::GraspMap& m, std::size_t i, const View& view) {
-  const map::PoseRecord& r = m.poses[i];
+json::Value poseJson(const map::MappedMap& mapped, std::size_t i, const View& view) {
+  const map::GraspMap& m = mapped.map();
+  const map::PoseRecord r = mapped.pose(i, view.regions);
   json::Array contacts, ricr;
   for (std::size_t f = 0; f < r.contacts.size(); ++f) {
     const Eigen::Vector3f& p = m.object.sample_points[r.contacts[f]];
@@ -142,7 +144,7 @@ json::Value poseJson(const map::GraspMap& m, std::size_t i, const View& view) {
       {"position", toJson(r.position.cast<double>())},
       {"orientation", json::Array{static_cast<double>(r.orientation.w()), static_cast<double>(r.orientation.x()),
                                   static_cast<double>(r.orientation.y()), static_cast<double>(r.orientation.z())}},
-      {"tcp", toJson(m.poseTcp(i))},
+      {"tcp", toJson(m.poseTcp(r))},
       {"epsilon", static_cast<double>(r.epsilon)},
       {"s_ricr", ricr},
       {"ricr_area", floats(r.ricr_area)},
@@ -152,11 +154,12 @@ json::Value poseJson(const map::GraspMap& m, std::size_t i, const View& view) {
   return out;
 }
 
-json::Value voxelJson(const map::GraspMap& m, std::size_t v, const View& view) {
+json::Value voxelJson(const map::MappedMap& mapped, std::size_t v, const View& view) {
+  const map::GraspMap& m = mapped.map();
   const auto ijk = m.dims.ijk(v);
   json::Array poses;
   for (std::uint32_t p = m.voxel_first[v]; p < m.voxel_first[v] + m.voxel_count[v]; ++p)
-    poses.push_back(poseJson(m, p, view));
+    poses.push_back(poseJson(mapped, p, view));
   json::Value nearest = nullptr;
   if (m.nearest[v] >= 0) {
     const auto n = m.dims.ijk(static_cast<std::size_t>(m.nearest[v]));
@@ -169,9 +172,10 @@ json::Value voxelJson(const map::GraspMap& m, std::size_t v, const View& view) {
                       {"nearest_valid", nearest}};
 }
 
-void printPose(const map::GraspMap& m, std::size_t i, const View& view) {
-  const map::PoseRecord& r = m.poses[i];
-  const Eigen::Vector3d tcp = m.poseTcp(i);
+void printPose(const map::MappedMap& mapped, std::size_t i, const View& view) {
+  const map::GraspMap& m = mapped.map();
+  const map::PoseRecord r = mapped.pose(i, view.regions);
+  const Eigen::Vector3d tcp = m.poseTcp(r);
   std::printf("  pose %zu: epsilon %.6g, hand (%s, %s, %s) m, q (%s, %s, %s, %s), TCP (%s, %s, %s)\n", i,
               static_cast<double>(r.epsilon), fixedText(static_cast<double>(r.position.x()), 5).c_str(),
               fixedText(static_cast<double>(r.position.y()), 5).c_str(),
@@ -205,12 +209,13 @@ void printPose(const map::GraspMap& m, std::size_t i, const View& view) {
   if (view.physics) printPhysics(view, i);
 }
 
-void printVoxel(const map::GraspMap& m, std::size_t v, const View& view) {
+void printVoxel(const map::MappedMap& mapped, std::size_t v, const View& view) {
+  const map::GraspMap& m = mapped.map();
   const auto ijk = m.dims.ijk(v);
   const Eigen::Vector3d c = m.voxelCenter(v);
   std::printf("voxel (%d, %d, %d), centre (%s, %s, %s) m: %u poses\n", ijk[0], ijk[1], ijk[2],
               fixedText(c.x(), 5).c_str(), fixedText(c.y(), 5).c_str(), fixedText(c.z(), 5).c_str(), m.voxel_count[v]);
-  for (std::uint32_t p = m.voxel_first[v]; p < m.voxel_first[v] + m.voxel_count[v]; ++p) printPose(m, p, view);
+  for (std::uint32_t p = m.voxel_first[v]; p < m.voxel_first[v] + m.voxel_count[v]; ++p) printPose(mapped, p, view);
   if (m.voxel_count[v] == 0) {
     if (m.nearest[v] < 0) {
       std::printf("  the map has no valid voxel\n");
@@ -225,32 +230,34 @@ void printVoxel(const map::GraspMap& m, std::size_t v, const View& view) {
 int runLookup(const LookupArgs& a) {
   const int given = (a.voxel ? 1 : 0) + (a.pose ? 1 : 0) + (a.point ? 1 : 0);
   if (given != 1) throw InputError("give exactly one of --voxel i,j,k, --pose N and --point x,y,z");
-  const map::GraspMap& m = loadMapUntilExit(a.file);
+  // The map checked whole, only the poses printed read from the file (not every record decoded).
+  const map::MappedMap& mapped = mappedMapUntilExit(a.file);
+  const map::GraspMap& m = mapped.map();  // no pose records: mapped.poseCount(), mapped.pose
   std::optional<map::PhysicsResults> physics;
-  const View view = makeView(a, m, physics);
+  const View view = makeView(a, mapped, physics);
   json::Value out;
   if (a.voxel) {
     const auto ijk = parseVoxel(*a.voxel, m.dims);
     const std::size_t v = m.dims.index(ijk[0], ijk[1], ijk[2]);
     if (a.json) {
-      out = voxelJson(m, v, view);
+      out = voxelJson(mapped, v, view);
     } else {
-      printVoxel(m, v, view);
+      printVoxel(mapped, v, view);
     }
   } else if (a.pose) {
-    if (*a.pose < 0 || static_cast<std::size_t>(*a.pose) >= m.poses.size())
+    if (*a.pose < 0 || static_cast<std::size_t>(*a.pose) >= mapped.poseCount())
       throw InputError("--pose = " + std::to_string(*a.pose) + ": not a pose index of the map (0 .. " +
-                       std::to_string(static_cast<long long>(m.poses.size()) - 1) + ")");
+                       std::to_string(static_cast<long long>(mapped.poseCount()) - 1) + ")");
     const auto i = static_cast<std::size_t>(*a.pose);
     std::size_t v = 0;  // the voxel holding pose i (poses of a voxel are contiguous)
     for (std::size_t k = 0; k < m.dims.size(); ++k)
       if (m.voxel_count[k] > 0 && i >= m.voxel_first[k] && i < m.voxel_first[k] + m.voxel_count[k]) v = k;
     const auto ijk = m.dims.ijk(v);
     if (a.json) {
-      out = json::Object{{"voxel", json::Array{ijk[0], ijk[1], ijk[2]}}, {"record", poseJson(m, i, view)}};
+      out = json::Object{{"voxel", json::Array{ijk[0], ijk[1], ijk[2]}}, {"record", poseJson(mapped, i, view)}};
     } else {
       std::printf("voxel (%d, %d, %d)\n", ijk[0], ijk[1], ijk[2]);
-      printPose(m, i, view);
+      printPose(mapped, i, view);
     }
   } else {
     const Eigen::Vector3d p = parseVec3(*a.point, "--point");
@@ -268,15 +275,15 @@ int runLookup(const LookupArgs& a) {
     if (a.json) {
       out = json::Object{
           {"point", toJson(p)},
-          {"voxel", voxelJson(m, v, view)},
-          {"nearest_valid", nv < 0 ? json::Value(nullptr) : voxelJson(m, static_cast<std::size_t>(nv), view)}};
+          {"voxel", voxelJson(mapped, v, view)},
+          {"nearest_valid", nv < 0 ? json::Value(nullptr) : voxelJson(mapped, static_cast<std::size_t>(nv), view)}};
     } else {
       std::printf("point (%s, %s, %s) m is in ", fixedText(p.x(), 5).c_str(), fixedText(p.y(), 5).c_str(),
                   fixedText(p.z(), 5).c_str());
-      printVoxel(m, v, view);
+      printVoxel(mapped, v, view);
       if (nv >= 0 && static_cast<std::size_t>(nv) != v) {
         std::printf("nearest valid: ");
-        printVoxel(m, static_cast<std::size_t>(nv), view);
+        printVoxel(mapped, static_cast<std::size_t>(nv), view);
       }
     }
   }

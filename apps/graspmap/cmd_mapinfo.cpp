@@ -17,6 +17,7 @@
 #include "graspmap/io/map_hdf5.hpp"
 #endif
 #include "graspmap/map/map_file.hpp"
+#include "graspmap/map/mapped_map.hpp"
 
 namespace graspmap::app {
 
@@ -46,23 +47,56 @@ json::Value stats(const std::vector<double>& v, int bins) {
   return json::Object{{"count", v.size()}, {"min", lo}, {"mean", sum / v.size()}, {"max", hi}, {"histogram", hist}};
 }
 
+/// The rank of quantile q among n sorted values: floor(q (n - 1)).
+std::size_t rankOf(double q, std::size_t n) {
+  return static_cast<std::size_t>(q * static_cast<double>(n - 1));
+}
+
 /// p10, median and p90 of values (reordered here): the median first, then p10 among the values
 /// below it and p90 among those above (the same ranks, half the work).
-std::array<double, 3> deciles(std::vector<double>& v) {
-  const auto rank = [&](double q) { return static_cast<std::ptrdiff_t>(q * static_cast<double>(v.size() - 1)); };
-  const auto mid = v.begin() + rank(0.5), p10 = v.begin() + rank(0.1), p90 = v.begin() + rank(0.9);
+template <class T>
+std::array<T, 3> deciles(std::vector<T>& v) {
+  const auto at = [&](double q) { return v.begin() + static_cast<std::ptrdiff_t>(rankOf(q, v.size())); };
+  const auto mid = at(0.5), p10 = at(0.1), p90 = at(0.9);
   std::nth_element(v.begin(), mid, v.end());
   if (p10 < mid) std::nth_element(v.begin(), p10, mid);
   if (p90 > mid) std::nth_element(mid + 1, p90, v.end());
   return {*p10, *mid, *p90};
 }
 
-/// p10, median, p90 and max of values, for the per-finger region sizes.
-json::Value spread(std::vector<double> v) {
-  if (v.empty()) return json::Object{{"count", 0}};
-  const double top = *std::max_element(v.begin(), v.end());
+/// p10, median, p90 and max of the per-finger region sizes (count 0: there are none).
+struct Spread {
+  std::size_t count = 0;
+  double p10 = 0, median = 0, p90 = 0, max = 0;
+};
+
+/// Of region sample counts: from their histogram (linear; the values at the ranks deciles takes).
+Spread countSpread(const std::vector<std::uint32_t>& v) {
+  if (v.empty()) return {};
+  const std::uint32_t top = *std::max_element(v.begin(), v.end());
+  std::vector<std::size_t> below(static_cast<std::size_t>(top) + 2, 0);  // below[x + 1]: values <= x
+  for (const std::uint32_t x : v) ++below[static_cast<std::size_t>(x) + 1];
+  for (std::size_t x = 1; x < below.size(); ++x) below[x] += below[x - 1];
+  const auto valueAt = [&](std::size_t rank) {  // the least x with more than `rank` values <= x
+    return static_cast<double>(std::upper_bound(below.begin() + 1, below.end(), rank) - (below.begin() + 1));
+  };
+  return {v.size(), valueAt(rankOf(0.1, v.size())), valueAt(rankOf(0.5, v.size())), valueAt(rankOf(0.9, v.size())),
+          static_cast<double>(top)};
+}
+
+/// Of region areas (m^2, as stored in f32) in mm^2: ranked as f32, then scaled (x -> 1e6 x is
+/// monotone: the values ranking the scaled ones would give).
+Spread areaSpread(std::vector<float> v) {
+  if (v.empty()) return {};
+  const auto mm2 = [](float x) { return static_cast<double>(x) * 1e6; };
+  const float top = *std::max_element(v.begin(), v.end());
   const auto [p10, median, p90] = deciles(v);
-  return json::Object{{"count", v.size()}, {"p10", p10}, {"median", median}, {"p90", p90}, {"max", top}};
+  return {v.size(), mm2(p10), mm2(median), mm2(p90), mm2(top)};
+}
+
+json::Value spreadJson(const Spread& s) {
+  if (s.count == 0) return json::Object{{"count", 0}};
+  return json::Object{{"count", s.count}, {"p10", s.p10}, {"median", s.median}, {"p90", s.p90}, {"max", s.max}};
 }
 
 /// v is -?[0-9]+\.[0-9]+ (by hand: std::regex trips GCC 12's -Werror=maybe-uninitialized in the
@@ -87,21 +121,17 @@ std::string provenanceText(const std::string& v) {
   return numberText(std::strtod(v.c_str(), nullptr));
 }
 
-int runInfo(const InfoArgs& a) {
-  const map::GraspMap& m = loadMapUntilExit(a.file);
-  std::optional<map::PhysicsResults> physics;
-  if (a.physics) physics = loadPhysicsForMap(*a.physics, a.file, m);
-  std::vector<double> eps, ricr, finger_samples, finger_area_mm2;
-  for (const auto& p : m.poses) {
-    eps.push_back(p.epsilon);
-    double s = 0;
-    for (auto r : p.ricr_samples) {
-      s += r;
-      finger_samples.push_back(r);
-    }
-    for (auto ar : p.ricr_area) finger_area_mm2.push_back(static_cast<double>(ar) * 1e6);
-    ricr.push_back(s);
-  }
+/// What info reads of the poses.
+struct PoseStats {
+  std::size_t pose_count = 0;
+  std::vector<double> eps, ricr;  ///< per pose: epsilon, the regions' total sample count
+  Spread region_samples, region_area;
+};
+
+/// info --json's object (not built for the text).
+json::Object infoJson(const InfoArgs& a, const map::GraspMap& m, const PoseStats& st, const map::GraspMap* full,
+                      const std::optional<map::PhysicsResults>& physics) {
+  const auto& [pose_count, eps, ricr, region_samples, region_area] = st;
   json::Object prov;
   for (const auto& [k, v] : m.provenance) prov.emplace_back(k, v);
   json::Array fingers;
@@ -114,11 +144,12 @@ int runInfo(const InfoArgs& a) {
       {"grid", json::Array{m.dims.nx, m.dims.ny, m.dims.nz}},
       {"voxels", m.dims.size()},
       {"valid_voxels", m.validVoxels()},
-      {"poses", m.poses.size()},
+      {"poses", pose_count},
       {"fingers", fingers},
       {"epsilon", stats(eps, 10)},
       {"s_ricr_samples", stats(ricr, 10)},
-      {"region_per_finger", json::Object{{"samples", spread(finger_samples)}, {"area_mm2", spread(finger_area_mm2)}}},
+      {"region_per_finger",
+       json::Object{{"samples", spreadJson(region_samples)}, {"area_mm2", spreadJson(region_area)}}},
       {"region_surface_samples", m.object.region_points.size()},
       {"zone_inscribed_radius", m.zone_inscribed},
       {"zone_circumscribed_radius", m.zone_circumscribed},
@@ -136,26 +167,62 @@ int runInfo(const InfoArgs& a) {
            {"name", m.hand.name}, {"tcp", toJson(m.hand.tcp)}, {"proxy_spheres", m.hand.proxy_spheres.size()}}},
       {"provenance", prov}};
   json::Array physics_json;
-  std::string physics_text;
   if (physics) {
     for (std::size_t k = 0; k < physics->mu.size(); ++k) {
-      const io::PhysicsSummary ps = io::summarizePhysics(m, *physics, k);
-      physics_json.push_back(io::physicsSummaryJson(ps));
-      physics_text += io::physicsSummaryText(ps);
+      physics_json.push_back(io::physicsSummaryJson(io::summarizePhysics(*full, *physics, k)));
     }
   }
   if (physics) {
     out.emplace_back("physics_file", *a.physics);
     out.emplace_back("physics", physics_json);
   }
+  return out;
+}
+
+int runInfo(const InfoArgs& a) {
+  // The pose records are read one by one from the mapped file (checked whole first, as loadMap
+  // checks it), not decoded into memory: a third of info's time on the mug's map.
+  const map::MappedMap& mapped = mappedMapUntilExit(a.file);
+  const map::GraspMap& m = mapped.map();  // no pose records: mapped.poseCount(), readPose
+  std::optional<map::PhysicsResults> physics;
+  const map::GraspMap* full = nullptr;  // with --physics: the summary reads every record
+  if (a.physics) {
+    full = &loadMapUntilExit(a.file);
+    physics = loadPhysicsForMap(*a.physics, a.file, *full);
+  }
+  const std::size_t pose_count = mapped.poseCount();
+  PoseStats st;
+  st.pose_count = pose_count;
+  std::vector<double>&eps = st.eps, &ricr = st.ricr;
+  std::vector<std::uint32_t> finger_samples;
+  std::vector<float> finger_area;  // m^2
+  eps.reserve(pose_count);
+  ricr.reserve(pose_count);
+  finger_samples.reserve(pose_count * m.fingers.size());
+  finger_area.reserve(pose_count * m.fingers.size());
+  map::PoseRecord p;
+  for (std::size_t i = 0; i < pose_count; ++i) {
+    mapped.readPose(i, p, false);
+    eps.push_back(p.epsilon);
+    double s = 0;
+    for (auto r : p.ricr_samples) {
+      s += r;
+      finger_samples.push_back(r);
+    }
+    finger_area.insert(finger_area.end(), p.ricr_area.begin(), p.ricr_area.end());
+    ricr.push_back(s);
+  }
+  st.region_samples = countSpread(finger_samples);
+  st.region_area = areaSpread(std::move(finger_area));
+  const Spread &region_samples = st.region_samples, &region_area = st.region_area;
   if (a.json) {
-    printJson(out);
+    printJson(infoJson(a, m, st, full, physics));
   } else {
     std::printf("map             %s (format %u)\n", a.file.c_str(), map::kFormatVersion);
     std::printf("grid            %d x %d x %d voxels of %.4g m at (%s, %s, %s)\n", m.dims.nx, m.dims.ny, m.dims.nz,
                 m.sigma, fixedText(m.origin.x(), 4).c_str(), fixedText(m.origin.y(), 4).c_str(),
                 fixedText(m.origin.z(), 4).c_str());
-    std::printf("valid voxels    %zu of %zu, %zu poses\n", m.validVoxels(), m.dims.size(), m.poses.size());
+    std::printf("valid voxels    %zu of %zu, %zu poses\n", m.validVoxels(), m.dims.size(), pose_count);
     if (!eps.empty()) {
       double lo = 1e9, hi = 0, mean = 0;
       for (double e : eps) {
@@ -165,13 +232,12 @@ int runInfo(const InfoArgs& a) {
       }
       std::printf("epsilon         min %.4g, mean %.4g, max %.4g\n", lo, mean, hi);
     }
-    if (!finger_samples.empty()) {
-      std::vector<double> s = finger_samples, ar = finger_area_mm2;
-      const auto ds = deciles(s), da = deciles(ar);
+    if (region_samples.count > 0) {
+      const Spread &ds = region_samples, &da = region_area;
       std::printf(
           "regions         per finger p10 / median / p90: %.0f / %.0f / %.0f samples, %.3g / %.3g / %.3g mm^2"
           " (region surface %zu samples)\n",
-          ds[0], ds[1], ds[2], da[0], da[1], da[2], m.object.region_points.size());
+          ds.p10, ds.median, ds.p90, da.p10, da.median, da.p90, m.object.region_points.size());
     }
     std::printf("zones           inscribed %s m, circumscribed %s m (box of the poses' TCPs)\n",
                 fixedText(m.zone_inscribed, 4).c_str(), fixedText(m.zone_circumscribed, 4).c_str());
@@ -194,7 +260,11 @@ int runInfo(const InfoArgs& a) {
                 m.hand.proxy_spheres.size());
     for (const auto& [k, v] : m.provenance)
       std::printf("  %s = %s\n", terminalText(k).c_str(), terminalText(provenanceText(v)).c_str());
-    if (physics) std::printf("physics file    %s\n%s", a.physics->c_str(), physics_text.c_str());
+    if (physics) {
+      std::printf("physics file    %s\n", a.physics->c_str());
+      for (std::size_t k = 0; k < physics->mu.size(); ++k)
+        std::printf("%s", io::physicsSummaryText(io::summarizePhysics(*full, *physics, k)).c_str());
+    }
   }
   return kExitOk;
 }

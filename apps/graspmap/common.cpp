@@ -98,9 +98,19 @@ const map::GraspMap& loadMapUntilExit(const std::string& path) {
   return *kept->back();
 }
 
+const map::MappedMap& mappedMapUntilExit(const std::string& path) {
+  static auto* kept = new std::vector<const map::MappedMap*>;  // never destroyed, reachable
+  kept->push_back(new map::MappedMap(path));
+  return *kept->back();
+}
+
 map::PhysicsResults loadPhysicsForMap(const std::string& path, const std::string& map_path, const map::GraspMap& map) {
+  return loadPhysicsForMap(path, map_path, map.poses.size());
+}
+
+map::PhysicsResults loadPhysicsForMap(const std::string& path, const std::string& map_path, std::size_t map_poses) {
   map::PhysicsResults r = map::loadPhysicsResults(path);
-  map::checkResultsMatchMap(r, path, map::xxh3Hex(readFile(map_path)), map.poses.size(), map_path);
+  map::checkResultsMatchMap(r, path, map::xxh3Hex(readFile(map_path)), map_poses, map_path);
   return r;
 }
 

@@ -11,6 +11,7 @@
 #include "graspmap/core/json.hpp"
 #include "graspmap/core/number_list.hpp"  // parseVec3, parsePose, ... for the options
 #include "graspmap/map/map_file.hpp"
+#include "graspmap/map/mapped_map.hpp"
 #include "graspmap/map/physics_results.hpp"
 
 namespace graspmap::app {
@@ -68,11 +69,17 @@ void printJson(const json::Value& v);
 /// time: docs/PERFORMANCE.md, "Light commands"). The maps stay reachable, so that a leak checker
 /// does not report them.
 const map::GraspMap& loadMapUntilExit(const std::string& path);
+/// The map file `path` mapped and checked whole (map::MappedMap: the same checks and messages as
+/// loadMap), its pose records read when asked; kept until the process ends, as above.
+const map::MappedMap& mappedMapUntilExit(const std::string& path);
 
 /// Reads the physics results file `path` (graspmap physics -o) and checks that it belongs to the map
 /// file `map_path` (already loaded as `map`): InputError naming both otherwise.
 [[nodiscard]] map::PhysicsResults loadPhysicsForMap(const std::string& path, const std::string& map_path,
                                                     const map::GraspMap& map);
+/// The same for a map known by its pose count (a map::MappedMap, whose records are not decoded).
+[[nodiscard]] map::PhysicsResults loadPhysicsForMap(const std::string& path, const std::string& map_path,
+                                                    std::size_t map_poses);
 /// The index of friction `mu` in the results (the first one when not given); InputError naming the
 /// file's values when it holds no such result set.
 [[nodiscard]] std::size_t physicsMuIndex(const map::PhysicsResults& r, const std::optional<double>& mu,

@@ -9,6 +9,7 @@
 
 #include "graspmap/core/error.hpp"
 #include "graspmap/map/nearest.hpp"
+#include "map_checks.hpp"
 
 namespace graspmap::map {
 
@@ -91,7 +92,10 @@ std::size_t GraspMap::validVoxels() const {
 }
 
 Eigen::Vector3d GraspMap::poseTcp(std::size_t i) const {
-  const auto& p = poses[i];
+  return poseTcp(poses[i]);
+}
+
+Eigen::Vector3d GraspMap::poseTcp(const PoseRecord& p) const {
   return p.position.cast<double>() + p.orientation.cast<double>().toRotationMatrix() * hand.tcp;
 }
 
@@ -219,60 +223,62 @@ void validateRegion(const GraspMap& m, const PoseRecord& p, const Where& where, 
   }
 }
 
-/// Every pose, named by its index and its voxel: a unit quaternion with w >= 0 (DESIGN.md
+}  // namespace
+
+namespace detail {
+
+/// One pose, named by its index and its voxel: a unit quaternion with w >= 0 (DESIGN.md
 /// section 2), a position in its voxel (the generator evaluates voxel centres), a force-closure
 /// grasp (epsilon > 0), regions no larger than the sample set, finite areas and joint values.
-void validatePoses(const GraspMap& m, const Inconsistent& fail) {
-  const std::size_t n = m.dims.size(), samples = m.object.sample_points.size();
+void validatePose(const GraspMap& m, const std::string& src, std::size_t v, std::size_t i, const PoseRecord& p) {
+  const Inconsistent fail{src};
+  const std::size_t samples = m.object.sample_points.size();
   const std::size_t region_samples = std::max(samples, m.object.region_points.size());
-  const std::uint32_t dofs = m.totalDofs();
-  for (std::size_t v = 0; v < n; ++v) {
-    const Eigen::Vector3d centre = m.voxelCenter(v);
-    const double slack = kPositionSlack * (1.0 + centre.cwiseAbs().maxCoeff());
-    for (std::uint32_t k = 0; k < m.voxel_count[v]; ++k) {
-      const std::size_t i = m.voxel_first[v] + k;
-      const PoseRecord& p = m.poses[i];
-      const auto where = [&] { return "pose " + std::to_string(i) + " (" + voxelName(m.dims, v) + ")"; };
-      if (p.ricr_samples.size() != m.fingers.size() || p.ricr_area.size() != m.fingers.size() ||
-          p.q_goal.size() != dofs || p.contacts.size() != m.fingers.size()) {
-        fail("pose " + std::to_string(i) + " has the wrong number of per-finger values");
-      }
-      for (const auto c : p.contacts)
-        if (c >= samples)
-          fail("pose " + std::to_string(i) + " names contact sample " + std::to_string(c) + " of " +
-               std::to_string(samples));
-      const Eigen::Vector4f q = p.orientation.coeffs();  // x, y, z, w
-      if (!q.allFinite() || !(std::abs(q.cast<double>().norm() - 1.0) <= kUnitTolerance)) {
-        fail(where() + ": orientation (w, x, y, z) = " + quat(p.orientation) +
-             ": must be a unit quaternion (|norm - 1| <= " + num(kUnitTolerance) + ")");
-      }
-      if (!(p.orientation.w() >= 0.0f))
-        fail(where() + ": orientation (w, x, y, z) = " + quat(p.orientation) + ": stored with w >= 0");
-      if (!p.position.allFinite()) fail(where() + ": position = " + vec(p.position) + ": must be finite");
-      if (!((p.position.cast<double>() - centre).cwiseAbs().maxCoeff() <= 0.5 * m.sigma + slack)) {
-        fail(where() + ": position = " + vec(p.position) + " lies outside its voxel (centre " + vec(centre) +
-             ", edge " + num(m.sigma) + ")");
-      }
-      if (!std::isfinite(p.epsilon) || !(p.epsilon > 0.0f)) {
-        fail(where() + ": epsilon = " + num(p.epsilon) +
-             ": a stored grasp is force closure, epsilon must be finite and > 0");
-      }
-      for (std::size_t f = 0; f < m.fingers.size(); ++f) {
-        if (p.ricr_samples[f] > region_samples) {
-          fail(where() + ": ricr_samples[" + m.fingers[f] + "] = " + std::to_string(p.ricr_samples[f]) +
-               ": more than the " + std::to_string(region_samples) + " samples of the region surface");
-        }
-        if (!std::isfinite(p.ricr_area[f]) || !(p.ricr_area[f] >= 0.0f)) {
-          fail(where() + ": ricr_area[" + m.fingers[f] + "] = " + num(p.ricr_area[f]) + ": must be finite and >= 0");
-        }
-      }
-      for (std::size_t j = 0; j < p.q_goal.size(); ++j)
-        if (!std::isfinite(p.q_goal[j]))
-          fail(where() + ": q_goal[" + std::to_string(j) + "] = " + num(p.q_goal[j]) + ": must be finite");
-      validateRegion(m, p, where, fail);  // the name is built only for a message
+  const Eigen::Vector3d centre = m.voxelCenter(v);
+  const double slack = kPositionSlack * (1.0 + centre.cwiseAbs().maxCoeff());
+  const auto where = [&] { return "pose " + std::to_string(i) + " (" + voxelName(m.dims, v) + ")"; };
+  if (p.ricr_samples.size() != m.fingers.size() || p.ricr_area.size() != m.fingers.size() ||
+      p.q_goal.size() != m.totalDofs() || p.contacts.size() != m.fingers.size()) {
+    fail("pose " + std::to_string(i) + " has the wrong number of per-finger values");
+  }
+  for (const auto c : p.contacts)
+    if (c >= samples)
+      fail("pose " + std::to_string(i) + " names contact sample " + std::to_string(c) + " of " +
+           std::to_string(samples));
+  const Eigen::Vector4f q = p.orientation.coeffs();  // x, y, z, w
+  if (!q.allFinite() || !(std::abs(q.cast<double>().norm() - 1.0) <= kUnitTolerance)) {
+    fail(where() + ": orientation (w, x, y, z) = " + quat(p.orientation) +
+         ": must be a unit quaternion (|norm - 1| <= " + num(kUnitTolerance) + ")");
+  }
+  if (!(p.orientation.w() >= 0.0f))
+    fail(where() + ": orientation (w, x, y, z) = " + quat(p.orientation) + ": stored with w >= 0");
+  if (!p.position.allFinite()) fail(where() + ": position = " + vec(p.position) + ": must be finite");
+  if (!((p.position.cast<double>() - centre).cwiseAbs().maxCoeff() <= 0.5 * m.sigma + slack)) {
+    fail(where() + ": position = " + vec(p.position) + " lies outside its voxel (centre " + vec(centre) + ", edge " +
+         num(m.sigma) + ")");
+  }
+  if (!std::isfinite(p.epsilon) || !(p.epsilon > 0.0f)) {
+    fail(where() + ": epsilon = " + num(p.epsilon) +
+         ": a stored grasp is force closure, epsilon must be finite and > 0");
+  }
+  for (std::size_t f = 0; f < m.fingers.size(); ++f) {
+    if (p.ricr_samples[f] > region_samples) {
+      fail(where() + ": ricr_samples[" + m.fingers[f] + "] = " + std::to_string(p.ricr_samples[f]) +
+           ": more than the " + std::to_string(region_samples) + " samples of the region surface");
+    }
+    if (!std::isfinite(p.ricr_area[f]) || !(p.ricr_area[f] >= 0.0f)) {
+      fail(where() + ": ricr_area[" + m.fingers[f] + "] = " + num(p.ricr_area[f]) + ": must be finite and >= 0");
     }
   }
+  for (std::size_t j = 0; j < p.q_goal.size(); ++j)
+    if (!std::isfinite(p.q_goal[j]))
+      fail(where() + ": q_goal[" + std::to_string(j) + "] = " + num(p.q_goal[j]) + ": must be finite");
+  validateRegion(m, p, where, fail);  // the name is built only for a message
 }
+
+}  // namespace detail
+
+namespace {
 
 /// The nearest table (DESIGN.md section 3 step 5, as generate::finalizeMap writes it): a valid
 /// voxel names itself at distance 0; every other voxel names a valid voxel at the least squared
@@ -330,8 +336,13 @@ void validateNearest(const GraspMap& m, const Inconsistent& fail) {
 
 }  // namespace
 
-void GraspMap::validate(const std::string& src) const {
+namespace detail {
+
+void validateBeforePoses(const GraspMap& m, const std::string& src, std::size_t pose_count) {
   const Inconsistent fail{src};
+  const Eigen::Vector3d& origin = m.origin;
+  const double sigma = m.sigma;
+  const GridDims& dims = m.dims;
   if (!(sigma > 0.0) || !std::isfinite(sigma)) fail("sigma = " + num(sigma) + ": must be a finite number > 0");
   if (!(sigma >= kMinSigma && sigma <= kMaxSigma))
     fail("sigma = " + num(sigma) + ": must be in [" + num(kMinSigma) + ", " + num(kMaxSigma) + "] m");
@@ -340,46 +351,61 @@ void GraspMap::validate(const std::string& src) const {
   if (!origin.allFinite()) fail("origin = " + vec(origin) + ": must be finite");
   if (!(origin.cwiseAbs().maxCoeff() <= kMaxCoordinate))
     fail("origin = " + vec(origin) + ": must lie within " + num(kMaxCoordinate) + " m of the object frame's origin");
-  if (!hand.tcp.allFinite()) fail("hand TCP = " + vec(hand.tcp) + ": must be finite");
-  for (std::size_t s = 0; s < hand.proxy_spheres.size(); ++s) {
-    const auto& sp = hand.proxy_spheres[s];
+  if (!m.hand.tcp.allFinite()) fail("hand TCP = " + vec(m.hand.tcp) + ": must be finite");
+  for (std::size_t s = 0; s < m.hand.proxy_spheres.size(); ++s) {
+    const auto& sp = m.hand.proxy_spheres[s];
     if (!sp.allFinite() || !(sp.w() >= 0.0f)) {
       fail("hand proxy sphere " + std::to_string(s) + " = " + vec(sp) + ": must be finite with a radius >= 0");
     }
   }
   const std::size_t n = dims.size();
-  if (voxel_first.size() != n || voxel_count.size() != n || nearest.size() != n || nearest_distance.size() != n) {
+  if (m.voxel_first.size() != n || m.voxel_count.size() != n || m.nearest.size() != n ||
+      m.nearest_distance.size() != n) {
     fail("per-voxel arrays do not match the grid (" + std::to_string(n) + " voxels)");
   }
-  if (fingers.size() != finger_dofs.size()) fail("finger names and dofs differ in length");
+  if (m.fingers.size() != m.finger_dofs.size()) fail("finger names and dofs differ in length");
   std::uint64_t next = 0;
   for (std::size_t v = 0; v < n; ++v) {
-    if (voxel_count[v] == 0) continue;
-    if (voxel_first[v] != next) fail("poses of voxel " + std::to_string(v) + " are not contiguous in voxel order");
-    next += voxel_count[v];
+    if (m.voxel_count[v] == 0) continue;
+    if (m.voxel_first[v] != next) fail("poses of voxel " + std::to_string(v) + " are not contiguous in voxel order");
+    next += m.voxel_count[v];
   }
-  if (next != poses.size())
-    fail("voxel pose counts sum to " + std::to_string(next) + ", not " + std::to_string(poses.size()));
+  if (next != pose_count)
+    fail("voxel pose counts sum to " + std::to_string(next) + ", not " + std::to_string(pose_count));
+  validateObject(m.object, fail);
+}
 
-  validateObject(object, fail);
-  validatePoses(*this, fail);
-
+void validateAfterPoses(const GraspMap& m, const std::string& src) {
+  const Inconsistent fail{src};
   // Zones: radii of the spheres inscribed in and circumscribing a box.
-  if (!std::isfinite(zone_inscribed) || !(zone_inscribed >= 0.0))
-    fail("zone_inscribed = " + num(zone_inscribed) + ": must be finite and >= 0");
-  if (!std::isfinite(zone_circumscribed) || !(zone_circumscribed >= 0.0)) {
-    fail("zone_circumscribed = " + num(zone_circumscribed) + ": must be finite and >= 0");
+  if (!std::isfinite(m.zone_inscribed) || !(m.zone_inscribed >= 0.0))
+    fail("zone_inscribed = " + num(m.zone_inscribed) + ": must be finite and >= 0");
+  if (!std::isfinite(m.zone_circumscribed) || !(m.zone_circumscribed >= 0.0)) {
+    fail("zone_circumscribed = " + num(m.zone_circumscribed) + ": must be finite and >= 0");
   }
-  if (zone_inscribed > zone_circumscribed) {
-    fail("zone_inscribed = " + num(zone_inscribed) + " > zone_circumscribed = " + num(zone_circumscribed) +
+  if (m.zone_inscribed > m.zone_circumscribed) {
+    fail("zone_inscribed = " + num(m.zone_inscribed) + " > zone_circumscribed = " + num(m.zone_circumscribed) +
          ": the inscribed sphere cannot be larger than the circumscribed one");
   }
-  validateNearest(*this, fail);
+  validateNearest(m, fail);
   // One value per key: a repeated key is two answers to one question (info --json would print a
   // duplicate key, diff would compare the first value only).
   std::set<std::string> keys;
-  for (const auto& kv : provenance)
+  for (const auto& kv : m.provenance)
     if (!keys.insert(kv.first).second) fail("provenance key '" + kv.first + "' appears twice");
+}
+
+}  // namespace detail
+
+void GraspMap::validate(const std::string& src) const {
+  detail::validateBeforePoses(*this, src, poses.size());
+  // Every pose, in voxel order (the poses of a voxel are contiguous: checked above).
+  for (std::size_t v = 0; v < dims.size(); ++v)
+    for (std::uint32_t k = 0; k < voxel_count[v]; ++k) {
+      const std::size_t i = voxel_first[v] + k;
+      detail::validatePose(*this, src, v, i, poses[i]);
+    }
+  detail::validateAfterPoses(*this, src);
 }
 
 }  // namespace graspmap::map

@@ -22,6 +22,7 @@
 #include "graspmap/core/error.hpp"
 #include "graspmap/core/files.hpp"
 #include "graspmap/map/nearest.hpp"
+#include "map_decode.hpp"
 
 namespace graspmap::map {
 
@@ -394,14 +395,14 @@ void readObject(ByteReader o, GraspMap& m, const std::string& src) {
   o.expectEnd();
 }
 
-/// VOXELS, POSES and NEAREST, whose sizes follow from the grid counts.
-void readRecords(const Sections& sec, const GridCounts& counts, GraspMap& m, const std::string& src) {
+/// VOXELS and NEAREST, whose sizes follow from the grid counts, and where POSES' records lie.
+void readRecords(const Sections& sec, const GridCounts& counts, GraspMap& m, detail::PoseLayout& layout,
+                 const std::string& src) {
   auto reader = [&](std::uint32_t id) {
     const auto& span = sec.at(id);
     return ByteReader(span.first, span.second, src + ": section " + sectionName(id));
   };
   const std::uint64_t voxels = counts.voxels, poses = counts.poses;
-  const std::uint32_t fingers = counts.fingers, dofs = counts.dofs;
   if (sec.at(kVoxels).second != voxels * 8 || sec.at(kNearest).second != voxels * 8 ||
       sec.at(kPoses).second != poses * counts.record) {
     throw InputError(src + ": corrupted: section sizes do not match the grid and pose counts");
@@ -417,29 +418,13 @@ void readRecords(const Sections& sec, const GridCounts& counts, GraspMap& m, con
     throw InputError(src + ": corrupted: GRID counts " + std::to_string(counts.valid_voxels) +
                      " valid voxels, VOXELS holds " + std::to_string(m.validVoxels()));
   }
-  // The section's size is exactly poses x record (checked above): the records are read by a cursor
-  // without a bounds check per value (a third of the decode's time on the mug's 31,854 poses).
-  const char* at = sec.at(kPoses).first;
-  const auto take = [&at](auto* out, std::size_t n) {
-    if (n > 0) std::memcpy(out, at, n * sizeof(*out));
-    at += n * sizeof(*out);
-  };
-  m.poses.resize(poses);
-  for (auto& r : m.poses) {
-    float q[4];  // w, x, y, z
-    take(q, 4);
-    r.orientation = Eigen::Quaternionf(q[0], q[1], q[2], q[3]);
-    take(r.position.data(), 3);
-    take(&r.epsilon, 1);
-    r.ricr_samples.resize(fingers);
-    r.ricr_area.resize(fingers);
-    r.q_goal.resize(dofs);
-    r.contacts.resize(fingers);
-    take(r.ricr_samples.data(), fingers);
-    take(r.ricr_area.data(), fingers);
-    take(r.q_goal.data(), dofs);
-    take(r.contacts.data(), fingers);
-  }
+  // The section's size is exactly poses x record (checked above): PoseLayout::read reads a record
+  // by a cursor without a bounds check per value.
+  layout.records = sec.at(kPoses).first;
+  layout.count = poses;
+  layout.record = counts.record;
+  layout.fingers = counts.fingers;
+  layout.dofs = counts.dofs;
   ByteReader nr = reader(kNearest);
   m.nearest.resize(voxels);
   m.nearest_distance.resize(voxels);
@@ -449,9 +434,9 @@ void readRecords(const Sections& sec, const GridCounts& counts, GraspMap& m, con
   }
 }
 
-/// REGIONS: the region surface and every pose's region points (their count per pose and finger is
-/// in POSES).
-void readRegions(ByteReader r, GraspMap& m, const std::string& src) {
+/// REGIONS: the region surface, and where every pose's region points lie (their count per pose
+/// and finger is in POSES).
+void readRegions(ByteReader r, GraspMap& m, detail::PoseLayout& layout, const std::string& src) {
   const auto ns = r.get<std::uint64_t>();
   if (ns > r.left() / 24) throw InputError(src + ": corrupted: region surface count exceeds its section");
   m.object.region_points.resize(ns);
@@ -464,21 +449,29 @@ void readRegions(ByteReader r, GraspMap& m, const std::string& src) {
   const auto total = r.get<std::uint64_t>();
   if (total != r.left() / 4 || r.left() % 4 != 0)
     throw InputError(src + ": corrupted: REGIONS point count does not match its section");
+  // Each record's ricr_samples follow its 32 bytes of orientation, position and epsilon.
   std::uint64_t expected = 0;
-  if (ns > 0)
-    for (const auto& p : m.poses)
-      for (const auto s : p.ricr_samples) expected += s;
+  if (ns > 0) {
+    layout.region_first.resize(layout.count + 1);
+    for (std::size_t i = 0; i < layout.count; ++i) {
+      layout.region_first[i] = expected;
+      const char* at = layout.records + i * layout.record + 32;
+      for (std::uint32_t f = 0; f < layout.fingers; ++f) {
+        std::uint32_t s;
+        std::memcpy(&s, at + 4 * f, 4);
+        expected += s;
+      }
+    }
+    layout.region_first[layout.count] = expected;
+  }
   if (total != expected)
     throw InputError(src + ": corrupted: REGIONS holds " + std::to_string(total) + " region points, POSES counts " +
                      std::to_string(expected));
-  if (total == 0) return;
-  for (auto& p : m.poses) {
-    std::uint64_t n = 0;
-    for (const auto s : p.ricr_samples) n += s;
-    p.region.resize(n);
-    r.read(p.region.data(), n * 4);  // the counts sum to the section's size (checked above)
+  if (total == 0) {
+    layout.region_first.clear();
+    return;
   }
-  r.expectEnd();
+  layout.regions = r.here();  // the counts sum to the section's size (checked above)
 }
 
 /// HAND: the TCP, the hand's name and its proxy spheres.
@@ -512,33 +505,61 @@ void readProvenance(const std::pair<const char*, std::size_t>& span, GraspMap& m
 }
 
 GraspMap decode(const char* data, std::size_t size, const std::string& src) {
-  const Sections sec = readFrame(data, size, src);
-  auto reader = [&](std::uint32_t id) {
-    const auto& span = sec.at(id);
-    return ByteReader(span.first, span.second, src + ": section " + sectionName(id));
-  };
   GraspMap m;
-  const GridCounts counts = readGrid(reader(kGrid), reader(kFingers), size, m, src);
-  readObject(reader(kObject), m, src);
-  readRecords(sec, counts, m, src);
-  readHand(reader(kHand), m, src);
-  readRegions(reader(kRegions), m, src);
-  readProvenance(sec.at(kProvenance), m, src);
+  const detail::PoseLayout layout = detail::decodeAllButPoses(data, size, src, m);
+  m.poses.resize(layout.count);
+  for (std::size_t i = 0; i < layout.count; ++i) layout.read(i, m.poses[i], true);
   m.validate(src);
   return m;
 }
 
 }  // namespace
 
-std::string xxh3Hex(const std::string& bytes) {
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(XXH3_64bits(bytes.data(), bytes.size())));
-  return buf;
+namespace detail {
+
+PoseLayout decodeAllButPoses(const char* data, std::size_t size, const std::string& src, GraspMap& m) {
+  const Sections sec = readFrame(data, size, src);
+  auto reader = [&](std::uint32_t id) {
+    const auto& span = sec.at(id);
+    return ByteReader(span.first, span.second, src + ": section " + sectionName(id));
+  };
+  PoseLayout layout;
+  const GridCounts counts = readGrid(reader(kGrid), reader(kFingers), size, m, src);
+  readObject(reader(kObject), m, src);
+  readRecords(sec, counts, m, layout, src);
+  readHand(reader(kHand), m, src);
+  readRegions(reader(kRegions), m, layout, src);
+  readProvenance(sec.at(kProvenance), m, src);
+  return layout;
 }
 
-GraspMap parseMap(const std::string& bytes, const std::string& source) { return decode(bytes.data(), bytes.size(), source); }
+void PoseLayout::read(std::size_t i, PoseRecord& r, bool with_regions) const {
+  const char* at = records + i * record;
+  const auto take = [&at](auto* out, std::size_t n) {
+    if (n > 0) std::memcpy(out, at, n * sizeof(*out));
+    at += n * sizeof(*out);
+  };
+  float q[4];  // w, x, y, z
+  take(q, 4);
+  r.orientation = Eigen::Quaternionf(q[0], q[1], q[2], q[3]);
+  take(r.position.data(), 3);
+  take(&r.epsilon, 1);
+  r.ricr_samples.resize(fingers);
+  r.ricr_area.resize(fingers);
+  r.q_goal.resize(dofs);
+  r.contacts.resize(fingers);
+  take(r.ricr_samples.data(), fingers);
+  take(r.ricr_area.data(), fingers);
+  take(r.q_goal.data(), dofs);
+  take(r.contacts.data(), fingers);
+  r.region.clear();
+  if (!with_regions || regions == nullptr) return;
+  const std::uint64_t first = region_first[i], n = region_first[i + 1] - first;
+  r.region.resize(n);
+  if (n > 0) std::memcpy(r.region.data(), regions + 4 * first, 4 * n);
+}
 
-GraspMap loadMap(const std::string& path) {
+MappedFile::MappedFile(const std::string& path) {
   // O_NONBLOCK: opening a FIFO must not wait for a writer (it is refused below as not regular).
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
   if (fd < 0) throw InputError(path + ": " + std::strerror(errno));
@@ -553,17 +574,33 @@ GraspMap loadMap(const std::string& path) {
     ::close(fd);
     throw InputError(path + ": truncated: empty file");
   }
-  void* data = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
+  // MAP_POPULATE: every page is read (the checksums cover the whole file), so map them at once.
+  void* data = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
   ::close(fd);
   if (data == MAP_FAILED) throw InputError(path + ": cannot map: " + std::strerror(errno));
-  try {
-    GraspMap m = decode(static_cast<const char*>(data), size, path);
-    ::munmap(data, size);
-    return m;
-  } catch (...) {
-    ::munmap(data, size);
-    throw;
-  }
+  data_ = static_cast<const char*>(data);
+  size_ = size;
+}
+
+MappedFile::~MappedFile() {
+  ::munmap(const_cast<char*>(data_), size_);
+}
+
+}  // namespace detail
+
+std::string xxh3Hex(const std::string& bytes) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(XXH3_64bits(bytes.data(), bytes.size())));
+  return buf;
+}
+
+GraspMap parseMap(const std::string& bytes, const std::string& source) {
+  return decode(bytes.data(), bytes.size(), source);
+}
+
+GraspMap loadMap(const std::string& path) {
+  const detail::MappedFile file(path);
+  return decode(file.data(), file.size(), path);
 }
 
 void writeMap(const GraspMap& map, const std::string& path) { writeFileAtomic(path, serializeMap(map)); }

@@ -4,6 +4,8 @@
 
 #include <cstring>
 #include <filesystem>
+#include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -23,6 +25,7 @@
 #include "graspmap/io/replay_io.hpp"
 #include "graspmap/io/urdf.hpp"
 #include "graspmap/map/map_file.hpp"
+#include "graspmap/map/mapped_map.hpp"
 #include "graspmap/map/physics_results.hpp"
 #include "map_fixtures.hpp"
 #include "test_helpers.hpp"
@@ -152,6 +155,48 @@ TEST(Fuzz, MapFileShipped) {
   c.mutate = fuzz::mapfile::mutateMap;
   const std::string path = tmp.file("case.gmap");
   c.parse = [path](const std::string& bytes) { (void)map::loadMap(writeInput(path, bytes)); };  // the mmap path
+  runCampaign(c);
+}
+
+// The light commands' reader (MappedMap, records read from the file when asked) refuses exactly
+// what loadMap refuses, with the same message, and otherwise reads the same map, record by record.
+TEST(Fuzz, MappedMapRefusesWhatLoadMapRefuses) {
+  TempDir tmp;
+  Campaign c;
+  c.target = "map_mapped";
+  c.seeds = {shipped("maps/box_60mm_coarse.gmap"), map::serializeMap(test::makeTestMapWithRegions(1))};
+  c.seed = 303;
+  c.cases = 300;
+  c.mutate = fuzz::mapfile::mutateMap;
+  const std::string path = tmp.file("case.gmap");
+  c.parse = [path](const std::string& bytes) {
+    const std::string file = writeInput(path, bytes);
+    std::string loaded_error = "(accepted)", mapped_error = "(accepted)";
+    map::GraspMap full;
+    try {
+      full = map::loadMap(file);
+    } catch (const InputError& e) {
+      loaded_error = e.what();
+    }
+    std::unique_ptr<map::MappedMap> mapped;
+    try {
+      mapped = std::make_unique<map::MappedMap>(file);
+    } catch (const InputError& e) {
+      mapped_error = e.what();
+    }
+    if (loaded_error != mapped_error)
+      throw std::logic_error("loadMap: " + loaded_error + " | MappedMap: " + mapped_error);
+    if (!mapped) throw InputError(loaded_error);
+    map::GraspMap header = full;
+    header.poses.clear();
+    if (!(mapped->map() == header) || mapped->poseCount() != full.poses.size())
+      throw std::logic_error("MappedMap's map differs from loadMap's");
+    for (std::size_t i = 0; i < full.poses.size(); ++i) {
+      const map::PoseRecord r = mapped->pose(i);
+      if (!(r == full.poses[i]) || r.region != full.poses[i].region)
+        throw std::logic_error("MappedMap's pose " + std::to_string(i) + " differs from loadMap's");
+    }
+  };
   runCampaign(c);
 }
 

@@ -93,6 +93,8 @@ class ByteReader {
   }
   [[nodiscard]] std::size_t offset() const { return at_; }
   [[nodiscard]] std::size_t left() const { return size_ - at_; }
+  /// The next byte to read (the remaining left() bytes start here).
+  [[nodiscard]] const char* here() const { return data_ + at_; }
   [[nodiscard]] const char* current() const { return data_ + at_; }
   [[nodiscard]] const std::string& where() const { return where_; }
 

@@ -81,6 +81,8 @@ struct GraspMap {
   [[nodiscard]] std::uint32_t totalDofs() const;
   /// The TCP (end-effector point) of pose `i` in the object frame: position + R tcp.
   [[nodiscard]] Eigen::Vector3d poseTcp(std::size_t i) const;
+  /// The same for a record (of this map's hand).
+  [[nodiscard]] Eigen::Vector3d poseTcp(const PoseRecord& p) const;
   /// The value of provenance key `key`, or "" when the map has none.
   [[nodiscard]] std::string provenanceValue(const std::string& key) const;
   /// Internal consistency (sizes, ranges, contiguity) and content that can exist (finite values,
