@@ -94,7 +94,7 @@ graspmap_test(collision_test collision/hand_collision_test.cpp collision/capsule
 # The capsule test reaches the private exact test of lib/collision.
 target_include_directories(collision_test PRIVATE ${PROJECT_SOURCE_DIR}/lib/collision)
 graspmap_test(generate_test generate/generate_test.cpp generate/job_test.cpp generate/config_test.cpp
-  generate/batch_manifest_test.cpp generate/batch_test.cpp)
+  generate/batch_manifest_test.cpp generate/batch_test.cpp generate/any_pose_test.cpp)
 # The per-pose stages one by one; the tests reach the private headers of lib/generate/pose.
 graspmap_test(generate_pose_test generate/pose/setup_test.cpp generate/pose/reach_cells_test.cpp
   generate/pose/stage_reach_test.cpp generate/pose/stage_body_test.cpp generate/pose/stage_take_test.cpp

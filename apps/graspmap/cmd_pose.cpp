@@ -34,26 +34,24 @@ std::string vec(const Eigen::Vector3d& v) {
   return b;
 }
 
-/// --orientation names none of the set's orientations: the message, and when the four numbers
-/// read in the order x,y,z,w (ROS, Eigen's coeffs(), scipy) name one, which one and the order to
-/// give (graspmap takes w,x,y,z).
-[[noreturn]] void throwNotAnOrientation(const generate::PoseEvaluator& ev, const Eigen::Quaterniond& q,
-                                        const std::string& text) {
-  std::string message = "--orientation = '" + text + "': not one of the " + std::to_string(ev.orientationCount()) +
-                        " orientations of the configured set (within 1e-4 rad)";
+/// --orientation names none of the set's orientations, but its four numbers read in the order
+/// x,y,z,w (ROS, Eigen's coeffs(), scipy) name one: the warning that says which and the order to
+/// give (graspmap takes w,x,y,z); "" otherwise. The pose is evaluated as given all the same.
+std::string quaternionOrderHint(const generate::PoseEvaluator& ev, const Eigen::Quaterniond& q,
+                                const std::string& text) {
   // Read as x,y,z,w, the text's numbers are the quaternion (w, x, y, z) = (4th, 1st, 2nd, 3rd).
   const Eigen::Quaterniond reordered(q.z(), q.w(), q.x(), q.y());
   std::vector<std::string> v = splitList(text);  // four numbers: parseUnitQuaternion read them
-  if (const auto k = ev.findOrientation(reordered, 1e-4); k && v.size() == 4) {
-    for (std::string& x : v) {
-      x.erase(0, x.find_first_not_of(" \t"));
-      x.erase(x.find_last_not_of(" \t") + 1);
-    }
-    message += "; as x,y,z,w it is orientation " + std::to_string(*k) +
-               ": graspmap takes quaternions as w,x,y,z (--orientation " + v[3] + "," + v[0] + "," + v[1] + "," + v[2] +
-               ")";
+  const auto k = ev.findOrientation(reordered, 1e-4);
+  if (!k || v.size() != 4) return "";
+  for (std::string& x : v) {
+    x.erase(0, x.find_first_not_of(" \t"));
+    x.erase(x.find_last_not_of(" \t") + 1);
   }
-  throw InputError(message);
+  return "--orientation = '" + text + "' is not one of the " + std::to_string(ev.orientationCount()) +
+         " orientations of the configured set (within 1e-4 rad), but as x,y,z,w it is orientation " +
+         std::to_string(*k) + ": graspmap takes quaternions as w,x,y,z (--orientation " + v[3] + "," + v[0] + "," +
+         v[1] + "," + v[2] + "); evaluated as given";
 }
 
 /// What runPose found, for its two outputs (JSON, text).
@@ -63,12 +61,14 @@ struct PoseReport {
   const std::vector<int>& fingers;  ///< the participating fingers
   const generate::PoseTrace& tr;
   generate::PoseStatus st;
-  std::size_t v;  ///< the voxel
+  std::optional<std::size_t> v;  ///< the voxel holding the position (none outside the grid)
   std::array<std::int32_t, 3> ijk;
-  Eigen::Vector3d centre;
-  std::optional<std::size_t> oi;  ///< the orientation's index in the set
+  Eigen::Vector3d centre;         ///< the voxel's centre
+  Eigen::Vector3d position;       ///< the hand frame's origin (the voxel centre for a grid pose)
+  std::optional<std::size_t> oi;  ///< the orientation's index in the set (a grid pose)
   Eigen::Quaterniond qs;
-  bool voxel_ok;                                 ///< in reach (PoseEvaluator::prepareVoxel)
+  bool grid_pose;                                ///< a voxel centre and an orientation of the set
+  bool voxel_ok;                                 ///< in reach (PoseEvaluator::prepareVoxel; a free pose: true)
   const std::vector<std::uint32_t>& given;       ///< --contacts (empty: the search's grasp)
   const std::optional<map::PoseRecord>& stored;  ///< with --map: the map's record of the pose
   long long stored_index;
@@ -76,8 +76,8 @@ struct PoseReport {
 };
 
 void printPoseJson(const PoseReport& report) {
-  const auto& [hand, obj, fingers, tr, st, v, ijk, centre, oi, qs, voxel_ok, given, stored, stored_index, agrees] =
-      report;
+  const auto& [hand, obj, fingers, tr, st, v, ijk, centre, position, oi, qs, grid_pose, voxel_ok, given, stored,
+               stored_index, agrees] = report;
   json::Array reach, contacts, ik, parts, icr;
   for (std::size_t f = 0; f < tr.reachable.size(); ++f) {
     reach.push_back(json::Object{{"finger", hand.fingers[static_cast<std::size_t>(fingers[f])].name},
@@ -108,8 +108,14 @@ void printPoseJson(const PoseReport& report) {
                                {"area", tr.icr_area[f]}});
   }
   json::Object out{{"status", generate::toString(st)},
-                   {"voxel", json::Object{{"index", v}, {"ijk", json::Array{ijk[0], ijk[1], ijk[2]}}, {"centre", toJson(centre)}}},
-                   {"orientation", json::Object{{"index", *oi}, {"q", json::Array{qs.w(), qs.x(), qs.y(), qs.z()}}}},
+                   {"grid_pose", grid_pose},
+                   {"position", toJson(position)},
+                   {"voxel", !v ? json::Value(nullptr)
+                                : json::Value(json::Object{{"index", *v},
+                                                           {"ijk", json::Array{ijk[0], ijk[1], ijk[2]}},
+                                                           {"centre", toJson(centre)}})},
+                   {"orientation", json::Object{{"index", oi ? json::Value(*oi) : json::Value(nullptr)},
+                                                {"q", json::Array{qs.w(), qs.x(), qs.y(), qs.z()}}}},
                    {"voxel_in_reach", voxel_ok},
                    {"workspaces_reach_object", tr.workspaces_reach_object},
                    {"reachable", reach},
@@ -141,12 +147,21 @@ void printPoseJson(const PoseReport& report) {
 }
 
 void printPoseText(const PoseReport& report) {
-  const auto& [hand, obj, fingers, tr, st, v, ijk, centre, oi, qs, voxel_ok, given, stored, stored_index, agrees] =
-      report;
-  std::printf("pose: voxel (%ld, %ld, %ld) centre %s, orientation %zu q = (%s, %s, %s, %s)\n",
-              static_cast<long>(ijk[0]), static_cast<long>(ijk[1]), static_cast<long>(ijk[2]), vec(centre).c_str(), *oi,
-              fixedText(qs.w(), 6).c_str(), fixedText(qs.x(), 6).c_str(), fixedText(qs.y(), 6).c_str(),
-              fixedText(qs.z(), 6).c_str());
+  const auto& [hand, obj, fingers, tr, st, v, ijk, centre, position, oi, qs, grid_pose, voxel_ok, given, stored,
+               stored_index, agrees] = report;
+  if (grid_pose) {
+    std::printf("pose: voxel (%ld, %ld, %ld) centre %s, orientation %zu q = (%s, %s, %s, %s)\n",
+                static_cast<long>(ijk[0]), static_cast<long>(ijk[1]), static_cast<long>(ijk[2]), vec(centre).c_str(),
+                *oi, fixedText(qs.w(), 6).c_str(), fixedText(qs.x(), 6).c_str(), fixedText(qs.y(), 6).c_str(),
+                fixedText(qs.z(), 6).c_str());
+  } else {
+    const std::string where =
+        v ? "in voxel (" + std::to_string(ijk[0]) + ", " + std::to_string(ijk[1]) + ", " + std::to_string(ijk[2]) + ")"
+          : "outside the grid";
+    std::printf("pose: hand frame at %s, q = (%s, %s, %s, %s): off the grid (%s); every sample tested for reach\n",
+                vec(position).c_str(), fixedText(qs.w(), 6).c_str(), fixedText(qs.x(), 6).c_str(),
+                fixedText(qs.y(), 6).c_str(), fixedText(qs.z(), 6).c_str(), where.c_str());
+  }
   if (!voxel_ok) std::printf("  voxel: out of reach (some finger reaches no sample from it at any orientation)\n");
   if (voxel_ok) {
     std::printf("  1 workspaces reach the object's box: %s\n", tr.workspaces_reach_object ? "yes" : "no");
@@ -283,20 +298,21 @@ int runPose(const PoseArgs& a) {
     position = parseVec3(a.position, "--position");
     orientation = parseUnitQuaternion(a.orientation, "--orientation");
   }
+  // A voxel centre and an orientation of the set (within 1e-4 m and rad): the grid's pose, evaluated
+  // as generate does; any other pose through the same stages, every sample tested for reach.
   const Eigen::Vector3d g = (position - grid.origin) / grid.sigma;
   const Eigen::Vector3d cell = g.array().floor();
-  if (cell.minCoeff() < 0 || cell.x() >= grid.dims.nx || cell.y() >= grid.dims.ny || cell.z() >= grid.dims.nz) {
-    throw InputError("--position " + vec(position) + ": outside the map grid");
-  }
-  const std::size_t v = grid.dims.index(static_cast<std::int32_t>(cell.x()), static_cast<std::int32_t>(cell.y()), static_cast<std::int32_t>(cell.z()));
-  const Eigen::Vector3d centre = grid.voxelCenter(v);
-  if ((centre - position).norm() > 1e-4) {
-    throw InputError("--position " + vec(position) + ": the generator evaluates voxel centres; the nearest is " + vec(centre) +
-                     " (voxel " + std::to_string(static_cast<long>(cell.x())) + "," + std::to_string(static_cast<long>(cell.y())) + "," +
-                     std::to_string(static_cast<long>(cell.z())) + ")");
-  }
+  std::optional<std::size_t> v;
+  if (!(cell.minCoeff() < 0 || cell.x() >= grid.dims.nx || cell.y() >= grid.dims.ny || cell.z() >= grid.dims.nz))
+    v = grid.dims.index(static_cast<std::int32_t>(cell.x()), static_cast<std::int32_t>(cell.y()),
+                        static_cast<std::int32_t>(cell.z()));
+  const Eigen::Vector3d centre = v ? grid.voxelCenter(*v) : position;
   const auto oi = ev.findOrientation(orientation, 1e-4);
-  if (!oi) throwNotAnOrientation(ev, orientation, a.orientation);
+  const bool grid_pose = v && oi && (centre - position).norm() <= 1e-4;
+  if (!oi && !by_map) {
+    const std::string hint = quaternionOrderHint(ev, orientation, a.orientation);
+    if (!hint.empty()) warn(hint);
+  }
 
   auto scratch = ev.makeScratch();
   generate::PoseTrace tr;
@@ -304,10 +320,16 @@ int runPose(const PoseArgs& a) {
   generate::PoseStatus st = generate::PoseStatus::Unreachable;
   std::vector<std::uint32_t> given;  // --contacts: the caller's grasp instead of the search's
   if (!a.contacts.empty()) given = parseContacts(a.contacts, ev.fingers().size(), obj.samples.size());
-  const bool voxel_ok = ev.prepareVoxel(*scratch, v);
-  if (voxel_ok)
-    st = given.empty() ? ev.evaluate(*scratch, *oi, &rec, &tr, false, true)
-                       : ev.evaluateGrasp(*scratch, *oi, given, &rec, &tr);
+  bool voxel_ok = true;
+  if (grid_pose) {
+    voxel_ok = ev.prepareVoxel(*scratch, *v);
+    if (voxel_ok)
+      st = given.empty() ? ev.evaluate(*scratch, *oi, &rec, &tr, false, true)
+                         : ev.evaluateGrasp(*scratch, *oi, given, &rec, &tr);
+  } else {
+    ev.preparePose(*scratch, position, orientation);
+    st = given.empty() ? ev.evaluatePose(*scratch, &rec, &tr, true) : ev.evaluatePoseGrasp(*scratch, given, &rec, &tr);
+  }
   const bool agrees = stored && given.empty() && st == generate::PoseStatus::Valid && rec == *stored;
 
   const PoseReport report{
@@ -317,10 +339,12 @@ int runPose(const PoseArgs& a) {
       .tr = tr,
       .st = st,
       .v = v,
-      .ijk = grid.dims.ijk(v),
+      .ijk = grid.dims.ijk(v.value_or(0)),
       .centre = centre,
-      .oi = oi,
-      .qs = ev.orientation(*oi),
+      .position = grid_pose ? centre : position,
+      .oi = grid_pose ? oi : std::nullopt,
+      .qs = grid_pose ? ev.orientation(*oi) : orientation,
+      .grid_pose = grid_pose,
       .voxel_ok = voxel_ok,
       .given = given,
       .stored = stored,
@@ -345,8 +369,10 @@ void addPoseCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& r
   pc->add_option("--config", p.config, "Generation configuration (YAML) the map was made with");
   addScale(pc, p.scale);
   addGenerateOverrides(pc, p.generation, false, ", as given to generate");
-  pc->add_option("--position", p.position, "Hand frame position x,y,z (m, a voxel centre of the grid)");
-  pc->add_option("--orientation", p.orientation, "Hand orientation qw,qx,qy,qz (one of the configured set)");
+  pc->add_option("--position", p.position,
+                 "Hand frame position x,y,z (m, object frame; any point: a voxel centre is the grid's pose)");
+  pc->add_option("--orientation", p.orientation,
+                 "Hand orientation qw,qx,qy,qz (any unit quaternion: one of the configured set is the grid's)");
   pc->add_option("--map", p.map, "Take the pose from this map (exit 1 when the stored record differs from the evaluation)");
   pc->add_option("--voxel", p.voxel, "With --map: voxel i,j,k");
   pc->add_option("--index", p.index, "With --map --voxel: pose index within the voxel (default 0)");

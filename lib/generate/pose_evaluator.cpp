@@ -97,11 +97,15 @@ bool PoseEvaluator::prepareVoxel(Scratch& sc, std::size_t v) const {
   return pose::prepareVoxel(*impl_, sc, v);
 }
 
+void PoseEvaluator::preparePose(Scratch& sc, const Eigen::Vector3d& position, const Eigen::Quaterniond& q) const {
+  pose::preparePose(*impl_, sc, position, q);
+}
+
 namespace pose {
 
 PoseState beginPose(const EvaluatorTables& t, PoseScratch& sc, std::size_t oi, PoseTrace* trace, const char* caller) {
   if (!sc.prepared) throw std::logic_error(std::string("PoseEvaluator::") + caller + ": prepareVoxel first");
-  if (oi >= t.orientations.size())
+  if (!sc.free_pose && oi >= t.orientations.size())
     throw InputError("orientation " + std::to_string(oi) + " is outside the set of " +
                      std::to_string(t.orientations.size()));
   for (std::size_t f = 0; f < t.finger_count; ++f) {
@@ -109,16 +113,19 @@ PoseState beginPose(const EvaluatorTables& t, PoseScratch& sc, std::size_t oi, P
     sc.touched[f].clear();
   }
   PoseState P;
-  P.orientation = oi;
+  P.orientation = sc.free_pose ? sc.seed_orientation : oi;
+  P.free = sc.free_pose;
+  P.q = sc.free_pose ? sc.free_orientation : t.orientations[oi];
+  const Eigen::Matrix3d R = sc.free_pose ? sc.free_orientation.toRotationMatrix() : t.rotations[oi];
   P.centre = sc.centre;
-  P.to_hand = t.rotations[oi].transpose();
-  P.hand_pose.linear() = t.rotations[oi];
+  P.to_hand = R.transpose();
+  P.hand_pose.linear() = R;
   P.hand_pose.translation() = sc.centre;
   P.trace = trace;
   if (trace) {
     *trace = {};
     trace->position = sc.centre;
-    trace->orientation = t.orientations[oi];
+    trace->orientation = P.q;
   }
   return P;
 }
@@ -161,9 +168,11 @@ PoseStatus checkGivenContacts(const pose::EvaluatorTables& t, pose::PoseScratch&
 
 }  // namespace
 
-PoseStatus PoseEvaluator::evaluateGrasp(Scratch& sc, std::size_t oi, const std::vector<std::uint32_t>& contacts,
-                                        map::PoseRecord* record, PoseTrace* trace) const {
-  const pose::EvaluatorTables& t = *impl_;
+namespace {
+
+PoseStatus runGrasp(const pose::EvaluatorTables& t, pose::PoseScratch& sc, std::size_t oi,
+                    const std::vector<std::uint32_t>& contacts, map::PoseRecord* record, PoseTrace* trace,
+                    const char* caller) {
   if (contacts.size() != t.finger_count)
     throw InputError("the grasp has " + std::to_string(contacts.size()) + " contacts; " +
                      std::to_string(t.finger_count) + " fingers take part");
@@ -173,7 +182,7 @@ PoseStatus PoseEvaluator::evaluateGrasp(Scratch& sc, std::size_t oi, const std::
                        std::to_string(t.tip_centres.size()) + " samples");
   PoseTrace local;
   if (trace == nullptr) trace = &local;
-  pose::PoseState P = pose::beginPose(t, sc, oi, trace, "evaluateGrasp");
+  pose::PoseState P = pose::beginPose(t, sc, oi, trace, caller);
   trace->contacts = contacts;
   if (!pose::reachStage(t, sc, P, false)) return PoseStatus::Unreachable;
   if (!pose::bodyStage(t, sc, P)) return PoseStatus::PalmCollision;
@@ -201,10 +210,9 @@ PoseStatus PoseEvaluator::evaluateGrasp(Scratch& sc, std::size_t oi, const std::
   return pose::icrStage(t, sc, P, proto, record, false);
 }
 
-PoseStatus PoseEvaluator::evaluate(Scratch& sc, std::size_t oi, map::PoseRecord* record, PoseTrace* trace, bool brute,
-                                   bool report_parts) const {
-  const pose::EvaluatorTables& t = *impl_;
-  pose::PoseState P = pose::beginPose(t, sc, oi, trace, "evaluate");
+PoseStatus run(const pose::EvaluatorTables& t, pose::PoseScratch& sc, std::size_t oi, map::PoseRecord* record,
+               PoseTrace* trace, bool brute, bool report_parts, const char* caller) {
+  pose::PoseState P = pose::beginPose(t, sc, oi, trace, caller);
   if (!pose::reachStage(t, sc, P, brute)) return PoseStatus::Unreachable;
   if (!pose::bodyStage(t, sc, P)) return PoseStatus::PalmCollision;
   // Which candidates each finger can take depends on (pose, finger, sample) only: decided once
@@ -216,6 +224,40 @@ PoseStatus PoseEvaluator::evaluate(Scratch& sc, std::size_t oi, map::PoseRecord*
   const bool found = exhaustive ? pose::exhaustiveSearch(t, sc, P, proto) : pose::fastSearch(t, sc, P, proto);
   if (!found) return P.refusal;
   return pose::icrStage(t, sc, P, proto, record, report_parts);
+}
+
+/// The entry point matches the preparation: evaluate and evaluateGrasp after prepareVoxel,
+/// evaluatePose and evaluatePoseGrasp after preparePose.
+void checkPrepared(const pose::PoseScratch& sc, bool free, const char* caller) {
+  if (sc.prepared && sc.free_pose != free)
+    throw std::logic_error(std::string("PoseEvaluator::") + caller + ": the scratch was prepared by " +
+                           (sc.free_pose ? "preparePose" : "prepareVoxel"));
+}
+
+}  // namespace
+
+PoseStatus PoseEvaluator::evaluateGrasp(Scratch& sc, std::size_t oi, const std::vector<std::uint32_t>& contacts,
+                                        map::PoseRecord* record, PoseTrace* trace) const {
+  checkPrepared(sc, false, "evaluateGrasp");
+  return runGrasp(*impl_, sc, oi, contacts, record, trace, "evaluateGrasp");
+}
+
+PoseStatus PoseEvaluator::evaluate(Scratch& sc, std::size_t oi, map::PoseRecord* record, PoseTrace* trace, bool brute,
+                                   bool report_parts) const {
+  checkPrepared(sc, false, "evaluate");
+  return run(*impl_, sc, oi, record, trace, brute, report_parts, "evaluate");
+}
+
+PoseStatus PoseEvaluator::evaluatePose(Scratch& sc, map::PoseRecord* record, PoseTrace* trace,
+                                       bool report_parts) const {
+  checkPrepared(sc, true, "evaluatePose");
+  return run(*impl_, sc, 0, record, trace, false, report_parts, "evaluatePose");
+}
+
+PoseStatus PoseEvaluator::evaluatePoseGrasp(Scratch& sc, const std::vector<std::uint32_t>& contacts,
+                                            map::PoseRecord* record, PoseTrace* trace) const {
+  checkPrepared(sc, true, "evaluatePoseGrasp");
+  return runGrasp(*impl_, sc, 0, contacts, record, trace, "evaluatePoseGrasp");
 }
 
 }  // namespace graspmap::generate

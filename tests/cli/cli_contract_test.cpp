@@ -246,19 +246,81 @@ TEST(Cli, MillimetreMeshesAndXyzwQuaternionsGetTheFix) {
                            "/config/hands/dlr_hit_ii.yaml --config " + sourceDir() +
                            "/config/generate.yaml --sigma 0.03 --orientations 24 --position " +
                            position.substr(1, position.size() - 2);
+  // Any pose is evaluated (pose at any pose), so the x,y,z,w order is a one-line warning that says
+  // which orientation of the set it names and the order to give, and the pose is evaluated as given.
   const auto wrong = runTool(base + " --orientation " + xyzw.substr(1, xyzw.size() - 2));
-  expectOneErrorLine(wrong, "pose --orientation x,y,z,w");
+  EXPECT_EQ(wrong.exit_code, 0) << wrong.err;
+  EXPECT_EQ(wrong.err.rfind("warning: ", 0), 0u) << wrong.err;
+  EXPECT_EQ(std::count(wrong.err.begin(), wrong.err.end(), '\n'), 1) << wrong.err;
   EXPECT_TRUE(has(wrong.err,
-                  "not one of the 24 orientations of the configured set (within 1e-4 rad); as x,y,z,w it is "
+                  "is not one of the 24 orientations of the configured set (within 1e-4 rad), but as x,y,z,w it is "
                   "orientation "))
       << wrong.err;
   EXPECT_TRUE(has(wrong.err, ": graspmap takes quaternions as w,x,y,z (--orientation ")) << wrong.err;
+  EXPECT_TRUE(has(wrong.out, "off the grid")) << wrong.out;
   // The order the message gives is accepted, and it is the stored pose's orientation.
   const std::size_t at = wrong.err.find("(--orientation ") + 15;
+  ASSERT_NE(at, std::string::npos + 15);
   const std::string given = wrong.err.substr(at, wrong.err.find(')', at) - at);
   const auto right = runTool(base + " --orientation " + given + " --json");
   EXPECT_EQ(right.exit_code, 0) << right.err;
   const auto again = runTool(base + " --orientation " + given);
   const std::string k = wrong.err.substr(wrong.err.find("it is orientation ") + 18);
   EXPECT_TRUE(has(again.out, "orientation " + k.substr(0, k.find(':')) + " q = ")) << again.out << "\n" << k;
+}
+
+// graspmap pose at any pose (issue 30 item 4): the stored pose given by its numbers is the grid's
+// pose, evaluated to the stored grasp; moved off the grid it is evaluated with the position as
+// given; far outside the grid it is unreachable with no voxel; a NaN, a non-unit quaternion and a
+// wrong count are one error line each.
+TEST(Cli, PoseEvaluatesAnyPose) {
+  TempDir dir;
+  const std::string golden = sourceDir() + "/maps/box_60mm_coarse.gmap";
+  const auto stored = runTool("lookup " + golden + " --pose 0 --json");
+  ASSERT_EQ(stored.exit_code, 0) << stored.err;
+  const auto text = [&](const std::string& expr) {
+    const std::string v = pyJson(dir, stored.out, expr);
+    return v.substr(1, v.size() - 2);  // the repr of a str
+  };
+  const std::string position = text("','.join(repr(x) for x in d['record']['position'])");
+  const std::string wxyz = text("','.join(repr(x) for x in d['record']['orientation'])");
+  const std::string contacts = text("','.join(str(c['sample']) for c in d['record']['contacts'])");
+  const std::string epsilon = text("repr(d['record']['epsilon'])");
+  const std::string base = "pose --object " + sourceDir() + "/meshes/box_60mm.obj --hand " + sourceDir() +
+                           "/config/hands/dlr_hit_ii.yaml --config " + sourceDir() +
+                           "/config/generate.yaml --sigma 0.03 --orientations 24";
+  const auto grid = runTool(base + " --position " + position + " --orientation " + wxyz + " --json");
+  ASSERT_EQ(grid.exit_code, 0) << grid.err;
+  EXPECT_EQ(pyJson(dir, grid.out, "(d['grid_pose'], d['status'], d['orientation']['index'] is not None)"),
+            "(True, 'valid', True)");
+  EXPECT_EQ(pyJson(dir, grid.out, "','.join(str(c['sample']) for c in d['prototype']['contacts'])"),
+            "'" + contacts + "'");
+  EXPECT_EQ(pyJson(dir, grid.out, "abs(d['prototype']['epsilon'] - " + epsilon + ") <= 1e-6 * " + epsilon), "True");
+  // Half a millimetre off the voxel centre: evaluated there, through the same stages.
+  const std::string moved = pyJson(dir, stored.out,
+                                   "','.join(repr(x + (5e-4 if k == 0 else 0)) for k, x in "
+                                   "enumerate(d['record']['position']))");
+  const auto off =
+      runTool(base + " --position " + moved.substr(1, moved.size() - 2) + " --orientation " + wxyz + " --json");
+  ASSERT_EQ(off.exit_code, 0) << off.err;
+  EXPECT_EQ(pyJson(dir, off.out,
+                   "(d['grid_pose'], d['orientation']['index'], d['voxel'] is not None, d['status'] in ('valid', "
+                   "'unreachable', 'palm_collision', 'ik_failed', 'link_collision', 'no_force_closure', "
+                   "'fingers_collide', 'icr_failed'), ','.join(repr(x) for x in d['position']))"),
+            "(False, None, True, True, " + moved + ")");
+  const auto far = runTool(base + " --position 5,5,5 --orientation 1,0,0,0 --json");
+  ASSERT_EQ(far.exit_code, 0) << far.err;
+  EXPECT_EQ(pyJson(dir, far.out, "(d['grid_pose'], d['voxel'], d['status'])"), "(False, None, 'unreachable')");
+  const auto far_text = runTool(base + " --position 5,5,5 --orientation 1,0,0,0");
+  EXPECT_TRUE(has(far_text.out, "off the grid (outside the grid)")) << far_text.out;
+  EXPECT_TRUE(has(far_text.out, "verdict: unreachable")) << far_text.out;
+  for (const auto& [args, what] : std::vector<std::pair<std::string, std::string>>{
+           {" --position nan,0,0 --orientation 1,0,0,0", "values must be finite"},
+           {" --position 0,0,0 --orientation 1,1,0,0", "not a unit quaternion"},
+           {" --position 0,0 --orientation 1,0,0,0", "expected three comma-separated numbers"},
+           {" --position 0,0,0 --orientation 1,0,0", "expected four numbers"}}) {
+    const auto r = runTool(base + args);
+    expectOneErrorLine(r, "pose" + args);
+    EXPECT_TRUE(has(r.err, what)) << args << "\n" << r.err;
+  }
 }

@@ -456,9 +456,10 @@ TEST(Cli, PoseExplainsStoredAndRejectedPoses) {
   const auto text = runTool(base + " --map " + golden + " --voxel 0,0,0");
   EXPECT_EQ(text.exit_code, 2);
   EXPECT_TRUE(has(text.err, "voxel 0,0,0 holds 0 poses")) << text.err;
+  // A pose off the grid is evaluated too (docs/map-generation.md, "graspmap pose").
   const auto off = runTool(base + " --position 0.001,0.002,0.003 --orientation 1,0,0,0");
-  EXPECT_EQ(off.exit_code, 2);
-  EXPECT_TRUE(has(off.err, "the generator evaluates voxel centres")) << off.err;
+  EXPECT_EQ(off.exit_code, 0) << off.err;
+  EXPECT_TRUE(has(off.out, "off the grid")) << off.out;
   const auto badq = runTool(base + " --position 0,0,0 --orientation 1,0,0");
   EXPECT_EQ(badq.exit_code, 2);
   EXPECT_TRUE(has(badq.err, "expected four numbers")) << badq.err;

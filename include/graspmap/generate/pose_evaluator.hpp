@@ -111,6 +111,20 @@ class PoseEvaluator {
   /// not in the map?" (`graspmap pose --contacts`).
   PoseStatus evaluateGrasp(Scratch& scratch, std::size_t orientation, const std::vector<std::uint32_t>& contacts,
                            map::PoseRecord* record, PoseTrace* trace) const;
+  /// A hand pose anywhere (not only the grid's voxel centres and the set's orientations): prepares
+  /// the scratch for the hand frame at `position` (object frame, m; inside the grid or not) with
+  /// `orientation` (unit: |norm - 1| <= 1e-9), for evaluatePose or evaluatePoseGrasp. Throws
+  /// InputError for a non-finite position or a non-unit quaternion.
+  void preparePose(Scratch& scratch, const Eigen::Vector3d& position, const Eigen::Quaterniond& orientation) const;
+  /// evaluate's stages at the pose last prepared by preparePose. The voxel's window of fingertip
+  /// cells and the rows of the set's orientations are the grid's: the reach stage tests every
+  /// sample instead (evaluate's oracle, the same candidates). At a voxel centre and an orientation
+  /// of the set (bit for bit) the verdict, the trace and the record are evaluate's.
+  PoseStatus evaluatePose(Scratch& scratch, map::PoseRecord* record, PoseTrace* trace = nullptr,
+                          bool report_parts = false) const;
+  /// evaluateGrasp's checks at the pose last prepared by preparePose.
+  PoseStatus evaluatePoseGrasp(Scratch& scratch, const std::vector<std::uint32_t>& contacts, map::PoseRecord* record,
+                               PoseTrace* trace) const;
   /// The fast search's enumeration counters summed over every evaluate() on this scratch.
   [[nodiscard]] grasp::EnumerateCounters searchCounters(const Scratch& scratch) const;
   /// Surface samples whose fingertip sphere, in contact there, penetrates the object elsewhere:

@@ -27,6 +27,12 @@ struct PoseScratch {
   Eigen::Vector3i corner = Eigen::Vector3i::Zero();  ///< the voxel centre as a corner of the fingertip cells
   std::vector<std::uint64_t> window_occupancy;       ///< the window's cells that hold fingertip centres
   std::vector<std::size_t> window_occupied_words;    ///< the words of window_occupancy set (to clear them)
+  /// Prepared by preparePose: a hand pose off the grid (any position, `free_orientation`), whose
+  /// reach stage tests every sample; `voxel` is then the grid voxel nearest to the position and
+  /// `seed_orientation` the set's orientation nearest to free_orientation (the search's seed only).
+  bool free_pose = false;
+  Eigen::Quaterniond free_orientation = Eigen::Quaterniond::Identity();
+  std::size_t seed_orientation = 0;
 
   // ---- The reach stage ------------------------------------------------------------------------------
   std::vector<std::vector<std::uint32_t>> candidates;  ///< per finger: the reachable samples, ascending
@@ -76,9 +82,12 @@ void initScratch(const EvaluatorTables& tables, PoseScratch& scratch);
 
 /// What the stages of one pose share.
 struct PoseState {
-  std::size_t orientation = 0;                                  ///< index into EvaluatorTables::orientations
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();             ///< the palm origin (the voxel centre)
-  Eigen::Matrix3d to_hand = Eigen::Matrix3d::Identity();        ///< object -> hand rotation
+  /// Index into EvaluatorTables::orientations (for a free pose: the nearest one, the search's seed)
+  std::size_t orientation = 0;
+  bool free = false;  ///< a pose off the grid (PoseScratch::free_pose): no per-orientation tables
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();  ///< hand frame in the object frame
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();       ///< the palm origin (the voxel centre, or the free position)
+  Eigen::Matrix3d to_hand = Eigen::Matrix3d::Identity();  ///< object -> hand rotation
   Eigen::Isometry3d hand_pose = Eigen::Isometry3d::Identity();  ///< hand frame in the object frame
   PoseTrace* trace = nullptr;                                   ///< what each stage saw, when asked
   PoseStatus refusal = PoseStatus::NoForceClosure;              ///< reason of the last refusal

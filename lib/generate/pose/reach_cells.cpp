@@ -7,6 +7,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -238,6 +239,7 @@ bool prepareVoxel(const EvaluatorTables& t, PoseScratch& sc, std::size_t v) {
   const int rc = t.window_radius, wn = t.window_width, nw = t.window_words;
   sc.voxel = v;
   sc.prepared = true;
+  sc.free_pose = false;
   sc.centre = t.empty_map.voxelCenter(v);
   // The voxel centre is the corner (2i+1, 2j+1, 2k+1) of the fingertip cells.
   const auto ijk = t.empty_map.dims.ijk(v);
@@ -269,6 +271,38 @@ bool prepareVoxel(const EvaluatorTables& t, PoseScratch& sc, std::size_t v) {
     if (!any) return false;
   }
   return true;
+}
+
+void preparePose(const EvaluatorTables& t, PoseScratch& sc, const Eigen::Vector3d& position,
+                 const Eigen::Quaterniond& orientation) {
+  if (!position.allFinite()) throw InputError("the hand position must be finite");
+  if (!orientation.coeffs().allFinite() || !(std::abs(orientation.norm() - 1.0) <= 1e-9))
+    throw InputError("the hand orientation must be a unit quaternion (|norm - 1| <= 1e-9)");
+  const map::GraspMap& m = t.empty_map;
+  // The seed of the search (stage_search.cpp): the grid voxel nearest to the position and the
+  // set's nearest orientation, so that at a voxel centre and one of the set's orientations the
+  // pose is evaluated exactly as the grid's.
+  std::array<std::int32_t, 3> ijk{};
+  const std::int32_t n[3] = {m.dims.nx, m.dims.ny, m.dims.nz};
+  for (int a = 0; a < 3; ++a) {
+    const double g = std::floor((position[a] - m.origin[a]) / m.sigma);
+    ijk[static_cast<std::size_t>(a)] = static_cast<std::int32_t>(std::clamp(g, 0.0, static_cast<double>(n[a] - 1)));
+  }
+  std::size_t nearest = 0;
+  double best = -1.0;
+  for (std::size_t o = 0; o < t.orientations.size(); ++o) {
+    const double d = std::abs(t.orientations[o].dot(orientation));
+    if (d > best) {
+      best = d;
+      nearest = o;
+    }
+  }
+  sc.voxel = m.dims.index(ijk[0], ijk[1], ijk[2]);
+  sc.prepared = true;
+  sc.free_pose = true;
+  sc.free_orientation = orientation;
+  sc.seed_orientation = nearest;
+  sc.centre = position;
 }
 
 }  // namespace graspmap::generate::pose

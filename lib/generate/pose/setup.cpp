@@ -166,6 +166,12 @@ void buildEmptyMap(EvaluatorTables& t) {
   t.orientations = map::superFibonacci(opt.orientations);
 }
 
+Eigen::AlignedBox3d workspaceBox(const EvaluatorTables& t, const Eigen::Matrix3d& rotation, std::size_t f) {
+  Eigen::Isometry3d R = Eigen::Isometry3d::Identity();
+  R.linear() = rotation;
+  return transformedBox(R, t.workspaces[f].boundsMin(), t.workspaces[f].boundsMax());
+}
+
 /// Per orientation the rotation and each finger's rotated workspace box; per finger the shell of
 /// distances its workspace spans.
 void buildOrientationTables(EvaluatorTables& t) {
@@ -177,10 +183,7 @@ void buildOrientationTables(EvaluatorTables& t) {
   t.workspace_boxes.resize(O * F);
   for (std::size_t oi = 0; oi < O; ++oi) {
     t.rotations[oi] = t.orientations[oi].toRotationMatrix();
-    Eigen::Isometry3d R = Eigen::Isometry3d::Identity();
-    R.linear() = t.rotations[oi];
-    for (std::size_t f = 0; f < F; ++f)
-      t.workspace_boxes[oi * F + f] = transformedBox(R, t.workspaces[f].boundsMin(), t.workspaces[f].boundsMax());
+    for (std::size_t f = 0; f < F; ++f) t.workspace_boxes[oi * F + f] = workspaceBox(t, t.rotations[oi], f);
   }
   // Per finger: the range of distances from the palm origin to any point of its workspace voxels.
   // A fingertip centre outside that shell around a voxel centre is out of reach for every

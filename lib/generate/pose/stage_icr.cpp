@@ -33,7 +33,7 @@ void placeGoal(const EvaluatorTables& t, PoseScratch& sc, const PoseState& P, co
 void writeRecord(const EvaluatorTables& t, const PoseScratch& sc, const PoseState& P,
                  const grasp::PrototypeResult& proto, const grasp::IcrResult& icr, map::PoseRecord& rec) {
   rec = {};
-  Eigen::Quaternionf qr = t.orientations[P.orientation].cast<float>();
+  Eigen::Quaternionf qr = P.q.cast<float>();
   if (qr.w() < 0) qr.coeffs() = -qr.coeffs();
   rec.orientation = qr;
   rec.position = P.centre.cast<float>();

@@ -45,7 +45,8 @@ bool reachStage(const EvaluatorTables& t, PoseScratch& sc, PoseState& P, bool br
   PoseTrace* trace = P.trace;
   // Every finger's workspace box must reach the object's box (grown by the fingertip radius).
   for (std::size_t f = 0; f < F; ++f) {
-    const Eigen::AlignedBox3d& rb = t.workspace_boxes[P.orientation * F + f];
+    const Eigen::AlignedBox3d rb =
+        P.free ? workspaceBox(t, P.hand_pose.linear(), f) : t.workspace_boxes[P.orientation * F + f];
     sc.boxes[f] = Eigen::AlignedBox3d(rb.min() + P.centre, rb.max() + P.centre);
     if (!sc.boxes[f].intersects(t.reach_box)) return false;
   }
@@ -68,7 +69,9 @@ bool reachStage(const EvaluatorTables& t, PoseScratch& sc, PoseState& P, bool br
   bool all = true;
   for (std::size_t k = 0; k < F && (all || trace); ++k) {
     const std::size_t f = sc.order[k];
-    if (brute || !t.cell_lists) {  // the oracle of the cell lists: every sample
+    // The oracle of the cell lists, and a pose off the grid (the rows and the window are the
+    // grid's): every sample.
+    if (brute || P.free || !t.cell_lists) {
       for (std::uint32_t smp = 0; smp < t.tip_centres.size(); ++smp)
         if (t.tip_clear[smp] && t.workspaces[f].contains(P.to_hand * (t.tip_centres[smp] - P.centre)))
           sc.candidates[f].push_back(smp);

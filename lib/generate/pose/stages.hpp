@@ -100,6 +100,16 @@ bool exhaustiveSearch(const EvaluatorTables& t, PoseScratch& sc, PoseState& P, g
 PoseStatus icrStage(const EvaluatorTables& t, PoseScratch& sc, PoseState& P, const grasp::PrototypeResult& proto,
                     map::PoseRecord* record, bool report_parts);
 
+/// Finger f's workspace box rotated by `rotation` (hand frame to object frame), relative to the
+/// palm origin: the reach stage's first test (EvaluatorTables::workspace_boxes holds the set's).
+Eigen::AlignedBox3d workspaceBox(const EvaluatorTables& t, const Eigen::Matrix3d& rotation, std::size_t f);
+
+/// Pose-free preparation (PoseEvaluator::preparePose): the hand frame at `position` with
+/// `orientation`, any point and unit quaternion; no window of cells (the reach stage then tests
+/// every sample).
+void preparePose(const EvaluatorTables& t, PoseScratch& sc, const Eigen::Vector3d& position,
+                 const Eigen::Quaterniond& orientation);
+
 /// A finger link attached to the finger's base frame: its place does not depend on the joints.
 bool fixedToBase(const hand::HandModel& hand, const collision::Part& part);
 
