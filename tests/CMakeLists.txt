@@ -109,7 +109,8 @@ graspmap_test(physics_test physics/decomposition_test.cpp physics/grasp_check_te
   physics/results_rows_test.cpp physics/robustness_test.cpp)
 target_link_libraries(physics_test PRIVATE graspmap::physics)
 add_dependencies(physics_test graspmap)
-graspmap_test(cli_test cli/cli_test.cpp cli/physics_results_cli_test.cpp cli/cli_contract_test.cpp cli/study_cli_test.cpp)
+graspmap_test(cli_test cli/cli_test.cpp cli/physics_results_cli_test.cpp cli/cli_contract_test.cpp cli/study_cli_test.cpp
+  cli/readme_commands_test.cpp)
 add_dependencies(cli_test graspmap)
 
 if(GRASPMAP_WITH_MPI AND MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
