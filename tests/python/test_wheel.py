@@ -70,9 +70,10 @@ print(json.dumps(out))
 
 
 def clean_env():
-    """No PYTHONPATH (the package must come from the environment), no pip configuration."""
+    """No PYTHONPATH (the package must come from the environment), no pip configuration, no wheel
+    cache in the user's home."""
     env = {k: v for k, v in os.environ.items() if not k.startswith(("PYTHON", "PIP_"))}
-    env["PIP_DISABLE_PIP_VERSION_CHECK"] = "1"
+    env.update(PIP_DISABLE_PIP_VERSION_CHECK="1", PIP_NO_CACHE_DIR="1")
     return env
 
 
