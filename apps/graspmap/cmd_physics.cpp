@@ -37,6 +37,8 @@ namespace {
 
 struct PhysicsArgs {
   std::string map, object, hand, hand_extra;
+  bool allow_other_object = false;  ///< --object need not be the map's (re-check on another model)
+  std::optional<double> scale;      ///< with --allow-other-object: the other object's scale to metres
   std::optional<long long> pose, top, top_global;
   std::string poses;
   bool all = false;
@@ -126,6 +128,11 @@ Setup setUp(const PhysicsArgs& a) {
   s.opt.open_start = a.open_start;
   s.opt.torque_test = a.torque;
   s.opt.validate();  // physics.density = ...: must be > 0, before any file is read
+  if (a.scale && !a.allow_other_object)
+    throw InputError(
+        "--scale: scales another object (--allow-other-object); the map's own is scaled by its object.scale");
+  if (a.scale && (!(*a.scale > 0.0) || !std::isfinite(*a.scale)))
+    throw InputError("--scale = " + numberText(*a.scale) + ": must be a finite number > 0");
   if (a.robustness) {
     physics::RobustnessOptions r;
     r.trials = static_cast<int>(std::clamp<long long>(a.robustness_trials, -1, 1000));
@@ -162,6 +169,8 @@ Setup setUp(const PhysicsArgs& a) {
 /// The map, the selected poses, the hand and the object body, with the files' hashes checked.
 struct Inputs {
   std::string map_hash, object_hash, hand_hash;
+  double object_scale = 1.0;
+  bool other_object = false;  ///< --allow-other-object and --object is not the map's object
   map::GraspMap map;
   std::vector<std::size_t> selected;  ///< this shard's part of the selection
   std::size_t selected_total = 0;     ///< the whole selection (every shard)
@@ -188,7 +197,10 @@ Inputs loadInputs(const PhysicsArgs& a, Setup& s) {
   const std::string object_bytes = readFile(a.object, io::LoadLimits{}.max_file_bytes);
   in.object_hash = map::xxh3Hex(object_bytes);
   const std::string object_hash = m.provenanceValue("object.xxh3");
-  if (!object_hash.empty() && in.object_hash != object_hash) {
+  if (a.allow_other_object && in.object_hash != object_hash) {
+    in.other_object = true;
+    warn(a.object + ": not the object of " + a.map + " (--allow-other-object: the map's grasps checked on it)");
+  } else if (!object_hash.empty() && in.object_hash != object_hash) {
     throw InputError(a.object + ": not the object of " + a.map + " (xxh3 " + in.object_hash + ", the map's " +
                      m.provenanceValue("object.file") + " has " + object_hash + ")");
   }
@@ -204,7 +216,12 @@ Inputs loadInputs(const PhysicsArgs& a, Setup& s) {
   for (const std::size_t i : in.selected) in.grasps.push_back(physics::graspPoseFromMap(in.hand, m, i));
   object::ObjectOptions oo;
   const std::string scale = m.provenanceValue("object.scale");
-  if (!scale.empty()) oo.scale = std::stod(scale);
+  if (a.scale) {
+    oo.scale = *a.scale;  // checked by setUp
+  } else if (!scale.empty()) {
+    oo.scale = std::stod(scale);
+  }
+  in.object_scale = oo.scale;
   const object::ObjectModel obj = io::loadObject(a.object, oo);
   for (const auto& w : obj.warnings) warn(w);
   const auto t_body = Clock::now();
@@ -425,6 +442,7 @@ int runPhysics(const PhysicsArgs& a) {
   results.settings = {{"tool.version", GRASPMAP_VERSION_STRING},
                       {"object.file", a.object},
                       {"object.xxh3", in.object_hash},
+                      {"object.scale", numberText(in.object_scale)},
                       {"hand.xxh3", in.hand_hash},
                       {"object.mass", numberText(in.body.mass)},
                       {"physics.density", numberText(opt.density)},
@@ -450,6 +468,11 @@ int runPhysics(const PhysicsArgs& a) {
     results.settings.emplace_back("physics.perturb_position", numberText(s.robust->max_translation));
     results.settings.emplace_back("physics.perturb_angle_deg", numberText(a.perturb_angle));
     results.settings.emplace_back("physics.robustness_seed", std::to_string(s.robust->seed));
+  }
+  if (in.other_object) {  // both objects' provenance: the map's grasps re-checked on another model
+    results.settings.emplace_back("physics.other_object", "true");
+    results.settings.emplace_back("map.object.file", in.map.provenanceValue("object.file"));
+    results.settings.emplace_back("map.object.xxh3", in.map.provenanceValue("object.xxh3"));
   }
   results.settings.emplace_back("physics.selected", std::to_string(in.selected_total));
   // Last, so that physics-merge drops it and gets the unsharded run's bytes.
@@ -557,6 +580,11 @@ void addPhysicsCommands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>
   CLI::App* pc = addCommand(app, "physics");
   pc->add_option("map", p.map, "Map file (.gmap)")->required();
   pc->add_option("--object", p.object, "The object's mesh the map was generated from (xxh3 checked)")->required();
+  pc->add_flag("--allow-other-object", p.allow_other_object,
+               "--object may be another model (a scan, a new mesh version): the map's grasps checked on it, both "
+               "objects' provenance in the results");
+  pc->add_option("--scale", p.scale,
+                 "With --allow-other-object: the other object's scale to metres (default: the map's)");
   addHandOption(pc, p.hand, p.hand_extra, "The hand file the map was generated from (xxh3 checked)")->required();
   pc->add_option("--pose", p.pose, "One pose index (with --mjcf and --trajectory for a replay)");
   pc->add_option("--poses", p.poses, "Pose indices i,j,..");

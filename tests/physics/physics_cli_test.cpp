@@ -197,6 +197,45 @@ TEST(PhysicsCli, RobustnessIsStoredTheSameForAnyThreadsOrShardsAndShownByInfoAnd
                 dir);
 }
 
+TEST(PhysicsCli, AnotherObjectIsCheckedOnlyWhenAllowedAndBothAreRecorded) {
+  // The cylinder map's grasps re-checked on another model (the 60 mm box): refused without
+  // --allow-other-object (BadInputIsRefused...), run with it, with a one-line warning and both
+  // objects' provenance in the results' settings.
+  test::TempDir dir;
+  const std::string s = test::sourceDir();
+  const std::string other = s + "/meshes/box_60mm.obj";
+  const std::string base = "physics " + mapPath() + " --object " + other + " --hand " + s +
+                           "/config/hands/dlr_hit_ii.yaml --poses 17,835 --allow-other-object";
+  const auto r = test::runTool(base + " -o " + dir.file("o.gphys"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: " + other + ": not the object of"), std::string::npos) << r.err;
+  const map::PhysicsResults res = map::loadPhysicsResults(dir.file("o.gphys"));
+  EXPECT_EQ(res.poses, (std::vector<std::uint32_t>{17, 835}));
+  auto setting = [&](const std::string& key) {
+    for (const auto& [k, v] : res.settings) {
+      if (k == key) return v;
+    }
+    return std::string("(absent)");
+  };
+  const map::GraspMap m = map::loadMap(mapPath());
+  EXPECT_EQ(setting("physics.other_object"), "true");
+  EXPECT_EQ(setting("object.xxh3"), map::xxh3Hex(readFile(other)));
+  EXPECT_EQ(setting("map.object.xxh3"), m.provenanceValue("object.xxh3"));
+  EXPECT_EQ(setting("map.object.file"), m.provenanceValue("object.file"));
+  EXPECT_EQ(setting("object.scale"), "1");
+  // The map's own object with the flag: no warning, no second provenance.
+  const auto own = test::runTool(args("--poses 17 --allow-other-object -o " + dir.file("own.gphys")));
+  ASSERT_EQ(own.exit_code, 0) << own.err;
+  EXPECT_EQ(own.err.find("warning"), std::string::npos) << own.err;
+  for (const auto& [k, v] : map::loadPhysicsResults(dir.file("own.gphys")).settings)
+    EXPECT_NE(k, "physics.other_object");
+  // --scale only with the flag, and finite and positive.
+  expectRefused(test::runTool(args("--pose 1 --scale 0.001 -o " + dir.file("r.gphys"))),
+                "--scale: scales another object (--allow-other-object)", dir);
+  expectRefused(test::runTool(base + " --scale -1 -o " + dir.file("r.gphys")),
+                "--scale = -1: must be a finite number > 0", dir);
+}
+
 TEST(PhysicsCli, BadInputIsRefusedAndNothingWritten) {
   test::TempDir dir;
   const std::string out = " -o " + dir.file("r.gphys") + " --csv " + dir.file("r.csv");
