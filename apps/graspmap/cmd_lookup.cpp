@@ -79,8 +79,10 @@ void printPhysics(const View& v, std::size_t pose) {
     std::printf("    physics  mu %s: not checked\n", mu.c_str());
     return;
   }
-  std::printf("    physics  mu %s: %s (%s), worst %s m, %s deg", mu.c_str(), r->pass ? "holds" : "fails",
-              map::failureName(r->failure), fixedText(static_cast<double>(r->worstDisplacement()), 4).c_str(),
+  const std::string verdict =
+      r->pass ? std::string("holds") : std::string("fails (") + map::failureName(r->failure) + ")";
+  std::printf("    physics  mu %s: %s, worst %s m, %s deg", mu.c_str(), verdict.c_str(),
+              fixedText(static_cast<double>(r->worstDisplacement()), 4).c_str(),
               fixedText(static_cast<double>(r->worstRotation()) * 180.0 / M_PI, 2).c_str());
   if (r->robustness_trials > 0)
     std::printf(", robustness %d of %d", static_cast<int>(r->robustness_held), static_cast<int>(r->robustness_trials));
