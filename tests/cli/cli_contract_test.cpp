@@ -11,16 +11,13 @@
 #include "graspmap/core/files.hpp"
 #include "test_helpers.hpp"
 
+using graspmap::test::has;
 using graspmap::test::runCommand;
 using graspmap::test::runTool;
 using graspmap::test::sourceDir;
 using graspmap::test::TempDir;
 
 namespace {
-
-bool has(const std::string& hay, const std::string& needle) {
-  return hay.find(needle) != std::string::npos;
-}
 
 /// graspmap-full beside graspmap.
 std::string fullBin() {

@@ -23,15 +23,12 @@
 #include "map_fixtures.hpp"
 #include "test_helpers.hpp"
 
+using graspmap::test::has;
 using graspmap::test::runTool;
 using graspmap::test::sourceDir;
 using graspmap::test::TempDir;
 
 namespace {
-bool has(const std::string& hay, const std::string& needle) {
-  return hay.find(needle) != std::string::npos;
-}
-
 /// Starts the tool with `args` (split at spaces: the tests' paths have none), stdout and stderr to
 /// the given files, without a shell (a shell's background job would ignore SIGINT); returns its PID.
 pid_t startTool(const std::string& args, const std::string& out, const std::string& err) {

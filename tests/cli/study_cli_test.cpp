@@ -13,16 +13,13 @@
 #include "graspmap/core/files.hpp"
 #include "test_helpers.hpp"
 
+using graspmap::test::has;
 using graspmap::test::runCommand;
 using graspmap::test::runTool;
 using graspmap::test::sourceDir;
 using graspmap::test::TempDir;
 
 namespace {
-
-bool has(const std::string& hay, const std::string& needle) {
-  return hay.find(needle) != std::string::npos;
-}
 
 /// The rows of study_participants.json as CSV lines (participant,mapping,condition,trials, then the
 /// five measures with repr()), written by Python's strict JSON parser; "parse error" when the file

@@ -94,6 +94,11 @@ inline RunResult runTool(const std::string& args) { return runCommand(std::strin
 
 inline std::string sourceDir() { return GRASPMAP_SOURCE_DIR; }
 
+/// `needle` occurs in `hay` (a command's output, a file's text).
+inline bool has(const std::string& hay, const std::string& needle) {
+  return hay.find(needle) != std::string::npos;
+}
+
 /// The number after the first `"key": ` in a JSON text (NaN when absent).
 inline double jsonNumber(const std::string& json, const std::string& key) {
   const auto pos = json.find("\"" + key + "\": ");
